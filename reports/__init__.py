@@ -1,0 +1,1 @@
+"""The command line ``deltasens`` and (later) the figures and reports."""

@@ -1,0 +1,571 @@
+"""Compiled kernel of the closed forms for square ``K`` (numba).
+
+One pass per pose computes ``J = K^-1`` (Gauss-Jordan, partial pivoting), the
+rank test, all closed-form sensitivities, ``1/|det K|`` and the extreme
+eigenvalues of the homogenised ``K^T K`` (Householder tridiagonalisation,
+then Newton on the determinant's three-term recurrence from both ends of the
+spectrum).  It is the fast path of
+``method="closed"``; :mod:`sensitivity.closed` holds the plain-numpy
+formulation of the same formulas, and the tests hold the two against each
+other.  Without numba the numpy path is used.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._validate import RCOND_MIN, ZERO_COLUMN
+
+try:  # numba is a declared dependency; the fallback keeps the package importable
+    import numba
+
+    HAVE_NUMBA = True
+except ImportError:  # pragma: no cover
+    HAVE_NUMBA = False
+
+#: status codes written by the kernel
+OK, NAN_INPUT, SINGULAR = 0, 1, 2
+
+#: Below this reciprocal condition the 4x4 inverse by minors is redone by
+#: elimination with pivoting (minors lose about cond^2 eps; elimination cond eps).
+ADJUGATE_RCOND = 1e-3
+
+
+#: LLVM may fuse multiply-adds and reorder sums; NaN and inf keep their IEEE
+#: meaning (no "nnan" / "ninf"), since NaN marks missing poses.
+FASTMATH = {"contract", "reassoc", "nsz", "arcp"}
+
+
+def _jit(f):
+    if not HAVE_NUMBA:  # pragma: no cover
+        return f
+    # error_model="numpy": IEEE division (inf/NaN) instead of a zero check per division
+    return numba.njit(cache=True, nogil=True, error_model="numpy", fastmath=FASTMATH)(f)
+
+
+@_jit
+def _invert(K, W, Ji):
+    """Gauss-Jordan inverse of square ``K`` into ``Ji``; returns det(K) (0.0 if singular)."""
+    n = K.shape[0]
+    for i in range(n):
+        for j in range(n):
+            W[i, j] = K[i, j]
+            Ji[i, j] = 1.0 if i == j else 0.0
+    det = 1.0
+    for c in range(n):
+        p = c
+        best = abs(W[c, c])
+        for i in range(c + 1, n):
+            if abs(W[i, c]) > best:
+                best = abs(W[i, c])
+                p = i
+        if best == 0.0:
+            return 0.0
+        if p != c:
+            for j in range(n):
+                W[p, j], W[c, j] = W[c, j], W[p, j]
+                Ji[p, j], Ji[c, j] = Ji[c, j], Ji[p, j]
+            det = -det
+        piv = W[c, c]
+        det *= piv
+        inv = 1.0 / piv
+        for j in range(n):
+            W[c, j] *= inv
+            Ji[c, j] *= inv
+        for i in range(n):
+            if i != c:
+                f = W[i, c]
+                if f != 0.0:
+                    for j in range(n):
+                        W[i, j] -= f * W[c, j]
+                        Ji[i, j] -= f * Ji[c, j]
+    return det
+
+
+@_jit
+def _invert4(K, Ji):
+    """Inverse of a 4x4 ``K`` by its 2x2 minors (Laplace expansion); returns det(K).
+
+    Branch-free with independent products, so it runs several times faster
+    than elimination on a latency-bound core; its accuracy matches
+    elimination's to within a small factor at the conditions we accept
+    (reciprocal condition >= RCOND_MIN), which the tests check against numpy.
+    """
+    a00, a01, a02, a03 = K[0, 0], K[0, 1], K[0, 2], K[0, 3]
+    a10, a11, a12, a13 = K[1, 0], K[1, 1], K[1, 2], K[1, 3]
+    a20, a21, a22, a23 = K[2, 0], K[2, 1], K[2, 2], K[2, 3]
+    a30, a31, a32, a33 = K[3, 0], K[3, 1], K[3, 2], K[3, 3]
+    s0 = a00 * a11 - a10 * a01
+    s1 = a00 * a12 - a10 * a02
+    s2 = a00 * a13 - a10 * a03
+    s3 = a01 * a12 - a11 * a02
+    s4 = a01 * a13 - a11 * a03
+    s5 = a02 * a13 - a12 * a03
+    c5 = a22 * a33 - a32 * a23
+    c4 = a21 * a33 - a31 * a23
+    c3 = a21 * a32 - a31 * a22
+    c2 = a20 * a33 - a30 * a23
+    c1 = a20 * a32 - a30 * a22
+    c0 = a20 * a31 - a30 * a21
+    det = s0 * c5 - s1 * c4 + s2 * c3 + s3 * c2 - s4 * c1 + s5 * c0
+    if det == 0.0:
+        return 0.0
+    inv = 1.0 / det
+    Ji[0, 0] = (a11 * c5 - a12 * c4 + a13 * c3) * inv
+    Ji[0, 1] = (-a01 * c5 + a02 * c4 - a03 * c3) * inv
+    Ji[0, 2] = (a31 * s5 - a32 * s4 + a33 * s3) * inv
+    Ji[0, 3] = (-a21 * s5 + a22 * s4 - a23 * s3) * inv
+    Ji[1, 0] = (-a10 * c5 + a12 * c2 - a13 * c1) * inv
+    Ji[1, 1] = (a00 * c5 - a02 * c2 + a03 * c1) * inv
+    Ji[1, 2] = (-a30 * s5 + a32 * s2 - a33 * s1) * inv
+    Ji[1, 3] = (a20 * s5 - a22 * s2 + a23 * s1) * inv
+    Ji[2, 0] = (a10 * c4 - a11 * c2 + a13 * c0) * inv
+    Ji[2, 1] = (-a00 * c4 + a01 * c2 - a03 * c0) * inv
+    Ji[2, 2] = (a30 * s4 - a31 * s2 + a33 * s0) * inv
+    Ji[2, 3] = (-a20 * s4 + a21 * s2 - a23 * s0) * inv
+    Ji[3, 0] = (-a10 * c3 + a11 * c1 - a12 * c0) * inv
+    Ji[3, 1] = (a00 * c3 - a01 * c1 + a02 * c0) * inv
+    Ji[3, 2] = (-a30 * s3 + a31 * s1 - a32 * s0) * inv
+    Ji[3, 3] = (a20 * s3 - a21 * s1 + a22 * s0) * inv
+    return det
+
+
+@_jit
+def _eig_max_3(S):
+    """Largest eigenvalue of a symmetric 3x3 (Smith's trigonometric closed form).
+
+    Accurate for the largest root even when it is double: there the angle is
+    near 0, where cos is flat.
+    """
+    q = (S[0, 0] + S[1, 1] + S[2, 2]) / 3.0
+    p1 = S[0, 1] * S[0, 1] + S[0, 2] * S[0, 2] + S[1, 2] * S[1, 2]
+    a0 = S[0, 0] - q
+    a1 = S[1, 1] - q
+    a2 = S[2, 2] - q
+    p2 = a0 * a0 + a1 * a1 + a2 * a2 + 2.0 * p1
+    if p2 <= 1e-300:
+        return q
+    p = np.sqrt(p2 / 6.0)
+    det = (
+        a0 * (a1 * a2 - S[1, 2] * S[1, 2])
+        - S[0, 1] * (S[0, 1] * a2 - S[1, 2] * S[0, 2])
+        + S[0, 2] * (S[0, 1] * S[1, 2] - a1 * S[0, 2])
+    )
+    half = det / (2.0 * p * p * p)
+    half = min(1.0, max(-1.0, half))
+    return q + 2.0 * p * np.cos(np.arccos(half) / 3.0)
+
+
+@_jit
+def _sym_eig_max(S, k):
+    """Largest eigenvalue of the symmetric ``S[:k, :k]`` (closed form for k <= 3, else Jacobi)."""
+    if k == 1:
+        return S[0, 0]
+    if k == 2:
+        mid = 0.5 * (S[0, 0] + S[1, 1])
+        half = 0.5 * (S[0, 0] - S[1, 1])
+        return mid + np.sqrt(half * half + S[0, 1] * S[0, 1])
+    if k == 3:
+        return _eig_max_3(S)
+    for _sweep in range(60):
+        off = 0.0
+        diag = 0.0
+        for p in range(k):
+            diag += S[p, p] * S[p, p]
+            for q in range(p + 1, k):
+                off += S[p, q] * S[p, q]
+        if off <= 1e-34 * diag:
+            break
+        for p in range(k - 1):
+            for q in range(p + 1, k):
+                apq = S[p, q]
+                if apq == 0.0:
+                    continue
+                app = S[p, p]
+                aqq = S[q, q]
+                tau = (aqq - app) / (2.0 * apq)
+                if abs(tau) > 1e150:
+                    t = 0.5 / tau
+                else:
+                    t = (1.0 if tau >= 0.0 else -1.0) / (abs(tau) + np.sqrt(1.0 + tau * tau))
+                c = 1.0 / np.sqrt(1.0 + t * t)
+                s = t * c
+                for r in range(k):
+                    if r != p and r != q:
+                        arp = S[r, p]
+                        arq = S[r, q]
+                        S[r, p] = c * arp - s * arq
+                        S[p, r] = S[r, p]
+                        S[r, q] = s * arp + c * arq
+                        S[q, r] = S[r, q]
+                S[p, p] = app - t * apq
+                S[q, q] = aqq + t * apq
+                S[p, q] = 0.0
+                S[q, p] = 0.0
+    best = S[0, 0]
+    for p in range(1, k):
+        best = max(best, S[p, p])
+    return best
+
+
+@_jit
+def _tridiagonalize(S, k, d, e, v):
+    """Householder reduction of the symmetric ``S[:k, :k]`` (destroyed) to tridiagonal.
+
+    On return ``d[:k]`` is the diagonal and ``e[:k-1]`` the off-diagonal.
+    """
+    for j in range(k - 2):
+        xn = 0.0
+        for i in range(j + 1, k):
+            xn += S[i, j] * S[i, j]
+        xn = np.sqrt(xn)
+        if xn == 0.0:
+            e[j] = 0.0
+            continue
+        alpha = -xn if S[j + 1, j] >= 0.0 else xn
+        for i in range(j + 1, k):
+            v[i] = S[i, j]
+        v[j + 1] -= alpha
+        vn = 0.0
+        for i in range(j + 1, k):
+            vn += v[i] * v[i]
+        e[j] = alpha
+        beta = 2.0 / vn
+        # A <- H A H with H = I - beta v v^T:  A -= v w^T + w v^T,
+        # w = p - (beta/2)(v.p) v, p = beta A v (d holds p and w meanwhile)
+        vp = 0.0
+        for i in range(j + 1, k):
+            acc = 0.0
+            for c in range(j + 1, k):
+                acc += S[i, c] * v[c]
+            d[i] = beta * acc
+            vp += v[i] * d[i]
+        half = 0.5 * beta * vp
+        for i in range(j + 1, k):
+            d[i] -= half * v[i]
+        for i in range(j + 1, k):
+            for c in range(j + 1, k):
+                S[i, c] -= v[i] * d[c] + d[i] * v[c]
+    for i in range(k):
+        d[i] = S[i, i]
+    if k >= 2:
+        e[k - 2] = S[k - 1, k - 2]
+
+
+@_jit
+def _tridiagonalize4(S, d, e):
+    """:func:`_tridiagonalize` for 4x4, in scalars (the same two reflections, unrolled)."""
+    g00, g11, g22, g33 = S[0, 0], S[1, 1], S[2, 2], S[3, 3]
+    g10, g20, g30 = S[1, 0], S[2, 0], S[3, 0]
+    g21, g31, g32 = S[2, 1], S[3, 1], S[3, 2]
+    # first reflection: zero (g20, g30) against g10
+    xn = np.sqrt(g10 * g10 + g20 * g20 + g30 * g30)
+    if xn > 0.0:
+        alpha = -xn if g10 >= 0.0 else xn
+        v1 = g10 - alpha
+        v2 = g20
+        v3 = g30
+        beta = 2.0 / (v1 * v1 + v2 * v2 + v3 * v3)
+        p1 = beta * (g11 * v1 + g21 * v2 + g31 * v3)
+        p2 = beta * (g21 * v1 + g22 * v2 + g32 * v3)
+        p3 = beta * (g31 * v1 + g32 * v2 + g33 * v3)
+        h = 0.5 * beta * (v1 * p1 + v2 * p2 + v3 * p3)
+        w1 = p1 - h * v1
+        w2 = p2 - h * v2
+        w3 = p3 - h * v3
+        g11 -= 2.0 * v1 * w1
+        g22 -= 2.0 * v2 * w2
+        g33 -= 2.0 * v3 * w3
+        g21 -= v2 * w1 + w2 * v1
+        g31 -= v3 * w1 + w3 * v1
+        g32 -= v3 * w2 + w3 * v2
+        e[0] = alpha
+    else:
+        e[0] = 0.0
+    # second reflection: zero g31 against g21 in the trailing 3x3
+    xn = np.sqrt(g21 * g21 + g31 * g31)
+    if xn > 0.0:
+        alpha = -xn if g21 >= 0.0 else xn
+        v2 = g21 - alpha
+        v3 = g31
+        beta = 2.0 / (v2 * v2 + v3 * v3)
+        p2 = beta * (g22 * v2 + g32 * v3)
+        p3 = beta * (g32 * v2 + g33 * v3)
+        h = 0.5 * beta * (v2 * p2 + v3 * p3)
+        w2 = p2 - h * v2
+        w3 = p3 - h * v3
+        g22 -= 2.0 * v2 * w2
+        g33 -= 2.0 * v3 * w3
+        g32 -= v3 * w2 + w3 * v2
+        e[1] = alpha
+    else:
+        e[1] = g21
+    d[0] = g00
+    d[1] = g11
+    d[2] = g22
+    d[3] = g33
+    e[2] = g32
+
+
+@_jit
+def _tridiag_newton(d, e, k, lam, sign):
+    """Newton on det(T - lam I) from outside the spectrum (monotone for a real-rooted polynomial).
+
+    ``sign=+1`` starts above the spectrum and converges down to the largest
+    eigenvalue, ``sign=-1`` starts below and converges up to the smallest.
+    The determinant comes from the three-term recurrence (stable, unlike the
+    coefficients of the characteristic polynomial), so even nearly repeated
+    eigenvalues are found to about eps ||T||.
+    """
+    for _it in range(300):
+        p0 = 1.0
+        p1 = d[0] - lam
+        dp0 = 0.0
+        dp1 = -1.0
+        for i in range(1, k):
+            e2 = e[i - 1] * e[i - 1]
+            p2 = (d[i] - lam) * p1 - e2 * p0
+            dp2 = (d[i] - lam) * dp1 - p1 - e2 * dp0
+            p0 = p1
+            p1 = p2
+            dp0 = dp1
+            dp1 = dp2
+        if dp1 == 0.0:
+            break
+        step = sign * p1 / dp1
+        new = lam - sign * step
+        # monotone: stop when the step turns back (rounding) or no longer moves lam
+        if not (step > 0.0) or new == lam:
+            break
+        lam = new
+    return lam
+
+
+@_jit
+def _gram_extremes(S, k, d, e, v):
+    """Largest and smallest eigenvalue of the symmetric positive semidefinite ``S[:k, :k]``."""
+    if k == 4:
+        _tridiagonalize4(S, d, e)
+    else:
+        _tridiagonalize(S, k, d, e, v)
+    upper = -np.inf
+    for i in range(k):
+        g = d[i]
+        if i > 0:
+            g += abs(e[i - 1])
+        if i < k - 1:
+            g += abs(e[i])
+        upper = max(upper, g)
+    lmax = _tridiag_newton(d, e, k, upper, 1.0)
+    lmin = _tridiag_newton(d, e, k, 0.0, -1.0)  # a Gram matrix has no negative eigenvalue
+    return lmax, lmin
+
+
+@_jit
+def _set_sigmas(Ji, idx, S, v, out, col):
+    """The four closed-form sensitivities of the coordinates ``idx`` from ``J = K^-1``.
+
+    Writes (2,2), (2,inf), (inf,2), (inf,inf) into ``out[col:col+4]``.
+    """
+    n = Ji.shape[1]
+    k = idx.shape[0]
+    row1 = 0.0
+    row2 = 0.0
+    for a in range(k):
+        s1 = 0.0
+        s2 = 0.0
+        for j in range(n):
+            x = Ji[idx[a], j]
+            s1 += abs(x)
+            s2 += x * x
+        row1 = max(row1, s1)
+        row2 = max(row2, s2)
+    out[col + 1] = np.sqrt(row2)
+    out[col + 3] = row1
+    if k == 1:  # a single coordinate: both objective norms coincide
+        out[col] = np.sqrt(row2)
+        out[col + 2] = row1
+        return
+    for a in range(k):
+        for b in range(a, k):
+            acc = 0.0
+            for j in range(n):
+                acc += Ji[idx[a], j] * Ji[idx[b], j]
+            S[a, b] = acc
+            S[b, a] = acc
+    out[col] = np.sqrt(max(_sym_eig_max(S, k), 0.0))
+    # vertices of the box image: J s, s in {-1, 1}^n with s_0 = +1 (the rest by
+    # symmetry), visited in Gray-code order so each step flips one column
+    for a in range(k):
+        acc = 0.0
+        for j in range(n):
+            acc += Ji[idx[a], j]
+        v[a] = acc
+    best = 0.0
+    for code in range(1 << (n - 1)):
+        if code > 0:
+            # flip column j+1 where j is the lowest set bit of code; its sign in
+            # the new Gray code g tells the direction of the flip
+            j = 0
+            while not (code >> j) & 1:
+                j += 1
+            g = code ^ (code >> 1)
+            f = -2.0 if (g >> j) & 1 else 2.0
+            for a in range(k):
+                v[a] += f * Ji[idx[a], j + 1]
+        acc = 0.0
+        for a in range(k):
+            acc += v[a] * v[a]
+        best = max(best, acc)
+    out[col + 2] = np.sqrt(best)
+
+
+@_jit
+def _rcond(K, Ji, cn):
+    """Reciprocal 1-norm condition number of K with its columns scaled to unit 2-norm.
+
+    ``cn`` holds the column norms of K; ``Ji`` is K's inverse, so the scaled
+    matrix's inverse is ``diag(cn) Ji``.  0.0 for a (numerically) zero column.
+    """
+    n = K.shape[0]
+    norm_k = 0.0
+    norm_j = 0.0
+    cmax = 0.0
+    for j in range(n):
+        cmax = max(cmax, cn[j])
+    for j in range(n):
+        if not (cn[j] > ZERO_COLUMN * cmax):
+            return 0.0
+        a1 = 0.0
+        b1 = 0.0
+        for i in range(n):
+            a1 += abs(K[i, j])
+            b1 += cn[i] * abs(Ji[i, j])
+        norm_k = max(norm_k, a1 / cn[j])
+        norm_j = max(norm_j, b1)
+    return 1.0 / (norm_k * norm_j)
+
+
+@_jit
+def square_kernel(K, rot, trans, colscale, do_sigma, do_kappa, sig, manip, kappa, status):
+    """All closed-form indices of a stack of square ``K``.
+
+    Parameters
+    ----------
+    K : (N, n, n) float64
+    rot, trans : int arrays, the rotational / translational columns
+    colscale : (n,) float64, column factors of the homogenised K (1/L on rotation)
+    sig : (N, 8) out, in the order of ``SIGMA_KEYS``
+    manip, kappa : (N,) out
+    status : (N,) int8 out: OK, NAN_INPUT or SINGULAR
+    """
+    N, n, _ = K.shape
+    W = np.empty((n, n))
+    Ji = np.empty((n, n))
+    S = np.empty((n, n))
+    G = np.empty((n, n))
+    d = np.empty(n)
+    e = np.empty(n)
+    v = np.empty(n)
+    for t in range(N):
+        Kt = K[t]
+        # Gram matrix K^T K first: its diagonal gives the column norms of the
+        # rank test, it carries any NaN of K, and kappa needs it scaled
+        for i in range(n):
+            for j in range(i, n):
+                acc = 0.0
+                for r in range(n):
+                    acc += Kt[r, i] * Kt[r, j]
+                S[i, j] = acc
+        trace = 0.0
+        for j in range(n):
+            trace += S[j, j]
+        if np.isnan(trace):  # K is finite or NaN (checked before the call)
+            status[t] = NAN_INPUT
+            sig[t, :] = np.nan
+            manip[t] = np.nan
+            kappa[t] = np.nan
+            continue
+        if do_kappa:
+            for i in range(n):
+                for j in range(i, n):
+                    G[i, j] = S[i, j] * colscale[i] * colscale[j]
+                    G[j, i] = G[i, j]
+        for j in range(n):
+            v[j] = np.sqrt(S[j, j])  # column norms
+        if n == 4:
+            det = _invert4(Kt, Ji)
+            rc = _rcond(Kt, Ji, v) if det != 0.0 else 0.0
+            if rc < ADJUGATE_RCOND:  # the minors lose digits: redo by elimination
+                det = _invert(Kt, W, Ji)
+                rc = _rcond(Kt, Ji, v) if det != 0.0 else 0.0
+        else:
+            det = _invert(Kt, W, Ji)
+            rc = _rcond(Kt, Ji, v) if det != 0.0 else 0.0
+        if not (rc >= RCOND_MIN):
+            status[t] = SINGULAR
+            sig[t, :] = np.inf
+            manip[t] = np.inf
+            kappa[t] = np.inf
+            continue
+        status[t] = OK
+        manip[t] = 1.0 / abs(det)
+        if do_sigma:
+            if trans.shape[0] > 0:
+                _set_sigmas(Ji, trans, S, v, sig[t], 0)
+            else:
+                sig[t, :4] = np.nan
+            if rot.shape[0] > 0:
+                _set_sigmas(Ji, rot, S, v, sig[t], 4)
+            else:
+                sig[t, 4:] = np.nan
+        if do_kappa:
+            # kappa = sqrt(lambda_max / lambda_min) of the homogenised Gram matrix
+            lmax, lmin = _gram_extremes(G, n, d, e, v)
+            if lmax > 1e4 * lmin:
+                # lambda_min from K^T K is only accurate to eps * lambda_max: past
+                # kappa = 100 take it as 1 / lambda_max of (K^T K)^-1 = J J^T instead
+                for i in range(n):
+                    for j in range(i, n):
+                        acc = 0.0
+                        for r in range(n):
+                            acc += Ji[i, r] * Ji[j, r]
+                        G[i, j] = acc / (colscale[i] * colscale[j])
+                        G[j, i] = G[i, j]
+                lmin = 1.0 / _gram_extremes(G, n, d, e, v)[0]
+            kappa[t] = np.sqrt(lmax / lmin) if lmin > 0.0 else np.inf
+
+
+def run_square(K, rot, trans, colscale, do_sigma=True, do_kappa=True):
+    """Call :func:`square_kernel` on ``K`` of shape ``(..., n, n)``; returns flat-batch outputs.
+
+    Returns
+    -------
+    sig : (..., 8), manip : (...), kappa : (...), status : (...) int8
+    """
+    batch = K.shape[:-2]
+    n = K.shape[-1]
+    Kf = np.ascontiguousarray(K.reshape((-1, n, n)), dtype=np.float64)
+    N = Kf.shape[0]
+    sig = np.empty((N, 8))
+    manip = np.empty(N)
+    kappa = np.full(N, np.nan)
+    status = np.empty(N, dtype=np.int8)
+    square_kernel(
+        Kf,
+        np.ascontiguousarray(rot, dtype=np.int64),
+        np.ascontiguousarray(trans, dtype=np.int64),
+        np.ascontiguousarray(colscale, dtype=np.float64),
+        do_sigma,
+        do_kappa,
+        sig,
+        manip,
+        kappa,
+        status,
+    )
+    return (
+        sig.reshape(batch + (8,)),
+        manip.reshape(batch),
+        kappa.reshape(batch),
+        status.reshape(batch),
+    )

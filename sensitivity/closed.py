@@ -1,0 +1,110 @@
+"""Closed forms of the kinematic sensitivities (MODEL.md, right-hand column).
+
+For ``H = (K^T K)^-1`` (``= J J^T`` when ``K`` is square, ``J = K^-1``):
+
+* (2, inf): ``sqrt(max_j H_jj)`` over the coordinates of the kind,
+* (2, 2): ``sqrt(lambda_max(H_kk))``, the block of H of the kind,
+* (inf, inf) and (inf, 2): the maximum over the polytope's vertices; for
+  square K these are ``J s``, giving ``max_j ||row_j(J)||_1`` and
+  ``max_s ||J_k s||_2``; for ``m > n`` the vertices are enumerated.
+
+Two implementations: :func:`closed_numpy` (batched ``np.linalg``, any m >= n)
+and the compiled kernel of :mod:`sensitivity._kernels` (square K), used by
+default when it applies.  Both work on the block-scaled K.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import _kernels
+from ._validate import RCOND_MIN, SIGMA_KEYS, ZERO_COLUMN, block_scaling
+from .vertices import vertex_sigmas
+
+
+def nan_and_rank(K: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Split a stack of K into missing, singular and usable poses.
+
+    Returns
+    -------
+    nan : bool (...), any NaN entry
+    singular : bool (...), finite but not of full column rank (see ``RCOND_MIN``)
+    Kc : (..., m, n), K with the NaN and singular poses replaced by the identity
+        block, so batched linear algebra never fails on them
+    """
+    m, n = K.shape[-2:]
+    nan = np.isnan(K).any(axis=(-2, -1))
+    eye = np.eye(m, n)
+    Kc = np.where(nan[..., None, None], eye, K)
+    norms = np.linalg.norm(Kc, axis=-2)
+    zero = ~(norms > ZERO_COLUMN * norms.max(axis=-1, keepdims=True)).all(axis=-1)
+    Ke = Kc / np.where(norms > 0, norms, 1.0)[..., None, :]
+    with np.errstate(all="ignore"):
+        if m == n:
+            det = np.linalg.det(Ke)
+            inv = np.linalg.inv(np.where((det == 0)[..., None, None], eye, Ke))
+            cond = np.abs(Ke).sum(-2).max(-1) * np.abs(inv).sum(-2).max(-1)
+            rcond = np.where(det == 0, 0.0, 1.0 / cond)
+        else:
+            s = np.linalg.svd(Ke, compute_uv=False)
+            rcond = s[..., -1] / s[..., 0]
+    singular = ~nan & (zero | ~(rcond >= RCOND_MIN))
+    Kc = np.where(singular[..., None, None], eye, Kc)
+    return nan, singular, Kc
+
+
+def closed_numpy(K: np.ndarray, rot: np.ndarray, trans: np.ndarray):
+    """The eight closed-form sensitivities with batched numpy linear algebra.
+
+    Parameters
+    ----------
+    K : ndarray, shape (..., m, n), m >= n
+    rot, trans : index arrays (validated)
+
+    Returns
+    -------
+    values : dict name -> ndarray (...)
+    nan, singular : bool arrays (...)
+    """
+    m, n = K.shape[-2:]
+    nan, singular, Kc = nan_and_rank(K)
+    d = block_scaling(Kc, [trans, rot])
+    Ks = Kc * d[..., None, :]
+    if m == n:
+        Js = np.linalg.inv(Ks)
+        H = Js @ np.swapaxes(Js, -1, -2)
+    else:
+        _, s, vt = np.linalg.svd(Ks, full_matrices=False)
+        G = np.swapaxes(vt, -1, -2) / s[..., None, :]
+        H = G @ np.swapaxes(G, -1, -2)
+    values = {}
+    for kind, idx in (("p", trans), ("r", rot)):
+        if len(idx) == 0:
+            continue
+        dk = d[..., idx[0]]
+        Hkk = H[..., idx[:, None], idx[None, :]]
+        inf2, infinf = vertex_sigmas(Ks, idx)
+        values[f"sigma_{kind}_2_2"] = dk * np.sqrt(np.linalg.eigvalsh(Hkk)[..., -1])
+        values[f"sigma_{kind}_2_inf"] = dk * np.sqrt(np.diagonal(Hkk, axis1=-2, axis2=-1).max(-1))
+        values[f"sigma_{kind}_inf_2"] = dk * inf2
+        values[f"sigma_{kind}_inf_inf"] = dk * infinf
+    for key in values:
+        values[key] = np.where(nan, np.nan, np.where(singular, np.inf, values[key]))
+    return values, nan, singular
+
+
+def closed_kernel(K: np.ndarray, rot: np.ndarray, trans: np.ndarray):
+    """The same as :func:`closed_numpy` for square K, through the compiled kernel."""
+    n = K.shape[-1]
+    sig, _, _, codes = _kernels.run_square(K, rot, trans, np.ones(n), True, False)
+    values = {}
+    for col, key in enumerate(SIGMA_KEYS):
+        kind = key.split("_")[1]
+        if len(rot if kind == "r" else trans):
+            values[key] = sig[..., col]
+    return values, codes == _kernels.NAN_INPUT, codes == _kernels.SINGULAR
+
+
+def use_kernel(K: np.ndarray) -> bool:
+    """Whether the compiled kernel applies to this K (square, numba present)."""
+    return _kernels.HAVE_NUMBA and K.shape[-1] == K.shape[-2]

@@ -1,0 +1,367 @@
+"""Exact convex formulations of the sensitivities, solved with Clarabel.
+
+MODEL.md's table, on the block-scaled ``Ks = K diag(d)`` (``x = d y``):
+
+* (inf, inf): an LP per coordinate j, ``max y_j  s.t.  -1 <= Ks y <= 1``;
+* (2, inf): an SOCP per coordinate j, ``max y_j  s.t.  ||Ks y||_2 <= 1``;
+* (2, 2): an SDP per kind, ``min t  s.t.  [[Ks^T Ks, E], [E^T, t I]] >= 0``,
+  whose optimum is sigma^2.  By the Schur complement lemma (``Ks^T Ks`` is
+  positive definite) this LMI holds iff ``t Ks^T Ks - E E^T >= 0``, which is
+  what we hand to Clarabel: an n x n cone instead of (n + n_k) x (n + n_k),
+  about half the interior-point iterations and none of the stalls we saw
+  with the larger form.  For a single coordinate (the 3T1R rotation) f = 2
+  and f = inf coincide, so (2, 2) is the SOCP's value and (inf, 2) the LP's;
+* (inf, 2) is not convex: exact by vertex enumeration (:mod:`.vertices`); the
+  LPs of the support function in many directions
+  (:func:`support_lower_bound`) give a lower bound that approaches it.
+
+Speed: no modelling layer to compile.  The LPs and SOCPs of many poses are
+stacked into one sparse block-diagonal conic program (the optimum of
+independent problems summed is each one's optimum) and handed to Clarabel
+directly.  The SDPs are solved one pose at a time: stacked, a shared
+interior-point step makes every block wait for the slowest and the stack's
+stopping rule no longer bounds each block's gap (measured: 3x the
+iterations, and per-block errors of 1e-6 under a "Solved" status).
+Honesty: after the solve each block is checked on its own (its primal
+feasibility and its duality gap, from Clarabel's primal ``x`` and dual ``z``);
+a pose whose blocks do not all pass, or whose solve did not end ``Solved``, is
+flagged and its values are NaN.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+
+from ._validate import block_scaling
+from .closed import nan_and_rank
+from .result import status_from_masks
+from .vertices import vertex_sigmas
+
+#: Poses per stacked Clarabel problem: large enough to amortise the solver's
+#: set-up, small enough that one hard pose does not slow many others.
+CHUNK = 64
+
+#: A block passes its certificate when its duality gap and its primal
+#: infeasibility are below this, relative to max(1, |value|).
+CERT_TOL = 1e-8
+
+SQRT2 = np.sqrt(2.0)
+
+
+def _settings():
+    import clarabel
+
+    s = clarabel.DefaultSettings()
+    s.verbose = False
+    # well below CERT_TOL, which each block is then checked against
+    s.tol_gap_abs = 1e-10
+    s.tol_gap_rel = 1e-10
+    s.tol_feas = 1e-10
+    s.max_iter = 100
+    s.chordal_decomposition_enable = False  # the PSD blocks are small and dense
+    return s
+
+
+class _Stack:
+    """Accumulates the blocks of one stacked conic program ``A x + s = b, s in K``."""
+
+    def __init__(self):
+        self.rows, self.cols, self.vals = [], [], []
+        self.b, self.q, self.cones = [], [], []
+        self.nvar = 0
+        self.nrow = 0
+
+    def _new_vars(self, shape) -> np.ndarray:
+        count = int(np.prod(shape))
+        idx = self.nvar + np.arange(count).reshape(shape)
+        self.nvar += count
+        return idx
+
+    def _new_rows(self, shape) -> np.ndarray:
+        count = int(np.prod(shape))
+        idx = self.nrow + np.arange(count).reshape(shape)
+        self.nrow += count
+        return idx
+
+    def _entries(self, r, c, v):
+        r, c, v = np.broadcast_arrays(r, c, v)
+        keep = v != 0
+        self.rows.append(r[keep])
+        self.cols.append(c[keep])
+        self.vals.append(v[keep])
+
+    def polytope_lps(self, Ks, C):
+        """``max C_p . y  s.t.  -1 <= Ks y <= 1`` for each pose and each row p of C.
+
+        Ks (N, m, n), C (N, P, n).  Returns the variables (N, P, n) and rows (N, P, 2m).
+        """
+        import clarabel
+
+        N, m, n = Ks.shape
+        P = C.shape[1]
+        x = self._new_vars((N, P, n))
+        rows = self._new_rows((N, P, 2 * m))
+        blk = np.concatenate([Ks, -Ks], axis=1)[:, None, :, :]  # (N, 1, 2m, n)
+        self._entries(rows[..., :, None], x[..., None, :], np.broadcast_to(blk, (N, P, 2 * m, n)))
+        self.b.append(np.ones(rows.size))
+        self.q.append(-C.reshape(-1))
+        self.cones.append(clarabel.NonnegativeConeT(rows.size))
+        return x, rows
+
+    def ball_socps(self, Ks, C):
+        """``max C_p . y  s.t.  ||Ks y||_2 <= 1``.  Returns variables (N, P, n), rows (N, P, m+1)."""
+        import clarabel
+
+        N, m, n = Ks.shape
+        P = C.shape[1]
+        x = self._new_vars((N, P, n))
+        rows = self._new_rows((N, P, m + 1))
+        self._entries(rows[..., 1:, None], x[..., None, :], np.broadcast_to(-Ks[:, None], (N, P, m, n)))
+        b = np.zeros((N, P, m + 1))
+        b[..., 0] = 1.0
+        self.b.append(b.reshape(-1))
+        self.q.append(-C.reshape(-1))
+        self.cones.extend(clarabel.SecondOrderConeT(m + 1) for _ in range(N * P))
+        return x, rows
+
+    def gram_sdps(self, A, B):
+        """``min t  s.t.  t A - B >= 0`` for symmetric A (positive definite), B; shapes (N, n, n).
+
+        Returns the variables t (N,), rows (N, n(n+1)/2) and the constant svec b (N, ...).
+        """
+        import clarabel
+
+        N, n, _ = A.shape
+        t = self._new_vars((N,))
+        iu, ju = _svec_order(n)
+        weight = np.where(iu == ju, 1.0, SQRT2)
+        rows = self._new_rows((N, len(iu)))
+        b = -B[:, iu, ju] * weight  # s = b - (-A) t = t A - B
+        self._entries(rows, t[:, None], -A[:, iu, ju] * weight)
+        self.b.append(b.reshape(-1))
+        self.q.append(np.ones(N))
+        self.cones.extend(clarabel.PSDTriangleConeT(n) for _ in range(N))
+        return t, rows, b
+
+    def solve(self):
+        import clarabel
+
+        A = sp.csc_matrix(
+            (np.concatenate(self.vals), (np.concatenate(self.rows), np.concatenate(self.cols))),
+            shape=(self.nrow, self.nvar),
+        )
+        P = sp.csc_matrix((self.nvar, self.nvar))
+        solver = clarabel.DefaultSolver(
+            P, np.concatenate(self.q), A, np.concatenate(self.b), self.cones, _settings()
+        )
+        sol = solver.solve()
+        return str(sol.status), np.asarray(sol.x), np.asarray(sol.z)
+
+
+def _svec_order(q: int):
+    """Row/column of each entry of Clarabel's svec: the upper triangle, column by column."""
+    iu, ju = [], []
+    for j in range(q):
+        for i in range(j + 1):
+            iu.append(i)
+            ju.append(j)
+    return np.array(iu), np.array(ju)
+
+
+def _rel(err, value):
+    return np.abs(err) / np.maximum(1.0, np.abs(value))
+
+
+def _stack_lp_socp(Ks):
+    """Solve every coordinate's LP and SOCP for a chunk of poses in one stacked problem.
+
+    Returns
+    -------
+    lp, socp : (N, n) optimal ``y_j`` of each coordinate's LP / SOCP
+    Y : (N, n, n) the SOCP maximisers as columns (the SDP's basis)
+    passed : bool (N,), every block of the pose passed its certificate
+    status : str, Clarabel's status for the whole stack
+    """
+    N, m, n = Ks.shape
+    eye = np.broadcast_to(np.eye(n), (N, n, n))
+    st = _Stack()
+    x_lp, r_lp = st.polytope_lps(Ks, eye)
+    x_so, r_so = st.ball_socps(Ks, eye)
+    status, x, z = st.solve()
+    diag = np.arange(n)
+    passed = np.ones(N, dtype=bool)
+
+    y = x[x_lp]  # (N, n, n): the solution of LP j is y[:, j, :]
+    lp = y[:, diag, diag]
+    infeas = np.abs(np.einsum("kri,kji->kjr", Ks, y)).max(-1) - 1.0
+    gap = z[r_lp].sum(-1) - lp  # dual objective minus primal, per block
+    passed &= ((_rel(infeas, lp) <= CERT_TOL) & (_rel(gap, lp) <= CERT_TOL)).all(-1)
+
+    y = x[x_so]
+    so = y[:, diag, diag]
+    infeas = np.linalg.norm(np.einsum("kri,kji->kjr", Ks, y), axis=-1) - 1.0
+    gap = z[r_so][..., 0] - so
+    passed &= ((_rel(infeas, so) <= CERT_TOL) & (_rel(gap, so) <= CERT_TOL)).all(-1)
+    return lp, so, np.swapaxes(y, -1, -2), passed, status
+
+
+def _sdp_one(Ks1, idx, Y):
+    """Solve the (2, 2) SDP of one pose; returns (t, passed, status).
+
+    The LMI ``t Ks^T Ks - E E^T >= 0`` is posed in the basis of the (2, inf)
+    SOCP maximisers (``x = Y w``, Y nonsingular): a congruence, so the same t
+    is optimal, but near singular poses Clarabel then converges where in the
+    plain coordinates it stalls (measured: "InsufficientProgress" and 1e-2
+    errors at kappa ~ 1e4, "Solved" to 1e-9 in the SOCP basis).
+
+    Parameters
+    ----------
+    Ks1 : (m, n) block-scaled K of the pose
+    idx : coordinates of the kind
+    Y : (n, n) SOCP maximisers as columns
+    """
+    n = Ks1.shape[1]
+    E = np.zeros((n, len(idx)))
+    E[idx, np.arange(len(idx))] = 1.0
+    KY = Ks1 @ Y
+    A = KY.T @ KY
+    EY = E.T @ Y
+    B = EY.T @ EY
+    st = _Stack()
+    tv, rows, b = st.gram_sdps(A[None], B[None])
+    status, x, z = st.solve()
+    t = x[tv][0]
+    Z = _smat(z[rows[0]], n)
+    scale = max(1.0, abs(t)) * np.abs(A).max()
+    # primal feasibility: t A - B >= 0; dual feasibility: Z >= 0 and <A, Z> = 1;
+    # then <B, Z> <= optimum <= t, and the gap bounds the error
+    primal = np.linalg.eigvalsh(t * A - B)[0] >= -CERT_TOL * scale
+    dual = (np.linalg.eigvalsh(Z)[0] >= -CERT_TOL * np.abs(Z).max()) and abs(np.sum(A * Z) - 1) <= CERT_TOL
+    gap = t - np.sum(B * Z)
+    passed = primal and dual and _rel(gap, t) <= CERT_TOL
+    return t, bool(passed), status
+
+
+def _smat(v, n):
+    """Inverse of Clarabel's svec: the symmetric n x n matrix."""
+    iu, ju = _svec_order(n)
+    M = np.zeros((n, n))
+    vals = v / np.where(iu == ju, 1.0, SQRT2)
+    M[iu, ju] = vals
+    M[ju, iu] = vals
+    return M
+
+
+def convex_values(K: np.ndarray, rot: np.ndarray, trans: np.ndarray, chunk: int = CHUNK):
+    """The eight sensitivities from the convex programs (and vertex enumeration).
+
+    Parameters
+    ----------
+    K : ndarray, shape (..., m, n)
+    rot, trans : validated index arrays
+    chunk : poses per stacked Clarabel problem
+
+    Returns
+    -------
+    values : dict name -> ndarray (...)
+    status : ndarray of str (...)
+    """
+    batch = K.shape[:-2]
+    m, n = K.shape[-2:]
+    Kf = K.reshape((-1, m, n))
+    nan, singular, Kc = nan_and_rank(Kf)
+    groups = [(kind, g) for kind, g in (("p", trans), ("r", rot)) if len(g)]
+    d = block_scaling(Kc, [g for _, g in groups])
+    Ks = Kc * d[:, None, :]
+    N = Kf.shape[0]
+    values = {}
+    for kind, _ in groups:
+        for c in ("2", "inf"):
+            for f in ("2", "inf"):
+                values[f"sigma_{kind}_{c}_{f}"] = np.full(N, np.nan)
+    status = status_from_masks(nan, singular).astype(object)  # solver flags are longer
+    good = np.flatnonzero(~nan & ~singular)
+
+    def flag(sel, passed, st):
+        bad = sel[~np.asarray(passed)]
+        if len(bad):
+            status[bad] = "certificate" if st == "Solved" else f"solver:{st}"
+
+    lp = np.full((N, n), np.nan)
+    so = np.full((N, n), np.nan)
+    Y = np.full((N, n, n), np.nan)
+    for start in range(0, len(good), chunk):
+        sel = good[start : start + chunk]
+        out = _stack_lp_socp(Ks[sel])
+        outs = [(sel, out)]
+        if len(sel) > 1 and not (out[4] == "Solved" and out[3].all()):
+            # the stack's stopping rule bounds the sum of the blocks' gaps, not each
+            # one's: keep the certified poses, solve the others (all, if the stack
+            # failed) one at a time
+            keep = out[3] if out[4] == "Solved" else np.zeros(len(sel), dtype=bool)
+            outs = [(sel[keep], tuple(v[keep] for v in out[:4]) + (out[4],))]
+            outs += [(sel[[i]], _stack_lp_socp(Ks[sel[[i]]])) for i in np.flatnonzero(~keep)]
+        for s_, (l_, o_, y_, p_, st_) in outs:
+            lp[s_], so[s_], Y[s_] = l_, o_, y_
+            flag(s_, p_, st_)
+    for kind, g in groups:
+        dk = d[good, g[0]]
+        values[f"sigma_{kind}_inf_inf"][good] = dk * lp[good][:, g].max(-1)
+        values[f"sigma_{kind}_2_inf"][good] = dk * so[good][:, g].max(-1)
+        if len(g) == 1:  # one coordinate: f = 2 and f = inf coincide
+            values[f"sigma_{kind}_2_2"][good] = dk * so[good][:, g[0]]
+            values[f"sigma_{kind}_inf_2"][good] = dk * lp[good][:, g[0]]
+            continue
+        for k in good[status[good] == "ok"]:
+            t, passed, st = _sdp_one(Ks[k], g, Y[k])
+            values[f"sigma_{kind}_2_2"][k] = d[k, g[0]] * np.sqrt(t)
+            flag(np.array([k]), [passed], st)
+        inf2, _ = vertex_sigmas(Ks[good], g)
+        values[f"sigma_{kind}_inf_2"][good] = dk * inf2
+    for key in values:
+        values[key][singular] = np.inf
+        values[key][~np.isin(status, ["ok", "singular"])] = np.nan
+        values[key] = values[key].reshape(batch)
+    return values, status.reshape(batch)
+
+
+def support_lower_bound(K, idx, directions: np.ndarray) -> np.ndarray:
+    """Lower bound on sigma_{., inf, 2} from the support function of the polytope.
+
+    ``max_u max { u . x_idx : ||K x||_inf <= 1 }`` over the given unit
+    directions u: each inner problem is an LP; the bound approaches the exact
+    (vertex) value as the directions fill the sphere.
+
+    Parameters
+    ----------
+    K : ndarray, shape (..., m, n), full column rank, finite
+    idx : index list of the coordinates measured (translation or rotation)
+    directions : ndarray, shape (P, len(idx)), unit vectors
+
+    Returns
+    -------
+    ndarray, shape (...), in the units of K's columns ``idx``
+    """
+    K = np.asarray(K, dtype=np.float64)
+    idx = np.asarray(idx, dtype=np.intp)
+    batch = K.shape[:-2]
+    m, n = K.shape[-2:]
+    Kf = K.reshape((-1, m, n))
+    d = block_scaling(Kf, [idx])
+    Ks = Kf * d[:, None, :]
+    U = np.asarray(directions, dtype=np.float64)
+    C = np.zeros((Kf.shape[0], len(U), n))
+    C[:, :, idx] = U[None]
+    out = np.empty(Kf.shape[0])
+    for start in range(0, Kf.shape[0], CHUNK):
+        sel = slice(start, start + CHUNK)
+        st = _Stack()
+        xv, _ = st.polytope_lps(Ks[sel], C[sel])
+        status, x, _ = st.solve()
+        if status != "Solved":
+            out[sel] = np.nan
+            continue
+        y = x[xv]  # (N, P, n)
+        out[sel] = np.einsum("kpi,kpi->kp", C[sel], y).max(-1) * d[sel, idx[0]]
+    return out.reshape(batch)

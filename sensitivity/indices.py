@@ -1,0 +1,85 @@
+"""Manipulability and dexterity (Yoshikawa; Gosselin and Angeles)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import _kernels
+from ._validate import as_jacobians, index_sets
+from .closed import nan_and_rank, use_kernel
+
+
+def _colscale(n: int, rotation, length) -> np.ndarray:
+    rot, _ = index_sets(n, rotation, [j for j in range(n) if j not in set(rotation)])
+    if not (np.isfinite(length) and length > 0):
+        raise ValueError(f"`length` must be a positive number of mm; got {length!r}")
+    scale = np.ones(n)
+    scale[rot] = 1.0 / length
+    return scale
+
+
+def manipulability_numpy(K: np.ndarray) -> np.ndarray:
+    """``sqrt(det((K^T K)^-1))`` from the singular values of K (batched numpy)."""
+    nan, singular, Kc = nan_and_rank(K)
+    s = np.linalg.svd(Kc, compute_uv=False)
+    return np.where(nan, np.nan, np.where(singular, np.inf, 1.0 / np.prod(s, axis=-1)))
+
+
+def kappa_numpy(K: np.ndarray, colscale: np.ndarray) -> np.ndarray:
+    """2-norm condition number of ``K diag(colscale)`` (batched numpy SVD)."""
+    nan, singular, Kc = nan_and_rank(K)
+    s = np.linalg.svd(Kc * colscale, compute_uv=False)
+    return np.where(nan, np.nan, np.where(singular, np.inf, s[..., 0] / s[..., -1]))
+
+
+def manipulability(K) -> np.ndarray:
+    """Yoshikawa's manipulability of ``J``: ``1/|det K|`` (square) or ``sqrt(det((K^T K)^-1))``.
+
+    Parameters
+    ----------
+    K : array_like, shape (..., m, n)
+
+    Returns
+    -------
+    ndarray, shape (...)
+        In the product of J's units (mm^3/rad^3 for the 3T1R robot); NaN where
+        K has NaN, inf where K is singular.
+    """
+    K = as_jacobians(K)
+    if use_kernel(K):
+        n = K.shape[-1]
+        return _kernels.run_square(K, [], list(range(n)), np.ones(n), False, False)[1]
+    return manipulability_numpy(K)
+
+
+def condition_number(K, rotation, length: float) -> np.ndarray:
+    """kappa of the homogenised ``K_L``: rotation columns divided by ``length``.
+
+    Rotation is then measured as the arc length ``L alpha`` [mm], so both
+    kinds of column are in rad/mm and kappa is unit-free.  ``length=1``
+    gives the unscaled (unit-mixing) kappa.
+
+    Parameters
+    ----------
+    K : array_like, shape (..., m, n)
+    rotation : list of the rotational column indices
+    length : float, the characteristic length L [mm]
+
+    Returns
+    -------
+    ndarray, shape (...), >= 1; inf where K is singular, NaN where it has NaN
+    """
+    K = as_jacobians(K)
+    n = K.shape[-1]
+    scale = _colscale(n, rotation, length)
+    if use_kernel(K):
+        return _kernels.run_square(K, [], list(range(n)), scale, False, True)[2]
+    return kappa_numpy(K, scale)
+
+
+def dexterity(K, rotation, length: float) -> np.ndarray:
+    """Local conditioning index ``1/kappa`` of the homogenised K, in [0, 1].
+
+    See :func:`condition_number`; 0 at a singularity, NaN where K has NaN.
+    """
+    return 1.0 / condition_number(K, rotation, length)

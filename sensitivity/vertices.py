@@ -1,0 +1,91 @@
+"""Exact c = inf sensitivities by enumerating the vertices of the feasible polytope.
+
+``{x : ||K x||_inf <= 1}`` is a centrally symmetric polytope; a convex
+function (any norm of a sub-vector of x) attains its maximum over it at a
+vertex.  For square ``K`` the vertices are ``J s`` for the sign vectors
+``s in {-1, 1}^n``.  For ``m > n`` a vertex is where ``n`` linearly
+independent constraints ``k_i . x = +-1`` are active and all others hold; we
+try every choice of ``n`` rows and signs and keep the feasible points.  This
+gives (inf, 2), which is not a convex program, and (inf, inf) exactly.
+"""
+
+from __future__ import annotations
+
+from itertools import combinations
+
+import numpy as np
+
+from .errors import SensitivityError
+
+#: Largest number of candidate vertices per pose we are willing to enumerate.
+MAX_CANDIDATES = 200_000
+
+#: Relative slack when testing a candidate vertex against the other constraints.
+FEASIBILITY_TOL = 1e-9
+
+
+def _signs(n: int) -> np.ndarray:
+    """The ``2**(n-1)`` sign vectors with first entry +1, shape (2**(n-1), n)."""
+    codes = np.arange(1 << (n - 1))[:, None]
+    bits = (codes >> np.arange(n - 1)[None, :]) & 1
+    return np.concatenate([np.ones((len(codes), 1)), 1.0 - 2.0 * bits], axis=1)
+
+
+def polytope_vertices(K: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Vertices of ``{x : ||K x||_inf <= 1}``, one of each +-pair.
+
+    Parameters
+    ----------
+    K : ndarray, shape (..., m, n), full column rank
+
+    Returns
+    -------
+    X : ndarray, shape (..., V, n)
+        Candidate points; every vertex is among them (up to sign).
+    valid : ndarray of bool, shape (..., V)
+        Which candidates are feasible vertices.
+    """
+    m, n = K.shape[-2:]
+    signs = _signs(n)
+    if m == n:
+        with np.errstate(all="ignore"):
+            J = np.linalg.inv(K)
+        X = np.einsum("...ij,vj->...vi", J, signs)
+        return X, np.isfinite(X).all(axis=-1)
+    subsets = list(combinations(range(m), n))
+    if len(subsets) * len(signs) > MAX_CANDIDATES:
+        raise SensitivityError(
+            f"vertex enumeration for m={m}, n={n} needs {len(subsets) * len(signs)} "
+            f"candidates per pose, more than {MAX_CANDIDATES}"
+        )
+    rows = np.array(subsets)  # (C, n)
+    KS = K[..., rows, :]  # (..., C, n, n)
+    det = np.linalg.det(KS)
+    scale = np.prod(np.linalg.norm(KS, axis=-1), axis=-1)
+    regular = np.abs(det) > 1e-12 * scale
+    safe = np.where(regular[..., None, None], KS, np.eye(n))
+    Jinv = np.linalg.inv(safe)  # (..., C, n, n)
+    X = np.einsum("...cij,vj->...cvi", Jinv, signs)  # (..., C, V, n)
+    KX = np.einsum("...ij,...cvj->...cvi", K, X)
+    feasible = (np.abs(KX) <= 1.0 + FEASIBILITY_TOL).all(axis=-1) & regular[..., None]
+    shape = K.shape[:-2] + (len(subsets) * len(signs),)
+    return X.reshape(shape + (n,)), feasible.reshape(shape)
+
+
+def vertex_sigmas(Ks: np.ndarray, idx: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Exact (inf, 2) and (inf, inf) sensitivities of the coordinates ``idx``.
+
+    Parameters
+    ----------
+    Ks : ndarray, shape (..., m, n), already block scaled
+    idx : index array of the coordinates measured
+
+    Returns
+    -------
+    sigma_inf_2, sigma_inf_inf : ndarray, shape (...), in the units of ``Ks``'s columns
+    """
+    X, valid = polytope_vertices(Ks)
+    sub = X[..., idx]
+    two = np.where(valid, np.sqrt(np.einsum("...vi,...vi->...v", sub, sub)), -np.inf).max(-1)
+    inf = np.where(valid, np.abs(sub).max(axis=-1), -np.inf).max(-1)
+    return two, inf

@@ -1,0 +1,37 @@
+"""Test data: poses over the paper robot's workspace and well-conditioned random K."""
+
+import numpy as np
+
+
+def random_poses(rng, n, robot=None, reachable_only=True):
+    """Poses spread over the paper robot's workspace (x, y, z [mm], alpha [rad]).
+
+    With ``reachable_only`` the unreachable ones are dropped (needs ``robot``).
+    """
+    P = np.column_stack(
+        [
+            rng.uniform(-450, 450, 3 * n),
+            rng.uniform(-450, 450, 3 * n),
+            rng.uniform(450, 1050, 3 * n),
+            rng.uniform(-np.pi / 2, np.pi / 2, 3 * n),
+        ]
+    )
+    if reachable_only:
+        ok = ~np.isnan(robot.ik(P)).any(axis=-1)
+        P = P[ok]
+    return P[:n]
+
+
+def random_K(rng, shape, m, n, cond=20.0):
+    """K = U diag(s) V^T with singular values log-spread over [1/cond, 1], shape (*shape, m, n).
+
+    Columns are then scaled like a robot's (translation ~1e-3 rad/mm,
+    rotation ~0.1 rad/rad) so that unit mixing is exercised.
+    """
+    size = int(np.prod(shape))
+    U = np.linalg.qr(rng.normal(size=(size, m, m)))[0][..., :n]
+    V = np.linalg.qr(rng.normal(size=(size, n, n)))[0]
+    s = np.exp(rng.uniform(np.log(1.0 / cond), 0.0, size=(size, n)))
+    K = (U * s[:, None, :]) @ V
+    col = np.where(np.arange(n) == n - 1, 0.1, 1e-3)
+    return (K * col).reshape(tuple(shape) + (m, n))

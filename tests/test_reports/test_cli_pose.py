@@ -1,0 +1,114 @@
+"""``deltasens pose``: text, JSON, flags, and one-line errors with exit status 2."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from reports.cli import main
+from sensitivity import SIGMA_KEYS, kinematic_sensitivity
+from workspace import Robot
+
+JSON_KEYS = {"theta_deg", "K", "J", *SIGMA_KEYS, "manipulability", "kappa", "kappa_unscaled",
+             "dexterity", "reachable", "singular"}
+
+
+def run(capsys, *args):
+    code = main([str(a) for a in args])
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_pose_json_matches_library(capsys, robot):
+    code, out, err = run(capsys, "pose", 100, -50, 700, 20, "--json")
+    assert code == 0 and err == ""
+    res = json.loads(out)
+    assert JSON_KEYS <= set(res)
+    pose = [100, -50, 700, np.radians(20)]
+    K = robot.inverse_jacobian(pose)
+    s = kinematic_sensitivity(K, [3], [0, 1, 2])
+    for key in SIGMA_KEYS:
+        assert res[key] == pytest.approx(float(s[key]), rel=1e-12)
+    np.testing.assert_allclose(res["K"], K, rtol=1e-12)
+    np.testing.assert_allclose(np.array(res["J"]) @ K, np.eye(4), atol=1e-9)
+    np.testing.assert_allclose(res["theta_deg"], np.degrees(robot.ik(pose)))
+    assert res["reachable"] is True and res["singular"] is False
+    assert res["dexterity"] == pytest.approx(1 / res["kappa"])
+
+
+def test_pose_text_lists_everything(capsys, robot):
+    code, out, _ = run(capsys, "pose", 0, 0, 850, 0)
+    assert code == 0
+    for word in ("theta [deg]", "K = J_theta^-1 J_x", "J = K^-1", *SIGMA_KEYS, "mm/rad",
+                 "rad/rad", "manipulability", "kappa", "1/kappa", "unscaled", "L = 150 mm"):
+        assert word in out, word
+    assert f"{np.degrees(robot.ik([0, 0, 850, 0]))[0]:.6f}" in out
+
+
+def test_convex_method_agrees(capsys):
+    _, a, _ = run(capsys, "pose", 50, 80, 900, -10, "--json")
+    _, b, _ = run(capsys, "pose", 50, 80, 900, -10, "--json", "--method", "convex")
+    a, b = json.loads(a), json.loads(b)
+    for key in SIGMA_KEYS:
+        assert b[key] == pytest.approx(a[key], rel=1e-7)
+
+
+def test_unreachable_is_an_answer(capsys):
+    code, out, _ = run(capsys, "pose", 0, 0, 3000, 0, "--json")
+    res = json.loads(out)
+    assert code == 0 and res["reachable"] is False
+    assert all(res[k] is None for k in ("theta_deg", "K", "J", *SIGMA_KEYS, "kappa"))
+
+
+def test_singular_pose_is_an_answer(capsys, tmp_path):
+    text = Path(__file__).parents[2].joinpath("workspace", "robots", "paper.toml").read_text()
+    p = tmp_path / "no_offsets.toml"
+    p.write_text(text.replace("[15.0, -15.0, 15.0, -15.0]", "[0.0, 0.0, 0.0, 0.0]"))
+    code, out, _ = run(capsys, "pose", 0, 0, 850, 0, "--robot", p, "--json")
+    res = json.loads(out)
+    assert code == 0 and res["reachable"] and res["singular"] and res["parallel_singular"]
+    assert all(res[k] is None for k in SIGMA_KEYS)
+    code, out, _ = run(capsys, "pose", 0, 0, 850, 0, "--robot", p)
+    assert "parallel" in out
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["pose", "0", "0", "850", "abc"], "ALPHA_DEG must be a number"),
+        (["pose", "0", "0"], "required"),
+        (["pose", "0", "0", "nan", "0"], "Z must be finite"),
+        (["pose", "0", "0", "850", "0", "--robot", "/nonexistent.toml"], "cannot read"),
+        (["pose", "0", "0", "850", "0", "--method", "svd"], "invalid choice"),
+        (["frobnicate"], "invalid choice"),
+    ],
+)
+def test_bad_input_one_line_exit_2(capsys, args, message):
+    with pytest.raises(SystemExit) as ex:
+        code = main(args)
+        raise SystemExit(code)
+    out, err = capsys.readouterr()
+    assert ex.value.code == 2
+    assert message in err and err.count("\n") == 1 and "Traceback" not in err
+
+
+def test_bad_robot_file_exit_2(capsys, tmp_path):
+    p = tmp_path / "r.toml"
+    p.write_text('name = "x"\n[geometry]\nbase_radius_mm = -3\n')
+    code, _, err = run(capsys, "pose", 0, 0, 850, 0, "--robot", p)
+    assert code == 2 and "base_radius_mm" in err and err.count("\n") == 1
+
+
+def test_console_script_runs():
+    exe = Path(sys.executable).with_name("deltasens")
+    cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "reports.cli"]
+    out = subprocess.run(cmd + ["pose", "0", "0", "850", "0", "--json"], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    K = Robot.paper().inverse_jacobian([0, 0, 850, 0])
+    expected = float(kinematic_sensitivity(K, [3], [0, 1, 2])["sigma_p_inf_2"])
+    assert json.loads(out.stdout)["sigma_p_inf_2"] == pytest.approx(expected, rel=1e-12)
+    bad = subprocess.run(cmd + ["pose", "x"], capture_output=True, text=True)
+    assert bad.returncode == 2 and bad.stderr.count("\n") == 1

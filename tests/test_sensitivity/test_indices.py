@@ -1,0 +1,92 @@
+"""Manipulability, dexterity and the SVD approximations."""
+
+import numpy as np
+import pytest
+from helpers import random_K, random_poses
+
+from sensitivity import (
+    APPROXIMATES,
+    condition_number,
+    dexterity,
+    kinematic_sensitivity,
+    kinetostatic_indices,
+    manipulability,
+    svd_approximations,
+)
+from sensitivity.indices import kappa_numpy, manipulability_numpy
+
+
+def test_manipulability_square_and_redundant(rng):
+    K = random_K(rng, (50,), 4, 4)
+    np.testing.assert_allclose(manipulability(K), 1 / np.abs(np.linalg.det(K)), rtol=1e-10)
+    K6 = random_K(rng, (50,), 6, 4)
+    H = np.linalg.inv(np.swapaxes(K6, -1, -2) @ K6)
+    np.testing.assert_allclose(manipulability(K6), np.sqrt(np.linalg.det(H)), rtol=1e-9)
+    np.testing.assert_allclose(manipulability(K), manipulability_numpy(K), rtol=1e-10)
+
+
+def test_dexterity_against_svd(robot, rng):
+    P = random_poses(rng, 5000, robot)
+    K = robot.inverse_jacobian(P)
+    scale = np.array([1, 1, 1, 1 / robot.r])
+    s = np.linalg.svd(K * scale, compute_uv=False)
+    kappa = condition_number(K, [3], robot.r)
+    np.testing.assert_allclose(kappa, s[:, 0] / s[:, -1], rtol=1e-9)
+    np.testing.assert_allclose(kappa, kappa_numpy(K, scale), rtol=1e-9)
+    d = dexterity(K, [3], robot.r)
+    assert ((d > 0) & (d <= 1)).all()
+    np.testing.assert_allclose(d, 1 / kappa)
+
+
+def test_dexterity_hand_and_invariants(rng):
+    # K_L = diag(1, 2, 4, 8 / L): kappa = max / min of the diagonal
+    L = 4.0
+    K = np.diag([1.0, 2.0, 4.0, 8.0])
+    assert condition_number(K, [3], L) == pytest.approx(4.0)  # (1, 2, 4, 2)
+    assert condition_number(K, [3], 1.0) == pytest.approx(8.0)  # unscaled
+    # orthogonal changes of the actuator coordinates leave kappa alone
+    K = random_K(rng, (20,), 4, 4)
+    Q = np.linalg.qr(rng.normal(size=(4, 4)))[0]
+    np.testing.assert_allclose(
+        condition_number(Q @ K, [3], 150.0), condition_number(K, [3], 150.0), rtol=1e-9
+    )
+
+
+def test_kinetostatic_indices_equal_the_separate_functions(robot, rng):
+    P = random_poses(rng, 500, robot)
+    K = robot.inverse_jacobian(P)
+    out = kinetostatic_indices(K, [3], [0, 1, 2], robot.r)
+    s = kinematic_sensitivity(K, [3], [0, 1, 2])
+    for key in s:
+        np.testing.assert_array_equal(out[key], s[key])
+    np.testing.assert_allclose(out["manipulability"], manipulability(K))
+    np.testing.assert_allclose(out["kappa"], condition_number(K, [3], robot.r))
+    np.testing.assert_allclose(out["kappa_unscaled"], condition_number(K, [3], 1.0))
+    assert (out["status"] == "ok").all()
+
+
+def test_approximation_bounds_and_underestimates(robot, rng):
+    P = random_poses(rng, 3000, robot)
+    K = robot.inverse_jacobian(P)
+    s = kinematic_sensitivity(K, [3], [0, 1, 2])
+    a = svd_approximations(K, [3], [0, 1, 2])
+    assert set(a) == set(APPROXIMATES)
+    tiny = 1 + 1e-12
+    for name, (targets, is_bound) in APPROXIMATES.items():
+        if is_bound:
+            for t in targets:
+                assert (a[name] * tiny >= s[t]).all(), (name, t)
+    # the plain SVD shortcut under-estimates the box-bounded sensitivity everywhere:
+    # sigma_max(J_p) = sigma_p_2_2 <= sigma_p_inf_2, strictly here
+    assert (a["svd_Jp"] < s["sigma_p_inf_2"]).all()
+    np.testing.assert_allclose(a["svd_Jp"], s["sigma_p_2_2"], rtol=1e-10)
+    np.testing.assert_allclose(a["norm2_Jr"], s["sigma_r_2_2"], rtol=1e-10)
+
+
+def test_approximations_hand_case():
+    K = np.array([[1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 0.0, 2.0]])  # J_p rows (1,0,0), (-1,1,0)
+    a = svd_approximations(K, [2], [0, 1])
+    assert a["svd_Jp"] == pytest.approx((1 + np.sqrt(5)) / 2)
+    assert a["sqrt_m_svd_Jp"] == pytest.approx(np.sqrt(3) * (1 + np.sqrt(5)) / 2)
+    assert a["abs_Jp_sum"] == pytest.approx(np.sqrt(1 + 4))
+    assert a["norm2_Jr"] == pytest.approx(0.5)

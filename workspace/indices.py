@@ -1,0 +1,89 @@
+"""Every kinetostatic index of the robot at given poses: kinematics, then sensitivity."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from sensitivity import kinematic_sensitivity, kinetostatic_indices
+
+from . import _kernels
+from .kinematics import as_poses, inverse_jacobian_numpy, inverse_kinematics
+
+#: The 3T1R robot's platform coordinates: x, y, z translate, alpha rotates.
+ROTATION = (3,)
+TRANSLATION = (0, 1, 2)
+
+#: A pose is a parallel (type-2) singularity when the homogenised K_L (rotation
+#: column divided by L) has 1/kappa below this.  The robot's rotation column is
+#: computed with an absolute error of about eps b r, so 1/kappa = 1e-8 still
+#: leaves sensitivities with about eight correct digits; below it they would be
+#: noise, and are reported as inf.  (The sensitivity engine's own unit-free rank
+#: test, RCOND_MIN, also applies.)
+PARALLEL_TOL = 1e-8
+
+
+def robot_indices(robot, poses, method: str = "closed", unscaled: bool = True) -> dict:
+    """theta, K, the eight sensitivities, manipulability and dexterity at each pose.
+
+    Parameters
+    ----------
+    robot : Robot
+    poses : array_like, shape (..., 4)
+        x, y, z [mm] (z down), alpha [rad].
+    method : {"closed", "convex"}
+        How the sensitivities are computed (see
+        :func:`sensitivity.kinematic_sensitivity`); the other indices are
+        closed forms either way.
+    unscaled : bool
+        Also compute ``kappa_unscaled`` (units mixed; a side figure).
+
+    Returns
+    -------
+    dict of ndarray, shape (...) unless noted
+        ``theta`` (..., m) [rad]; ``K`` (..., m, 4); ``sigma_*`` [mm/rad or
+        rad/rad]; ``manipulability`` [mm^3/rad^3]; ``kappa``,
+        ``kappa_unscaled``, ``dexterity`` (1/kappa); masks ``reachable``,
+        ``serial_singular`` (an arm and its forearm in line: K does not
+        exist), ``parallel_singular`` (K loses rank), ``singular`` (either);
+        ``status`` (str: ``"ok"``, ``"unreachable"``, ``"serial_singular"``,
+        ``"singular"``, or a convex solver's flag).  Indices are NaN unless
+        the status is ``"ok"``, except at parallel singularities where the
+        sensitivities, kappa and manipulability are inf and dexterity 0.
+    """
+    X = as_poses(poses)
+    if _kernels.HAVE_NUMBA:
+        theta, K, code = _kernels.run_ik(robot, X, want_theta=True)
+        reachable = code != _kernels.UNREACHABLE
+        serial = code == _kernels.SERIAL
+    else:  # pragma: no cover
+        theta = inverse_kinematics(robot, X)
+        K = inverse_jacobian_numpy(robot, X)
+        reachable = ~np.isnan(theta).any(axis=-1)
+        serial = reachable & np.isnan(K).any(axis=(-2, -1))
+    out = kinetostatic_indices(K, ROTATION, TRANSLATION, robot.characteristic_length, unscaled)
+    status = out.pop("status")
+    if method == "convex":
+        res = kinematic_sensitivity(K, ROTATION, TRANSLATION, method="convex", on_singular="inf")
+        out.update(res)
+        status = np.where(status == "ok", res.status, status)
+    parallel = (status == "singular") | (out["dexterity"] < PARALLEL_TOL)
+    if parallel.any():
+        for key in out:
+            if key.startswith("sigma_") or key in ("manipulability", "kappa", "kappa_unscaled"):
+                out[key] = np.where(parallel, np.inf, out[key])
+        out["dexterity"] = np.where(parallel, 0.0, out["dexterity"])
+        status = np.where(parallel, "singular", status)
+    if serial.any() or not reachable.all():
+        status = np.array(status, dtype=object if status.dtype == object else "<U16")
+        status[serial] = "serial_singular"
+        status[~reachable] = "unreachable"
+    out.update(
+        theta=theta,
+        K=K,
+        reachable=reachable,
+        serial_singular=serial,
+        parallel_singular=parallel,
+        singular=serial | parallel,
+        status=status,
+    )
+    return out

@@ -1,0 +1,17 @@
+"""The one place where degrees meet radians.
+
+Inside the code every angle is in radians; degrees appear only at the user's
+edge (command-line flags, robot files, report labels) and pass through here.
+"""
+
+import numpy as np
+
+
+def from_degrees(value):
+    """Degrees (user input) to radians (internal)."""
+    return np.deg2rad(value)
+
+
+def to_degrees(value):
+    """Radians (internal) to degrees (display)."""
+    return np.rad2deg(value)
