@@ -25,9 +25,7 @@ ZERO_COLUMN = 1e-13
 
 #: The eight sensitivities: kind (p translation, r rotation), constraint norm c
 #: and objective norm f, named ``sigma_{kind}_{c}_{f}``.
-SIGMA_KEYS = tuple(
-    f"sigma_{kind}_{c}_{f}" for kind in ("p", "r") for c in ("2", "inf") for f in ("2", "inf")
-)
+SIGMA_KEYS = tuple(f"sigma_{kind}_{c}_{f}" for kind in ("p", "r") for c in ("2", "inf") for f in ("2", "inf"))
 
 
 def as_jacobians(K, name: str = "K") -> np.ndarray:

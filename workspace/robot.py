@@ -43,6 +43,19 @@ def _elbow(where, value):
     return value
 
 
+def _nonneg(where, value):
+    v = _number(where, value)
+    if v < 0:
+        _fail(where, "a number >= 0 mm", value)
+    return v
+
+
+def _flag(where, value):
+    if not isinstance(value, bool):
+        _fail(where, "true or false", value)
+    return value
+
+
 def _name(where, value):
     if not isinstance(value, str) or not value.strip():
         _fail(where, "a non-empty string", value)
@@ -63,7 +76,97 @@ SCHEMA = {
         "elbow": (_elbow, False),
     },
     "indices": {"characteristic_length_mm": (lambda w, v: _number(w, v, positive=True), False)},
+    "limits": {
+        "theta_min_deg": (_number, False),
+        "theta_max_deg": (_number, False),
+        "elbow_min_deg": (_number, False),
+        "forearm_tilt_max_deg": (_number, False),
+    },
+    "bodies": {
+        "arm_radius_mm": (lambda w, v: _number(w, v, positive=True), False),
+        "forearm_radius_mm": (lambda w, v: _number(w, v, positive=True), False),
+        "clearance_mm": (_nonneg, False),
+        "platform_disc_radius_mm": (lambda w, v: _number(w, v, positive=True), False),
+        "platform_thickness_mm": (lambda w, v: _number(w, v, positive=True), False),
+        "tool_radius_mm": (lambda w, v: _number(w, v, positive=True), False),
+        "tool_length_mm": (lambda w, v: _number(w, v, positive=True), False),
+    },
+    "conveyor": {
+        "enabled": (_flag, False),
+        "y_center_mm": (_number, False),
+        "width_mm": (lambda w, v: _number(w, v, positive=True), False),
+        "top_z_mm": (lambda w, v: _number(w, v, positive=True), False),
+    },
 }
+
+
+@dataclass(frozen=True)
+class Limits:
+    """Joint limits (MODEL.md defaults; the paper gives no numbers). Angles in rad.
+
+    Attributes
+    ----------
+    theta_min, theta_max : actuated angle range
+    elbow_min : smallest angle at B_i between B_i->A_i and B_i->C_i (links folding)
+    tilt_max : largest forearm tilt out of the chain plane, |asin(b_hat . w_i)| (U-joints)
+    """
+
+    theta_min: float = float(from_degrees(-50.0))
+    theta_max: float = float(from_degrees(100.0))
+    elbow_min: float = float(from_degrees(15.0))
+    tilt_max: float = float(from_degrees(55.0))
+
+    def __post_init__(self):
+        if not self.theta_min < self.theta_max:
+            raise RobotFileError(
+                "robot file: `limits.theta_min_deg`: expected less than `limits.theta_max_deg`, got "
+                f"{float(to_degrees(self.theta_min)):g} >= {float(to_degrees(self.theta_max)):g}"
+            )
+        if not 0.0 <= self.elbow_min < np.pi:
+            raise RobotFileError(
+                "robot file: `limits.elbow_min_deg`: expected a number in [0, 180), got "
+                f"{float(to_degrees(self.elbow_min)):g}"
+            )
+        if not 0.0 < self.tilt_max <= np.pi / 2:
+            raise RobotFileError(
+                "robot file: `limits.forearm_tilt_max_deg`: expected a number in (0, 90], got "
+                f"{float(to_degrees(self.tilt_max)):g}"
+            )
+
+
+@dataclass(frozen=True)
+class Bodies:
+    """Link and platform bodies for the collision tests [mm].
+
+    Upper arms and forearms are capsules; the platform a horizontal disc centred
+    at P; the tool a vertical capsule hanging from P whose lowest point (the
+    tip) is ``tool_length`` below P.
+    """
+
+    arm_radius: float = 30.0
+    forearm_radius: float = 15.0
+    clearance: float = 0.0
+    platform_disc_radius: float = 190.0
+    platform_thickness: float = 30.0
+    tool_radius: float = 20.0
+    tool_length: float = 120.0
+
+    def __post_init__(self):
+        if self.tool_length < self.tool_radius:
+            raise RobotFileError(
+                "robot file: `bodies.tool_length_mm`: expected at least `bodies.tool_radius_mm` "
+                f"({self.tool_radius:g}), got {self.tool_length:g}"
+            )
+
+
+@dataclass(frozen=True)
+class Conveyor:
+    """The conveyor: a box infinite along x, |y - y_center| <= half_width, z >= top_z [mm]."""
+
+    enabled: bool = True
+    y_center: float = 0.0
+    half_width: float = 250.0
+    top_z: float = 1050.0
 
 
 def _unknown(where: str, key: str, known) -> None:
@@ -124,6 +227,9 @@ class Robot:
     platform_offsets: tuple = field(default=tuple(from_degrees([15.0, -15.0, 15.0, -15.0]).tolist()))
     elbow: str = "out"
     characteristic_length: float | None = None
+    limits: Limits = field(default_factory=Limits)
+    bodies: Bodies = field(default_factory=Bodies)
+    conveyor: Conveyor = field(default_factory=Conveyor)
 
     def __post_init__(self):
         for label in ("base_radius", "platform_radius", "upper_arm", "forearm"):
@@ -190,6 +296,35 @@ class Robot:
         """Build from a parsed robot document (the TOML layout); validates every field."""
         v = _parse(doc)
         g = "geometry"
+        lim = {
+            name: float(from_degrees(v[("limits", key)]))
+            for name, key in (
+                ("theta_min", "theta_min_deg"),
+                ("theta_max", "theta_max_deg"),
+                ("elbow_min", "elbow_min_deg"),
+                ("tilt_max", "forearm_tilt_max_deg"),
+            )
+            if ("limits", key) in v
+        }
+        bod = {
+            name: v[("bodies", name + "_mm")]
+            for name in (
+                "arm_radius",
+                "forearm_radius",
+                "clearance",
+                "platform_disc_radius",
+                "platform_thickness",
+                "tool_radius",
+                "tool_length",
+            )
+            if ("bodies", name + "_mm") in v
+        }
+        con = {}
+        for name, key in (("enabled", "enabled"), ("y_center", "y_center_mm"), ("top_z", "top_z_mm")):
+            if ("conveyor", key) in v:
+                con[name] = v[("conveyor", key)]
+        if ("conveyor", "width_mm") in v:
+            con["half_width"] = v[("conveyor", "width_mm")] / 2.0
         return cls(
             name=v.get((None, "name"), "robot"),
             base_radius=v[(g, "base_radius_mm")],
@@ -200,6 +335,9 @@ class Robot:
             platform_offsets=tuple(from_degrees(v[(g, "platform_offsets_deg")]).tolist()),
             elbow=v.get((g, "elbow"), "out"),
             characteristic_length=v.get(("indices", "characteristic_length_mm")),
+            limits=Limits(**lim),
+            bodies=Bodies(**bod),
+            conveyor=Conveyor(**con),
         )
 
     @classmethod
@@ -231,6 +369,19 @@ class Robot:
                 "elbow": self.elbow,
             },
             "indices": {"characteristic_length_mm": self.characteristic_length},
+            "limits": {
+                "theta_min_deg": float(to_degrees(self.limits.theta_min)),
+                "theta_max_deg": float(to_degrees(self.limits.theta_max)),
+                "elbow_min_deg": float(to_degrees(self.limits.elbow_min)),
+                "forearm_tilt_max_deg": float(to_degrees(self.limits.tilt_max)),
+            },
+            "bodies": {f"{k}_mm": getattr(self.bodies, k) for k in self.bodies.__dataclass_fields__},
+            "conveyor": {
+                "enabled": self.conveyor.enabled,
+                "y_center_mm": self.conveyor.y_center,
+                "width_mm": 2.0 * self.conveyor.half_width,
+                "top_z_mm": self.conveyor.top_z,
+            },
         }
 
     # -- kinematics (see workspace.kinematics) ---------------------------------
@@ -257,3 +408,9 @@ class Robot:
         from .indices import robot_indices
 
         return robot_indices(self, poses, method=method, unscaled=unscaled)
+
+    def classify(self, poses, collision_method: str = "exact"):
+        """Workspace masks at the poses; see :func:`workspace.classify.classify`."""
+        from .classify import classify
+
+        return classify(self, poses, collision_method=collision_method)

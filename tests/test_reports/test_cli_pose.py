@@ -12,8 +12,18 @@ from reports.cli import main
 from sensitivity import SIGMA_KEYS, kinematic_sensitivity
 from workspace import Robot
 
-JSON_KEYS = {"theta_deg", "K", "J", *SIGMA_KEYS, "manipulability", "kappa", "kappa_unscaled",
-             "dexterity", "reachable", "singular"}
+JSON_KEYS = {
+    "theta_deg",
+    "K",
+    "J",
+    *SIGMA_KEYS,
+    "manipulability",
+    "kappa",
+    "kappa_unscaled",
+    "dexterity",
+    "reachable",
+    "singular",
+}
 
 
 def run(capsys, *args):
@@ -42,8 +52,19 @@ def test_pose_json_matches_library(capsys, robot):
 def test_pose_text_lists_everything(capsys, robot):
     code, out, _ = run(capsys, "pose", 0, 0, 850, 0)
     assert code == 0
-    for word in ("theta [deg]", "K = J_theta^-1 J_x", "J = K^-1", *SIGMA_KEYS, "mm/rad",
-                 "rad/rad", "manipulability", "kappa", "1/kappa", "unscaled", "L = 150 mm"):
+    for word in (
+        "theta [deg]",
+        "K = J_theta^-1 J_x",
+        "J = K^-1",
+        *SIGMA_KEYS,
+        "mm/rad",
+        "rad/rad",
+        "manipulability",
+        "kappa",
+        "1/kappa",
+        "unscaled",
+        "L = 150 mm",
+    ):
         assert word in out, word
     assert f"{np.degrees(robot.ik([0, 0, 850, 0]))[0]:.6f}" in out
 

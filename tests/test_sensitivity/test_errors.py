@@ -65,8 +65,14 @@ def test_singular_K_raises_or_is_flagged(rng, method):
 def test_noise_column_counts_as_zero():
     # a rotation column of pure rounding noise must not be equilibrated into a
     # "well-conditioned" K (regression: the delta = 0 robot's central pose)
-    K = np.array([[-1.6e-3, 0, 2.2e-3, 1e-33], [0, -1.6e-3, 2.2e-3, -2e-33],
-                  [1.6e-3, 0, 2.2e-3, 3e-33], [0, 1.6e-3, 2.2e-3, 0.0]])
+    K = np.array(
+        [
+            [-1.6e-3, 0, 2.2e-3, 1e-33],
+            [0, -1.6e-3, 2.2e-3, -2e-33],
+            [1.6e-3, 0, 2.2e-3, 3e-33],
+            [0, 1.6e-3, 2.2e-3, 0.0],
+        ]
+    )
     s = kinematic_sensitivity(K, [3], [0, 1, 2], on_singular="inf")
     assert s.status == "singular"
 

@@ -59,11 +59,17 @@ BAD = [
     (PAPER.replace("810.0", "nan"), "`geometry.forearm_mm`: expected a finite number"),
     (PAPER.replace("810.0", "inf"), "`geometry.forearm_mm`: expected a finite number"),
     (PAPER.replace("810.0", "true"), "`geometry.forearm_mm`: expected a number"),
-    (PAPER.replace("[0.0, 90.0, 180.0, 270.0]", "[0.0, 120.0, 240.0]").replace(
-        "[15.0, -15.0, 15.0, -15.0]", "[15.0, -15.0, 15.0]"), "at least 4 chains"),
+    (
+        PAPER.replace("[0.0, 90.0, 180.0, 270.0]", "[0.0, 120.0, 240.0]").replace(
+            "[15.0, -15.0, 15.0, -15.0]", "[15.0, -15.0, 15.0]"
+        ),
+        "at least 4 chains",
+    ),
     (PAPER.replace("[15.0, -15.0, 15.0, -15.0]", "[15.0, -15.0, 15.0]"), "one per chain"),
-    (PAPER.replace("[0.0, 90.0, 180.0, 270.0]", "[0.0, 90.0, 180.0, \"x\"]"),
-     "`geometry.base_angles_deg[3]`: expected a number"),
+    (
+        PAPER.replace("[0.0, 90.0, 180.0, 270.0]", '[0.0, 90.0, 180.0, "x"]'),
+        "`geometry.base_angles_deg[3]`: expected a number",
+    ),
     (PAPER.replace("[0.0, 90.0, 180.0, 270.0]", "0.0"), "`geometry.base_angles_deg`: expected a list"),
     (PAPER.replace('elbow = "out"', 'elbow = "up"'), '`geometry.elbow`: expected one of "out", "in"'),
     (PAPER.replace("[geometry]", "[geom]"), "unknown key `geom` (did you mean `geometry`?)"),

@@ -1,0 +1,55 @@
+"""``deltasens workspace``: the table, the files, and bad input refused before any work."""
+
+import csv
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from reports.cli import main
+
+SMALL = ["--step", "60", "--alpha", "0,90", "--x=-600,600", "--y=-600,600", "--z", "400,1150", "--quiet"]
+
+
+def test_workspace_writes_table_and_dataset(capsys, tmp_path):
+    code = main(["workspace", *SMALL, "--out", str(tmp_path), "--workers", "1"])
+    out, err = capsys.readouterr()
+    assert code == 0, err
+    assert "eta_links" in out and "wrote" in out
+    ds = xr.open_dataset(tmp_path / "workspace.nc")
+    rows = list(csv.DictReader(open(tmp_path / "cfw.csv")))
+    assert [float(r["alpha_deg"]) for r in rows] == [0.0, 90.0]
+    for ia, r in enumerate(rows):
+        assert int(r["collision_free"]) == int(ds["collision_free"].isel(alpha=ia).sum())
+        assert 0 <= float(r["eta_links_conveyor"]) <= 1
+    assert np.asarray(ds["x"])[[0, -1]].tolist() == [-600.0, 600.0]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["cfw.csv", "workspace.nc"]
+
+
+def test_paper_collision_method(capsys, tmp_path):
+    assert main(["workspace", *SMALL, "--collision", "paper", "--out", str(tmp_path), "--workers", "1"]) == 0
+    ds = xr.open_dataset(tmp_path / "workspace.nc")
+    assert ds.attrs["collision_method"] == "paper"
+
+
+@pytest.mark.parametrize(
+    "extra, message",
+    [
+        (["--step", "0"], "step"),
+        (["--step", "-5"], "step"),
+        (["--step", "0.05"], "more than half the memory"),
+        (["--alpha", "0,190"], "[-180, 180]"),
+        (["--alpha", "zero"], "--alpha"),
+        (["--x=5,-5"], "--x"),
+        (["--z", "1,2,3"], "--z"),
+        (["--x=1,2", "--step", "10"], "no multiple"),
+        (["--scheduler", "tcp://127.0.0.1:9"], "cannot reach"),
+        (["--workers", "0"], "--workers"),
+    ],
+)
+def test_bad_input_refused_before_work(capsys, tmp_path, extra, message):
+    out_dir = tmp_path / "out"
+    code = main(["workspace", "--quiet", "--out", str(out_dir), *extra])
+    _, err = capsys.readouterr()
+    assert code == 2 and message in err and err.count("\n") == 1, err
+    assert not out_dir.exists()  # nothing was started

@@ -1,0 +1,119 @@
+"""Segment distances against python-fcl; the paper's test against the exact one; the conveyor."""
+
+import fcl
+import numpy as np
+import pytest
+from scipy.optimize import minimize_scalar
+
+from workspace import _kernels
+from workspace.collision import PARALLEL_EPS, paper_collides, segment_conveyor_distance, segment_distance
+from workspace.robot import Conveyor
+
+
+def _capsule(p, q, radius):
+    """An fcl capsule around segment pq (fcl's capsules lie along local z, centred)."""
+    d = q - p
+    length = np.linalg.norm(d)
+    z = d / length if length > 0 else np.array([0.0, 0.0, 1.0])
+    # a rotation taking e_z to z (Rodrigues); the antiparallel case by a half turn about x
+    v = np.cross([0.0, 0.0, 1.0], z)
+    c = z[2]
+    if c < -1 + 1e-12:
+        R = np.diag([1.0, -1.0, -1.0])
+    else:
+        V = np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
+        R = np.eye(3) + V + V @ V / (1 + c)
+    return fcl.CollisionObject(fcl.Capsule(radius, length), fcl.Transform(R, (p + q) / 2))
+
+
+def _pairs(rng, n):
+    """Random segment pairs, a quarter of them in each awkward family."""
+    P1, Q1, P2, Q2 = (rng.uniform(-1, 1, (n, 3)) for _ in range(4))
+    k = n // 6
+    # parallel (random offsets along and across)
+    Q2[:k] = P2[:k] + (Q1[:k] - P1[:k]) * rng.uniform(-2, 2, (k, 1))
+    # collinear, overlapping or not
+    t = rng.uniform(-1.5, 1.5, (k, 2))
+    P2[k : 2 * k] = P1[k : 2 * k] + (Q1[k : 2 * k] - P1[k : 2 * k]) * t[:, :1]
+    Q2[k : 2 * k] = P1[k : 2 * k] + (Q1[k : 2 * k] - P1[k : 2 * k]) * t[:, 1:]
+    # crossing: segment 2 passes through a point of segment 1
+    s = rng.uniform(0, 1, (k, 1))
+    X = P1[2 * k : 3 * k] + (Q1[2 * k : 3 * k] - P1[2 * k : 3 * k]) * s
+    P2[2 * k : 3 * k] = X - (Q2[2 * k : 3 * k] - X)
+    # degenerate: one or both of zero length
+    Q1[3 * k : 4 * k] = P1[3 * k : 4 * k]
+    Q2[4 * k : 5 * k : 2] = P2[4 * k : 5 * k : 2]
+    Q1[4 * k : 5 * k : 2] = P1[4 * k : 5 * k : 2]
+    return P1, Q1, P2, Q2
+
+
+def test_segment_distance_against_fcl(rng):
+    P1, Q1, P2, Q2 = _pairs(rng, 3000)
+    d = segment_distance(P1, Q1, P2, Q2)
+    dk = np.empty(len(d))
+    _kernels.segment_distance_kernel(P1, Q1, P2, Q2, PARALLEL_EPS, dk)
+    np.testing.assert_allclose(dk, d, rtol=1e-12, atol=1e-12)
+    r = 1e-3
+    checked = 0
+    for i in range(len(d)):
+        got = fcl.distance(
+            _capsule(P1[i], Q1[i], r), _capsule(P2[i], Q2[i], r), fcl.DistanceRequest(), fcl.DistanceResult()
+        )
+        if got > 1e-9:
+            assert d[i] == pytest.approx(got + 2 * r, abs=1e-6), i
+            checked += 1
+        else:  # fcl reports contact: the segments are within 2 r
+            assert d[i] < 2 * r + 1e-6, i
+    assert checked > 1800  # the rest touch: crossing and overlapping collinear pairs
+
+
+def test_segment_distance_hand_cases():
+    o = np.zeros(3)
+    ex, ey, ez = np.eye(3)
+    assert segment_distance(o, ex, ez, ez + ey) == pytest.approx(1.0)  # skew, ends
+    assert segment_distance(o, ex, 2 * ex, 3 * ex) == pytest.approx(1.0)  # collinear, apart
+    assert segment_distance(o, 2 * ex, ex + ey, 3 * ex + ey) == pytest.approx(1.0)  # parallel overlap
+    assert segment_distance(o, o, ey, ey) == pytest.approx(1.0)  # two points
+    assert segment_distance(o, 2 * ex, ex - ey, ex + ey) == pytest.approx(0.0)  # crossing
+
+
+def test_paper_test_never_adds_and_misses_end_cases(rng):
+    P1, Q1, P2, Q2 = _pairs(rng, 4000)
+    reach = 0.3
+    exact = segment_distance(P1, Q1, P2, Q2) < reach
+    paper = paper_collides(P1, Q1, P2, Q2, reach)
+    assert not (paper & ~exact).any()
+    assert (exact & ~paper).sum() > 100  # it misses many
+    # the classic miss: closest points at a segment's end (a "T" just short of touching)
+    p1, q1 = np.array([0.0, 0, 0]), np.array([1.0, 0, 0])
+    p2, q2 = np.array([1.05, -1, 0.02]), np.array([1.05, 1, 0.02])
+    assert segment_distance(p1, q1, p2, q2) < 0.1
+    assert not paper_collides(p1, q1, p2, q2, 0.1)
+
+
+def _region_distance_by_search(p, q, con):
+    """Distance of segment pq's y-z projection to the conveyor section, by 1-D minimisation."""
+    lo, hi = con.y_center - con.half_width, con.y_center + con.half_width
+
+    def dist(s):
+        y, z = p[1:] + s * (q[1:] - p[1:])
+        return np.hypot(max(lo - y, y - hi, 0.0), max(con.top_z - z, 0.0))
+
+    # the distance is convex along the segment, so a bounded search finds its minimum
+    res = minimize_scalar(dist, bounds=(0, 1), method="bounded", options={"xatol": 1e-12})
+    return min(res.fun, dist(0.0), dist(1.0))
+
+
+def test_conveyor_distance_against_search(rng):
+    con = Conveyor()
+    P = np.column_stack(
+        [rng.uniform(-500, 500, 600), rng.uniform(-600, 600, 600), rng.uniform(800, 1300, 600)]
+    )
+    Q = P + rng.normal(scale=300, size=P.shape)
+    d = segment_conveyor_distance(P, Q, con)
+    ref = np.array([_region_distance_by_search(p, q, con) for p, q in zip(P, Q)])
+    np.testing.assert_allclose(d, ref, atol=1e-6)
+    assert (d == 0).sum() > 50 and (d > 0).sum() > 50
+    # the same in the compiled kernel
+    dk = [_kernels._conveyor_dist(p[1], p[2], q[1], q[2], -250.0, 250.0, 1050.0) for p, q in zip(P, Q)]
+    np.testing.assert_allclose(dk, d, atol=1e-9)

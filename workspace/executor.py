@@ -1,0 +1,78 @@
+"""Run a pure function over chunks: serially, on all local cores, or on a Dask cluster.
+
+It knows nothing about robots: it maps ``fn`` over ``chunks`` and hands each
+result, in chunk order, to ``sink``.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+import sys
+from concurrent.futures import ProcessPoolExecutor
+
+
+class SchedulerError(ValueError):
+    """The Dask scheduler address could not be reached."""
+
+
+def connect(address: str, timeout: float = 5.0):
+    """A dask.distributed Client for ``address``, or SchedulerError (before any work)."""
+    try:
+        from dask.distributed import Client
+    except ImportError:  # pragma: no cover
+        raise SchedulerError("--scheduler needs dask.distributed (pip install 'dask[distributed]')") from None
+    try:
+        return Client(address, timeout=timeout)
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise SchedulerError(f"--scheduler: cannot reach {address!r}: {exc}") from None
+
+
+def _progress(total, quiet, label):
+    from tqdm import tqdm
+
+    # shown on a terminal only, and only for runs that last more than 2 s
+    return tqdm(
+        total=total,
+        desc=label,
+        unit="chunk",
+        file=sys.stderr,
+        disable=quiet or not sys.stderr.isatty(),
+        delay=2.0,
+        leave=False,
+    )
+
+
+def run(fn, chunks, sink, workers: int | None = None, client=None, quiet=False, label="grid"):
+    """Call ``sink(i, fn(chunks[i]))`` for every chunk, in order.
+
+    Parameters
+    ----------
+    fn : picklable callable, chunk -> result
+    chunks : list
+    sink : callable(index, result), called in the parent, in chunk order
+    workers : number of local processes (default: all cores; 1 = in this process)
+    client : a dask.distributed Client; the chunks then run on its cluster
+    quiet : no progress bar
+    """
+    bar = _progress(len(chunks), quiet, label)
+    try:
+        if client is not None:
+            futures = client.map(fn, chunks, pure=False)
+            for i, fut in enumerate(futures):
+                sink(i, fut.result())
+                bar.update()
+            return
+        workers = workers or os.cpu_count() or 1
+        if workers == 1 or len(chunks) == 1:
+            for i, chunk in enumerate(chunks):
+                sink(i, fn(chunk))
+                bar.update()
+            return
+        ctx = multiprocessing.get_context("spawn")  # no forked BLAS or numba threads
+        with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+            for i, res in enumerate(pool.map(fn, chunks)):
+                sink(i, res)
+                bar.update()
+    finally:
+        bar.close()

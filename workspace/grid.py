@@ -1,0 +1,140 @@
+"""Regular grids over x, y, z for a list of alpha, cut into chunks.
+
+Grid coordinates are integer multiples of the step, so two runs (and two
+tools) with the same step sample the same points.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .units import from_degrees
+
+#: Default number of poses per chunk: small enough for a worker's memory and a
+#: smooth progress bar, large enough to amortise the per-chunk overhead.
+CHUNK_POINTS = 1 << 18
+
+#: Coarse step [mm] of the scan that finds the default bounds.
+SCAN_STEP = 40.0
+
+
+@dataclass(frozen=True)
+class Grid:
+    """Points ``k * step`` inside the bounds, for each alpha.
+
+    Attributes
+    ----------
+    step : float [mm]
+    x, y, z : ndarray [mm], sorted coordinates
+    alpha : ndarray [rad]
+    """
+
+    step: float
+    x: np.ndarray
+    y: np.ndarray
+    z: np.ndarray
+    alpha: np.ndarray
+
+    @classmethod
+    def from_bounds(cls, step, x, y, z, alpha) -> Grid:
+        """Grid of the multiples of ``step`` within the (min, max) bounds [mm]; alpha [rad]."""
+        if not (isinstance(step, (int, float)) and math.isfinite(step) and step > 0):
+            raise ValueError(f"`step` must be a positive number of mm; got {step!r}")
+        axes = []
+        for name, (lo, hi) in (("x", x), ("y", y), ("z", z)):
+            if not (math.isfinite(lo) and math.isfinite(hi)) or lo > hi:
+                raise ValueError(f"`{name}` bounds must be finite with min <= max; got ({lo:g}, {hi:g})")
+            k = np.arange(math.ceil(lo / step - 1e-9), math.floor(hi / step + 1e-9) + 1)
+            if len(k) == 0:
+                raise ValueError(f"`{name}` bounds ({lo:g}, {hi:g}) hold no multiple of the step {step:g} mm")
+            axes.append(k * float(step))
+        alpha = np.atleast_1d(np.asarray(alpha, dtype=float))
+        if alpha.size == 0:
+            raise ValueError("`alpha` must list at least one angle")
+        return cls(float(step), axes[0], axes[1], axes[2], alpha)
+
+    @property
+    def shape(self) -> tuple:
+        """(alpha, z, y, x)."""
+        return (len(self.alpha), len(self.z), len(self.y), len(self.x))
+
+    @property
+    def size(self) -> int:
+        return int(np.prod(self.shape))
+
+    def chunks(self, points: int = CHUNK_POINTS) -> list[tuple[int, int, int]]:
+        """Chunks ``(alpha index, z start, z stop)`` of at most about ``points`` poses, in order."""
+        per_z = len(self.x) * len(self.y)
+        nz = max(1, points // per_z)
+        return [
+            (ia, z0, min(z0 + nz, len(self.z)))
+            for ia in range(len(self.alpha))
+            for z0 in range(0, len(self.z), nz)
+        ]
+
+    def poses(self, chunk) -> np.ndarray:
+        """Poses of a chunk, shape (nz, ny, nx, 4): x, y, z [mm], alpha [rad]."""
+        ia, z0, z1 = chunk
+        Z, Y, X = np.meshgrid(self.z[z0:z1], self.y, self.x, indexing="ij")
+        return np.stack([X, Y, Z, np.full_like(X, self.alpha[ia])], axis=-1)
+
+
+def default_bounds(robot, alpha) -> tuple:
+    """Bounds (x, y, z) [mm] that hold every reachable pose of the robot at these alpha.
+
+    A scan at SCAN_STEP over the box any chain could reach (|x|, |y| <= R + a +
+    b + r, 0 < z <= a + b), padded by two scan steps on each side.
+    """
+    from .classify import classify
+
+    big = robot.base_radius + robot.upper_arm + robot.forearm + robot.platform_radius
+    zmax = robot.upper_arm + robot.forearm
+    g = Grid.from_bounds(SCAN_STEP, (-big, big), (-big, big), (SCAN_STEP, zmax), alpha)
+    lo = np.full(3, np.inf)
+    hi = np.full(3, -np.inf)
+    for chunk in g.chunks():
+        P = g.poses(chunk)
+        ok = classify(robot, P)["reachable"]
+        if ok.any():
+            pts = P[ok][:, :3]
+            lo = np.minimum(lo, pts.min(0))
+            hi = np.maximum(hi, pts.max(0))
+    if not np.isfinite(lo).all():
+        raise ValueError("the robot reaches no pose at all (check its lengths and radii)")
+    pad = 2 * SCAN_STEP
+    lo = np.maximum(lo - pad, [-big, -big, 0.0])
+    hi = np.minimum(hi + pad, [big, big, zmax])
+    return tuple((float(a), float(b)) for a, b in zip(lo, hi))
+
+
+def parse_alphas(text: str) -> np.ndarray:
+    """Alpha values in degrees from ``"0,15,30"`` or ``"0,15,...,90"``; returns radians.
+
+    Raises ValueError naming the problem for non-numbers or values outside
+    [-180, 180].
+    """
+    parts = [p.strip() for p in text.split(",") if p.strip()]
+    if not parts:
+        raise ValueError("--alpha: expected a comma-separated list of angles in degrees")
+    if "..." in parts:
+        if len(parts) != 4 or parts[2] != "...":
+            raise ValueError("--alpha: the range form is FIRST,SECOND,...,LAST (e.g. 0,15,...,90)")
+        try:
+            a, b, c = float(parts[0]), float(parts[1]), float(parts[3])
+        except ValueError:
+            raise ValueError(f"--alpha: expected numbers, got {text!r}") from None
+        if not b != a or (c - a) / (b - a) < 0:
+            raise ValueError(f"--alpha: {text!r} does not step from {a:g} towards {c:g}")
+        count = int(math.floor((c - a) / (b - a) + 1e-9)) + 1
+        values = a + (b - a) * np.arange(count)
+    else:
+        try:
+            values = np.array([float(p) for p in parts])
+        except ValueError:
+            raise ValueError(f"--alpha: expected numbers in degrees, got {text!r}") from None
+    if not np.isfinite(values).all() or (np.abs(values) > 180).any():
+        raise ValueError(f"--alpha: every angle must be in [-180, 180] degrees; got {text!r}")
+    return from_degrees(values)

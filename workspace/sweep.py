@@ -1,0 +1,54 @@
+"""A grid sweep: the chunks of a grid through :func:`evaluate_chunk`, assembled into a dataset."""
+
+from __future__ import annotations
+
+import functools
+import os
+
+import numpy as np
+
+from .evaluate import INDEX_NAMES, MASK_NAMES, evaluate_chunk
+from .executor import run
+from .grid import Grid, default_bounds
+
+#: Bytes per grid point held in memory: the masks (1 byte each) and indices (float32).
+BYTES_PER_POINT = len(MASK_NAMES) + 4 * len(INDEX_NAMES)
+
+
+def available_memory() -> int:
+    """Bytes of memory available now (Linux), or a large number if unknown."""
+    try:
+        return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (ValueError, OSError, AttributeError):  # pragma: no cover
+        return 1 << 62
+
+
+def plan(robot, step, alpha, bounds=None) -> Grid:
+    """The grid of a sweep, checked before any long work (bounds, step, memory)."""
+    if bounds is None:
+        bounds = default_bounds(robot, alpha)
+    grid = Grid.from_bounds(step, *bounds, alpha)
+    need = grid.size * BYTES_PER_POINT
+    have = available_memory()
+    if need > 0.5 * have:
+        raise ValueError(
+            f"--step {step:g} mm gives {grid.size:,d} poses ({need / 2**30:.1f} GiB of results), more "
+            f"than half the memory available ({have / 2**30:.1f} GiB): use a coarser step or tighter bounds"
+        )
+    return grid
+
+
+def sweep(robot, grid, collision_method="exact", workers=None, client=None, quiet=False) -> dict:
+    """Evaluate every chunk of ``grid``; returns the full arrays, shape (alpha, z, y, x)."""
+    arrays = {name: np.zeros(grid.shape, dtype=bool) for name in MASK_NAMES}
+    arrays.update({name: np.full(grid.shape, np.nan, dtype=np.float32) for name in INDEX_NAMES})
+    chunks = grid.chunks()
+
+    def sink(i, res):
+        ia, z0, z1 = chunks[i]
+        for name, value in res.items():
+            arrays[name][ia, z0:z1] = value
+
+    fn = functools.partial(evaluate_chunk, robot, grid, collision_method=collision_method)
+    run(fn, chunks, sink, workers=workers, client=client, quiet=quiet, label="workspace")
+    return arrays
