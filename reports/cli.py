@@ -83,7 +83,127 @@ def build_parser() -> argparse.ArgumentParser:
     ws.add_argument("--workers", type=int, metavar="N", help="local processes (default: all cores)")
     ws.add_argument("--out", default="workspace-out", metavar="DIR", help="output folder")
     ws.add_argument("--quiet", action="store_true", help="no progress bar")
+    rep = sub.add_parser(
+        "report",
+        help="the whole study: workspace, CFW table, z-slice maps, SVD shortcuts, certificate (HTML + MD)",
+        description="Turn a robot file into a report: the paper's Table 1 and Figs. 4-9 and more.",
+    )
+    rep.add_argument("--robot", metavar="FILE", help="robot TOML file (default: the paper's robot)")
+    rep.add_argument(
+        "--out", default="reports-out", metavar="DIR", help="report folder (default reports-out/)"
+    )
+    rep.add_argument("--step", type=_number("--step"), default=20.0, metavar="MM", help="3-D grid step [mm]")
+    rep.add_argument("--alpha", default="0,15,...,90", metavar="LIST", help="platform angles [deg]")
+    rep.add_argument("--z", default="450,850", metavar="LIST", help="heights of the slice maps [mm]")
+    rep.add_argument(
+        "--slice-step",
+        type=_number("--slice-step"),
+        metavar="MM",
+        help="x-y step of the slices [mm] (default: step / 4)",
+    )
+    rep.add_argument(
+        "--certificate-poses",
+        type=int,
+        default=3000,
+        metavar="N",
+        help="collision-free poses recomputed by both methods (default 3000)",
+    )
+    rep.add_argument("--scheduler", metavar="ADDRESS", help="a Dask scheduler (tcp://host:port) to run on")
+    rep.add_argument("--workers", type=int, metavar="N", help="local processes (default: all cores)")
+    rep.add_argument("--quiet", action="store_true", help="no progress output")
+
+    sl = sub.add_parser(
+        "slice",
+        help="one z-slice map of one index, as PNG, SVG or PDF",
+        description="Draw one index on one z-slice, for a figure of your own.",
+    )
+    sl.add_argument("--z", type=_number("--z"), required=True, metavar="MM", help="height [mm] (z down)")
+    sl.add_argument("--alpha", type=_number("--alpha"), default=0.0, metavar="DEG", help="rotation [deg]")
+    sl.add_argument(
+        "--index",
+        required=True,
+        metavar="NAME",
+        help="dexterity, manipulability, kappa, kappa_unscaled or sigma_{p|r}_{2|inf}_{2|inf}",
+    )
+    sl.add_argument("--robot", metavar="FILE", help="robot TOML file (default: the paper's robot)")
+    sl.add_argument("--step", type=_number("--step"), default=5.0, metavar="MM", help="x-y step [mm]")
+    sl.add_argument("--out", default="slice.png", metavar="FILE", help="output file: .png, .svg or .pdf")
     return parser
+
+
+def _floats(text, flag):
+    try:
+        values = [float(p) for p in text.split(",") if p.strip()]
+    except ValueError:
+        raise ValueError(f"{flag}: expected comma-separated numbers, got {text!r}") from None
+    if not values:
+        raise ValueError(f"{flag}: expected at least one number")
+    return values
+
+
+def _report(args, robot) -> None:
+    from workspace.grid import parse_alphas
+
+    from .report import build_report
+
+    if args.workers is not None and args.workers < 1:
+        raise ValueError(f"--workers: expected a whole number >= 1, got {args.workers}")
+    if args.certificate_poses < 1:
+        raise ValueError(f"--certificate-poses: expected a whole number >= 1, got {args.certificate_poses}")
+    summary = build_report(
+        robot,
+        args.out,
+        step=args.step,
+        alpha=parse_alphas(args.alpha),
+        zs=_floats(args.z, "--z"),
+        slice_step=args.slice_step,
+        scheduler=args.scheduler,
+        workers=args.workers,
+        quiet=args.quiet,
+        certificate_poses=args.certificate_poses,
+    )
+    print(
+        f"wrote the report of robot {robot.name!r} to {args.out}/report.html (and report.md, figures/, data)"
+    )
+    best = max(summary["cfw"], key=lambda r: r["collision_free"])
+    print(
+        f"largest collision-free workspace: {best['collision_free_l']:.1f} L at alpha = {best['alpha_deg']:g} deg; "
+        f"closed vs convex agree to {summary['certificate']['overall_max_relative_difference']:.1e}"
+    )
+
+
+def _slice(args, robot) -> None:
+    from pathlib import Path
+
+    from workspace.evaluate import INDEX_NAMES
+    from workspace.grid import default_bounds
+    from workspace.units import from_degrees
+
+    from .maps import plot_slice
+    from .slices import compute_slice
+    from .style import setup
+
+    if args.index not in INDEX_NAMES:
+        raise ValueError(f"--index: expected one of {', '.join(INDEX_NAMES)}; got {args.index!r}")
+    if not -180 <= args.alpha <= 180:
+        raise ValueError(f"--alpha: expected an angle in [-180, 180] degrees, got {args.alpha:g}")
+    if args.z <= 0:
+        raise ValueError(f"--z: expected a positive height in mm (z down), got {args.z:g}")
+    if args.step <= 0:
+        raise ValueError(f"--step: expected a positive number of mm, got {args.step:g}")
+    out = Path(args.out)
+    if out.suffix.lower() not in (".png", ".svg", ".pdf"):
+        raise ValueError(f"--out: expected a .png, .svg or .pdf file name, got {args.out!r}")
+    alpha = float(from_degrees(args.alpha))
+    bounds = default_bounds(robot, [alpha])
+    sl = compute_slice(robot, args.z, alpha, args.step, bounds[:2])
+    plt = setup()
+    ax, _ = plot_slice(sl, args.index)
+    tmp = out.with_name(f".{out.name}.part{out.suffix}")
+    ax.figure.savefig(tmp, bbox_inches="tight", metadata={"Software": None} if out.suffix == ".png" else None)
+    tmp.replace(out)
+    plt.close(ax.figure)
+    print(f"wrote {out}")
 
 
 def _bounds(text, axis):
@@ -147,6 +267,10 @@ def main(argv=None) -> int:
             print(format_json(res) if args.json else format_text(res))
         elif args.command == "workspace":
             _workspace(args, robot)
+        elif args.command == "report":
+            _report(args, robot)
+        elif args.command == "slice":
+            _slice(args, robot)
     except ValueError as exc:  # every domain error is a ValueError with a one-line message
         print(f"deltasens: error: {exc}", file=sys.stderr)
         return 2

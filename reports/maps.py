@@ -1,0 +1,99 @@
+"""z-slice maps of the indices (the paper's Figs. 7-9)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .style import CMAP, INDEX_INFO, colour_range, setup
+
+
+def plot_slice(sl: dict, name: str, ax=None, vmin=None, vmax=None, log=False, colorbar=True):
+    """One index on one slice: values on the theoretical workspace, the collision-free boundary.
+
+    Parameters
+    ----------
+    sl : dict from :func:`reports.slices.compute_slice`
+    name : index name (see INDEX_INFO)
+    ax : matplotlib Axes or None
+    vmin, vmax, log : colour scale (default: this slice's 1st-99th percentile)
+
+    Returns
+    -------
+    (ax, image)
+    """
+    plt = setup()
+    from matplotlib.colors import LogNorm, Normalize
+
+    if ax is None:
+        _, ax = plt.subplots(figsize=(5.2, 4.4))
+    values = np.where(sl["theoretical"], sl[name], np.nan)
+    if vmin is None:
+        vmin, vmax, log = colour_range(values, name)
+    norm = LogNorm(vmin, vmax) if log else Normalize(vmin, vmax)
+    cmap = plt.get_cmap(CMAP).with_extremes(bad="white")  # unreachable and singular points stay blank
+    x, y = sl["x"], sl["y"]
+    step = x[1] - x[0] if len(x) > 1 else 1.0
+    extent = (x[0] - step / 2, x[-1] + step / 2, y[0] - step / 2, y[-1] + step / 2)
+    im = ax.imshow(
+        np.ma.masked_invalid(values),
+        origin="lower",
+        extent=extent,
+        cmap=cmap,
+        norm=norm,
+        interpolation="nearest",
+        interpolation_stage="rgba",
+    )
+    free = sl["collision_free"].astype(float)
+    if 0 < free.sum() < free.size:
+        ax.contour(x, y, free, levels=[0.5], colors="k", linewidths=1.0)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [mm]")
+    ax.set_ylabel("y [mm]")
+    ax.set_title(f"z = {sl['z']:g} mm, α = {np.degrees(sl['alpha']):g}°")
+    if colorbar:
+        label, unit = INDEX_INFO[name]
+        ax.figure.colorbar(
+            im, ax=ax, label=f"{label} [{unit}]", extend="both" if name != "dexterity" else "max"
+        )
+    return ax, im
+
+
+def plot_index_maps(slices: list[dict], name: str, zs, alphas):
+    """All slices of one index on one colour scale: rows z, columns alpha.
+
+    Returns the figure.
+    """
+    plt = setup()
+    from matplotlib.colors import LogNorm, Normalize
+
+    values = np.concatenate([np.where(s["theoretical"], s[name], np.nan).ravel() for s in slices])
+    vmin, vmax, log = colour_range(values, name)
+    nr, nc = len(zs), len(alphas)
+    fig, axes = plt.subplots(
+        nr,
+        nc,
+        figsize=(2.6 * nc + 1.4, 2.7 * nr + 0.6),
+        squeeze=False,
+        sharex=True,
+        sharey=True,
+        layout="constrained",
+    )
+    by_key = {(s["z"], s["alpha"]): s for s in slices}
+    for i, z in enumerate(zs):
+        for j, a in enumerate(alphas):
+            ax = axes[i, j]
+            plot_slice(
+                by_key[(float(z), float(a))], name, ax=ax, vmin=vmin, vmax=vmax, log=log, colorbar=False
+            )
+            if i < nr - 1:
+                ax.set_xlabel("")
+            if j > 0:
+                ax.set_ylabel("")
+    label, unit = INDEX_INFO[name]
+    norm = LogNorm(vmin, vmax) if log else Normalize(vmin, vmax)
+    sm = plt.cm.ScalarMappable(norm=norm, cmap=CMAP)
+    fig.colorbar(
+        sm, ax=axes, label=f"{label} [{unit}]", shrink=0.9, extend="both" if name != "dexterity" else "max"
+    )
+    fig.suptitle(f"{label}: black line = boundary of the collision-free workspace; blank = unreachable")
+    return fig

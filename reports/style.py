@@ -1,0 +1,68 @@
+"""Labels, units and colour choices shared by every figure."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from sensitivity import SIGMA_KEYS
+
+_NORM = {"2": "2", "inf": r"\infty"}
+
+
+def _sigma_label(key: str) -> str:
+    _, kind, c, f = key.split("_")
+    return rf"$\sigma_{{{kind},{_NORM[c]},{_NORM[f]}}}$"
+
+
+#: index name -> (label, unit)
+INDEX_INFO = {
+    **{k: (_sigma_label(k), "mm/rad" if k.split("_")[1] == "p" else "rad/rad") for k in SIGMA_KEYS},
+    "dexterity": (r"dexterity $1/\kappa$", "-"),
+    "manipulability": (r"manipulability $\mu$", r"mm$^3$/rad$^3$"),
+    "kappa": (r"$\kappa$", "-"),
+    "kappa_unscaled": (r"$\kappa$ (unscaled)", "-"),
+}
+
+#: indices drawn as z-slice maps (the paper's Figs. 7-9, and all eight sensitivities)
+MAP_INDICES = ("dexterity", "manipulability", *SIGMA_KEYS)
+
+#: a perceptually uniform sequential map for magnitudes
+CMAP = "viridis"
+
+
+def setup():
+    """Matplotlib on the Agg backend with readable defaults (import lazily)."""
+    import matplotlib
+
+    matplotlib.use("Agg", force=True)
+    import matplotlib.pyplot as plt
+
+    plt.rcParams.update(
+        {
+            "font.size": 10,
+            "axes.titlesize": 10,
+            "axes.labelsize": 10,
+            "legend.fontsize": 9,
+            "figure.dpi": 110,
+            "savefig.dpi": 130,
+            "svg.hashsalt": "deltasens",  # identical SVGs run after run
+            "svg.fonttype": "none",
+        }
+    )
+    return plt
+
+
+def colour_range(values, name):
+    """(vmin, vmax, log) shared by all panels of one index: 1st-99th percentile.
+
+    A logarithmic scale where the index spans more than a decade and a half.
+    """
+    v = np.asarray(values, dtype=float)
+    v = v[np.isfinite(v) & (v > 0)] if name != "dexterity" else v[np.isfinite(v)]
+    if v.size == 0:
+        return 0.0, 1.0, False
+    lo, hi = np.percentile(v, [1, 99])
+    if name == "dexterity":
+        return 0.0, max(hi, 1e-6), False
+    log = lo > 0 and hi / lo > 30
+    return float(lo), float(hi), bool(log)

@@ -1,0 +1,155 @@
+"""Drawings: the robot in one pose, 3-D views of the workspaces, and sections of what each filter removes."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from workspace.kinematics import chain_axes, jacobians
+
+from .style import setup
+
+#: categories of the section maps, in order, with their colours
+CATEGORIES = (
+    ("collision-free", "#4c72b0"),
+    ("joint limits", "#dddddd"),
+    ("link collision", "#c44e52"),
+    ("conveyor", "#dd8452"),
+)
+
+
+def draw_robot(robot, pose, ax=None):
+    """The chains, platform, tool and conveyor at ``pose`` (x, y, z [mm], alpha [rad]), 3-D; z drawn down."""
+    plt = setup()
+    if ax is None:
+        fig = plt.figure(figsize=(6.4, 5.6))
+        ax = fig.add_subplot(projection="3d")
+    jac = jacobians(robot, np.asarray(pose, dtype=float))
+    _, _, A = chain_axes(robot)
+    B, C = jac["B"], jac["C"]
+    P = np.asarray(pose[:3], dtype=float)
+    t = np.linspace(0, 2 * np.pi, 80)
+    base = robot.R * np.stack([np.cos(t), np.sin(t), 0 * t], -1)
+    ax.plot(*base.T, color="k", lw=1.5, label="base")
+    for i in range(robot.m):
+        ax.plot(*np.stack([A[i], B[i]]).T, color="#c44e52", lw=4, label="upper arms" if i == 0 else None)
+        ax.plot(*np.stack([B[i], C[i]]).T, color="#4c72b0", lw=2, label="forearms" if i == 0 else None)
+        ax.scatter(*A[i], color="k", s=12)
+    disc = P + robot.bodies.platform_disc_radius * np.stack([np.cos(t), np.sin(t), 0 * t], -1)
+    ax.plot(*disc.T, color="#55a868", lw=2, label="platform")
+    ax.plot(*np.stack([P, P + [0, 0, robot.bodies.tool_length]]).T, color="#8172b2", lw=3, label="tool")
+    con = robot.conveyor
+    if con.enabled:
+        xs = np.array([-700, 700, 700, -700, -700])
+        ys = con.y_center + con.half_width * np.array([-1, -1, 1, 1, -1])
+        ax.plot(xs, ys, np.full(5, con.top_z), color="#dd8452", lw=2, label="conveyor top")
+    ax.set_xlabel("x [mm]")
+    ax.set_ylabel("y [mm]")
+    ax.set_zlabel("z [mm] (down)")
+    ax.set_zlim(max(1200, con.top_z + 50), -100)  # z points down: draw it downwards
+    ax.set_box_aspect((1, 1, 0.8))
+    ax.legend(loc="upper left", fontsize=8)
+    ax.set_title(
+        f"{robot.name}: pose x={pose[0]:g}, y={pose[1]:g}, z={pose[2]:g} mm, "
+        + r"$\alpha$"
+        + f"={np.degrees(pose[3]):g}°"
+    )
+    return ax
+
+
+def surface_points(mask: np.ndarray) -> np.ndarray:
+    """Boolean (z, y, x): points of ``mask`` with at least one 6-neighbour outside it."""
+    pad = np.pad(mask, 1, constant_values=False)
+    inner = pad[1:-1, 1:-1, 1:-1]
+    full = inner.copy()
+    for axis in range(3):
+        for shift in (1, -1):
+            full &= np.roll(pad, shift, axis=axis)[1:-1, 1:-1, 1:-1]
+    return inner & ~full
+
+
+def plot_workspace_3d(ds, ia: int, kept: str, removed: str, title: str, ax=None, max_points=25000):
+    """The surface of a workspace (light) and the points a filter removed from it (red), 3-D.
+
+    ``kept`` and ``removed`` are boolean arrays (z, y, x) for alpha index ``ia``.
+    """
+    plt = setup()
+    if ax is None:
+        fig = plt.figure(figsize=(5.4, 4.8))
+        ax = fig.add_subplot(projection="3d")
+    z, y, x = (ds[c].values for c in ("z", "y", "x"))
+    rng = np.random.default_rng(0)  # the same subsample every run
+    for mask, colour, label, size in ((kept, "#4c72b0", "kept", 1.0), (removed, "#c44e52", "removed", 1.5)):
+        count = int(mask.sum())
+        iz, iy, ix = np.nonzero(surface_points(mask))  # the surfaces say it all, and draw fast
+        if len(iz) > max_points:
+            keep = rng.choice(len(iz), max_points, replace=False)
+            iz, iy, ix = iz[keep], iy[keep], ix[keep]
+        ax.scatter(
+            x[ix],
+            y[iy],
+            z[iz],
+            s=size,
+            c=colour,
+            alpha=0.3 if colour == "#4c72b0" else 0.5,
+            label=f"{label}: {count:,d} poses",
+            depthshade=False,
+            linewidths=0,
+            rasterized=True,
+        )
+    ax.set_zlim(z.max(), z.min())
+    ax.set_xlabel("x [mm]")
+    ax.set_ylabel("y [mm]")
+    ax.set_zlabel("z [mm]")
+    ax.set_box_aspect((1, 1, 0.8))
+    ax.set_title(title)
+    ax.legend(loc="upper left", fontsize=8, markerscale=6)
+    return ax
+
+
+def section_categories(sub) -> np.ndarray:
+    """Per point of a dataset selection: -1 outside the theoretical workspace, else the CATEGORIES index."""
+    theo = sub["theoretical"].values.astype(bool)
+    lim = sub["within_limits"].values.astype(bool)
+    link = sub["link_collision"].values.astype(bool)
+    conv = sub["conveyor_collision"].values.astype(bool)
+    cat = np.full(theo.shape, -1)
+    cat[theo & ~lim] = 1
+    cat[lim & conv] = 3
+    cat[lim & link] = 2  # a pose hit by both is shown as a link collision
+    cat[lim & ~link & ~conv] = 0
+    return cat
+
+
+def plot_section(ds, ia: int, y0: float = 0.0, ax=None):
+    """The x-z section at y = y0 (nearest grid plane): what each filter removes."""
+    plt = setup()
+    from matplotlib.colors import ListedColormap
+
+    if ax is None:
+        _, ax = plt.subplots(figsize=(5.6, 4.2))
+    iy = int(np.argmin(np.abs(ds["y"].values - y0)))
+    sub = ds.isel(alpha=ia, y=iy)
+    cat = section_categories(sub).astype(float)
+    cat[cat < 0] = np.nan
+    x, z = ds["x"].values, ds["z"].values
+    step = float(ds.attrs["step_mm"])
+    cmap = ListedColormap([c for _, c in CATEGORIES]).with_extremes(bad="white")
+    ax.imshow(
+        np.ma.masked_invalid(cat),
+        origin="upper",
+        cmap=cmap,
+        vmin=-0.5,
+        vmax=len(CATEGORIES) - 0.5,
+        extent=(x[0] - step / 2, x[-1] + step / 2, z[-1] + step / 2, z[0] - step / 2),
+        interpolation="nearest",
+    )
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [mm]")
+    ax.set_ylabel("z [mm] (down)")
+    ax.set_title(f"section y = {ds['y'].values[iy]:g} mm, " + r"$\alpha$" + f" = {float(ds['alpha'][ia]):g}°")
+    from matplotlib.patches import Patch
+
+    ax.legend(
+        handles=[Patch(color=c, label=n) for n, c in CATEGORIES], loc="lower left", fontsize=7, framealpha=0.9
+    )
+    return ax

@@ -1,0 +1,179 @@
+"""``deltasens report`` end to end on a coarse grid: files, tables, figures, and numbers."""
+
+import csv
+import json
+import re
+from dataclasses import replace
+
+import matplotlib.image as mpimg
+import numpy as np
+import pytest
+import xarray as xr
+
+from reports.cli import main
+from reports.report import ReportFolderError, build_report
+from sensitivity import kinematic_sensitivity, svd_approximations
+from workspace import Robot
+from workspace.grid import Grid
+
+ALPHA = np.radians([0.0, 90.0])
+SMALL = dict(
+    step=60.0, alpha=ALPHA, zs=(850.0,), slice_step=40.0, workers=1, quiet=True, certificate_poses=150
+)
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory):
+    out = tmp_path_factory.mktemp("rep") / "report"
+    summary = build_report(Robot.paper(), out, **SMALL)
+    return out, summary
+
+
+def test_files_tables_and_figures(report):
+    out, summary = report
+    for name in (
+        "report.html",
+        "report.md",
+        "summary.json",
+        "workspace.nc",
+        "cfw.csv",
+        "global.csv",
+        "approximations.csv",
+    ):
+        assert (out / name).stat().st_size > 0, name
+    md = (out / "report.md").read_text()
+    stems = re.findall(r"\(figures/([\w]+)\.png\)", md)
+    assert {
+        "robot",
+        "eta",
+        "sections",
+        "global",
+        "approximations",
+        "map_dexterity",
+        "map_sigma_p_inf_2",
+        "workspace_limits",
+        "workspace_links",
+        "workspace_conveyor",
+    } <= set(stems)
+    for stem in stems:
+        img = mpimg.imread(out / "figures" / f"{stem}.png")
+        assert img.ndim == 3 and img.shape[0] > 100 and img.shape[1] > 100, stem
+        assert img[..., :3].std() > 0.01, stem  # not a blank image
+        assert (out / "figures" / f"{stem}.svg").read_text().lstrip().startswith("<?xml")
+    html = (out / "report.html").read_text()
+    for heading in (
+        "1. The robot",
+        "3. The CFW table",
+        "4. z-slice maps",
+        "5. Exact sensitivities",
+        "6. Certificate",
+        "7. Global figures",
+    ):
+        assert heading in html and heading in md
+    srcs = re.findall(r'src="([^"]*)"', html)
+    assert len(srcs) == len(stems) and all(s.startswith("data:image/png;base64,") for s in srcs)
+    assert "http://" not in html and "https://" not in html  # readable offline
+    rows = list(csv.DictReader(open(out / "cfw.csv")))
+    assert [float(r["alpha_deg"]) for r in rows] == [0.0, 90.0]
+    assert f"{summary['cfw'][0]['collision_free']:,d}" in md
+
+
+def test_summary_numbers_are_the_librarys(report):
+    out, summary = report
+    s = json.loads((out / "summary.json").read_text())
+    robot = Robot.paper()
+    assert s["robot"] == robot.to_dict()
+    b = s["grid"]["bounds_mm"]
+    g = Grid.from_bounds(60.0, b["x"], b["y"], b["z"], ALPHA)
+    for ia, row in enumerate(s["cfw"]):
+        P = np.concatenate([g.poses(c).reshape(-1, 4) for c in g.chunks() if c[0] == ia])
+        st = robot.classify(P)
+        ind = robot.indices(P)
+        free = st["collision_free"] & ~ind["parallel_singular"]
+        lim = st["within_limits"] & ~ind["parallel_singular"]
+        assert row["collision_free"] == int(free.sum()) and row["joint_limited"] == int(lim.sum())
+        assert row["eta_links_conveyor"] == pytest.approx(free.sum() / lim.sum())
+        glob = s["global"][ia]
+        assert glob["gci"] == pytest.approx(float(np.mean(ind["dexterity"][free])), rel=1e-5)
+        assert glob["sigma_p_inf_2_max"] == pytest.approx(float(np.max(ind["sigma_p_inf_2"][free])), rel=1e-5)
+    # each approximation's worst pose: recompute approx / exact there
+    for row in s["approximations"]:
+        x, y, z, a = row["worst_pose"]
+        K = robot.inverse_jacobian([x, y, z, np.radians(a)])
+        exact = kinematic_sensitivity(K, [3], [0, 1, 2])[row["exact"]]
+        approx = svd_approximations(K, [3], [0, 1, 2])[row["approximation"]]
+        assert row["worst_ratio"] == pytest.approx(float(approx / exact), rel=1e-9)
+        if row["guaranteed_bound"]:
+            assert row["min"] >= 1 - 1e-9 and row["under_estimates"] == 0
+    cert = s["certificate"]
+    assert cert["poses"] == 150 and cert["certified"] == 150
+    assert cert["overall_max_relative_difference"] < 1e-7
+    for row in s["paper_collision_test"]:
+        assert row["false_by_paper"] == 0 and row["missed_by_paper"] <= row["exact_link_collisions"]
+    ds = xr.open_dataset(out / "workspace.nc")
+    assert int(ds["collision_free"].sum()) == sum(r["collision_free"] for r in s["cfw"])
+
+
+def test_never_overwrites_another_robots_report(report, tmp_path):
+    out, _ = report
+    other = replace(Robot.paper(), name="other", forearm=800.0)
+    with pytest.raises(ReportFolderError, match="different robot"):
+        build_report(other, out, **SMALL)
+    (tmp_path / "notes.txt").write_text("mine")
+    with pytest.raises(ReportFolderError, match="not empty"):
+        build_report(Robot.paper(), tmp_path, **SMALL)
+    assert (tmp_path / "notes.txt").read_text() == "mine"
+
+
+def test_interrupted_report_leaves_nothing(tmp_path, monkeypatch):
+    import reports.report as rep
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(rep, "_build", interrupted)
+    out = tmp_path / "r"
+    with pytest.raises(KeyboardInterrupt):
+        build_report(Robot.paper(), out, **SMALL)
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["report", "--z", "abc"], "--z"),
+        (["report", "--z", "-5"], "--z"),
+        (["report", "--alpha", "0,500"], "--alpha"),
+        (["report", "--step", "0"], "step"),
+        (["report", "--workers", "0"], "--workers"),
+        (["slice", "--z", "850", "--index", "sigma_q"], "--index"),
+        (["slice", "--z", "850", "--index", "dexterity", "--out", "x.gif"], "--out"),
+        (["slice", "--z", "-1", "--index", "dexterity"], "--z"),
+    ],
+)
+def test_bad_options_exit_2(capsys, tmp_path, args, message):
+    code = main(args + (["--out", str(tmp_path / "o")] if args[0] == "report" else []))
+    _, err = capsys.readouterr()
+    assert code == 2 and message in err and err.count("\n") == 1, err
+
+
+@pytest.mark.parametrize("ext", ["png", "svg", "pdf"])
+def test_slice_command(capsys, tmp_path, ext):
+    target = tmp_path / f"m.{ext}"
+    code = main(
+        [
+            "slice",
+            "--z",
+            "850",
+            "--alpha",
+            "30",
+            "--index",
+            "sigma_p_inf_2",
+            "--step",
+            "25",
+            "--out",
+            str(target),
+        ]
+    )
+    assert code == 0 and target.stat().st_size > 1000
+    assert [p.name for p in tmp_path.iterdir()] == [target.name]
