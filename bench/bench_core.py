@@ -77,10 +77,7 @@ def bench_closed(robot, n_grid, quick):
     print(f"  batched np.linalg, reachable {len(sub):>9,d} poses  {np_rate:>12,.0f} poses/s")
     print(f"  per-pose Python loop         {len(loop):>9,d} poses  {loop_rate:>12,.0f} poses/s")
     rate = rows[1][2]
-    print(
-        f"  ratio kernel / batched numpy: {rate / np_rate:6.1f}x   "
-        f"kernel / per-pose loop: {rate / loop_rate:6.0f}x"
-    )
+    print(f"  ratio kernel / batched numpy: {rate / np_rate:6.1f}x   kernel / per-pose loop: {rate / loop_rate:6.0f}x")
     print(f"  target >= 1,000,000 poses/s (reachable poses): {'met' if rate >= 1e6 else 'NOT met'}")
     # the two implementations agree
     K = robot.inverse_jacobian(sub[:20000])
@@ -134,14 +131,11 @@ def bench_convex(robot, n_ours, n_naive):
     worst = max(np.max(np.abs(ours[k][ok] - exact[k][ok]) / exact[k][ok]) for k in SIGMA_KEYS)
     worst_naive = max(abs(v[k] - exact[k][i]) / exact[k][i] for i, v in enumerate(naive) for k in v)
     print(
-        f"  stacked Clarabel (deltasens) {n_ours:>6d} poses  {ours_rate:>9.1f} poses/s  "
-        f"({ok.sum()} certified optimal)"
+        f"  stacked Clarabel (deltasens) {n_ours:>6d} poses  {ours_rate:>9.1f} poses/s  ({ok.sum()} certified optimal)"
     )
     print(f"  naive cvxpy loop             {n_naive:>6d} poses  {naive_rate:>9.1f} poses/s")
     print(f"  ratio: {ours_rate / naive_rate:6.0f}x   (target >= 50x)")
-    print(
-        f"  largest relative difference to the closed forms: deltasens {worst:.1e}, naive {worst_naive:.1e}"
-    )
+    print(f"  largest relative difference to the closed forms: deltasens {worst:.1e}, naive {worst_naive:.1e}")
 
 
 def main():

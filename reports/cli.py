@@ -60,9 +60,7 @@ def build_parser() -> argparse.ArgumentParser:
         "conveyor, and every index on the collision-free poses.",
     )
     ws.add_argument("--robot", metavar="FILE", help="robot TOML file (default: the paper's robot)")
-    ws.add_argument(
-        "--step", type=_number("--step"), default=20.0, metavar="MM", help="grid step [mm] (default 20)"
-    )
+    ws.add_argument("--step", type=_number("--step"), default=20.0, metavar="MM", help="grid step [mm] (default 20)")
     ws.add_argument(
         "--alpha",
         default="0,15,...,90",
@@ -70,9 +68,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="platform angles [deg]: 0,30,60 or 0,15,...,90 (default)",
     )
     for axis in ("x", "y", "z"):
-        ws.add_argument(
-            f"--{axis}", metavar="MIN,MAX", help=f"{axis} bounds [mm] (default: from the geometry)"
-        )
+        ws.add_argument(f"--{axis}", metavar="MIN,MAX", help=f"{axis} bounds [mm] (default: from the geometry)")
     ws.add_argument(
         "--collision",
         choices=("exact", "paper"),
@@ -89,9 +85,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="Turn a robot file into a report: the paper's Table 1 and Figs. 4-9 and more.",
     )
     rep.add_argument("--robot", metavar="FILE", help="robot TOML file (default: the paper's robot)")
-    rep.add_argument(
-        "--out", default="reports-out", metavar="DIR", help="report folder (default reports-out/)"
-    )
+    rep.add_argument("--out", default="reports-out", metavar="DIR", help="report folder (default reports-out/)")
     rep.add_argument("--step", type=_number("--step"), default=20.0, metavar="MM", help="3-D grid step [mm]")
     rep.add_argument("--alpha", default="0,15,...,90", metavar="LIST", help="platform angles [deg]")
     rep.add_argument("--z", default="450,850", metavar="LIST", help="heights of the slice maps [mm]")
@@ -162,9 +156,7 @@ def _report(args, robot) -> None:
         quiet=args.quiet,
         certificate_poses=args.certificate_poses,
     )
-    print(
-        f"wrote the report of robot {robot.name!r} to {args.out}/report.html (and report.md, figures/, data)"
-    )
+    print(f"wrote the report of robot {robot.name!r} to {args.out}/report.html (and report.md, figures/, data)")
     best = max(summary["cfw"], key=lambda r: r["collision_free"])
     print(
         f"largest collision-free workspace: {best['collision_free_l']:.1f} L at alpha = {best['alpha_deg']:g} deg; "

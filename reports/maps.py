@@ -52,9 +52,7 @@ def plot_slice(sl: dict, name: str, ax=None, vmin=None, vmax=None, log=False, co
     ax.set_title(f"z = {sl['z']:g} mm, α = {np.degrees(sl['alpha']):g}°")
     if colorbar:
         label, unit = INDEX_INFO[name]
-        ax.figure.colorbar(
-            im, ax=ax, label=f"{label} [{unit}]", extend="both" if name != "dexterity" else "max"
-        )
+        ax.figure.colorbar(im, ax=ax, label=f"{label} [{unit}]", extend="both" if name != "dexterity" else "max")
     return ax, im
 
 
@@ -82,9 +80,7 @@ def plot_index_maps(slices: list[dict], name: str, zs, alphas):
     for i, z in enumerate(zs):
         for j, a in enumerate(alphas):
             ax = axes[i, j]
-            plot_slice(
-                by_key[(float(z), float(a))], name, ax=ax, vmin=vmin, vmax=vmax, log=log, colorbar=False
-            )
+            plot_slice(by_key[(float(z), float(a))], name, ax=ax, vmin=vmin, vmax=vmax, log=log, colorbar=False)
             if i < nr - 1:
                 ax.set_xlabel("")
             if j > 0:
@@ -92,8 +88,6 @@ def plot_index_maps(slices: list[dict], name: str, zs, alphas):
     label, unit = INDEX_INFO[name]
     norm = LogNorm(vmin, vmax) if log else Normalize(vmin, vmax)
     sm = plt.cm.ScalarMappable(norm=norm, cmap=CMAP)
-    fig.colorbar(
-        sm, ax=axes, label=f"{label} [{unit}]", shrink=0.9, extend="both" if name != "dexterity" else "max"
-    )
+    fig.colorbar(sm, ax=axes, label=f"{label} [{unit}]", shrink=0.9, extend="both" if name != "dexterity" else "max")
     fig.suptitle(f"{label}: black line = boundary of the collision-free workspace; blank = unreachable")
     return fig

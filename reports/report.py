@@ -43,18 +43,14 @@ def check_out_dir(out: Path, robot) -> None:
         try:
             old = json.loads(summary.read_text())["robot"]
         except (ValueError, KeyError, OSError):
-            raise ReportFolderError(
-                f"--out: {str(summary)!r} is not a deltasens summary; not overwriting"
-            ) from None
+            raise ReportFolderError(f"--out: {str(summary)!r} is not a deltasens summary; not overwriting") from None
         if old != robot.to_dict():
             raise ReportFolderError(
                 f"--out: {str(out)!r} holds the report of a different robot ({old.get('name')!r}); "
                 "choose another folder or delete it"
             )
     elif any(out.iterdir()):
-        raise ReportFolderError(
-            f"--out: {str(out)!r} is not empty and holds no deltasens report; not overwriting"
-        )
+        raise ReportFolderError(f"--out: {str(out)!r} is not empty and holds no deltasens report; not overwriting")
 
 
 def _say(quiet, text):
@@ -204,9 +200,7 @@ def _build(robot, root, grid, alpha, zs, slice_step, client, workers, quiet, n_c
         "grid": {
             "step_mm": grid.step,
             "alpha_deg": alpha_deg.tolist(),
-            "bounds_mm": {
-                c: [float(getattr(grid, c)[0]), float(getattr(grid, c)[-1])] for c in ("x", "y", "z")
-            },
+            "bounds_mm": {c: [float(getattr(grid, c)[0]), float(getattr(grid, c)[-1])] for c in ("x", "y", "z")},
             "poses": grid.size,
             "collision_method": method,
         },
@@ -383,9 +377,7 @@ def _section_maps(doc, robot, zs, alpha, slice_step, bounds_xy, root, workers):
     else:
         ctx = multiprocessing.get_context("spawn")
         with ProcessPoolExecutor(max_workers=n, mp_context=ctx) as pool:
-            jobs = [
-                pool.submit(draw_maps, robot, zs, alpha, slice_step, bounds_xy, s, str(root)) for s in shares
-            ]
+            jobs = [pool.submit(draw_maps, robot, zs, alpha, slice_step, bounds_xy, s, str(root)) for s in shares]
             for job in jobs:
                 job.result()
     for name in MAP_INDICES:
@@ -436,9 +428,7 @@ def _section_approximations(doc, robot, approx, slices, root, plt):
     K = robot.inverse_jacobian(P)
     a = svd_approximations(K, ROTATION, TRANSLATION)
     pairs = [(n, t[0]) for n, (t, _) in APPROXIMATES.items()]
-    fig, axes = plt.subplots(
-        1, len(pairs), figsize=(3.3 * len(pairs) + 1, 3.6), squeeze=False, layout="constrained"
-    )
+    fig, axes = plt.subplots(1, len(pairs), figsize=(3.3 * len(pairs) + 1, 3.6), squeeze=False, layout="constrained")
     from matplotlib.colors import LogNorm
 
     norm = LogNorm(0.25, 4.0)
@@ -464,9 +454,7 @@ def _section_approximations(doc, robot, approx, slices, root, plt):
         if k == 0:
             ax.set_ylabel("y [mm]")
     fig.colorbar(im, ax=axes, label="approx / exact (log scale; red over-, blue under-estimates)", shrink=0.9)
-    fig.suptitle(
-        f"SVD shortcuts over their exact values at z = {sl['z']:g} mm, alpha = {np.degrees(sl['alpha']):g}°"
-    )
+    fig.suptitle(f"SVD shortcuts over their exact values at z = {sl['z']:g} mm, alpha = {np.degrees(sl['alpha']):g}°")
     _save(fig, root, "approximations")
     doc.figure("approximations", "Where each shortcut errs: the ratio approx/exact on one slice.")
 
@@ -519,10 +507,7 @@ def _section_global(doc, glob, root, plt):
         ["alpha [deg]", "poses", "GCI", "min 1/kappa"] + [f"`{k}` median / 95% / max" for k in SIGMA_KEYS],
         [
             [_fmt(r["alpha_deg"]), _fmt(r["poses"]), _fmt(r["gci"], 3), _fmt(r["dexterity_min"], 3)]
-            + [
-                f"{_fmt(r[k + '_median'])} / {_fmt(r[k + '_p95'])} / {_fmt(r[k + '_max'])}"
-                for k in SIGMA_KEYS
-            ]
+            + [f"{_fmt(r[k + '_median'])} / {_fmt(r[k + '_p95'])} / {_fmt(r[k + '_max'])}" for k in SIGMA_KEYS]
             for r in glob
         ],
     )
@@ -533,9 +518,7 @@ def _section_global(doc, glob, root, plt):
     a1.set_ylabel(r"GCI (mean $1/\kappa$)")
     a1.grid(alpha=0.3)
     for k, colour in (("sigma_p_inf_2", "C0"), ("sigma_p_2_2", "C1"), ("sigma_p_inf_inf", "C2")):
-        a2.semilogy(
-            al, [r[k + "_median"] for r in glob], "o-", color=colour, label=f"{INDEX_INFO[k][0]} median"
-        )
+        a2.semilogy(al, [r[k + "_median"] for r in glob], "o-", color=colour, label=f"{INDEX_INFO[k][0]} median")
         a2.semilogy(al, [r[k + "_p95"] for r in glob], "s:", color=colour, label="95th percentile")
     a2.set_xlabel(r"$\alpha$ [deg]")
     a2.set_ylabel("translation sensitivity [mm/rad]")

@@ -19,9 +19,7 @@ def free_poses(ds, ia=None, limit=None):
     for k in range(len(alphas)) if ia is None else [ia]:
         free = ds["collision_free"].isel(alpha=k).values.astype(bool)
         iz, iy, ix = np.nonzero(free)
-        P = np.column_stack(
-            [ds["x"].values[ix], ds["y"].values[iy], ds["z"].values[iz], np.full(len(iz), alphas[k])]
-        )
+        P = np.column_stack([ds["x"].values[ix], ds["y"].values[iy], ds["z"].values[iz], np.full(len(iz), alphas[k])])
         rows.append(P)
     P = np.concatenate(rows) if rows else np.zeros((0, 4))
     if limit is not None and len(P) > limit:
@@ -92,9 +90,7 @@ def certificate(robot, P) -> dict:
     convex = kinematic_sensitivity(K, ROTATION, TRANSLATION, method="convex", on_singular="inf")
     both = closed.ok & convex.ok
     worst = {
-        key: float(np.max(np.abs(convex[key][both] - closed[key][both]) / closed[key][both]))
-        if both.any()
-        else None
+        key: float(np.max(np.abs(convex[key][both] - closed[key][both]) / closed[key][both])) if both.any() else None
         for key in SIGMA_KEYS
     }
     statuses = {str(s): int(n) for s, n in zip(*np.unique(convex.status.astype(str), return_counts=True))}
@@ -102,9 +98,7 @@ def certificate(robot, P) -> dict:
         "poses": int(len(P)),
         "certified": int(both.sum()),
         "max_relative_difference": worst,
-        "overall_max_relative_difference": max(v for v in worst.values() if v is not None)
-        if both.any()
-        else None,
+        "overall_max_relative_difference": max(v for v in worst.values() if v is not None) if both.any() else None,
         "convex_statuses": statuses,
     }
 

@@ -149,7 +149,5 @@ def plot_section(ds, ia: int, y0: float = 0.0, ax=None):
     ax.set_title(f"section y = {ds['y'].values[iy]:g} mm, " + r"$\alpha$" + f" = {float(ds['alpha'][ia]):g}°")
     from matplotlib.patches import Patch
 
-    ax.legend(
-        handles=[Patch(color=c, label=n) for n, c in CATEGORIES], loc="lower left", fontsize=7, framealpha=0.9
-    )
+    ax.legend(handles=[Patch(color=c, label=n) for n, c in CATEGORIES], loc="lower left", fontsize=7, framealpha=0.9)
     return ax

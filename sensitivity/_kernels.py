@@ -14,14 +14,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._jit import HAVE_NUMBA, jit  # noqa: F401  (callers test _kernels.HAVE_NUMBA)
 from ._validate import RCOND_MIN, ZERO_COLUMN
-
-try:  # numba is a declared dependency; the fallback keeps the package importable
-    import numba
-
-    HAVE_NUMBA = True
-except ImportError:  # pragma: no cover
-    HAVE_NUMBA = False
 
 #: status codes written by the kernel
 OK, NAN_INPUT, SINGULAR = 0, 1, 2
@@ -31,19 +25,7 @@ OK, NAN_INPUT, SINGULAR = 0, 1, 2
 ADJUGATE_RCOND = 1e-3
 
 
-#: LLVM may fuse multiply-adds and reorder sums; NaN and inf keep their IEEE
-#: meaning (no "nnan" / "ninf"), since NaN marks missing poses.
-FASTMATH = {"contract", "reassoc", "nsz", "arcp"}
-
-
-def _jit(f):
-    if not HAVE_NUMBA:  # pragma: no cover
-        return f
-    # error_model="numpy": IEEE division (inf/NaN) instead of a zero check per division
-    return numba.njit(cache=True, nogil=True, error_model="numpy", fastmath=FASTMATH)(f)
-
-
-@_jit
+@jit
 def _invert(K, W, Ji):
     """Gauss-Jordan inverse of square ``K`` into ``Ji``; returns det(K) (0.0 if singular)."""
     n = K.shape[0]
@@ -82,7 +64,7 @@ def _invert(K, W, Ji):
     return det
 
 
-@_jit
+@jit
 def _invert4(K, Ji):
     """Inverse of a 4x4 ``K`` by its 2x2 minors (Laplace expansion); returns det(K).
 
@@ -130,7 +112,7 @@ def _invert4(K, Ji):
     return det
 
 
-@_jit
+@jit
 def _eig_max_3(S):
     """Largest eigenvalue of a symmetric 3x3 (Smith's trigonometric closed form).
 
@@ -156,7 +138,7 @@ def _eig_max_3(S):
     return q + 2.0 * p * np.cos(np.arccos(half) / 3.0)
 
 
-@_jit
+@jit
 def _sym_eig_max(S, k):
     """Largest eigenvalue of the symmetric ``S[:k, :k]`` (closed form for k <= 3, else Jacobi)."""
     if k == 1:
@@ -208,7 +190,7 @@ def _sym_eig_max(S, k):
     return best
 
 
-@_jit
+@jit
 def _tridiagonalize(S, k, d, e, v):
     """Householder reduction of the symmetric ``S[:k, :k]`` (destroyed) to tridiagonal.
 
@@ -252,7 +234,7 @@ def _tridiagonalize(S, k, d, e, v):
         e[k - 2] = S[k - 1, k - 2]
 
 
-@_jit
+@jit
 def _tridiagonalize4(S, d, e):
     """:func:`_tridiagonalize` for 4x4, in scalars (the same two reflections, unrolled)."""
     g00, g11, g22, g33 = S[0, 0], S[1, 1], S[2, 2], S[3, 3]
@@ -307,7 +289,7 @@ def _tridiagonalize4(S, d, e):
     e[2] = g32
 
 
-@_jit
+@jit
 def _tridiag_newton(d, e, k, lam, sign):
     """Newton on det(T - lam I) from outside the spectrum (monotone for a real-rooted polynomial).
 
@@ -341,7 +323,7 @@ def _tridiag_newton(d, e, k, lam, sign):
     return lam
 
 
-@_jit
+@jit
 def _gram_extremes(S, k, d, e, v):
     """Largest and smallest eigenvalue of the symmetric positive semidefinite ``S[:k, :k]``."""
     if k == 4:
@@ -361,7 +343,7 @@ def _gram_extremes(S, k, d, e, v):
     return lmax, lmin
 
 
-@_jit
+@jit
 def _set_sigmas(Ji, idx, S, v, out, col):
     """The four closed-form sensitivities of the coordinates ``idx`` from ``J = K^-1``.
 
@@ -420,7 +402,7 @@ def _set_sigmas(Ji, idx, S, v, out, col):
     out[col + 2] = np.sqrt(best)
 
 
-@_jit
+@jit
 def _rcond(K, Ji, cn):
     """Reciprocal 1-norm condition number of K with its columns scaled to unit 2-norm.
 
@@ -446,7 +428,7 @@ def _rcond(K, Ji, cn):
     return 1.0 / (norm_k * norm_j)
 
 
-@_jit
+@jit
 def square_kernel(K, rot, trans, colscale, do_sigma, do_kappa, sig, manip, kappa, status):
     """All closed-form indices of a stack of square ``K``.
 

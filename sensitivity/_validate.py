@@ -39,9 +39,7 @@ def as_jacobians(K, name: str = "K") -> np.ndarray:
     except (TypeError, ValueError):
         raise SensitivityError(f"`{name}` must be an array of numbers") from None
     if arr.ndim < 2:
-        raise SensitivityError(
-            f"`{name}` must have shape (..., m, n); got an array of {arr.ndim} dimension(s)"
-        )
+        raise SensitivityError(f"`{name}` must have shape (..., m, n); got an array of {arr.ndim} dimension(s)")
     m, n = arr.shape[-2:]
     if n < 1 or m < n:
         raise SensitivityError(
@@ -82,9 +80,7 @@ def index_sets(n: int, rotation, translation) -> tuple[np.ndarray, np.ndarray]:
     if set(rot.tolist()) & set(trans.tolist()):
         raise SensitivityError("`rotation` and `translation` must not share an index")
     if len(rot) + len(trans) != n:
-        raise SensitivityError(
-            f"`rotation` and `translation` together must list every one of the {n} columns of K"
-        )
+        raise SensitivityError(f"`rotation` and `translation` together must list every one of the {n} columns of K")
     return rot, trans
 
 

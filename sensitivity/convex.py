@@ -152,9 +152,7 @@ class _Stack:
             shape=(self.nrow, self.nvar),
         )
         P = sp.csc_matrix((self.nvar, self.nvar))
-        solver = clarabel.DefaultSolver(
-            P, np.concatenate(self.q), A, np.concatenate(self.b), self.cones, _settings()
-        )
+        solver = clarabel.DefaultSolver(P, np.concatenate(self.q), A, np.concatenate(self.b), self.cones, _settings())
         sol = solver.solve()
         return str(sol.status), np.asarray(sol.x), np.asarray(sol.z)
 

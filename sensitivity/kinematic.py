@@ -100,9 +100,7 @@ def kinetostatic_indices(K, rotation, translation, length: float, unscaled: bool
     if use_kernel(K):
         sig, manip, kappa, codes = _kernels.run_square(K, rot, trans, scale, True, True)
         values = {
-            key: sig[..., col]
-            for col, key in enumerate(SIGMA_KEYS)
-            if len(rot if key.split("_")[1] == "r" else trans)
+            key: sig[..., col] for col, key in enumerate(SIGMA_KEYS) if len(rot if key.split("_")[1] == "r" else trans)
         }
         status = status_from_masks(codes == _kernels.NAN_INPUT, codes == _kernels.SINGULAR)
     else:

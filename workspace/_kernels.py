@@ -11,29 +11,12 @@ from __future__ import annotations
 
 import numpy as np
 
-try:
-    import numba
-
-    HAVE_NUMBA = True
-except ImportError:  # pragma: no cover
-    HAVE_NUMBA = False
+from sensitivity._jit import HAVE_NUMBA, jit  # noqa: F401  (callers test _kernels.HAVE_NUMBA)
 
 OK, UNREACHABLE, SERIAL = 0, 1, 2
 
 
-#: LLVM may fuse multiply-adds and reorder sums; NaN and inf keep their IEEE
-#: meaning (no "nnan" / "ninf"), since NaN marks missing poses.
-FASTMATH = {"contract", "reassoc", "nsz", "arcp"}
-
-
-def _jit(f):
-    if not HAVE_NUMBA:  # pragma: no cover
-        return f
-    # error_model="numpy": IEEE division (inf/NaN) instead of a zero check per division
-    return numba.njit(cache=True, nogil=True, error_model="numpy", fastmath=FASTMATH)(f)
-
-
-@_jit
+@jit
 def _solve_chain(x, y, z, ca, sa, cphi, sphi, cpsi, spsi, R, r, a, b, branch):
     """IK of one chain at one pose, without trigonometry.
 
@@ -58,7 +41,7 @@ def _solve_chain(x, y, z, ca, sa, cphi, sphi, cpsi, spsi, R, r, a, b, branch):
     return True, cg * cb + sg * sb, sg * cb - cg * sb, Dx, Dy, Dz, cx, cy
 
 
-@_jit
+@jit
 def ik_kernel(X, phi, psi, R, r, a, b, branch, serial_tol, want_theta, theta, K, status):
     """theta (N, m) and K (N, m, 4) of poses X (N, 4); status OK / UNREACHABLE / SERIAL.
 
@@ -109,6 +92,14 @@ def ik_kernel(X, phi, psi, R, r, a, b, branch, serial_tol, want_theta, theta, K,
                     theta[t, i] = np.nan
 
 
+def _geometry(robot):
+    """The chain geometry as the kernels take it: phi, psi = phi + delta, R, r, a, b, branch."""
+    phi = np.asarray(robot.base_angles, dtype=np.float64)
+    psi = phi + np.asarray(robot.platform_offsets, dtype=np.float64)
+    dims = (float(robot.base_radius), float(robot.platform_radius), float(robot.upper_arm), float(robot.forearm))
+    return (phi, psi, *dims, 1.0 if robot.elbow == "out" else -1.0)
+
+
 def run_ik(robot, X, want_theta=True):
     """Run :func:`ik_kernel` on poses of shape (..., 4).
 
@@ -121,26 +112,10 @@ def run_ik(robot, X, want_theta=True):
     batch = X.shape[:-1]
     Xf = np.ascontiguousarray(X.reshape((-1, 4)), dtype=np.float64)
     N, m = Xf.shape[0], robot.m
-    phi = np.asarray(robot.base_angles, dtype=np.float64)
-    psi = phi + np.asarray(robot.platform_offsets, dtype=np.float64)
     theta = np.empty((N, m) if want_theta else (0, m))
     K = np.empty((N, m, 4))
     status = np.empty(N, dtype=np.int8)
-    ik_kernel(
-        Xf,
-        phi,
-        psi,
-        float(robot.base_radius),
-        float(robot.platform_radius),
-        float(robot.upper_arm),
-        float(robot.forearm),
-        1.0 if robot.elbow == "out" else -1.0,
-        SERIAL_TOL,
-        want_theta,
-        theta,
-        K,
-        status,
-    )
+    ik_kernel(Xf, *_geometry(robot), SERIAL_TOL, want_theta, theta, K, status)
     return (
         theta.reshape(batch + (m,)) if want_theta else None,
         K.reshape(batch + (m, 4)),
@@ -148,7 +123,7 @@ def run_ik(robot, X, want_theta=True):
     )
 
 
-@_jit
+@jit
 def _seg_dist(p1x, p1y, p1z, q1x, q1y, q1z, p2x, p2y, p2z, q2x, q2y, q2z, parallel_eps):
     """Closest distance of two segments (Ericson, RTCD 5.1.9), scalar form."""
     d1x, d1y, d1z = q1x - p1x, q1y - p1y, q1z - p1z
@@ -186,7 +161,7 @@ def _seg_dist(p1x, p1y, p1z, q1x, q1y, q1z, p2x, p2y, p2z, q2x, q2y, q2z, parall
     return np.sqrt(ex * ex + ey * ey + ez * ez)
 
 
-@_jit
+@jit
 def _paper_hit(p1x, p1y, p1z, q1x, q1y, q1z, p2x, p2y, p2z, q2x, q2y, q2z, reach, parallel_eps):
     """The paper's projection test (see :func:`workspace.collision.paper_collides`)."""
     d1x, d1y, d1z = q1x - p1x, q1y - p1y, q1z - p1z
@@ -215,14 +190,14 @@ def _paper_hit(p1x, p1y, p1z, q1x, q1y, q1z, p2x, p2y, p2z, q2x, q2y, q2z, reach
     return abs(rx * nx + ry * ny + rz * nz) / np.sqrt(nx * nx + ny * ny + nz * nz) < reach
 
 
-@_jit
+@jit
 def _region_dist(y, z, y_lo, y_hi, z_top):
     dy = max(y_lo - y, y - y_hi, 0.0)
     dz = max(z_top - z, 0.0)
     return np.sqrt(dy * dy + dz * dz)
 
 
-@_jit
+@jit
 def _corner_dist(cy, cz, py, pz, qy, qz):
     dy = qy - py
     dz = qz - pz
@@ -235,7 +210,7 @@ def _corner_dist(cy, cz, py, pz, qy, qz):
     return np.sqrt(ey * ey + ez * ez)
 
 
-@_jit
+@jit
 def _conveyor_dist(py, pz, qy, qz, y_lo, y_hi, z_top):
     """Distance of the y-z segment pq to {y_lo <= y <= y_hi, z >= z_top}; 0 if they meet."""
     # Liang-Barsky clipping against the three half-planes
@@ -265,7 +240,7 @@ def _conveyor_dist(py, pz, qy, qz, y_lo, y_hi, z_top):
     return min(d, _corner_dist(y_hi, z_top, py, pz, qy, qz))
 
 
-@_jit
+@jit
 def segment_distance_kernel(P1, Q1, P2, Q2, parallel_eps, out):
     """:func:`_seg_dist` over stacks of segments (N, 3), for the tests."""
     for t in range(P1.shape[0]):
@@ -286,7 +261,7 @@ def segment_distance_kernel(P1, Q1, P2, Q2, parallel_eps, out):
         )
 
 
-@_jit
+@jit
 def classify_kernel(X, phi, psi, R, r, a, b, branch, serial_tol, lim, bod, con, paper, parallel_eps, out):
     """The workspace masks of poses X (N, 4), written to ``out`` (N, 5) bool.
 
@@ -377,9 +352,7 @@ def classify_kernel(X, phi, psi, R, r, a, b, branch, serial_tol, lim, bod, con, 
                             )
                         else:
                             hit = (
-                                _seg_dist(
-                                    p1x, p1y, p1z, q1x, q1y, q1z, p2x, p2y, p2z, q2x, q2y, q2z, parallel_eps
-                                )
+                                _seg_dist(p1x, p1y, p1z, q1x, q1y, q1z, p2x, p2y, p2z, q2x, q2y, q2z, parallel_eps)
                                 < rsum
                             )
                         if hit:
@@ -416,8 +389,6 @@ def run_classify(robot, X, paper=False):
 
     batch = X.shape[:-1]
     Xf = np.ascontiguousarray(X.reshape((-1, 4)), dtype=np.float64)
-    phi = np.asarray(robot.base_angles, dtype=np.float64)
-    psi = phi + np.asarray(robot.platform_offsets, dtype=np.float64)
     L, Bd, Cv = robot.limits, robot.bodies, robot.conveyor
     lim = np.array([L.theta_min, L.theta_max, np.cos(L.elbow_min), np.sin(L.tilt_max)])
     bod = np.array(
@@ -431,25 +402,7 @@ def run_classify(robot, X, paper=False):
             Bd.tool_length,
         ]
     )
-    con = np.array(
-        [1.0 if Cv.enabled else 0.0, Cv.y_center - Cv.half_width, Cv.y_center + Cv.half_width, Cv.top_z]
-    )
+    con = np.array([1.0 if Cv.enabled else 0.0, Cv.y_center - Cv.half_width, Cv.y_center + Cv.half_width, Cv.top_z])
     out = np.empty((Xf.shape[0], 5), dtype=np.bool_)
-    classify_kernel(
-        Xf,
-        phi,
-        psi,
-        float(robot.base_radius),
-        float(robot.platform_radius),
-        float(robot.upper_arm),
-        float(robot.forearm),
-        1.0 if robot.elbow == "out" else -1.0,
-        SERIAL_TOL,
-        lim,
-        bod,
-        con,
-        bool(paper),
-        PARALLEL_EPS,
-        out,
-    )
+    classify_kernel(Xf, *_geometry(robot), SERIAL_TOL, lim, bod, con, bool(paper), PARALLEL_EPS, out)
     return out.reshape(batch + (5,))

@@ -70,9 +70,7 @@ class Grid:
         per_z = len(self.x) * len(self.y)
         nz = max(1, points // per_z)
         return [
-            (ia, z0, min(z0 + nz, len(self.z)))
-            for ia in range(len(self.alpha))
-            for z0 in range(0, len(self.z), nz)
+            (ia, z0, min(z0 + nz, len(self.z))) for ia in range(len(self.alpha)) for z0 in range(0, len(self.z), nz)
         ]
 
     def poses(self, chunk) -> np.ndarray:

@@ -26,9 +26,7 @@ def as_poses(poses, name: str = "poses") -> np.ndarray:
     except (TypeError, ValueError):
         raise PoseError(f"`{name}` must be numbers (x, y, z [mm], alpha [rad])") from None
     if arr.ndim < 1 or arr.shape[-1] != 4:
-        raise PoseError(
-            f"`{name}` must have shape (..., 4): x, y, z [mm], alpha [rad]; got shape {arr.shape}"
-        )
+        raise PoseError(f"`{name}` must have shape (..., 4): x, y, z [mm], alpha [rad]; got shape {arr.shape}")
     if np.isinf(arr).any():
         raise PoseError(f"`{name}` has infinite values")
     return arr

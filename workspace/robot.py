@@ -239,13 +239,9 @@ class Robot:
         phi = tuple(float(v) for v in self.base_angles)
         delta = tuple(float(v) for v in self.platform_offsets)
         if len(phi) < 4:
-            raise RobotFileError(
-                f"robot: `base_angles`: expected at least 4 chains (3T1R needs 4), got {len(phi)}"
-            )
+            raise RobotFileError(f"robot: `base_angles`: expected at least 4 chains (3T1R needs 4), got {len(phi)}")
         if len(delta) != len(phi):
-            raise RobotFileError(
-                f"robot: `platform_offsets`: expected one per chain ({len(phi)}), got {len(delta)}"
-            )
+            raise RobotFileError(f"robot: `platform_offsets`: expected one per chain ({len(phi)}), got {len(delta)}")
         if not all(math.isfinite(v) for v in phi + delta):
             raise RobotFileError("robot: chain angles must be finite numbers")
         if self.elbow not in ELBOW_MODES:
@@ -254,9 +250,7 @@ class Robot:
         object.__setattr__(self, "platform_offsets", delta)
         L = self.platform_radius if self.characteristic_length is None else self.characteristic_length
         if not (math.isfinite(L) and L > 0):
-            raise RobotFileError(
-                f"robot: `characteristic_length`: expected a positive number of mm, got {L!r}"
-            )
+            raise RobotFileError(f"robot: `characteristic_length`: expected a positive number of mm, got {L!r}")
         object.__setattr__(self, "characteristic_length", float(L))
 
     # -- the paper's symbols -------------------------------------------------

@@ -17,9 +17,7 @@ from workspace import Robot
 from workspace.grid import Grid
 
 ALPHA = np.radians([0.0, 90.0])
-SMALL = dict(
-    step=60.0, alpha=ALPHA, zs=(850.0,), slice_step=40.0, workers=1, quiet=True, certificate_poses=150
-)
+SMALL = dict(step=60.0, alpha=ALPHA, zs=(850.0,), slice_step=40.0, workers=1, quiet=True, certificate_poses=150)
 
 
 @pytest.fixture(scope="module")

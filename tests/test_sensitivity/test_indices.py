@@ -47,9 +47,7 @@ def test_dexterity_hand_and_invariants(rng):
     # orthogonal changes of the actuator coordinates leave kappa alone
     K = random_K(rng, (20,), 4, 4)
     Q = np.linalg.qr(rng.normal(size=(4, 4)))[0]
-    np.testing.assert_allclose(
-        condition_number(Q @ K, [3], 150.0), condition_number(K, [3], 150.0), rtol=1e-9
-    )
+    np.testing.assert_allclose(condition_number(Q @ K, [3], 150.0), condition_number(K, [3], 150.0), rtol=1e-9)
 
 
 def test_kinetostatic_indices_equal_the_separate_functions(robot, rng):

@@ -41,10 +41,7 @@ def _slow_masks(robot, pose):
         ok_limits &= lim.theta_min <= theta <= lim.theta_max and elbow >= lim.elbow_min
         ok_limits &= abs(tilt) <= lim.tilt_max
         A.append(Ai), B.append(Bi), C.append(Ci)
-    links = [
-        [_capsule(A[i], B[i], bod.arm_radius), _capsule(B[i], C[i], bod.forearm_radius)]
-        for i in range(len(A))
-    ]
+    links = [[_capsule(A[i], B[i], bod.arm_radius), _capsule(B[i], C[i], bod.forearm_radius)] for i in range(len(A))]
     link = False
     for i in range(len(A)):
         for j in range(i + 1, len(A)):

@@ -106,9 +106,7 @@ def _region_distance_by_search(p, q, con):
 
 def test_conveyor_distance_against_search(rng):
     con = Conveyor()
-    P = np.column_stack(
-        [rng.uniform(-500, 500, 600), rng.uniform(-600, 600, 600), rng.uniform(800, 1300, 600)]
-    )
+    P = np.column_stack([rng.uniform(-500, 500, 600), rng.uniform(-600, 600, 600), rng.uniform(800, 1300, 600)])
     Q = P + rng.normal(scale=300, size=P.shape)
     d = segment_conveyor_distance(P, Q, con)
     ref = np.array([_region_distance_by_search(p, q, con) for p, q in zip(P, Q)])
