@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from sensitivity import APPROXIMATES, SIGMA_KEYS, svd_approximations
-from workspace.dataset import cfw_table, to_dataset, write_csv, write_netcdf
+from workspace.dataset import UNITS, cfw_table, to_dataset, write_csv, write_netcdf
 from workspace.executor import connect
 from workspace.grid import default_bounds
 from workspace.indices import ROTATION, TRANSLATION
@@ -381,8 +381,7 @@ def _section_maps(doc, robot, zs, alpha, slice_step, bounds_xy, root, workers):
             for job in jobs:
                 job.result()
     for name in MAP_INDICES:
-        label, unit = INDEX_INFO[name]
-        doc.figure(f"map_{name}", f"{name} [{unit}] at z = {', '.join(f'{z:g}' for z in zs)} mm.")
+        doc.figure(f"map_{name}", f"`{name}` [{UNITS[name]}] at z = {', '.join(f'{z:g}' for z in zs)} mm.")
 
 
 def _section_approximations(doc, robot, approx, slices, root, plt):

@@ -363,11 +363,12 @@ class Robot:
                 "elbow": self.elbow,
             },
             "indices": {"characteristic_length_mm": self.characteristic_length},
+            # degrees rounded to 1e-10 so that 15 deg reads 15, not 14.999999999999998
             "limits": {
-                "theta_min_deg": float(to_degrees(self.limits.theta_min)),
-                "theta_max_deg": float(to_degrees(self.limits.theta_max)),
-                "elbow_min_deg": float(to_degrees(self.limits.elbow_min)),
-                "forearm_tilt_max_deg": float(to_degrees(self.limits.tilt_max)),
+                "theta_min_deg": round(float(to_degrees(self.limits.theta_min)), 10),
+                "theta_max_deg": round(float(to_degrees(self.limits.theta_max)), 10),
+                "elbow_min_deg": round(float(to_degrees(self.limits.elbow_min)), 10),
+                "forearm_tilt_max_deg": round(float(to_degrees(self.limits.tilt_max)), 10),
             },
             "bodies": {f"{k}_mm": getattr(self.bodies, k) for k in self.bodies.__dataclass_fields__},
             "conveyor": {
