@@ -172,3 +172,28 @@ def test_bad_poses_raise_value_error(robot):
         robot.ik(["a", 1, 2, 3])
     with pytest.raises(ValueError, match="infinite"):
         robot.inverse_jacobian([0, 0, np.inf, 0])
+
+
+def test_parallel_singularity_threshold(monkeypatch):
+    # the paper robot's parallel singularity crosses y = 0 at x ~ -324.66 mm (z = 850 mm,
+    # alpha = 90 deg): close to it 1/kappa of the homogenised K is small, and the pose is
+    # flagged exactly when it falls below PARALLEL_TOL
+    import workspace.indices as ind
+
+    robot = Robot.paper()
+    P = np.array([-324.7, 0.0, 850.0, np.pi / 2])
+    d = float(robot.indices(P)["dexterity"])
+    assert 0 < d < 1e-5
+    assert not robot.indices(P)["parallel_singular"]  # above the default 1e-8
+    for tol, flagged in ((d * 1.01, True), (d * 0.99, False)):
+        monkeypatch.setattr(ind, "PARALLEL_TOL", tol)
+        out = robot.indices(P)
+        assert bool(out["parallel_singular"]) is flagged
+        if flagged:
+            assert out["status"] == "singular" and np.isinf(out["sigma_r_inf_2"]) and out["dexterity"] == 0
+        else:
+            assert out["status"] == "ok" and np.isfinite(out["sigma_r_inf_2"]) and out["dexterity"] == d
+    # on the singular curve itself: flagged, inf, never a large finite number
+    on = robot.indices([-324.66491011, 0.0, 850.0, np.pi / 2])
+    assert on["parallel_singular"] and on["status"] == "singular"
+    assert np.isinf(on["sigma_p_inf_2"]) and np.isinf(on["manipulability"]) and on["dexterity"] == 0
