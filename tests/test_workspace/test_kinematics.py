@@ -193,7 +193,9 @@ def test_parallel_singularity_threshold(monkeypatch):
             assert out["status"] == "singular" and np.isinf(out["sigma_r_inf_2"]) and out["dexterity"] == 0
         else:
             assert out["status"] == "ok" and np.isfinite(out["sigma_r_inf_2"]) and out["dexterity"] == d
-    # on the singular curve itself: flagged, inf, never a large finite number
+    # on the singular curve itself, with the default threshold: flagged, inf, never a
+    # large finite number
+    monkeypatch.undo()
     on = robot.indices([-324.66491011, 0.0, 850.0, np.pi / 2])
     assert on["parallel_singular"] and on["status"] == "singular"
     assert np.isinf(on["sigma_p_inf_2"]) and np.isinf(on["manipulability"]) and on["dexterity"] == 0
