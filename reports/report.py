@@ -164,7 +164,7 @@ def build_report(
 
 def _build(robot, root, grid, alpha, zs, slice_step, client, workers, quiet, n_cert, method):
     plt = setup()
-    alpha_deg = np.degrees(alpha)
+    alpha_deg = np.round(np.degrees(alpha), 9)  # 15, not 14.999999999999998
     _say(quiet, f"sweeping {grid.size:,d} poses ({grid.step:g} mm grid, {len(alpha)} alpha)")
     arrays = sweep(robot, grid, method, workers=workers, client=client, quiet=quiet)
     ds = to_dataset(robot, grid, arrays, method)

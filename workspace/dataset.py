@@ -51,7 +51,7 @@ def to_dataset(robot, grid, arrays: dict, collision_method: str):
     coords = {
         "alpha": (
             "alpha",
-            to_degrees(grid.alpha),
+            np.round(to_degrees(grid.alpha), 9),  # 15, not 14.999999999999998
             {"units": "deg", "long_name": "platform rotation about z"},
         ),
         "z": ("z", grid.z, {"units": "mm", "long_name": "z (down, towards the conveyor)"}),
