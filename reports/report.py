@@ -14,7 +14,6 @@ import numpy as np
 from sensitivity import APPROXIMATES, SIGMA_KEYS, svd_approximations
 from workspace.dataset import UNITS, cfw_table, to_dataset, write_csv, write_netcdf
 from workspace.executor import connect
-from workspace.grid import default_bounds
 from workspace.indices import ROTATION, TRANSLATION
 from workspace.sweep import plan, sweep
 
@@ -171,21 +170,22 @@ def _build(robot, root, grid, alpha, zs, slice_step, client, workers, quiet, n_c
     cfw = cfw_table(ds)
     glob = global_rows(ds)
     _say(quiet, "the paper's collision test, the SVD shortcuts and the certificate")
-    paper = paper_test_rows(robot, ds)
+    paper = paper_test_rows(robot, ds, grid)
     P_all = free_poses(ds, limit=100_000)
     approx, _ = approximation_rows(robot, P_all)
     cert = certificate(robot, free_poses(ds, limit=n_cert))
     _say(quiet, f"slices at z = {', '.join(f'{z:g}' for z in zs)} mm ({slice_step:g} mm x-y grid)")
-    bounds = default_bounds(robot, alpha)
+    # the slices span the 3-D grid's x-y extent (already the robot's default bounds)
+    bounds_xy = ((float(grid.x[0]), float(grid.x[-1])), (float(grid.y[0]), float(grid.y[-1])))
     # the slice the approximation maps are drawn on: the last z asked for, at the first alpha
-    slices = [compute_slice(robot, zs[-1], alpha[0], slice_step, bounds[:2])]
+    slices = [compute_slice(robot, zs[-1], alpha[0], slice_step, bounds_xy)]
 
     _say(quiet, "figures")
     doc = Document(f"deltasens report: robot {robot.name!r}")
     _section_robot(doc, robot, root, plt)
     _section_workspace(doc, ds, root, alpha_deg, plt)
     _section_cfw(doc, cfw, root, plt)
-    _section_maps(doc, robot, zs, alpha, slice_step, bounds[:2], root, workers)
+    _section_maps(doc, robot, zs, alpha, slice_step, bounds_xy, root, workers)
     _section_approximations(doc, robot, approx, slices, root, plt)
     _section_certificate(doc, cert, paper)
     _section_global(doc, glob, root, plt)

@@ -103,18 +103,13 @@ def certificate(robot, P) -> dict:
     }
 
 
-def paper_test_rows(robot, ds) -> list[dict]:
-    """Per alpha: link collisions in the joint-limited workspace, exact test against the paper's."""
-    from workspace.grid import Grid
+def paper_test_rows(robot, ds, grid) -> list[dict]:
+    """Per alpha: link collisions in the joint-limited workspace, exact test against the paper's.
 
-    alphas = np.radians(ds["alpha"].values)
-    grid = Grid.from_bounds(
-        float(ds.attrs["step_mm"]),
-        *((float(ds[c].values[0]), float(ds[c].values[-1])) for c in ("x", "y", "z")),
-        alphas,
-    )
+    ``ds`` is the exact sweep of ``grid``; the paper's test is run on the same grid.
+    """
     rows = []
-    for ia in range(len(alphas)):
+    for ia in range(len(grid.alpha)):
         lim = ds["within_limits"].isel(alpha=ia).values.astype(bool)
         exact = ds["link_collision"].isel(alpha=ia).values.astype(bool) & lim
         paper = np.zeros_like(exact)
