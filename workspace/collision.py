@@ -139,7 +139,7 @@ def _clip_to_region(p, q, y_lo, y_hi, z_top):
         (-d[..., 1], p[..., 1] - z_top),
     ):
         # the constraint coef * t <= bound
-        with np.errstate(divide="ignore", invalid="ignore"):
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
             ratio = bound / coef
         t_hi = np.where(coef > 0, np.minimum(t_hi, ratio), t_hi)
         t_lo = np.where(coef < 0, np.maximum(t_lo, ratio), t_lo)

@@ -175,3 +175,14 @@ def test_slice_command(capsys, tmp_path, ext):
     )
     assert code == 0 and target.stat().st_size > 1000
     assert [p.name for p in tmp_path.iterdir()] == [target.name]
+
+
+def test_same_command_twice_gives_identical_files(report, tmp_path):
+    out, _ = report
+    again = tmp_path / "again"
+    build_report(Robot.paper(), again, **SMALL)
+    first = sorted(p.relative_to(out) for p in out.rglob("*") if p.is_file())
+    second = sorted(p.relative_to(again) for p in again.rglob("*") if p.is_file())
+    assert first == second
+    for rel in first:  # data, tables, text and figures alike (no timestamps anywhere)
+        assert (out / rel).read_bytes() == (again / rel).read_bytes(), rel
