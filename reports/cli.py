@@ -214,6 +214,7 @@ def _bounds(text, axis):
 def _workspace(args, robot) -> None:
     from pathlib import Path
 
+    from workspace.checkpoint import ChunkStore, run_key
     from workspace.dataset import cfw_table, format_cfw, to_dataset, write_csv, write_netcdf
     from workspace.executor import connect
     from workspace.grid import default_bounds, parse_alphas
@@ -234,11 +235,15 @@ def _workspace(args, robot) -> None:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise ValueError(f"--out: cannot create {str(out)!r}: {exc.strerror}") from None
-    arrays = sweep(robot, grid, args.collision, workers=args.workers, client=client, quiet=args.quiet)
+    # finished chunks are kept here until the outputs are written: a run that is
+    # interrupted and started again with the same arguments resumes from them
+    store = ChunkStore(out / f".deltasens-chunks-{run_key(robot, grid, args.collision)}")
+    arrays = sweep(robot, grid, args.collision, workers=args.workers, client=client, quiet=args.quiet, store=store)
     ds = to_dataset(robot, grid, arrays, args.collision)
     rows = cfw_table(ds)
     write_netcdf(ds, out / "workspace.nc")
     write_csv(rows, out / "cfw.csv")
+    store.remove()
     print(f"robot {robot.name!r}, step {grid.step:g} mm, {grid.size:,d} poses, collisions: {args.collision}")
     print(format_cfw(rows))
     print(f"wrote {out / 'workspace.nc'} and {out / 'cfw.csv'}")

@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from sensitivity import APPROXIMATES, SIGMA_KEYS, svd_approximations
+from workspace.checkpoint import ChunkStore, run_key
 from workspace.dataset import UNITS, cfw_table, to_dataset, write_csv, write_netcdf
 from workspace.executor import connect
 from workspace.indices import ROTATION, TRANSLATION
@@ -132,19 +133,12 @@ def build_report(
     if tmp.exists():
         shutil.rmtree(tmp)
     (tmp / "figures").mkdir(parents=True)
+    # the sweep's finished chunks live beside the report until it is complete, so
+    # an interrupted report started again with the same arguments resumes from them
+    store = ChunkStore(out.with_name(f".{out.name}.chunks-{run_key(robot, grid, collision_method)}"))
     try:
         summary = _build(
-            robot,
-            tmp,
-            grid,
-            alpha,
-            zs,
-            slice_step,
-            client,
-            workers,
-            quiet,
-            certificate_poses,
-            collision_method,
+            robot, tmp, grid, alpha, zs, slice_step, client, workers, quiet, certificate_poses, collision_method, store
         )
         if out.exists():
             old = out.with_name(f".{out.name}.old")
@@ -155,17 +149,18 @@ def build_report(
             shutil.rmtree(old)
         else:
             tmp.rename(out)
+        store.remove()
     finally:
         if tmp.exists():
             shutil.rmtree(tmp)
     return summary
 
 
-def _build(robot, root, grid, alpha, zs, slice_step, client, workers, quiet, n_cert, method):
+def _build(robot, root, grid, alpha, zs, slice_step, client, workers, quiet, n_cert, method, store=None):
     plt = setup()
     alpha_deg = np.round(np.degrees(alpha), 9)  # 15, not 14.999999999999998
     _say(quiet, f"sweeping {grid.size:,d} poses ({grid.step:g} mm grid, {len(alpha)} alpha)")
-    arrays = sweep(robot, grid, method, workers=workers, client=client, quiet=quiet)
+    arrays = sweep(robot, grid, method, workers=workers, client=client, quiet=quiet, store=store)
     ds = to_dataset(robot, grid, arrays, method)
     cfw = cfw_table(ds)
     glob = global_rows(ds)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import functools
 import os
+import sys
 
 import numpy as np
 
@@ -38,17 +39,36 @@ def plan(robot, step, alpha, bounds=None) -> Grid:
     return grid
 
 
-def sweep(robot, grid, collision_method="exact", workers=None, client=None, quiet=False) -> dict:
-    """Evaluate every chunk of ``grid``; returns the full arrays, shape (alpha, z, y, x)."""
+def sweep(robot, grid, collision_method="exact", workers=None, client=None, quiet=False, store=None) -> dict:
+    """Evaluate every chunk of ``grid``; returns the full arrays, shape (alpha, z, y, x).
+
+    With a :class:`~workspace.checkpoint.ChunkStore`, each finished chunk is saved
+    as it comes, and chunks saved by an earlier, interrupted run are loaded
+    instead of computed again.
+    """
     arrays = {name: np.zeros(grid.shape, dtype=bool) for name in MASK_NAMES}
     arrays.update({name: np.full(grid.shape, np.nan, dtype=np.float32) for name in INDEX_NAMES})
     chunks = grid.chunks()
 
-    def sink(i, res):
+    def place(i, res):
         ia, z0, z1 = chunks[i]
         for name, value in res.items():
             arrays[name][ia, z0:z1] = value
 
+    saved = store.done() if store is not None else set()
+    for i in sorted(saved):
+        place(i, store.load(i))
+    todo = [i for i in range(len(chunks)) if i not in saved]
+    if saved and not quiet:
+        print(
+            f"deltasens: resuming: {len(saved)} of {len(chunks)} chunks were saved by an earlier run", file=sys.stderr
+        )
+
+    def sink(k, res):
+        if store is not None:
+            store.save(todo[k], res)
+        place(todo[k], res)
+
     fn = functools.partial(evaluate_chunk, robot, grid, collision_method=collision_method)
-    run(fn, chunks, sink, workers=workers, client=client, quiet=quiet, label="workspace")
+    run(fn, [chunks[i] for i in todo], sink, workers=workers, client=client, quiet=quiet, label="workspace")
     return arrays

@@ -186,3 +186,27 @@ def test_same_command_twice_gives_identical_files(report, tmp_path):
     assert first == second
     for rel in first:  # data, tables, text and figures alike (no timestamps anywhere)
         assert (out / rel).read_bytes() == (again / rel).read_bytes(), rel
+
+
+def test_interrupted_after_the_sweep_resumes(report, tmp_path, monkeypatch, capsys):
+    import reports.report as rep
+
+    out_ref, _ = report
+    real = rep._section_robot
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(rep, "_section_robot", interrupted)
+    out = tmp_path / "r"
+    with pytest.raises(KeyboardInterrupt):
+        build_report(Robot.paper(), out, **SMALL)
+    assert not out.exists()
+    (chunks,) = tmp_path.glob(".r.chunks-*")  # the finished sweep is kept, hidden
+    assert len(list(chunks.glob("chunk-*.npz"))) > 0
+    monkeypatch.setattr(rep, "_section_robot", real)
+    build_report(Robot.paper(), out, **{**SMALL, "quiet": False})
+    assert "resuming" in capsys.readouterr().err
+    assert not chunks.exists()
+    for name in ("workspace.nc", "summary.json", "report.md"):
+        assert (out / name).read_bytes() == (out_ref / name).read_bytes(), name
