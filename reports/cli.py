@@ -215,10 +215,10 @@ def _workspace(args, robot) -> None:
     from pathlib import Path
 
     from workspace.checkpoint import ChunkStore, run_key
-    from workspace.dataset import cfw_table, format_cfw, to_dataset, write_csv, write_netcdf
+    from workspace.dataset import cfw_table_from_store, format_cfw, write_csv, write_netcdf_from_store
     from workspace.executor import connect
     from workspace.grid import default_bounds, parse_alphas
-    from workspace.sweep import plan, sweep
+    from workspace.sweep import plan, sweep_to_store
 
     if args.workers is not None and args.workers < 1:
         raise ValueError(f"--workers: expected a whole number >= 1, got {args.workers}")
@@ -238,10 +238,10 @@ def _workspace(args, robot) -> None:
     # finished chunks are kept here until the outputs are written: a run that is
     # interrupted and started again with the same arguments resumes from them
     store = ChunkStore(out / f".deltasens-chunks-{run_key(robot, grid, args.collision)}")
-    arrays = sweep(robot, grid, args.collision, workers=args.workers, client=client, quiet=args.quiet, store=store)
-    ds = to_dataset(robot, grid, arrays, args.collision)
-    rows = cfw_table(ds)
-    write_netcdf(ds, out / "workspace.nc")
+    # only the chunk files hold the results: memory stays bounded by a chunk
+    sweep_to_store(robot, grid, store, args.collision, workers=args.workers, client=client, quiet=args.quiet)
+    rows = cfw_table_from_store(grid, store)
+    write_netcdf_from_store(robot, grid, store, args.collision, out / "workspace.nc")
     write_csv(rows, out / "cfw.csv")
     store.remove()
     print(f"robot {robot.name!r}, step {grid.step:g} mm, {grid.size:,d} poses, collisions: {args.collision}")

@@ -38,27 +38,25 @@ CFW_COLUMNS = (
 )
 
 
-def to_dataset(robot, grid, arrays: dict, collision_method: str):
-    """An xarray Dataset with dims (alpha, z, y, x); alpha in degrees, lengths in mm."""
-    import xarray as xr
-
-    dims = ("alpha", "z", "y", "x")
-    data = {}
-    for name in MASK_NAMES:
-        data[name] = (dims, arrays[name], {"description": f"mask: {name.replace('_', ' ')}"})
-    for name in INDEX_NAMES:
-        data[name] = (dims, arrays[name], {"units": UNITS[name]})
-    coords = {
-        "alpha": (
-            "alpha",
-            np.round(to_degrees(grid.alpha), 9),  # 15, not 14.999999999999998
-            {"units": "deg", "long_name": "platform rotation about z"},
-        ),
-        "z": ("z", grid.z, {"units": "mm", "long_name": "z (down, towards the conveyor)"}),
-        "y": ("y", grid.y, {"units": "mm"}),
-        "x": ("x", grid.x, {"units": "mm"}),
+def _coords(grid):
+    """The coordinate variables: name -> (values, attributes); alpha in degrees."""
+    return {
+        # rounded to 1e-9 deg so that 15 deg reads 15, not 14.999999999999998
+        "alpha": (np.round(to_degrees(grid.alpha), 9), {"units": "deg", "long_name": "platform rotation about z"}),
+        "z": (grid.z, {"units": "mm", "long_name": "z (down, towards the conveyor)"}),
+        "y": (grid.y, {"units": "mm"}),
+        "x": (grid.x, {"units": "mm"}),
     }
-    attrs = {
+
+
+def _var_attrs(name):
+    if name in MASK_NAMES:
+        return {"description": f"mask: {name.replace('_', ' ')}"}
+    return {"units": UNITS[name]}
+
+
+def _global_attrs(robot, grid, collision_method):
+    return {
         "title": "deltasens workspace",
         "robot_name": robot.name,
         "robot_toml": json.dumps(robot.to_dict(), sort_keys=True),
@@ -66,37 +64,67 @@ def to_dataset(robot, grid, arrays: dict, collision_method: str):
         "collision_method": collision_method,
         "frame": "origin at the base centre, z down; lengths mm, alpha deg",
     }
-    return xr.Dataset(data, coords=coords, attrs=attrs)
+
+
+def to_dataset(robot, grid, arrays: dict, collision_method: str):
+    """An xarray Dataset with dims (alpha, z, y, x); alpha in degrees, lengths in mm."""
+    import xarray as xr
+
+    dims = ("alpha", "z", "y", "x")
+    data = {name: (dims, arrays[name], _var_attrs(name)) for name in MASK_NAMES + INDEX_NAMES}
+    coords = {name: (name, values, attrs) for name, (values, attrs) in _coords(grid).items()}
+    return xr.Dataset(data, coords=coords, attrs=_global_attrs(robot, grid, collision_method))
+
+
+def _cfw_row(alpha_deg, theo, lim, link_free, free, dex_sum, step):
+    cell_l = step**3 / 1e6  # mm^3 -> litres
+    return {
+        "alpha_deg": float(alpha_deg),
+        "theoretical": int(theo),
+        "joint_limited": int(lim),
+        "link_free": int(link_free),
+        "collision_free": int(free),
+        "theoretical_l": theo * cell_l,
+        "joint_limited_l": lim * cell_l,
+        "link_free_l": link_free * cell_l,
+        "collision_free_l": free * cell_l,
+        "eta_links": link_free / lim if lim else float("nan"),
+        "eta_links_conveyor": free / lim if lim else float("nan"),
+        "gci": float(dex_sum / free) if free else float("nan"),
+    }
+
+
+def _counts(get):
+    """The CFW counts and the sum of 1/kappa [float64] of arrays given by ``get(name)``."""
+    lim = get("within_limits")
+    free = get("collision_free")
+    return (
+        int(get("theoretical").sum()),
+        int(lim.sum()),
+        int((lim & ~get("link_collision")).sum()),
+        int(free.sum()),
+        float(np.nansum(get("dexterity")[free].astype(np.float64))),
+    )
 
 
 def cfw_table(ds) -> list[dict]:
-    """The CFW table (paper's Table 1): counts, volumes [L] and eta per alpha."""
-    cell_l = float(ds.attrs["step_mm"]) ** 3 / 1e6  # mm^3 -> litres
+    """The CFW table (paper's Table 1): counts, volumes [L] and eta per alpha, from a dataset in memory."""
+    step = float(ds.attrs["step_mm"])
     rows = []
     for ia, alpha in enumerate(ds["alpha"].values):
         sub = ds.isel(alpha=ia)
-        theo = int(sub["theoretical"].sum())
-        lim = int(sub["within_limits"].sum())
-        link_free = int((sub["within_limits"] & ~sub["link_collision"]).sum())
-        free = int(sub["collision_free"].sum())
-        dex = sub["dexterity"].values
-        rows.append(
-            {
-                "alpha_deg": float(alpha),
-                "theoretical": theo,
-                "joint_limited": lim,
-                "link_free": link_free,
-                "collision_free": free,
-                "theoretical_l": theo * cell_l,
-                "joint_limited_l": lim * cell_l,
-                "link_free_l": link_free * cell_l,
-                "collision_free_l": free * cell_l,
-                "eta_links": link_free / lim if lim else float("nan"),
-                "eta_links_conveyor": free / lim if lim else float("nan"),
-                "gci": float(np.nanmean(dex)) if free else float("nan"),
-            }
-        )
+        rows.append(_cfw_row(alpha, *_counts(lambda n, sub=sub: np.asarray(sub[n].values)), step))
     return rows
+
+
+def cfw_table_from_store(grid, store) -> list[dict]:
+    """The same table, accumulated chunk by chunk from a ChunkStore (bounded memory)."""
+    totals = [np.zeros(5) for _ in grid.alpha]
+    for i, (ia, _, _) in enumerate(grid.chunks()):
+        res = store.load(i)
+        totals[ia] += np.array(_counts(res.__getitem__), dtype=float)
+    alpha_deg = _coords(grid)["alpha"][0]
+    return [_cfw_row(a, int(t[0]), int(t[1]), int(t[2]), int(t[3]), t[4], grid.step) for a, t in zip(alpha_deg, totals)]
 
 
 def format_cfw(rows) -> str:
@@ -126,9 +154,52 @@ def _atomic(path: Path, write):
             tmp.unlink()
 
 
+#: every variable is compressed (the NaN-filled indices shrink by an order of magnitude)
+COMPRESSION = {"compression": "gzip", "compression_opts": 1}
+
+
 def write_netcdf(ds, path):
-    """NetCDF 3 (scipy backend, no extra library), atomically; xarray stores the masks as int8."""
-    _atomic(path, lambda p: ds.to_netcdf(p, engine="scipy"))
+    """A dataset in memory as NetCDF 4 (HDF5, through h5netcdf), compressed, atomically."""
+    enc = {name: {"zlib": True, "complevel": 1} for name in ds.data_vars}
+    _atomic(path, lambda p: ds.to_netcdf(p, engine="h5netcdf", encoding=enc))
+
+
+def write_netcdf_from_store(robot, grid, store, collision_method, path):
+    """The same file written chunk by chunk from a ChunkStore: memory bounded by a chunk.
+
+    Written with h5netcdf directly, in chunk order, so the file is byte-identical
+    run after run; xarray reads it back (masks as int8 with ``dtype = "bool"``,
+    xarray's own encoding of booleans).
+    """
+    import h5netcdf
+
+    dims = ("alpha", "z", "y", "x")
+    nz = max(c[2] - c[1] for c in grid.chunks())
+    hchunks = (1, min(nz, len(grid.z)), len(grid.y), len(grid.x))
+
+    def write(p):
+        with h5netcdf.File(p, "w") as f:
+            f.dimensions = dict(zip(dims, grid.shape))
+            for name, (values, attrs) in _coords(grid).items():
+                v = f.create_variable(name, (name,), data=np.asarray(values, dtype=np.float64))
+                v.attrs.update(attrs)
+            for name in MASK_NAMES + INDEX_NAMES:
+                if name in MASK_NAMES:
+                    v = f.create_variable(name, dims, dtype="i1", chunks=hchunks, **COMPRESSION)
+                    v.attrs["dtype"] = "bool"
+                else:
+                    v = f.create_variable(
+                        name, dims, dtype="f4", chunks=hchunks, fillvalue=np.float32(np.nan), **COMPRESSION
+                    )
+                    v.attrs["_FillValue"] = np.float32(np.nan)
+                v.attrs.update(_var_attrs(name))
+            for i, (ia, z0, z1) in enumerate(grid.chunks()):
+                res = store.load(i)
+                for name in MASK_NAMES + INDEX_NAMES:
+                    f.variables[name][ia, z0:z1] = res[name].astype("i1" if name in MASK_NAMES else "f4")
+            f.attrs.update(_global_attrs(robot, grid, collision_method))
+
+    _atomic(path, write)
 
 
 def write_csv(rows, path):

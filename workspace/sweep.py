@@ -39,25 +39,12 @@ def plan(robot, step, alpha, bounds=None) -> Grid:
     return grid
 
 
-def sweep(robot, grid, collision_method="exact", workers=None, client=None, quiet=False, store=None) -> dict:
-    """Evaluate every chunk of ``grid``; returns the full arrays, shape (alpha, z, y, x).
-
-    With a :class:`~workspace.checkpoint.ChunkStore`, each finished chunk is saved
-    as it comes, and chunks saved by an earlier, interrupted run are loaded
-    instead of computed again.
-    """
-    arrays = {name: np.zeros(grid.shape, dtype=bool) for name in MASK_NAMES}
-    arrays.update({name: np.full(grid.shape, np.nan, dtype=np.float32) for name in INDEX_NAMES})
+def _run(robot, grid, collision_method, workers, client, quiet, store, place) -> None:
+    """Evaluate the chunks not yet in ``store``; ``place(i, result)`` gets every chunk, saved or new."""
     chunks = grid.chunks()
-
-    def place(i, res):
-        ia, z0, z1 = chunks[i]
-        for name, value in res.items():
-            arrays[name][ia, z0:z1] = value
-
     saved = store.done() if store is not None else set()
     for i in sorted(saved):
-        place(i, store.load(i))
+        place(i, None)
     todo = [i for i in range(len(chunks)) if i not in saved]
     if saved and not quiet:
         print(
@@ -71,4 +58,32 @@ def sweep(robot, grid, collision_method="exact", workers=None, client=None, quie
 
     fn = functools.partial(evaluate_chunk, robot, grid, collision_method=collision_method)
     run(fn, [chunks[i] for i in todo], sink, workers=workers, client=client, quiet=quiet, label="workspace")
+
+
+def sweep(robot, grid, collision_method="exact", workers=None, client=None, quiet=False, store=None) -> dict:
+    """Evaluate every chunk of ``grid``; returns the full arrays in memory, shape (alpha, z, y, x).
+
+    With a :class:`~workspace.checkpoint.ChunkStore`, each finished chunk is saved
+    as it comes, and chunks saved by an earlier, interrupted run are loaded
+    instead of computed again.
+    """
+    arrays = {name: np.zeros(grid.shape, dtype=bool) for name in MASK_NAMES}
+    arrays.update({name: np.full(grid.shape, np.nan, dtype=np.float32) for name in INDEX_NAMES})
+    chunks = grid.chunks()
+
+    def place(i, res):
+        ia, z0, z1 = chunks[i]
+        for name, value in (store.load(i) if res is None else res).items():
+            arrays[name][ia, z0:z1] = value
+
+    _run(robot, grid, collision_method, workers, client, quiet, store, place)
     return arrays
+
+
+def sweep_to_store(robot, grid, store, collision_method="exact", workers=None, client=None, quiet=False) -> None:
+    """Evaluate every chunk into ``store`` only, holding nothing else in memory.
+
+    Memory stays bounded by a chunk, whatever the grid; the outputs are then
+    written from the store chunk by chunk (:func:`workspace.dataset.write_netcdf_from_store`).
+    """
+    _run(robot, grid, collision_method, workers, client, quiet, store, lambda i, res: None)

@@ -140,3 +140,24 @@ def test_plan_refuses_grids_beyond_memory(robot, monkeypatch):
     monkeypatch.setattr(sw, "available_memory", lambda: 10**6)
     with pytest.raises(ValueError, match="more than half the memory"):
         plan(robot, 50.0, ALPHA, BOUNDS)
+
+
+def test_streamed_outputs_equal_the_in_memory_ones(robot, grid, serial, tmp_path):
+    from workspace.checkpoint import ChunkStore
+    from workspace.dataset import cfw_table_from_store, write_netcdf_from_store
+    from workspace.sweep import sweep_to_store
+
+    store = ChunkStore(tmp_path / "chunks")
+    sweep_to_store(robot, grid, store, workers=1, quiet=True)
+    ds = to_dataset(robot, grid, serial, "exact")
+    assert cfw_table_from_store(grid, store) == cfw_table(ds)
+    write_netcdf_from_store(robot, grid, store, "exact", tmp_path / "streamed.nc")
+    write_netcdf(ds, tmp_path / "memory.nc")
+    a, b = xr.open_dataset(tmp_path / "streamed.nc"), xr.open_dataset(tmp_path / "memory.nc")
+    assert set(a.data_vars) == set(b.data_vars) and a.attrs == b.attrs
+    for name in a.data_vars:
+        assert a[name].dtype == b[name].dtype, name
+        np.testing.assert_array_equal(a[name].values, b[name].values, err_msg=name)
+        assert a[name].attrs.get("units") == b[name].attrs.get("units")
+    for c in ("alpha", "z", "y", "x"):
+        np.testing.assert_array_equal(a[c].values, b[c].values)
