@@ -90,7 +90,7 @@ def default_bounds(robot, alpha) -> tuple:
 
     big = robot.base_radius + robot.upper_arm + robot.forearm + robot.platform_radius
     zmax = robot.upper_arm + robot.forearm
-    g = Grid.from_bounds(SCAN_STEP, (-big, big), (-big, big), (SCAN_STEP, zmax), alpha)
+    g = Grid.from_bounds(SCAN_STEP, (-big, big), (-big, big), (0.0, max(zmax, SCAN_STEP)), alpha)
     lo = np.full(3, np.inf)
     hi = np.full(3, -np.inf)
     for chunk in g.chunks():

@@ -290,6 +290,15 @@ class Robot:
         """Build from a parsed robot document (the TOML layout); validates every field."""
         v = _parse(doc)
         g = "geometry"
+        n_phi, n_delta = len(v[(g, "base_angles_deg")]), len(v[(g, "platform_offsets_deg")])
+        if n_phi < 4:
+            raise RobotFileError(
+                f"robot file: `geometry.base_angles_deg`: expected at least 4 chains (3T1R needs 4), got {n_phi}"
+            )
+        if n_delta != n_phi:
+            raise RobotFileError(
+                f"robot file: `geometry.platform_offsets_deg`: expected one per chain ({n_phi}), got {n_delta}"
+            )
         lim = {
             name: float(from_degrees(v[("limits", key)]))
             for name, key in (

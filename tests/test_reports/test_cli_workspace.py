@@ -53,3 +53,19 @@ def test_bad_input_refused_before_work(capsys, tmp_path, extra, message):
     _, err = capsys.readouterr()
     assert code == 2 and message in err and err.count("\n") == 1, err
     assert not out_dir.exists()  # nothing was started
+
+
+def test_robot_that_reaches_nothing(capsys, tmp_path):
+    # arms of 10 mm cannot bring four forearms of 10 mm to one platform: no pose at all
+    text = tmp_path / "paper.toml"
+    from pathlib import Path
+
+    paper = Path(__file__).parents[2].joinpath("workspace", "robots", "paper.toml").read_text()
+    text.write_text(
+        paper.replace("upper_arm_mm = 370.0", "upper_arm_mm = 10.0").replace("forearm_mm = 810.0", "forearm_mm = 10.0")
+    )
+    for command in (["workspace"], ["report"]):
+        code = main([*command, "--robot", str(text), "--quiet", "--out", str(tmp_path / "o")])
+        _, err = capsys.readouterr()
+        assert code == 2 and "reaches no pose at all" in err and err.count("\n") == 1
+    assert not (tmp_path / "o").exists()

@@ -76,6 +76,15 @@ BAD = [
     ("indices = 3\n" + PAPER, "`indices`: expected a [table]"),
     (PAPER + "[indices]\ncharacteristic_length_mm = -1.0\n", "`indices.characteristic_length_mm`"),
     ("[geometry\nbase_radius_mm = 3", "not valid TOML"),
+    (PAPER + "[limits]\ntheta_min_deg = 120.0\n", "`limits.theta_min_deg`: expected less than"),
+    (PAPER + "[limits]\nelbow_min_deg = 200.0\n", "`limits.elbow_min_deg`: expected a number in [0, 180)"),
+    (PAPER + "[limits]\nforearm_tilt_max_deg = 0.0\n", "`limits.forearm_tilt_max_deg`"),
+    (PAPER + "[limits]\ntheta_max_deg = nan\n", "`limits.theta_max_deg`: expected a finite number"),
+    (PAPER + "[bodies]\nclearance_mm = -1.0\n", "`bodies.clearance_mm`: expected a number >= 0"),
+    (PAPER + "[bodies]\ntool_length_mm = 5.0\n", "`bodies.tool_length_mm`: expected at least"),
+    (PAPER + "[bodies]\narm_radius = 30.0\n", "did you mean `arm_radius_mm`"),
+    (PAPER + "[conveyor]\nenabled = 1\n", "`conveyor.enabled`: expected true or false"),
+    (PAPER + "[conveyor]\nwidth_mm = 0.0\n", "`conveyor.width_mm`: expected a positive number"),
 ]
 
 
