@@ -123,13 +123,15 @@ def test_never_overwrites_another_robots_report(report, tmp_path):
     assert (tmp_path / "notes.txt").read_text() == "mine"
 
 
+def _ctrl_c(*args, **kwargs):
+    """Stands in for a step of the report: the user pressed Ctrl-C there."""
+    raise KeyboardInterrupt
+
+
 def test_interrupted_report_leaves_nothing(tmp_path, monkeypatch):
     import reports.report as rep
 
-    def interrupted(*args, **kwargs):
-        raise KeyboardInterrupt
-
-    monkeypatch.setattr(rep, "_build", interrupted)
+    monkeypatch.setattr(rep, "_build", _ctrl_c)
     out = tmp_path / "r"
     with pytest.raises(KeyboardInterrupt):
         build_report(Robot.paper(), out, **SMALL)
@@ -193,11 +195,7 @@ def test_interrupted_after_the_sweep_resumes(report, tmp_path, monkeypatch, caps
 
     out_ref, _ = report
     real = rep._section_robot
-
-    def interrupted(*args, **kwargs):
-        raise KeyboardInterrupt
-
-    monkeypatch.setattr(rep, "_section_robot", interrupted)
+    monkeypatch.setattr(rep, "_section_robot", _ctrl_c)
     out = tmp_path / "r"
     with pytest.raises(KeyboardInterrupt):
         build_report(Robot.paper(), out, **SMALL)
