@@ -13,10 +13,10 @@ import numpy as np
 
 from sensitivity import APPROXIMATES, SIGMA_KEYS, svd_approximations
 from workspace.checkpoint import ChunkStore, run_key
-from workspace.dataset import UNITS, cfw_table, to_dataset, write_csv, write_netcdf
+from workspace.dataset import UNITS, cfw_table_from_store, to_dataset, write_csv, write_netcdf_from_store
 from workspace.executor import connect
 from workspace.indices import ROTATION, TRANSLATION
-from workspace.sweep import plan, sweep
+from workspace.sweep import lazy_arrays, plan, sweep_to_store
 
 from .document import Document
 from .maps import plot_index_maps
@@ -156,13 +156,15 @@ def build_report(
     return summary
 
 
-def _build(robot, root, grid, alpha, zs, slice_step, client, workers, quiet, n_cert, method, store=None):
+def _build(robot, root, grid, alpha, zs, slice_step, client, workers, quiet, n_cert, method, store):
     plt = setup()
     alpha_deg = np.round(np.degrees(alpha), 9)  # 15, not 14.999999999999998
     _say(quiet, f"sweeping {grid.size:,d} poses ({grid.step:g} mm grid, {len(alpha)} alpha)")
-    arrays = sweep(robot, grid, method, workers=workers, client=client, quiet=quiet, store=store)
-    ds = to_dataset(robot, grid, arrays, method)
-    cfw = cfw_table(ds)
+    # the results live in the chunk files only; the dataset reads them alpha by
+    # alpha, so memory is bounded by one alpha's slice, not by the grid
+    sweep_to_store(robot, grid, store, method, workers=workers, client=client, quiet=quiet)
+    ds = to_dataset(robot, grid, lazy_arrays(grid, store), method)
+    cfw = cfw_table_from_store(grid, store)
     glob = global_rows(ds)
     _say(quiet, "the paper's collision test, the SVD shortcuts and the certificate")
     paper = paper_test_rows(robot, ds, grid)
@@ -186,7 +188,7 @@ def _build(robot, root, grid, alpha, zs, slice_step, client, workers, quiet, n_c
     _section_global(doc, glob, root, plt)
 
     _say(quiet, "data")
-    write_netcdf(ds, root / "workspace.nc")
+    write_netcdf_from_store(robot, grid, store, method, root / "workspace.nc")
     write_csv(cfw, root / "cfw.csv")
     _write_csv(glob, root / "global.csv")
     _write_csv(approx, root / "approximations.csv")

@@ -62,5 +62,10 @@ class ChunkStore:
         with np.load(self._path(i), allow_pickle=False) as data:
             return {name: data[name] for name in data.files}
 
+    def load_one(self, i: int, name: str) -> np.ndarray:
+        """One variable of one chunk (an .npz member is read on its own)."""
+        with np.load(self._path(i), allow_pickle=False) as data:
+            return data[name]
+
     def remove(self) -> None:
         shutil.rmtree(self.folder, ignore_errors=True)

@@ -87,3 +87,27 @@ def sweep_to_store(robot, grid, store, collision_method="exact", workers=None, c
     written from the store chunk by chunk (:func:`workspace.dataset.write_netcdf_from_store`).
     """
     _run(robot, grid, collision_method, workers, client, quiet, store, lambda i, res: None)
+
+
+def _load_one(store, i, name):
+    return store.load_one(i, name)
+
+
+def lazy_arrays(grid, store) -> dict:
+    """Dask arrays (alpha, z, y, x) that read each chunk of each variable from ``store`` when needed.
+
+    Selecting one alpha and calling ``.values`` loads that alpha's chunks only,
+    so an analysis that works alpha by alpha stays bounded by one alpha's slice.
+    """
+    import dask
+    import dask.array as da
+
+    out = {}
+    for name in MASK_NAMES + INDEX_NAMES:
+        dtype = bool if name in MASK_NAMES else np.float32
+        per_alpha = [[] for _ in grid.alpha]
+        for i, (ia, z0, z1) in enumerate(grid.chunks()):
+            piece = dask.delayed(_load_one, pure=True)(store, i, name, dask_key_name=f"load-{name}-{i}")
+            per_alpha[ia].append(da.from_delayed(piece, (z1 - z0, len(grid.y), len(grid.x)), dtype=dtype))
+        out[name] = da.stack([da.concatenate(p, axis=0) for p in per_alpha], axis=0)
+    return out
