@@ -93,16 +93,16 @@ def closed_numpy(K: np.ndarray, rot: np.ndarray, trans: np.ndarray):
     return values, nan, singular
 
 
+def kernel_values(sig: np.ndarray, rot, trans) -> dict:
+    """The kernel's (..., 8) sigma columns by name, leaving out a kind whose index list is empty."""
+    return {key: sig[..., col] for col, key in enumerate(SIGMA_KEYS) if len(rot if key.split("_")[1] == "r" else trans)}
+
+
 def closed_kernel(K: np.ndarray, rot: np.ndarray, trans: np.ndarray):
     """The same as :func:`closed_numpy` for square K, through the compiled kernel."""
     n = K.shape[-1]
     sig, _, _, codes = _kernels.run_square(K, rot, trans, np.ones(n), True, False)
-    values = {}
-    for col, key in enumerate(SIGMA_KEYS):
-        kind = key.split("_")[1]
-        if len(rot if kind == "r" else trans):
-            values[key] = sig[..., col]
-    return values, codes == _kernels.NAN_INPUT, codes == _kernels.SINGULAR
+    return kernel_values(sig, rot, trans), codes == _kernels.NAN_INPUT, codes == _kernels.SINGULAR
 
 
 def use_kernel(K: np.ndarray) -> bool:

@@ -6,7 +6,7 @@ import numpy as np
 
 from . import _kernels
 from ._validate import SIGMA_KEYS, as_jacobians, index_sets
-from .closed import closed_kernel, closed_numpy, use_kernel
+from .closed import closed_kernel, closed_numpy, kernel_values, use_kernel
 from .errors import RankDeficientError, SensitivityError
 from .result import SINGULAR, SensitivityResult, status_from_masks
 
@@ -99,9 +99,7 @@ def kinetostatic_indices(K, rotation, translation, length: float, unscaled: bool
     scale = _colscale(n, rot, length)
     if use_kernel(K):
         sig, manip, kappa, codes = _kernels.run_square(K, rot, trans, scale, True, True)
-        values = {
-            key: sig[..., col] for col, key in enumerate(SIGMA_KEYS) if len(rot if key.split("_")[1] == "r" else trans)
-        }
+        values = kernel_values(sig, rot, trans)
         status = status_from_masks(codes == _kernels.NAN_INPUT, codes == _kernels.SINGULAR)
     else:
         res = kinematic_sensitivity(K, rot, trans, on_singular="inf")
