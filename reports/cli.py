@@ -9,7 +9,28 @@ import argparse
 import math
 import sys
 
+import numpy as np
+
 from workspace import Robot
+from workspace.errors import ParameterError
+from workspace.units import from_degrees
+
+#: The flag of each library parameter, to name in an error message.
+FLAGS = {
+    "alpha": "--alpha",
+    "certificate_poses": "--certificate-poses",
+    "collision_method": "--collision",
+    "method": "--method",
+    "out": "--out",
+    "scheduler": "--scheduler",
+    "slice_step": "--slice-step",
+    "step": "--step",
+    "workers": "--workers",
+    "x": "--x",
+    "y": "--y",
+    "z": "--z",
+    "zs": "--z",
+}
 
 
 class _Parser(argparse.ArgumentParser):
@@ -125,6 +146,35 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def parse_alphas(text: str) -> np.ndarray:
+    """Alpha values in degrees from ``"0,15,30"`` or ``"0,15,...,90"``; returns radians.
+
+    Raises ValueError naming the flag for non-numbers or values outside [-180, 180].
+    """
+    parts = [p.strip() for p in text.split(",") if p.strip()]
+    if not parts:
+        raise ValueError("--alpha: expected a comma-separated list of angles in degrees")
+    if "..." in parts:
+        if len(parts) != 4 or parts[2] != "...":
+            raise ValueError("--alpha: the range form is FIRST,SECOND,...,LAST (e.g. 0,15,...,90)")
+        try:
+            a, b, c = float(parts[0]), float(parts[1]), float(parts[3])
+        except ValueError:
+            raise ValueError(f"--alpha: expected numbers, got {text!r}") from None
+        if not b != a or (c - a) / (b - a) < 0:
+            raise ValueError(f"--alpha: {text!r} does not step from {a:g} towards {c:g}")
+        count = int(math.floor((c - a) / (b - a) + 1e-9)) + 1
+        values = a + (b - a) * np.arange(count)
+    else:
+        try:
+            values = np.array([float(p) for p in parts])
+        except ValueError:
+            raise ValueError(f"--alpha: expected numbers in degrees, got {text!r}") from None
+    if not np.isfinite(values).all() or (np.abs(values) > 180).any():
+        raise ValueError(f"--alpha: every angle must be in [-180, 180] degrees; got {text!r}")
+    return from_degrees(values)
+
+
 def _floats(text, flag):
     try:
         values = [float(p) for p in text.split(",") if p.strip()]
@@ -136,14 +186,8 @@ def _floats(text, flag):
 
 
 def _report(args, robot) -> None:
-    from workspace.grid import parse_alphas
-
     from .report import build_report
 
-    if args.workers is not None and args.workers < 1:
-        raise ValueError(f"--workers: expected a whole number >= 1, got {args.workers}")
-    if args.certificate_poses < 1:
-        raise ValueError(f"--certificate-poses: expected a whole number >= 1, got {args.certificate_poses}")
     summary = build_report(
         robot,
         args.out,
@@ -169,10 +213,9 @@ def _slice(args, robot) -> None:
 
     from workspace.evaluate import INDEX_NAMES
     from workspace.grid import default_bounds
-    from workspace.units import from_degrees
 
     from .maps import plot_slice
-    from .slices import compute_slice
+    from .slices import compute_slices
     from .style import setup
 
     if args.index not in INDEX_NAMES:
@@ -188,7 +231,7 @@ def _slice(args, robot) -> None:
         raise ValueError(f"--out: expected a .png, .svg or .pdf file name, got {args.out!r}")
     alpha = float(from_degrees(args.alpha))
     bounds = default_bounds(robot, [alpha])
-    sl = compute_slice(robot, args.z, alpha, args.step, bounds[:2])
+    (sl,) = compute_slices(robot, [args.z], [alpha], args.step, bounds[:2], workers=1)
     plt = setup()
     ax, _ = plot_slice(sl, args.index)
     tmp = out.with_name(f".{out.name}.part{out.suffix}")
@@ -217,11 +260,11 @@ def _workspace(args, robot) -> None:
     from workspace.checkpoint import ChunkStore, run_key
     from workspace.dataset import cfw_table_from_store, format_cfw, write_csv, write_netcdf_from_store
     from workspace.executor import connect
-    from workspace.grid import default_bounds, parse_alphas
+    from workspace.executor import check_workers
+    from workspace.grid import default_bounds
     from workspace.sweep import plan, sweep_to_store
 
-    if args.workers is not None and args.workers < 1:
-        raise ValueError(f"--workers: expected a whole number >= 1, got {args.workers}")
+    check_workers(args.workers)
     alpha = parse_alphas(args.alpha)
     given = [_bounds(getattr(args, a), a) for a in ("x", "y", "z")]
     bounds = None
@@ -268,7 +311,11 @@ def main(argv=None) -> int:
             _report(args, robot)
         elif args.command == "slice":
             _slice(args, robot)
-    except ValueError as exc:  # every domain error is a ValueError with a one-line message
+    except ParameterError as exc:  # the library names its parameter; name the flag the user typed
+        flag = FLAGS.get(exc.parameter)
+        print(f"deltasens: error: {f'{flag}: {exc.detail}' if flag else exc}", file=sys.stderr)
+        return 2
+    except ValueError as exc:  # every other domain error is a ValueError with a one-line message
         print(f"deltasens: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

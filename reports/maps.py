@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from workspace.units import to_degrees
+
 from .style import CMAP, INDEX_INFO, colour_range, setup
 
 
@@ -12,7 +14,7 @@ def plot_slice(sl: dict, name: str, ax=None, vmin=None, vmax=None, log=False, co
 
     Parameters
     ----------
-    sl : dict from :func:`reports.slices.compute_slice`
+    sl : dict, one of :func:`reports.slices.compute_slices`
     name : index name (see INDEX_INFO)
     ax : matplotlib Axes or None
     vmin, vmax, log : colour scale (default: this slice's 1st-99th percentile)
@@ -49,7 +51,7 @@ def plot_slice(sl: dict, name: str, ax=None, vmin=None, vmax=None, log=False, co
     ax.set_aspect("equal")
     ax.set_xlabel("x [mm]")
     ax.set_ylabel("y [mm]")
-    ax.set_title(f"z = {sl['z']:g} mm, α = {np.degrees(sl['alpha']):g}°")
+    ax.set_title(f"z = {sl['z']:g} mm, α = {to_degrees(sl['alpha']):g}°")
     if colorbar:
         label, unit = INDEX_INFO[name]
         ax.figure.colorbar(im, ax=ax, label=f"{label} [{unit}]", extend="both" if name != "dexterity" else "max")

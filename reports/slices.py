@@ -1,4 +1,9 @@
-"""z-slices: every index on an x-y grid at exactly the z asked for (not the nearest 3-D plane)."""
+"""z-slices: every index on x-y grids at exactly the heights asked for (not the nearest 3-D plane).
+
+A set of slices is one grid (its z are the slice heights) evaluated by
+:func:`workspace.evaluate.evaluate_chunk` on the project's executor, like
+every other grid.
+"""
 
 from __future__ import annotations
 
@@ -6,43 +11,37 @@ import numpy as np
 
 from workspace.evaluate import INDEX_NAMES
 from workspace.grid import Grid
+from workspace.sweep import sweep_arrays
 
 
-def compute_slice(robot, z: float, alpha: float, step: float, bounds_xy) -> dict:
-    """Masks and indices at height ``z`` [mm] and rotation ``alpha`` [rad].
+def compute_slices(robot, zs, alphas, step, bounds_xy, workers=None, client=None, quiet=True) -> list[dict]:
+    """Masks and indices at every height of ``zs`` [mm] and rotation of ``alphas`` [rad].
 
     Parameters
     ----------
-    bounds_xy : ((x0, x1), (y0, y1)) [mm]
+    robot : Robot
+    zs : sequence of float [mm] (z down)
+    alphas : sequence of float [rad]
     step : x-y grid step [mm] (grid points are multiples of it)
+    bounds_xy : ((x0, x1), (y0, y1)) [mm]
+    workers, client, quiet : as for :func:`workspace.executor.run`
 
     Returns
     -------
-    dict
-        ``x``, ``y`` (coordinates, mm), ``z``, ``alpha``; masks ``theoretical``
-        and ``collision_free`` (ny, nx); every index of INDEX_NAMES on the
-        theoretical points (ny, nx), NaN elsewhere.
+    list of dict, one per (z, alpha), z-major
+        ``x``, ``y`` (coordinates, mm), ``z`` [mm], ``alpha`` [rad]; masks
+        ``theoretical`` and ``collision_free`` (ny, nx); every index of
+        INDEX_NAMES on the theoretical points (ny, nx, float64), NaN elsewhere.
     """
-    # an x-y grid of multiples of the step (its one z plane is a placeholder) ...
-    g = Grid.from_bounds(step, bounds_xy[0], bounds_xy[1], (step, step), [alpha])
-    P = g.poses(g.chunks(10**12)[0])[0]
-    # ... at exactly the z asked for
-    P[..., 2] = z
-    st = robot.classify(P)
-    reach = st["reachable"]
-    ind = robot.indices(P[reach])
-    theo = np.zeros_like(reach)
-    theo[reach] = ~ind["parallel_singular"]
-    out = {
-        "x": g.x,
-        "y": g.y,
-        "z": float(z),
-        "alpha": float(alpha),
-        "theoretical": theo,
-        "collision_free": st["collision_free"] & theo,
-    }
-    for name in INDEX_NAMES:
-        arr = np.full(reach.shape, np.nan)
-        arr[reach] = np.where(ind["parallel_singular"], np.nan, ind[name])
-        out[name] = arr
+    grid = Grid.at_heights(step, bounds_xy[0], bounds_xy[1], zs, alphas)
+    arrays = sweep_arrays(
+        robot, grid, indices_on="theoretical", dtype=np.float64, workers=workers, client=client, quiet=quiet
+    )
+    out = []
+    for iz, z in enumerate(grid.z):
+        for ia, alpha in enumerate(grid.alpha):
+            sl = {"x": grid.x, "y": grid.y, "z": float(z), "alpha": float(alpha)}
+            for name in ("theoretical", "collision_free", *INDEX_NAMES):
+                sl[name] = arrays[name][ia, iz]
+            out.append(sl)
     return out

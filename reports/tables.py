@@ -10,12 +10,13 @@ import numpy as np
 
 from sensitivity import APPROXIMATES, SIGMA_KEYS, kinematic_sensitivity, svd_approximations
 from workspace.indices import ROTATION, TRANSLATION
+from workspace.units import from_degrees, to_degrees
 
 
 def free_poses(ds, ia=None, limit=None):
     """Collision-free poses of the dataset (N, 4) [mm, rad], optionally one alpha, evenly thinned."""
     rows = []
-    alphas = np.radians(ds["alpha"].values)
+    alphas = from_degrees(ds["alpha"].values)
     for k in range(len(alphas)) if ia is None else [ia]:
         free = ds["collision_free"].isel(alpha=k).values.astype(bool)
         iz, iy, ix = np.nonzero(free)
@@ -75,7 +76,7 @@ def approximation_rows(robot, P) -> tuple[list[dict], dict]:
                     "min": float(r.min()),
                     # below 1 by more than rounding (the bounds are tight at some poses)
                     "under_estimates": float(np.mean(r < 1 - 1e-9)),
-                    "worst_pose": [float(Pw[0]), float(Pw[1]), float(Pw[2]), float(np.degrees(Pw[3]))],
+                    "worst_pose": [float(Pw[0]), float(Pw[1]), float(Pw[2]), float(to_degrees(Pw[3]))],
                     "worst_ratio": float(r[worst]),
                 }
             )

@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from workspace.kinematics import chain_axes, jacobians
+from workspace.geometry import chain_axes
+from workspace.kinematics import jacobians
+from workspace.units import to_degrees
 
 from .style import setup
 
@@ -51,7 +53,7 @@ def draw_robot(robot, pose, ax=None):
     ax.set_title(
         f"{robot.name}: pose x={pose[0]:g}, y={pose[1]:g}, z={pose[2]:g} mm, "
         + r"$\alpha$"
-        + f"={np.degrees(pose[3]):g}°"
+        + f"={to_degrees(pose[3]):g}°"
     )
     return ax
 
@@ -67,10 +69,12 @@ def surface_points(mask: np.ndarray) -> np.ndarray:
     return inner & ~full
 
 
-def plot_workspace_3d(ds, ia: int, kept: str, removed: str, title: str, ax=None, max_points=25000):
+def plot_workspace_3d(ds, kept: np.ndarray, removed: np.ndarray, title: str, ax=None, max_points=25000):
     """The surface of a workspace (light) and the points a filter removed from it (red), 3-D.
 
-    ``kept`` and ``removed`` are boolean arrays (z, y, x) for alpha index ``ia``.
+    ``kept`` and ``removed`` are boolean arrays (z, y, x) on the grid of ``ds``
+    (its coordinates place them); at most ``max_points`` surface points of each
+    are drawn.
     """
     plt = setup()
     if ax is None:

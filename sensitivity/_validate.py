@@ -87,7 +87,7 @@ def index_sets(n: int, rotation, translation) -> tuple[np.ndarray, np.ndarray]:
 def block_scaling(K: np.ndarray, groups) -> np.ndarray:
     """One positive factor per block of columns, making the block's largest column unit.
 
-    MODEL.md: scaling each block of columns by one factor leaves every
+    docs/model.md: scaling each block of columns by one factor leaves every
     sensitivity's maximiser unchanged and multiplies its value by the factor,
     and it is what makes the LP / SDP well conditioned.
 

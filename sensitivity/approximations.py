@@ -34,7 +34,7 @@ APPROXIMATES = {
 
 
 def svd_approximations(K, rotation, translation) -> dict:
-    """Every SVD shortcut of MODEL.md, by name (see the module table).
+    """Every SVD shortcut of docs/model.md, by name (see the module table).
 
     Parameters
     ----------

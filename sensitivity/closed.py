@@ -1,4 +1,4 @@
-"""Closed forms of the kinematic sensitivities (MODEL.md, right-hand column).
+"""Closed forms of the kinematic sensitivities (docs/model.md, "Closed forms").
 
 For ``H = (K^T K)^-1`` (``= J J^T`` when ``K`` is square, ``J = K^-1``):
 
@@ -9,7 +9,7 @@ For ``H = (K^T K)^-1`` (``= J J^T`` when ``K`` is square, ``J = K^-1``):
   ``max_s ||J_k s||_2``; for ``m > n`` the vertices are enumerated.
 
 Two implementations: :func:`closed_numpy` (batched ``np.linalg``, any m >= n)
-and the compiled kernel of :mod:`sensitivity._kernels` (square K), used by
+and the compiled kernel of :mod:`sensitivity._kernel_square` (square K), used by
 default when it applies.  Both work on the block-scaled K.
 """
 
@@ -17,8 +17,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import _kernels
+from . import _kernel_square
 from ._validate import RCOND_MIN, SIGMA_KEYS, ZERO_COLUMN, block_scaling
+from .result import CODE_NAN_INPUT, CODE_SINGULAR
 from .vertices import vertex_sigmas
 
 
@@ -101,10 +102,10 @@ def kernel_values(sig: np.ndarray, rot, trans) -> dict:
 def closed_kernel(K: np.ndarray, rot: np.ndarray, trans: np.ndarray):
     """The same as :func:`closed_numpy` for square K, through the compiled kernel."""
     n = K.shape[-1]
-    sig, _, _, codes = _kernels.run_square(K, rot, trans, np.ones(n), True, False)
-    return kernel_values(sig, rot, trans), codes == _kernels.NAN_INPUT, codes == _kernels.SINGULAR
+    res = _kernel_square.run_square(K, rot, trans, np.ones(n), True, False)
+    return kernel_values(res.sigma, rot, trans), res.status == CODE_NAN_INPUT, res.status == CODE_SINGULAR
 
 
 def use_kernel(K: np.ndarray) -> bool:
     """Whether the compiled kernel applies to this K (square, numba present)."""
-    return _kernels.HAVE_NUMBA and K.shape[-1] == K.shape[-2]
+    return _kernel_square.HAVE_NUMBA and K.shape[-1] == K.shape[-2]

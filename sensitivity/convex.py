@@ -1,6 +1,6 @@
 """Exact convex formulations of the sensitivities, solved with Clarabel.
 
-MODEL.md's table, on the block-scaled ``Ks = K diag(d)`` (``x = d y``):
+The formulations of docs/model.md, on the block-scaled ``Ks = K diag(d)`` (``x = d y``):
 
 * (inf, inf): an LP per coordinate j, ``max y_j  s.t.  -1 <= Ks y <= 1``;
 * (2, inf): an SOCP per coordinate j, ``max y_j  s.t.  ||Ks y||_2 <= 1``;

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import _kernels
+from . import _kernel_square
 from ._validate import as_jacobians, index_sets
 from .closed import nan_and_rank, use_kernel
 
@@ -48,7 +48,7 @@ def manipulability(K) -> np.ndarray:
     K = as_jacobians(K)
     if use_kernel(K):
         n = K.shape[-1]
-        return _kernels.run_square(K, [], list(range(n)), np.ones(n), False, False)[1]
+        return _kernel_square.run_square(K, [], list(range(n)), np.ones(n), False, False).manipulability
     return manipulability_numpy(K)
 
 
@@ -73,7 +73,7 @@ def condition_number(K, rotation, length: float) -> np.ndarray:
     n = K.shape[-1]
     scale = _colscale(n, rotation, length)
     if use_kernel(K):
-        return _kernels.run_square(K, [], list(range(n)), scale, False, True)[2]
+        return _kernel_square.run_square(K, [], list(range(n)), scale, False, True).kappa
     return kappa_numpy(K, scale)
 
 

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import _kernels
+from . import _kernel_square
 from ._validate import SIGMA_KEYS, as_jacobians, index_sets
 from .closed import closed_kernel, closed_numpy, kernel_values, use_kernel
 from .errors import RankDeficientError, SensitivityError
-from .result import SINGULAR, SensitivityResult, status_from_masks
+from .result import SINGULAR, SensitivityResult, status_from_codes, status_from_masks
 
 METHODS = ("closed", "convex")
 
@@ -98,9 +98,9 @@ def kinetostatic_indices(K, rotation, translation, length: float, unscaled: bool
     n = K.shape[-1]
     scale = _colscale(n, rot, length)
     if use_kernel(K):
-        sig, manip, kappa, codes = _kernels.run_square(K, rot, trans, scale, True, True)
-        values = kernel_values(sig, rot, trans)
-        status = status_from_masks(codes == _kernels.NAN_INPUT, codes == _kernels.SINGULAR)
+        res = _kernel_square.run_square(K, rot, trans, scale, True, True)
+        values, manip, kappa = kernel_values(res.sigma, rot, trans), res.manipulability, res.kappa
+        status = status_from_codes(res.status)
     else:
         res = kinematic_sensitivity(K, rot, trans, on_singular="inf")
         values, status = dict(res), res.status

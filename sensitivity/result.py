@@ -10,6 +10,10 @@ OK = "ok"
 NAN_INPUT = "nan_input"  # K had NaN entries (e.g. an unreachable pose)
 SINGULAR = "singular"  # K not of full column rank: sensitivities are inf
 
+#: The same statuses as the compiled kernels write them (int8), one code per name.
+CODE_OK, CODE_NAN_INPUT, CODE_SINGULAR = 0, 1, 2
+STATUS_OF_CODE = (OK, NAN_INPUT, SINGULAR)
+
 
 class SensitivityResult(dict):
     """Mapping ``"sigma_{p|r}_{c}_{f}"`` -> ndarray of shape ``(...)``.
@@ -40,7 +44,11 @@ class SensitivityResult(dict):
         return f"SensitivityResult(method={self.method!r}, shape={shape}, keys={list(self)})"
 
 
+def status_from_codes(codes: np.ndarray) -> np.ndarray:
+    """Status strings (same shape) from the kernels' CODE_* array."""
+    return np.asarray(np.array(STATUS_OF_CODE)[codes])
+
+
 def status_from_masks(nan: np.ndarray, singular: np.ndarray) -> np.ndarray:
     """Status strings (same shape) from the NaN-input and singular masks."""
-    labels = np.array([OK, NAN_INPUT, SINGULAR])
-    return np.asarray(labels[np.where(nan, 1, np.where(singular, 2, 0))])
+    return status_from_codes(np.where(nan, CODE_NAN_INPUT, np.where(singular, CODE_SINGULAR, CODE_OK)))

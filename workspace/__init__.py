@@ -1,19 +1,24 @@
-"""The robot: geometry, inverse kinematics and Jacobians of the 4-DOF delta robot.
+"""The robot and its workspace: geometry, kinematics, the filters, grids and sweeps.
 
 Frame at the base centre, z down (workspace points have z > 0); lengths in
-mm, angles in rad (degrees only at the user's edge, see :mod:`.units`).
+mm, angles in rad (degrees only at the user's edge, see :mod:`.units`).  The
+model is docs/model.md.
 """
 
-from .errors import PoseError, RobotFileError
+from .errors import EmptyWorkspaceError, ParameterError, PoseError, RobotFileError
+from .geometry import PARALLEL_EPS, SERIAL_TOL
 from .indices import PARALLEL_TOL, ROTATION, TRANSLATION, robot_indices
-from .kinematics import SERIAL_TOL, inverse_jacobian, inverse_kinematics, jacobians
+from .kinematics import inverse_jacobian, inverse_kinematics, jacobians
 from .robot import Robot
 
 __all__ = [
+    "PARALLEL_EPS",
     "PARALLEL_TOL",
     "ROTATION",
     "SERIAL_TOL",
     "TRANSLATION",
+    "EmptyWorkspaceError",
+    "ParameterError",
     "PoseError",
     "Robot",
     "RobotFileError",

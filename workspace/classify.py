@@ -1,22 +1,23 @@
-"""The workspace filters of MODEL.md, in order: reach, limits, link collisions, conveyor."""
+"""The workspace filters of docs/model.md, in order: reach, limits, link collisions, conveyor."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from . import _kernels
+from . import _kernel_classify
+from ._kernel_classify import MASK_COLUMNS
 from .collision import conveyor_collision, link_collision
-from .kinematics import as_poses, jacobians
+from .errors import ParameterError
+from .geometry import PARALLEL_EPS, SERIAL_TOL, as_poses
+from .kinematics import jacobians
 from .limits import within_limits
 
-#: The masks, in the order the kernel writes them.
-MASKS = ("reachable", "within_limits", "link_collision", "conveyor_collision", "collision_free")
 COLLISION_METHODS = ("exact", "paper")
 
 
 def _check_method(collision_method):
     if collision_method not in COLLISION_METHODS:
-        raise ValueError(f"`collision_method` must be one of {COLLISION_METHODS}; got {collision_method!r}")
+        raise ParameterError("collision_method", f"expected one of {COLLISION_METHODS}, got {collision_method!r}")
 
 
 def classify(robot, poses, collision_method: str = "exact") -> dict:
@@ -38,18 +39,19 @@ def classify(robot, poses, collision_method: str = "exact") -> dict:
         ``link_collision``: reachable and two links of different chains touch;
         ``conveyor_collision``: reachable and a link, the platform or the tool
         enters the conveyor; ``collision_free``: within limits, no collision.
-        (Parallel singularities need K; the grid sweep removes them.)
+        (Parallel singularities need K; :func:`workspace.evaluate.evaluate_chunk`
+        removes them.)
     """
     _check_method(collision_method)
     X = as_poses(poses)
-    if not _kernels.HAVE_NUMBA:  # pragma: no cover
+    if not _kernel_classify.HAVE_NUMBA:  # pragma: no cover
         return classify_numpy(robot, X, collision_method)
-    out = _kernels.run_classify(robot, X, paper=collision_method == "paper")
-    return {name: out[..., k] for k, name in enumerate(MASKS)}
+    out = _kernel_classify.run_classify(robot, X, SERIAL_TOL, PARALLEL_EPS, paper=collision_method == "paper")
+    return {name: out[..., k] for k, name in enumerate(MASK_COLUMNS)}
 
 
 def classify_numpy(robot, poses, collision_method: str = "exact") -> dict:
-    """:func:`classify` in plain numpy, from the reference modules (for the tests)."""
+    """:func:`classify` in plain numpy, from the reference modules (for the tests and without numba)."""
     _check_method(collision_method)
     X = as_poses(poses)
     jac = jacobians(robot, X)

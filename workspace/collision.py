@@ -1,7 +1,7 @@
-"""Link collisions and the conveyor (MODEL.md filters 3 and 4), vectorised over poses.
+"""Link collisions and the conveyor (docs/model.md, filters 3 and 4), vectorised over poses.
 
-The reference formulation in numpy; :mod:`workspace._kernels` holds the same
-tests compiled and fused with the IK, and the tests hold the two together
+The reference formulation in numpy; :mod:`workspace._kernel_collision` holds the
+same tests compiled (fused with the IK in :mod:`workspace._kernel_classify`), and the tests hold the two together
 (and the segment distance against python-fcl).
 """
 
@@ -11,8 +11,7 @@ from itertools import combinations
 
 import numpy as np
 
-#: Relative size of ``a e - b^2`` below which two segments count as parallel.
-PARALLEL_EPS = 1e-12
+from .geometry import PARALLEL_EPS, chain_axes
 
 
 def _dot(u, v):
@@ -54,7 +53,7 @@ def segment_distance(p1, q1, p2, q2) -> np.ndarray:
 
 
 def paper_collides(p1, q1, p2, q2, reach) -> np.ndarray:
-    """The paper's projection test, as MODEL.md states it.
+    """The paper's projection test, as docs/model.md states it.
 
     Project segment 1 onto the plane through segment 2 with normal n = d1 x d2.
     If the projection meets segment 2, the pair collides iff the common
@@ -110,8 +109,6 @@ def link_collision(robot, B, C, method: str = "exact") -> np.ndarray:
     B, C : ndarray, shape (..., m, 3) [mm]
     method : {"exact", "paper"}
     """
-    from .kinematics import chain_axes
-
     _, _, A = chain_axes(robot)
     A = np.broadcast_to(A, B.shape)
     ends = [(A, B), (B, C)]  # link 0: upper arm A-B, link 1: forearm B-C
@@ -185,8 +182,6 @@ def segment_conveyor_distance(p, q, conveyor) -> np.ndarray:
 
 def conveyor_collision(robot, poses, B, C) -> np.ndarray:
     """True where an arm, a forearm, the platform disc or the tool enters the conveyor, shape (...)."""
-    from .kinematics import chain_axes
-
     con, bod = robot.conveyor, robot.bodies
     if not con.enabled:
         return np.zeros(B.shape[:-2], dtype=bool)

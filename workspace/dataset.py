@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from .evaluate import INDEX_NAMES, MASK_NAMES
-from .units import to_degrees
+from .units import display_degrees
 
 UNITS = {
     **{k: "mm/rad" for k in INDEX_NAMES if k.startswith("sigma_p")},
@@ -41,8 +41,7 @@ CFW_COLUMNS = (
 def _coords(grid):
     """The coordinate variables: name -> (values, attributes); alpha in degrees."""
     return {
-        # rounded to 1e-9 deg so that 15 deg reads 15, not 14.999999999999998
-        "alpha": (np.round(to_degrees(grid.alpha), 9), {"units": "deg", "long_name": "platform rotation about z"}),
+        "alpha": (display_degrees(grid.alpha), {"units": "deg", "long_name": "platform rotation about z"}),
         "z": (grid.z, {"units": "mm", "long_name": "z (down, towards the conveyor)"}),
         "y": (grid.y, {"units": "mm"}),
         "x": (grid.x, {"units": "mm"}),
@@ -107,18 +106,8 @@ def _counts(get):
     )
 
 
-def cfw_table(ds) -> list[dict]:
-    """The CFW table (paper's Table 1): counts, volumes [L] and eta per alpha, from a dataset in memory."""
-    step = float(ds.attrs["step_mm"])
-    rows = []
-    for ia, alpha in enumerate(ds["alpha"].values):
-        sub = ds.isel(alpha=ia)
-        rows.append(_cfw_row(alpha, *_counts(lambda n, sub=sub: np.asarray(sub[n].values)), step))
-    return rows
-
-
 def cfw_table_from_store(grid, store) -> list[dict]:
-    """The same table, accumulated chunk by chunk from a ChunkStore (bounded memory)."""
+    """The CFW table (paper's Table 1): counts, volumes [L] and eta per alpha, chunk by chunk from a ChunkStore."""
     totals = [np.zeros(5) for _ in grid.alpha]
     for i, (ia, _, _) in enumerate(grid.chunks()):
         res = store.load(i)
@@ -158,14 +147,11 @@ def _atomic(path: Path, write):
 COMPRESSION = {"compression": "gzip", "compression_opts": 1}
 
 
-def write_netcdf(ds, path):
-    """A dataset in memory as NetCDF 4 (HDF5, through h5netcdf), compressed, atomically."""
-    enc = {name: {"zlib": True, "complevel": 1} for name in ds.data_vars}
-    _atomic(path, lambda p: ds.to_netcdf(p, engine="h5netcdf", encoding=enc))
-
-
 def write_netcdf_from_store(robot, grid, store, collision_method, path):
-    """The same file written chunk by chunk from a ChunkStore: memory bounded by a chunk.
+    """The dataset of a sweep as NetCDF 4 (HDF5), compressed, written chunk by chunk from a ChunkStore.
+
+    Memory stays bounded by a chunk; the file appears atomically (written under
+    a temporary name, then renamed).
 
     Written with h5netcdf directly, in chunk order, so the file is byte-identical
     run after run; xarray reads it back (masks as int8 with ``dtype = "bool"``,

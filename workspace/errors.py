@@ -1,4 +1,4 @@
-"""Exception types of the workspace package."""
+"""Exception types of the workspace package (all ``ValueError``: bad input, never a fault of the machine)."""
 
 
 class RobotFileError(ValueError):
@@ -7,3 +7,21 @@ class RobotFileError(ValueError):
 
 class PoseError(ValueError):
     """Poses of the wrong shape or with non-numbers."""
+
+
+class ParameterError(ValueError):
+    """A function's argument breaks its rule.
+
+    The message names the parameter as the library spells it (``step``,
+    ``alpha``); :attr:`parameter` and :attr:`detail` let a front end (the
+    command line) name its own flag instead.
+    """
+
+    def __init__(self, parameter: str, detail: str):
+        super().__init__(f"`{parameter}`: {detail}")
+        self.parameter = parameter
+        self.detail = detail
+
+
+class EmptyWorkspaceError(ValueError):
+    """The robot reaches no pose of the region searched (a legal robot can; its analysis says so)."""

@@ -1,7 +1,9 @@
-"""One chunk of a grid, through the whole pipeline: reach, limit, collide, K, indices.
+"""One chunk of a grid through the whole pipeline: reach, limit, collide, K, indices.
 
-The only place that knows the order of the filters.  A pure function of
-(robot, grid, chunk, method), so any executor can run it anywhere.
+The only place that knows the order of the filters.  Every grid goes through
+:func:`evaluate_chunk`: the 3-D sweeps, the z-slices of the maps (a grid with
+the slice heights as its z).  It is a pure function of its arguments, so any
+executor can run it anywhere.
 """
 
 from __future__ import annotations
@@ -11,9 +13,10 @@ import numpy as np
 from sensitivity import SIGMA_KEYS
 
 from .classify import classify
+from .errors import ParameterError
 from .indices import robot_indices
 
-#: Every index stored per pose (float32 in the dataset); NaN off the collision-free workspace.
+#: Every index stored per pose; NaN off the poses they are kept on.
 INDEX_NAMES = (*SIGMA_KEYS, "manipulability", "dexterity", "kappa", "kappa_unscaled")
 #: The masks stored per pose.
 MASK_NAMES = (
@@ -25,10 +28,25 @@ MASK_NAMES = (
     "conveyor_collision",
     "collision_free",
 )
+#: The masks the indices may be kept on.
+KEEP_ON = ("collision_free", "theoretical")
 
 
-def evaluate_chunk(robot, grid, chunk, collision_method: str = "exact") -> dict:
+def evaluate_chunk(
+    robot, grid, chunk, collision_method: str = "exact", indices_on: str = "collision_free", dtype=np.float32
+) -> dict:
     """Masks and indices of one chunk of the grid.
+
+    Parameters
+    ----------
+    robot : Robot
+    grid : workspace.grid.Grid
+    chunk : (alpha index, z start, z stop), one of ``grid.chunks()``
+    collision_method : {"exact", "paper"}
+    indices_on : {"collision_free", "theoretical"}
+        Where the indices are kept: the dataset keeps them on the collision-free
+        poses, the z-slice maps on the whole theoretical workspace.
+    dtype : float dtype of the indices (float32 in the dataset, float64 for maps)
 
     Returns
     -------
@@ -37,11 +55,16 @@ def evaluate_chunk(robot, grid, chunk, collision_method: str = "exact") -> dict:
         singular (serial or parallel), ``within_limits`` and the rest are
         restricted to the theoretical workspace, ``collision_free`` = within
         limits and no link or conveyor collision.  The indices of INDEX_NAMES
-        (float32) on the collision-free poses, NaN elsewhere.
+        on the poses of ``indices_on``, NaN elsewhere.
     """
+    if indices_on not in KEEP_ON:
+        raise ParameterError("indices_on", f"expected one of {KEEP_ON}, got {indices_on!r}")
     poses = grid.poses(chunk)
+    # filters 1-4 of docs/model.md in one compiled pass: reach, joint limits, links, conveyor
     st = classify(robot, poses, collision_method=collision_method)
     reach = st["reachable"]
+    # K and every index where the chains reach; a parallel singularity (K loses rank)
+    # completes filter 1: it leaves the theoretical workspace
     ind = robot_indices(robot, poses[reach])
     parallel = np.zeros_like(reach)
     parallel[reach] = ind["parallel_singular"]
@@ -55,9 +78,9 @@ def evaluate_chunk(robot, grid, chunk, collision_method: str = "exact") -> dict:
         "conveyor_collision": st["conveyor_collision"] & theoretical,
         "collision_free": st["collision_free"] & theoretical,
     }
-    free_in_reach = out["collision_free"][reach]
+    keep_in_reach = out[indices_on][reach]
     for name in INDEX_NAMES:
-        arr = np.full(reach.shape, np.nan, dtype=np.float32)
-        arr[reach] = np.where(free_in_reach, ind[name], np.nan)
+        arr = np.full(reach.shape, np.nan, dtype=dtype)
+        arr[reach] = np.where(keep_in_reach, ind[name], np.nan)
         out[name] = arr
     return out

@@ -11,8 +11,10 @@ import os
 import sys
 from concurrent.futures import ProcessPoolExecutor
 
+from .errors import ParameterError
 
-class SchedulerError(ValueError):
+
+class SchedulerError(ParameterError):
     """The Dask scheduler address could not be reached."""
 
 
@@ -21,11 +23,17 @@ def connect(address: str, timeout: float = 5.0):
     try:
         from dask.distributed import Client
     except ImportError:  # pragma: no cover
-        raise SchedulerError("--scheduler needs dask.distributed (pip install 'dask[distributed]')") from None
+        raise SchedulerError("scheduler", "needs dask.distributed (pip install 'dask[distributed]')") from None
     try:
         return Client(address, timeout=timeout)
     except (OSError, TimeoutError, ValueError) as exc:
-        raise SchedulerError(f"--scheduler: cannot reach {address!r}: {exc}") from None
+        raise SchedulerError("scheduler", f"cannot reach {address!r}: {exc}") from None
+
+
+def check_workers(workers) -> None:
+    """``workers`` must be None (all cores) or a whole number >= 1."""
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
+        raise ParameterError("workers", f"expected a whole number >= 1, got {workers!r}")
 
 
 def _progress(total, quiet, label):
@@ -48,13 +56,16 @@ def run(fn, chunks, sink, workers: int | None = None, client=None, quiet=False, 
 
     Parameters
     ----------
-    fn : picklable callable, chunk -> result
+    fn : picklable callable, chunk -> result (a pure function: a lost Dask
+        worker's chunk is computed again elsewhere)
     chunks : list
     sink : callable(index, result), called in the parent, in chunk order
     workers : number of local processes (default: all cores; 1 = in this process)
     client : a dask.distributed Client; the chunks then run on its cluster
     quiet : no progress bar
+    label : the progress bar's name
     """
+    check_workers(workers)
     bar = _progress(len(chunks), quiet, label)
     try:
         if client is not None:

@@ -11,7 +11,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .units import from_degrees
+from .classify import classify
+from .errors import EmptyWorkspaceError, ParameterError
 
 #: Default number of poses per chunk: small enough for a worker's memory and a
 #: smooth progress bar, large enough to amortise the per-chunk overhead.
@@ -41,20 +42,32 @@ class Grid:
     @classmethod
     def from_bounds(cls, step, x, y, z, alpha) -> Grid:
         """Grid of the multiples of ``step`` within the (min, max) bounds [mm]; alpha [rad]."""
-        if not (isinstance(step, (int, float)) and math.isfinite(step) and step > 0):
-            raise ValueError(f"`step` must be a positive number of mm; got {step!r}")
+        if isinstance(step, bool) or not (isinstance(step, (int, float)) and math.isfinite(step) and step > 0):
+            raise ParameterError("step", f"expected a positive number of mm, got {step!r}")
         axes = []
         for name, (lo, hi) in (("x", x), ("y", y), ("z", z)):
             if not (math.isfinite(lo) and math.isfinite(hi)) or lo > hi:
-                raise ValueError(f"`{name}` bounds must be finite with min <= max; got ({lo:g}, {hi:g})")
+                raise ParameterError(name, f"expected finite bounds with min <= max, got ({lo:g}, {hi:g})")
             k = np.arange(math.ceil(lo / step - 1e-9), math.floor(hi / step + 1e-9) + 1)
             if len(k) == 0:
-                raise ValueError(f"`{name}` bounds ({lo:g}, {hi:g}) hold no multiple of the step {step:g} mm")
+                raise ParameterError(name, f"the bounds ({lo:g}, {hi:g}) hold no multiple of the step {step:g} mm")
             axes.append(k * float(step))
         alpha = np.atleast_1d(np.asarray(alpha, dtype=float))
         if alpha.size == 0:
-            raise ValueError("`alpha` must list at least one angle")
+            raise ParameterError("alpha", "expected at least one angle")
         return cls(float(step), axes[0], axes[1], axes[2], alpha)
+
+    @classmethod
+    def at_heights(cls, step, x, y, zs, alpha) -> Grid:
+        """x-y grids of the multiples of ``step`` within the bounds x, y [mm], at exactly the heights ``zs``.
+
+        The grid of z-slices: the heights need not be multiples of the step.
+        """
+        g = cls.from_bounds(step, x, y, (step, step), alpha)
+        zs = np.atleast_1d(np.asarray(zs, dtype=float))
+        if zs.ndim != 1 or zs.size == 0 or not (np.isfinite(zs) & (zs > 0)).all():
+            raise ParameterError("zs", f"expected positive heights in mm (z down), got {zs.tolist()}")
+        return cls(g.step, g.x, g.y, zs, g.alpha)
 
     @property
     def shape(self) -> tuple:
@@ -86,8 +99,6 @@ def default_bounds(robot, alpha) -> tuple:
     A scan at SCAN_STEP over the box any chain could reach (|x|, |y| <= R + a +
     b + r, 0 < z <= a + b), padded by two scan steps on each side.
     """
-    from .classify import classify
-
     big = robot.base_radius + robot.upper_arm + robot.forearm + robot.platform_radius
     zmax = robot.upper_arm + robot.forearm
     g = Grid.from_bounds(SCAN_STEP, (-big, big), (-big, big), (0.0, max(zmax, SCAN_STEP)), alpha)
@@ -101,38 +112,8 @@ def default_bounds(robot, alpha) -> tuple:
             lo = np.minimum(lo, pts.min(0))
             hi = np.maximum(hi, pts.max(0))
     if not np.isfinite(lo).all():
-        raise ValueError("the robot reaches no pose at all (check its lengths and radii)")
+        raise EmptyWorkspaceError("the robot reaches no pose at all (check its lengths and radii)")
     pad = 2 * SCAN_STEP
     lo = np.maximum(lo - pad, [-big, -big, 0.0])
     hi = np.minimum(hi + pad, [big, big, zmax])
     return tuple((float(a), float(b)) for a, b in zip(lo, hi))
-
-
-def parse_alphas(text: str) -> np.ndarray:
-    """Alpha values in degrees from ``"0,15,30"`` or ``"0,15,...,90"``; returns radians.
-
-    Raises ValueError naming the problem for non-numbers or values outside
-    [-180, 180].
-    """
-    parts = [p.strip() for p in text.split(",") if p.strip()]
-    if not parts:
-        raise ValueError("--alpha: expected a comma-separated list of angles in degrees")
-    if "..." in parts:
-        if len(parts) != 4 or parts[2] != "...":
-            raise ValueError("--alpha: the range form is FIRST,SECOND,...,LAST (e.g. 0,15,...,90)")
-        try:
-            a, b, c = float(parts[0]), float(parts[1]), float(parts[3])
-        except ValueError:
-            raise ValueError(f"--alpha: expected numbers, got {text!r}") from None
-        if not b != a or (c - a) / (b - a) < 0:
-            raise ValueError(f"--alpha: {text!r} does not step from {a:g} towards {c:g}")
-        count = int(math.floor((c - a) / (b - a) + 1e-9)) + 1
-        values = a + (b - a) * np.arange(count)
-    else:
-        try:
-            values = np.array([float(p) for p in parts])
-        except ValueError:
-            raise ValueError(f"--alpha: expected numbers in degrees, got {text!r}") from None
-    if not np.isfinite(values).all() or (np.abs(values) > 180).any():
-        raise ValueError(f"--alpha: every angle must be in [-180, 180] degrees; got {text!r}")
-    return from_degrees(values)

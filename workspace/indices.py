@@ -6,8 +6,10 @@ import numpy as np
 
 from sensitivity import kinematic_sensitivity, kinetostatic_indices
 
-from . import _kernels
-from .kinematics import as_poses, inverse_jacobian_numpy, inverse_kinematics
+from . import _kernel_ik
+from .errors import ParameterError
+from .geometry import SERIAL_TOL, as_poses
+from .kinematics import inverse_jacobian_numpy, inverse_kinematics
 
 #: The 3T1R robot's platform coordinates: x, y, z translate, alpha rotates.
 ROTATION = (3,)
@@ -22,7 +24,12 @@ TRANSLATION = (0, 1, 2)
 PARALLEL_TOL = 1e-8
 
 
-def robot_indices(robot, poses, method: str = "closed", unscaled: bool = True) -> dict:
+METHODS = ("closed", "convex")
+
+
+def robot_indices(
+    robot, poses, method: str = "closed", unscaled: bool = True, serial_tol: float = SERIAL_TOL
+) -> dict:
     """theta, K, the eight sensitivities, manipulability and dexterity at each pose.
 
     Parameters
@@ -36,6 +43,8 @@ def robot_indices(robot, poses, method: str = "closed", unscaled: bool = True) -
         closed forms either way.
     unscaled : bool
         Also compute ``kappa_unscaled`` (units mixed; a side figure).
+    serial_tol : float
+        Threshold of the serial-singularity flag (:data:`workspace.geometry.SERIAL_TOL`).
 
     Returns
     -------
@@ -50,14 +59,18 @@ def robot_indices(robot, poses, method: str = "closed", unscaled: bool = True) -
         the status is ``"ok"``, except at parallel singularities where the
         sensitivities, kappa and manipulability are inf and dexterity 0.
     """
+    if method not in METHODS:
+        raise ParameterError("method", f"expected one of {METHODS}, got {method!r}")
+    if not isinstance(unscaled, bool):
+        raise ParameterError("unscaled", f"expected True or False, got {unscaled!r}")
     X = as_poses(poses)
-    if _kernels.HAVE_NUMBA:
-        theta, K, code = _kernels.run_ik(robot, X, want_theta=True)
-        reachable = code != _kernels.UNREACHABLE
-        serial = code == _kernels.SERIAL
-    else:  # pragma: no cover
+    if _kernel_ik.HAVE_NUMBA:
+        theta, K, code = _kernel_ik.run_ik(robot, X, serial_tol, want_theta=True)
+        reachable = code != _kernel_ik.REACH_UNREACHABLE
+        serial = code == _kernel_ik.REACH_SERIAL
+    else:
         theta = inverse_kinematics(robot, X)
-        K = inverse_jacobian_numpy(robot, X)
+        K = inverse_jacobian_numpy(robot, X, serial_tol)
         reachable = ~np.isnan(theta).any(axis=-1)
         serial = reachable & np.isnan(K).any(axis=(-2, -1))
     out = kinetostatic_indices(K, ROTATION, TRANSLATION, robot.characteristic_length, unscaled)

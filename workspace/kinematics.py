@@ -1,6 +1,6 @@
 """Inverse kinematics and Jacobians of the delta robot, vectorised over poses.
 
-Conventions (MODEL.md): world frame at the base centre, z down (workspace
+Conventions (docs/model.md): world frame at the base centre, z down (workspace
 points have z > 0); pose ``X = (x, y, z, alpha)`` in mm and rad; chain i has
 radial direction ``u_i``, actuated axis ``w_i`` and ``theta_i = 0`` with the
 upper arm horizontal and pointing outwards, positive below the base plane.
@@ -10,44 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import _kernels
-from .errors import PoseError
-
-#: A chain is serially (type-1) singular when the forearm direction is this
-#: close to perpendicular to the arm's motion: |b_i . dB_i/dtheta_i| / (a b) is
-#: the sine of the angle the arm and forearm make (0 when they are in line).
-SERIAL_TOL = 1e-8
-
-
-def as_poses(poses, name: str = "poses") -> np.ndarray:
-    """Poses as a float array of shape (..., 4) [mm, mm, mm, rad]; NaN allowed (unreachable)."""
-    try:
-        arr = np.asarray(poses, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise PoseError(f"`{name}` must be numbers (x, y, z [mm], alpha [rad])") from None
-    if arr.ndim < 1 or arr.shape[-1] != 4:
-        raise PoseError(f"`{name}` must have shape (..., 4): x, y, z [mm], alpha [rad]; got shape {arr.shape}")
-    if np.isinf(arr).any():
-        raise PoseError(f"`{name}` has infinite values")
-    return arr
-
-
-def chain_axes(robot):
-    """Per-chain unit vectors and base joints.
-
-    Returns
-    -------
-    u, w : ndarray, shape (m, 3)
-        Radial direction and actuated axis of each chain.
-    A : ndarray, shape (m, 3) [mm]
-        Actuated joint positions ``R u_i``.
-    """
-    phi = np.asarray(robot.base_angles)
-    c, s = np.cos(phi), np.sin(phi)
-    zero = np.zeros_like(phi)
-    u = np.stack([c, s, zero], axis=-1)
-    w = np.stack([-s, c, zero], axis=-1)
-    return u, w, robot.base_radius * u
+from . import _kernel_ik
+from .geometry import SERIAL_TOL, as_poses, chain_axes
 
 
 def _chains(robot, poses):
@@ -91,8 +55,11 @@ def inverse_kinematics(robot, poses) -> np.ndarray:
     return np.where(np.isnan(theta).any(axis=-1, keepdims=True), np.nan, theta)
 
 
-def jacobians(robot, poses) -> dict:
+def jacobians(robot, poses, serial_tol: float = SERIAL_TOL) -> dict:
     """theta, J_x and J_theta of the velocity equation ``J_theta thetadot = J_x xdot``.
+
+    ``serial_tol`` is the threshold of the serial-singularity flag (see
+    :data:`workspace.geometry.SERIAL_TOL`).
 
     Returns
     -------
@@ -116,7 +83,7 @@ def jacobians(robot, poses) -> dict:
     ez_x_c = np.stack([-c[..., 1], c[..., 0], np.zeros_like(c[..., 0])], axis=-1)
     Jx = np.concatenate([bvec, np.einsum("...ij,...ij->...i", bvec, ez_x_c)[..., None]], axis=-1)
     Jt = np.einsum("...ij,...ij->...i", bvec, dB)
-    serial = reachable & (np.abs(Jt) < SERIAL_TOL * a * b).any(axis=-1)
+    serial = reachable & (np.abs(Jt) < serial_tol * a * b).any(axis=-1)
     return {
         "theta": theta,
         "B": B,
@@ -144,13 +111,13 @@ def inverse_jacobian(robot, poses) -> np.ndarray:
         deficient rank, which the sensitivity engine flags.
     """
     X = as_poses(poses)
-    if _kernels.HAVE_NUMBA:
-        return _kernels.run_ik(robot, X, want_theta=False)[1]
+    if _kernel_ik.HAVE_NUMBA:
+        return _kernel_ik.run_ik(robot, X, SERIAL_TOL, want_theta=False).K
     return inverse_jacobian_numpy(robot, X)
 
 
-def inverse_jacobian_numpy(robot, poses) -> np.ndarray:
+def inverse_jacobian_numpy(robot, poses, serial_tol: float = SERIAL_TOL) -> np.ndarray:
     """:func:`inverse_jacobian` in plain numpy (the reference the kernel is tested against)."""
-    jac = jacobians(robot, poses)
+    jac = jacobians(robot, poses, serial_tol)
     Jt = np.where(jac["serial_singular"][..., None], np.nan, jac["J_theta"])
     return jac["J_x"] / Jt[..., None]

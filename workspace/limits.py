@@ -1,19 +1,18 @@
-"""Joint limits: actuated range, elbow fold, forearm tilt (MODEL.md filter 2)."""
+"""Joint limits: actuated range, elbow fold, forearm tilt (docs/model.md, filter 2)."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from .kinematics import chain_axes
+from .geometry import chain_axes
 
 
-def limit_angles(robot, theta, B, C):
+def limit_angles(robot, B, C):
     """The three limited angles of each chain.
 
     Parameters
     ----------
     robot : Robot
-    theta : ndarray, shape (..., m) [rad]
     B, C : ndarray, shape (..., m, 3) [mm], elbows and platform attachment points
 
     Returns
@@ -35,7 +34,7 @@ def limit_angles(robot, theta, B, C):
 def within_limits(robot, theta, B, C) -> np.ndarray:
     """True where every chain is inside all its joint limits, shape (...); False where theta is NaN."""
     lim = robot.limits
-    elbow, tilt = limit_angles(robot, theta, B, C)
+    elbow, tilt = limit_angles(robot, B, C)
     with np.errstate(invalid="ignore"):
         ok = (theta >= lim.theta_min) & (theta <= lim.theta_max)
         ok &= elbow >= lim.elbow_min

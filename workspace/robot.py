@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import difflib
 import math
 import tomllib
 from dataclasses import dataclass, field
@@ -11,98 +10,17 @@ from pathlib import Path
 
 import numpy as np
 
+from . import classify as _classify
+from . import indices as _indices
+from . import kinematics as _kinematics
 from .errors import RobotFileError
+from .robot_file import ELBOW_MODES, parse_document, to_document
 from .units import from_degrees, to_degrees
-
-ELBOW_MODES = ("out", "in")
-
-
-def _fail(where: str, expected: str, got) -> None:
-    raise RobotFileError(f"robot file: `{where}`: expected {expected}, got {got!r}")
-
-
-def _number(where, value, positive=False):
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        _fail(where, "a number", value)
-    if not math.isfinite(value):
-        _fail(where, "a finite number", value)
-    if positive and value <= 0:
-        _fail(where, "a positive number of mm", value)
-    return float(value)
-
-
-def _angles(where, value):
-    if not isinstance(value, list) or not value:
-        _fail(where, "a list of angles in degrees", value)
-    return tuple(_number(f"{where}[{i}]", v) for i, v in enumerate(value))
-
-
-def _elbow(where, value):
-    if value not in ELBOW_MODES:
-        _fail(where, 'one of "out", "in"', value)
-    return value
-
-
-def _nonneg(where, value):
-    v = _number(where, value)
-    if v < 0:
-        _fail(where, "a number >= 0 mm", value)
-    return v
-
-
-def _flag(where, value):
-    if not isinstance(value, bool):
-        _fail(where, "true or false", value)
-    return value
-
-
-def _name(where, value):
-    if not isinstance(value, str) or not value.strip():
-        _fail(where, "a non-empty string", value)
-    return value
-
-
-# section -> key -> (parser, required).  The single description of the file
-# format: the loader, its error messages and the README table follow it.
-SCHEMA = {
-    None: {"name": (_name, False)},
-    "geometry": {
-        "base_radius_mm": (lambda w, v: _number(w, v, positive=True), True),
-        "platform_radius_mm": (lambda w, v: _number(w, v, positive=True), True),
-        "upper_arm_mm": (lambda w, v: _number(w, v, positive=True), True),
-        "forearm_mm": (lambda w, v: _number(w, v, positive=True), True),
-        "base_angles_deg": (_angles, True),
-        "platform_offsets_deg": (_angles, True),
-        "elbow": (_elbow, False),
-    },
-    "indices": {"characteristic_length_mm": (lambda w, v: _number(w, v, positive=True), False)},
-    "limits": {
-        "theta_min_deg": (_number, False),
-        "theta_max_deg": (_number, False),
-        "elbow_min_deg": (_number, False),
-        "forearm_tilt_max_deg": (_number, False),
-    },
-    "bodies": {
-        "arm_radius_mm": (lambda w, v: _number(w, v, positive=True), False),
-        "forearm_radius_mm": (lambda w, v: _number(w, v, positive=True), False),
-        "clearance_mm": (_nonneg, False),
-        "platform_disc_radius_mm": (lambda w, v: _number(w, v, positive=True), False),
-        "platform_thickness_mm": (lambda w, v: _number(w, v, positive=True), False),
-        "tool_radius_mm": (lambda w, v: _number(w, v, positive=True), False),
-        "tool_length_mm": (lambda w, v: _number(w, v, positive=True), False),
-    },
-    "conveyor": {
-        "enabled": (_flag, False),
-        "y_center_mm": (_number, False),
-        "width_mm": (lambda w, v: _number(w, v, positive=True), False),
-        "top_z_mm": (lambda w, v: _number(w, v, positive=True), False),
-    },
-}
 
 
 @dataclass(frozen=True)
 class Limits:
-    """Joint limits (MODEL.md defaults; the paper gives no numbers). Angles in rad.
+    """Joint limits (docs/model.md defaults; the paper gives no numbers). Angles in rad.
 
     Attributes
     ----------
@@ -169,39 +87,9 @@ class Conveyor:
     top_z: float = 1050.0
 
 
-def _unknown(where: str, key: str, known) -> None:
-    close = difflib.get_close_matches(key, list(known), n=1)
-    hint = f" (did you mean `{close[0]}`?)" if close else ""
-    raise RobotFileError(f"robot file: unknown key `{where}{key}`{hint}")
-
-
-def _parse(doc: dict) -> dict:
-    """Check a parsed TOML document against SCHEMA; returns {(section, key): value}."""
-    sections = [s for s in SCHEMA if s is not None]
-    out = {}
-    for key, value in doc.items():
-        if key in SCHEMA[None]:
-            out[(None, key)] = SCHEMA[None][key][0](key, value)
-        elif key in sections:
-            if not isinstance(value, dict):
-                _fail(key, "a [table]", value)
-            for sub, v in value.items():
-                if sub not in SCHEMA[key]:
-                    _unknown(f"{key}.", sub, SCHEMA[key])
-                out[(key, sub)] = SCHEMA[key][sub][0](f"{key}.{sub}", v)
-        else:
-            _unknown("", key, list(SCHEMA[None]) + sections)
-    for section, keys in SCHEMA.items():
-        for key, (_, required) in keys.items():
-            if required and (section, key) not in out:
-                where = f"{section}.{key}" if section else key
-                raise RobotFileError(f"robot file: missing key `{where}`")
-    return out
-
-
 @dataclass(frozen=True)
 class Robot:
-    """A 4-DOF (3T1R) delta robot with m >= 4 RUU chains (MODEL.md).
+    """A 4-DOF (3T1R) delta robot with m >= 4 RUU chains (docs/model.md).
 
     Lengths in mm, angles in rad.  World frame at the base centre, z down.
 
@@ -282,66 +170,17 @@ class Robot:
     # -- construction --------------------------------------------------------
     @classmethod
     def paper(cls) -> Robot:
-        """The robot of the paper with MODEL.md's defaults."""
+        """The robot of the paper with the defaults of docs/model.md."""
         return cls.from_toml(resources.files("workspace") / "robots" / "paper.toml")
 
     @classmethod
     def from_dict(cls, doc: dict) -> Robot:
         """Build from a parsed robot document (the TOML layout); validates every field."""
-        v = _parse(doc)
-        g = "geometry"
-        n_phi, n_delta = len(v[(g, "base_angles_deg")]), len(v[(g, "platform_offsets_deg")])
-        if n_phi < 4:
-            raise RobotFileError(
-                f"robot file: `geometry.base_angles_deg`: expected at least 4 chains (3T1R needs 4), got {n_phi}"
-            )
-        if n_delta != n_phi:
-            raise RobotFileError(
-                f"robot file: `geometry.platform_offsets_deg`: expected one per chain ({n_phi}), got {n_delta}"
-            )
-        lim = {
-            name: float(from_degrees(v[("limits", key)]))
-            for name, key in (
-                ("theta_min", "theta_min_deg"),
-                ("theta_max", "theta_max_deg"),
-                ("elbow_min", "elbow_min_deg"),
-                ("tilt_max", "forearm_tilt_max_deg"),
-            )
-            if ("limits", key) in v
-        }
-        bod = {
-            name: v[("bodies", name + "_mm")]
-            for name in (
-                "arm_radius",
-                "forearm_radius",
-                "clearance",
-                "platform_disc_radius",
-                "platform_thickness",
-                "tool_radius",
-                "tool_length",
-            )
-            if ("bodies", name + "_mm") in v
-        }
-        con = {}
-        for name, key in (("enabled", "enabled"), ("y_center", "y_center_mm"), ("top_z", "top_z_mm")):
-            if ("conveyor", key) in v:
-                con[name] = v[("conveyor", key)]
-        if ("conveyor", "width_mm") in v:
-            con["half_width"] = v[("conveyor", "width_mm")] / 2.0
-        return cls(
-            name=v.get((None, "name"), "robot"),
-            base_radius=v[(g, "base_radius_mm")],
-            platform_radius=v[(g, "platform_radius_mm")],
-            upper_arm=v[(g, "upper_arm_mm")],
-            forearm=v[(g, "forearm_mm")],
-            base_angles=tuple(from_degrees(v[(g, "base_angles_deg")]).tolist()),
-            platform_offsets=tuple(from_degrees(v[(g, "platform_offsets_deg")]).tolist()),
-            elbow=v.get((g, "elbow"), "out"),
-            characteristic_length=v.get(("indices", "characteristic_length_mm")),
-            limits=Limits(**lim),
-            bodies=Bodies(**bod),
-            conveyor=Conveyor(**con),
-        )
+        kw = parse_document(doc)
+        kw.setdefault("name", "robot")
+        for record, kind in (("limits", Limits), ("bodies", Bodies), ("conveyor", Conveyor)):
+            kw[record] = kind(**kw.get(record, {}))
+        return cls(**kw)
 
     @classmethod
     def from_toml(cls, path) -> Robot:
@@ -360,61 +199,25 @@ class Robot:
 
     def to_dict(self) -> dict:
         """The robot as a TOML-layout document (degrees, mm)."""
-        return {
-            "name": self.name,
-            "geometry": {
-                "base_radius_mm": self.base_radius,
-                "platform_radius_mm": self.platform_radius,
-                "upper_arm_mm": self.upper_arm,
-                "forearm_mm": self.forearm,
-                "base_angles_deg": to_degrees(np.array(self.base_angles)).round(12).tolist(),
-                "platform_offsets_deg": to_degrees(np.array(self.platform_offsets)).round(12).tolist(),
-                "elbow": self.elbow,
-            },
-            "indices": {"characteristic_length_mm": self.characteristic_length},
-            # degrees rounded to 1e-10 so that 15 deg reads 15, not 14.999999999999998
-            "limits": {
-                "theta_min_deg": round(float(to_degrees(self.limits.theta_min)), 10),
-                "theta_max_deg": round(float(to_degrees(self.limits.theta_max)), 10),
-                "elbow_min_deg": round(float(to_degrees(self.limits.elbow_min)), 10),
-                "forearm_tilt_max_deg": round(float(to_degrees(self.limits.tilt_max)), 10),
-            },
-            "bodies": {f"{k}_mm": getattr(self.bodies, k) for k in self.bodies.__dataclass_fields__},
-            "conveyor": {
-                "enabled": self.conveyor.enabled,
-                "y_center_mm": self.conveyor.y_center,
-                "width_mm": 2.0 * self.conveyor.half_width,
-                "top_z_mm": self.conveyor.top_z,
-            },
-        }
+        return to_document(self)
 
-    # -- kinematics (see workspace.kinematics) ---------------------------------
+    # -- kinematics, indices and filters (workspace.kinematics, .indices, .classify) --
     def ik(self, poses):
         """Actuated angles theta (..., m) [rad] of poses (..., 4); NaN where unreachable."""
-        from .kinematics import inverse_kinematics
-
-        return inverse_kinematics(self, poses)
+        return _kinematics.inverse_kinematics(self, poses)
 
     def inverse_jacobian(self, poses):
         """K = J_theta^-1 J_x, shape (..., m, 4); NaN where unreachable or serially singular."""
-        from .kinematics import inverse_jacobian
-
-        return inverse_jacobian(self, poses)
+        return _kinematics.inverse_jacobian(self, poses)
 
     def jacobians(self, poses):
         """theta, J_x and the diagonal of J_theta; see :func:`workspace.kinematics.jacobians`."""
-        from .kinematics import jacobians
-
-        return jacobians(self, poses)
+        return _kinematics.jacobians(self, poses)
 
     def indices(self, poses, method: str = "closed", unscaled: bool = True):
         """Every kinetostatic index at the poses; see :func:`workspace.indices.robot_indices`."""
-        from .indices import robot_indices
-
-        return robot_indices(self, poses, method=method, unscaled=unscaled)
+        return _indices.robot_indices(self, poses, method=method, unscaled=unscaled)
 
     def classify(self, poses, collision_method: str = "exact"):
         """Workspace masks at the poses; see :func:`workspace.classify.classify`."""
-        from .classify import classify
-
-        return classify(self, poses, collision_method=collision_method)
+        return _classify.classify(self, poses, collision_method=collision_method)

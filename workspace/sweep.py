@@ -1,19 +1,30 @@
-"""A grid sweep: the chunks of a grid through :func:`evaluate_chunk`, assembled into a dataset."""
+"""Grid sweeps: the chunks of a grid through :func:`evaluate_chunk`, on the one executor.
+
+Two destinations: chunk files (:func:`sweep_to_store`, the resumable path of
+the 3-D workspace, memory bounded by a chunk) and arrays in memory
+(:func:`sweep_arrays`, for grids that fit, such as the z-slices of the maps).
+"""
 
 from __future__ import annotations
 
 import functools
 import os
+import shutil
 import sys
 
 import numpy as np
 
+from .errors import ParameterError
 from .evaluate import INDEX_NAMES, MASK_NAMES, evaluate_chunk
 from .executor import run
-from .grid import Grid, default_bounds
+from .grid import CHUNK_POINTS, Grid, default_bounds
 
-#: Bytes per grid point held in memory: the masks (1 byte each) and indices (float32).
+#: Bytes per pose of one chunk's results: the masks (1 byte each) and indices (float32).
 BYTES_PER_POINT = len(MASK_NAMES) + 4 * len(INDEX_NAMES)
+
+#: A sweep's chunk files take at most this many bytes per pose on disk (the .npz
+#: files are not compressed); the outputs (NetCDF, gzip) take far less.
+DISK_BYTES_PER_POINT = BYTES_PER_POINT
 
 
 def available_memory() -> int:
@@ -24,23 +35,58 @@ def available_memory() -> int:
         return 1 << 62
 
 
-def plan(robot, step, alpha, bounds=None) -> Grid:
-    """The grid of a sweep, checked before any long work (bounds, step, memory)."""
+def free_disk(folder) -> int:
+    """Bytes free on the file system that holds ``folder`` (or its nearest existing parent)."""
+    from pathlib import Path
+
+    path = Path(folder).absolute()
+    while not path.exists() and path != path.parent:
+        path = path.parent
+    return shutil.disk_usage(path).free
+
+
+def plan(robot, step, alpha, bounds=None, folder=None) -> Grid:
+    """The grid of a sweep, checked before any long work.
+
+    Parameters
+    ----------
+    robot : Robot
+    step : float [mm]
+    alpha : array_like [rad]
+    bounds : ((x0, x1), (y0, y1), (z0, z1)) [mm], or None for :func:`default_bounds`
+    folder : where the chunk files will go; if given, its free disk space is checked
+
+    A sweep holds one chunk per worker in memory and streams its results
+    through chunk files on disk; what is read back at once is one alpha's
+    slice of one variable (the report's statistics).  So the chunk files must
+    fit on the disk and that slice, as float64, in half the memory available.
+    """
     if bounds is None:
         bounds = default_bounds(robot, alpha)
     grid = Grid.from_bounds(step, *bounds, alpha)
-    need = grid.size * BYTES_PER_POINT
+    per_alpha = grid.size // len(grid.alpha)
+    need = max(per_alpha * 8, min(grid.size, CHUNK_POINTS) * BYTES_PER_POINT)
     have = available_memory()
     if need > 0.5 * have:
-        raise ValueError(
-            f"--step {step:g} mm gives {grid.size:,d} poses ({need / 2**30:.1f} GiB of results), more "
-            f"than half the memory available ({have / 2**30:.1f} GiB): use a coarser step or tighter bounds"
+        raise ParameterError(
+            "step",
+            f"{step:g} mm gives {grid.size:,d} poses ({per_alpha:,d} per alpha, {need / 2**30:.1f} GiB per variable "
+            f"and alpha), more than half the memory available ({have / 2**30:.1f} GiB): use a coarser step or "
+            "tighter bounds",
         )
+    if folder is not None:
+        disk, free = grid.size * DISK_BYTES_PER_POINT, free_disk(folder)
+        if disk > free:
+            raise ParameterError(
+                "step",
+                f"{step:g} mm gives {grid.size:,d} poses, whose chunk files need {disk / 2**30:.2f} GiB; "
+                f"{str(folder)!r} has {free / 2**30:.2f} GiB free: use a coarser step or tighter bounds",
+            )
     return grid
 
 
-def _run(robot, grid, collision_method, workers, client, quiet, store, place) -> None:
-    """Evaluate the chunks not yet in ``store``; ``place(i, result)`` gets every chunk, saved or new."""
+def _run(robot, grid, collision_method, workers, client, quiet, store, place, **options) -> None:
+    """Evaluate the chunks not yet in ``store``; ``place(i, result)`` gets every chunk, saved (None) or new."""
     chunks = grid.chunks()
     saved = store.done() if store is not None else set()
     for i in sorted(saved):
@@ -56,37 +102,46 @@ def _run(robot, grid, collision_method, workers, client, quiet, store, place) ->
             store.save(todo[k], res)
         place(todo[k], res)
 
-    fn = functools.partial(evaluate_chunk, robot, grid, collision_method=collision_method)
+    fn = functools.partial(evaluate_chunk, robot, grid, collision_method=collision_method, **options)
     run(fn, [chunks[i] for i in todo], sink, workers=workers, client=client, quiet=quiet, label="workspace")
 
 
-def sweep(robot, grid, collision_method="exact", workers=None, client=None, quiet=False, store=None) -> dict:
-    """Evaluate every chunk of ``grid``; returns the full arrays in memory, shape (alpha, z, y, x).
+def sweep_to_store(robot, grid, store, collision_method="exact", workers=None, client=None, quiet=False) -> None:
+    """Evaluate every chunk of ``grid`` into the ChunkStore ``store``, holding nothing else in memory.
 
-    With a :class:`~workspace.checkpoint.ChunkStore`, each finished chunk is saved
-    as it comes, and chunks saved by an earlier, interrupted run are loaded
-    instead of computed again.
+    Chunks already in the store (saved by an earlier, interrupted run with the
+    same arguments) are not computed again.  The outputs are then written from
+    the store chunk by chunk (:func:`workspace.dataset.write_netcdf_from_store`).
+    """
+    _run(robot, grid, collision_method, workers, client, quiet, store, lambda i, res: None)
+
+
+def sweep_arrays(
+    robot,
+    grid,
+    collision_method="exact",
+    indices_on="collision_free",
+    dtype=np.float32,
+    workers=None,
+    client=None,
+    quiet=False,
+) -> dict:
+    """Evaluate every chunk of ``grid`` into arrays in memory, shape (alpha, z, y, x).
+
+    For grids that fit in memory (the z-slices of the maps, tests); the
+    arguments are those of :func:`evaluate_chunk` and :func:`workspace.executor.run`.
     """
     arrays = {name: np.zeros(grid.shape, dtype=bool) for name in MASK_NAMES}
-    arrays.update({name: np.full(grid.shape, np.nan, dtype=np.float32) for name in INDEX_NAMES})
+    arrays.update({name: np.full(grid.shape, np.nan, dtype=dtype) for name in INDEX_NAMES})
     chunks = grid.chunks()
 
     def place(i, res):
         ia, z0, z1 = chunks[i]
-        for name, value in (store.load(i) if res is None else res).items():
+        for name, value in res.items():
             arrays[name][ia, z0:z1] = value
 
-    _run(robot, grid, collision_method, workers, client, quiet, store, place)
+    _run(robot, grid, collision_method, workers, client, quiet, None, place, indices_on=indices_on, dtype=dtype)
     return arrays
-
-
-def sweep_to_store(robot, grid, store, collision_method="exact", workers=None, client=None, quiet=False) -> None:
-    """Evaluate every chunk into ``store`` only, holding nothing else in memory.
-
-    Memory stays bounded by a chunk, whatever the grid; the outputs are then
-    written from the store chunk by chunk (:func:`workspace.dataset.write_netcdf_from_store`).
-    """
-    _run(robot, grid, collision_method, workers, client, quiet, store, lambda i, res: None)
 
 
 def _load_one(store, i, name):

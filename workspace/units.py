@@ -15,3 +15,8 @@ def from_degrees(value):
 def to_degrees(value):
     """Radians (internal) to degrees (display)."""
     return np.rad2deg(value)
+
+
+def display_degrees(value):
+    """Radians (internal) to degrees rounded to 1e-9 deg, so that 15 deg reads 15, not 14.999999999999998."""
+    return np.round(np.rad2deg(value), 9)

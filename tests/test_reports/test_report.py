@@ -194,15 +194,15 @@ def test_interrupted_after_the_sweep_resumes(report, tmp_path, monkeypatch, caps
     import reports.report as rep
 
     out_ref, _ = report
-    real = rep._section_robot
-    monkeypatch.setattr(rep, "_section_robot", _ctrl_c)
+    real = rep.sections.section_robot
+    monkeypatch.setattr(rep.sections, "section_robot", _ctrl_c)
     out = tmp_path / "r"
     with pytest.raises(KeyboardInterrupt):
         build_report(Robot.paper(), out, **SMALL)
     assert not out.exists()
     (chunks,) = tmp_path.glob(".r.chunks-*")  # the finished sweep is kept, hidden
     assert len(list(chunks.glob("chunk-*.npz"))) > 0
-    monkeypatch.setattr(rep, "_section_robot", real)
+    monkeypatch.setattr(rep.sections, "section_robot", real)
     build_report(Robot.paper(), out, **{**SMALL, "quiet": False})
     assert "resuming" in capsys.readouterr().err
     assert not chunks.exists()

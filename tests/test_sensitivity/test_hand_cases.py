@@ -1,4 +1,4 @@
-"""Sensitivities computed by hand, inequalities and invariants of MODEL.md."""
+"""Sensitivities computed by hand, inequalities and invariants of docs/model.md."""
 
 import numpy as np
 import pytest

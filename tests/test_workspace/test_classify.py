@@ -9,7 +9,7 @@ import pytest
 from test_collision import _capsule
 
 from workspace import Robot
-from workspace.classify import MASKS, classify_numpy
+from workspace.classify import MASK_COLUMNS, classify_numpy
 from workspace.grid import Grid
 from workspace.robot import Conveyor
 
@@ -30,12 +30,12 @@ def _slow_masks(robot, pose):
         k = (D @ D + robot.a**2 - robot.b**2) / (2 * robot.a)
         rho = math.hypot(dx, dz)
         if abs(k) > rho:
-            return dict.fromkeys(MASKS, False)
+            return dict.fromkeys(MASK_COLUMNS, False)
         theta = math.atan2(dz, dx) - math.acos(k / rho)
         Bi = Ai + robot.a * (math.cos(theta) * u + math.sin(theta) * np.array([0, 0, 1.0]))
         tangent = robot.a * (-math.sin(theta) * u + math.cos(theta) * np.array([0, 0, 1.0]))
         if abs((Ci - Bi) @ tangent) < 1e-8 * robot.a * robot.b:
-            return dict.fromkeys(MASKS, False)
+            return dict.fromkeys(MASK_COLUMNS, False)
         elbow = math.acos((Ai - Bi) @ (Ci - Bi) / (robot.a * robot.b))
         tilt = math.asin((Ci - Bi) @ w / robot.b)
         ok_limits &= lim.theta_min <= theta <= lim.theta_max and elbow >= lim.elbow_min
@@ -77,10 +77,10 @@ def _slow_masks(robot, pose):
 def _check_against_slow(robot, P):
     fast = robot.classify(P)
     ref = classify_numpy(robot, P)
-    for name in MASKS:
+    for name in MASK_COLUMNS:
         np.testing.assert_array_equal(fast[name], ref[name], err_msg=name)
     slow = [_slow_masks(robot, p) for p in P]
-    for name in MASKS:
+    for name in MASK_COLUMNS:
         np.testing.assert_array_equal(fast[name], [s[name] for s in slow], err_msg=name)
     return fast
 
@@ -91,7 +91,7 @@ def test_classification_against_slow_loop_on_coarse_grid(robot):
     P = np.concatenate([g.poses(c).reshape(-1, 4) for c in g.chunks()])
     P = P[np.isfinite(robot.ik(P)).all(-1)]
     fast = _check_against_slow(robot, P)
-    for name in MASKS:  # every mask takes both values on this grid
+    for name in MASK_COLUMNS:  # every mask takes both values on this grid
         assert 0 < fast[name].sum() < len(P) or name == "reachable", name
 
 
@@ -133,13 +133,13 @@ def test_symmetries(alpha):
     # under the half turn about z, and under the mirror y = x with alpha -> -alpha
     free = Robot(conveyor=Conveyor(enabled=False))
     a, b = _masks_on(free, alpha), _masks_on(free, -alpha)
-    for name in MASKS:
+    for name in MASK_COLUMNS:
         m = a[name]
         np.testing.assert_array_equal(m, m[:, ::-1, ::-1], err_msg=f"half turn {name}")
         np.testing.assert_array_equal(m, np.swapaxes(b[name], 1, 2), err_msg=f"mirror {name}")
     # the conveyor (along x, centred) keeps the half turn only
     c = _masks_on(Robot.paper(), alpha)
-    for name in MASKS:
+    for name in MASK_COLUMNS:
         np.testing.assert_array_equal(c[name], c[name][:, ::-1, ::-1], err_msg=f"half turn {name}")
     assert c["conveyor_collision"].any()
     assert not np.array_equal(c["conveyor_collision"], np.swapaxes(c["conveyor_collision"], 1, 2))

@@ -5,8 +5,9 @@ import numpy as np
 import pytest
 from scipy.optimize import minimize_scalar
 
-from workspace import _kernels
-from workspace.collision import PARALLEL_EPS, paper_collides, segment_conveyor_distance, segment_distance
+from workspace import _kernel_collision
+from workspace.collision import paper_collides, segment_conveyor_distance, segment_distance
+from workspace.geometry import PARALLEL_EPS
 from workspace.robot import Conveyor
 
 
@@ -51,7 +52,7 @@ def test_segment_distance_against_fcl(rng):
     P1, Q1, P2, Q2 = _pairs(rng, 3000)
     d = segment_distance(P1, Q1, P2, Q2)
     dk = np.empty(len(d))
-    _kernels.segment_distance_kernel(P1, Q1, P2, Q2, PARALLEL_EPS, dk)
+    _kernel_collision.segment_distance_kernel(P1, Q1, P2, Q2, PARALLEL_EPS, dk)
     np.testing.assert_allclose(dk, d, rtol=1e-12, atol=1e-12)
     r = 1e-3
     checked = 0
@@ -113,5 +114,5 @@ def test_conveyor_distance_against_search(rng):
     np.testing.assert_allclose(d, ref, atol=1e-6)
     assert (d == 0).sum() > 50 and (d > 0).sum() > 50
     # the same in the compiled kernel
-    dk = [_kernels._conveyor_dist(p[1], p[2], q[1], q[2], -250.0, 250.0, 1050.0) for p, q in zip(P, Q)]
+    dk = [_kernel_collision.conveyor_dist(p[1], p[2], q[1], q[2], -250.0, 250.0, 1050.0) for p, q in zip(P, Q)]
     np.testing.assert_allclose(dk, d, atol=1e-9)

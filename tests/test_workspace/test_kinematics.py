@@ -6,7 +6,8 @@ from helpers import random_poses
 from scipy.optimize import brentq
 
 from workspace import Robot
-from workspace.kinematics import chain_axes, inverse_jacobian_numpy, jacobians
+from workspace.geometry import chain_axes
+from workspace.kinematics import inverse_jacobian_numpy, jacobians
 
 
 def _closure_residual(robot, poses, theta):
@@ -116,20 +117,19 @@ def _edge_z(robot):
     return lo
 
 
-def test_serial_singularity_threshold(robot, monkeypatch):
+def test_serial_singularity_threshold(robot):
     # at the reach boundary the arm and forearm are in line and J_theta -> 0; a pose
-    # just inside it is flagged exactly when |J_theta| / (a b) falls below SERIAL_TOL
-    import workspace.kinematics as kin
+    # just inside it is flagged exactly when |J_theta| / (a b) falls below the threshold
+    from workspace.indices import robot_indices
 
     P = np.array([0.0, 0.0, _edge_z(robot) - 1e-6, 0.0])
     s = np.abs(jacobians(robot, P)["J_theta"]).min() / (robot.a * robot.b)
     assert 0 < s < 1e-3
     for tol, flagged in ((s * 1.01, True), (s * 0.99, False)):
-        monkeypatch.setattr(kin, "SERIAL_TOL", tol)
-        out = robot.indices(P)
+        out = robot_indices(robot, P, serial_tol=tol)
         assert out["reachable"]
         assert bool(out["serial_singular"]) is flagged
-        assert bool(jacobians(robot, P)["serial_singular"]) is flagged  # numpy path agrees
+        assert bool(jacobians(robot, P, serial_tol=tol)["serial_singular"]) is flagged  # numpy path agrees
         if flagged:
             assert out["status"] == "serial_singular" and out["singular"]
             assert np.isnan(out["sigma_p_inf_2"]) and np.isnan(out["K"]).all()
@@ -138,7 +138,7 @@ def test_serial_singularity_threshold(robot, monkeypatch):
 
 
 def test_parallel_singularity_flagged():
-    # MODEL.md: with no platform offsets the central pose is a parallel singularity
+    # docs/model.md: with no platform offsets the central pose is a parallel singularity
     robot = Robot(platform_offsets=(0.0, 0.0, 0.0, 0.0))
     out = robot.indices([0, 0, 850, 0])
     assert out["parallel_singular"] and out["singular"] and not out["serial_singular"]

@@ -5,7 +5,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from workspace import Robot
-from workspace.classify import MASKS, classify_numpy
+from workspace._kernel_classify import MASK_COLUMNS
+from workspace.classify import classify_numpy
 from workspace.kinematics import inverse_jacobian_numpy
 
 
@@ -55,7 +56,7 @@ def test_kernels_equal_references_for_any_robot(robot, seed):
     assert (np.abs(K - Kn)[ok] <= (1e-9 * np.broadcast_to(scale, K.shape))[ok]).all()
     fast = robot.classify(P)
     ref = classify_numpy(robot, P)
-    for name in MASKS:
+    for name in MASK_COLUMNS:
         np.testing.assert_array_equal(fast[name], ref[name], err_msg=name)
     # every index is finite where the pose is fine, and flagged where it is not
     out = robot.indices(P)

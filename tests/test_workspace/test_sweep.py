@@ -6,10 +6,11 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from workspace.dataset import _atomic, cfw_table, to_dataset, write_csv, write_netcdf
+from workspace.checkpoint import ChunkStore
+from workspace.dataset import _atomic, cfw_table_from_store, write_csv, write_netcdf_from_store
 from workspace.evaluate import INDEX_NAMES, MASK_NAMES, evaluate_chunk
-from workspace.grid import Grid, default_bounds, parse_alphas
-from workspace.sweep import plan, sweep
+from workspace.grid import Grid, default_bounds
+from workspace.sweep import plan, sweep_arrays, sweep_to_store
 
 ALPHA = np.radians([0.0, 45.0, 90.0])
 BOUNDS = ((-700, 700), (-700, 700), (300, 1200))
@@ -24,7 +25,7 @@ def grid():
 def serial(grid):
     from workspace import Robot
 
-    return sweep(Robot.paper(), grid, workers=1, quiet=True)
+    return sweep_arrays(Robot.paper(), grid, workers=1, quiet=True)
 
 
 def test_grid_coordinates_and_chunks(grid):
@@ -48,14 +49,6 @@ def test_grid_bad_input():
         Grid.from_bounds(10.0, (5, -5), BOUNDS[1], BOUNDS[2], ALPHA)
     with pytest.raises(ValueError, match="no multiple"):
         Grid.from_bounds(10.0, (1, 2), BOUNDS[1], BOUNDS[2], ALPHA)
-
-
-def test_parse_alphas():
-    np.testing.assert_allclose(np.degrees(parse_alphas("0,15,...,90")), np.arange(0, 91, 15))
-    np.testing.assert_allclose(np.degrees(parse_alphas("-30, 0,30")), [-30, 0, 30])
-    for bad in ("0,200", "a,b", "0,15,...", "10,5,...,90", ""):
-        with pytest.raises(ValueError, match="--alpha"):
-            parse_alphas(bad)
 
 
 def test_default_bounds_hold_the_workspace(robot):
@@ -87,39 +80,52 @@ def test_chunk_equals_direct_computation(robot, grid):
 
 
 def test_processes_and_dask_equal_serial(robot, grid, serial):
-    multi = sweep(robot, grid, workers=2, quiet=True)
+    multi = sweep_arrays(robot, grid, workers=2, quiet=True)
     for name in MASK_NAMES + INDEX_NAMES:
         np.testing.assert_array_equal(multi[name], serial[name], err_msg=name)
     from dask.distributed import Client, LocalCluster
 
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
         with Client(cluster) as client:
-            dask = sweep(robot, grid, client=client, quiet=True)
+            dask = sweep_arrays(robot, grid, client=client, quiet=True)
     for name in MASK_NAMES + INDEX_NAMES:
         np.testing.assert_array_equal(dask[name], serial[name], err_msg=name)
 
 
 def test_dataset_and_cfw_table(robot, grid, serial, tmp_path):
-    ds = to_dataset(robot, grid, serial, "exact")
-    write_netcdf(ds, tmp_path / "w.nc")
+    # the streamed path (chunk files -> NetCDF and CFW table) against the in-memory sweep,
+    # and the table against counts made here from the arrays
+    store = ChunkStore(tmp_path / "chunks")
+    sweep_to_store(robot, grid, store, workers=1, quiet=True)
+    write_netcdf_from_store(robot, grid, store, "exact", tmp_path / "w.nc")
     back = xr.open_dataset(tmp_path / "w.nc")
     assert set(back.dims) == {"alpha", "z", "y", "x"}
     np.testing.assert_allclose(back["alpha"], [0, 45, 90])
+    for c in ("z", "y", "x"):
+        np.testing.assert_array_equal(back[c].values, getattr(grid, c))
     assert back["x"].attrs["units"] == "mm" and back["sigma_p_inf_2"].attrs["units"] == "mm/rad"
-    np.testing.assert_array_equal(back["collision_free"].values.astype(bool), serial["collision_free"])
+    for name in MASK_NAMES + INDEX_NAMES:
+        assert back[name].dtype == (bool if name in MASK_NAMES else np.float32), name
+        np.testing.assert_array_equal(back[name].values, serial[name], err_msg=name)
     assert "robot_toml" in back.attrs and back.attrs["step_mm"] == 50.0
-    rows = cfw_table(ds)
+    rows = cfw_table_from_store(grid, store)
     write_csv(rows, tmp_path / "cfw.csv")
     table = list(csv.DictReader(open(tmp_path / "cfw.csv")))
     assert len(table) == 3
     for ia, (r, t) in enumerate(zip(rows, table)):
+        theo = int(serial["theoretical"][ia].sum())
         lim = int(serial["within_limits"][ia].sum())
+        link_free = int((serial["within_limits"][ia] & ~serial["link_collision"][ia]).sum())
         free = int(serial["collision_free"][ia].sum())
-        assert r["joint_limited"] == lim and int(t["collision_free"]) == free
+        assert (r["theoretical"], r["joint_limited"], r["link_free"]) == (theo, lim, link_free)
+        assert int(t["collision_free"]) == free
         assert r["eta_links_conveyor"] == pytest.approx(free / lim)
+        assert r["eta_links"] == pytest.approx(link_free / lim)
         assert 0 <= r["eta_links_conveyor"] <= r["eta_links"] <= 1
         assert r["collision_free_l"] == pytest.approx(free * 50.0**3 / 1e6)
         assert float(t["eta_links"]) == pytest.approx(r["eta_links"])
+        dex = serial["dexterity"][ia][serial["collision_free"][ia]].astype(np.float64)
+        assert r["gci"] == pytest.approx(dex.mean(), rel=1e-12)
 
 
 def test_atomic_write_leaves_nothing_when_interrupted(tmp_path):
@@ -140,24 +146,3 @@ def test_plan_refuses_grids_beyond_memory(robot, monkeypatch):
     monkeypatch.setattr(sw, "available_memory", lambda: 10**6)
     with pytest.raises(ValueError, match="more than half the memory"):
         plan(robot, 50.0, ALPHA, BOUNDS)
-
-
-def test_streamed_outputs_equal_the_in_memory_ones(robot, grid, serial, tmp_path):
-    from workspace.checkpoint import ChunkStore
-    from workspace.dataset import cfw_table_from_store, write_netcdf_from_store
-    from workspace.sweep import sweep_to_store
-
-    store = ChunkStore(tmp_path / "chunks")
-    sweep_to_store(robot, grid, store, workers=1, quiet=True)
-    ds = to_dataset(robot, grid, serial, "exact")
-    assert cfw_table_from_store(grid, store) == cfw_table(ds)
-    write_netcdf_from_store(robot, grid, store, "exact", tmp_path / "streamed.nc")
-    write_netcdf(ds, tmp_path / "memory.nc")
-    a, b = xr.open_dataset(tmp_path / "streamed.nc"), xr.open_dataset(tmp_path / "memory.nc")
-    assert set(a.data_vars) == set(b.data_vars) and a.attrs == b.attrs
-    for name in a.data_vars:
-        assert a[name].dtype == b[name].dtype, name
-        np.testing.assert_array_equal(a[name].values, b[name].values, err_msg=name)
-        assert a[name].attrs.get("units") == b[name].attrs.get("units")
-    for c in ("alpha", "z", "y", "x"):
-        np.testing.assert_array_equal(a[c].values, b[c].values)

@@ -1,0 +1,36 @@
+"""Saving figures: PNG and SVG with no timestamps, as files or as bytes a worker sends back."""
+
+from __future__ import annotations
+
+import io
+from pathlib import Path
+
+from .style import setup
+
+#: The formats every figure is saved in, and the metadata left out so that runs are byte-identical.
+FORMATS = {"png": {"Software": None}, "svg": {"Date": None, "Creator": None}}
+
+
+def render(fig) -> dict[str, bytes]:
+    """The figure's bytes per format (then closed); what a map-drawing worker returns."""
+    plt = setup()
+    # constrained layout already fits its figure; "tight" would lay it out twice
+    tight = None if fig.get_layout_engine() is not None else "tight"
+    out = {}
+    for ext, meta in FORMATS.items():
+        buf = io.BytesIO()
+        fig.savefig(buf, format=ext, bbox_inches=tight, metadata=meta)
+        out[ext] = buf.getvalue()
+    plt.close(fig)
+    return out
+
+
+def write_figure(images: dict[str, bytes], root: Path, stem: str) -> None:
+    """Write rendered figure bytes as ``root/figures/<stem>.<ext>``."""
+    for ext, data in images.items():
+        (Path(root) / "figures" / f"{stem}.{ext}").write_bytes(data)
+
+
+def save(fig, root: Path, stem: str) -> None:
+    """PNG and SVG of a figure under ``root/figures/``."""
+    write_figure(render(fig), root, stem)

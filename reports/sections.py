@@ -1,0 +1,367 @@
+"""The seven sections of the report: each adds its text, tables and figures to a Document."""
+
+from __future__ import annotations
+
+import os
+from typing import NamedTuple
+
+import numpy as np
+
+from sensitivity import APPROXIMATES, SIGMA_KEYS, svd_approximations
+from workspace.dataset import UNITS
+from workspace.executor import run
+from workspace.indices import ROTATION, TRANSLATION
+from workspace.units import to_degrees
+
+from .figures import render, save, write_figure
+from .maps import plot_index_maps
+from .style import INDEX_INFO, MAP_INDICES, setup
+from .views import draw_robot, plot_section, plot_workspace_3d
+
+
+def fmt(v, digits=4):
+    """A number as the tables print it: thousands separators for counts, '-' for NaN and inf."""
+    if isinstance(v, (int, np.integer)):
+        return f"{int(v):,d}"
+    if v is None or not np.isfinite(v):
+        return "-"
+    return f"{v:.{digits}g}"
+
+
+def pick(values, count=3):
+    """Up to ``count`` indices spread over a list: first, middle, last."""
+    n = len(values)
+    return sorted(set(np.linspace(0, n - 1, min(count, n)).round().astype(int).tolist()))
+
+
+class MapJob(NamedTuple):
+    """One index's z-slice maps to draw: its name, its slices (only the keys it needs), the grid of panels."""
+
+    name: str
+    slices: list
+    zs: list
+    alphas: np.ndarray
+
+
+def index_slice(sl: dict, name: str) -> dict:
+    """The part of a slice that the maps of index ``name`` draw."""
+    keep = ("x", "y", "z", "alpha", "theoretical", "collision_free", name)
+    return {k: sl[k] for k in keep}
+
+
+def render_map_job(job: MapJob) -> dict:
+    """Draw one index's maps; returns the figure's bytes (a pure function, run by any executor)."""
+    return render(plot_index_maps(job.slices, job.name, job.zs, job.alphas))
+
+
+def section_robot(doc, robot, root):
+    """Section 1: the robot's parameters and a drawing of it."""
+    doc.h2("1. The robot")
+    g = robot.to_dict()
+    doc.p(
+        "A 4-DOF (3T1R) delta robot: four RUU chains drive a platform that translates and turns about the "
+        "vertical axis z, which points down, towards the conveyor. Lengths are in mm and angles in degrees "
+        "here. Every number of this report follows the project's model, `docs/model.md` in the deltasens "
+        "repository. The joint limits and bodies are those of the robot file; the paper gives no numbers for them."
+    )
+    rows = [
+        [f"`{sec}.{k}`", v if not isinstance(v, list) else ", ".join(f"{x:g}" for x in v)]
+        for sec in ("geometry", "indices", "limits", "bodies", "conveyor")
+        for k, v in g[sec].items()
+    ]
+    doc.table(["field", "value"], rows)
+    ax = draw_robot(robot, [0.0, 0.0, 850.0, 0.0])
+    save(ax.figure, root, "robot")
+    doc.figure(
+        "robot",
+        "The robot at the central pose z = 850 mm, alpha = 0: upper arms (red), forearms (blue), "
+        "platform disc, tool and the top of the conveyor.",
+    )
+
+
+def section_workspace(doc, ds, root, alpha_deg):
+    """Section 2: 3-D views and y = 0 sections of what each filter removes."""
+    plt = setup()
+    doc.h2("2. Workspace (the paper's Figs. 4-6)")
+    doc.p(
+        "Each pose of the grid passes four filters in turn. It must be reachable and not singular (the "
+        "theoretical workspace). It must be inside every joint limit: actuated angle, elbow fold and "
+        "U-joint tilt. No two links of different chains may touch; the test is the exact segment-segment "
+        "distance between capsules. And no link, neither the platform nor the tool, may enter the conveyor. "
+        "The 3-D views show the surface of what remains, with the poses that each filter removed in red. "
+        "The sections cut the workspace at y = 0 and colour each point by the filter that removed it."
+    )
+    picks = pick(alpha_deg)
+    views = (
+        ("limits", "joint limits", lambda s: (s["within_limits"], s["theoretical"] & ~s["within_limits"])),
+        (
+            "links",
+            "link collisions",
+            lambda s: (s["within_limits"] & ~s["link_collision"], s["within_limits"] & s["link_collision"]),
+        ),
+        (
+            "conveyor",
+            "the conveyor",
+            lambda s: (
+                s["collision_free"],
+                s["within_limits"] & ~s["link_collision"] & s["conveyor_collision"],
+            ),
+        ),
+    )
+    for stem, words, masks in views:
+        fig = plt.figure(figsize=(5.0 * len(picks), 4.8))
+        for k, ia in enumerate(picks):
+            sub = {
+                n: ds[n].isel(alpha=ia).values.astype(bool)
+                for n in (
+                    "theoretical",
+                    "within_limits",
+                    "link_collision",
+                    "conveyor_collision",
+                    "collision_free",
+                )
+            }
+            kept, removed = masks(sub)
+            ax = fig.add_subplot(1, len(picks), k + 1, projection="3d")
+            plot_workspace_3d(ds, kept, removed, f"alpha = {alpha_deg[ia]:g}°", ax=ax)
+        fig.suptitle(f"Removed by {words} (red) from the workspace that was left before (blue surface)")
+        save(fig, root, f"workspace_{stem}")
+        doc.figure(f"workspace_{stem}", f"Poses removed by {words}, for several alpha.")
+    fig, axes = plt.subplots(1, len(picks), figsize=(5.2 * len(picks), 4.4), squeeze=False)
+    for k, ia in enumerate(picks):
+        plot_section(ds, ia, ax=axes[0, k])
+    fig.tight_layout()
+    save(fig, root, "sections")
+    doc.figure("sections", "Sections at y = 0: collision-free (blue), and where each filter removed poses.")
+
+
+def section_cfw(doc, cfw, root):
+    """Section 3: the CFW table and eta against alpha."""
+    plt = setup()
+    doc.h2("3. The CFW table (the paper's Table 1)")
+    doc.p(
+        "The CFW index of the paper (eq. 14) is eta = N(collision-free) / N(joint-limited), per alpha. It is "
+        "given for link collisions only (`eta_links`) and for links plus the conveyor (`eta_all`). Volumes are "
+        "the counts times the cell volume (step cubed), in litres. GCI is the global conditioning index, the "
+        "mean of 1/kappa over the collision-free workspace."
+    )
+    doc.table(
+        [
+            "alpha [deg]",
+            "theoretical",
+            "joint-limited",
+            "link-free",
+            "collision-free",
+            "V limited [L]",
+            "V free [L]",
+            "eta_links",
+            "eta_all",
+            "GCI",
+        ],
+        [
+            [
+                fmt(r["alpha_deg"]),
+                fmt(r["theoretical"]),
+                fmt(r["joint_limited"]),
+                fmt(r["link_free"]),
+                fmt(r["collision_free"]),
+                fmt(r["joint_limited_l"]),
+                fmt(r["collision_free_l"]),
+                fmt(r["eta_links"]),
+                fmt(r["eta_links_conveyor"]),
+                fmt(r["gci"], 3),
+            ]
+            for r in cfw
+        ],
+    )
+    fig, ax = plt.subplots(figsize=(5.6, 3.6))
+    a = [r["alpha_deg"] for r in cfw]
+    ax.plot(a, [r["eta_links"] for r in cfw], "o-", label="links only")
+    ax.plot(a, [r["eta_links_conveyor"] for r in cfw], "s-", label="links + conveyor")
+    ax.set_xlabel(r"$\alpha$ [deg]")
+    ax.set_ylabel(r"CFW index $\eta$")
+    ax.set_ylim(0, 1.05)
+    ax.grid(alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    save(fig, root, "eta")
+    doc.figure("eta", "The CFW index against the platform rotation alpha.")
+
+
+def section_maps(doc, study, slices):
+    """Section 4: the z-slice maps, drawn through the project's executor (local cores or Dask)."""
+    doc.h2("4. z-slice maps (the paper's Figs. 7-9, and all eight sensitivities)")
+    doc.p(
+        "Each slice is computed at exactly the z asked for, on its own x-y grid, which is finer than the 3-D "
+        "grid. The values cover the theoretical workspace; the black line bounds the collision-free part, "
+        "and unreachable points are blank. Each index has one colour scale for all its slices, spanning "
+        "its 1st to 99th percentile, so the slices compare at a glance. The scale is logarithmic where the "
+        "index spans decades. Near the parallel singularities (the bright curves) the sensitivities and the "
+        "manipulability grow without bound. sigma_p is in mm of platform error per rad of actuator error, "
+        "and sigma_r in rad/rad."
+    )
+    # matplotlib is the slow part of the report: one job per index, each sent only its own values
+    jobs = [MapJob(name, [index_slice(sl, name) for sl in slices], study.zs, study.alpha) for name in MAP_INDICES]
+    run(
+        render_map_job,
+        jobs,
+        lambda i, images: write_figure(images, study.root, f"map_{jobs[i].name}"),
+        workers=min(study.workers or os.cpu_count() or 1, len(jobs)),
+        client=study.client,
+        quiet=study.quiet,
+        label="maps",
+    )
+    for name in MAP_INDICES:
+        doc.figure(f"map_{name}", f"`{name}` [{UNITS[name]}] at z = {', '.join(f'{z:g}' for z in study.zs)} mm.")
+
+
+def section_approximations(doc, robot, approx, sl, root):
+    """Section 5: the SVD shortcuts against the exact values, as a table and maps on one slice."""
+    plt = setup()
+    doc.h2("5. Exact sensitivities against the SVD shortcuts")
+    doc.p(
+        "Most papers use the singular values of J in place of the sensitivities. This table shows how far "
+        "each shortcut is from the exact value it stands in for, as the ratio approx/exact over the "
+        "collision-free workspace (up to 100,000 poses). A guaranteed bound never falls below 1. The others "
+        "can under-estimate the worst error, and the share of poses where they do is given. `svd_Jp` is "
+        "exactly sigma_p_2_2, so against the box-bounded (inf) sensitivities it always under-estimates."
+    )
+    doc.table(
+        [
+            "approximation",
+            "exact",
+            "bound?",
+            "median",
+            "95th pct",
+            "max",
+            "min",
+            "share below 1",
+            "worst at (x, y, z, alpha)",
+        ],
+        [
+            [
+                f"`{r['approximation']}`",
+                f"`{r['exact']}`",
+                "yes" if r["guaranteed_bound"] else "no",
+                fmt(r["median"]),
+                fmt(r["p95"]),
+                fmt(r["max"]),
+                fmt(r["min"]),
+                fmt(r["under_estimates"], 3),
+                "(" + ", ".join(f"{v:g}" for v in r["worst_pose"]) + ")",
+            ]
+            for r in approx
+        ],
+    )
+    theo = sl["theoretical"]
+    iy, ix = np.nonzero(theo)
+    P = np.column_stack([sl["x"][ix], sl["y"][iy], np.full(len(ix), sl["z"]), np.full(len(ix), sl["alpha"])])
+    K = robot.inverse_jacobian(P)
+    a = svd_approximations(K, ROTATION, TRANSLATION)
+    pairs = [(n, t[0]) for n, (t, _) in APPROXIMATES.items()]
+    fig, axes = plt.subplots(1, len(pairs), figsize=(3.3 * len(pairs) + 1, 3.6), squeeze=False, layout="constrained")
+    from matplotlib.colors import LogNorm
+
+    norm = LogNorm(0.25, 4.0)
+    x, y = sl["x"], sl["y"]
+    step = x[1] - x[0]
+    for k, (name, target) in enumerate(pairs):
+        img = np.full(theo.shape, np.nan)
+        img[iy, ix] = a[name] / sl[target][iy, ix]
+        ax = axes[0, k]
+        im = ax.imshow(
+            np.ma.masked_invalid(img),
+            origin="lower",
+            cmap="RdBu_r",
+            norm=norm,
+            extent=(x[0] - step / 2, x[-1] + step / 2, y[0] - step / 2, y[-1] + step / 2),
+        )
+        free = sl["collision_free"].astype(float)
+        if 0 < free.sum() < free.size:
+            ax.contour(x, y, free, levels=[0.5], colors="k", linewidths=0.8)
+        ax.set_aspect("equal")
+        ax.set_title(f"{name} / {target}", fontsize=9)
+        ax.set_xlabel("x [mm]")
+        if k == 0:
+            ax.set_ylabel("y [mm]")
+    fig.colorbar(im, ax=axes, label="approx / exact (log scale; red over-, blue under-estimates)", shrink=0.9)
+    fig.suptitle(f"SVD shortcuts over their exact values at z = {sl['z']:g} mm, alpha = {to_degrees(sl['alpha']):g}°")
+    save(fig, root, "approximations")
+    doc.figure("approximations", "Where each shortcut errs: the ratio approx/exact on one slice.")
+
+
+def section_certificate(doc, cert, paper):
+    """Section 6: closed forms against the convex programs; the paper's collision test against the exact one."""
+    doc.h2("6. Certificate")
+    doc.p(
+        f"The closed forms and the convex programs (LP, SOCP and SDP, solved with Clarabel, each block checked "
+        f"on its own for feasibility and duality gap) were run again on {cert['poses']:,d} collision-free poses. "
+        f"{cert['certified']:,d} of them were certified optimal. The largest relative disagreement over all "
+        f"eight sensitivities is {fmt(cert['overall_max_relative_difference'], 3)}, and the project's "
+        "tolerance is 1e-7. Convex solver statuses: "
+        + ", ".join(f"{k}: {v:,d}" for k, v in cert["convex_statuses"].items())
+        + "."
+    )
+    doc.table(
+        ["sensitivity", "max relative difference"],
+        [[f"`{k}`", fmt(v, 3)] for k, v in cert["max_relative_difference"].items()],
+    )
+    doc.p(
+        "The paper's projection test against the exact segment distance, counting link collisions in the "
+        "joint-limited workspace. The paper's test never finds a collision that the exact test does not, "
+        "but it misses those whose closest points are at a segment's end."
+    )
+    doc.table(
+        ["alpha [deg]", "exact", "paper's test", "missed by the paper's test", "false alarms"],
+        [
+            [
+                fmt(r["alpha_deg"]),
+                fmt(r["exact_link_collisions"]),
+                fmt(r["paper_link_collisions"]),
+                fmt(r["missed_by_paper"]),
+                fmt(r["false_by_paper"]),
+            ]
+            for r in paper
+        ],
+    )
+
+
+def section_global(doc, glob, root):
+    """Section 7: GCI and the spread of the sensitivities per alpha."""
+    plt = setup()
+    doc.h2("7. Global figures")
+    doc.p(
+        "Over the collision-free workspace of each alpha: the global conditioning index (the mean of 1/kappa), "
+        "and for each sensitivity its median, 95th percentile and worst (largest) value. The collision-free "
+        "workspace can come close to parallel singularities, where the sensitivities grow without bound. "
+        "Their worst values and means are then dominated by a few poses, and the median and 95th percentile "
+        "describe the bulk of the workspace."
+    )
+    doc.table(
+        ["alpha [deg]", "poses", "GCI", "min 1/kappa"] + [f"`{k}` median / 95% / max" for k in SIGMA_KEYS],
+        [
+            [fmt(r["alpha_deg"]), fmt(r["poses"]), fmt(r["gci"], 3), fmt(r["dexterity_min"], 3)]
+            + [f"{fmt(r[k + '_median'])} / {fmt(r[k + '_p95'])} / {fmt(r[k + '_max'])}" for k in SIGMA_KEYS]
+            for r in glob
+        ],
+    )
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 3.8))
+    al = [r["alpha_deg"] for r in glob]
+    a1.plot(al, [r["gci"] for r in glob], "o-")
+    a1.set_xlabel(r"$\alpha$ [deg]")
+    a1.set_ylabel(r"GCI (mean $1/\kappa$)")
+    a1.grid(alpha=0.3)
+    for k, colour in (("sigma_p_inf_2", "C0"), ("sigma_p_2_2", "C1"), ("sigma_p_inf_inf", "C2")):
+        a2.semilogy(al, [r[k + "_median"] for r in glob], "o-", color=colour, label=f"{INDEX_INFO[k][0]} median")
+        a2.semilogy(al, [r[k + "_p95"] for r in glob], "s:", color=colour, label="95th percentile")
+    a2.set_xlabel(r"$\alpha$ [deg]")
+    a2.set_ylabel("translation sensitivity [mm/rad]")
+    a2.grid(alpha=0.3, which="both")
+    a2.legend(fontsize=7, ncol=3, loc="upper left")
+    fig.tight_layout()
+    save(fig, root, "global")
+    doc.figure(
+        "global",
+        "Global conditioning index, and the median and 95th percentile of three translation "
+        "sensitivities, against alpha (collision-free workspace).",
+    )

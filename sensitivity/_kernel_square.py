@@ -1,0 +1,206 @@
+"""Compiled closed forms for a stack of square ``K`` (numba): every sensitivity, manipulability, kappa.
+
+One pass per pose computes ``J = K^-1``, the rank test, the eight closed-form
+sensitivities, ``1/|det K|`` and kappa of the homogenised ``K``.  It is the fast
+path of ``method="closed"``; :mod:`sensitivity.closed` holds the plain-numpy
+formulation of the same formulas, and the tests hold the two against each
+other.  Without numba the numpy path is used.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from ._jit import HAVE_NUMBA, jit  # noqa: F401  (callers test HAVE_NUMBA here)
+from ._kernel_linalg import gram_extremes, invert, invert4, rcond, sym_eig_max
+from ._validate import RCOND_MIN
+from .result import CODE_NAN_INPUT, CODE_OK, CODE_SINGULAR
+
+#: Below this reciprocal condition the 4x4 inverse by minors is redone by
+#: elimination with pivoting (minors lose about cond^2 eps; elimination cond eps).
+ADJUGATE_RCOND = 1e-3
+
+
+@jit
+def _set_sigmas(Ji, idx, S, v, out, col):
+    """The four closed-form sensitivities of the coordinates ``idx`` from ``J = K^-1``.
+
+    Writes (2,2), (2,inf), (inf,2), (inf,inf) into ``out[col:col+4]``.
+    """
+    n = Ji.shape[1]
+    k = idx.shape[0]
+    row1 = 0.0
+    row2 = 0.0
+    for a in range(k):
+        s1 = 0.0
+        s2 = 0.0
+        for j in range(n):
+            x = Ji[idx[a], j]
+            s1 += abs(x)
+            s2 += x * x
+        row1 = max(row1, s1)
+        row2 = max(row2, s2)
+    out[col + 1] = np.sqrt(row2)
+    out[col + 3] = row1
+    if k == 1:  # a single coordinate: both objective norms coincide
+        out[col] = np.sqrt(row2)
+        out[col + 2] = row1
+        return
+    for a in range(k):
+        for b in range(a, k):
+            acc = 0.0
+            for j in range(n):
+                acc += Ji[idx[a], j] * Ji[idx[b], j]
+            S[a, b] = acc
+            S[b, a] = acc
+    out[col] = np.sqrt(max(sym_eig_max(S, k), 0.0))
+    # vertices of the box image: J s, s in {-1, 1}^n with s_0 = +1 (the rest by
+    # symmetry), visited in Gray-code order so each step flips one column
+    for a in range(k):
+        acc = 0.0
+        for j in range(n):
+            acc += Ji[idx[a], j]
+        v[a] = acc
+    best = 0.0
+    for code in range(1 << (n - 1)):
+        if code > 0:
+            # flip column j+1 where j is the lowest set bit of code; its sign in
+            # the new Gray code g tells the direction of the flip
+            j = 0
+            while not (code >> j) & 1:
+                j += 1
+            g = code ^ (code >> 1)
+            f = -2.0 if (g >> j) & 1 else 2.0
+            for a in range(k):
+                v[a] += f * Ji[idx[a], j + 1]
+        acc = 0.0
+        for a in range(k):
+            acc += v[a] * v[a]
+        best = max(best, acc)
+    out[col + 2] = np.sqrt(best)
+
+
+@jit
+def square_kernel(K, rot, trans, colscale, do_sigma, do_kappa, sig, manip, kappa, status):
+    """All closed-form indices of a stack of square ``K``.
+
+    Parameters
+    ----------
+    K : (N, n, n) float64
+    rot, trans : int arrays, the rotational / translational columns
+    colscale : (n,) float64, column factors of the homogenised K (1/L on rotation)
+    sig : (N, 8) out, in the order of ``SIGMA_KEYS``
+    manip, kappa : (N,) out
+    status : (N,) int8 out: CODE_OK, CODE_NAN_INPUT or CODE_SINGULAR
+    """
+    N, n, _ = K.shape
+    W = np.empty((n, n))
+    Ji = np.empty((n, n))
+    S = np.empty((n, n))
+    G = np.empty((n, n))
+    d = np.empty(n)
+    e = np.empty(n)
+    v = np.empty(n)
+    for t in range(N):
+        Kt = K[t]
+        # Gram matrix K^T K first: its diagonal gives the column norms of the
+        # rank test, it carries any NaN of K, and kappa needs it scaled
+        for i in range(n):
+            for j in range(i, n):
+                acc = 0.0
+                for r in range(n):
+                    acc += Kt[r, i] * Kt[r, j]
+                S[i, j] = acc
+        trace = 0.0
+        for j in range(n):
+            trace += S[j, j]
+        if np.isnan(trace):  # K is finite or NaN (checked before the call)
+            status[t] = CODE_NAN_INPUT
+            sig[t, :] = np.nan
+            manip[t] = np.nan
+            kappa[t] = np.nan
+            continue
+        if do_kappa:
+            for i in range(n):
+                for j in range(i, n):
+                    G[i, j] = S[i, j] * colscale[i] * colscale[j]
+                    G[j, i] = G[i, j]
+        for j in range(n):
+            v[j] = np.sqrt(S[j, j])  # column norms
+        if n == 4:
+            det = invert4(Kt, Ji)
+            rc = rcond(Kt, Ji, v) if det != 0.0 else 0.0
+            if rc < ADJUGATE_RCOND:  # the minors lose digits: redo by elimination
+                det = invert(Kt, W, Ji)
+                rc = rcond(Kt, Ji, v) if det != 0.0 else 0.0
+        else:
+            det = invert(Kt, W, Ji)
+            rc = rcond(Kt, Ji, v) if det != 0.0 else 0.0
+        if not (rc >= RCOND_MIN):
+            status[t] = CODE_SINGULAR
+            sig[t, :] = np.inf
+            manip[t] = np.inf
+            kappa[t] = np.inf
+            continue
+        status[t] = CODE_OK
+        manip[t] = 1.0 / abs(det)
+        if do_sigma:
+            if trans.shape[0] > 0:
+                _set_sigmas(Ji, trans, S, v, sig[t], 0)
+            else:
+                sig[t, :4] = np.nan
+            if rot.shape[0] > 0:
+                _set_sigmas(Ji, rot, S, v, sig[t], 4)
+            else:
+                sig[t, 4:] = np.nan
+        if do_kappa:
+            # kappa = sqrt(lambda_max / lambda_min) of the homogenised Gram matrix
+            lmax, lmin = gram_extremes(G, n, d, e, v)
+            if lmax > 1e4 * lmin:
+                # lambda_min from K^T K is only accurate to eps * lambda_max: past
+                # kappa = 100 take it as 1 / lambda_max of (K^T K)^-1 = J J^T instead
+                for i in range(n):
+                    for j in range(i, n):
+                        acc = 0.0
+                        for r in range(n):
+                            acc += Ji[i, r] * Ji[j, r]
+                        G[i, j] = acc / (colscale[i] * colscale[j])
+                        G[j, i] = G[i, j]
+                lmin = 1.0 / gram_extremes(G, n, d, e, v)[0]
+            kappa[t] = np.sqrt(lmax / lmin) if lmin > 0.0 else np.inf
+
+
+class SquareResult(NamedTuple):
+    """What :func:`run_square` returns, each with K's batch shape (...)."""
+
+    sigma: np.ndarray  # (..., 8) in the order of SIGMA_KEYS
+    manipulability: np.ndarray  # (...)
+    kappa: np.ndarray  # (...), NaN unless asked for
+    status: np.ndarray  # (...) int8, CODE_* of sensitivity.result
+
+
+def run_square(K, rot, trans, colscale, do_sigma=True, do_kappa=True) -> SquareResult:
+    """Call :func:`square_kernel` on validated ``K`` of shape ``(..., n, n)``."""
+    batch = K.shape[:-2]
+    n = K.shape[-1]
+    Kf = np.ascontiguousarray(K.reshape((-1, n, n)), dtype=np.float64)
+    N = Kf.shape[0]
+    sig = np.empty((N, 8))
+    manip = np.empty(N)
+    kappa = np.full(N, np.nan)
+    status = np.empty(N, dtype=np.int8)
+    square_kernel(
+        Kf,
+        np.ascontiguousarray(rot, dtype=np.int64),
+        np.ascontiguousarray(trans, dtype=np.int64),
+        np.ascontiguousarray(colscale, dtype=np.float64),
+        do_sigma,
+        do_kappa,
+        sig,
+        manip,
+        kappa,
+        status,
+    )
+    return SquareResult(sig.reshape(batch + (8,)), manip.reshape(batch), kappa.reshape(batch), status.reshape(batch))
