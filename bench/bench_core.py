@@ -4,7 +4,7 @@ Run by hand (never in the unit tests):  .venv/bin/python bench/bench_core.py [--
 
 Everything runs on one core (BLAS threads pinned to 1 before numpy loads), and
 each figure is measured side by side in this one run, so the ratios hold even
-on a noisy machine.  Targets (issue 2): closed path >= 1,000,000 poses/s for
+on a noisy machine.  Targets (the core issue): closed path >= 1,000,000 poses/s for
 IK + K + eight sigma + manipulability + dexterity; convex path >= 50x a naive
 loop that builds one cvxpy problem per pose and per coordinate, agreeing with
 the closed forms to 1e-7.

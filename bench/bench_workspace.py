@@ -2,7 +2,7 @@
 
 Run by hand:  .venv/bin/python bench/bench_workspace.py [--quick]
 
-Targets (issue 3): classification (IK + limits + all link pairs + conveyor)
+Targets (the workspace issue): classification (IK + limits + all link pairs + conveyor)
 >= 1,000,000 poses/s on one core and >= 100x a plain per-pose Python loop; a
 10 mm grid over the whole reachable space for 7 alphas well under a minute
 on 2 cores.
@@ -14,14 +14,18 @@ for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA
     os.environ[var] = "1"
 
 import argparse
+import tempfile
 import time
 
 import numpy as np
 
 from workspace import Robot
+from workspace.checkpoint import ChunkStore
 from workspace.classify import classify_numpy
-from workspace.grid import Grid, parse_alphas
-from workspace.sweep import plan, sweep
+from workspace.dataset import cfw_table_from_store
+from workspace.grid import Grid
+from workspace.sweep import plan, sweep_to_store
+from workspace.units import from_degrees
 
 
 def best_of(fn, repeat):
@@ -67,12 +71,14 @@ def main():
     step = 10.0 if not args.quick else 30.0
     print(f"== full sweep: {step:g} mm grid, alpha 0,15,...,90, everything, on 2 processes ==")
     t = time.perf_counter()
-    grid = plan(robot, step, parse_alphas("0,15,...,90"))
+    grid = plan(robot, step, from_degrees(np.arange(0, 91, 15.0)))
     t_plan = time.perf_counter() - t
+    store = ChunkStore(tempfile.mkdtemp(prefix="deltasens-bench-"))
     t = time.perf_counter()
-    arrays = sweep(robot, grid, workers=2, quiet=True)
+    sweep_to_store(robot, grid, store, workers=2, quiet=True)
     t_sweep = time.perf_counter() - t
-    free = int(arrays["collision_free"].sum())
+    free = sum(r["collision_free"] for r in cfw_table_from_store(grid, store))
+    store.remove()
     print(
         f"  {grid.size:,d} poses ({free:,d} collision-free): bounds {t_plan:.1f} s, sweep {t_sweep:.1f} s "
         f"({grid.size / t_sweep:,.0f} poses/s)"

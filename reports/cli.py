@@ -259,8 +259,7 @@ def _workspace(args, robot) -> None:
 
     from workspace.checkpoint import ChunkStore, run_key
     from workspace.dataset import cfw_table_from_store, format_cfw, write_csv, write_netcdf_from_store
-    from workspace.executor import connect
-    from workspace.executor import check_workers
+    from workspace.executor import check_workers, connect
     from workspace.grid import default_bounds
     from workspace.sweep import plan, sweep_to_store
 

@@ -28,16 +28,45 @@ ZERO_COLUMN = 1e-13
 SIGMA_KEYS = tuple(f"sigma_{kind}_{c}_{f}" for kind in ("p", "r") for c in ("2", "inf") for f in ("2", "inf"))
 
 
+def real_array(value, name: str, error=SensitivityError) -> np.ndarray:
+    """``value`` as a float64 array; complex, boolean and non-numeric input is refused, not cast."""
+    raw = np.asarray(value) if not isinstance(value, np.ndarray) else value
+    if raw.dtype.kind == "c":
+        raise error(f"`{name}` must be real numbers; got complex values (their imaginary part would be lost)")
+    if raw.dtype.kind == "b":
+        raise error(f"`{name}` must be numbers; got booleans")
+    if raw.dtype.kind not in "iuf":
+        try:
+            raw = np.asarray(value, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise error(f"`{name}` must be an array of numbers") from None
+    return np.asarray(raw, dtype=np.float64)
+
+
+def positive_number(value, name: str) -> float:
+    """A finite real number > 0 (not a bool, not a string), as float."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise SensitivityError(f"`{name}` must be a positive number; got {value!r}")
+    if not (np.isfinite(value) and value > 0):
+        raise SensitivityError(f"`{name}` must be a positive number; got {value!r}")
+    return float(value)
+
+
+def choice(value, name: str, options) -> str:
+    """``value`` must be one of ``options`` (strings)."""
+    if not isinstance(value, str) or value not in options:
+        raise SensitivityError(f"`{name}` must be one of {tuple(options)}; got {value!r}")
+    return value
+
+
 def as_jacobians(K, name: str = "K") -> np.ndarray:
     """Return ``K`` as a float64 array of shape ``(..., m, n)`` with ``m >= n``.
 
     NaN entries are allowed (they mark poses the caller could not evaluate and
-    propagate to NaN results); infinite entries are rejected.
+    propagate to NaN results); infinite entries, complex and boolean arrays are
+    rejected.
     """
-    try:
-        arr = np.asarray(K, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise SensitivityError(f"`{name}` must be an array of numbers") from None
+    arr = real_array(K, name)
     if arr.ndim < 2:
         raise SensitivityError(f"`{name}` must have shape (..., m, n); got an array of {arr.ndim} dimension(s)")
     m, n = arr.shape[-2:]
@@ -62,26 +91,37 @@ def index_sets(n: int, rotation, translation) -> tuple[np.ndarray, np.ndarray]:
     -------
     rotation, translation : ndarray of intp
     """
-    out = []
-    for label, idx in (("rotation", rotation), ("translation", translation)):
-        try:
-            arr = np.asarray(list(idx) if idx is not None else [], dtype=np.float64)
-        except (TypeError, ValueError):
-            raise SensitivityError(f"`{label}` must be a list of column indices") from None
-        if arr.ndim != 1 or not np.all(arr == np.round(arr)):
-            raise SensitivityError(f"`{label}` must be a list of integer column indices")
-        arr = arr.astype(np.intp)
-        if ((arr < 0) | (arr >= n)).any():
-            raise SensitivityError(f"`{label}` indices must be in 0..{n - 1}; got {arr.tolist()}")
-        if len(set(arr.tolist())) != len(arr):
-            raise SensitivityError(f"`{label}` has repeated indices: {arr.tolist()}")
-        out.append(arr)
-    rot, trans = out
+    rot, trans = (column_list(idx, label, n) for label, idx in (("rotation", rotation), ("translation", translation)))
     if set(rot.tolist()) & set(trans.tolist()):
         raise SensitivityError("`rotation` and `translation` must not share an index")
     if len(rot) + len(trans) != n:
         raise SensitivityError(f"`rotation` and `translation` together must list every one of the {n} columns of K")
     return rot, trans
+
+
+def column_list(idx, label: str, n: int) -> np.ndarray:
+    """A list of distinct column indices in ``0 .. n-1``: ints only (not bools, strings or floats).
+
+    Returns
+    -------
+    ndarray of intp
+    """
+    if idx is None:
+        idx = []
+    if isinstance(idx, (str, bytes)) or not isinstance(idx, (list, tuple, range, np.ndarray)):
+        raise SensitivityError(f"`{label}` must be a list of integer column indices; got {idx!r}")
+    items = list(np.asarray(idx).ravel()) if isinstance(idx, np.ndarray) else list(idx)
+    if isinstance(idx, np.ndarray) and idx.ndim > 1:
+        raise SensitivityError(f"`{label}` must be a flat list of column indices; got shape {idx.shape}")
+    for v in items:
+        if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, np.integer)):
+            raise SensitivityError(f"`{label}` must be a list of integer column indices; got {v!r} in it")
+    arr = np.array(items, dtype=np.intp)
+    if ((arr < 0) | (arr >= n)).any():
+        raise SensitivityError(f"`{label}` indices must be in 0..{n - 1}; got {arr.tolist()}")
+    if len(set(arr.tolist())) != len(arr):
+        raise SensitivityError(f"`{label}` has repeated indices: {arr.tolist()}")
+    return arr
 
 
 def block_scaling(K: np.ndarray, groups) -> np.ndarray:
@@ -109,3 +149,34 @@ def block_scaling(K: np.ndarray, groups) -> np.ndarray:
             with np.errstate(divide="ignore", invalid="ignore"):
                 d[..., g] = np.where(big > 0, 1.0 / big, 1.0)
     return d
+
+
+def nan_and_rank(K: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Split a stack of K into missing, singular and usable poses.
+
+    Returns
+    -------
+    nan : bool (...), any NaN entry
+    singular : bool (...), finite but not of full column rank (see ``RCOND_MIN``)
+    Kc : (..., m, n), K with the NaN and singular poses replaced by the identity
+        block, so batched linear algebra never fails on them
+    """
+    m, n = K.shape[-2:]
+    nan = np.isnan(K).any(axis=(-2, -1))
+    eye = np.eye(m, n)
+    Kc = np.where(nan[..., None, None], eye, K)
+    norms = np.linalg.norm(Kc, axis=-2)
+    zero = ~(norms > ZERO_COLUMN * norms.max(axis=-1, keepdims=True)).all(axis=-1)
+    Ke = Kc / np.where(norms > 0, norms, 1.0)[..., None, :]
+    with np.errstate(all="ignore"):
+        if m == n:
+            det = np.linalg.det(Ke)
+            inv = np.linalg.inv(np.where((det == 0)[..., None, None], eye, Ke))
+            cond = np.abs(Ke).sum(-2).max(-1) * np.abs(inv).sum(-2).max(-1)
+            rcond = np.where(det == 0, 0.0, 1.0 / cond)
+        else:
+            s = np.linalg.svd(Ke, compute_uv=False)
+            rcond = s[..., -1] / s[..., 0]
+    singular = ~nan & (zero | ~(rcond >= RCOND_MIN))
+    Kc = np.where(singular[..., None, None], eye, Kc)
+    return nan, singular, Kc

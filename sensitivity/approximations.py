@@ -19,8 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._validate import as_jacobians, index_sets
-from .closed import nan_and_rank
+from ._validate import as_jacobians, index_sets, nan_and_rank
 
 #: For each approximation: the exact sensitivities it stands in for, and
 #: whether it is a guaranteed upper bound on them (True) or may under-estimate.

@@ -18,40 +18,9 @@ from __future__ import annotations
 import numpy as np
 
 from . import _kernel_square
-from ._validate import RCOND_MIN, SIGMA_KEYS, ZERO_COLUMN, block_scaling
+from ._validate import SIGMA_KEYS, block_scaling, nan_and_rank
 from .result import CODE_NAN_INPUT, CODE_SINGULAR
 from .vertices import vertex_sigmas
-
-
-def nan_and_rank(K: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Split a stack of K into missing, singular and usable poses.
-
-    Returns
-    -------
-    nan : bool (...), any NaN entry
-    singular : bool (...), finite but not of full column rank (see ``RCOND_MIN``)
-    Kc : (..., m, n), K with the NaN and singular poses replaced by the identity
-        block, so batched linear algebra never fails on them
-    """
-    m, n = K.shape[-2:]
-    nan = np.isnan(K).any(axis=(-2, -1))
-    eye = np.eye(m, n)
-    Kc = np.where(nan[..., None, None], eye, K)
-    norms = np.linalg.norm(Kc, axis=-2)
-    zero = ~(norms > ZERO_COLUMN * norms.max(axis=-1, keepdims=True)).all(axis=-1)
-    Ke = Kc / np.where(norms > 0, norms, 1.0)[..., None, :]
-    with np.errstate(all="ignore"):
-        if m == n:
-            det = np.linalg.det(Ke)
-            inv = np.linalg.inv(np.where((det == 0)[..., None, None], eye, Ke))
-            cond = np.abs(Ke).sum(-2).max(-1) * np.abs(inv).sum(-2).max(-1)
-            rcond = np.where(det == 0, 0.0, 1.0 / cond)
-        else:
-            s = np.linalg.svd(Ke, compute_uv=False)
-            rcond = s[..., -1] / s[..., 0]
-    singular = ~nan & (zero | ~(rcond >= RCOND_MIN))
-    Kc = np.where(singular[..., None, None], eye, Kc)
-    return nan, singular, Kc
 
 
 def closed_numpy(K: np.ndarray, rot: np.ndarray, trans: np.ndarray):

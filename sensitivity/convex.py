@@ -33,8 +33,8 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
-from ._validate import block_scaling
-from .closed import nan_and_rank
+from ._validate import as_jacobians, block_scaling, column_list, nan_and_rank, real_array
+from .errors import RankDeficientError, SensitivityError
 from .result import status_from_masks
 from .vertices import vertex_sigmas
 
@@ -341,14 +341,25 @@ def support_lower_bound(K, idx, directions: np.ndarray) -> np.ndarray:
     -------
     ndarray, shape (...), in the units of K's columns ``idx``
     """
-    K = np.asarray(K, dtype=np.float64)
-    idx = np.asarray(idx, dtype=np.intp)
+    K = as_jacobians(K)
     batch = K.shape[:-2]
     m, n = K.shape[-2:]
+    idx = column_list(idx, "idx", n)
+    if len(idx) == 0:
+        raise SensitivityError("`idx` must list at least one column")
+    nan, singular, _ = nan_and_rank(K)
+    if nan.any():
+        raise SensitivityError("`K` has NaN entries; the support LPs need every pose")
+    if singular.any():
+        raise RankDeficientError("`K` is not of full column rank: the support LPs are unbounded")
+    U = real_array(directions, "directions")
+    if U.ndim != 2 or U.shape[1] != len(idx) or len(U) == 0:
+        raise SensitivityError(f"`directions` must have shape (P, {len(idx)}) with P >= 1; got {U.shape}")
+    if not np.isfinite(U).all() or not np.allclose(np.linalg.norm(U, axis=1), 1.0, rtol=1e-9):
+        raise SensitivityError("`directions` must be finite unit vectors")
     Kf = K.reshape((-1, m, n))
     d = block_scaling(Kf, [idx])
     Ks = Kf * d[:, None, :]
-    U = np.asarray(directions, dtype=np.float64)
     C = np.zeros((Kf.shape[0], len(U), n))
     C[:, :, idx] = U[None]
     out = np.empty(Kf.shape[0])

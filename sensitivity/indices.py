@@ -5,14 +5,14 @@ from __future__ import annotations
 import numpy as np
 
 from . import _kernel_square
-from ._validate import as_jacobians, index_sets
-from .closed import nan_and_rank, use_kernel
+from ._validate import as_jacobians, column_list, nan_and_rank, positive_number
+from .closed import use_kernel
 
 
 def _colscale(n: int, rotation, length) -> np.ndarray:
-    rot, _ = index_sets(n, rotation, [j for j in range(n) if j not in set(rotation)])
-    if not (np.isfinite(length) and length > 0):
-        raise ValueError(f"`length` must be a positive number of mm; got {length!r}")
+    """Column factors of the homogenised K: 1/length on the rotation columns, 1 elsewhere."""
+    rot = column_list(rotation, "rotation", n)
+    length = positive_number(length, "length")
     scale = np.ones(n)
     scale[rot] = 1.0 / length
     return scale

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import _kernel_square
-from ._validate import SIGMA_KEYS, as_jacobians, index_sets
+from ._validate import SIGMA_KEYS, as_jacobians, choice, index_sets
 from .closed import closed_kernel, closed_numpy, kernel_values, use_kernel
 from .errors import RankDeficientError, SensitivityError
 from .result import SINGULAR, SensitivityResult, status_from_codes, status_from_masks
@@ -50,10 +50,8 @@ def kinematic_sensitivity(
     """
     K = as_jacobians(K)
     rot, trans = index_sets(K.shape[-1], rotation, translation)
-    if method not in METHODS:
-        raise SensitivityError(f"`method` must be one of {METHODS}; got {method!r}")
-    if on_singular not in ("raise", "inf"):
-        raise SensitivityError(f"`on_singular` must be 'raise' or 'inf'; got {on_singular!r}")
+    choice(method, "method", METHODS)
+    choice(on_singular, "on_singular", ("raise", "inf"))
     if method == "convex":
         from .convex import convex_values
 
@@ -95,6 +93,8 @@ def kinetostatic_indices(K, rotation, translation, length: float, unscaled: bool
 
     K = as_jacobians(K)
     rot, trans = index_sets(K.shape[-1], rotation, translation)
+    if not isinstance(unscaled, bool):
+        raise SensitivityError(f"`unscaled` must be True or False; got {unscaled!r}")
     n = K.shape[-1]
     scale = _colscale(n, rot, length)
     if use_kernel(K):

@@ -15,7 +15,8 @@ from itertools import combinations
 
 import numpy as np
 
-from .errors import SensitivityError
+from ._validate import as_jacobians, nan_and_rank
+from .errors import RankDeficientError, SensitivityError
 
 #: Largest number of candidate vertices per pose we are willing to enumerate.
 MAX_CANDIDATES = 200_000
@@ -36,7 +37,9 @@ def polytope_vertices(K: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
     Parameters
     ----------
-    K : ndarray, shape (..., m, n), full column rank
+    K : array_like, shape (..., m, n), full column rank (a singular K has an
+        unbounded polytope: refused with RankDeficientError); NaN poses give
+        no valid vertex
 
     Returns
     -------
@@ -45,6 +48,15 @@ def polytope_vertices(K: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     valid : ndarray of bool, shape (..., V)
         Which candidates are feasible vertices.
     """
+    K = as_jacobians(K)
+    _, singular, _ = nan_and_rank(K)
+    if singular.any():
+        raise RankDeficientError("`K` is not of full column rank: its polytope {x : ||K x||_inf <= 1} is unbounded")
+    return _vertices(K)
+
+
+def _vertices(K: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`polytope_vertices` on a validated, full-rank K."""
     m, n = K.shape[-2:]
     signs = _signs(n)
     if m == n:
@@ -84,7 +96,7 @@ def vertex_sigmas(Ks: np.ndarray, idx: np.ndarray) -> tuple[np.ndarray, np.ndarr
     -------
     sigma_inf_2, sigma_inf_inf : ndarray, shape (...), in the units of ``Ks``'s columns
     """
-    X, valid = polytope_vertices(Ks)
+    X, valid = _vertices(Ks)
     sub = X[..., idx]
     two = np.where(valid, np.sqrt(np.einsum("...vi,...vi->...v", sub, sub)), -np.inf).max(-1)
     inf = np.where(valid, np.abs(sub).max(axis=-1), -np.inf).max(-1)

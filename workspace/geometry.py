@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from sensitivity._validate import real_array
+
 from .errors import PoseError
 
 #: A chain is serially (type-1) singular when |b_i . dB_i/dtheta_i| / (a b), the
@@ -24,10 +26,7 @@ PARALLEL_EPS = 1e-12
 
 def as_poses(poses, name: str = "poses") -> np.ndarray:
     """Poses as a float array of shape (..., 4) [mm, mm, mm, rad]; NaN allowed (unreachable)."""
-    try:
-        arr = np.asarray(poses, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise PoseError(f"`{name}` must be numbers (x, y, z [mm], alpha [rad])") from None
+    arr = real_array(poses, name, error=PoseError)
     if arr.ndim < 1 or arr.shape[-1] != 4:
         raise PoseError(f"`{name}` must have shape (..., 4): x, y, z [mm], alpha [rad]; got shape {arr.shape}")
     if np.isinf(arr).any():

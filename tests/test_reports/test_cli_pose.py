@@ -46,7 +46,9 @@ def test_pose_json_matches_library(capsys, robot):
     np.testing.assert_allclose(np.array(res["J"]) @ K, np.eye(4), atol=1e-9)
     np.testing.assert_allclose(res["theta_deg"], np.degrees(robot.ik(pose)))
     assert res["reachable"] is True and res["singular"] is False
-    assert res["dexterity"] == pytest.approx(1 / res["kappa"])
+    sv = np.linalg.svd(K * [1, 1, 1, 1 / robot.characteristic_length], compute_uv=False)
+    assert res["kappa"] == pytest.approx(sv[0] / sv[-1], rel=1e-9)
+    assert res["dexterity"] == pytest.approx(sv[-1] / sv[0], rel=1e-9)
 
 
 def test_pose_text_lists_everything(capsys, robot):
@@ -123,6 +125,7 @@ def test_bad_robot_file_exit_2(capsys, tmp_path):
     assert code == 2 and "base_radius_mm" in err and err.count("\n") == 1
 
 
+@pytest.mark.slow
 def test_console_script_runs():
     exe = Path(sys.executable).with_name("deltasens")
     cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "reports.cli"]

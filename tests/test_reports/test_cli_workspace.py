@@ -43,7 +43,7 @@ def test_paper_collision_method(capsys, tmp_path):
         (["--x=5,-5"], "--x"),
         (["--z", "1,2,3"], "--z"),
         (["--x=1,2", "--step", "10"], "no multiple"),
-        (["--scheduler", "tcp://127.0.0.1:9"], "cannot reach"),
+        pytest.param(["--scheduler", "tcp://127.0.0.1:9"], "cannot reach", marks=pytest.mark.slow),
         (["--workers", "0"], "--workers"),
     ],
 )

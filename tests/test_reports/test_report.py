@@ -27,6 +27,7 @@ def report(tmp_path_factory):
     return out, summary
 
 
+@pytest.mark.slow
 def test_files_tables_and_figures(report):
     out, summary = report
     for name in (
@@ -76,6 +77,7 @@ def test_files_tables_and_figures(report):
     assert f"{summary['cfw'][0]['collision_free']:,d}" in md
 
 
+@pytest.mark.slow
 def test_summary_numbers_are_the_librarys(report):
     out, summary = report
     s = json.loads((out / "summary.json").read_text())
@@ -112,6 +114,7 @@ def test_summary_numbers_are_the_librarys(report):
     assert int(ds["collision_free"].sum()) == sum(r["collision_free"] for r in s["cfw"])
 
 
+@pytest.mark.slow
 def test_never_overwrites_another_robots_report(report, tmp_path):
     out, _ = report
     other = replace(Robot.paper(), name="other", forearm=800.0)
@@ -160,25 +163,41 @@ def test_bad_options_exit_2(capsys, tmp_path, args, message):
 @pytest.mark.parametrize("ext", ["png", "svg", "pdf"])
 def test_slice_command(capsys, tmp_path, ext):
     target = tmp_path / f"m.{ext}"
-    code = main(
-        [
-            "slice",
-            "--z",
-            "850",
-            "--alpha",
-            "30",
-            "--index",
-            "sigma_p_inf_2",
-            "--step",
-            "25",
-            "--out",
-            str(target),
-        ]
-    )
-    assert code == 0 and target.stat().st_size > 1000
+    args = ["slice", "--z", "850", "--alpha", "30", "--index", "sigma_p_inf_2", "--step", "25", "--out", str(target)]
+    assert main(args) == 0
     assert [p.name for p in tmp_path.iterdir()] == [target.name]
+    data = target.read_bytes()
+    if ext == "png":
+        img = mpimg.imread(target)
+        assert img.shape[0] > 300 and img.shape[1] > 300
+        # the map is drawn: a good share of strongly coloured (viridis) pixels, not a blank page
+        colourful = np.ptp(img[..., :3], axis=-1) > 0.2
+        assert colourful.mean() > 0.1
+    elif ext == "svg":
+        assert data.lstrip().startswith(b"<?xml") and b"<image" in data
+    else:
+        assert data.startswith(b"%PDF")
 
 
+def test_slice_colour_bar_spans_the_data(robot):
+    # the colour bar runs from the 1st to the 99th percentile of the values on the theoretical workspace
+    from reports.maps import plot_slice
+    from reports.slices import compute_slices
+
+    (sl,) = compute_slices(robot, [850.0], [np.radians(30.0)], 25.0, ((-700, 700), (-700, 700)), workers=1)
+    ax, im = plot_slice(sl, "sigma_p_inf_2")
+    v = sl["sigma_p_inf_2"][sl["theoretical"]]
+    assert np.isfinite(v).all() and v.size > 1000
+    lo, hi = np.percentile(v, [1, 99])
+    assert im.norm.vmin == pytest.approx(lo) and im.norm.vmax == pytest.approx(hi)
+    bar = ax.figure.axes[-1]  # the colour bar's own axes
+    assert bar.get_ylim() == pytest.approx((lo, hi))
+    # off the theoretical workspace the map is blank (masked)
+    shown = np.ma.getmaskarray(im.get_array())
+    np.testing.assert_array_equal(shown, ~sl["theoretical"])
+
+
+@pytest.mark.slow
 def test_same_command_twice_gives_identical_files(report, tmp_path):
     out, _ = report
     again = tmp_path / "again"
@@ -190,6 +209,7 @@ def test_same_command_twice_gives_identical_files(report, tmp_path):
         assert (out / rel).read_bytes() == (again / rel).read_bytes(), rel
 
 
+@pytest.mark.slow
 def test_interrupted_after_the_sweep_resumes(report, tmp_path, monkeypatch, capsys):
     import reports.report as rep
 

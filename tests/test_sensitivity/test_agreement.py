@@ -23,6 +23,7 @@ def _assert_agree(a, b, tol=TOL):
         assert rel.max() <= tol, (key, rel.max())
 
 
+@pytest.mark.slow
 def test_closed_vs_convex_on_thousands_of_robot_poses(robot, rng):
     P = random_poses(rng, 2000, robot)
     K = robot.inverse_jacobian(P)

@@ -7,10 +7,14 @@ from helpers import random_K
 from sensitivity import (
     RankDeficientError,
     SensitivityError,
+    condition_number,
     convex,
     dexterity,
     kinematic_sensitivity,
+    kinetostatic_indices,
     manipulability,
+    polytope_vertices,
+    support_lower_bound,
     svd_approximations,
 )
 
@@ -114,3 +118,70 @@ def test_stacked_blocks_that_fail_their_certificate_are_solved_alone(robot, monk
     ref = kinematic_sensitivity(K, [3], [0, 1, 2])
     for key in s:
         np.testing.assert_allclose(s[key], ref[key], rtol=1e-7)
+
+
+ROT, TRANS = [3], [0, 1, 2]
+#: every public function of the engine, called with K and otherwise good arguments
+PUBLIC = {
+    "kinematic_sensitivity": lambda K: kinematic_sensitivity(K, ROT, TRANS),
+    "kinetostatic_indices": lambda K: kinetostatic_indices(K, ROT, TRANS, 150.0),
+    "manipulability": manipulability,
+    "condition_number": lambda K: condition_number(K, ROT, 150.0),
+    "dexterity": lambda K: dexterity(K, ROT, 150.0),
+    "svd_approximations": lambda K: svd_approximations(K, ROT, TRANS),
+    "polytope_vertices": polytope_vertices,
+    "support_lower_bound": lambda K: support_lower_bound(K, TRANS, np.eye(3)),
+}
+
+
+@pytest.mark.parametrize("name", sorted(PUBLIC))
+@pytest.mark.parametrize(
+    "K, message",
+    [
+        (np.diag([1.0, 2.0, 3.0, np.inf]), "infinite"),
+        (np.eye(4) * (1 + 1j), "complex"),
+        (np.eye(4, dtype=bool), "booleans"),
+        ([["a"] * 4] * 4, "numbers"),
+        (np.ones(4), "shape"),
+    ],
+)
+def test_every_public_function_refuses_bad_K(name, K, message):
+    with pytest.raises(SensitivityError, match=message):
+        PUBLIC[name](K)
+
+
+@pytest.mark.parametrize(
+    "call, message",
+    [
+        (lambda: kinematic_sensitivity(np.eye(4), [True], TRANS), "integer column indices"),
+        (lambda: kinematic_sensitivity(np.eye(4), "3", TRANS), "integer column indices"),
+        (lambda: kinematic_sensitivity(np.eye(4), [3.0], TRANS), "integer column indices"),
+        (lambda: kinematic_sensitivity(np.eye(4), ROT, TRANS, method="svd"), "`method`"),
+        (lambda: kinematic_sensitivity(np.eye(4), ROT, TRANS, on_singular="nan"), "`on_singular`"),
+        (lambda: kinetostatic_indices(np.eye(4), ROT, TRANS, 150.0, unscaled="yes"), "`unscaled`"),
+        (lambda: dexterity(np.eye(4), ROT, length="a"), "`length`"),
+        (lambda: dexterity(np.eye(4), ROT, length=True), "`length`"),
+        (lambda: condition_number(np.eye(4), [9], 1.0), "0..3"),
+        (lambda: support_lower_bound(np.eye(4), [7], np.eye(1)), "in 0..3"),
+        (lambda: support_lower_bound(np.eye(4), TRANS, np.ones((2, 3))), "unit vectors"),
+        (lambda: support_lower_bound(np.eye(4), TRANS, np.eye(2)), "shape"),
+    ],
+)
+def test_bad_arguments_are_named(call, message):
+    with pytest.raises(SensitivityError, match=message):
+        call()
+
+
+def test_singular_K_has_no_polytope():
+    K = np.eye(4)
+    K[:, 3] = K[:, 0]
+    for call in (polytope_vertices, lambda K: support_lower_bound(K, TRANS, np.eye(3))):
+        with pytest.raises(RankDeficientError, match="full column rank"):
+            call(K)
+
+
+def test_robot_indices_refuse_an_unknown_method(robot):
+    with pytest.raises(ValueError, match="`method`"):
+        robot.indices([0, 0, 850, 0], method="svd")
+    with pytest.raises(ValueError, match="`collision_method`"):
+        robot.classify([0, 0, 850, 0], collision_method="fast")

@@ -71,9 +71,11 @@ def test_model_inequalities_on_robot_poses(robot, rng):
         for c in ("2", "inf"):
             oinf, o2 = s[f"sigma_{kind}_{c}_inf"], s[f"sigma_{kind}_{c}_2"]
             assert (oinf <= o2 * tiny).all() and (o2 <= np.sqrt(nk) * oinf * tiny).all()
-    # a scalar rotation: f = 2 and f = inf coincide exactly
-    np.testing.assert_array_equal(s["sigma_r_2_2"], s["sigma_r_2_inf"])
-    np.testing.assert_array_equal(s["sigma_r_inf_2"], s["sigma_r_inf_inf"])
+    # a scalar rotation: f = 2 and f = inf coincide, and are norms of the row J_r = row 3 of K^-1
+    Jr = np.linalg.inv(robot.inverse_jacobian(P))[:, 3, :]
+    for f in ("2", "inf"):
+        np.testing.assert_allclose(s[f"sigma_r_2_{f}"], np.linalg.norm(Jr, axis=-1), rtol=1e-10)
+        np.testing.assert_allclose(s[f"sigma_r_inf_{f}"], np.abs(Jr).sum(-1), rtol=1e-10)
 
 
 @pytest.mark.parametrize("method", METHODS)

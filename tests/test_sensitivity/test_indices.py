@@ -13,6 +13,7 @@ from sensitivity import (
     manipulability,
     svd_approximations,
 )
+from sensitivity.closed import closed_numpy
 from sensitivity.indices import kappa_numpy, manipulability_numpy
 
 
@@ -35,7 +36,7 @@ def test_dexterity_against_svd(robot, rng):
     np.testing.assert_allclose(kappa, kappa_numpy(K, scale), rtol=1e-9)
     d = dexterity(K, [3], robot.r)
     assert ((d > 0) & (d <= 1)).all()
-    np.testing.assert_allclose(d, 1 / kappa)
+    np.testing.assert_allclose(d, s[:, -1] / s[:, 0], rtol=1e-9)  # the smallest over the largest singular value
 
 
 def test_dexterity_hand_and_invariants(rng):
@@ -50,16 +51,18 @@ def test_dexterity_hand_and_invariants(rng):
     np.testing.assert_allclose(condition_number(Q @ K, [3], 150.0), condition_number(K, [3], 150.0), rtol=1e-9)
 
 
-def test_kinetostatic_indices_equal_the_separate_functions(robot, rng):
+def test_kinetostatic_indices_equal_the_numpy_references(robot, rng):
+    # the one-pass kernel against the batched numpy formulations (a different code path)
     P = random_poses(rng, 500, robot)
     K = robot.inverse_jacobian(P)
     out = kinetostatic_indices(K, [3], [0, 1, 2], robot.r)
-    s = kinematic_sensitivity(K, [3], [0, 1, 2])
-    for key in s:
-        np.testing.assert_array_equal(out[key], s[key])
-    np.testing.assert_allclose(out["manipulability"], manipulability(K))
-    np.testing.assert_allclose(out["kappa"], condition_number(K, [3], robot.r))
-    np.testing.assert_allclose(out["kappa_unscaled"], condition_number(K, [3], 1.0))
+    values, nan, singular = closed_numpy(K, np.array([3]), np.array([0, 1, 2]))
+    assert not nan.any() and not singular.any()
+    for key in values:
+        np.testing.assert_allclose(out[key], values[key], rtol=1e-9, err_msg=key)
+    np.testing.assert_allclose(out["manipulability"], manipulability_numpy(K), rtol=1e-9)
+    np.testing.assert_allclose(out["kappa"], kappa_numpy(K, np.array([1, 1, 1, 1 / robot.r])), rtol=1e-8)
+    np.testing.assert_allclose(out["kappa_unscaled"], kappa_numpy(K, np.ones(4)), rtol=1e-8)
     assert (out["status"] == "ok").all()
 
 

@@ -85,6 +85,7 @@ def _check_against_slow(robot, P):
     return fast
 
 
+@pytest.mark.slow
 def test_classification_against_slow_loop_on_coarse_grid(robot):
     # a 74 mm grid (no coordinate lands on a limit or a conveyor face exactly) at two alphas
     g = Grid.from_bounds(74.0, (-800, 800), (-800, 800), (300, 1200), np.radians([10.0, 80.0]))

@@ -5,6 +5,7 @@ import os
 import sys
 
 import numpy as np
+import pytest
 from dask.distributed import Client, LocalCluster
 
 from workspace import Robot
@@ -21,6 +22,7 @@ def _dies_once(flag, victim, robot, grid, chunk):
     return evaluate_chunk(robot, grid, chunk)
 
 
+@pytest.mark.slow
 def test_lost_worker_loses_and_doubles_nothing(tmp_path):
     import cloudpickle
 

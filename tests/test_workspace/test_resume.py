@@ -86,6 +86,7 @@ def whole(tmp_path_factory):
     return out
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGINT, signal.SIGTERM])
 def test_killed_workspace_run_resumes_to_identical_files(tmp_path, whole, sig):
     out = tmp_path / "cut"

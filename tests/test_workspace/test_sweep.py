@@ -79,6 +79,7 @@ def test_chunk_equals_direct_computation(robot, grid):
     np.testing.assert_allclose(res["sigma_p_inf_2"][free], ind["sigma_p_inf_2"][free], rtol=1e-6)
 
 
+@pytest.mark.slow
 def test_processes_and_dask_equal_serial(robot, grid, serial):
     multi = sweep_arrays(robot, grid, workers=2, quiet=True)
     for name in MASK_NAMES + INDEX_NAMES:
