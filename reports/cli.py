@@ -1,16 +1,24 @@
-"""The ``deltasens`` command line.
+"""The ``deltasens`` command line: the only module that speaks of flags.
 
-Bad input gets one line on stderr naming what was wrong, and exit status 2.
+Exit status: 0 done; 2 bad input (one line on stderr naming the flag and what
+was expected); 1 a fault of the environment (one line naming the path and the
+cause: a read-only folder, a full disk); 130 interrupted.  Anything else is a
+bug: its traceback is shown, with a line asking to report it.
 """
 
 from __future__ import annotations
 
 import argparse
+import errno
 import math
+import os
 import sys
+import traceback
+from pathlib import Path
 
 import numpy as np
 
+from sensitivity.errors import InputError
 from workspace import Robot
 from workspace.errors import ParameterError
 from workspace.units import from_degrees
@@ -31,6 +39,12 @@ FLAGS = {
     "z": "--z",
     "zs": "--z",
 }
+#: Where a command names a parameter's flag otherwise.
+COMMAND_FLAGS = {"report": {"z": "--z-bounds"}}
+
+
+class UsageError(InputError):
+    """A flag's value is malformed (the message starts with the flag)."""
 
 
 class _Parser(argparse.ArgumentParser):
@@ -123,6 +137,8 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="N",
         help="collision-free poses recomputed by both methods (default 3000)",
     )
+    for axis, flag in (("x", "--x"), ("y", "--y"), ("z", "--z-bounds")):
+        rep.add_argument(flag, dest=f"{axis}_bounds", metavar="MIN,MAX", help=f"{axis} bounds of the 3-D grid [mm]")
     rep.add_argument("--scheduler", metavar="ADDRESS", help="a Dask scheduler (tcp://host:port) to run on")
     rep.add_argument("--workers", type=int, metavar="N", help="local processes (default: all cores)")
     rep.add_argument("--quiet", action="store_true", help="no progress output")
@@ -149,29 +165,29 @@ def build_parser() -> argparse.ArgumentParser:
 def parse_alphas(text: str) -> np.ndarray:
     """Alpha values in degrees from ``"0,15,30"`` or ``"0,15,...,90"``; returns radians.
 
-    Raises ValueError naming the flag for non-numbers or values outside [-180, 180].
+    Raises UsageError naming the flag for non-numbers or values outside [-180, 180].
     """
     parts = [p.strip() for p in text.split(",") if p.strip()]
     if not parts:
-        raise ValueError("--alpha: expected a comma-separated list of angles in degrees")
+        raise UsageError("--alpha: expected a comma-separated list of angles in degrees")
     if "..." in parts:
         if len(parts) != 4 or parts[2] != "...":
-            raise ValueError("--alpha: the range form is FIRST,SECOND,...,LAST (e.g. 0,15,...,90)")
+            raise UsageError("--alpha: the range form is FIRST,SECOND,...,LAST (e.g. 0,15,...,90)")
         try:
             a, b, c = float(parts[0]), float(parts[1]), float(parts[3])
         except ValueError:
-            raise ValueError(f"--alpha: expected numbers, got {text!r}") from None
+            raise UsageError(f"--alpha: expected numbers, got {text!r}") from None
         if not b != a or (c - a) / (b - a) < 0:
-            raise ValueError(f"--alpha: {text!r} does not step from {a:g} towards {c:g}")
+            raise UsageError(f"--alpha: {text!r} does not step from {a:g} towards {c:g}")
         count = int(math.floor((c - a) / (b - a) + 1e-9)) + 1
         values = a + (b - a) * np.arange(count)
     else:
         try:
             values = np.array([float(p) for p in parts])
         except ValueError:
-            raise ValueError(f"--alpha: expected numbers in degrees, got {text!r}") from None
+            raise UsageError(f"--alpha: expected numbers in degrees, got {text!r}") from None
     if not np.isfinite(values).all() or (np.abs(values) > 180).any():
-        raise ValueError(f"--alpha: every angle must be in [-180, 180] degrees; got {text!r}")
+        raise UsageError(f"--alpha: every angle must be in [-180, 180] degrees; got {text!r}")
     return from_degrees(values)
 
 
@@ -179,28 +195,32 @@ def _floats(text, flag):
     try:
         values = [float(p) for p in text.split(",") if p.strip()]
     except ValueError:
-        raise ValueError(f"{flag}: expected comma-separated numbers, got {text!r}") from None
+        raise UsageError(f"{flag}: expected comma-separated numbers, got {text!r}") from None
     if not values:
-        raise ValueError(f"{flag}: expected at least one number")
+        raise UsageError(f"{flag}: expected at least one number")
     return values
 
 
 def _report(args, robot) -> None:
     from .report import build_report
 
+    alpha = parse_alphas(args.alpha)
     summary = build_report(
         robot,
         args.out,
         step=args.step,
-        alpha=parse_alphas(args.alpha),
+        alpha=alpha,
         zs=_floats(args.z, "--z"),
         slice_step=args.slice_step,
         scheduler=args.scheduler,
         workers=args.workers,
         quiet=args.quiet,
         certificate_poses=args.certificate_poses,
+        bounds=_grid_bounds(robot, alpha, [getattr(args, f"{a}_bounds") for a in "xyz"], ("--x", "--y", "--z-bounds")),
     )
-    print(f"wrote the report of robot {robot.name!r} to {args.out}/report.html (and report.md, figures/, data)")
+    print(
+        f"wrote the report of robot {robot.name!r} to {Path(args.out) / 'report.html'} (and report.md, figures/, data)"
+    )
     best = max(summary["cfw"], key=lambda r: r["collision_free"])
     print(
         f"largest collision-free workspace: {best['collision_free_l']:.1f} L at alpha = {best['alpha_deg']:g} deg; "
@@ -209,8 +229,6 @@ def _report(args, robot) -> None:
 
 
 def _slice(args, robot) -> None:
-    from pathlib import Path
-
     from workspace.evaluate import INDEX_NAMES
     from workspace.grid import default_bounds
 
@@ -219,76 +237,107 @@ def _slice(args, robot) -> None:
     from .style import setup
 
     if args.index not in INDEX_NAMES:
-        raise ValueError(f"--index: expected one of {', '.join(INDEX_NAMES)}; got {args.index!r}")
+        raise UsageError(f"--index: expected one of {', '.join(INDEX_NAMES)}; got {args.index!r}")
     if not -180 <= args.alpha <= 180:
-        raise ValueError(f"--alpha: expected an angle in [-180, 180] degrees, got {args.alpha:g}")
+        raise UsageError(f"--alpha: expected an angle in [-180, 180] degrees, got {args.alpha:g}")
     if args.z <= 0:
-        raise ValueError(f"--z: expected a positive height in mm (z down), got {args.z:g}")
+        raise UsageError(f"--z: expected a positive height in mm (z down), got {args.z:g}")
     if args.step <= 0:
-        raise ValueError(f"--step: expected a positive number of mm, got {args.step:g}")
+        raise UsageError(f"--step: expected a positive number of mm, got {args.step:g}")
     out = Path(args.out)
     if out.suffix.lower() not in (".png", ".svg", ".pdf"):
-        raise ValueError(f"--out: expected a .png, .svg or .pdf file name, got {args.out!r}")
+        raise UsageError(f"--out: expected a .png, .svg or .pdf file name, got {args.out!r}")
+    if out.is_dir():
+        raise UsageError(f"--out: {args.out!r} is a folder; give a file name such as {str(out / 'slice.png')!r}")
+    _check_writable(out.parent if str(out.parent) else Path("."))
     alpha = float(from_degrees(args.alpha))
     bounds = default_bounds(robot, [alpha])
     (sl,) = compute_slices(robot, [args.z], [alpha], args.step, bounds[:2], workers=1)
     plt = setup()
     ax, _ = plot_slice(sl, args.index)
-    tmp = out.with_name(f".{out.name}.part{out.suffix}")
-    ax.figure.savefig(tmp, bbox_inches="tight", metadata={"Software": None} if out.suffix == ".png" else None)
-    tmp.replace(out)
-    plt.close(ax.figure)
-    print(f"wrote {out}")
+    tmp = out.with_name(f".{out.name}.part")
+    try:
+        meta = {"Software": None} if out.suffix.lower() == ".png" else None
+        ax.figure.savefig(tmp, format=out.suffix.lower()[1:], bbox_inches="tight", metadata=meta)
+        tmp.replace(out)
+    finally:
+        tmp.unlink(missing_ok=True)
+        plt.close(ax.figure)
+    if not sl["theoretical"].any():
+        print(
+            f"deltasens: note: no pose is reachable at z = {args.z:g} mm, alpha = {args.alpha:g} deg: the map is blank",
+            file=sys.stderr,
+        )
+    _print(f"wrote {out}")
 
 
-def _bounds(text, axis):
+def _check_writable(folder: Path) -> None:
+    """A file can be created in ``folder`` (checked before any work)."""
+    if not folder.is_dir():
+        raise UsageError(f"--out: the folder {str(folder)!r} does not exist")
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise OSError(errno.EACCES, f"cannot write to the folder {str(folder)!r}: permission denied")
+
+
+def _bounds(text, flag):
     if text is None:
         return None
     parts = text.split(",")
     try:
         lo, hi = (float(p) for p in parts)
     except ValueError:
-        raise ValueError(f"--{axis}: expected MIN,MAX in mm, got {text!r}") from None
+        raise UsageError(f"{flag}: expected MIN,MAX in mm, got {text!r}") from None
     if not (math.isfinite(lo) and math.isfinite(hi)) or lo > hi:
-        raise ValueError(f"--{axis}: expected finite MIN <= MAX, got {text!r}")
+        raise UsageError(f"{flag}: expected finite MIN <= MAX, got {text!r}")
     return (lo, hi)
 
 
 def _workspace(args, robot) -> None:
-    from pathlib import Path
-
     from workspace.checkpoint import ChunkStore, run_key
     from workspace.dataset import cfw_table_from_store, format_cfw, write_csv, write_netcdf_from_store
     from workspace.executor import check_workers, connect
-    from workspace.grid import default_bounds
-    from workspace.sweep import plan, sweep_to_store
+    from workspace.folder import OutputFolder
+    from workspace.sweep import check_disk, plan, sweep_to_store
 
     check_workers(args.workers)
     alpha = parse_alphas(args.alpha)
-    given = [_bounds(getattr(args, a), a) for a in ("x", "y", "z")]
-    bounds = None
-    if any(b is not None for b in given):
-        auto = default_bounds(robot, alpha)
-        bounds = tuple(g if g is not None else a for g, a in zip(given, auto))
+    bounds = _grid_bounds(robot, alpha, [args.x, args.y, args.z], ("--x", "--y", "--z"))
+    names = ["workspace.nc", "cfw.csv"]
     grid = plan(robot, args.step, alpha, bounds)
     client = connect(args.scheduler) if args.scheduler else None
+    with OutputFolder(args.out, "workspace", identity=robot.to_dict()) as folder:
+        folder.refuse_overwriting(names)
+        check_disk(grid, folder.path)
+        if folder.followed and not args.quiet:
+            print(f"deltasens: {args.out!r} is a symlink: writing into {str(folder.path)!r}", file=sys.stderr)
+        # finished chunks are kept here until the outputs are written: a run that is
+        # interrupted and started again with the same arguments resumes from them
+        store = ChunkStore(folder.path / f".deltasens-chunks-{run_key(robot, grid, args.collision)}")
+        # only the chunk files hold the results: memory stays bounded by a chunk
+        sweep_to_store(robot, grid, store, args.collision, workers=args.workers, client=client, quiet=args.quiet)
+        rows = cfw_table_from_store(grid, store)
+        stage = folder.staging()
+        write_netcdf_from_store(robot, grid, store, args.collision, stage / "workspace.nc")
+        write_csv(rows, stage / "cfw.csv")
+        folder.install(stage, names)
+        store.remove()
     out = Path(args.out)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise ValueError(f"--out: cannot create {str(out)!r}: {exc.strerror}") from None
-    # finished chunks are kept here until the outputs are written: a run that is
-    # interrupted and started again with the same arguments resumes from them
-    store = ChunkStore(out / f".deltasens-chunks-{run_key(robot, grid, args.collision)}")
-    # only the chunk files hold the results: memory stays bounded by a chunk
-    sweep_to_store(robot, grid, store, args.collision, workers=args.workers, client=client, quiet=args.quiet)
-    rows = cfw_table_from_store(grid, store)
-    write_netcdf_from_store(robot, grid, store, args.collision, out / "workspace.nc")
-    write_csv(rows, out / "cfw.csv")
-    store.remove()
     print(f"robot {robot.name!r}, step {grid.step:g} mm, {grid.size:,d} poses, collisions: {args.collision}")
     print(format_cfw(rows))
     print(f"wrote {out / 'workspace.nc'} and {out / 'cfw.csv'}")
+
+
+def _grid_bounds(robot, alpha, texts, flags):
+    """The grid bounds the flags give, the rest from the geometry (scanned only when one is missing)."""
+    from workspace.grid import default_bounds
+
+    given = [_bounds(t, f) for t, f in zip(texts, flags)]
+    if all(g is None for g in given):
+        return None
+    if any(g is None for g in given):
+        auto = default_bounds(robot, alpha)
+        given = [g if g is not None else a for g, a in zip(given, auto)]
+    return tuple(given)
 
 
 def _robot(path):
@@ -303,7 +352,7 @@ def main(argv=None) -> int:
             from .pose import format_json, format_text, pose_report
 
             res = pose_report(robot, args.X, args.Y, args.Z, args.ALPHA_DEG, args.method)
-            print(format_json(res) if args.json else format_text(res))
+            _print(format_json(res) if args.json else format_text(res))
         elif args.command == "workspace":
             _workspace(args, robot)
         elif args.command == "report":
@@ -311,16 +360,32 @@ def main(argv=None) -> int:
         elif args.command == "slice":
             _slice(args, robot)
     except ParameterError as exc:  # the library names its parameter; name the flag the user typed
-        flag = FLAGS.get(exc.parameter)
-        print(f"deltasens: error: {f'{flag}: {exc.detail}' if flag else exc}", file=sys.stderr)
-        return 2
-    except ValueError as exc:  # every other domain error is a ValueError with a one-line message
-        print(f"deltasens: error: {exc}", file=sys.stderr)
-        return 2
+        flag = COMMAND_FLAGS.get(args.command, {}).get(exc.parameter) or FLAGS.get(exc.parameter)
+        return _fail(f"{flag}: {exc.detail}" if flag else str(exc), 2)
+    except InputError as exc:  # every other input error has a one-line message of its own
+        return _fail(str(exc), 2)
+    except OSError as exc:  # the environment: a read-only folder, a full disk, a vanished file
+        where = f"{exc.filename}: " if exc.filename else ""
+        return _fail(f"{where}{exc.strerror or exc}", 1)
     except KeyboardInterrupt:
-        print("deltasens: interrupted; no output file was left half-written", file=sys.stderr)
-        return 130
+        return _fail("interrupted; no output file was left half-written (finished chunks are kept for a rerun)", 130)
+    except Exception:  # a bug: show it whole
+        traceback.print_exc()
+        return _fail("this is a bug in deltasens; please report it with the command and the traceback above", 1)
     return 0
+
+
+def _print(text: str) -> None:
+    """Print to stdout, replacing what its encoding cannot show (the result is there; a glyph is not an error)."""
+    enc = sys.stdout.encoding or "utf-8"
+    print(text.encode(enc, errors="replace").decode(enc, errors="replace"))
+
+
+def _fail(message: str, code: int) -> int:
+    enc = sys.stderr.encoding or "utf-8"
+    text = f"deltasens: error: {message}"
+    print(text.encode(enc, errors="replace").decode(enc, errors="replace"), file=sys.stderr)
+    return code
 
 
 if __name__ == "__main__":  # pragma: no cover

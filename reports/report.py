@@ -11,7 +11,6 @@ from __future__ import annotations
 import csv
 import io
 import json
-import shutil
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -22,7 +21,9 @@ from workspace.checkpoint import ChunkStore, run_key
 from workspace.dataset import cfw_table_from_store, to_dataset, write_csv, write_netcdf_from_store
 from workspace.errors import ParameterError
 from workspace.executor import check_workers, connect
-from workspace.sweep import lazy_arrays, plan, sweep_to_store
+from workspace.folder import OutputFolder, files_under
+from workspace.grid import Grid, check_distinct
+from workspace.sweep import check_disk, lazy_arrays, plan, sweep_to_store
 from workspace.units import display_degrees, from_degrees
 
 from . import sections
@@ -43,25 +44,39 @@ class ReportFolderError(ParameterError):
         super().__init__("out", detail)
 
 
-def check_out_dir(out: Path, robot) -> None:
-    """Refuse (before any work) to overwrite another robot's report or a folder that is not a report."""
-    if not out.exists():
-        return
-    if not out.is_dir():
-        raise ReportFolderError(f"{str(out)!r} exists and is not a folder")
-    summary = out / SUMMARY
-    if summary.exists():
-        try:
-            old = json.loads(summary.read_text())["robot"]
-        except (ValueError, KeyError, OSError):
-            raise ReportFolderError(f"{str(summary)!r} is not a deltasens summary; not overwriting") from None
-        if old != robot.to_dict():
+def _legacy_files(folder: Path) -> list[str]:
+    """What a report written before manifests existed holds: its named files and figures."""
+    names = ["report.html", "report.md", SUMMARY, "workspace.nc", "cfw.csv", "global.csv", "approximations.csv"]
+    figures = folder / "figures"
+    return names + ([f"figures/{p.name}" for p in figures.iterdir()] if figures.is_dir() else [])
+
+
+def _legacy_identity(folder: Path):
+    try:
+        return json.loads((folder / SUMMARY).read_text())["robot"]
+    except (ValueError, KeyError, OSError, TypeError):
+        raise ReportFolderError(f"{str(folder / SUMMARY)!r} is not a deltasens summary; not overwriting") from None
+
+
+def open_report_folder(out, robot) -> OutputFolder:
+    """The report's folder, locked and checked before any work.
+
+    Refused if it holds another robot's report, another command's outputs, or
+    files of the user's and no report.  The caller closes it.
+    """
+    folder = OutputFolder(
+        out, "report", identity=robot.to_dict(), legacy={"report": (SUMMARY, _legacy_files, _legacy_identity)}
+    )
+    folder.open()
+    try:
+        if not folder.previous and folder.user_files():
             raise ReportFolderError(
-                f"{str(out)!r} holds the report of a different robot ({old.get('name')!r}); "
-                "choose another folder or delete it"
+                f"{str(folder.requested)!r} is not empty and holds no deltasens report; not overwriting"
             )
-    elif any(out.iterdir()):
-        raise ReportFolderError(f"{str(out)!r} is not empty and holds no deltasens report; not overwriting")
+    except BaseException:
+        folder.close()
+        raise
+    return folder
 
 
 @dataclass(frozen=True)
@@ -122,62 +137,75 @@ def build_report(
     quiet=False,
     certificate_poses=3000,
     collision_method="exact",
+    bounds=None,
 ) -> dict:
     """Run the study and write the report folder; returns the summary (what summary.json holds).
 
     Parameters
     ----------
     robot : Robot
-    out : path of the report folder (refused if it holds another robot's report)
+    out : path of the report folder (refused if it holds another robot's report,
+        another command's outputs or files of the user's and no report; a rerun
+        replaces the files deltasens wrote there and nothing else)
     step : 3-D grid step [mm]
-    alpha : rotations [rad] (default 0, 15, ..., 90 deg)
-    zs : heights of the slice maps [mm]
+    alpha : rotations [rad], distinct (default 0, 15, ..., 90 deg)
+    zs : heights of the slice maps [mm], distinct
     slice_step : x-y step of the slices [mm] (default step / 4)
     scheduler : address of a Dask scheduler to run the grids on (default: local processes)
     workers : local processes (default: all cores)
     certificate_poses : collision-free poses recomputed by both methods
     collision_method : {"exact", "paper"}
+    bounds : ((x0, x1), (y0, y1), (z0, z1)) [mm] of the 3-D grid (default: from the geometry)
     """
-    out = Path(out)
     alpha = from_degrees(DEFAULT_ALPHA_DEG) if alpha is None else np.asarray(alpha, dtype=float)
+    check_distinct(alpha, "alpha")
     zs = [float(z) for z in zs]
     for z in zs:
         if not (np.isfinite(z) and z > 0):
             raise ParameterError("zs", f"every slice height must be a positive number of mm (z down); got {z:g}")
+    check_distinct(zs, "zs")
     slice_step = step / 4 if slice_step is None else slice_step
     if not (np.isfinite(slice_step) and slice_step > 0):
         raise ParameterError("slice_step", f"expected a positive number of mm, got {slice_step!r}")
     if isinstance(certificate_poses, bool) or not isinstance(certificate_poses, int) or certificate_poses < 1:
         raise ParameterError("certificate_poses", f"expected a whole number >= 1, got {certificate_poses!r}")
     check_workers(workers)
-    check_out_dir(out, robot)
-    grid = plan(robot, step, alpha)
+    grid = plan(robot, step, alpha, bounds)
+    slices = Grid.at_heights(slice_step, (grid.x[0], grid.x[-1]), (grid.y[0], grid.y[-1]), zs, alpha)
+    if min(len(slices.x), len(slices.y)) < 2:
+        raise ParameterError(
+            "slice_step", f"{slice_step:g} mm leaves fewer than 2 points across the workspace; use a finer step"
+        )
     client = connect(scheduler) if scheduler else None
-    tmp = out.with_name(f".{out.name}.partial")
-    if tmp.exists():
-        shutil.rmtree(tmp)
-    (tmp / "figures").mkdir(parents=True)
-    # the sweep's finished chunks live beside the report until it is complete, so
-    # an interrupted report started again with the same arguments resumes from them
-    store = ChunkStore(out.with_name(f".{out.name}.chunks-{run_key(robot, grid, collision_method)}"))
-    study = Study(
-        robot, tmp, grid, alpha, zs, slice_step, certificate_poses, collision_method, store, client, workers, quiet
-    )
+    folder = open_report_folder(out, robot)
     try:
+        if folder.followed:
+            _say(quiet, f"{str(out)!r} is a symlink: writing into its target {str(folder.path)!r}")
+        check_disk(grid, folder.path)
+        # the finished chunks live in the folder until the report is complete, so an
+        # interrupted report started again with the same arguments resumes from them
+        store = ChunkStore(folder.path / f".deltasens-chunks-{run_key(robot, grid, collision_method)}")
+        stage = folder.staging()
+        (stage / "figures").mkdir()
+        study = Study(
+            robot,
+            stage,
+            grid,
+            alpha,
+            zs,
+            slice_step,
+            certificate_poses,
+            collision_method,
+            store,
+            client,
+            workers,
+            quiet,
+        )
         summary = _build(study)
-        if out.exists():
-            old = out.with_name(f".{out.name}.old")
-            if old.exists():
-                shutil.rmtree(old)
-            out.rename(old)
-            tmp.rename(out)
-            shutil.rmtree(old)
-        else:
-            tmp.rename(out)
+        folder.install(stage, files_under(stage))
         store.remove()
     finally:
-        if tmp.exists():
-            shutil.rmtree(tmp)
+        folder.close()
     return summary
 
 

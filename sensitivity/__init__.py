@@ -8,7 +8,7 @@ rotational and which translational.
 from ._validate import RCOND_MIN, SIGMA_KEYS
 from .approximations import APPROXIMATES, svd_approximations
 from .convex import support_lower_bound
-from .errors import RankDeficientError, SensitivityError
+from .errors import InputError, RankDeficientError, SensitivityError
 from .indices import condition_number, dexterity, manipulability
 from .kinematic import kinematic_sensitivity, kinetostatic_indices
 from .result import SensitivityResult
@@ -18,6 +18,7 @@ __all__ = [
     "APPROXIMATES",
     "RCOND_MIN",
     "SIGMA_KEYS",
+    "InputError",
     "RankDeficientError",
     "SensitivityError",
     "SensitivityResult",

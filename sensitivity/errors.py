@@ -1,12 +1,17 @@
-"""Exception types of the sensitivity engine.
+"""Exception types of the sensitivity engine, and the root of every deltasens input error.
 
-Every error is a ``ValueError`` so that callers who do not care about the
-distinction can catch one type; the command line turns any of them into a
-one-line message and exit status 2.
+Every error caused by the caller's input is an :class:`InputError` (a
+``ValueError``), so a front end can tell bad input (the command line: one
+line, exit status 2) from a fault of the environment (``OSError``) and from a
+bug (anything else).  The workspace package derives its own errors from it.
 """
 
 
-class SensitivityError(ValueError):
+class InputError(ValueError):
+    """Bad input to deltasens: the message names what was wrong and what was expected."""
+
+
+class SensitivityError(InputError):
     """Bad input to the sensitivity engine (shape, index sets, method)."""
 
 

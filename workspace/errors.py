@@ -1,15 +1,17 @@
-"""Exception types of the workspace package (all ``ValueError``: bad input, never a fault of the machine)."""
+"""Exception types of the workspace package: bad input (:class:`~sensitivity.errors.InputError`), or a folder in use."""
+
+from sensitivity.errors import InputError
 
 
-class RobotFileError(ValueError):
+class RobotFileError(InputError):
     """A robot description (TOML file or keyword) is malformed; the message names the field."""
 
 
-class PoseError(ValueError):
+class PoseError(InputError):
     """Poses of the wrong shape or with non-numbers."""
 
 
-class ParameterError(ValueError):
+class ParameterError(InputError):
     """A function's argument breaks its rule.
 
     The message names the parameter as the library spells it (``step``,
@@ -23,5 +25,9 @@ class ParameterError(ValueError):
         self.detail = detail
 
 
-class EmptyWorkspaceError(ValueError):
-    """The robot reaches no pose of the region searched (a legal robot can; its analysis says so)."""
+class EmptyWorkspaceError(InputError):
+    """The robot reaches no pose at all, so no grid can be laid over its workspace."""
+
+
+class FolderBusyError(InputError):
+    """Another deltasens run is writing to the output folder; the message names it."""

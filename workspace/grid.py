@@ -22,6 +22,13 @@ CHUNK_POINTS = 1 << 18
 SCAN_STEP = 40.0
 
 
+def check_distinct(values, name: str) -> None:
+    """A list of coordinates must not repeat a value (it would repeat rows and coordinates)."""
+    v = np.asarray(values, dtype=float).ravel()
+    if len(np.unique(v)) != len(v):
+        raise ParameterError(name, f"lists a value twice: {[float(x) for x in v]}")
+
+
 @dataclass(frozen=True)
 class Grid:
     """Points ``k * step`` inside the bounds, for each alpha.
@@ -53,8 +60,9 @@ class Grid:
                 raise ParameterError(name, f"the bounds ({lo:g}, {hi:g}) hold no multiple of the step {step:g} mm")
             axes.append(k * float(step))
         alpha = np.atleast_1d(np.asarray(alpha, dtype=float))
-        if alpha.size == 0:
-            raise ParameterError("alpha", "expected at least one angle")
+        if alpha.size == 0 or alpha.ndim != 1 or not np.isfinite(alpha).all():
+            raise ParameterError("alpha", f"expected a list of finite angles, got {alpha.tolist()}")
+        check_distinct(alpha, "alpha")
         return cls(float(step), axes[0], axes[1], axes[2], alpha)
 
     @classmethod
@@ -67,6 +75,7 @@ class Grid:
         zs = np.atleast_1d(np.asarray(zs, dtype=float))
         if zs.ndim != 1 or zs.size == 0 or not (np.isfinite(zs) & (zs > 0)).all():
             raise ParameterError("zs", f"expected positive heights in mm (z down), got {zs.tolist()}")
+        check_distinct(zs, "zs")
         return cls(g.step, g.x, g.y, zs, g.alpha)
 
     @property

@@ -45,7 +45,7 @@ def free_disk(folder) -> int:
     return shutil.disk_usage(path).free
 
 
-def plan(robot, step, alpha, bounds=None, folder=None) -> Grid:
+def plan(robot, step, alpha, bounds=None) -> Grid:
     """The grid of a sweep, checked before any long work.
 
     Parameters
@@ -54,12 +54,11 @@ def plan(robot, step, alpha, bounds=None, folder=None) -> Grid:
     step : float [mm]
     alpha : array_like [rad]
     bounds : ((x0, x1), (y0, y1), (z0, z1)) [mm], or None for :func:`default_bounds`
-    folder : where the chunk files will go; if given, its free disk space is checked
 
     A sweep holds one chunk per worker in memory and streams its results
-    through chunk files on disk; what is read back at once is one alpha's
-    slice of one variable (the report's statistics).  So the chunk files must
-    fit on the disk and that slice, as float64, in half the memory available.
+    through chunk files on disk (see :func:`check_disk`); what is read back at
+    once is one alpha's slice of one variable (the report's statistics), which
+    must fit, as float64, in half the memory available.
     """
     if bounds is None:
         bounds = default_bounds(robot, alpha)
@@ -74,15 +73,18 @@ def plan(robot, step, alpha, bounds=None, folder=None) -> Grid:
             f"and alpha), more than half the memory available ({have / 2**30:.1f} GiB): use a coarser step or "
             "tighter bounds",
         )
-    if folder is not None:
-        disk, free = grid.size * DISK_BYTES_PER_POINT, free_disk(folder)
-        if disk > free:
-            raise ParameterError(
-                "step",
-                f"{step:g} mm gives {grid.size:,d} poses, whose chunk files need {disk / 2**30:.2f} GiB; "
-                f"{str(folder)!r} has {free / 2**30:.2f} GiB free: use a coarser step or tighter bounds",
-            )
     return grid
+
+
+def check_disk(grid: Grid, folder) -> None:
+    """Refuse a sweep whose chunk files would not fit in the free space of ``folder`` (before any work)."""
+    disk, free = grid.size * DISK_BYTES_PER_POINT, free_disk(folder)
+    if disk > free:
+        raise ParameterError(
+            "step",
+            f"{grid.step:g} mm gives {grid.size:,d} poses, whose chunk files need {disk / 2**30:.2f} GiB; "
+            f"{str(folder)!r} has {free / 2**30:.2f} GiB free: use a coarser step or tighter bounds",
+        )
 
 
 def _run(robot, grid, collision_method, workers, client, quiet, store, place, **options) -> None:

@@ -23,7 +23,7 @@ def test_workspace_writes_table_and_dataset(capsys, tmp_path):
         assert int(r["collision_free"]) == int(ds["collision_free"].isel(alpha=ia).sum())
         assert 0 <= float(r["eta_links_conveyor"]) <= 1
     assert np.asarray(ds["x"])[[0, -1]].tolist() == [-600.0, 600.0]
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["cfw.csv", "workspace.nc"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == [".deltasens-manifest.json", "cfw.csv", "workspace.nc"]
 
 
 def test_paper_collision_method(capsys, tmp_path):

@@ -14,6 +14,7 @@ from reports.cli import main
 from reports.report import ReportFolderError, build_report
 from sensitivity import kinematic_sensitivity, svd_approximations
 from workspace import Robot
+from workspace.errors import ParameterError
 from workspace.grid import Grid
 
 ALPHA = np.radians([0.0, 90.0])
@@ -118,7 +119,7 @@ def test_summary_numbers_are_the_librarys(report):
 def test_never_overwrites_another_robots_report(report, tmp_path):
     out, _ = report
     other = replace(Robot.paper(), name="other", forearm=800.0)
-    with pytest.raises(ReportFolderError, match="different robot"):
+    with pytest.raises(ParameterError, match="different robot"):
         build_report(other, out, **SMALL)
     (tmp_path / "notes.txt").write_text("mine")
     with pytest.raises(ReportFolderError, match="not empty"):
@@ -219,8 +220,8 @@ def test_interrupted_after_the_sweep_resumes(report, tmp_path, monkeypatch, caps
     out = tmp_path / "r"
     with pytest.raises(KeyboardInterrupt):
         build_report(Robot.paper(), out, **SMALL)
-    assert not out.exists()
-    (chunks,) = tmp_path.glob(".r.chunks-*")  # the finished sweep is kept, hidden
+    assert [p.name for p in out.iterdir() if not p.name.startswith(".deltasens-chunks-")] == []  # no report yet
+    (chunks,) = out.glob(".deltasens-chunks-*")  # the finished sweep is kept, hidden
     assert len(list(chunks.glob("chunk-*.npz"))) > 0
     monkeypatch.setattr(rep.sections, "section_robot", real)
     build_report(Robot.paper(), out, **{**SMALL, "quiet": False})

@@ -1,0 +1,231 @@
+"""Output folders: one run at a time, a manifest of what deltasens wrote, and nothing else touched.
+
+Every command that writes a folder (``workspace``, ``report``, ``usable``...)
+opens it through :class:`OutputFolder` before any work:
+
+* a symlink is followed (the folder written is its target; :attr:`followed` says so);
+* the folder is created if need be and must be writable;
+* an exclusive lock (``flock`` on ``.deltasens.lock``) keeps a second run out: it
+  fails at once with a message naming the run that holds the folder;
+* the manifest ``.deltasens-manifest.json`` lists the files deltasens wrote there
+  and for which command and which input (the robot).  A folder holding another
+  command's outputs, or another robot's, is refused; a user's own file that a
+  run would overwrite is refused.
+
+The run writes its files into :meth:`staging` and :meth:`install` moves them in
+(each by an atomic rename), deletes only the files of the old manifest that the
+new run did not write again, and writes the new manifest.  Any other file in
+the folder is left as it was.
+"""
+
+from __future__ import annotations
+
+import errno
+import fcntl
+import json
+import os
+import shutil
+import socket
+from pathlib import Path
+
+from .errors import FolderBusyError, ParameterError
+
+MANIFEST = ".deltasens-manifest.json"
+LOCK = ".deltasens.lock"
+STAGING = ".deltasens-partial"
+#: Hidden names of deltasens's own in the folder (the lock, the manifest, staging, chunk files).
+OWN_PREFIX = ".deltasens"
+
+
+class OutputFolder:
+    """An output folder, held for one run.
+
+    Parameters
+    ----------
+    path : the folder (created if missing; a symlink is followed)
+    kind : the command writing it ("workspace", "report", ...)
+    identity : what the outputs are of (the robot document); a folder whose
+        manifest names another identity is refused
+    legacy : ``{kind: (marker, names, identity)}``: a folder written before
+        manifests existed is recognised by its ``marker`` file and taken to hold
+        those of ``names`` that are there; ``identity(folder)`` reads what it is of
+    parameter : the name of the caller's argument, for error messages
+
+    Use as a context manager: ``with OutputFolder(out, "report", robot_doc) as f:``.
+    """
+
+    def __init__(self, path, kind: str, identity=None, legacy=None, parameter: str = "out"):
+        self.requested = Path(path)
+        self.kind = kind
+        self.identity = identity
+        self.legacy = legacy
+        self.parameter = parameter
+        self.path = self.requested
+        self.followed = False
+        self._lock = None
+        self._created = False
+        self.previous: list[str] = []
+
+    # -- opening: every check before any work ------------------------------------
+    def __enter__(self) -> OutputFolder:
+        self.open()
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def _refuse(self, detail: str):
+        raise ParameterError(self.parameter, detail)
+
+    def open(self) -> None:
+        """Resolve, create, lock and check the folder (raises before any work)."""
+        if not str(self.requested).strip():
+            self._refuse("expected a folder name, got an empty string")
+        if self.requested.is_symlink():
+            self.followed = True
+        self.path = self.requested.resolve()
+        if self.path.exists() and not self.path.is_dir():
+            self._refuse(f"{str(self.requested)!r} exists and is not a folder")
+        self._created = not self.path.exists()
+        try:
+            self.path.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise OSError(exc.errno, f"cannot create {str(self.requested)!r}: {exc.strerror}") from None
+        fd = self._acquire()
+        self._lock = fd
+        os.ftruncate(fd, 0)
+        os.write(fd, f"pid {os.getpid()} on {socket.gethostname()}: deltasens {self.kind}\n".encode())
+        try:
+            self._check_contents()
+        except BaseException:
+            self.close()
+            raise
+
+    def _acquire(self) -> int:
+        """Open and lock ``.deltasens.lock``; the lock file is removed on close, so make sure
+        the file locked is still the one at that path (else another run replaced it: retry)."""
+        lock = self.path / LOCK
+        while True:
+            try:
+                fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o644)
+            except OSError as exc:
+                raise OSError(exc.errno, f"cannot write to {str(self.requested)!r}: {exc.strerror}") from None
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except OSError as exc:
+                os.close(fd)
+                if exc.errno not in (errno.EWOULDBLOCK, errno.EAGAIN, errno.EACCES):
+                    raise
+                raise FolderBusyError(
+                    f"`{self.parameter}`: {str(self.requested)!r} is in use by another deltasens run "
+                    f"({_holder(lock)}); wait for it to finish or choose another folder"
+                ) from None
+            try:
+                same = os.stat(lock).st_ino == os.fstat(fd).st_ino
+            except FileNotFoundError:
+                same = False
+            if same:
+                return fd
+            os.close(fd)
+
+    def _check_contents(self) -> None:
+        man = self._read_manifest()
+        if man is None:
+            return
+        if man.get("kind") != self.kind:
+            self._refuse(
+                f"{str(self.requested)!r} holds the outputs of `deltasens {man.get('kind')}`; "
+                f"`deltasens {self.kind}` does not write there: choose another folder"
+            )
+        if self.identity is not None and man.get("identity") not in (None, self.identity):
+            name = man["identity"].get("name") if isinstance(man["identity"], dict) else None
+            self._refuse(
+                f"{str(self.requested)!r} holds the {self.kind} of a different robot ({name!r}); "
+                "choose another folder or delete it"
+            )
+        self.previous = [str(n) for n in man.get("files", [])]
+
+    def _read_manifest(self):
+        """The folder's manifest: its own, a legacy one, or None for a folder deltasens never wrote."""
+        path = self.path / MANIFEST
+        if path.exists():
+            try:
+                man = json.loads(path.read_text())
+                if not isinstance(man, dict) or not isinstance(man.get("files", []), list):
+                    raise ValueError
+            except (ValueError, OSError):
+                self._refuse(f"{str(path)!r} is not a deltasens manifest; not writing there")
+            return man
+        for kind, (marker, names, identity) in (self.legacy or {}).items():
+            if (self.path / marker).exists():
+                files = [n for n in names(self.path) if (self.path / n).is_file()]
+                return {"kind": kind, "identity": identity(self.path), "files": files}
+        return None
+
+    def user_files(self) -> list[str]:
+        """Files and folders in the folder that deltasens did not write (relative names, top level)."""
+        ours = {n.split("/")[0] for n in self.previous}
+        return sorted(p.name for p in self.path.iterdir() if p.name not in ours and not p.name.startswith(OWN_PREFIX))
+
+    def refuse_overwriting(self, names) -> None:
+        """Refuse (before work) when a file this run will write is there and is not one of ours."""
+        theirs = [n for n in names if (self.path / n).exists() and n not in self.previous]
+        if theirs:
+            self._refuse(
+                f"{str(self.requested)!r} already holds {theirs[0]!r}, which deltasens did not write; "
+                "not overwriting it: move it or choose another folder"
+            )
+
+    # -- writing ----------------------------------------------------------------------
+    def staging(self) -> Path:
+        """A fresh hidden folder inside, for this run's files until :meth:`install` (ours: held under the lock)."""
+        stage = self.path / STAGING
+        if stage.exists():
+            shutil.rmtree(stage)  # left by a run of ours that was killed; we hold the lock
+        stage.mkdir()
+        return stage
+
+    def install(self, stage: Path, names: list[str]) -> None:
+        """Move ``names`` (relative paths) from ``stage`` into the folder; drop our files of the last run."""
+        for name in names:
+            target = self.path / name
+            target.parent.mkdir(parents=True, exist_ok=True)
+            os.replace(stage / name, target)
+        for name in self.previous:
+            if name not in names:
+                (self.path / name).unlink(missing_ok=True)
+        _write_json(self.path / MANIFEST, {"kind": self.kind, "identity": self.identity, "files": sorted(names)})
+        self.previous = sorted(names)
+        shutil.rmtree(stage, ignore_errors=True)
+
+    def close(self) -> None:
+        if self._lock is not None:
+            stage = self.path / STAGING
+            if stage.exists():
+                shutil.rmtree(stage, ignore_errors=True)
+            # unlinked while still held: a run that opened it meanwhile sees the inode change and retries
+            (self.path / LOCK).unlink(missing_ok=True)
+            fcntl.flock(self._lock, fcntl.LOCK_UN)
+            os.close(self._lock)
+            self._lock = None
+            if self._created and not any(self.path.iterdir()):
+                self.path.rmdir()  # a folder this run created and left empty (it failed early)
+
+
+def _holder(lock: Path) -> str:
+    try:
+        text = lock.read_text().strip()
+    except OSError:
+        text = ""
+    return text or "a process that has not said who it is yet"
+
+
+def _write_json(path: Path, doc) -> None:
+    tmp = path.with_name(path.name + ".part")
+    tmp.write_text(json.dumps(doc, indent=1, sort_keys=True))
+    os.replace(tmp, path)
+
+
+def files_under(root: Path) -> list[str]:
+    """Every file below ``root``, as sorted relative POSIX paths."""
+    return sorted(p.relative_to(root).as_posix() for p in root.rglob("*") if p.is_file())
