@@ -222,9 +222,13 @@ def _report(args, robot) -> None:
         f"wrote the report of robot {robot.name!r} to {Path(args.out) / 'report.html'} (and report.md, figures/, data)"
     )
     best = max(summary["cfw"], key=lambda r: r["collision_free"])
+    if best["collision_free"] == 0:
+        print("this robot has no collision-free pose on this grid; the report says which filters removed them")
+        return
+    agree = summary["certificate"]["overall_max_relative_difference"]
     print(
         f"largest collision-free workspace: {best['collision_free_l']:.1f} L at alpha = {best['alpha_deg']:g} deg; "
-        f"closed vs convex agree to {summary['certificate']['overall_max_relative_difference']:.1e}"
+        + (f"closed vs convex agree to {agree:.1e}" if agree is not None else "no pose was certified")
     )
 
 

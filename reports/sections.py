@@ -138,6 +138,12 @@ def section_workspace(doc, ds, root, alpha_deg):
 def section_cfw(doc, cfw, root):
     """Section 3: the CFW table and eta against alpha."""
     plt = setup()
+    if not any(r["collision_free"] for r in cfw):
+        doc.p(
+            "This robot has no collision-free pose on this grid, at any of the rotations asked for: every pose "
+            "is unreachable, singular, outside a joint limit or in a collision. The table says which filter "
+            "removed them; the later sections have no workspace to describe."
+        )
     doc.h2("3. The CFW table (the paper's Table 1)")
     doc.p(
         "The CFW index of the paper (eq. 14) is eta = N(collision-free) / N(joint-limited), per alpha. It is "
@@ -200,6 +206,12 @@ def section_maps(doc, study, slices):
         "manipulability grow without bound. sigma_p is in mm of platform error per rad of actuator error, "
         "and sigma_r in rad/rad."
     )
+    empty = sorted({sl["z"] for sl in slices} - {sl["z"] for sl in slices if sl["theoretical"].any()})
+    if empty:
+        doc.p(
+            f"No pose is reachable at z = {', '.join(f'{z:g}' for z in empty)} mm, at any rotation asked for: "
+            "those rows of the maps are blank."
+        )
     # matplotlib is the slow part of the report: one job per index, each sent only its own values
     jobs = [MapJob(name, [index_slice(sl, name) for sl in slices], study.zs, study.alpha) for name in MAP_INDICES]
     run(
@@ -248,7 +260,7 @@ def section_approximations(doc, robot, approx, sl, root):
                 fmt(r["max"]),
                 fmt(r["min"]),
                 fmt(r["under_estimates"], 3),
-                "(" + ", ".join(f"{v:g}" for v in r["worst_pose"]) + ")",
+                "(" + ", ".join(f"{v:g}" for v in r["worst_pose"]) + ")" if r["worst_pose"] else "-",
             ]
             for r in approx
         ],

@@ -63,6 +63,10 @@ def approximation_rows(robot, P) -> tuple[list[dict], dict]:
     for name, (targets, is_bound) in APPROXIMATES.items():
         for target in targets:
             r = approx[name][ok] / exact[target][ok]
+            if r.size == 0:  # no collision-free pose: nothing to compare
+                rows.append(_empty_approximation_row(name, target, is_bound))
+                ratios[(name, target)] = r
+                continue
             worst = int(np.argmax(np.abs(np.log(r))))
             Pw = P[ok][worst]
             rows.append(
@@ -82,6 +86,18 @@ def approximation_rows(robot, P) -> tuple[list[dict], dict]:
             )
             ratios[(name, target)] = r
     return rows, ratios
+
+
+def _empty_approximation_row(name, target, is_bound) -> dict:
+    nan = float("nan")
+    return {
+        "approximation": name,
+        "exact": target,
+        "guaranteed_bound": bool(is_bound),
+        **dict.fromkeys(("median", "p95", "max", "min", "under_estimates"), nan),
+        "worst_pose": None,
+        "worst_ratio": nan,
+    }
 
 
 def certificate(robot, P) -> dict:

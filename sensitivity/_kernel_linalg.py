@@ -335,26 +335,53 @@ def gram_extremes(S, k, d, e, v):
 
 
 @jit
-def rcond(K, Ji, cn):
-    """Reciprocal 1-norm condition number of K with its columns scaled to unit 2-norm.
+def equilibrate(K, rn, cn):
+    """Row norms ``rn`` of K, then column norms ``cn`` of ``diag(1/rn) K``: the scaling of :func:`rcond`.
 
-    ``cn`` holds the column norms of K; ``Ji`` is K's inverse, so the scaled
-    matrix's inverse is ``diag(cn) Ji``.  0.0 for a (numerically) zero column.
+    A zero row leaves its norm 0 (and :func:`rcond` returns 0).
+    """
+    n = K.shape[0]
+    for i in range(n):
+        acc = 0.0
+        for j in range(n):
+            acc += K[i, j] * K[i, j]
+        rn[i] = np.sqrt(acc)
+    for j in range(n):
+        acc = 0.0
+        for i in range(n):
+            if rn[i] > 0.0:
+                x = K[i, j] / rn[i]
+                acc += x * x
+        cn[j] = np.sqrt(acc)
+
+
+@jit
+def rcond(K, Ji, rn, cn):
+    """Reciprocal 1-norm condition number of ``E = diag(1/rn) K diag(1/cn)``, K equilibrated both ways.
+
+    ``rn``, ``cn`` come from :func:`equilibrate`; ``Ji`` is K's inverse, so
+    ``E^-1 = diag(cn) Ji diag(rn)``.  Scaling rows and columns makes the test
+    blind to units (columns) and to a chain near a serial singularity, whose
+    row of K is huge (rows), and leaves only a loss of rank.  0.0 for a
+    (numerically) zero row or column.
     """
     n = K.shape[0]
     norm_k = 0.0
     norm_j = 0.0
     cmax = 0.0
+    rmax = 0.0
     for j in range(n):
         cmax = max(cmax, cn[j])
+        rmax = max(rmax, rn[j])
     for j in range(n):
-        if not (cn[j] > ZERO_COLUMN * cmax):
+        if not (cn[j] > ZERO_COLUMN * cmax) or not (rn[j] > ZERO_COLUMN * rmax):
             return 0.0
+    for j in range(n):
         a1 = 0.0
         b1 = 0.0
         for i in range(n):
-            a1 += abs(K[i, j])
+            a1 += abs(K[i, j]) / rn[i]
             b1 += cn[i] * abs(Ji[i, j])
         norm_k = max(norm_k, a1 / cn[j])
-        norm_j = max(norm_j, b1)
+        norm_j = max(norm_j, b1 * rn[j])
     return 1.0 / (norm_k * norm_j)

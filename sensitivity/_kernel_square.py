@@ -14,7 +14,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ._jit import HAVE_NUMBA, jit  # noqa: F401  (callers test HAVE_NUMBA here)
-from ._kernel_linalg import gram_extremes, invert, invert4, rcond, sym_eig_max
+from ._kernel_linalg import equilibrate, gram_extremes, invert, invert4, rcond, sym_eig_max
 from ._validate import RCOND_MIN
 from .result import CODE_NAN_INPUT, CODE_OK, CODE_SINGULAR
 
@@ -103,10 +103,11 @@ def square_kernel(K, rot, trans, colscale, do_sigma, do_kappa, sig, manip, kappa
     d = np.empty(n)
     e = np.empty(n)
     v = np.empty(n)
+    rn = np.empty(n)
+    cn = np.empty(n)
     for t in range(N):
         Kt = K[t]
-        # Gram matrix K^T K first: its diagonal gives the column norms of the
-        # rank test, it carries any NaN of K, and kappa needs it scaled
+        # Gram matrix K^T K first: it carries any NaN of K, and kappa needs it scaled
         for i in range(n):
             for j in range(i, n):
                 acc = 0.0
@@ -127,17 +128,16 @@ def square_kernel(K, rot, trans, colscale, do_sigma, do_kappa, sig, manip, kappa
                 for j in range(i, n):
                     G[i, j] = S[i, j] * colscale[i] * colscale[j]
                     G[j, i] = G[i, j]
-        for j in range(n):
-            v[j] = np.sqrt(S[j, j])  # column norms
+        equilibrate(Kt, rn, cn)
         if n == 4:
             det = invert4(Kt, Ji)
-            rc = rcond(Kt, Ji, v) if det != 0.0 else 0.0
+            rc = rcond(Kt, Ji, rn, cn) if det != 0.0 else 0.0
             if rc < ADJUGATE_RCOND:  # the minors lose digits: redo by elimination
                 det = invert(Kt, W, Ji)
-                rc = rcond(Kt, Ji, v) if det != 0.0 else 0.0
+                rc = rcond(Kt, Ji, rn, cn) if det != 0.0 else 0.0
         else:
             det = invert(Kt, W, Ji)
-            rc = rcond(Kt, Ji, v) if det != 0.0 else 0.0
+            rc = rcond(Kt, Ji, rn, cn) if det != 0.0 else 0.0
         if not (rc >= RCOND_MIN):
             status[t] = CODE_SINGULAR
             sig[t, :] = np.inf
@@ -181,12 +181,30 @@ class SquareResult(NamedTuple):
     status: np.ndarray  # (...) int8, CODE_* of sensitivity.result
 
 
+#: Inside this range of entry magnitudes the kernel's products (Gram matrices,
+#: determinants, their recurrences) neither overflow nor reach subnormal numbers.
+SAFE_EXPONENT = 60
+
+
 def run_square(K, rot, trans, colscale, do_sigma=True, do_kappa=True) -> SquareResult:
-    """Call :func:`square_kernel` on validated ``K`` of shape ``(..., n, n)``."""
+    """Call :func:`square_kernel` on validated ``K`` of shape ``(..., n, n)``.
+
+    A pose whose entries are far from 1 (below 2^-60 or above 2^60) is first
+    scaled by a power of two, which is exact: the results are the same bits as
+    unscaled ones, but for overflow and underflow inside the kernel, which
+    would otherwise make them wrong (the closed forms hold from 1e-100 to 1e100
+    times a robot's K).
+    """
     batch = K.shape[:-2]
     n = K.shape[-1]
     Kf = np.ascontiguousarray(K.reshape((-1, n, n)), dtype=np.float64)
     N = Kf.shape[0]
+    with np.errstate(invalid="ignore"):
+        big = np.abs(Kf).max(axis=(1, 2), initial=0.0) if N else np.zeros(0)
+    _, e = np.frexp(np.where(np.isfinite(big) & (big > 0), big, 1.0))
+    e = np.where(np.abs(e) > SAFE_EXPONENT, e, 0)
+    if e.any():
+        Kf = np.ldexp(Kf, -e[:, None, None])
     sig = np.empty((N, 8))
     manip = np.empty(N)
     kappa = np.full(N, np.nan)
@@ -203,4 +221,9 @@ def run_square(K, rot, trans, colscale, do_sigma=True, do_kappa=True) -> SquareR
         kappa,
         status,
     )
+    if e.any():
+        # K = 2^e K': J = 2^-e J', so every sigma scales by 2^-e and 1/|det K| by 2^(-n e)
+        sig = np.ldexp(sig, -e[:, None])
+        with np.errstate(over="ignore"):
+            manip = np.ldexp(manip, -n * e)
     return SquareResult(sig.reshape(batch + (8,)), manip.reshape(batch), kappa.reshape(batch), status.reshape(batch))

@@ -10,16 +10,17 @@ import numpy as np
 
 from .errors import SensitivityError
 
-#: A ``K`` whose column-equilibrated reciprocal condition number is below this
-#: is treated as rank deficient (a parallel singularity).  Columns are scaled
-#: to unit 2-norm first, so the test does not depend on the units (mm or m,
-#: rad or deg) of any coordinate.  The condition number is the 1-norm one for
-#: square ``K`` (from its inverse) and the 2-norm one otherwise (from the SVD).
-#: At 1e-10 a computed inverse still has about six correct digits.
+#: A ``K`` whose equilibrated reciprocal condition number is below this is
+#: treated as rank deficient (a parallel singularity).  Rows, then columns, are
+#: scaled to unit 2-norm first, so the test depends neither on the units (mm or
+#: m, rad or deg) of any coordinate nor on one actuator's row being huge (a
+#: chain near a serial singularity): only on a loss of rank.  The condition
+#: number is the 1-norm one for square ``K`` (from its inverse) and the 2-norm
+#: one otherwise (from the SVD).  At 1e-10 an inverse still has six correct digits.
 RCOND_MIN = 1e-10
 
-#: Equilibration would blow a column of pure rounding noise up to unit norm, so a
-#: column shorter than this times the longest one counts as zero (the K is then
+#: Equilibration would blow a column (or row) of pure rounding noise up to unit
+#: norm, so one shorter than this times the longest counts as zero (the K is then
 #: singular).  Coordinates whose units differ by more than 1e13 are not supported.
 ZERO_COLUMN = 1e-13
 
@@ -154,10 +155,14 @@ def block_scaling(K: np.ndarray, groups) -> np.ndarray:
 def nan_and_rank(K: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Split a stack of K into missing, singular and usable poses.
 
+    The rank test equilibrates rows, then columns, to unit 2-norm: blind to the
+    coordinates' units and to a single huge row (a chain near a serial
+    singularity), it sees only a loss of rank (``RCOND_MIN``, ``ZERO_COLUMN``).
+
     Returns
     -------
     nan : bool (...), any NaN entry
-    singular : bool (...), finite but not of full column rank (see ``RCOND_MIN``)
+    singular : bool (...), finite but not of full column rank
     Kc : (..., m, n), K with the NaN and singular poses replaced by the identity
         block, so batched linear algebra never fails on them
     """
@@ -165,10 +170,13 @@ def nan_and_rank(K: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     nan = np.isnan(K).any(axis=(-2, -1))
     eye = np.eye(m, n)
     Kc = np.where(nan[..., None, None], eye, K)
-    norms = np.linalg.norm(Kc, axis=-2)
-    zero = ~(norms > ZERO_COLUMN * norms.max(axis=-1, keepdims=True)).all(axis=-1)
-    Ke = Kc / np.where(norms > 0, norms, 1.0)[..., None, :]
     with np.errstate(all="ignore"):
+        rows = np.linalg.norm(Kc, axis=-1)
+        zero_row = ~(rows > ZERO_COLUMN * rows.max(axis=-1, keepdims=True)).all(axis=-1)
+        Kr = Kc / np.where(rows > 0, rows, 1.0)[..., :, None]
+        cols = np.linalg.norm(Kr, axis=-2)
+        zero = ~(cols > ZERO_COLUMN * cols.max(axis=-1, keepdims=True)).all(axis=-1)
+        Ke = Kr / np.where(cols > 0, cols, 1.0)[..., None, :]
         if m == n:
             det = np.linalg.det(Ke)
             inv = np.linalg.inv(np.where((det == 0)[..., None, None], eye, Ke))
@@ -177,6 +185,6 @@ def nan_and_rank(K: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         else:
             s = np.linalg.svd(Ke, compute_uv=False)
             rcond = s[..., -1] / s[..., 0]
-    singular = ~nan & (zero | ~(rcond >= RCOND_MIN))
+    singular = ~nan & (zero | (zero_row & (m == n)) | ~(rcond >= RCOND_MIN))
     Kc = np.where(singular[..., None, None], eye, Kc)
     return nan, singular, Kc

@@ -59,7 +59,8 @@ def solve_chain(x, y, z, ca, sa, cphi, sphi, cpsi, spsi, R, r, a, b, branch):
     """IK of one chain at one pose, without trigonometry.
 
     Returns ``ok, cos theta, sin theta, D (C_i - A_i), c_i (platform vector, x and y)``;
-    ``ok`` is False when the chain cannot reach.
+    ``ok`` is False when the chain cannot reach, when the platform is not below the
+    base plane (z <= 0) or when a value overflows (an inf is no reach).
     """
     # c_i = r (cos(psi_i + alpha), sin(psi_i + alpha), 0)
     cx = r * (cpsi * ca - spsi * sa)
@@ -70,7 +71,7 @@ def solve_chain(x, y, z, ca, sa, cphi, sphi, cpsi, spsi, R, r, a, b, branch):
     dx = Dx * cphi + Dy * sphi
     k = (Dx * Dx + Dy * Dy + Dz * Dz + a * a - b * b) / (2.0 * a)
     rho = np.sqrt(dx * dx + Dz * Dz)
-    if not (abs(k) <= rho) or rho == 0.0:
+    if not (abs(k) <= rho) or rho == 0.0 or not (rho < np.inf) or not (z > 0.0):
         return False, 0.0, 0.0, Dx, Dy, Dz, cx, cy
     cg = dx / rho
     sg = Dz / rho

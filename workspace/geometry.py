@@ -17,7 +17,11 @@ from .errors import PoseError
 #: A chain is serially (type-1) singular when |b_i . dB_i/dtheta_i| / (a b), the
 #: sine of the angle between the forearm and the plane normal to the arm's
 #: motion, is below this (0 when arm and forearm are in line in the chain plane).
-SERIAL_TOL = 1e-8
+#: Near the reach boundary that sine is the square root of the relative distance
+#: to it, so the pose's own rounding (eps) shows as sqrt(eps) ~ 1.5e-8 of noise in
+#: it: 1e-6 sits well above that floor, so every implementation agrees on the
+#: label, and it flags only poses within about 1e-12 of the reach, relative.
+SERIAL_TOL = 1e-6
 
 #: Relative size of ``a e - b^2`` below which two segments count as parallel
 #: (Ericson's segment distance and the paper's projection test).

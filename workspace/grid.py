@@ -18,8 +18,10 @@ from .errors import EmptyWorkspaceError, ParameterError
 #: smooth progress bar, large enough to amortise the per-chunk overhead.
 CHUNK_POINTS = 1 << 18
 
-#: Coarse step [mm] of the scan that finds the default bounds.
-SCAN_STEP = 40.0
+#: The scan that finds the default bounds divides the half-width of the box any
+#: chain could reach into this many steps: it scales with the robot, so a robot
+#: of any size (micrometres or kilometres) gets the same scan.
+SCAN_DIVISIONS = 40
 
 
 def check_distinct(values, name: str) -> None:
@@ -105,12 +107,14 @@ class Grid:
 def default_bounds(robot, alpha) -> tuple:
     """Bounds (x, y, z) [mm] that hold every reachable pose of the robot at these alpha.
 
-    A scan at SCAN_STEP over the box any chain could reach (|x|, |y| <= R + a +
-    b + r, 0 < z <= a + b), padded by two scan steps on each side.
+    A scan over the box any chain could reach (|x|, |y| <= R + a + b + r,
+    0 < z <= a + b), with a step of that half-width / SCAN_DIVISIONS, padded by
+    two scan steps on each side.
     """
     big = robot.base_radius + robot.upper_arm + robot.forearm + robot.platform_radius
     zmax = robot.upper_arm + robot.forearm
-    g = Grid.from_bounds(SCAN_STEP, (-big, big), (-big, big), (0.0, max(zmax, SCAN_STEP)), alpha)
+    scan = big / SCAN_DIVISIONS
+    g = Grid.from_bounds(scan, (-big, big), (-big, big), (0.0, max(zmax, scan)), alpha)
     lo = np.full(3, np.inf)
     hi = np.full(3, -np.inf)
     for chunk in g.chunks():
@@ -122,7 +126,7 @@ def default_bounds(robot, alpha) -> tuple:
             hi = np.maximum(hi, pts.max(0))
     if not np.isfinite(lo).all():
         raise EmptyWorkspaceError("the robot reaches no pose at all (check its lengths and radii)")
-    pad = 2 * SCAN_STEP
+    pad = 2 * scan
     lo = np.maximum(lo - pad, [-big, -big, 0.0])
     hi = np.minimum(hi + pad, [big, big, zmax])
     return tuple((float(a), float(b)) for a, b in zip(lo, hi))

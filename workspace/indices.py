@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from sensitivity import kinematic_sensitivity, kinetostatic_indices
+from sensitivity import dexterity, kinematic_sensitivity, kinetostatic_indices
 
 from . import _kernel_ik
 from .errors import ParameterError
@@ -16,7 +16,7 @@ ROTATION = (3,)
 TRANSLATION = (0, 1, 2)
 
 #: A pose is a parallel (type-2) singularity when the homogenised K_L (rotation
-#: column divided by L) has 1/kappa below this.  The robot's rotation column is
+#: column divided by L, rows normalised) has 1/kappa below this.  The robot's rotation column is
 #: computed with an absolute error of about eps b r, so 1/kappa = 1e-8 still
 #: leaves sensitivities with about eight correct digits; below it they would be
 #: noise, and are reported as inf.  (The sensitivity engine's own unit-free rank
@@ -25,6 +25,24 @@ PARALLEL_TOL = 1e-8
 
 
 METHODS = ("closed", "convex")
+
+
+def _parallel(K, dex, length) -> np.ndarray:
+    """Parallel singularities: 1/kappa of the homogenised K_L below PARALLEL_TOL, with K's rows normalised.
+
+    A chain near a serial singularity makes its row of K huge and 1/kappa tiny
+    without any loss of rank; normalising the rows (K_i / |K_i| is J_x's row,
+    up to sign) leaves J_x, whose rank is what a parallel singularity loses.
+    Only the poses the plain test flags are looked at again (there are few).
+    """
+    flagged = np.asarray(dex < PARALLEL_TOL)
+    if not flagged.any():
+        return flagged
+    Kf = K[flagged]
+    rows = np.linalg.norm(Kf, axis=-1, keepdims=True)
+    out = flagged.copy()
+    out[flagged] = dexterity(Kf / rows, ROTATION, length) < PARALLEL_TOL
+    return out.reshape(np.shape(dex))
 
 
 def robot_indices(
@@ -79,7 +97,7 @@ def robot_indices(
         res = kinematic_sensitivity(K, ROTATION, TRANSLATION, method="convex", on_singular="inf")
         out.update(res)
         status = np.where(status == "ok", res.status, status)
-    parallel = (status == "singular") | (out["dexterity"] < PARALLEL_TOL)
+    parallel = (status == "singular") | _parallel(K, out["dexterity"], robot.characteristic_length)
     if parallel.any():
         for key in out:
             if key.startswith("sigma_") or key in ("manipulability", "kappa", "kappa_unscaled"):

@@ -31,7 +31,9 @@ def _chains(robot, poses):
     gamma = np.arctan2(dz, dx)
     with np.errstate(invalid="ignore", divide="ignore"):
         ratio = k / rho
-    reach = np.abs(ratio) <= 1.0  # False for NaN poses too
+    # False for NaN poses too; the platform must be below the base plane (z down), and a
+    # value that overflowed (rho = inf) is no reach
+    reach = (np.abs(ratio) <= 1.0) & np.isfinite(rho) & (rho > 0) & (X[..., 2:3] > 0)
     branch = 1.0 if robot.elbow == "out" else -1.0
     theta = np.where(reach, gamma - branch * np.arccos(np.clip(ratio, -1.0, 1.0)), np.nan)
     return theta, c, C, u, A
