@@ -68,6 +68,15 @@ def _number(name):
     return parse
 
 
+ROBOT_HELP = "robot TOML file (default: the paper's robot)"
+
+
+def _add_executor(parser) -> None:
+    """Where the grids run: --scheduler and --workers."""
+    parser.add_argument("--scheduler", metavar="ADDRESS", help="a Dask scheduler (tcp://host:port) to run on")
+    parser.add_argument("--workers", type=int, metavar="N", help="local processes (default: all cores)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="deltasens", description="Exact kinetostatic analysis of the 4-DOF delta robot.")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -80,7 +89,7 @@ def build_parser() -> argparse.ArgumentParser:
     for name in ("X", "Y", "Z"):
         pose.add_argument(name, type=_number(name), help=f"{name.lower()} [mm]")
     pose.add_argument("ALPHA_DEG", type=_number("ALPHA_DEG"), help="platform rotation about z [deg]")
-    pose.add_argument("--robot", metavar="FILE", help="robot TOML file (default: the paper's robot)")
+    pose.add_argument("--robot", metavar="FILE", help=ROBOT_HELP)
     pose.add_argument("--json", action="store_true", help="print one JSON object")
     pose.add_argument(
         "--method",
@@ -94,7 +103,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="Sweep a grid over the workspace: reach, joint limits, link collisions, the "
         "conveyor, and every index on the collision-free poses.",
     )
-    ws.add_argument("--robot", metavar="FILE", help="robot TOML file (default: the paper's robot)")
+    ws.add_argument("--robot", metavar="FILE", help=ROBOT_HELP)
     ws.add_argument("--step", type=_number("--step"), default=20.0, metavar="MM", help="grid step [mm] (default 20)")
     ws.add_argument(
         "--alpha",
@@ -110,8 +119,7 @@ def build_parser() -> argparse.ArgumentParser:
         default="exact",
         help="segment test: exact distance (default) or the paper's projection test",
     )
-    ws.add_argument("--scheduler", metavar="ADDRESS", help="a Dask scheduler (tcp://host:port) to run on")
-    ws.add_argument("--workers", type=int, metavar="N", help="local processes (default: all cores)")
+    _add_executor(ws)
     ws.add_argument("--out", default="workspace-out", metavar="DIR", help="output folder")
     ws.add_argument("--quiet", action="store_true", help="no progress bar")
     rep = sub.add_parser(
@@ -119,7 +127,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="the whole study: workspace, CFW table, z-slice maps, SVD shortcuts, certificate (HTML + MD)",
         description="Turn a robot file into a report: the paper's Table 1 and Figs. 4-9 and more.",
     )
-    rep.add_argument("--robot", metavar="FILE", help="robot TOML file (default: the paper's robot)")
+    rep.add_argument("--robot", metavar="FILE", help=ROBOT_HELP)
     rep.add_argument("--out", default="reports-out", metavar="DIR", help="report folder (default reports-out/)")
     rep.add_argument("--step", type=_number("--step"), default=20.0, metavar="MM", help="3-D grid step [mm]")
     rep.add_argument("--alpha", default="0,15,...,90", metavar="LIST", help="platform angles [deg]")
@@ -139,8 +147,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     for axis, flag in (("x", "--x"), ("y", "--y"), ("z", "--z-bounds")):
         rep.add_argument(flag, dest=f"{axis}_bounds", metavar="MIN,MAX", help=f"{axis} bounds of the 3-D grid [mm]")
-    rep.add_argument("--scheduler", metavar="ADDRESS", help="a Dask scheduler (tcp://host:port) to run on")
-    rep.add_argument("--workers", type=int, metavar="N", help="local processes (default: all cores)")
+    _add_executor(rep)
     rep.add_argument("--quiet", action="store_true", help="no progress output")
 
     sl = sub.add_parser(
@@ -156,7 +163,7 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="NAME",
         help="dexterity, manipulability, kappa, kappa_unscaled or sigma_{p|r}_{2|inf}_{2|inf}",
     )
-    sl.add_argument("--robot", metavar="FILE", help="robot TOML file (default: the paper's robot)")
+    sl.add_argument("--robot", metavar="FILE", help=ROBOT_HELP)
     sl.add_argument("--step", type=_number("--step"), default=5.0, metavar="MM", help="x-y step [mm]")
     sl.add_argument("--out", default="slice.png", metavar="FILE", help="output file: .png, .svg or .pdf")
     return parser
@@ -236,9 +243,8 @@ def _slice(args, robot) -> None:
     from workspace.evaluate import INDEX_NAMES
     from workspace.grid import default_bounds
 
-    from .maps import plot_slice
+    from .maps import save_slice
     from .slices import compute_slices
-    from .style import setup
 
     if args.index not in INDEX_NAMES:
         raise UsageError(f"--index: expected one of {', '.join(INDEX_NAMES)}; got {args.index!r}")
@@ -257,16 +263,7 @@ def _slice(args, robot) -> None:
     alpha = float(from_degrees(args.alpha))
     bounds = default_bounds(robot, [alpha])
     (sl,) = compute_slices(robot, [args.z], [alpha], args.step, bounds[:2], workers=1)
-    plt = setup()
-    ax, _ = plot_slice(sl, args.index)
-    tmp = out.with_name(f".{out.name}.part")
-    try:
-        meta = {"Software": None} if out.suffix.lower() == ".png" else None
-        ax.figure.savefig(tmp, format=out.suffix.lower()[1:], bbox_inches="tight", metadata=meta)
-        tmp.replace(out)
-    finally:
-        tmp.unlink(missing_ok=True)
-        plt.close(ax.figure)
+    save_slice(sl, args.index, out)
     if not sl["theoretical"].any():
         print(
             f"deltasens: note: no pose is reachable at z = {args.z:g} mm, alpha = {args.alpha:g} deg: the map is blank",
@@ -297,37 +294,17 @@ def _bounds(text, flag):
 
 
 def _workspace(args, robot) -> None:
-    from workspace.checkpoint import ChunkStore, run_key
-    from workspace.dataset import cfw_table_from_store, format_cfw, write_csv, write_netcdf_from_store
-    from workspace.executor import check_workers, connect
-    from workspace.folder import OutputFolder
-    from workspace.sweep import check_disk, plan, sweep_to_store
+    from workspace.dataset import format_cfw
+    from workspace.study import write_workspace
 
-    check_workers(args.workers)
     alpha = parse_alphas(args.alpha)
     bounds = _grid_bounds(robot, alpha, [args.x, args.y, args.z], ("--x", "--y", "--z"))
-    names = ["workspace.nc", "cfw.csv"]
-    grid = plan(robot, args.step, alpha, bounds)
-    client = connect(args.scheduler) if args.scheduler else None
-    with OutputFolder(args.out, "workspace", identity=robot.to_dict()) as folder:
-        folder.refuse_overwriting(names)
-        check_disk(grid, folder.path)
-        if folder.followed and not args.quiet:
-            print(f"deltasens: {args.out!r} is a symlink: writing into {str(folder.path)!r}", file=sys.stderr)
-        # finished chunks are kept here until the outputs are written: a run that is
-        # interrupted and started again with the same arguments resumes from them
-        store = ChunkStore(folder.path / f".deltasens-chunks-{run_key(robot, grid, args.collision)}")
-        # only the chunk files hold the results: memory stays bounded by a chunk
-        sweep_to_store(robot, grid, store, args.collision, workers=args.workers, client=client, quiet=args.quiet)
-        rows = cfw_table_from_store(grid, store)
-        stage = folder.staging()
-        write_netcdf_from_store(robot, grid, store, args.collision, stage / "workspace.nc")
-        write_csv(rows, stage / "cfw.csv")
-        folder.install(stage, names)
-        store.remove()
+    run = write_workspace(
+        robot, args.out, args.step, alpha, bounds, args.collision, args.workers, args.scheduler, args.quiet
+    )
     out = Path(args.out)
-    print(f"robot {robot.name!r}, step {grid.step:g} mm, {grid.size:,d} poses, collisions: {args.collision}")
-    print(format_cfw(rows))
+    print(f"robot {robot.name!r}, step {run.grid.step:g} mm, {run.grid.size:,d} poses, collisions: {args.collision}")
+    print(format_cfw(run.cfw))
     print(f"wrote {out / 'workspace.nc'} and {out / 'cfw.csv'}")
 
 
@@ -370,7 +347,12 @@ def main(argv=None) -> int:
         return _fail(str(exc), 2)
     except OSError as exc:  # the environment: a read-only folder, a full disk, a vanished file
         where = f"{exc.filename}: " if exc.filename else ""
-        return _fail(f"{where}{exc.strerror or exc}", 1)
+        code = _fail(f"{where}{exc.strerror or exc}", 1)
+        if getattr(exc, "library_state_lost", False):
+            sys.stdout.flush()
+            sys.stderr.flush()
+            os._exit(code)  # HDF5 cannot be shut down cleanly after a failed write
+        return code
     except KeyboardInterrupt:
         return _fail("interrupted; no output file was left half-written (finished chunks are kept for a rerun)", 130)
     except Exception:  # a bug: show it whole

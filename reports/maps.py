@@ -58,6 +58,23 @@ def plot_slice(sl: dict, name: str, ax=None, vmin=None, vmax=None, log=False, co
     return ax, im
 
 
+def save_slice(sl: dict, name: str, path) -> None:
+    """Draw one index on one slice into ``path`` (.png, .svg or .pdf), atomically (no timestamps in a PNG)."""
+    from pathlib import Path
+
+    plt = setup()
+    path = Path(path)
+    ax, _ = plot_slice(sl, name)
+    tmp = path.with_name(f".{path.name}.part")
+    try:
+        meta = {"Software": None} if path.suffix.lower() == ".png" else None
+        ax.figure.savefig(tmp, format=path.suffix.lower()[1:], bbox_inches="tight", metadata=meta)
+        tmp.replace(path)
+    finally:
+        tmp.unlink(missing_ok=True)
+        plt.close(ax.figure)
+
+
 def plot_index_maps(slices: list[dict], name: str, zs, alphas):
     """All slices of one index on one colour scale: rows z, columns alpha.
 

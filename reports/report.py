@@ -181,10 +181,11 @@ def build_report(
     try:
         if folder.followed:
             _say(quiet, f"{str(out)!r} is a symlink: writing into its target {str(folder.path)!r}")
-        check_disk(grid, folder.path)
+
         # the finished chunks live in the folder until the report is complete, so an
         # interrupted report started again with the same arguments resumes from them
         store = ChunkStore(folder.path / f".deltasens-chunks-{run_key(robot, grid, collision_method)}")
+        check_disk(grid, folder.path, store)
         stage = folder.staging()
         (stage / "figures").mkdir()
         study = Study(

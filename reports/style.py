@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+import os
+import sys
+import tempfile
+
 import numpy as np
 
 from sensitivity import SIGMA_KEYS
@@ -30,8 +34,29 @@ MAP_INDICES = ("dexterity", "manipulability", *SIGMA_KEYS)
 CMAP = "viridis"
 
 
+def _config_dir_fallback() -> None:
+    """Point matplotlib at a private temporary folder when its own is not writable.
+
+    Matplotlib would do the same, but with a warning on every run (so a quiet
+    run would not be quiet) when HOME is read-only or missing.
+    """
+    if os.environ.get("MPLCONFIGDIR"):
+        return
+    base = os.environ.get("XDG_CONFIG_HOME") or os.path.join(os.path.expanduser("~"), ".config")
+    folder = os.path.join(base, "matplotlib")
+    try:
+        os.makedirs(folder, exist_ok=True)
+        writable = os.access(folder, os.W_OK)
+    except OSError:
+        writable = False
+    if not writable:
+        os.environ["MPLCONFIGDIR"] = tempfile.mkdtemp(prefix="deltasens-matplotlib-")
+
+
 def setup():
     """Matplotlib on the Agg backend with readable defaults (import lazily)."""
+    if "matplotlib" not in sys.modules:
+        _config_dir_fallback()
     import matplotlib
 
     matplotlib.use("Agg", force=True)

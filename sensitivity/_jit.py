@@ -2,7 +2,11 @@
 
 from __future__ import annotations
 
+import functools
+import hashlib
+import inspect
 import os
+from pathlib import Path
 
 try:  # numba is a declared dependency; the fallback keeps the packages importable
     import numba
@@ -18,9 +22,35 @@ except ImportError:  # pragma: no cover
 FASTMATH = {"contract", "reassoc", "nsz", "arcp"}
 
 
+@functools.cache
+def _cache_dir(package: Path) -> str:
+    """A cache folder named by a digest of every kernel source of ``package`` (and of this file).
+
+    numba checks only the timestamp of the file that defines a function, not of the
+    kernels it calls from other files: a changed ``_kernel_ik.py`` would leave
+    ``_kernel_classify.py``'s cached machine code stale.  A folder per digest
+    never mixes two versions.
+    """
+    sources = sorted(package.glob("_kernel_*.py")) + [Path(__file__)]
+    digest = hashlib.sha256(b"".join(p.read_bytes() for p in sources)).hexdigest()[:16]
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return os.path.join(base, "deltasens", "numba", f"{package.name}-{digest}")
+
+
 def jit(f):
-    """Compile ``f`` with numba (cached on disk), or return it unchanged without numba."""
+    """Compile ``f`` with numba (cached on disk where it can be), or return it unchanged without numba."""
     if not HAVE_NUMBA:
         return f
     # error_model="numpy": IEEE division (inf/NaN) instead of a zero check per division
-    return numba.njit(cache=True, nogil=True, error_model="numpy", fastmath=FASTMATH)(f)
+    options = dict(nogil=True, error_model="numpy", fastmath=FASTMATH)
+    saved = numba.config.CACHE_DIR
+    if not os.environ.get("NUMBA_CACHE_DIR"):  # the user's own choice wins
+        numba.config.CACHE_DIR = _cache_dir(Path(inspect.getfile(f)).parent)
+    try:
+        # an unwritable folder there makes numba fall back to its other places
+        return numba.njit(cache=True, **options)(f)
+    except RuntimeError:
+        # no cache locator at all: a read-only install and no writable home; compile in memory
+        return numba.njit(**options)(f)
+    finally:
+        numba.config.CACHE_DIR = saved

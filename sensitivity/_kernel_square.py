@@ -205,7 +205,7 @@ def run_square(K, rot, trans, colscale, do_sigma=True, do_kappa=True) -> SquareR
     e = np.where(np.abs(e) > SAFE_EXPONENT, e, 0)
     if e.any():
         Kf = np.ldexp(Kf, -e[:, None, None])
-    sig = np.empty((N, 8))
+    sig = np.empty((N, 8)) if do_sigma else np.full((N, 8), np.nan)
     manip = np.empty(N)
     kappa = np.full(N, np.nan)
     status = np.empty(N, dtype=np.int8)
@@ -223,7 +223,8 @@ def run_square(K, rot, trans, colscale, do_sigma=True, do_kappa=True) -> SquareR
     )
     if e.any():
         # K = 2^e K': J = 2^-e J', so every sigma scales by 2^-e and 1/|det K| by 2^(-n e)
-        sig = np.ldexp(sig, -e[:, None])
+        if do_sigma:  # (otherwise sig was never written)
+            sig = np.ldexp(sig, -e[:, None])
         with np.errstate(over="ignore"):
             manip = np.ldexp(manip, -n * e)
     return SquareResult(sig.reshape(batch + (8,)), manip.reshape(batch), kappa.reshape(batch), status.reshape(batch))

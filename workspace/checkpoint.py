@@ -55,8 +55,11 @@ class ChunkStore:
     def save(self, i: int, result: dict) -> None:
         self.folder.mkdir(parents=True, exist_ok=True)
         tmp = self.folder / f".chunk-{i:06d}.part.npz"
-        np.savez(tmp, **result)
-        os.replace(tmp, self._path(i))
+        try:
+            np.savez(tmp, **result)
+            os.replace(tmp, self._path(i))
+        finally:
+            tmp.unlink(missing_ok=True)  # a full disk leaves no half-written chunk behind
 
     def load(self, i: int) -> dict:
         with np.load(self._path(i), allow_pickle=False) as data:

@@ -59,9 +59,10 @@ def classify_numpy(robot, poses, collision_method: str = "exact") -> dict:
     B = np.where(reach[..., None, None], jac["B"], 0.0)
     C = np.where(reach[..., None, None], jac["C"], 0.0)
     theta = np.where(reach[..., None], jac["theta"], 0.0)
-    limits = reach & within_limits(robot, theta, B, C)
-    link = reach & link_collision(robot, B, C, method=collision_method)
-    conv = reach & conveyor_collision(robot, X, B, C)
+    with np.errstate(over="ignore", invalid="ignore"):  # off-reach poses may be huge; they are masked
+        limits = reach & within_limits(robot, theta, B, C)
+        link = reach & link_collision(robot, B, C, method=collision_method)
+        conv = reach & conveyor_collision(robot, X, B, C)
     return {
         "reachable": reach,
         "within_limits": limits,

@@ -131,6 +131,23 @@ def format_cfw(rows) -> str:
     return "\n".join(lines)
 
 
+class HDF5WriteError(OSError):
+    """HDF5 failed to write a file (a full disk, a vanished folder).
+
+    After such a failure HDF5's library state is broken and the interpreter can
+    crash as it exits; :attr:`library_state_lost` tells a front end to leave at
+    once (``os._exit``) after saying so.
+    """
+
+    library_state_lost = True
+
+    def __init__(self, path, exc):
+        text = str(exc)
+        code = getattr(exc, "errno", None) or (28 if "No space left" in text or "errno = 28" in text else None)
+        reason = os.strerror(code) if code else text.splitlines()[0]
+        super().__init__(code, f"cannot write {str(path)!r}: {reason}")
+
+
 def _atomic(path: Path, write):
     """Write to a temporary file beside ``path``, then rename: never a half-written file."""
     path = Path(path)
@@ -185,7 +202,10 @@ def write_netcdf_from_store(robot, grid, store, collision_method, path):
                     f.variables[name][ia, z0:z1] = res[name].astype("i1" if name in MASK_NAMES else "f4")
             f.attrs.update(_global_attrs(robot, grid, collision_method))
 
-    _atomic(path, write)
+    try:
+        _atomic(path, write)
+    except (OSError, RuntimeError) as exc:  # HDF5 reports a full disk as either
+        raise HDF5WriteError(path, exc) from None
 
 
 def write_csv(rows, path):

@@ -55,6 +55,7 @@ class OutputFolder:
     """
 
     def __init__(self, path, kind: str, identity=None, legacy=None, parameter: str = "out"):
+        self.raw = str(path)
         self.requested = Path(path)
         self.kind = kind
         self.identity = identity
@@ -79,7 +80,7 @@ class OutputFolder:
 
     def open(self) -> None:
         """Resolve, create, lock and check the folder (raises before any work)."""
-        if not str(self.requested).strip():
+        if not self.raw.strip():
             self._refuse("expected a folder name, got an empty string")
         if self.requested.is_symlink():
             self.followed = True

@@ -7,10 +7,12 @@ the 3-D workspace, memory bounded by a chunk) and arrays in memory
 
 from __future__ import annotations
 
+import errno
 import functools
 import os
 import shutil
 import sys
+from pathlib import Path
 
 import numpy as np
 
@@ -22,9 +24,10 @@ from .grid import CHUNK_POINTS, Grid, default_bounds
 #: Bytes per pose of one chunk's results: the masks (1 byte each) and indices (float32).
 BYTES_PER_POINT = len(MASK_NAMES) + 4 * len(INDEX_NAMES)
 
-#: A sweep's chunk files take at most this many bytes per pose on disk (the .npz
-#: files are not compressed); the outputs (NetCDF, gzip) take far less.
-DISK_BYTES_PER_POINT = BYTES_PER_POINT
+#: What a sweep needs on disk per pose, at most: its chunk files (.npz, not
+#: compressed) and, while they are still there, the dataset written from them
+#: (compressed, so far less than this bound of its uncompressed size).
+DISK_BYTES_PER_POINT = 2 * BYTES_PER_POINT
 
 
 def available_memory() -> int:
@@ -37,8 +40,6 @@ def available_memory() -> int:
 
 def free_disk(folder) -> int:
     """Bytes free on the file system that holds ``folder`` (or its nearest existing parent)."""
-    from pathlib import Path
-
     path = Path(folder).absolute()
     while not path.exists() and path != path.parent:
         path = path.parent
@@ -76,14 +77,20 @@ def plan(robot, step, alpha, bounds=None) -> Grid:
     return grid
 
 
-def check_disk(grid: Grid, folder) -> None:
-    """Refuse a sweep whose chunk files would not fit in the free space of ``folder`` (before any work)."""
+def check_disk(grid: Grid, folder, store=None) -> None:
+    """Refuse a sweep whose chunk files would not fit in the free space of ``folder`` (before any work).
+
+    Raises OSError (ENOSPC): a fault of the machine, not of the input.
+    """
     disk, free = grid.size * DISK_BYTES_PER_POINT, free_disk(folder)
+    if store is not None:  # the chunk files already saved need no more room
+        disk -= sum(p.stat().st_size for p in Path(store.folder).glob("chunk-*.npz"))
     if disk > free:
-        raise ParameterError(
-            "step",
-            f"{grid.step:g} mm gives {grid.size:,d} poses, whose chunk files need {disk / 2**30:.2f} GiB; "
-            f"{str(folder)!r} has {free / 2**30:.2f} GiB free: use a coarser step or tighter bounds",
+        raise OSError(
+            errno.ENOSPC,
+            f"not enough space in {str(folder)!r}: a {grid.step:g} mm grid of {grid.size:,d} poses needs "
+            f"{disk / 2**20:,.1f} MiB of chunk files and {free / 2**20:,.1f} MiB are free "
+            "(free some space, or use a coarser step or tighter bounds)",
         )
 
 

@@ -1,0 +1,340 @@
+"""Output folders as a careless user meets them: reruns, other commands' folders, two runs at once,
+read-only folders, full disks, symlinks, and exit codes that tell the truth."""
+
+import json
+import os
+import subprocess
+import sys
+import time
+from contextlib import contextmanager
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from reports.cli import main
+from reports.report import build_report
+from workspace import Robot
+from workspace.folder import MANIFEST
+
+ROOT = Path(__file__).resolve().parents[2]
+SMALL = dict(
+    step=60.0, alpha=np.radians([0.0]), zs=(850.0,), slice_step=60.0, workers=1, quiet=True, certificate_poses=50
+)
+WS = ["workspace", "--step", "40", "--alpha", "0,90", "--workers", "1", "--quiet"]
+
+#: Runs the command line (argv[3:]), holding still, with its folder locked, before it saves
+#: chunk number argv[2] (from 0) until the file named by argv[1] exists: what the test does
+#: meanwhile (a second run, a disk filling up) lands at the same point on any machine.
+PAUSED = """
+import os, sys, time
+import workspace.checkpoint as checkpoint
+real, go, wait_at, saved = checkpoint.ChunkStore.save, sys.argv[1], int(sys.argv[2]), []
+def save(self, i, result):
+    while len(saved) == wait_at and not os.path.exists(go):
+        time.sleep(0.01)
+    real(self, i, result)
+    saved.append(i)
+checkpoint.ChunkStore.save = save
+from reports.cli import main
+sys.exit(main(sys.argv[3:]))
+"""
+
+
+def _paused(go, wait_at, *args):
+    return subprocess.Popen(
+        [sys.executable, "-c", PAUSED, str(go), str(wait_at), *map(str, args)],
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
+
+
+def _cli(*args):
+    return subprocess.run(
+        [sys.executable, "-m", "reports.cli", *map(str, args)], capture_output=True, check=False, cwd=ROOT
+    )
+
+
+def _ours(folder: Path) -> list[str]:
+    return sorted(p.relative_to(folder).as_posix() for p in folder.rglob("*") if p.is_file())
+
+
+@contextmanager
+def _mounted(target: Path, *options):
+    """Mount a tmpfs or a bind at ``target`` for the test (root only; skipped elsewhere)."""
+    target.mkdir(parents=True, exist_ok=True)
+    done = subprocess.run(["mount", *options, str(target)], capture_output=True, check=False)
+    if done.returncode != 0:
+        pytest.skip(f"cannot mount here (needs root): {done.stderr.decode().strip()}")
+    try:
+        yield target
+    finally:
+        subprocess.run(["umount", "-l", str(target)], check=False)
+
+
+@contextmanager
+def _read_only(tmp_path: Path, name="ro"):
+    src = tmp_path / f"{name}-src"
+    src.mkdir()
+    with _mounted(tmp_path / name, "--bind", str(src)) as target:
+        if subprocess.run(["mount", "-o", "remount,bind,ro", str(target)], check=False).returncode != 0:
+            pytest.skip("cannot remount read-only here")
+        yield target
+
+
+# -- reruns keep the user's files -------------------------------------------------------
+@pytest.mark.slow
+def test_rerun_replaces_only_our_files(tmp_path):
+    out = tmp_path / "rep"
+    build_report(Robot.paper(), out, **SMALL)
+    first = _ours(out)
+    (out / "NOTES.txt").write_text("my notes")
+    (out / "mydata").mkdir()
+    (out / "mydata" / "measure.csv").write_text("1,2,3\n")
+    # a file of ours from an earlier run that this run will not write again
+    (out / "figures" / "stale.png").write_bytes(b"old")
+    man = json.loads((out / MANIFEST).read_text())
+    man["files"].append("figures/stale.png")
+    (out / MANIFEST).write_text(json.dumps(man))
+    # siblings that look like the old layout's temporary folders are not ours to delete
+    for sibling in (".rep.old", ".rep.partial"):
+        (tmp_path / sibling).mkdir()
+        (tmp_path / sibling / "keep").write_text("x")
+    build_report(Robot.paper(), out, **SMALL)
+    assert (out / "NOTES.txt").read_text() == "my notes"
+    assert (out / "mydata" / "measure.csv").read_text() == "1,2,3\n"
+    assert not (out / "figures" / "stale.png").exists()
+    assert _ours(out) == sorted(first + ["NOTES.txt", "mydata/measure.csv"])
+    for sibling in (".rep.old", ".rep.partial"):
+        assert (tmp_path / sibling / "keep").read_text() == "x"
+
+
+def test_workspace_refuses_another_commands_folder(tmp_path, capsys):
+    rep = tmp_path / "rep"
+    rep.mkdir()
+    (rep / MANIFEST).write_text(json.dumps({"kind": "report", "identity": None, "files": ["workspace.nc"]}))
+    (rep / "workspace.nc").write_bytes(b"the report's")
+    legacy = tmp_path / "legacy"
+    legacy.mkdir()
+    (legacy / "summary.json").write_text(json.dumps({"robot": Robot.paper().to_dict()}))
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "cfw.csv").write_text("my own table")
+    for folder, message in ((rep, "deltasens report"), (mine, "did not write")):
+        code = main([*WS, "--out", str(folder)])
+        err = capsys.readouterr().err
+        assert code == 2 and message in err and err.count("\n") == 1, err
+    assert (rep / "workspace.nc").read_bytes() == b"the report's"
+    assert (mine / "cfw.csv").read_text() == "my own table"
+    assert sorted(p.name for p in mine.iterdir()) == ["cfw.csv"]  # nothing left behind
+
+
+def test_report_refuses_a_workspace_folder(tmp_path, capsys):
+    ws = tmp_path / "ws"
+    ws.mkdir()
+    (ws / MANIFEST).write_text(json.dumps({"kind": "workspace", "identity": None, "files": []}))
+    code = main(["report", "--step", "60", "--alpha", "0", "--quiet", "--out", str(ws)])
+    err = capsys.readouterr().err
+    assert code == 2 and "`deltasens workspace`" in err and err.count("\n") == 1, err
+
+
+# -- one run per folder -----------------------------------------------------------------
+def _wait_for_lock(folder: Path, proc, timeout=60.0):
+    deadline = time.time() + timeout
+    while time.time() < deadline and not (folder / ".deltasens.lock").exists():
+        assert proc.poll() is None, proc.stderr.read()
+        time.sleep(0.02)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("command", ["workspace", "report"])
+def test_a_second_run_into_a_busy_folder_exits_2(tmp_path, command):
+    report = ["report", "--step", "60", "--alpha", "0", "--z", "850", "--slice-step", "60", "--workers", "1"]
+    args = WS if command == "workspace" else [*report, "--quiet", "--certificate-poses", "50"]
+    alone = tmp_path / "alone"
+    assert _cli(*args, "--out", alone).returncode == 0
+    busy, go = tmp_path / "busy", tmp_path / "go"
+    first = _paused(go, 0, *args, "--out", busy)
+    try:
+        _wait_for_lock(busy, first)
+        second = _cli(*args, "--out", busy)
+    finally:
+        go.touch()
+    assert first.wait(timeout=300) == 0, first.stderr.read()
+    err = second.stderr.decode()
+    assert second.returncode == 2 and "in use by another deltasens run" in err and f"pid {first.pid}" in err, err
+    assert err.count("\n") == 1
+    names = [n for n in _ours(alone) if not n.startswith(".deltasens")]
+    assert names == [n for n in _ours(busy) if not n.startswith(".deltasens")]
+    for name in names:  # the first run's files are the bytes of a run that was never disturbed
+        assert (busy / name).read_bytes() == (alone / name).read_bytes(), name
+
+
+# -- faults of the file system ------------------------------------------------------------
+def test_read_only_folder_is_a_one_line_fault(tmp_path):
+    with _read_only(tmp_path) as ro:
+        for args in (
+            [*WS, "--out", ro / "out"],
+            ["slice", "--z", "850", "--index", "dexterity", "--out", ro / "m.png"],
+        ):
+            done = _cli(*args)
+            err = done.stderr.decode()
+            assert done.returncode == 1 and "Read-only" in err or "permission" in err, err
+            assert err.count("\n") == 1 and "Traceback" not in err
+
+
+def test_a_full_disk_is_found_before_the_sweep(tmp_path):
+    with _mounted(tmp_path / "small", "-t", "tmpfs", "-o", "size=64k", "tmpfs") as small:
+        done = _cli(*WS, "--out", small / "out")
+        err = done.stderr.decode()
+        assert done.returncode == 1 and "not enough space" in err and err.count("\n") == 1, err
+        assert not (small / "out").exists()
+
+
+@pytest.mark.slow
+def test_disk_full_during_the_run_keeps_the_chunks(tmp_path):
+    # the check before work passes; then, with two of four chunks saved, the disk fills up
+    args = ["workspace", "--step", "40", "--alpha", "0,30,60,90", "--workers", "1"]
+    alone = tmp_path / "alone"
+    assert _cli(*args, "--quiet", "--out", alone).returncode == 0
+    with _mounted(tmp_path / "disk", "-t", "tmpfs", "-o", "size=64m", "tmpfs") as disk:
+        out, go = disk / "out", tmp_path / "go"
+        run = _paused(go, 2, *args, "--quiet", "--out", out)
+        try:
+            _wait_for_saved(out, 2, run)
+            with open(disk / "filler", "wb") as f:  # someone else's download takes the rest
+                try:
+                    while True:
+                        f.write(b"x" * (1 << 20))
+                        f.flush()
+                except OSError:
+                    pass
+        finally:
+            go.touch()
+        assert run.wait(timeout=120) == 1
+        err = run.stderr.read().decode()
+        assert "No space left" in err and err.count("\n") == 1 and "Traceback" not in err, err
+        assert not (out / "workspace.nc").exists() and not (out / "cfw.csv").exists()
+        (saved,) = out.glob(".deltasens-chunks-*")
+        assert sorted(p.name for p in saved.iterdir()) == ["chunk-000000.npz", "chunk-000001.npz"]
+        (disk / "filler").unlink()
+        again = _cli(*args, "--out", out)
+        assert again.returncode == 0 and b"resuming: 2 of 4" in again.stderr, again.stderr
+        for name in ("workspace.nc", "cfw.csv"):
+            assert (out / name).read_bytes() == (alone / name).read_bytes(), name
+        assert not list(out.glob(".deltasens-chunks-*"))
+
+
+def _wait_for_saved(folder: Path, count: int, proc, timeout=60.0):
+    deadline = time.time() + timeout
+    while time.time() < deadline and len(list(folder.glob(".deltasens-chunks-*/chunk-*.npz"))) < count:
+        assert proc.poll() is None, proc.stderr.read()
+        time.sleep(0.02)
+
+
+def _default(robot):
+    from workspace.grid import default_bounds
+
+    return default_bounds(robot, np.radians([0.0, 90.0]))
+
+
+def test_slice_output_checked_before_work(tmp_path):
+    adir = tmp_path / "adir.png"
+    adir.mkdir()
+    for target, message in ((tmp_path / "missing" / "m.png", "does not exist"), (adir, "is a folder")):
+        done = _cli("slice", "--z", "850", "--index", "dexterity", "--out", target)
+        err = done.stderr.decode()
+        assert done.returncode == 2 and message in err and err.count("\n") == 1, err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["adir.png"] and not any(adir.iterdir())
+
+
+@pytest.mark.slow
+def test_report_into_a_symlink_writes_into_its_target(tmp_path):
+    target = tmp_path / "real"
+    target.mkdir()
+    link = tmp_path / "link"
+    link.symlink_to(target)
+    build_report(Robot.paper(), link, **SMALL)
+    assert link.is_symlink() and (target / "report.html").exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["link", "real"]
+    build_report(Robot.paper(), link, **SMALL)  # and again: the link stays a link
+    assert link.is_symlink() and (target / "report.html").exists()
+
+
+# -- exit codes ---------------------------------------------------------------------------------
+def test_a_bug_shows_its_traceback_and_exit_1(capsys, monkeypatch):
+    import reports.pose as pose
+
+    def broken(*args, **kwargs):
+        raise ValueError("attempt to get argmax of an empty sequence")  # not an input error: a bug
+
+    monkeypatch.setattr(pose, "pose_report", broken)
+    code = main(["pose", "0", "0", "850", "0"])
+    err = capsys.readouterr().err
+    assert code == 1 and "Traceback" in err and "this is a bug in deltasens" in err
+
+
+def test_ascii_terminal_gets_the_result(tmp_path):
+    env = {**os.environ, "PYTHONIOENCODING": "ascii"}
+    done = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "reports.cli",
+            "slice",
+            "--z",
+            "850",
+            "--index",
+            "dexterity",
+            "--step",
+            "40",
+            "--out",
+            str(tmp_path / "m.png"),
+        ],
+        capture_output=True,
+        env=env,
+        cwd=ROOT,
+        check=False,
+    )
+    assert done.returncode == 0 and (tmp_path / "m.png").exists(), done.stderr
+
+
+@pytest.mark.slow
+def test_a_robot_with_no_collision_free_pose_gets_its_report(tmp_path):
+    robot = Robot(elbow="in")
+    summary = build_report(robot, tmp_path / "rep", **SMALL)
+    assert sum(r["collision_free"] for r in summary["cfw"]) == 0
+    assert sum(r["theoretical"] for r in summary["cfw"]) > 0  # it reaches poses: they all collide or break a limit
+    assert "no collision-free pose" in (tmp_path / "rep" / "report.md").read_text()
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["workspace", "--alpha", "0,0,90"], "twice"),
+        (["report", "--alpha", "0,0,90"], "twice"),
+        (["report", "--z", "850,850"], "twice"),
+        (["report", "--slice-step", "5000"], "fewer than 2 points"),
+        (["report", "--out", ""], "folder name"),
+    ],
+)
+def test_more_bad_options_refused_before_work(capsys, tmp_path, monkeypatch, args, message):
+    monkeypatch.chdir(tmp_path)
+    code = main([*args, "--quiet"] + ([] if "--out" in args else ["--out", str(tmp_path / "o")]))
+    err = capsys.readouterr().err
+    assert code == 2 and message in err and err.count("\n") == 1, err
+    assert not (tmp_path / "o").exists()
+
+
+def test_given_bounds_are_used_as_given(monkeypatch, capsys, tmp_path):
+    import workspace.grid as grid
+
+    def no_scan(*args, **kwargs):
+        raise AssertionError("the bounds were all given: no scan")
+
+    monkeypatch.setattr(grid, "default_bounds", no_scan)
+    code = main([*WS, "--x=-300,300", "--y=-300,300", "--z=600,900", "--out", str(tmp_path / "o")])
+    assert code == 0, capsys.readouterr().err
+    out = capsys.readouterr().out
+    assert f"wrote {tmp_path / 'o' / 'workspace.nc'}" in out and "//" not in out
