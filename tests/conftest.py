@@ -15,7 +15,6 @@ settings.register_profile("dev", deadline=None)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci" if os.environ.get("CI") else "dev"))
 
 
-
 @pytest.fixture(scope="session")
 def robot():
     return Robot.paper()

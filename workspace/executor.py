@@ -18,14 +18,18 @@ class SchedulerError(ParameterError):
     """The Dask scheduler address could not be reached."""
 
 
-def connect(address: str, timeout: float = 5.0):
+#: Seconds to wait for a Dask scheduler before saying it cannot be reached.
+CONNECT_TIMEOUT = 5.0
+
+
+def connect(address: str, timeout: float | None = None):
     """A dask.distributed Client for ``address``, or SchedulerError (before any work)."""
     try:
         from dask.distributed import Client
     except ImportError:  # pragma: no cover
         raise SchedulerError("scheduler", "needs dask.distributed (pip install 'dask[distributed]')") from None
     try:
-        return Client(address, timeout=timeout)
+        return Client(address, timeout=CONNECT_TIMEOUT if timeout is None else timeout)
     except (OSError, TimeoutError, ValueError) as exc:
         raise SchedulerError("scheduler", f"cannot reach {address!r}: {exc}") from None
 

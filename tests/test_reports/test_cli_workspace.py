@@ -47,7 +47,10 @@ def test_paper_collision_method(capsys, tmp_path):
         (["--workers", "0"], "--workers"),
     ],
 )
-def test_bad_input_refused_before_work(capsys, tmp_path, extra, message):
+def test_bad_input_refused_before_work(capsys, tmp_path, monkeypatch, extra, message):
+    import workspace.executor as executor
+
+    monkeypatch.setattr(executor, "CONNECT_TIMEOUT", 0.5)  # an unreachable scheduler fails fast
     out_dir = tmp_path / "out"
     code = main(["workspace", "--quiet", "--out", str(out_dir), *extra])
     _, err = capsys.readouterr()

@@ -15,6 +15,7 @@ from reports.report import ReportFolderError, build_report
 from sensitivity import kinematic_sensitivity, svd_approximations
 from workspace import Robot
 from workspace.errors import ParameterError
+from workspace.folder import MANIFEST
 from workspace.grid import Grid
 
 ALPHA = np.radians([0.0, 90.0])
@@ -199,19 +200,9 @@ def test_slice_colour_bar_spans_the_data(robot):
 
 
 @pytest.mark.slow
-def test_same_command_twice_gives_identical_files(report, tmp_path):
-    out, _ = report
-    again = tmp_path / "again"
-    build_report(Robot.paper(), again, **SMALL)
-    first = sorted(p.relative_to(out) for p in out.rglob("*") if p.is_file())
-    second = sorted(p.relative_to(again) for p in again.rglob("*") if p.is_file())
-    assert first == second
-    for rel in first:  # data, tables, text and figures alike (no timestamps anywhere)
-        assert (out / rel).read_bytes() == (again / rel).read_bytes(), rel
-
-
-@pytest.mark.slow
-def test_interrupted_after_the_sweep_resumes(report, tmp_path, monkeypatch, capsys):
+def test_interrupted_after_the_sweep_resumes_to_identical_files(report, tmp_path, monkeypatch, capsys):
+    # a second run of the same command, interrupted after its sweep and then resumed, writes the
+    # same bytes as the first, uninterrupted run: data, tables, text and figures (no timestamps)
     import reports.report as rep
 
     out_ref, _ = report
@@ -227,5 +218,35 @@ def test_interrupted_after_the_sweep_resumes(report, tmp_path, monkeypatch, caps
     build_report(Robot.paper(), out, **{**SMALL, "quiet": False})
     assert "resuming" in capsys.readouterr().err
     assert not chunks.exists()
-    for name in ("workspace.nc", "summary.json", "report.md"):
-        assert (out / name).read_bytes() == (out_ref / name).read_bytes(), name
+    first = sorted(p.relative_to(out_ref) for p in out_ref.rglob("*") if p.is_file())
+    assert first == sorted(p.relative_to(out) for p in out.rglob("*") if p.is_file())
+    for rel in first:
+        if rel.name != MANIFEST:  # the manifest names the folder's own files, the same list
+            assert (out / rel).read_bytes() == (out_ref / rel).read_bytes(), rel
+
+
+@pytest.mark.slow
+def test_rerun_replaces_only_our_files(report, tmp_path):
+    # (the last test of the module: it reruns the report into the shared folder)
+    out, _ = report
+    first = sorted(p.relative_to(out).as_posix() for p in out.rglob("*") if p.is_file())
+    (out / "NOTES.txt").write_text("my notes")
+    (out / "mydata").mkdir()
+    (out / "mydata" / "measure.csv").write_text("1,2,3\n")
+    # a file of ours from an earlier run that this run will not write again
+    (out / "figures" / "stale.png").write_bytes(b"old")
+    man = json.loads((out / MANIFEST).read_text())
+    man["files"].append("figures/stale.png")
+    (out / MANIFEST).write_text(json.dumps(man))
+    # siblings that look like the old layout's temporary folders are not ours to delete
+    for sibling in (f".{out.name}.old", f".{out.name}.partial"):
+        (out.parent / sibling).mkdir()
+        (out.parent / sibling / "keep").write_text("x")
+    build_report(Robot.paper(), out, **SMALL)
+    assert (out / "NOTES.txt").read_text() == "my notes"
+    assert (out / "mydata" / "measure.csv").read_text() == "1,2,3\n"
+    assert not (out / "figures" / "stale.png").exists()
+    now = sorted(p.relative_to(out).as_posix() for p in out.rglob("*") if p.is_file())
+    assert now == sorted(first + ["NOTES.txt", "mydata/measure.csv"])
+    for sibling in (f".{out.name}.old", f".{out.name}.partial"):
+        assert (out.parent / sibling / "keep").read_text() == "x"
