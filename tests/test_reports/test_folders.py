@@ -313,3 +313,22 @@ def test_given_bounds_are_used_as_given(monkeypatch, capsys, tmp_path):
     assert code == 0, capsys.readouterr().err
     out = capsys.readouterr().out
     assert f"wrote {tmp_path / 'o' / 'workspace.nc'}" in out and "//" not in out
+
+
+def test_the_current_folder_is_a_folder(tmp_path, monkeypatch):
+    # `--out .` used to fail with "PosixPath('.') has an empty name"
+    from workspace.folder import OutputFolder
+
+    monkeypatch.chdir(tmp_path)
+    with OutputFolder(".", "report") as folder:
+        assert folder.path == tmp_path.resolve()
+        stage = folder.staging()
+        (stage / "a.txt").write_text("x")
+        folder.install(stage, ["a.txt"])
+    assert sorted(p.name for p in tmp_path.iterdir()) == [MANIFEST, "a.txt"]
+
+
+def test_a_slice_outside_the_workspace_says_it_is_blank(tmp_path):
+    done = _cli("slice", "--z", "5000", "--index", "dexterity", "--step", "50", "--out", tmp_path / "m.png")
+    assert done.returncode == 0 and b"no pose is reachable at z = 5000 mm" in done.stderr
+    assert (tmp_path / "m.png").exists()

@@ -162,3 +162,10 @@ def test_quiet_with_a_read_only_install_and_home(tmp_path):
     finally:
         for where in reversed(mounted):
             subprocess.run(["umount", "-l", str(where)], check=False)
+
+
+def test_complex_and_boolean_poses_are_refused(robot):
+    for bad, message in (([0, 0, 850 + 1j, 0], "complex"), ([True, False, True, False], "booleans")):
+        for call in (robot.ik, robot.inverse_jacobian, robot.indices, robot.classify):
+            with pytest.raises(ValueError, match=message):
+                call(bad)
