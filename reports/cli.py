@@ -9,12 +9,10 @@ bug: its traceback is shown, with a line asking to report it.
 from __future__ import annotations
 
 import argparse
-import errno
 import math
 import os
 import sys
 import traceback
-from pathlib import Path
 
 import numpy as np
 
@@ -29,6 +27,10 @@ FLAGS = {
     "certificate_poses": "--certificate-poses",
     "collision_method": "--collision",
     "method": "--method",
+    "index": "--index",
+    "alpha_deg": "--alpha",
+    "max_position_error_mm": "--max-error",
+    "max_orientation_error_deg": "--max-rotation-error",
     "out": "--out",
     "scheduler": "--scheduler",
     "slice_step": "--slice-step",
@@ -40,7 +42,7 @@ FLAGS = {
     "zs": "--z",
 }
 #: Where a command names a parameter's flag otherwise.
-COMMAND_FLAGS = {"report": {"z": "--z-bounds"}}
+COMMAND_FLAGS = {"report": {"z": "--z-bounds"}, "slice": {"z": "--z"}}
 
 
 class UsageError(InputError):
@@ -97,6 +99,26 @@ def build_parser() -> argparse.ArgumentParser:
         default="closed",
         help="closed forms (default) or the LP/SOCP/SDP solved with Clarabel",
     )
+    pose.add_argument("--worst-case", action="store_true", help="also the joint error pattern behind each sensitivity")
+    us = sub.add_parser(
+        "usable",
+        help="the usable workspace as a datasheet cylinder: Ø x H, at an accuracy, through a rotation range",
+        description="Where the robot works collision-free, away from singularities and within the tool "
+        "errors asked for, at every rotation of --alpha: the largest vertical cylinder and its front.",
+    )
+    us.add_argument("--robot", metavar="FILE", help=ROBOT_HELP)
+    us.add_argument("--alpha", default="0,15,...,90", metavar="LIST", help="the rotations needed at every point [deg]")
+    us.add_argument("--step", type=_number("--step"), default=20.0, metavar="MM", help="grid step [mm] (default 20)")
+    us.add_argument("--max-error", type=_number("--max-error"), metavar="MM", help="largest tool position error [mm]")
+    us.add_argument(
+        "--max-rotation-error", type=_number("--max-rotation-error"), metavar="DEG", help="largest rotation error [deg]"
+    )
+    for axis in ("x", "y", "z"):
+        us.add_argument(f"--{axis}", metavar="MIN,MAX", help=f"{axis} bounds [mm] (default: from the geometry)")
+    _add_executor(us)
+    us.add_argument("--out", default="usable-out", metavar="DIR", help="output folder (usable.json, front.csv)")
+    us.add_argument("--json", action="store_true", help="print one JSON object")
+    us.add_argument("--quiet", action="store_true", help="no progress bar")
     ws = sub.add_parser(
         "workspace",
         help="the collision-free workspace on a grid: CFW table, NetCDF dataset, CSV",
@@ -208,78 +230,6 @@ def _floats(text, flag):
     return values
 
 
-def _report(args, robot) -> None:
-    from .report import build_report
-
-    alpha = parse_alphas(args.alpha)
-    summary = build_report(
-        robot,
-        args.out,
-        step=args.step,
-        alpha=alpha,
-        zs=_floats(args.z, "--z"),
-        slice_step=args.slice_step,
-        scheduler=args.scheduler,
-        workers=args.workers,
-        quiet=args.quiet,
-        certificate_poses=args.certificate_poses,
-        bounds=_grid_bounds(robot, alpha, [getattr(args, f"{a}_bounds") for a in "xyz"], ("--x", "--y", "--z-bounds")),
-    )
-    print(
-        f"wrote the report of robot {robot.name!r} to {Path(args.out) / 'report.html'} (and report.md, figures/, data)"
-    )
-    best = max(summary["cfw"], key=lambda r: r["collision_free"])
-    if best["collision_free"] == 0:
-        print("this robot has no collision-free pose on this grid; the report says which filters removed them")
-        return
-    agree = summary["certificate"]["overall_max_relative_difference"]
-    print(
-        f"largest collision-free workspace: {best['collision_free_l']:.1f} L at alpha = {best['alpha_deg']:g} deg; "
-        + (f"closed vs convex agree to {agree:.1e}" if agree is not None else "no pose was certified")
-    )
-
-
-def _slice(args, robot) -> None:
-    from workspace.evaluate import INDEX_NAMES
-    from workspace.grid import default_bounds
-
-    from .maps import save_slice
-    from .slices import compute_slices
-
-    if args.index not in INDEX_NAMES:
-        raise UsageError(f"--index: expected one of {', '.join(INDEX_NAMES)}; got {args.index!r}")
-    if not -180 <= args.alpha <= 180:
-        raise UsageError(f"--alpha: expected an angle in [-180, 180] degrees, got {args.alpha:g}")
-    if args.z <= 0:
-        raise UsageError(f"--z: expected a positive height in mm (z down), got {args.z:g}")
-    if args.step <= 0:
-        raise UsageError(f"--step: expected a positive number of mm, got {args.step:g}")
-    out = Path(args.out)
-    if out.suffix.lower() not in (".png", ".svg", ".pdf"):
-        raise UsageError(f"--out: expected a .png, .svg or .pdf file name, got {args.out!r}")
-    if out.is_dir():
-        raise UsageError(f"--out: {args.out!r} is a folder; give a file name such as {str(out / 'slice.png')!r}")
-    _check_writable(out.parent if str(out.parent) else Path("."))
-    alpha = float(from_degrees(args.alpha))
-    bounds = default_bounds(robot, [alpha])
-    (sl,) = compute_slices(robot, [args.z], [alpha], args.step, bounds[:2], workers=1)
-    save_slice(sl, args.index, out)
-    if not sl["theoretical"].any():
-        print(
-            f"deltasens: note: no pose is reachable at z = {args.z:g} mm, alpha = {args.alpha:g} deg: the map is blank",
-            file=sys.stderr,
-        )
-    _print(f"wrote {out}")
-
-
-def _check_writable(folder: Path) -> None:
-    """A file can be created in ``folder`` (checked before any work)."""
-    if not folder.is_dir():
-        raise UsageError(f"--out: the folder {str(folder)!r} does not exist")
-    if not os.access(folder, os.W_OK | os.X_OK):
-        raise OSError(errno.EACCES, f"cannot write to the folder {str(folder)!r}: permission denied")
-
-
 def _bounds(text, flag):
     if text is None:
         return None
@@ -291,21 +241,6 @@ def _bounds(text, flag):
     if not (math.isfinite(lo) and math.isfinite(hi)) or lo > hi:
         raise UsageError(f"{flag}: expected finite MIN <= MAX, got {text!r}")
     return (lo, hi)
-
-
-def _workspace(args, robot) -> None:
-    from workspace.dataset import format_cfw
-    from workspace.study import write_workspace
-
-    alpha = parse_alphas(args.alpha)
-    bounds = _grid_bounds(robot, alpha, [args.x, args.y, args.z], ("--x", "--y", "--z"))
-    run = write_workspace(
-        robot, args.out, args.step, alpha, bounds, args.collision, args.workers, args.scheduler, args.quiet
-    )
-    out = Path(args.out)
-    print(f"robot {robot.name!r}, step {run.grid.step:g} mm, {run.grid.size:,d} poses, collisions: {args.collision}")
-    print(format_cfw(run.cfw))
-    print(f"wrote {out / 'workspace.nc'} and {out / 'cfw.csv'}")
 
 
 def _grid_bounds(robot, alpha, texts, flags):
@@ -325,21 +260,59 @@ def _robot(path):
     return Robot.paper() if path is None else Robot.from_toml(path)
 
 
+def _run(args, robot) -> None:
+    """The command, with its flag texts parsed into parameters."""
+    from . import commands
+
+    if args.command == "pose":
+        commands.pose(robot, args.X, args.Y, args.Z, args.ALPHA_DEG, args.method, args.json, args.worst_case)
+        return
+    if args.command == "slice":
+        commands.slice_map(robot, args.z, args.alpha, args.index, args.step, args.out)
+        return
+    alpha = parse_alphas(args.alpha)
+    executor = dict(workers=args.workers, scheduler=getattr(args, "scheduler", None), quiet=args.quiet)
+    if args.command == "workspace":
+        bounds = _grid_bounds(robot, alpha, [args.x, args.y, args.z], ("--x", "--y", "--z"))
+        commands.workspace(robot, args.out, args.step, alpha, bounds, args.collision, **executor)
+    elif args.command == "report":
+        bounds = _grid_bounds(robot, alpha, [args.x_bounds, args.y_bounds, args.z_bounds], ("--x", "--y", "--z-bounds"))
+        commands.report(
+            robot,
+            args.out,
+            step=args.step,
+            alpha=alpha,
+            zs=_floats(args.z, "--z"),
+            slice_step=args.slice_step,
+            certificate_poses=args.certificate_poses,
+            bounds=bounds,
+            **executor,
+        )
+    elif args.command == "usable":
+        bounds = _grid_bounds(robot, alpha, [args.x, args.y, args.z], ("--x", "--y", "--z"))
+        commands.usable(
+            robot,
+            args.out,
+            args.json,
+            alpha_deg=to_degrees_list(alpha),
+            step=args.step,
+            max_position_error_mm=args.max_error,
+            max_orientation_error_deg=args.max_rotation_error,
+            bounds=bounds,
+            **executor,
+        )
+
+
+def to_degrees_list(alpha) -> list:
+    from workspace.units import display_degrees
+
+    return [float(a) for a in display_degrees(alpha)]
+
+
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     try:
-        robot = _robot(args.robot)
-        if args.command == "pose":
-            from .pose import format_json, format_text, pose_report
-
-            res = pose_report(robot, args.X, args.Y, args.Z, args.ALPHA_DEG, args.method)
-            _print(format_json(res) if args.json else format_text(res))
-        elif args.command == "workspace":
-            _workspace(args, robot)
-        elif args.command == "report":
-            _report(args, robot)
-        elif args.command == "slice":
-            _slice(args, robot)
+        _run(args, _robot(args.robot))
     except ParameterError as exc:  # the library names its parameter; name the flag the user typed
         flag = COMMAND_FLAGS.get(args.command, {}).get(exc.parameter) or FLAGS.get(exc.parameter)
         return _fail(f"{flag}: {exc.detail}" if flag else str(exc), 2)
@@ -359,12 +332,6 @@ def main(argv=None) -> int:
         traceback.print_exc()
         return _fail("this is a bug in deltasens; please report it with the command and the traceback above", 1)
     return 0
-
-
-def _print(text: str) -> None:
-    """Print to stdout, replacing what its encoding cannot show (the result is there; a glyph is not an error)."""
-    enc = sys.stdout.encoding or "utf-8"
-    print(text.encode(enc, errors="replace").decode(enc, errors="replace"))
 
 
 def _fail(message: str, code: int) -> int:

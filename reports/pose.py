@@ -7,15 +7,16 @@ import math
 
 import numpy as np
 
-from sensitivity import SIGMA_KEYS
-from workspace.units import from_degrees, to_degrees
+from sensitivity import SIGMA_KEYS, worst_case
+from workspace.indices import ROTATION, TRANSLATION
+from workspace.units import from_degrees, to_arcsec, to_degrees
 
 #: Units and the plain-words meaning of each sensitivity, for the text output.
 SIGMA_UNITS = {"p": "mm/rad", "r": "rad/rad"}
 NORM_WORDS = {"2": "2-norm", "inf": "inf-norm"}
 
 
-def pose_report(robot, x: float, y: float, z: float, alpha_deg: float, method: str) -> dict:
+def pose_report(robot, x: float, y: float, z: float, alpha_deg: float, method: str, worst: bool = False) -> dict:
     """All figures of one pose as a JSON-ready dict (non-finite numbers as None).
 
     Parameters
@@ -24,6 +25,7 @@ def pose_report(robot, x: float, y: float, z: float, alpha_deg: float, method: s
     x, y, z : float [mm] (z down)
     alpha_deg : float [deg]
     method : {"closed", "convex"}
+    worst : also the worst case of every sensitivity (``worst_case``), at the robot's actuator errors
     """
     pose = np.array([x, y, z, float(from_degrees(alpha_deg))])
     out = robot.indices(pose, method=method)
@@ -46,6 +48,11 @@ def pose_report(robot, x: float, y: float, z: float, alpha_deg: float, method: s
     res["kappa"] = _clean(out["kappa"]) if ok else None
     res["kappa_unscaled"] = _clean(out["kappa_unscaled"]) if ok else None
     res["dexterity"] = _clean(out["dexterity"]) if ok else None
+    res["actuator_error_arcsec"] = _clean(to_arcsec(robot.actuator_error))
+    res["position_error_mm"] = _clean(out["position_error_mm"]) if ok else None
+    res["orientation_error_deg"] = _clean(out["orientation_error_deg"]) if ok else None
+    if worst:
+        res["worst_case"] = _worst_cases(robot, K, method) if ok else None
     res["characteristic_length_mm"] = robot.characteristic_length
     res["reachable"] = bool(out["reachable"])
     res["singular"] = bool(out["singular"])
@@ -53,6 +60,44 @@ def pose_report(robot, x: float, y: float, z: float, alpha_deg: float, method: s
     res["parallel_singular"] = bool(out["parallel_singular"])
     res["status"] = str(out["status"])
     return res
+
+
+def _worst_cases(robot, K, method) -> dict:
+    """Per sensitivity: its value with the robot's actuator errors, the joint error pattern and the platform error."""
+    out = {}
+    for key in SIGMA_KEYS:
+        w = worst_case(K, ROTATION, TRANSLATION, key, actuator_error=robot.actuator_error, method=method)
+        e = np.asarray(robot.actuator_error)
+        out[key] = {
+            "value": _clean(w.value),
+            "unit": "mm" if key.startswith("sigma_p") else "rad",
+            "actuator_error_rad": _clean(w.actuator),
+            "actuator_error_per_bound": _clean(w.actuator / e),
+            "pattern": pattern(w.actuator / e),
+            "platform_error": _clean(w.platform),
+            "direction": _clean(_direction(w.platform, key)),
+            "status": str(w.status),
+        }
+    return out
+
+
+def pattern(ratio) -> str:
+    """The joint error pattern, e.g. ``+e1 -e2 +e3 -e4`` (a joint off by less than its bound shows its share)."""
+    words = []
+    for i, r in enumerate(np.asarray(ratio, dtype=float), start=1):
+        if not np.isfinite(r):
+            return "-"
+        sign = "+" if r >= 0 else "-"
+        words.append(f"{sign}e{i}" if abs(abs(r) - 1) < 1e-6 else f"{r:+.3f}e{i}")
+    return " ".join(words)
+
+
+def _direction(platform, key) -> np.ndarray:
+    """The unit direction of the platform error of the sensitivity's kind (x, y, z or alpha)."""
+    idx = list(TRANSLATION) if key.startswith("sigma_p") else list(ROTATION)
+    v = np.asarray(platform, dtype=float)[idx]
+    n = np.linalg.norm(v)
+    return v / n if n > 0 else v
 
 
 def _clean(value):
@@ -107,7 +152,31 @@ def format_text(res: dict) -> str:
         f"    1/kappa = {res['dexterity']:.9g}"
     )
     lines.append(f"kappa unscaled   {res['kappa_unscaled']:.9g}  (units mixed: a side figure)")
+    lines.append(
+        f"with every joint off by up to {_arcsec_words(res['actuator_error_arcsec'])}: tool position error "
+        f"{_um(res['position_error_mm'])}, rotation error {_arcmin(res['orientation_error_deg'])}"
+    )
+    if res.get("worst_case"):
+        lines.append("worst cases (joint error pattern -> platform error direction):")
+        for key, w in res["worst_case"].items():
+            v = w["value"]
+            shown = "inf" if v is None else (_um(v) if w["unit"] == "mm" else _arcmin(float(to_degrees(v))))
+            d = ", ".join("-" if c is None else f"{c:+.3f}" for c in w["direction"])
+            lines.append(f"  {key:<16} {shown:>14}  {w['pattern']:<28} direction ({d})")
     return "\n".join(lines)
+
+
+def _arcsec_words(values) -> str:
+    vals = sorted(set(round(v, 6) for v in values))
+    return f"{vals[0]:g} arcsec" if len(vals) == 1 else f"{', '.join(f'{v:g}' for v in values)} arcsec"
+
+
+def _um(mm) -> str:
+    return "inf" if mm is None else f"{mm * 1000:.1f} um"
+
+
+def _arcmin(deg) -> str:
+    return "inf" if deg is None else f"{deg * 60:.2f} arcmin"
 
 
 def _singular_words(res: dict) -> str:

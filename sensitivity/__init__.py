@@ -13,6 +13,7 @@ from .indices import condition_number, dexterity, manipulability
 from .kinematic import kinematic_sensitivity, kinetostatic_indices
 from .result import SensitivityResult
 from .vertices import polytope_vertices
+from .worst import WorstCase, worst_case
 
 __all__ = [
     "APPROXIMATES",
@@ -22,6 +23,7 @@ __all__ = [
     "RankDeficientError",
     "SensitivityError",
     "SensitivityResult",
+    "WorstCase",
     "condition_number",
     "dexterity",
     "kinematic_sensitivity",
@@ -30,4 +32,5 @@ __all__ = [
     "polytope_vertices",
     "support_lower_bound",
     "svd_approximations",
+    "worst_case",
 ]

@@ -60,6 +60,32 @@ def choice(value, name: str, options) -> str:
     return value
 
 
+def actuator_weights(actuator_error, m: int) -> np.ndarray | None:
+    """The actuator error bounds e (m,) [rad], from a scalar or an (m,) list; None stays None.
+
+    Each must be a finite number > 0: the bound on one actuator's error.
+    """
+    if actuator_error is None:
+        return None
+    e = real_array(actuator_error, "actuator_error")
+    if e.ndim == 0:
+        e = np.full(m, float(e))
+    if e.shape != (m,):
+        raise SensitivityError(f"`actuator_error` must be a number or one per actuator ({m}); got shape {e.shape}")
+    if not (np.isfinite(e) & (e > 0)).all():
+        raise SensitivityError(f"`actuator_error` must be finite numbers > 0 [rad]; got {e.tolist()}")
+    return e
+
+
+def weighted(K: np.ndarray, e: np.ndarray | None) -> np.ndarray:
+    """``diag(1/e) K``: actuator i's error counted in units of its own bound (K unchanged for e None).
+
+    With it the unit ball of the actuator errors is {|dtheta_i| <= e_i} (c = inf)
+    or {||dtheta / e||_2 <= 1} (c = 2), and every sigma is the platform error itself.
+    """
+    return K if e is None else K / e[:, None]
+
+
 def as_jacobians(K, name: str = "K") -> np.ndarray:
     """Return ``K`` as a float64 array of shape ``(..., m, n)`` with ``m >= n``.
 

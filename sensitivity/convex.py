@@ -30,9 +30,11 @@ flagged and its values are NaN.
 
 from __future__ import annotations
 
-import numpy as np
-import scipy.sparse as sp
+from typing import NamedTuple
 
+import numpy as np
+
+from ._conic import SQRT2, Stack, svec_order
 from ._validate import as_jacobians, block_scaling, column_list, nan_and_rank, real_array
 from .errors import RankDeficientError, SensitivityError
 from .result import status_from_masks
@@ -46,144 +48,34 @@ CHUNK = 64
 #: infeasibility are below this, relative to max(1, |value|).
 CERT_TOL = 1e-8
 
-SQRT2 = np.sqrt(2.0)
-
-
-def _settings():
-    import clarabel
-
-    s = clarabel.DefaultSettings()
-    s.verbose = False
-    # well below CERT_TOL, which each block is then checked against
-    s.tol_gap_abs = 1e-10
-    s.tol_gap_rel = 1e-10
-    s.tol_feas = 1e-10
-    s.max_iter = 100
-    s.chordal_decomposition_enable = False  # the PSD blocks are small and dense
-    return s
-
-
-class _Stack:
-    """Accumulates the blocks of one stacked conic program ``A x + s = b, s in K``."""
-
-    def __init__(self):
-        self.rows, self.cols, self.vals = [], [], []
-        self.b, self.q, self.cones = [], [], []
-        self.nvar = 0
-        self.nrow = 0
-
-    def _new_vars(self, shape) -> np.ndarray:
-        count = int(np.prod(shape))
-        idx = self.nvar + np.arange(count).reshape(shape)
-        self.nvar += count
-        return idx
-
-    def _new_rows(self, shape) -> np.ndarray:
-        count = int(np.prod(shape))
-        idx = self.nrow + np.arange(count).reshape(shape)
-        self.nrow += count
-        return idx
-
-    def _entries(self, r, c, v):
-        r, c, v = np.broadcast_arrays(r, c, v)
-        keep = v != 0
-        self.rows.append(r[keep])
-        self.cols.append(c[keep])
-        self.vals.append(v[keep])
-
-    def polytope_lps(self, Ks, C):
-        """``max C_p . y  s.t.  -1 <= Ks y <= 1`` for each pose and each row p of C.
-
-        Ks (N, m, n), C (N, P, n).  Returns the variables (N, P, n) and rows (N, P, 2m).
-        """
-        import clarabel
-
-        N, m, n = Ks.shape
-        P = C.shape[1]
-        x = self._new_vars((N, P, n))
-        rows = self._new_rows((N, P, 2 * m))
-        blk = np.concatenate([Ks, -Ks], axis=1)[:, None, :, :]  # (N, 1, 2m, n)
-        self._entries(rows[..., :, None], x[..., None, :], np.broadcast_to(blk, (N, P, 2 * m, n)))
-        self.b.append(np.ones(rows.size))
-        self.q.append(-C.reshape(-1))
-        self.cones.append(clarabel.NonnegativeConeT(rows.size))
-        return x, rows
-
-    def ball_socps(self, Ks, C):
-        """``max C_p . y  s.t.  ||Ks y||_2 <= 1``.  Returns variables (N, P, n), rows (N, P, m+1)."""
-        import clarabel
-
-        N, m, n = Ks.shape
-        P = C.shape[1]
-        x = self._new_vars((N, P, n))
-        rows = self._new_rows((N, P, m + 1))
-        self._entries(rows[..., 1:, None], x[..., None, :], np.broadcast_to(-Ks[:, None], (N, P, m, n)))
-        b = np.zeros((N, P, m + 1))
-        b[..., 0] = 1.0
-        self.b.append(b.reshape(-1))
-        self.q.append(-C.reshape(-1))
-        self.cones.extend(clarabel.SecondOrderConeT(m + 1) for _ in range(N * P))
-        return x, rows
-
-    def gram_sdps(self, A, B):
-        """``min t  s.t.  t A - B >= 0`` for symmetric A (positive definite), B; shapes (N, n, n).
-
-        Returns the variables t (N,), rows (N, n(n+1)/2) and the constant svec b (N, ...).
-        """
-        import clarabel
-
-        N, n, _ = A.shape
-        t = self._new_vars((N,))
-        iu, ju = _svec_order(n)
-        weight = np.where(iu == ju, 1.0, SQRT2)
-        rows = self._new_rows((N, len(iu)))
-        b = -B[:, iu, ju] * weight  # s = b - (-A) t = t A - B
-        self._entries(rows, t[:, None], -A[:, iu, ju] * weight)
-        self.b.append(b.reshape(-1))
-        self.q.append(np.ones(N))
-        self.cones.extend(clarabel.PSDTriangleConeT(n) for _ in range(N))
-        return t, rows, b
-
-    def solve(self):
-        import clarabel
-
-        A = sp.csc_matrix(
-            (np.concatenate(self.vals), (np.concatenate(self.rows), np.concatenate(self.cols))),
-            shape=(self.nrow, self.nvar),
-        )
-        P = sp.csc_matrix((self.nvar, self.nvar))
-        solver = clarabel.DefaultSolver(P, np.concatenate(self.q), A, np.concatenate(self.b), self.cones, _settings())
-        sol = solver.solve()
-        return str(sol.status), np.asarray(sol.x), np.asarray(sol.z)
-
-
-def _svec_order(q: int):
-    """Row/column of each entry of Clarabel's svec: the upper triangle, column by column."""
-    iu, ju = [], []
-    for j in range(q):
-        for i in range(j + 1):
-            iu.append(i)
-            ju.append(j)
-    return np.array(iu), np.array(ju)
 
 
 def _rel(err, value):
     return np.abs(err) / np.maximum(1.0, np.abs(value))
 
 
-def _stack_lp_socp(Ks):
-    """Solve every coordinate's LP and SOCP for a chunk of poses in one stacked problem.
+class StackSolution(NamedTuple):
+    """The LPs and SOCPs of a chunk of poses, solved in one stacked problem."""
 
-    Returns
-    -------
-    lp, socp : (N, n) optimal ``y_j`` of each coordinate's LP / SOCP
-    Y : (N, n, n) the SOCP maximisers as columns (the SDP's basis)
-    passed : bool (N,), every block of the pose passed its certificate
-    status : str, Clarabel's status for the whole stack
-    """
+    lp: np.ndarray  # (N, n) optimal y_j of each coordinate's LP
+    socp: np.ndarray  # (N, n) optimal y_j of each coordinate's SOCP
+    Y: np.ndarray  # (N, n, n) the SOCP maximisers as columns (the SDP's basis)
+    Y_lp: np.ndarray  # (N, n, n) the LP maximisers as columns
+    passed: np.ndarray  # bool (N,), every block of the pose passed its certificate
+    status: str  # Clarabel's status for the whole stack
+
+    def take(self, keep) -> StackSolution:
+        """The poses ``keep`` (a mask or index array) of the chunk."""
+        return StackSolution(
+            self.lp[keep], self.socp[keep], self.Y[keep], self.Y_lp[keep], self.passed[keep], self.status
+        )
+
+
+def _stack_lp_socp(Ks) -> StackSolution:
+    """Solve every coordinate's LP and SOCP for a chunk of poses (N, m, n) in one stacked problem."""
     N, m, n = Ks.shape
     eye = np.broadcast_to(np.eye(n), (N, n, n))
-    st = _Stack()
+    st = Stack()
     x_lp, r_lp = st.polytope_lps(Ks, eye)
     x_so, r_so = st.ball_socps(Ks, eye)
     status, x, z = st.solve()
@@ -191,6 +83,7 @@ def _stack_lp_socp(Ks):
     passed = np.ones(N, dtype=bool)
 
     y = x[x_lp]  # (N, n, n): the solution of LP j is y[:, j, :]
+    y_lp = np.swapaxes(y, -1, -2)
     lp = y[:, diag, diag]
     infeas = np.abs(np.einsum("kri,kji->kjr", Ks, y)).max(-1) - 1.0
     gap = z[r_lp].sum(-1) - lp  # dual objective minus primal, per block
@@ -201,11 +94,20 @@ def _stack_lp_socp(Ks):
     infeas = np.linalg.norm(np.einsum("kri,kji->kjr", Ks, y), axis=-1) - 1.0
     gap = z[r_so][..., 0] - so
     passed &= ((_rel(infeas, so) <= CERT_TOL) & (_rel(gap, so) <= CERT_TOL)).all(-1)
-    return lp, so, np.swapaxes(y, -1, -2), passed, status
+    return StackSolution(lp, so, np.swapaxes(y, -1, -2), y_lp, passed, status)
 
 
-def _sdp_one(Ks1, idx, Y):
-    """Solve the (2, 2) SDP of one pose; returns (t, passed, status).
+class SDPSolution(NamedTuple):
+    """The (2, 2) SDP of one pose."""
+
+    t: float  # the optimum, sigma^2 in the scaled units
+    Z: np.ndarray  # (n, n) the dual matrix, in the SOCP basis Y (rank one at the optimum: w w^T, x = Y w)
+    passed: bool  # primal and dual feasible, gap within CERT_TOL
+    status: str  # Clarabel's status
+
+
+def _sdp_one(Ks1, idx, Y) -> SDPSolution:
+    """Solve the (2, 2) SDP of one pose.
 
     The LMI ``t Ks^T Ks - E E^T >= 0`` is posed in the basis of the (2, inf)
     SOCP maximisers (``x = Y w``, Y nonsingular): a congruence, so the same t
@@ -226,7 +128,7 @@ def _sdp_one(Ks1, idx, Y):
     A = KY.T @ KY
     EY = E.T @ Y
     B = EY.T @ EY
-    st = _Stack()
+    st = Stack()
     tv, rows, b = st.gram_sdps(A[None], B[None])
     status, x, z = st.solve()
     t = x[tv][0]
@@ -238,17 +140,31 @@ def _sdp_one(Ks1, idx, Y):
     dual = (np.linalg.eigvalsh(Z)[0] >= -CERT_TOL * np.abs(Z).max()) and abs(np.sum(A * Z) - 1) <= CERT_TOL
     gap = t - np.sum(B * Z)
     passed = primal and dual and _rel(gap, t) <= CERT_TOL
-    return t, bool(passed), status
+    return SDPSolution(t, Z, bool(passed), status)
 
 
 def _smat(v, n):
     """Inverse of Clarabel's svec: the symmetric n x n matrix."""
-    iu, ju = _svec_order(n)
+    iu, ju = svec_order(n)
     M = np.zeros((n, n))
     vals = v / np.where(iu == ju, 1.0, SQRT2)
     M[iu, ju] = vals
     M[ju, iu] = vals
     return M
+
+
+def solve_lp_socp(Ks, sel):
+    """The LPs and SOCPs of the poses ``sel`` of Ks, stacked: a list of (poses, StackSolution).
+
+    The stack's stopping rule bounds the sum of the blocks' gaps, not each one's:
+    the certified poses are kept, the others (all, if the stack failed) are solved
+    one at a time.
+    """
+    out = _stack_lp_socp(Ks[sel])
+    if len(sel) == 1 or (out.status == "Solved" and out.passed.all()):
+        return [(sel, out)]
+    keep = out.passed if out.status == "Solved" else np.zeros(len(sel), dtype=bool)
+    return [(sel[keep], out.take(keep))] + [(sel[[i]], _stack_lp_socp(Ks[sel[[i]]])) for i in np.flatnonzero(~keep)]
 
 
 def convex_values(K: np.ndarray, rot: np.ndarray, trans: np.ndarray, chunk: int = CHUNK):
@@ -291,18 +207,9 @@ def convex_values(K: np.ndarray, rot: np.ndarray, trans: np.ndarray, chunk: int 
     Y = np.full((N, n, n), np.nan)
     for start in range(0, len(good), chunk):
         sel = good[start : start + chunk]
-        out = _stack_lp_socp(Ks[sel])
-        outs = [(sel, out)]
-        if len(sel) > 1 and not (out[4] == "Solved" and out[3].all()):
-            # the stack's stopping rule bounds the sum of the blocks' gaps, not each
-            # one's: keep the certified poses, solve the others (all, if the stack
-            # failed) one at a time
-            keep = out[3] if out[4] == "Solved" else np.zeros(len(sel), dtype=bool)
-            outs = [(sel[keep], tuple(v[keep] for v in out[:4]) + (out[4],))]
-            outs += [(sel[[i]], _stack_lp_socp(Ks[sel[[i]]])) for i in np.flatnonzero(~keep)]
-        for s_, (l_, o_, y_, p_, st_) in outs:
-            lp[s_], so[s_], Y[s_] = l_, o_, y_
-            flag(s_, p_, st_)
+        for s_, sol in solve_lp_socp(Ks, sel):
+            lp[s_], so[s_], Y[s_] = sol.lp, sol.socp, sol.Y
+            flag(s_, sol.passed, sol.status)
     for kind, g in groups:
         dk = d[good, g[0]]
         values[f"sigma_{kind}_inf_inf"][good] = dk * lp[good][:, g].max(-1)
@@ -312,9 +219,9 @@ def convex_values(K: np.ndarray, rot: np.ndarray, trans: np.ndarray, chunk: int 
             values[f"sigma_{kind}_inf_2"][good] = dk * lp[good][:, g[0]]
             continue
         for k in good[status[good] == "ok"]:
-            t, passed, st = _sdp_one(Ks[k], g, Y[k])
-            values[f"sigma_{kind}_2_2"][k] = d[k, g[0]] * np.sqrt(t)
-            flag(np.array([k]), [passed], st)
+            sdp = _sdp_one(Ks[k], g, Y[k])
+            values[f"sigma_{kind}_2_2"][k] = d[k, g[0]] * np.sqrt(sdp.t)
+            flag(np.array([k]), [sdp.passed], sdp.status)
         inf2, _ = vertex_sigmas(Ks[good], g)
         values[f"sigma_{kind}_inf_2"][good] = dk * inf2
     for key in values:
@@ -365,7 +272,7 @@ def support_lower_bound(K, idx, directions: np.ndarray) -> np.ndarray:
     out = np.empty(Kf.shape[0])
     for start in range(0, Kf.shape[0], CHUNK):
         sel = slice(start, start + CHUNK)
-        st = _Stack()
+        st = Stack()
         xv, _ = st.polytope_lps(Ks[sel], C[sel])
         status, x, _ = st.solve()
         if status != "Solved":

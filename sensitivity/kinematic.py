@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import _kernel_square
-from ._validate import SIGMA_KEYS, as_jacobians, choice, index_sets
+from ._validate import SIGMA_KEYS, actuator_weights, as_jacobians, choice, index_sets, weighted
 from .closed import closed_kernel, closed_numpy, kernel_values, use_kernel
 from .errors import RankDeficientError, SensitivityError
 from .result import SINGULAR, SensitivityResult, status_from_codes, status_from_masks
@@ -14,7 +14,7 @@ METHODS = ("closed", "convex")
 
 
 def kinematic_sensitivity(
-    K, rotation, translation, method: str = "closed", on_singular: str = "raise"
+    K, rotation, translation, method: str = "closed", on_singular: str = "raise", actuator_error=None
 ) -> SensitivityResult:
     """All kinematic sensitivities of a stack of inverse Jacobians.
 
@@ -39,17 +39,24 @@ def kinematic_sensitivity(
     on_singular : {"raise", "inf"}
         A K not of full column rank raises :class:`RankDeficientError`, or is
         flagged ``"singular"`` with every sigma ``inf``.
+    actuator_error : None, float or array_like (m,) [rad]
+        The bound e_i on each actuator's error (one number for all).  Each
+        actuator is then bounded by its own: ``|dtheta_i| <= e_i`` for c = inf,
+        ``||dtheta / e||_2 <= 1`` for c = 2, and the sigma are the worst platform
+        errors themselves (mm and rad), not per radian.  None (default): per
+        radian of actuator error.
 
     Returns
     -------
     SensitivityResult
         Mapping ``sigma_{p|r}_{2|inf}_{2|inf}`` -> ndarray (...), in mm/rad
-        (p) and rad/rad (r) when K is in rad/mm and rad/rad; ``.status`` per
-        pose.  The ``sigma_r_*`` (``sigma_p_*``) keys are absent when
+        (p) and rad/rad (r) when K is in rad/mm and rad/rad (mm and rad with
+        ``actuator_error``); ``.status`` per pose.  The ``sigma_r_*`` (``sigma_p_*``) keys are absent when
         ``rotation`` (``translation``) is empty.
     """
     K = as_jacobians(K)
     rot, trans = index_sets(K.shape[-1], rotation, translation)
+    K = weighted(K, actuator_weights(actuator_error, K.shape[-2]))
     choice(method, "method", METHODS)
     choice(on_singular, "on_singular", ("raise", "inf"))
     if method == "convex":

@@ -7,7 +7,7 @@ model is docs/model.md.
 
 from .errors import EmptyWorkspaceError, ParameterError, PoseError, RobotFileError
 from .geometry import PARALLEL_EPS, SERIAL_TOL
-from .indices import PARALLEL_TOL, ROTATION, TRANSLATION, robot_indices
+from .indices import PARALLEL_TOL, ROTATION, TRANSLATION, Accuracy, robot_accuracy, robot_indices
 from .kinematics import inverse_jacobian, inverse_kinematics, jacobians
 from .robot import Robot
 
@@ -17,6 +17,7 @@ __all__ = [
     "ROTATION",
     "SERIAL_TOL",
     "TRANSLATION",
+    "Accuracy",
     "EmptyWorkspaceError",
     "ParameterError",
     "PoseError",
@@ -25,5 +26,6 @@ __all__ = [
     "inverse_jacobian",
     "inverse_kinematics",
     "jacobians",
+    "robot_accuracy",
     "robot_indices",
 ]

@@ -20,6 +20,8 @@ UNITS = {
     "dexterity": "1",
     "kappa": "1",
     "kappa_unscaled": "1 (units mixed)",
+    "position_error_mm": "mm",
+    "orientation_error_deg": "deg",
 }
 
 CFW_COLUMNS = (

@@ -14,10 +14,10 @@ from sensitivity import SIGMA_KEYS
 
 from .classify import classify
 from .errors import ParameterError
-from .indices import robot_indices
+from .indices import ERROR_NAMES, robot_indices
 
 #: Every index stored per pose; NaN off the poses they are kept on.
-INDEX_NAMES = (*SIGMA_KEYS, "manipulability", "dexterity", "kappa", "kappa_unscaled")
+INDEX_NAMES = (*SIGMA_KEYS, "manipulability", "dexterity", "kappa", "kappa_unscaled", *ERROR_NAMES)
 #: The masks stored per pose.
 MASK_NAMES = (
     "reachable",

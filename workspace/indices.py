@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
 from sensitivity import dexterity, kinematic_sensitivity, kinetostatic_indices
@@ -10,6 +12,7 @@ from . import _kernel_ik
 from .errors import ParameterError
 from .geometry import SERIAL_TOL, as_poses
 from .kinematics import inverse_jacobian_numpy, inverse_kinematics
+from .units import to_degrees
 
 #: The 3T1R robot's platform coordinates: x, y, z translate, alpha rotates.
 ROTATION = (3,)
@@ -25,6 +28,50 @@ PARALLEL_TOL = 1e-8
 
 
 METHODS = ("closed", "convex")
+
+#: The tool's worst errors from the robot's actuator errors, with their units.
+ERROR_NAMES = ("position_error_mm", "orientation_error_deg")
+
+
+def _errors(robot, K, out, method) -> dict:
+    """position_error_mm = sigma_p_inf_2 and orientation_error_deg = sigma_r_inf_inf, each joint off by its bound.
+
+    With one bound e for every joint they are e times the per-radian sigma;
+    otherwise the sigma of diag(1/e) K are computed.
+    """
+    e = np.asarray(robot.actuator_error)
+    if np.all(e == e[0]):
+        pos, rot = e[0] * out["sigma_p_inf_2"], e[0] * out["sigma_r_inf_inf"]
+    else:
+        res = kinematic_sensitivity(K, ROTATION, TRANSLATION, method=method, on_singular="inf", actuator_error=e)
+        pos, rot = res["sigma_p_inf_2"], res["sigma_r_inf_inf"]
+    return {"position_error_mm": pos, "orientation_error_deg": to_degrees(rot)}
+
+
+class Accuracy(NamedTuple):
+    """The worst tool errors at each pose from the robot's actuator errors (shape (...))."""
+
+    position_error_mm: np.ndarray  # Euclidean tool position error, each joint off by up to its bound
+    orientation_error_deg: np.ndarray  # rotation error about z
+
+
+def robot_accuracy(robot, poses) -> Accuracy:
+    """How far the tool can be off at each pose, with every joint off by up to its error bound.
+
+    Parameters
+    ----------
+    robot : Robot (its ``actuator_error`` [rad] per joint)
+    poses : array_like, shape (..., 4): x, y, z [mm] (z down), alpha [rad]
+
+    Returns
+    -------
+    Accuracy
+        ``position_error_mm`` (sigma_p_inf_2 with the actuator errors) and
+        ``orientation_error_deg`` (sigma_r_inf_inf), NaN where unreachable or
+        serially singular, inf at parallel singularities.
+    """
+    out = robot_indices(robot, poses, unscaled=False)
+    return Accuracy(out["position_error_mm"], out["orientation_error_deg"])
 
 
 def _parallel(K, dex, length) -> np.ndarray:
@@ -69,7 +116,9 @@ def robot_indices(
     dict of ndarray, shape (...) unless noted
         ``theta`` (..., m) [rad]; ``K`` (..., m, 4); ``sigma_*`` [mm/rad or
         rad/rad]; ``manipulability`` [mm^3/rad^3]; ``kappa``,
-        ``kappa_unscaled``, ``dexterity`` (1/kappa); masks ``reachable``,
+        ``kappa_unscaled``, ``dexterity`` (1/kappa); ``position_error_mm`` and
+        ``orientation_error_deg`` (the worst tool errors from the robot's actuator
+        errors, see :func:`robot_accuracy`); masks ``reachable``,
         ``serial_singular`` (an arm and its forearm in line: K does not
         exist), ``parallel_singular`` (K loses rank), ``singular`` (either);
         ``status`` (str: ``"ok"``, ``"unreachable"``, ``"serial_singular"``,
@@ -97,10 +146,11 @@ def robot_indices(
         res = kinematic_sensitivity(K, ROTATION, TRANSLATION, method="convex", on_singular="inf")
         out.update(res)
         status = np.where(status == "ok", res.status, status)
+    out.update(_errors(robot, K, out, method))
     parallel = (status == "singular") | _parallel(K, out["dexterity"], robot.characteristic_length)
     if parallel.any():
         for key in out:
-            if key.startswith("sigma_") or key in ("manipulability", "kappa", "kappa_unscaled"):
+            if key.startswith("sigma_") or key in ("manipulability", "kappa", "kappa_unscaled", *ERROR_NAMES):
                 out[key] = np.where(parallel, np.inf, out[key])
         out["dexterity"] = np.where(parallel, 0.0, out["dexterity"])
         status = np.where(parallel, "singular", status)

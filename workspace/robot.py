@@ -15,7 +15,12 @@ from . import indices as _indices
 from . import kinematics as _kinematics
 from .errors import RobotFileError
 from .robot_file import ELBOW_MODES, parse_document, to_document
-from .units import from_degrees, to_degrees
+from .units import from_arcsec, from_degrees, to_degrees
+
+#: The paper's robot's actuator error bound [arcsec] when a file gives none: a
+#: joint-level accuracy of a precision servo drive (a high-resolution absolute
+#: encoder on a zero-backlash strain-wave or direct drive; see the README).
+DEFAULT_ACTUATOR_ERROR_ARCSEC = 7.0
 
 
 @dataclass(frozen=True)
@@ -104,6 +109,10 @@ class Robot:
         Working mode (branch of the inverse kinematics).
     characteristic_length : float [mm]
         L of the homogenised dexterity; defaults to the platform radius.
+    actuator_error : tuple of float [rad], length m
+        The bound on each actuated joint's error (encoder accuracy plus gearbox
+        lost motion, referred to the joint); one number is taken for every joint.
+        Defaults to DEFAULT_ACTUATOR_ERROR_ARCSEC.
     """
 
     name: str = "paper"
@@ -118,6 +127,7 @@ class Robot:
     limits: Limits = field(default_factory=Limits)
     bodies: Bodies = field(default_factory=Bodies)
     conveyor: Conveyor = field(default_factory=Conveyor)
+    actuator_error: tuple | float | None = None
 
     def __post_init__(self):
         for label in ("base_radius", "platform_radius", "upper_arm", "forearm"):
@@ -140,6 +150,16 @@ class Robot:
         if not (math.isfinite(L) and L > 0):
             raise RobotFileError(f"robot: `characteristic_length`: expected a positive number of mm, got {L!r}")
         object.__setattr__(self, "characteristic_length", float(L))
+        e = self.actuator_error
+        e = (float(from_arcsec(DEFAULT_ACTUATOR_ERROR_ARCSEC)),) if e is None else e
+        e = tuple(float(v) for v in np.atleast_1d(np.asarray(e, dtype=float)))
+        if len(e) == 1:
+            e = e * len(phi)
+        if len(e) != len(phi) or not all(math.isfinite(v) and v > 0 for v in e):
+            raise RobotFileError(
+                f"robot: `actuator_error`: expected one positive number [rad] or one per chain ({len(phi)}), got {e!r}"
+            )
+        object.__setattr__(self, "actuator_error", e)
 
     # -- the paper's symbols -------------------------------------------------
     @property
@@ -217,6 +237,10 @@ class Robot:
     def indices(self, poses, method: str = "closed", unscaled: bool = True):
         """Every kinetostatic index at the poses; see :func:`workspace.indices.robot_indices`."""
         return _indices.robot_indices(self, poses, method=method, unscaled=unscaled)
+
+    def accuracy(self, poses):
+        """Worst tool errors from the robot's actuator errors; see :func:`workspace.indices.robot_accuracy`."""
+        return _indices.robot_accuracy(self, poses)
 
     def classify(self, poses, collision_method: str = "exact"):
         """Workspace masks at the poses; see :func:`workspace.classify.classify`."""

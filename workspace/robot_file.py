@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from .errors import RobotFileError
-from .units import from_degrees, to_degrees
+from .units import from_arcsec, from_degrees, to_arcsec, to_degrees
 
 ELBOW_MODES = ("out", "in")
 
@@ -72,6 +72,28 @@ def _name(where, value):
     if not isinstance(value, str) or not value.strip():
         fail(where, "a non-empty string", value)
     return value
+
+
+def _errors(where, value):
+    """One bound for every actuated joint, or a list with one per chain (checked against the chains later)."""
+    if isinstance(value, list):
+        if not value:
+            fail(where, "a number of arcsec or a list of them, one per chain", value)
+        values = tuple(_number(f"{where}[{i}]", v) for i, v in enumerate(value))
+    else:
+        values = (_number(where, value),)
+    if not all(v > 0 for v in values):
+        fail(where, "positive numbers of arcsec", value)
+    return values
+
+
+def _arcsec_in(v):
+    return tuple(from_arcsec(np.array(v, dtype=float)).tolist())
+
+
+def _arcsec_out(v):
+    out = [round(float(x), 9) for x in to_arcsec(np.array(v))]
+    return out[0] if len(set(out)) == 1 else out
 
 
 def _same(v):
@@ -151,6 +173,7 @@ FIELDS = (
     Field("conveyor", "y_center_mm", _number, False, "conveyor.y_center"),
     Field("conveyor", "width_mm", _positive, False, "conveyor.half_width", lambda v: v / 2.0, lambda v: 2.0 * v),
     Field("conveyor", "top_z_mm", _positive, False, "conveyor.top_z"),
+    Field("actuators", "error_arcsec", _errors, False, "actuator_error", _arcsec_in, _arcsec_out),
 )
 
 SECTIONS = tuple(dict.fromkeys(f.section for f in FIELDS if f.section))
@@ -193,7 +216,10 @@ def parse_document(doc: dict) -> dict:
     for f in FIELDS:
         if f.required and f not in given:
             raise RobotFileError(f"robot file: missing key `{f.where}`")
-    _check_chains({f.key: v for f, v in parsed if f.section == "geometry"})
+    _check_chains(
+        {f.key: v for f, v in parsed if f.section == "geometry"},
+        next((v for f, v in parsed if f.section == "actuators"), None),
+    )
     out: dict = {}
     for f, value in parsed:
         model = f.to_model(value)
@@ -205,9 +231,14 @@ def parse_document(doc: dict) -> dict:
     return out
 
 
-def _check_chains(geometry: dict) -> None:
-    """At least 4 chains, and one platform offset per chain (named as the file names them)."""
+def _check_chains(geometry: dict, errors=None) -> None:
+    """At least 4 chains, one platform offset per chain and one actuator error bound or one per chain."""
     phi, delta = geometry["base_angles_deg"], geometry["platform_offsets_deg"]
+    if errors is not None and len(errors) not in (1, len(phi)):
+        raise RobotFileError(
+            f"robot file: `actuators.error_arcsec`: expected one number or one per chain ({len(phi)}), "
+            f"got {len(errors)}"
+        )
     if len(phi) < 4:
         raise RobotFileError(
             f"robot file: `geometry.base_angles_deg`: expected at least 4 chains (3T1R needs 4), got {len(phi)}"

@@ -153,6 +153,23 @@ def sweep_arrays(
     return arrays
 
 
+def sweep_reduce(
+    robot, grid, reduce, store=None, collision_method="exact", workers=None, client=None, quiet=False
+) -> None:
+    """Evaluate every chunk of ``grid`` and hand each result to ``reduce(chunk, result)``, in chunk order.
+
+    With a ChunkStore the chunks are saved as they come and an interrupted run
+    resumes (saved chunks are read back instead of computed); without one
+    nothing is kept but what ``reduce`` keeps.
+    """
+    chunks = grid.chunks()
+
+    def place(i, res):
+        reduce(chunks[i], store.load(i) if res is None else res)
+
+    _run(robot, grid, collision_method, workers, client, quiet, store, place)
+
+
 def _load_one(store, i, name):
     return store.load_one(i, name)
 

@@ -20,3 +20,17 @@ def to_degrees(value):
 def display_degrees(value):
     """Radians (internal) to degrees rounded to 1e-9 deg, so that 15 deg reads 15, not 14.999999999999998."""
     return np.round(np.rad2deg(value), 9)
+
+
+#: Arc-seconds in a radian: actuator errors are stated in arcsec at the user's edge.
+ARCSEC_PER_RAD = 180.0 * 3600.0 / np.pi
+
+
+def from_arcsec(value):
+    """Arc-seconds (user input) to radians (internal)."""
+    return np.asarray(value, dtype=float) / ARCSEC_PER_RAD
+
+
+def to_arcsec(value):
+    """Radians (internal) to arc-seconds (display)."""
+    return np.asarray(value, dtype=float) * ARCSEC_PER_RAD

@@ -82,14 +82,16 @@ def test_noise_column_counts_as_zero():
 
 
 def test_solver_failure_is_flagged_not_reported(rng, monkeypatch):
-    real = convex._settings
+    from sensitivity import _conic
+
+    real = _conic.settings
 
     def starved():
         s = real()
         s.max_iter = 2
         return s
 
-    monkeypatch.setattr(convex, "_settings", starved)
+    monkeypatch.setattr(_conic, "settings", starved)
     s = kinematic_sensitivity(random_K(rng, (4,), 4, 4), [3], [0, 1, 2], method="convex")
     assert all(st.startswith("solver:") for st in s.status)
     for key in ("sigma_p_2_2", "sigma_p_2_inf", "sigma_p_inf_inf", "sigma_r_inf_inf"):
@@ -103,12 +105,13 @@ def test_stacked_blocks_that_fail_their_certificate_are_solved_alone(robot, monk
     calls = []
 
     def flaky(Ks):
-        lp, so, Y, passed, status = real(Ks)
+        sol = real(Ks)
         calls.append(len(Ks))
         if len(Ks) > 1:
-            passed = passed.copy()
+            passed = sol.passed.copy()
             passed[::2] = False  # pretend every other block missed its certificate
-        return lp, so, Y, passed, status
+            sol = sol._replace(passed=passed)
+        return sol
 
     monkeypatch.setattr(convex, "_stack_lp_socp", flaky)
     K = robot.inverse_jacobian([[0, 0, 850, 0], [50, 20, 800, 0.3], [-80, 40, 900, -0.2], [10, 10, 700, 0.1]])

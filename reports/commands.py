@@ -1,0 +1,116 @@
+"""What each ``deltasens`` command does once its flags are parsed: library calls and what they print.
+
+The command line (:mod:`reports.cli`) turns flag texts into values and error
+messages into flag names; here every argument is a parameter, and bad values
+raise :class:`~workspace.errors.ParameterError` naming it.
+"""
+
+from __future__ import annotations
+
+import errno
+import json
+import os
+import sys
+from pathlib import Path
+
+from workspace.errors import ParameterError
+from workspace.units import from_degrees
+
+
+def emit(text: str) -> None:
+    """Print to stdout, replacing what its encoding cannot show (the result is there; a glyph is not an error)."""
+    enc = sys.stdout.encoding or "utf-8"
+    print(text.encode(enc, errors="replace").decode(enc, errors="replace"))
+
+
+def note(text: str) -> None:
+    """A remark on stderr (not an error)."""
+    enc = sys.stderr.encoding or "utf-8"
+    print(f"deltasens: note: {text}".encode(enc, errors="replace").decode(enc, errors="replace"), file=sys.stderr)
+
+
+def pose(robot, x, y, z, alpha_deg, method, as_json, worst):
+    from .pose import format_json, format_text, pose_report
+
+    res = pose_report(robot, x, y, z, alpha_deg, method, worst=worst)
+    emit(format_json(res) if as_json else format_text(res))
+
+
+def workspace(robot, out, step, alpha, bounds, collision, workers, scheduler, quiet):
+    from workspace.dataset import format_cfw
+    from workspace.study import write_workspace
+
+    run = write_workspace(robot, out, step, alpha, bounds, collision, workers, scheduler, quiet)
+    emit(f"robot {robot.name!r}, step {run.grid.step:g} mm, {run.grid.size:,d} poses, collisions: {collision}")
+    emit(format_cfw(run.cfw))
+    emit(f"wrote {Path(out) / 'workspace.nc'} and {Path(out) / 'cfw.csv'}")
+
+
+def report(robot, out, **options):
+    from .report import build_report
+
+    summary = build_report(robot, out, **options)
+    emit(f"wrote the report of robot {robot.name!r} to {Path(out) / 'report.html'} (and report.md, figures/, data)")
+    best = max(summary["cfw"], key=lambda r: r["collision_free"])
+    if best["collision_free"] == 0:
+        emit("this robot has no collision-free pose on this grid; the report says which filters removed them")
+        return
+    agree = summary["certificate"]["overall_max_relative_difference"]
+    emit(
+        f"largest collision-free workspace: {best['collision_free_l']:.1f} L at alpha = {best['alpha_deg']:g} deg; "
+        + (f"closed vs convex agree to {agree:.1e}" if agree is not None else "no pose was certified")
+    )
+
+
+def slice_map(robot, z, alpha_deg, index, step, out):
+    from workspace.evaluate import INDEX_NAMES
+    from workspace.grid import default_bounds
+
+    from .maps import save_slice
+    from .slices import compute_slices
+
+    if index not in INDEX_NAMES:
+        raise ParameterError("index", f"expected one of {', '.join(INDEX_NAMES)}; got {index!r}")
+    if not -180 <= alpha_deg <= 180:
+        raise ParameterError("alpha", f"expected an angle in [-180, 180] degrees, got {alpha_deg:g}")
+    if z <= 0:
+        raise ParameterError("z", f"expected a positive height in mm (z down), got {z:g}")
+    if step <= 0:
+        raise ParameterError("step", f"expected a positive number of mm, got {step:g}")
+    out = Path(out)
+    if out.suffix.lower() not in (".png", ".svg", ".pdf"):
+        raise ParameterError("out", f"expected a .png, .svg or .pdf file name, got {str(out)!r}")
+    if out.is_dir():
+        raise ParameterError("out", f"{str(out)!r} is a folder; give a file name such as {str(out / 'slice.png')!r}")
+    folder = out.parent if str(out.parent) else Path(".")
+    if not folder.is_dir():
+        raise ParameterError("out", f"the folder {str(folder)!r} does not exist")
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise OSError(errno.EACCES, f"cannot write to the folder {str(folder)!r}: permission denied")
+    alpha = float(from_degrees(alpha_deg))
+    bounds = default_bounds(robot, [alpha])
+    (sl,) = compute_slices(robot, [z], [alpha], step, bounds[:2], workers=1)
+    save_slice(sl, index, out)
+    if not sl["theoretical"].any():
+        note(f"no pose is reachable at z = {z:g} mm, alpha = {alpha_deg:g} deg: the map is blank")
+    emit(f"wrote {out}")
+
+
+def usable(robot, out, as_json, **options):
+    from workspace.usable import write_usable
+
+    cyl = write_usable(robot, out, **options)
+    if as_json:
+        emit(json.dumps(cyl.to_dict(), indent=2))
+        return
+    emit(cyl.datasheet())
+    if cyl.front:
+        emit("front (the largest diameter for each height):")
+        emit(f"  {'height [mm]':>11} {'diameter [mm]':>13}")
+        picks = cyl.front if len(cyl.front) <= 12 else cyl.front[:: max(1, len(cyl.front) // 12)] + [cyl.front[-1]]
+        for h, d in picks:
+            emit(f"  {h:>11.0f} {d:>13.0f}")
+    emit(
+        f"usable points: {cyl.usable_points:,d} ({cyl.usable_volume_l:.1f} L) on a {cyl.step_mm:g} mm grid; "
+        f"wrote {Path(out) / 'usable.json'} and {Path(out) / 'front.csv'}"
+    )

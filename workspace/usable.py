@@ -1,0 +1,312 @@
+"""The usable workspace and its datasheet cylinder: where the robot works at an accuracy, through a rotation range.
+
+A grid point (x, y, z) is **usable** over a set of rotations when, at every one
+of them, the pose is collision-free, not singular, and its worst tool errors
+(from the robot's actuator errors) are within the bounds asked for.  The
+**usable cylinder** is the largest-volume cylinder with a vertical axis, its
+centre free in x and y, all of whose grid points are usable; the **front**
+gives, for each height, the largest diameter.  See docs/model.md, section 13,
+for how the grid's cylinder relates to the continuous one.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy import ndimage
+
+from .errors import ParameterError
+from .grid import Grid, check_distinct
+from .sweep import plan, sweep_reduce
+from .units import from_degrees, to_arcsec
+
+
+@dataclass(frozen=True)
+class UsableCylinder:
+    """The datasheet answer: a cylinder "Ø D x H mm" and the rotation range it holds for.
+
+    Lengths in mm (z down: ``z_top_mm`` < ``z_bottom_mm``), volume in litres.
+    An empty usable set gives diameter 0 and NaN elsewhere.
+    """
+
+    diameter_mm: float
+    height_mm: float
+    center_mm: tuple  # (x, y) of the axis
+    z_top_mm: float
+    z_bottom_mm: float
+    volume_l: float
+    worst_position_error_mm: float  # the largest inside the cylinder, over every rotation
+    front: list = field(default_factory=list)  # [(height_mm, diameter_mm)], heights increasing
+    alpha_deg: tuple = ()
+    max_position_error_mm: float | None = None
+    max_orientation_error_deg: float | None = None
+    actuator_error_arcsec: tuple = ()
+    step_mm: float = float("nan")
+    usable_points: int = 0  # grid points usable over every rotation
+    usable_volume_l: float = 0.0  # their count times step^3
+
+    def to_dict(self) -> dict:
+        """The cylinder as a JSON-ready dict (NaN as None)."""
+
+        def num(v):
+            return float(v) if v is not None and np.isfinite(v) else None
+
+        doc = {k: getattr(self, k) for k in self.__dataclass_fields__}
+        for k, v in doc.items():
+            if isinstance(v, float):
+                doc[k] = num(v)
+        doc["center_mm"] = [num(v) for v in self.center_mm]
+        doc["front"] = [[num(h), num(d)] for h, d in self.front]
+        doc["alpha_deg"] = list(self.alpha_deg)
+        doc["actuator_error_arcsec"] = [round(v, 9) for v in self.actuator_error_arcsec]
+        return doc
+
+    def datasheet(self) -> str:
+        """One line, as a robot's datasheet prints it."""
+        rot = f"rotation {min(self.alpha_deg):g}-{max(self.alpha_deg):g} deg"
+        err = sorted(set(round(v, 6) for v in self.actuator_error_arcsec))
+        act = f"actuator error {err[0]:g} arcsec" if len(err) == 1 else f"actuator errors {err} arcsec"
+        if self.diameter_mm == 0 and not self.height_mm >= 0:
+            return f"usable cylinder: none ({rot}, {act})"
+        cx, cy = self.center_mm
+        return (
+            f"usable cylinder: Ø {self.diameter_mm:.0f} x {self.height_mm:.0f} mm, "
+            f"z {self.z_top_mm:.0f}-{self.z_bottom_mm:.0f} mm, centre ({cx:.0f}, {cy:.0f}), {rot}, "
+            f"worst position error {self.worst_position_error_mm:.3g} mm ({act})"
+        )
+
+
+class UsableSet:
+    """The usable mask of a grid, accumulated chunk by chunk over its rotations.
+
+    Attributes
+    ----------
+    usable : bool (nz, ny, nx), usable at every alpha seen
+    worst : float (nz, ny, nx), the largest position error over the alphas [mm]
+    """
+
+    def __init__(self, grid: Grid, max_position_error_mm=None, max_orientation_error_deg=None):
+        self.grid = grid
+        self.max_pos = max_position_error_mm
+        self.max_ori = max_orientation_error_deg
+        shape = (len(grid.z), len(grid.y), len(grid.x))
+        self.usable = np.ones(shape, dtype=bool)
+        self.worst = np.zeros(shape)
+
+    def add(self, chunk, res: dict) -> None:
+        """Fold in one chunk's results (the masks and errors of :func:`evaluate_chunk`)."""
+        _, z0, z1 = chunk
+        ok = res["collision_free"] & ~res["singular"]
+        pos = res["position_error_mm"].astype(np.float64)
+        with np.errstate(invalid="ignore"):
+            if self.max_pos is not None:
+                ok &= pos <= self.max_pos
+            if self.max_ori is not None:
+                ok &= res["orientation_error_deg"] <= self.max_ori
+        self.usable[z0:z1] &= ok
+        self.worst[z0:z1] = np.fmax(self.worst[z0:z1], np.where(ok, pos, np.nan))
+
+
+def _sums_of_two_squares(limit: int) -> np.ndarray:
+    """Sorted distinct i^2 + j^2 <= limit (the squared distances between grid points, in steps^2)."""
+    r = np.arange(int(np.sqrt(limit)) + 1)
+    s = np.unique((r[:, None] ** 2 + r[None, :] ** 2).ravel())
+    return s[s <= limit]
+
+
+@dataclass(frozen=True)
+class _Candidate:
+    top: int  # layer index of the top (smallest z)
+    bottom: int
+    radius2: int  # squared radius in steps^2: every grid point within it is usable
+    iy: int
+    ix: int
+
+
+def largest_cylinders(usable: np.ndarray):
+    """Every layer range's largest inscribed cylinder on a boolean grid (nz, ny, nx).
+
+    For the layers top..bottom (contiguous), the points usable in all of them form
+    one 2-D set; its largest inscribed disc centred at a grid point has a squared
+    radius (in steps^2) that is the largest sum of two squares below the squared
+    distance to the nearest point outside the set (the grid's edge counts as
+    outside).  Euclidean distance transforms give that distance at once.
+
+    Returns
+    -------
+    list of _Candidate, one per (top, bottom) with a non-empty set
+    """
+    nz, ny, nx = usable.shape
+    squares = _sums_of_two_squares((ny + 2) ** 2 + (nx + 2) ** 2)
+    out = []
+    for top in range(nz):
+        layer = usable[top].copy()
+        for bottom in range(top, nz):
+            if bottom > top:
+                layer &= usable[bottom]
+            if not layer.any():
+                break
+            d = ndimage.distance_transform_edt(np.pad(layer, 1))[1:-1, 1:-1]
+            k = int(np.argmax(d))
+            d2 = int(round(d.flat[k] ** 2))
+            r2 = int(squares[np.searchsorted(squares, d2, side="left") - 1])
+            out.append(_Candidate(top, bottom, r2, *np.unravel_index(k, d.shape)))
+    return out
+
+
+def cylinder_of(accumulated: UsableSet, robot, alpha_deg) -> UsableCylinder:
+    """The largest-volume usable cylinder and the front of an accumulated usable set."""
+    g, s = accumulated.grid, accumulated.grid.step
+    usable = accumulated.usable
+    common = dict(
+        alpha_deg=tuple(float(a) for a in alpha_deg),
+        max_position_error_mm=accumulated.max_pos,
+        max_orientation_error_deg=accumulated.max_ori,
+        actuator_error_arcsec=tuple(float(v) for v in to_arcsec(robot.actuator_error)),
+        step_mm=s,
+        usable_points=int(usable.sum()),
+        usable_volume_l=float(usable.sum() * s**3 / 1e6),
+    )
+    cands = largest_cylinders(usable)
+    if not cands:
+        nan = float("nan")
+        return UsableCylinder(0.0, nan, (nan, nan), nan, nan, 0.0, nan, [], **common)
+    front = {}
+    for c in cands:
+        h = c.bottom - c.top
+        front[h] = max(front.get(h, 0), c.radius2)
+
+    def volume(c):  # ties: the larger diameter, then the first found
+        return (c.radius2 * (c.bottom - c.top), c.radius2)
+
+    best = max(cands, key=volume)
+    R = np.sqrt(best.radius2) * s
+    H = (best.bottom - best.top) * s
+    iz, iy, ix = np.meshgrid(
+        np.arange(best.top, best.bottom + 1), np.arange(len(g.y)), np.arange(len(g.x)), indexing="ij"
+    )
+    inside = (iy - best.iy) ** 2 + (ix - best.ix) ** 2 <= best.radius2
+    worst = float(np.nanmax(accumulated.worst[iz[inside], iy[inside], ix[inside]]))
+    return UsableCylinder(
+        diameter_mm=float(2 * R),
+        height_mm=float(H),
+        center_mm=(float(g.x[best.ix]), float(g.y[best.iy])),
+        z_top_mm=float(g.z[best.top]),
+        z_bottom_mm=float(g.z[best.bottom]),
+        volume_l=float(np.pi * R**2 * H / 1e6),
+        worst_position_error_mm=worst,
+        front=[(float(h * s), float(2 * np.sqrt(r2) * s)) for h, r2 in sorted(front.items())],
+        **common,
+    )
+
+
+def _check_bound(value, name):
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise ParameterError(name, f"expected a positive number or None, got {value!r}")
+    if not (np.isfinite(value) and value > 0):
+        raise ParameterError(name, f"expected a positive number, got {value!r}")
+    return float(value)
+
+
+def usable_cylinder(
+    robot,
+    alpha_deg=(0, 15, 30, 45, 60, 75, 90),
+    step=20.0,
+    max_position_error_mm=None,
+    max_orientation_error_deg=None,
+    bounds=None,
+    workers=None,
+    client=None,
+    quiet=True,
+    store=None,
+) -> UsableCylinder:
+    """The largest usable cylinder of the robot over the rotations ``alpha_deg``.
+
+    Parameters
+    ----------
+    robot : Robot (its ``actuator_error`` sets the tool errors)
+    alpha_deg : rotations [deg] the task needs at every point (distinct, in [-180, 180])
+    step : grid step [mm]
+    max_position_error_mm, max_orientation_error_deg : bounds on the tool's worst
+        errors (either may be None: no bound)
+    bounds : grid bounds ((x0, x1), (y0, y1), (z0, z1)) [mm] (default: from the geometry)
+    workers, client, quiet : where the sweep runs (see :func:`workspace.executor.run`)
+    store : a ChunkStore to save finished chunks in and resume from (default: none)
+
+    Returns
+    -------
+    UsableCylinder
+    """
+    alpha_deg = np.atleast_1d(np.asarray(alpha_deg, dtype=float))
+    if alpha_deg.ndim != 1 or not alpha_deg.size or not (np.isfinite(alpha_deg) & (np.abs(alpha_deg) <= 180)).all():
+        raise ParameterError("alpha_deg", f"expected angles in [-180, 180] degrees, got {alpha_deg.tolist()}")
+    check_distinct(alpha_deg, "alpha_deg")
+    acc_args = (
+        _check_bound(max_position_error_mm, "max_position_error_mm"),
+        _check_bound(max_orientation_error_deg, "max_orientation_error_deg"),
+    )
+    grid = plan(robot, step, from_degrees(alpha_deg), bounds)
+    acc = UsableSet(grid, *acc_args)
+    sweep_reduce(robot, grid, acc.add, store=store, workers=workers, client=client, quiet=quiet)
+    return cylinder_of(acc, robot, alpha_deg)
+
+
+def write_usable(
+    robot,
+    out,
+    alpha_deg=(0, 15, 30, 45, 60, 75, 90),
+    step=20.0,
+    max_position_error_mm=None,
+    max_orientation_error_deg=None,
+    bounds=None,
+    workers=None,
+    scheduler=None,
+    quiet=False,
+) -> UsableCylinder:
+    """:func:`usable_cylinder` into the folder ``out``: ``usable.json`` and ``front.csv``, resumable.
+
+    The folder follows the rules of :class:`~workspace.folder.OutputFolder`; the
+    sweep's finished chunks are kept in it until both files are written.
+    """
+    import csv
+    import io
+    import json
+
+    from .checkpoint import ChunkStore, run_key
+    from .executor import check_workers, connect
+    from .folder import OutputFolder
+    from .sweep import check_disk
+
+    check_workers(workers)
+    names = ["usable.json", "front.csv"]
+    grid = plan(robot, step, from_degrees(np.atleast_1d(np.asarray(alpha_deg, dtype=float))), bounds)
+    client = connect(scheduler) if scheduler else None
+    with OutputFolder(out, "usable", identity=robot.to_dict()) as folder:
+        folder.refuse_overwriting(names)
+        store = ChunkStore(folder.path / f".deltasens-chunks-{run_key(robot, grid, 'exact')}")
+        check_disk(grid, folder.path, store)
+        cyl = usable_cylinder(
+            robot,
+            alpha_deg,
+            step,
+            max_position_error_mm,
+            max_orientation_error_deg,
+            bounds=((grid.x[0], grid.x[-1]), (grid.y[0], grid.y[-1]), (grid.z[0], grid.z[-1])),
+            workers=workers,
+            client=client,
+            quiet=quiet,
+            store=store,
+        )
+        stage = folder.staging()
+        (stage / "usable.json").write_text(json.dumps(cyl.to_dict(), indent=1))
+        buf = io.StringIO()
+        w = csv.writer(buf, lineterminator="\n")
+        w.writerow(["height_mm", "diameter_mm"])
+        w.writerows([[f"{h:.10g}", f"{d:.10g}"] for h, d in cyl.front])
+        (stage / "front.csv").write_text(buf.getvalue())
+        folder.install(stage, names)
+        store.remove()
+    return cyl
