@@ -107,7 +107,9 @@ def usable(robot, out, as_json, **options):
     if cyl.front:
         emit("front (the largest diameter for each height):")
         emit(f"  {'height [mm]':>11} {'diameter [mm]':>13}")
-        picks = cyl.front if len(cyl.front) <= 12 else cyl.front[:: max(1, len(cyl.front) // 12)] + [cyl.front[-1]]
+        picks = cyl.front if len(cyl.front) <= 12 else cyl.front[:: max(1, len(cyl.front) // 12)]
+        if picks[-1] != cyl.front[-1]:
+            picks = [*picks, cyl.front[-1]]
         for h, d in picks:
             emit(f"  {h:>11.0f} {d:>13.0f}")
     emit(

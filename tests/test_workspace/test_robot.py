@@ -115,3 +115,62 @@ def test_constructor_validates():
         Robot(elbow="sideways")
     with pytest.raises(RobotFileError, match="characteristic_length"):
         Robot(characteristic_length=math.nan)
+
+
+def _paper_text():
+    from pathlib import Path
+
+    return Path(__file__).parents[2].joinpath("workspace", "robots", "paper.toml").read_text()
+
+
+@pytest.mark.parametrize(
+    "value, message",
+    [
+        ("[7.0, 7.0]", r"one number or one per chain \(4\), got 2"),
+        ("-7.0", "positive numbers of arcsec"),
+        ("[7.0, 0.0, 7.0, 7.0]", "positive numbers of arcsec"),
+        ('"seven"', "expected a number"),
+        ("[]", "a number of arcsec or a list"),
+        ("nan", "finite"),
+    ],
+)
+def test_actuator_errors_are_checked(tmp_path, value, message):
+    from workspace import RobotFileError
+
+    p = tmp_path / "r.toml"
+    p.write_text(_paper_text().replace("error_arcsec = 7.0", f"error_arcsec = {value}"))
+    with pytest.raises(RobotFileError, match=message) as err:
+        Robot.from_toml(p)
+    assert "actuators.error_arcsec" in str(err.value)
+
+
+def test_actuator_errors_one_per_chain_round_trip(tmp_path):
+    p = tmp_path / "r.toml"
+    p.write_text(_paper_text().replace("error_arcsec = 7.0", "error_arcsec = [5.0, 7.0, 9.0, 7.0]"))
+    robot = Robot.from_toml(p)
+    np.testing.assert_allclose(np.array(robot.actuator_error) * 180 * 3600 / np.pi, [5, 7, 9, 7])
+    assert Robot.from_dict(robot.to_dict()) == robot
+    assert robot.to_dict()["actuators"]["error_arcsec"] == [5.0, 7.0, 9.0, 7.0]
+    assert Robot.paper().to_dict()["actuators"]["error_arcsec"] == 7.0
+
+
+def test_accuracy_is_the_worst_box_corner(robot, rng):
+    # by hand: the platform error is J (dtheta), dtheta a corner of the box |dtheta_i| <= e_i
+    from helpers import random_poses
+
+    e_arcsec = np.array([5.0, 7.0, 9.0, 7.0])
+    odd = Robot(actuator_error=tuple(e_arcsec * np.pi / 180 / 3600))
+    P = random_poses(rng, 50, robot)
+    J = np.linalg.inv(robot.inverse_jacobian(P))
+    signs = np.array(np.meshgrid(*[[-1.0, 1.0]] * 4)).reshape(4, -1).T  # (16, 4)
+    corners = np.einsum("kij,vj->kvi", J, signs * odd.actuator_error)
+    acc = odd.accuracy(P)
+    np.testing.assert_allclose(acc.position_error_mm, np.linalg.norm(corners[..., :3], axis=-1).max(-1), rtol=1e-10)
+    np.testing.assert_allclose(acc.orientation_error_deg, np.degrees(np.abs(corners[..., 3]).max(-1)), rtol=1e-10)
+    # the uniform default: 7 arcsec times the per-radian sigma
+    s = robot.indices(P)
+    np.testing.assert_allclose(robot.accuracy(P).position_error_mm, 7 * np.pi / 180 / 3600 * s["sigma_p_inf_2"])
+    far = robot.accuracy([[5000.0, 0.0, 850.0, 0.0]])
+    assert np.isnan(far.position_error_mm).all()
+    flat = Robot(platform_offsets=(0.0, 0.0, 0.0, 0.0)).accuracy([0.0, 0.0, 850.0, 0.0])
+    assert np.isinf(flat.position_error_mm)

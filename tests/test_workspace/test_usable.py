@@ -1,0 +1,210 @@
+"""The usable set and its cylinder: synthetic masks with known answers, and the paper's robot pose by pose."""
+
+import json
+
+import numpy as np
+import pytest
+
+from reports.cli import main
+from workspace import Robot
+from workspace.errors import ParameterError
+from workspace.grid import Grid
+from workspace.units import from_degrees
+from workspace.usable import UsableSet, cylinder_of, usable_cylinder
+
+STEP = 10.0
+
+
+def _set(mask: np.ndarray) -> UsableSet:
+    """A UsableSet on a grid of step 10 mm whose usable mask is ``mask`` (z, y, x); errors 0.01 mm."""
+    nz, ny, nx = mask.shape
+    grid = Grid(
+        STEP,
+        STEP * (np.arange(nx) - nx // 2),
+        STEP * (np.arange(ny) - ny // 2),
+        500 + STEP * np.arange(nz),
+        np.array([0.0]),
+    )
+    acc = UsableSet(grid)
+    acc.usable[:] = mask
+    acc.worst[:] = np.where(mask, 0.01, np.nan)
+    return acc
+
+
+def _disc(ny, nx, cy, cx, r2):
+    iy, ix = np.ogrid[:ny, :nx]
+    return (iy - cy) ** 2 + (ix - cx) ** 2 <= r2
+
+
+def test_a_known_cylinder_is_found_exactly():
+    # the usable points are exactly a cylinder of radius^2 = 25 steps^2 (radius 5), layers 3..9
+    mask = np.zeros((14, 31, 31), dtype=bool)
+    mask[3:10] = _disc(31, 31, 12, 17, 25)
+    cyl = cylinder_of(_set(mask), Robot.paper(), [0.0])
+    assert cyl.diameter_mm == pytest.approx(2 * 5 * STEP) and cyl.height_mm == pytest.approx(6 * STEP)
+    assert cyl.center_mm == (pytest.approx((17 - 15) * STEP), pytest.approx((12 - 15) * STEP))
+    assert (cyl.z_top_mm, cyl.z_bottom_mm) == (530.0, 590.0)
+    assert cyl.volume_l == pytest.approx(np.pi * 50**2 * 60 / 1e6)
+    assert cyl.worst_position_error_mm == pytest.approx(0.01)
+    assert cyl.front[0] == (0.0, pytest.approx(100.0)) and cyl.front[-1] == (60.0, pytest.approx(100.0))
+
+
+def test_a_cone_trades_height_for_diameter():
+    # layer k (from the top) is a disc of radius^2 = (12 - k)^2: the front is the cone itself
+    nz, n = 10, 41
+    mask = np.stack([_disc(n, n, 20, 20, (12 - k) ** 2) for k in range(nz)])
+    cyl = cylinder_of(_set(mask), Robot.paper(), [0.0])
+    front = dict(cyl.front)
+    for h in range(nz):  # h + 1 layers from the top down to layer h: the smallest is layer h
+        assert front[h * STEP] == pytest.approx(2 * (12 - h) * STEP), h
+    # the best volume: max over h of (12 - h)^2 h
+    best = max(range(nz), key=lambda h: (12 - h) ** 2 * h)
+    assert cyl.height_mm == pytest.approx(best * STEP) and cyl.diameter_mm == pytest.approx(2 * (12 - best) * STEP)
+
+
+def test_a_hole_moves_the_cylinder_off_the_axis():
+    # a ring: radius 12 outside, a hole of radius 4 in the middle; the largest disc fits beside the hole
+    n = 41
+    ring = _disc(n, n, 20, 20, 144) & ~_disc(n, n, 20, 20, 16)
+    cyl = cylinder_of(_set(np.stack([ring] * 3)), Robot.paper(), [0.0])
+    r = cyl.diameter_mm / 2 / STEP
+    cx, cy = cyl.center_mm[0] / STEP, cyl.center_mm[1] / STEP
+    assert 3.5 <= r <= 4.5 and np.hypot(cx, cy) > 4  # a disc of radius ~4 between the hole and the rim
+    iy, ix = np.ogrid[:n, :n]
+    inside = (iy - (cy + 20)) ** 2 + (ix - (cx + 20)) ** 2 <= r**2 + 1e-9
+    assert ring[inside].all()
+
+
+def test_an_empty_set_gets_an_answer():
+    cyl = cylinder_of(_set(np.zeros((4, 9, 9), dtype=bool)), Robot.paper(), [0.0, 90.0])
+    assert cyl.diameter_mm == 0 and cyl.volume_l == 0 and cyl.front == [] and cyl.usable_points == 0
+    assert "none" in cyl.datasheet()
+    assert json.loads(json.dumps(cyl.to_dict()))["height_mm"] is None
+
+
+@pytest.fixture(scope="module")
+def paper_cylinder():
+    robot = Robot.paper()
+    alpha_deg = [0.0, 45.0, 90.0]
+    return robot, alpha_deg, usable_cylinder(robot, alpha_deg, step=40.0, max_position_error_mm=0.5, workers=1)
+
+
+def _points(cyl, robot, grow_r=0.0, grow_h=0.0):
+    """The grid points of a cylinder (or of one a little wider or taller at the same centre)."""
+    s = cyl.step_mm
+    cx, cy = cyl.center_mm
+    r = cyl.diameter_mm / 2 + grow_r
+    z = np.arange(cyl.z_top_mm, cyl.z_bottom_mm + grow_h + s / 2, s)
+    k = int(np.ceil(r / s)) + 1
+    xs, ys = cx + s * np.arange(-k, k + 1), cy + s * np.arange(-k, k + 1)
+    Z, Y, X = np.meshgrid(z, ys, xs, indexing="ij")
+    inside = (X - cx) ** 2 + (Y - cy) ** 2 <= r**2 + 1e-6
+    return np.column_stack([X[inside], Y[inside], Z[inside]])
+
+
+def _usable_pose_by_pose(robot, pts, alpha_deg, max_error):
+    ok = np.ones(len(pts), dtype=bool)
+    for a in from_degrees(alpha_deg):
+        P = np.column_stack([pts, np.full(len(pts), a)])
+        free = robot.classify(P)["collision_free"]
+        ind = robot.indices(P)
+        ok &= free & ~ind["singular"] & (ind["position_error_mm"] <= max_error)
+    return ok
+
+
+def test_the_paper_robots_cylinder_holds_point_by_point(paper_cylinder):
+    robot, alpha_deg, cyl = paper_cylinder
+    assert cyl.diameter_mm > 0 and cyl.height_mm > 0 and cyl.worst_position_error_mm <= 0.5
+    assert _usable_pose_by_pose(robot, _points(cyl, robot), alpha_deg, 0.5).all()
+    # one step wider, or one step taller, at the same centre: some point is not usable
+    s = cyl.step_mm
+    assert not _usable_pose_by_pose(robot, _points(cyl, robot, grow_r=s), alpha_deg, 0.5).all()
+    taller = _points(cyl, robot, grow_h=s)  # one layer more below
+    above = taller - [0, 0, s]  # or one layer more above
+    assert not (
+        _usable_pose_by_pose(robot, taller, alpha_deg, 0.5).all()
+        and _usable_pose_by_pose(robot, above, alpha_deg, 0.5).all()
+    )
+
+
+def test_tighter_accuracy_never_gives_a_larger_cylinder(paper_cylinder):
+    robot, alpha_deg, loose = paper_cylinder
+    tight = usable_cylinder(robot, alpha_deg, step=40.0, max_position_error_mm=0.2, workers=1)
+    assert tight.volume_l <= loose.volume_l and tight.usable_points <= loose.usable_points
+
+
+@pytest.mark.parametrize(
+    "kwargs, name",
+    [
+        ({"max_position_error_mm": 0.0}, "max_position_error_mm"),
+        ({"max_orientation_error_deg": -1}, "max_orientation"),
+        ({"alpha_deg": [0, 0]}, "alpha_deg"),
+        ({"alpha_deg": [400]}, "alpha_deg"),
+        ({"step": 0}, "step"),
+    ],
+)
+def test_bad_arguments_are_named(kwargs, name):
+    with pytest.raises(ParameterError, match=name):
+        usable_cylinder(Robot.paper(), **{"step": 40.0, **kwargs})
+
+
+def test_usable_command(capsys, tmp_path):
+    out = tmp_path / "u"
+    code = main(
+        [
+            "usable",
+            "--step",
+            "40",
+            "--alpha",
+            "0,45,90",
+            "--max-error",
+            "0.5",
+            "--workers",
+            "1",
+            "--quiet",
+            "--out",
+            str(out),
+            "--json",
+        ]
+    )
+    captured = capsys.readouterr()
+    assert code == 0, captured.err
+    doc = json.loads(captured.out)
+    for key in (
+        "diameter_mm",
+        "height_mm",
+        "center_mm",
+        "z_top_mm",
+        "z_bottom_mm",
+        "volume_l",
+        "worst_position_error_mm",
+        "front",
+        "alpha_deg",
+        "max_position_error_mm",
+        "max_orientation_error_deg",
+        "actuator_error_arcsec",
+    ):
+        assert key in doc, key
+    assert doc["alpha_deg"] == [0.0, 45.0, 90.0] and doc["actuator_error_arcsec"] == [7.0] * 4
+    assert json.loads((out / "usable.json").read_text()) == doc
+    code = main(
+        [
+            "usable",
+            "--step",
+            "40",
+            "--alpha",
+            "0,90",
+            "--max-error",
+            "1e-6",
+            "--workers",
+            "1",
+            "--quiet",
+            "--out",
+            str(tmp_path / "none"),
+        ]
+    )
+    text = capsys.readouterr().out
+    assert code == 0 and "usable cylinder: none" in text  # an empty usable set is an answer
+    for bad, flag in ((["--max-error", "-1"], "--max-error"), (["--alpha", "0,0"], "--alpha")):
+        assert main(["usable", "--quiet", "--out", str(tmp_path / "x"), *bad]) == 2
+        assert flag in capsys.readouterr().err
