@@ -75,10 +75,16 @@ def save_slice(sl: dict, name: str, path) -> None:
         plt.close(ax.figure)
 
 
-def plot_index_maps(slices: list[dict], name: str, zs, alphas):
+#: The maps that gain a second colour bar in the tool's own units: (unit, factor from mm or rad).
+ERROR_AXES = {"sigma_p_inf_2": ("µm", 1e3), "sigma_r_inf_inf": ("arcmin", 180 * 60 / np.pi)}
+
+
+def plot_index_maps(slices: list[dict], name: str, zs, alphas, actuator_error=None, actuator_words=""):
     """All slices of one index on one colour scale: rows z, columns alpha.
 
-    Returns the figure.
+    With ``actuator_error`` (one bound for every joint [rad]) the maps of
+    ERROR_AXES get a second scale on their colour bar: the tool error itself
+    (sigma times the bound) in µm or arc-minutes.  Returns the figure.
     """
     plt = setup()
     from matplotlib.colors import LogNorm, Normalize
@@ -107,6 +113,13 @@ def plot_index_maps(slices: list[dict], name: str, zs, alphas):
     label, unit = INDEX_INFO[name]
     norm = LogNorm(vmin, vmax) if log else Normalize(vmin, vmax)
     sm = plt.cm.ScalarMappable(norm=norm, cmap=CMAP)
-    fig.colorbar(sm, ax=axes, label=f"{label} [{unit}]", shrink=0.9, extend="both" if name != "dexterity" else "max")
+    bar = fig.colorbar(
+        sm, ax=axes, label=f"{label} [{unit}]", shrink=0.9, extend="both" if name != "dexterity" else "max"
+    )
+    if actuator_error is not None and name in ERROR_AXES:
+        words, factor = ERROR_AXES[name]
+        k = actuator_error * factor
+        second = bar.ax.secondary_yaxis("left", functions=(lambda v: v * k, lambda u: u / k))
+        second.set_ylabel(f"tool error [{words}] at {actuator_words}")
     fig.suptitle(f"{label}: black line = boundary of the collision-free workspace; blank = unreachable")
     return fig

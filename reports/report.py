@@ -30,6 +30,7 @@ from . import sections
 from .document import Document
 from .slices import compute_slices
 from .tables import approximation_rows, certificate, free_poses, global_rows, paper_test_rows
+from .usable_section import section_usable, usable_levels
 
 SUMMARY = "summary.json"
 
@@ -244,6 +245,8 @@ def _build(study: Study) -> dict:
     sections.section_approximations(doc, robot, approx, slices[(len(study.zs) - 1) * len(study.alpha)], root)
     sections.section_certificate(doc, cert, paper)
     sections.section_global(doc, glob, root)
+    levels = usable_levels(robot, grid, study.store, alpha_deg)
+    section_usable(doc, robot, levels, sections.actuator_words(robot), root)
 
     _say(quiet, "data")
     write_netcdf_from_store(robot, grid, study.store, study.collision_method, root / "workspace.nc")
@@ -265,6 +268,7 @@ def _build(study: Study) -> dict:
         "approximations": approx,
         "certificate": cert,
         "paper_collision_test": paper,
+        "usable": [cyl.to_dict() for _, cyl in levels],
     }
     (root / SUMMARY).write_text(json.dumps(summary, indent=1, allow_nan=True))
     (root / "report.md").write_text(doc.markdown())

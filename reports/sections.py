@@ -11,12 +11,18 @@ from sensitivity import APPROXIMATES, SIGMA_KEYS, svd_approximations
 from workspace.dataset import UNITS
 from workspace.executor import run
 from workspace.indices import ROTATION, TRANSLATION
-from workspace.units import to_degrees
+from workspace.units import to_arcsec, to_degrees
 
 from .figures import render, save, write_figure
 from .maps import plot_index_maps
 from .style import INDEX_INFO, MAP_INDICES, setup
 from .views import draw_robot, plot_section, plot_workspace_3d
+
+
+def actuator_words(robot) -> str:
+    """The robot's actuator error bounds in words: "7 arcsec" or "5, 7, 9, 7 arcsec"."""
+    vals = [round(float(v), 6) for v in to_arcsec(robot.actuator_error)]
+    return f"{vals[0]:g} arcsec" if len(set(vals)) == 1 else f"{', '.join(f'{v:g}' for v in vals)} arcsec"
 
 
 def fmt(v, digits=4):
@@ -41,6 +47,8 @@ class MapJob(NamedTuple):
     slices: list
     zs: list
     alphas: np.ndarray
+    actuator_error: float | None  # one bound for every joint [rad], for the tool-error colour bar
+    actuator_words: str
 
 
 def index_slice(sl: dict, name: str) -> dict:
@@ -51,7 +59,7 @@ def index_slice(sl: dict, name: str) -> dict:
 
 def render_map_job(job: MapJob) -> dict:
     """Draw one index's maps; returns the figure's bytes (a pure function, run by any executor)."""
-    return render(plot_index_maps(job.slices, job.name, job.zs, job.alphas))
+    return render(plot_index_maps(job.slices, job.name, job.zs, job.alphas, job.actuator_error, job.actuator_words))
 
 
 def section_robot(doc, robot, root):
@@ -66,7 +74,7 @@ def section_robot(doc, robot, root):
     )
     rows = [
         [f"`{sec}.{k}`", v if not isinstance(v, list) else ", ".join(f"{x:g}" for x in v)]
-        for sec in ("geometry", "indices", "limits", "bodies", "conveyor")
+        for sec in ("geometry", "indices", "limits", "bodies", "conveyor", "actuators")
         for k, v in g[sec].items()
     ]
     doc.table(["field", "value"], rows)
@@ -204,7 +212,9 @@ def section_maps(doc, study, slices):
         "its 1st to 99th percentile, so the slices compare at a glance. The scale is logarithmic where the "
         "index spans decades. Near the parallel singularities (the bright curves) the sensitivities and the "
         "manipulability grow without bound. sigma_p is in mm of platform error per rad of actuator error, "
-        "and sigma_r in rad/rad."
+        "and sigma_r in rad/rad. The maps of sigma_p_inf_2 and sigma_r_inf_inf have a second scale on their "
+        "colour bar: the tool's worst position error in micrometres and its rotation error in arc-minutes, "
+        f"with every joint off by up to {actuator_words(study.robot)}."
     )
     empty = sorted({sl["z"] for sl in slices} - {sl["z"] for sl in slices if sl["theoretical"].any()})
     if empty:
@@ -213,7 +223,14 @@ def section_maps(doc, study, slices):
             "those rows of the maps are blank."
         )
     # matplotlib is the slow part of the report: one job per index, each sent only its own values
-    jobs = [MapJob(name, [index_slice(sl, name) for sl in slices], study.zs, study.alpha) for name in MAP_INDICES]
+    e = np.asarray(study.robot.actuator_error)
+    uniform = float(e[0]) if np.all(e == e[0]) else None
+    jobs = [
+        MapJob(
+            name, [index_slice(sl, name) for sl in slices], study.zs, study.alpha, uniform, actuator_words(study.robot)
+        )
+        for name in MAP_INDICES
+    ]
     run(
         render_map_job,
         jobs,

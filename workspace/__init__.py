@@ -10,6 +10,7 @@ from .geometry import PARALLEL_EPS, SERIAL_TOL
 from .indices import PARALLEL_TOL, ROTATION, TRANSLATION, Accuracy, robot_accuracy, robot_indices
 from .kinematics import inverse_jacobian, inverse_kinematics, jacobians
 from .robot import Robot
+from .usable import UsableCylinder, usable_cylinder
 
 __all__ = [
     "PARALLEL_EPS",
@@ -22,10 +23,12 @@ __all__ = [
     "ParameterError",
     "PoseError",
     "Robot",
+    "UsableCylinder",
     "RobotFileError",
     "inverse_jacobian",
     "inverse_kinematics",
     "jacobians",
     "robot_accuracy",
     "robot_indices",
+    "usable_cylinder",
 ]

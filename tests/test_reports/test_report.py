@@ -200,6 +200,24 @@ def test_slice_colour_bar_spans_the_data(robot):
 
 
 @pytest.mark.slow
+def test_usable_section(report):
+    out, summary = report
+    levels = summary["usable"]
+    assert [lv["max_position_error_mm"] for lv in levels] == [None, 0.5, 0.2, 0.1, 0.05]
+    volumes = [lv["usable_volume_l"] for lv in levels]
+    assert volumes == sorted(volumes, reverse=True)  # a tighter bound never gives more
+    for lv in levels:
+        if lv["max_position_error_mm"] is not None and lv["diameter_mm"]:
+            assert lv["worst_position_error_mm"] <= lv["max_position_error_mm"]
+        heights = [h for h, _ in lv["front"]]
+        diameters = [d for _, d in lv["front"]]
+        assert heights == sorted(heights) and diameters == sorted(diameters, reverse=True)
+    md = (out / "report.md").read_text()
+    assert "## 8. The usable workspace" in md and "7 arcsec" in md
+    assert (out / "figures" / "usable_front.png").stat().st_size > 10_000
+
+
+@pytest.mark.slow
 def test_interrupted_after_the_sweep_resumes_to_identical_files(report, tmp_path, monkeypatch, capsys):
     # a second run of the same command, interrupted after its sweep and then resumed, writes the
     # same bytes as the first, uninterrupted run: data, tables, text and figures (no timestamps)

@@ -1,0 +1,138 @@
+"""Section 8 of the report: the usable workspace, as datasheet cylinders at several accuracies."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from workspace.usable import UsableSet, cylinder_of
+
+from .figures import save
+from .style import setup
+
+#: The accuracies the report's table compares: no bound, then position errors [mm].
+LEVELS_MM = (None, 0.5, 0.2, 0.1, 0.05)
+#: What the usable set needs of each chunk.
+NEEDED = ("collision_free", "singular", "position_error_mm", "orientation_error_deg")
+
+
+def usable_levels(robot, grid, store, alpha_deg) -> list:
+    """(UsableSet, UsableCylinder) per accuracy of LEVELS_MM, from the sweep's chunk files (one pass)."""
+    accs = [UsableSet(grid, level) for level in LEVELS_MM]
+    for i, chunk in enumerate(grid.chunks()):
+        res = {name: store.load_one(i, name) for name in NEEDED}
+        for acc in accs:
+            acc.add(chunk, res)
+    return [(acc, cylinder_of(acc, robot, alpha_deg)) for acc in accs]
+
+
+def _level(m) -> str:
+    return "no bound" if m is None else f"{m:g} mm"
+
+
+def section_usable(doc, robot, levels, words, root) -> None:
+    """The datasheet table, the fronts, and each cylinder drawn in a section and a top view."""
+    doc.h2("8. The usable workspace")
+    cyl0 = levels[0][1]
+    rot = f"{min(cyl0.alpha_deg):g}-{max(cyl0.alpha_deg):g} deg"
+    doc.p(
+        f"Where the robot can work through the whole rotation range of this report ({rot}): a grid point is "
+        "usable when, at every rotation, its pose is collision-free, not singular, and the tool's worst position "
+        f"error, with every joint off by up to {words}, is within the bound. The cylinder is the largest "
+        "vertical one all of whose grid points are usable, as a datasheet prints it (diameter x height); it is "
+        "exact on the grid, and one step wider or taller would hold a point that is not usable. The usable "
+        "volume counts every usable point; without a bound it is the volume that is collision-free and "
+        "non-singular at every rotation at once (section 3 gives each rotation's own)."
+    )
+    rows = []
+    for acc, c in levels:
+        has = c.diameter_mm > 0 or c.height_mm > 0
+        rows.append(
+            [
+                _level(acc.max_pos),
+                f"Ø {c.diameter_mm:.0f} x {c.height_mm:.0f}" if has else "none",
+                f"{c.z_top_mm:.0f}-{c.z_bottom_mm:.0f}" if has else "-",
+                f"({c.center_mm[0]:.0f}, {c.center_mm[1]:.0f})" if has else "-",
+                f"{c.volume_l:.1f}",
+                f"{c.worst_position_error_mm:.3g}" if has else "-",
+                f"{c.usable_volume_l:.1f}",
+            ]
+        )
+    doc.table(
+        [
+            "position error bound",
+            "cylinder [mm]",
+            "z [mm]",
+            "centre (x, y) [mm]",
+            "volume [L]",
+            "worst error inside [mm]",
+            "usable volume [L]",
+        ],
+        rows,
+    )
+    plt = setup()
+    fig, ax = plt.subplots(figsize=(6.2, 4.0))
+    for acc, c in levels:
+        if c.front:
+            d, h = zip(*[(d, h) for h, d in c.front])
+            ax.plot(d, h, "o-", ms=3, label=_level(acc.max_pos))
+    ax.set_xlabel("diameter [mm]")
+    ax.set_ylabel("height [mm]")
+    ax.grid(alpha=0.3)
+    if ax.lines:
+        ax.legend(title="position error bound", fontsize=8)
+    ax.set_title(f"The front: the largest usable diameter for each height (rotation {rot})")
+    fig.tight_layout()
+    save(fig, root, "usable_front")
+    doc.figure("usable_front", "Usable cylinders: for each height, the largest diameter, per accuracy.")
+    drawn = [(acc, c) for acc, c in levels if c.diameter_mm > 0 and c.height_mm > 0]
+    if drawn:
+        _views(drawn, root)
+        doc.figure(
+            "usable_views",
+            "Each cylinder (red) in the section through its axis (top) and seen from above over the usable "
+            "points of its layers (bottom); grey: usable at every rotation.",
+        )
+
+
+def _views(drawn, root) -> None:
+    plt = setup()
+    fig, axes = plt.subplots(2, len(drawn), figsize=(3.6 * len(drawn) + 0.6, 7.0), squeeze=False)
+    for k, (acc, c) in enumerate(drawn):
+        g, s = acc.grid, acc.grid.step
+        iy = int(np.argmin(np.abs(g.y - c.center_mm[1])))
+        ext = (g.x[0] - s / 2, g.x[-1] + s / 2)
+        ax = axes[0, k]
+        ax.imshow(
+            acc.usable[:, iy, :],
+            origin="upper",
+            cmap="Greys",
+            vmin=0,
+            vmax=1.6,
+            extent=(*ext, g.z[-1] + s / 2, g.z[0] - s / 2),
+            interpolation="nearest",
+        )
+        r = c.diameter_mm / 2
+        ax.add_patch(plt.Rectangle((c.center_mm[0] - r, c.z_top_mm), 2 * r, c.height_mm, fill=False, ec="r", lw=1.5))
+        ax.set_title(f"{_level(acc.max_pos)}: Ø {c.diameter_mm:.0f} x {c.height_mm:.0f} mm", fontsize=9)
+        ax.set_xlabel("x [mm]")
+        ax.set_ylabel(f"z [mm] (down), section y = {g.y[iy]:g}")
+        top = np.searchsorted(g.z, c.z_top_mm)
+        bottom = np.searchsorted(g.z, c.z_bottom_mm)
+        layers = acc.usable[top : bottom + 1].all(axis=0)
+        ax = axes[1, k]
+        ax.imshow(
+            layers,
+            origin="lower",
+            cmap="Greys",
+            vmin=0,
+            vmax=1.6,
+            extent=(*ext, g.y[0] - s / 2, g.y[-1] + s / 2),
+            interpolation="nearest",
+        )
+        ax.add_patch(plt.Circle(c.center_mm, r, fill=False, ec="r", lw=1.5))
+        ax.set_aspect("equal")
+        ax.set_xlabel("x [mm]")
+        ax.set_ylabel("y [mm]")
+        ax.set_title(f"top view, z {c.z_top_mm:.0f}-{c.z_bottom_mm:.0f} mm", fontsize=9)
+    fig.tight_layout()
+    save(fig, root, "usable_views")
