@@ -136,3 +136,23 @@ def test_console_script_runs():
     assert json.loads(out.stdout)["sigma_p_inf_2"] == pytest.approx(expected, rel=1e-12)
     bad = subprocess.run(cmd + ["pose", "x"], capture_output=True, text=True)
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1
+
+
+def test_pose_worst_case(capsys, robot):
+    code, out, err = run(capsys, "pose", 0, 0, 850, 90, "--json", "--worst-case")
+    assert code == 0 and err == ""
+    res = json.loads(out)
+    assert res["actuator_error_arcsec"] == [7.0] * 4
+    e = 7.0 * np.pi / 180 / 3600
+    pose = [0, 0, 850, np.pi / 2]
+    K = robot.inverse_jacobian(pose)
+    s = kinematic_sensitivity(K, [3], [0, 1, 2], actuator_error=e)
+    assert res["position_error_mm"] == pytest.approx(float(s["sigma_p_inf_2"]), rel=1e-12)
+    w = res["worst_case"]["sigma_p_inf_2"]
+    # every joint at its bound: the pattern names each joint's sign, and it causes the worst error
+    assert all(abs(abs(a) - e) < 1e-15 for a in w["actuator_error_rad"])
+    assert w["pattern"] == " ".join(f"{'+' if a > 0 else '-'}e{i}" for i, a in enumerate(w["actuator_error_rad"], 1))
+    np.testing.assert_allclose(K @ np.array(w["platform_error"]), w["actuator_error_rad"], rtol=1e-9)
+    assert np.linalg.norm(w["platform_error"][:3]) == pytest.approx(w["value"], rel=1e-12)
+    code, out, _ = run(capsys, "pose", 0, 0, 850, 90, "--worst-case")
+    assert "with every joint off by up to 7 arcsec" in out and w["pattern"] in out
