@@ -122,30 +122,43 @@ def _wait_for_lock(folder: Path, proc, timeout=60.0):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("command", ["workspace", "report"])
-def test_a_second_run_into_a_busy_folder_exits_2(tmp_path, command):
-    report = ["report", "--step", "60", "--alpha", "0", "--z", "850", "--slice-step", "60", "--workers", "1"]
-    args = WS if command == "workspace" else [*report, "--quiet", "--certificate-poses", "50"]
+@pytest.mark.parametrize("second", ["workspace", "report"])
+def test_a_second_run_into_a_busy_folder_exits_2(tmp_path, second):
+    # a workspace run holds the folder (paused before its first chunk); a second run of either
+    # command into it exits 2 at once, and the first run's files are those of an undisturbed run
+    report = [
+        "report",
+        "--step",
+        "60",
+        "--alpha",
+        "0",
+        "--z",
+        "850",
+        "--slice-step",
+        "60",
+        "--workers",
+        "1",
+        "--quiet",
+        "--certificate-poses",
+        "50",
+    ]
     busy, go = tmp_path / "busy", tmp_path / "go"
-    first = _paused(go, 0, *args, "--out", busy)
+    first = _paused(go, 0, *WS, "--out", busy)
     try:
         _wait_for_lock(busy, first)
-        second = _cli(*args, "--out", busy)
+        done = _cli(*(WS if second == "workspace" else report), "--out", busy)
     finally:
         go.touch()
     assert first.wait(timeout=300) == 0, first.stderr.read()
-    err = second.stderr.decode()
-    assert second.returncode == 2 and "in use by another deltasens run" in err and f"pid {first.pid}" in err, err
+    err = done.stderr.decode()
+    assert done.returncode == 2 and "in use by another deltasens run" in err and f"pid {first.pid}" in err, err
     assert err.count("\n") == 1
-    if command == "workspace":  # the first run's files are the bytes of a run that was never disturbed
-        alone = tmp_path / "alone"
-        assert _cli(*args, "--out", alone).returncode == 0
-        names = [n for n in _ours(alone) if not n.startswith(".deltasens")]
-        assert names == [n for n in _ours(busy) if not n.startswith(".deltasens")]
-        for name in names:
-            assert (busy / name).read_bytes() == (alone / name).read_bytes(), name
-    else:
-        assert (busy / "report.html").exists()
+    alone = tmp_path / "alone"
+    assert _cli(*WS, "--out", alone).returncode == 0
+    names = [n for n in _ours(alone) if not n.startswith(".deltasens")]
+    assert names == [n for n in _ours(busy) if not n.startswith(".deltasens")]
+    for name in names:
+        assert (busy / name).read_bytes() == (alone / name).read_bytes(), name
 
 
 # -- faults of the file system ------------------------------------------------------------
@@ -226,14 +239,16 @@ def test_slice_output_checked_before_work(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["adir.png"] and not any(adir.iterdir())
 
 
-@pytest.mark.slow
-def test_report_into_a_symlink_writes_into_its_target(tmp_path):
+def test_a_symlinked_folder_is_written_through(tmp_path):
+    # the link is followed and stays a link, run after run (it used to be replaced by a folder)
     target = tmp_path / "real"
     target.mkdir()
     link = tmp_path / "link"
     link.symlink_to(target)
-    build_report(Robot.paper(), link, **SMALL)
-    assert link.is_symlink() and (target / "report.html").exists()
+    for _ in range(2):
+        done = _cli(*[a for a in WS if a != "--quiet"], "--out", link)
+        assert done.returncode == 0 and b"is a symlink" in done.stderr, done.stderr
+        assert link.is_symlink() and (target / "workspace.nc").exists()
     assert sorted(p.name for p in tmp_path.iterdir()) == ["link", "real"]
 
 

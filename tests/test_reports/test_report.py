@@ -218,40 +218,16 @@ def test_usable_section(report):
 
 
 @pytest.mark.slow
-def test_interrupted_after_the_sweep_resumes_to_identical_files(report, tmp_path, monkeypatch, capsys):
-    # a second run of the same command, interrupted after its sweep and then resumed, writes the
-    # same bytes as the first, uninterrupted run: data, tables, text and figures (no timestamps)
+def test_an_interrupted_rerun_keeps_the_users_files_and_resumes_to_identical_files(report, monkeypatch, capsys):
+    # (the last test of the module: it reruns the report into the shared folder)
+    # the user's own files in the report folder, and one file of ours that the rerun will not write again
     import reports.report as rep
 
-    out_ref, _ = report
-    real = rep.sections.section_robot
-    monkeypatch.setattr(rep.sections, "section_robot", _ctrl_c)
-    out = tmp_path / "r"
-    with pytest.raises(KeyboardInterrupt):
-        build_report(Robot.paper(), out, **SMALL)
-    assert [p.name for p in out.iterdir() if not p.name.startswith(".deltasens-chunks-")] == []  # no report yet
-    (chunks,) = out.glob(".deltasens-chunks-*")  # the finished sweep is kept, hidden
-    assert len(list(chunks.glob("chunk-*.npz"))) > 0
-    monkeypatch.setattr(rep.sections, "section_robot", real)
-    build_report(Robot.paper(), out, **{**SMALL, "quiet": False})
-    assert "resuming" in capsys.readouterr().err
-    assert not chunks.exists()
-    first = sorted(p.relative_to(out_ref) for p in out_ref.rglob("*") if p.is_file())
-    assert first == sorted(p.relative_to(out) for p in out.rglob("*") if p.is_file())
-    for rel in first:
-        if rel.name != MANIFEST:  # the manifest names the folder's own files, the same list
-            assert (out / rel).read_bytes() == (out_ref / rel).read_bytes(), rel
-
-
-@pytest.mark.slow
-def test_rerun_replaces_only_our_files(report, tmp_path):
-    # (the last test of the module: it reruns the report into the shared folder)
     out, _ = report
-    first = sorted(p.relative_to(out).as_posix() for p in out.rglob("*") if p.is_file())
+    before = {p.relative_to(out).as_posix(): p.read_bytes() for p in out.rglob("*") if p.is_file()}
     (out / "NOTES.txt").write_text("my notes")
     (out / "mydata").mkdir()
     (out / "mydata" / "measure.csv").write_text("1,2,3\n")
-    # a file of ours from an earlier run that this run will not write again
     (out / "figures" / "stale.png").write_bytes(b"old")
     man = json.loads((out / MANIFEST).read_text())
     man["files"].append("figures/stale.png")
@@ -260,11 +236,26 @@ def test_rerun_replaces_only_our_files(report, tmp_path):
     for sibling in (f".{out.name}.old", f".{out.name}.partial"):
         (out.parent / sibling).mkdir()
         (out.parent / sibling / "keep").write_text("x")
-    build_report(Robot.paper(), out, **SMALL)
-    assert (out / "NOTES.txt").read_text() == "my notes"
-    assert (out / "mydata" / "measure.csv").read_text() == "1,2,3\n"
-    assert not (out / "figures" / "stale.png").exists()
-    now = sorted(p.relative_to(out).as_posix() for p in out.rglob("*") if p.is_file())
-    assert now == sorted(first + ["NOTES.txt", "mydata/measure.csv"])
+    # the rerun is interrupted after its sweep: the old report and the user's files are all still there
+    real = rep.sections.section_robot
+    monkeypatch.setattr(rep.sections, "section_robot", _ctrl_c)
+    with pytest.raises(KeyboardInterrupt):
+        build_report(Robot.paper(), out, **SMALL)
+    (chunks,) = out.glob(".deltasens-chunks-*")  # the finished sweep is kept, hidden
+    assert len(list(chunks.glob("chunk-*.npz"))) > 0
+    for rel, data in before.items():
+        if rel != MANIFEST:  # (the test itself added the stale file to it)
+            assert (out / rel).read_bytes() == data, rel
+    # then it resumes, and writes the same bytes as the first run: data, tables, text and figures
+    monkeypatch.setattr(rep.sections, "section_robot", real)
+    build_report(Robot.paper(), out, **{**SMALL, "quiet": False})
+    assert "resuming" in capsys.readouterr().err
+    assert not chunks.exists()
+    after = {p.relative_to(out).as_posix(): p.read_bytes() for p in out.rglob("*") if p.is_file()}
+    assert after.pop("NOTES.txt") == b"my notes" and after.pop("mydata/measure.csv") == b"1,2,3\n"
+    assert "figures/stale.png" not in after
+    assert sorted(after) == sorted(before)
+    for rel, data in before.items():
+        assert after[rel] == data, rel
     for sibling in (f".{out.name}.old", f".{out.name}.partial"):
         assert (out.parent / sibling / "keep").read_text() == "x"
