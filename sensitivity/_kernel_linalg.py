@@ -335,32 +335,31 @@ def gram_extremes(S, k, d, e, v):
 
 
 @jit
-def equilibrate(K, rn, cn):
-    """Row norms ``rn`` of K, then column norms ``cn`` of ``diag(1/rn) K``: the scaling of :func:`rcond`.
+def equilibrate(K, ri, cn):
+    """Inverse row norms ``ri`` of K (0 for a zero row), then column norms ``cn`` of ``diag(ri) K``.
 
-    A zero row leaves its norm 0 (and :func:`rcond` returns 0).
+    The scaling of :func:`rcond` (inverses, so that it multiplies instead of dividing).
     """
     n = K.shape[0]
     for i in range(n):
         acc = 0.0
         for j in range(n):
             acc += K[i, j] * K[i, j]
-        rn[i] = np.sqrt(acc)
+        ri[i] = 1.0 / np.sqrt(acc) if acc > 0.0 else 0.0
     for j in range(n):
         acc = 0.0
         for i in range(n):
-            if rn[i] > 0.0:
-                x = K[i, j] / rn[i]
-                acc += x * x
+            x = K[i, j] * ri[i]
+            acc += x * x
         cn[j] = np.sqrt(acc)
 
 
 @jit
-def rcond(K, Ji, rn, cn):
-    """Reciprocal 1-norm condition number of ``E = diag(1/rn) K diag(1/cn)``, K equilibrated both ways.
+def rcond(K, Ji, ri, cn):
+    """Reciprocal 1-norm condition number of ``E = diag(ri) K diag(1/cn)``, K equilibrated both ways.
 
-    ``rn``, ``cn`` come from :func:`equilibrate`; ``Ji`` is K's inverse, so
-    ``E^-1 = diag(cn) Ji diag(rn)``.  Scaling rows and columns makes the test
+    ``ri``, ``cn`` come from :func:`equilibrate`; ``Ji`` is K's inverse, so
+    ``E^-1 = diag(cn) Ji diag(1/ri)``.  Scaling rows and columns makes the test
     blind to units (columns) and to a chain near a serial singularity, whose
     row of K is huge (rows), and leaves only a loss of rank.  0.0 for a
     (numerically) zero row or column.
@@ -369,19 +368,20 @@ def rcond(K, Ji, rn, cn):
     norm_k = 0.0
     norm_j = 0.0
     cmax = 0.0
-    rmax = 0.0
+    rmin = np.inf
     for j in range(n):
         cmax = max(cmax, cn[j])
-        rmax = max(rmax, rn[j])
+        rmin = min(rmin, ri[j])
     for j in range(n):
-        if not (cn[j] > ZERO_COLUMN * cmax) or not (rn[j] > ZERO_COLUMN * rmax):
+        # a column, or a row, of pure rounding noise next to the others (ri is 1 / row norm)
+        if not (cn[j] > ZERO_COLUMN * cmax) or not (ZERO_COLUMN * ri[j] < rmin) or ri[j] == 0.0:
             return 0.0
     for j in range(n):
         a1 = 0.0
         b1 = 0.0
         for i in range(n):
-            a1 += abs(K[i, j]) / rn[i]
+            a1 += abs(K[i, j]) * ri[i]
             b1 += cn[i] * abs(Ji[i, j])
         norm_k = max(norm_k, a1 / cn[j])
-        norm_j = max(norm_j, b1 * rn[j])
+        norm_j = max(norm_j, b1 / ri[j])
     return 1.0 / (norm_k * norm_j)

@@ -9,6 +9,7 @@ other.  Without numba the numpy path is used.
 
 from __future__ import annotations
 
+import math
 from typing import NamedTuple
 
 import numpy as np
@@ -18,9 +19,39 @@ from ._kernel_linalg import equilibrate, gram_extremes, invert, invert4, rcond, 
 from ._validate import RCOND_MIN
 from .result import CODE_NAN_INPUT, CODE_OK, CODE_SINGULAR
 
+#: Inside this range of entry magnitudes the kernel's products (Gram matrices,
+#: determinants, their recurrences) neither overflow nor reach subnormal numbers.
+SAFE_EXPONENT = 60
+
 #: Below this reciprocal condition the 4x4 inverse by minors is redone by
 #: elimination with pivoting (minors lose about cond^2 eps; elimination cond eps).
 ADJUGATE_RCOND = 1e-3
+
+
+@jit
+def _scale_exponent(Kt):
+    """The power of two to divide K by: 0 unless its largest entry is beyond 2^+-SAFE_EXPONENT."""
+    big = 0.0
+    for i in range(Kt.shape[0]):
+        for j in range(Kt.shape[1]):
+            big = max(big, abs(Kt[i, j]))
+    if not (big > 0.0) or not (big < np.inf):  # zero, NaN (the NaN test below flags it) or inf
+        return 0
+    m, p = math.frexp(big)
+    return p if abs(p) > SAFE_EXPONENT else 0
+
+
+@jit
+def _ldexp_or_inf(x, p):
+    """x * 2^p, inf where that leaves the range of doubles (math.ldexp raises instead)."""
+    if x == 0.0 or not (abs(x) < np.inf):
+        return x
+    m, q = math.frexp(x)
+    if q + p > 1024:
+        return np.inf
+    if q + p < -1074:
+        return 0.0
+    return math.ldexp(x, p)
 
 
 @jit
@@ -103,10 +134,19 @@ def square_kernel(K, rot, trans, colscale, do_sigma, do_kappa, sig, manip, kappa
     d = np.empty(n)
     e = np.empty(n)
     v = np.empty(n)
-    rn = np.empty(n)
+    ri = np.empty(n)
     cn = np.empty(n)
+    Kw = np.empty((n, n))
     for t in range(N):
         Kt = K[t]
+        # far from 1 (beyond 2^+-SAFE_EXPONENT): work on 2^-p K, exactly, so that no product
+        # overflows or turns subnormal; the results are scaled back at the end
+        p = _scale_exponent(Kt)
+        if p != 0:
+            for i in range(n):
+                for j in range(n):
+                    Kw[i, j] = math.ldexp(Kt[i, j], -p)
+            Kt = Kw
         # Gram matrix K^T K first: it carries any NaN of K, and kappa needs it scaled
         for i in range(n):
             for j in range(i, n):
@@ -128,16 +168,16 @@ def square_kernel(K, rot, trans, colscale, do_sigma, do_kappa, sig, manip, kappa
                 for j in range(i, n):
                     G[i, j] = S[i, j] * colscale[i] * colscale[j]
                     G[j, i] = G[i, j]
-        equilibrate(Kt, rn, cn)
+        equilibrate(Kt, ri, cn)
         if n == 4:
             det = invert4(Kt, Ji)
-            rc = rcond(Kt, Ji, rn, cn) if det != 0.0 else 0.0
+            rc = rcond(Kt, Ji, ri, cn) if det != 0.0 else 0.0
             if rc < ADJUGATE_RCOND:  # the minors lose digits: redo by elimination
                 det = invert(Kt, W, Ji)
-                rc = rcond(Kt, Ji, rn, cn) if det != 0.0 else 0.0
+                rc = rcond(Kt, Ji, ri, cn) if det != 0.0 else 0.0
         else:
             det = invert(Kt, W, Ji)
-            rc = rcond(Kt, Ji, rn, cn) if det != 0.0 else 0.0
+            rc = rcond(Kt, Ji, ri, cn) if det != 0.0 else 0.0
         if not (rc >= RCOND_MIN):
             status[t] = CODE_SINGULAR
             sig[t, :] = np.inf
@@ -170,6 +210,11 @@ def square_kernel(K, rot, trans, colscale, do_sigma, do_kappa, sig, manip, kappa
                         G[j, i] = G[i, j]
                 lmin = 1.0 / gram_extremes(G, n, d, e, v)[0]
             kappa[t] = np.sqrt(lmax / lmin) if lmin > 0.0 else np.inf
+        if p != 0:
+            # K = 2^p K': J = 2^-p J', so every sigma scales by 2^-p and 1/|det K| by 2^(-n p)
+            for c in range(8):
+                sig[t, c] = math.ldexp(sig[t, c], -p)
+            manip[t] = _ldexp_or_inf(manip[t], -n * p)
 
 
 class SquareResult(NamedTuple):
@@ -181,30 +226,18 @@ class SquareResult(NamedTuple):
     status: np.ndarray  # (...) int8, CODE_* of sensitivity.result
 
 
-#: Inside this range of entry magnitudes the kernel's products (Gram matrices,
-#: determinants, their recurrences) neither overflow nor reach subnormal numbers.
-SAFE_EXPONENT = 60
-
-
 def run_square(K, rot, trans, colscale, do_sigma=True, do_kappa=True) -> SquareResult:
     """Call :func:`square_kernel` on validated ``K`` of shape ``(..., n, n)``.
 
-    A pose whose entries are far from 1 (below 2^-60 or above 2^60) is first
-    scaled by a power of two, which is exact: the results are the same bits as
-    unscaled ones, but for overflow and underflow inside the kernel, which
-    would otherwise make them wrong (the closed forms hold from 1e-100 to 1e100
-    times a robot's K).
+    A pose whose entries are far from 1 (beyond 2^+-SAFE_EXPONENT) is scaled by
+    a power of two inside the kernel, which is exact: the results are the
+    unscaled ones, without the overflow and underflow that would otherwise make
+    them wrong (the closed forms hold from 1e-100 to 1e100 times a robot's K).
     """
     batch = K.shape[:-2]
     n = K.shape[-1]
     Kf = np.ascontiguousarray(K.reshape((-1, n, n)), dtype=np.float64)
     N = Kf.shape[0]
-    with np.errstate(invalid="ignore"):
-        big = np.abs(Kf).max(axis=(1, 2), initial=0.0) if N else np.zeros(0)
-    _, e = np.frexp(np.where(np.isfinite(big) & (big > 0), big, 1.0))
-    e = np.where(np.abs(e) > SAFE_EXPONENT, e, 0)
-    if e.any():
-        Kf = np.ldexp(Kf, -e[:, None, None])
     sig = np.empty((N, 8)) if do_sigma else np.full((N, 8), np.nan)
     manip = np.empty(N)
     kappa = np.full(N, np.nan)
@@ -221,10 +254,4 @@ def run_square(K, rot, trans, colscale, do_sigma=True, do_kappa=True) -> SquareR
         kappa,
         status,
     )
-    if e.any():
-        # K = 2^e K': J = 2^-e J', so every sigma scales by 2^-e and 1/|det K| by 2^(-n e)
-        if do_sigma:  # (otherwise sig was never written)
-            sig = np.ldexp(sig, -e[:, None])
-        with np.errstate(over="ignore"):
-            manip = np.ldexp(manip, -n * e)
     return SquareResult(sig.reshape(batch + (8,)), manip.reshape(batch), kappa.reshape(batch), status.reshape(batch))
