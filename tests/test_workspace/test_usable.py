@@ -208,3 +208,21 @@ def test_usable_command(capsys, tmp_path):
     for bad, flag in ((["--max-error", "-1"], "--max-error"), (["--alpha", "0,0"], "--alpha")):
         assert main(["usable", "--quiet", "--out", str(tmp_path / "x"), *bad]) == 2
         assert flag in capsys.readouterr().err
+
+
+def test_an_interrupted_search_resumes_from_its_chunks(tmp_path, monkeypatch):
+    from workspace import sweep as sw
+    from workspace.checkpoint import ChunkStore
+
+    robot = Robot.paper()
+    store = ChunkStore(tmp_path / "chunks")
+    whole = usable_cylinder(robot, [0.0, 90.0], step=40.0, max_position_error_mm=0.5, workers=1, store=store)
+    saved = sorted(store.folder.glob("chunk-*.npz"))
+    assert len(saved) >= 2
+    saved[0].unlink()  # as a run killed before finishing its first chunk would leave it
+    calls = []
+    real = sw.evaluate_chunk
+    monkeypatch.setattr(sw, "evaluate_chunk", lambda *a, **k: calls.append(a[2]) or real(*a, **k))
+    again = usable_cylinder(robot, [0.0, 90.0], step=40.0, max_position_error_mm=0.5, workers=1, store=store)
+    assert len(calls) == 1  # only the lost chunk was computed again
+    assert again == whole
