@@ -165,13 +165,14 @@ def build_report(
         if not (np.isfinite(z) and z > 0):
             raise ParameterError("zs", f"every slice height must be a positive number of mm (z down); got {z:g}")
     check_distinct(zs, "zs")
-    slice_step = step / 4 if slice_step is None else slice_step
-    if not (np.isfinite(slice_step) and slice_step > 0):
+    check_workers(workers)
+    grid = plan(robot, step, alpha, bounds)  # checks the step and the bounds first
+    slice_step = grid.step / 4 if slice_step is None else slice_step
+    number = not isinstance(slice_step, bool) and isinstance(slice_step, (int, float))
+    if not (number and np.isfinite(slice_step) and slice_step > 0):
         raise ParameterError("slice_step", f"expected a positive number of mm, got {slice_step!r}")
     if isinstance(certificate_poses, bool) or not isinstance(certificate_poses, int) or certificate_poses < 1:
         raise ParameterError("certificate_poses", f"expected a whole number >= 1, got {certificate_poses!r}")
-    check_workers(workers)
-    grid = plan(robot, step, alpha, bounds)
     slices = Grid.at_heights(slice_step, (grid.x[0], grid.x[-1]), (grid.y[0], grid.y[-1]), zs, alpha)
     if min(len(slices.x), len(slices.y)) < 2:
         raise ParameterError(
@@ -182,7 +183,6 @@ def build_report(
     try:
         if folder.followed:
             _say(quiet, f"{str(out)!r} is a symlink: writing into its target {str(folder.path)!r}")
-
         # the finished chunks live in the folder until the report is complete, so an
         # interrupted report started again with the same arguments resumes from them
         store = ChunkStore(folder.path / f".deltasens-chunks-{run_key(robot, grid, collision_method)}")
