@@ -44,6 +44,7 @@ def section_usable(doc, robot, levels, words, root) -> None:
         "non-singular at every rotation at once (section 3 gives each rotation's own)."
     )
     rows = []
+    free_everywhere = levels[0][1].usable_volume_l  # no bound: collision-free and regular at every rotation
     for acc, c in levels:
         has = c.diameter_mm > 0 or c.height_mm > 0
         rows.append(
@@ -55,6 +56,7 @@ def section_usable(doc, robot, levels, words, root) -> None:
                 f"{c.volume_l:.1f}",
                 f"{c.worst_position_error_mm:.3g}" if has else "-",
                 f"{c.usable_volume_l:.1f}",
+                f"{free_everywhere:.1f}",
             ]
         )
     doc.table(
@@ -66,6 +68,7 @@ def section_usable(doc, robot, levels, words, root) -> None:
             "volume [L]",
             "worst error inside [mm]",
             "usable volume [L]",
+            "collision-free at every rotation [L]",
         ],
         rows,
     )
