@@ -121,10 +121,8 @@ def test_the_paper_robots_cylinder_holds_point_by_point(paper_cylinder):
     assert not _usable_pose_by_pose(robot, _points(cyl, robot, grow_r=s), alpha_deg, 0.5).all()
     taller = _points(cyl, robot, grow_h=s)  # one layer more below
     above = taller - [0, 0, s]  # or one layer more above
-    assert not (
-        _usable_pose_by_pose(robot, taller, alpha_deg, 0.5).all()
-        and _usable_pose_by_pose(robot, above, alpha_deg, 0.5).all()
-    )
+    assert not _usable_pose_by_pose(robot, taller, alpha_deg, 0.5).all()
+    assert not _usable_pose_by_pose(robot, above, alpha_deg, 0.5).all()
 
 
 def test_tighter_accuracy_never_gives_a_larger_cylinder(paper_cylinder):
