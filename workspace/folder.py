@@ -154,6 +154,8 @@ class OutputFolder:
                 man = json.loads(path.read_text())
                 if not isinstance(man, dict) or not isinstance(man.get("files", []), list):
                     raise ValueError
+                if not all(_inside(n) for n in man.get("files", [])):
+                    raise ValueError  # a name outside the folder is never ours to replace or delete
             except (ValueError, OSError):
                 self._refuse(f"{str(path)!r} is not a deltasens manifest; not writing there")
             return man
@@ -211,6 +213,14 @@ class OutputFolder:
             self._lock = None
             if self._created and not any(self.path.iterdir()):
                 self.path.rmdir()  # a folder this run created and left empty (it failed early)
+
+
+def _inside(name) -> bool:
+    """A manifest entry is a relative path below the folder: no root, no "..", nothing hidden of ours."""
+    if not isinstance(name, str) or not name or name.startswith(("/", "\\")):
+        return False
+    parts = Path(name).parts
+    return ".." not in parts and not parts[0].startswith(OWN_PREFIX)
 
 
 def _holder(lock: Path) -> str:

@@ -347,3 +347,17 @@ def test_a_slice_outside_the_workspace_says_it_is_blank(tmp_path):
     done = _cli("slice", "--z", "5000", "--index", "dexterity", "--step", "50", "--out", tmp_path / "m.png")
     assert done.returncode == 0 and b"no pose is reachable at z = 5000 mm" in done.stderr
     assert (tmp_path / "m.png").exists()
+
+
+def test_a_manifest_naming_files_outside_the_folder_is_refused(tmp_path, capsys):
+    # a corrupted (or crafted) manifest must never make a rerun delete a file outside its folder
+    outside = tmp_path / "precious.txt"
+    outside.write_text("keep me")
+    folder = tmp_path / "ws"
+    folder.mkdir()
+    for bad in ("../precious.txt", str(outside), ".deltasens.lock"):
+        (folder / MANIFEST).write_text(json.dumps({"kind": "workspace", "identity": None, "files": [bad]}))
+        code = main([*WS, "--out", str(folder)])
+        err = capsys.readouterr().err
+        assert code == 2 and "is not a deltasens manifest" in err, err
+    assert outside.read_text() == "keep me"
