@@ -79,6 +79,17 @@ def _add_executor(parser) -> None:
     parser.add_argument("--workers", type=int, metavar="N", help="local processes (default: all cores)")
 
 
+def _add_grid(parser, alpha_help: str) -> None:
+    """The robot and the 3-D grid of a sweep: --robot, --step, --alpha, --x/--y/--z."""
+    parser.add_argument("--robot", metavar="FILE", help=ROBOT_HELP)
+    parser.add_argument(
+        "--step", type=_number("--step"), default=20.0, metavar="MM", help="grid step [mm] (default 20)"
+    )
+    parser.add_argument("--alpha", default="0,15,...,90", metavar="LIST", help=alpha_help)
+    for axis in ("x", "y", "z"):
+        parser.add_argument(f"--{axis}", metavar="MIN,MAX", help=f"{axis} bounds [mm] (default: from the geometry)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="deltasens", description="Exact kinetostatic analysis of the 4-DOF delta robot.")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -106,15 +117,11 @@ def build_parser() -> argparse.ArgumentParser:
         description="Where the robot works collision-free, away from singularities and within the tool "
         "errors asked for, at every rotation of --alpha: the largest vertical cylinder and its front.",
     )
-    us.add_argument("--robot", metavar="FILE", help=ROBOT_HELP)
-    us.add_argument("--alpha", default="0,15,...,90", metavar="LIST", help="the rotations needed at every point [deg]")
-    us.add_argument("--step", type=_number("--step"), default=20.0, metavar="MM", help="grid step [mm] (default 20)")
+    _add_grid(us, "the rotations needed at every point [deg]: 0,30,60 or 0,15,...,90 (default)")
     us.add_argument("--max-error", type=_number("--max-error"), metavar="MM", help="largest tool position error [mm]")
     us.add_argument(
         "--max-rotation-error", type=_number("--max-rotation-error"), metavar="DEG", help="largest rotation error [deg]"
     )
-    for axis in ("x", "y", "z"):
-        us.add_argument(f"--{axis}", metavar="MIN,MAX", help=f"{axis} bounds [mm] (default: from the geometry)")
     _add_executor(us)
     us.add_argument("--out", default="usable-out", metavar="DIR", help="output folder (usable.json, front.csv)")
     us.add_argument("--json", action="store_true", help="print one JSON object")
@@ -125,16 +132,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="Sweep a grid over the workspace: reach, joint limits, link collisions, the "
         "conveyor, and every index on the collision-free poses.",
     )
-    ws.add_argument("--robot", metavar="FILE", help=ROBOT_HELP)
-    ws.add_argument("--step", type=_number("--step"), default=20.0, metavar="MM", help="grid step [mm] (default 20)")
-    ws.add_argument(
-        "--alpha",
-        default="0,15,...,90",
-        metavar="LIST",
-        help="platform angles [deg]: 0,30,60 or 0,15,...,90 (default)",
-    )
-    for axis in ("x", "y", "z"):
-        ws.add_argument(f"--{axis}", metavar="MIN,MAX", help=f"{axis} bounds [mm] (default: from the geometry)")
+    _add_grid(ws, "platform angles [deg]: 0,30,60 or 0,15,...,90 (default)")
     ws.add_argument(
         "--collision",
         choices=("exact", "paper"),
@@ -335,9 +333,9 @@ def main(argv=None) -> int:
 
 
 def _fail(message: str, code: int) -> int:
-    enc = sys.stderr.encoding or "utf-8"
-    text = f"deltasens: error: {message}"
-    print(text.encode(enc, errors="replace").decode(enc, errors="replace"), file=sys.stderr)
+    from .commands import say
+
+    say(f"deltasens: error: {message}", sys.stderr)
     return code
 
 

@@ -17,16 +17,21 @@ from workspace.errors import ParameterError
 from workspace.units import from_degrees
 
 
+def say(text: str, stream=None) -> None:
+    """Print a line, replacing what the stream's encoding cannot show (a missing glyph is not an error)."""
+    stream = stream or sys.stdout
+    enc = stream.encoding or "utf-8"
+    print(text.encode(enc, errors="replace").decode(enc, errors="replace"), file=stream)
+
+
 def emit(text: str) -> None:
-    """Print to stdout, replacing what its encoding cannot show (the result is there; a glyph is not an error)."""
-    enc = sys.stdout.encoding or "utf-8"
-    print(text.encode(enc, errors="replace").decode(enc, errors="replace"))
+    """A result, on stdout."""
+    say(text)
 
 
 def note(text: str) -> None:
     """A remark on stderr (not an error)."""
-    enc = sys.stderr.encoding or "utf-8"
-    print(f"deltasens: note: {text}".encode(enc, errors="replace").decode(enc, errors="replace"), file=sys.stderr)
+    say(f"deltasens: note: {text}", sys.stderr)
 
 
 def pose(robot, x, y, z, alpha_deg, method, as_json, worst):

@@ -17,13 +17,13 @@ from pathlib import Path
 
 import numpy as np
 
-from workspace.checkpoint import ChunkStore, run_key
+from workspace.checkpoint import ChunkStore
 from workspace.dataset import cfw_table_from_store, to_dataset, write_csv, write_netcdf_from_store
 from workspace.errors import ParameterError
 from workspace.executor import check_workers, connect
 from workspace.folder import OutputFolder, files_under
 from workspace.grid import Grid, check_distinct
-from workspace.sweep import check_disk, lazy_arrays, plan, sweep_to_store
+from workspace.sweep import lazy_arrays, plan, resumable_store, sweep_to_store
 from workspace.units import display_degrees, from_degrees
 
 from . import sections
@@ -94,7 +94,7 @@ class Study:
     slice_step : x-y step of the slices [mm]
     certificate_poses : collision-free poses recomputed by both methods
     collision_method : {"exact", "paper"}
-    store : the sweep's ChunkStore (beside the report folder until it is complete)
+    store : the sweep's ChunkStore (inside the report folder until the report is complete)
     client, workers, quiet : where and how the grids run (see workspace.executor.run)
     """
 
@@ -185,8 +185,7 @@ def build_report(
             _say(quiet, f"{str(out)!r} is a symlink: writing into its target {str(folder.path)!r}")
         # the finished chunks live in the folder until the report is complete, so an
         # interrupted report started again with the same arguments resumes from them
-        store = ChunkStore(folder.path / f".deltasens-chunks-{run_key(robot, grid, collision_method)}")
-        check_disk(grid, folder.path, store)
+        store = resumable_store(folder.path, robot, grid, collision_method)
         stage = folder.staging()
         (stage / "figures").mkdir()
         study = Study(

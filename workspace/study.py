@@ -10,12 +10,11 @@ from __future__ import annotations
 import sys
 from typing import NamedTuple
 
-from .checkpoint import ChunkStore, run_key
 from .dataset import cfw_table_from_store, write_csv, write_netcdf_from_store
 from .executor import check_workers, connect
 from .folder import OutputFolder
 from .grid import Grid
-from .sweep import check_disk, plan, sweep_to_store
+from .sweep import check_disk, plan, resumable_store, sweep_to_store
 
 #: The files :func:`write_workspace` puts in its folder.
 OUTPUTS = ("workspace.nc", "cfw.csv")
@@ -52,8 +51,7 @@ def write_workspace(
         folder.refuse_overwriting(OUTPUTS)
         if folder.followed and not quiet:
             print(f"deltasens: {str(out)!r} is a symlink: writing into {str(folder.path)!r}", file=sys.stderr)
-        store = ChunkStore(folder.path / f".deltasens-chunks-{run_key(robot, grid, collision_method)}")
-        check_disk(grid, folder.path, store)
+        store = resumable_store(folder.path, robot, grid, collision_method)
         # only the chunk files hold the results: memory stays bounded by a chunk
         sweep_to_store(robot, grid, store, collision_method, workers=workers, client=client, quiet=quiet)
         rows = cfw_table_from_store(grid, store)

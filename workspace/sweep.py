@@ -94,6 +94,20 @@ def check_disk(grid: Grid, folder, store=None) -> None:
         )
 
 
+def resumable_store(folder, robot, grid, collision_method="exact"):
+    """The ChunkStore of a sweep inside an output folder, its disk need checked (before any work).
+
+    Named by a key of everything the chunks depend on, so a rerun with the same
+    arguments finds the chunks an interrupted run saved, and one with other
+    arguments never does.
+    """
+    from .checkpoint import ChunkStore, run_key
+
+    store = ChunkStore(Path(folder) / f".deltasens-chunks-{run_key(robot, grid, collision_method)}")
+    check_disk(grid, folder, store)
+    return store
+
+
 def _run(robot, grid, collision_method, workers, client, quiet, store, place, **options) -> None:
     """Evaluate the chunks not yet in ``store``; ``place(i, result)`` gets every chunk, saved (None) or new."""
     chunks = grid.chunks()

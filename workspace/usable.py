@@ -18,7 +18,7 @@ from scipy import ndimage
 
 from .errors import ParameterError
 from .grid import Grid, check_distinct
-from .sweep import plan, sweep_reduce
+from .sweep import plan, resumable_store, sweep_reduce
 from .units import from_degrees, to_arcsec
 
 
@@ -240,18 +240,21 @@ def usable_cylinder(
     -------
     UsableCylinder
     """
+    alpha_deg, acc = _prepare(robot, alpha_deg, step, max_position_error_mm, max_orientation_error_deg, bounds)
+    sweep_reduce(robot, acc.grid, acc.add, store=store, workers=workers, client=client, quiet=quiet)
+    return cylinder_of(acc, robot, alpha_deg)
+
+
+def _prepare(robot, alpha_deg, step, max_position_error_mm, max_orientation_error_deg, bounds):
+    """Every argument checked, the grid planned: (alpha_deg as an array, an empty UsableSet on the grid)."""
     alpha_deg = np.atleast_1d(np.asarray(alpha_deg, dtype=float))
     if alpha_deg.ndim != 1 or not alpha_deg.size or not (np.isfinite(alpha_deg) & (np.abs(alpha_deg) <= 180)).all():
         raise ParameterError("alpha_deg", f"expected angles in [-180, 180] degrees, got {alpha_deg.tolist()}")
     check_distinct(alpha_deg, "alpha_deg")
-    acc_args = (
-        _check_bound(max_position_error_mm, "max_position_error_mm"),
-        _check_bound(max_orientation_error_deg, "max_orientation_error_deg"),
-    )
+    pos = _check_bound(max_position_error_mm, "max_position_error_mm")
+    ori = _check_bound(max_orientation_error_deg, "max_orientation_error_deg")
     grid = plan(robot, step, from_degrees(alpha_deg), bounds)
-    acc = UsableSet(grid, *acc_args)
-    sweep_reduce(robot, grid, acc.add, store=store, workers=workers, client=client, quiet=quiet)
-    return cylinder_of(acc, robot, alpha_deg)
+    return alpha_deg, UsableSet(grid, pos, ori)
 
 
 def write_usable(
@@ -275,31 +278,18 @@ def write_usable(
     import io
     import json
 
-    from .checkpoint import ChunkStore, run_key
     from .executor import check_workers, connect
     from .folder import OutputFolder
-    from .sweep import check_disk
 
     check_workers(workers)
     names = ["usable.json", "front.csv"]
-    grid = plan(robot, step, from_degrees(np.atleast_1d(np.asarray(alpha_deg, dtype=float))), bounds)
+    alpha_deg, acc = _prepare(robot, alpha_deg, step, max_position_error_mm, max_orientation_error_deg, bounds)
     client = connect(scheduler) if scheduler else None
     with OutputFolder(out, "usable", identity=robot.to_dict()) as folder:
         folder.refuse_overwriting(names)
-        store = ChunkStore(folder.path / f".deltasens-chunks-{run_key(robot, grid, 'exact')}")
-        check_disk(grid, folder.path, store)
-        cyl = usable_cylinder(
-            robot,
-            alpha_deg,
-            step,
-            max_position_error_mm,
-            max_orientation_error_deg,
-            bounds=((grid.x[0], grid.x[-1]), (grid.y[0], grid.y[-1]), (grid.z[0], grid.z[-1])),
-            workers=workers,
-            client=client,
-            quiet=quiet,
-            store=store,
-        )
+        store = resumable_store(folder.path, robot, acc.grid)
+        sweep_reduce(robot, acc.grid, acc.add, store=store, workers=workers, client=client, quiet=quiet)
+        cyl = cylinder_of(acc, robot, alpha_deg)
         stage = folder.staging()
         (stage / "usable.json").write_text(json.dumps(cyl.to_dict(), indent=1))
         buf = io.StringIO()
