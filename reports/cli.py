@@ -31,6 +31,9 @@ FLAGS = {
     "alpha_deg": "--alpha",
     "max_position_error_mm": "--max-error",
     "max_orientation_error_deg": "--max-rotation-error",
+    "min_diameter_mm": "--min-diameter",
+    "min_height_mm": "--min-height",
+    "seed": "--seed",
     "out": "--out",
     "scheduler": "--scheduler",
     "slice_step": "--slice-step",
@@ -122,6 +125,12 @@ def build_parser() -> argparse.ArgumentParser:
     us.add_argument(
         "--max-rotation-error", type=_number("--max-rotation-error"), metavar="DEG", help="largest rotation error [deg]"
     )
+    us.add_argument(
+        "--min-diameter", type=_number("--min-diameter"), metavar="MM", help="the cylinder must be at least this wide"
+    )
+    us.add_argument(
+        "--min-height", type=_number("--min-height"), metavar="MM", help="the cylinder must be at least this tall"
+    )
     _add_executor(us)
     us.add_argument("--out", default="usable-out", metavar="DIR", help="output folder (usable.json, front.csv)")
     us.add_argument("--json", action="store_true", help="print one JSON object")
@@ -169,6 +178,18 @@ def build_parser() -> argparse.ArgumentParser:
         rep.add_argument(flag, dest=f"{axis}_bounds", metavar="MIN,MAX", help=f"{axis} bounds of the 3-D grid [mm]")
     _add_executor(rep)
     rep.add_argument("--quiet", action="store_true", help="no progress output")
+
+    opt = sub.add_parser(
+        "optimize",
+        help="dimensional synthesis: the geometries that serve a task best (NSGA-II), as robot files",
+        description="Search the design variables of TASK.toml for the designs that trade the usable cylinder, "
+        "accuracy and size best; re-check the front on a grid twice as fine; write robot files and a report.",
+    )
+    opt.add_argument("TASK", help="task file (TOML; see examples/task.toml and the README)")
+    opt.add_argument("--out", default="optimize-out", metavar="DIR", help="output folder (default optimize-out/)")
+    opt.add_argument("--seed", type=int, default=1, metavar="S", help="the search's seed (default 1)")
+    _add_executor(opt)
+    opt.add_argument("--quiet", action="store_true", help="no progress on stderr")
 
     sl = sub.add_parser(
         "slice",
@@ -258,6 +279,25 @@ def _robot(path):
     return Robot.paper() if path is None else Robot.from_toml(path)
 
 
+def _optimize(args) -> None:
+    from workspace.task_file import load_task
+
+    from . import commands
+
+    task = load_task(args.TASK)
+    commands.optimize(task, args.out, args.seed, args.workers, args.scheduler, args.quiet, usable_command)
+
+
+def usable_command(task, robot_file: str, step: float) -> str:
+    """The ``deltasens usable`` command that re-measures a design file of a synthesis at ``step``."""
+    parts = ["deltasens usable --robot", robot_file, FLAGS["step"], f"{step:g}"]
+    parts += [FLAGS["alpha_deg"], ",".join(f"{a:g}" for a in task.alpha_deg)]
+    for name in ("max_position_error_mm", "max_orientation_error_deg", "min_diameter_mm", "min_height_mm"):
+        if getattr(task, name) is not None:
+            parts += [FLAGS[name], f"{getattr(task, name):g}"]
+    return " ".join(parts)
+
+
 def _run(args, robot) -> None:
     """The command, with its flag texts parsed into parameters."""
     from . import commands
@@ -296,6 +336,8 @@ def _run(args, robot) -> None:
             step=args.step,
             max_position_error_mm=args.max_error,
             max_orientation_error_deg=args.max_rotation_error,
+            min_diameter_mm=args.min_diameter,
+            min_height_mm=args.min_height,
             bounds=bounds,
             **executor,
         )
@@ -310,7 +352,10 @@ def to_degrees_list(alpha) -> list:
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     try:
-        _run(args, _robot(args.robot))
+        if args.command == "optimize":
+            _optimize(args)
+        else:
+            _run(args, _robot(args.robot))
     except ParameterError as exc:  # the library names its parameter; name the flag the user typed
         flag = COMMAND_FLAGS.get(args.command, {}).get(exc.parameter) or FLAGS.get(exc.parameter)
         return _fail(f"{flag}: {exc.detail}" if flag else str(exc), 2)

@@ -121,3 +121,21 @@ def usable(robot, out, as_json, **options):
         f"usable points: {cyl.usable_points:,d} ({cyl.usable_volume_l:.1f} L) on a {cyl.step_mm:g} mm grid; "
         f"wrote {Path(out) / 'usable.json'} and {Path(out) / 'front.csv'}"
     )
+
+
+def optimize(task, out, seed, workers, scheduler, quiet, check):
+    from .optimize import run_optimization
+
+    summary = run_optimization(task, out, seed=seed, workers=workers, scheduler=scheduler, quiet=quiet, check=check)
+    front = summary["front"]
+    emit(
+        f"{summary['evaluations']} evaluations ({summary['distinct_designs']} distinct designs, "
+        f"{summary['feasible_designs']} feasible); {len(front)} designs on the front"
+    )
+    for name, rank in summary["best"].items():
+        entry = front[rank - 1]
+        value = entry["fine"]["values"][name]
+        emit(f"  best {name}: design {rank} ({entry['file']}), {value:.4g} on the {summary['steps_mm'][1]:g} mm grid")
+    by = summary["template"]["dominated_by"]
+    emit(f"the template is dominated by {len(by)} of them" if by else "no design of the front dominates the template")
+    emit(f"wrote {Path(out) / 'report.html'}, front.csv, designs/, history.csv and summary.json")

@@ -23,9 +23,9 @@ class Document:
     def table(self, header, rows):
         self.blocks.append(("table", list(header), [list(r) for r in rows]))
 
-    def figure(self, stem, caption):
-        """A figure saved as ``figures/<stem>.png`` (and .svg)."""
-        self.blocks.append(("fig", stem, caption))
+    def figure(self, stem, caption, folder="figures"):
+        """A figure saved as ``<folder>/<stem>.png`` (and .svg); folder "" is the report's own folder."""
+        self.blocks.append(("fig", f"{folder}/{stem}" if folder else stem, caption))
 
     def markdown(self) -> str:
         out = [f"# {self.title}", ""]
@@ -42,7 +42,7 @@ class Document:
                 out += ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
                 out.append("")
             elif kind == "fig":
-                out += [f"![{block[2]}](figures/{block[1]}.png)", "", f"*{block[2]}*", ""]
+                out += [f"![{block[2]}]({block[1]}.png)", "", f"*{block[2]}*", ""]
         return "\n".join(out)
 
     def html(self, root: Path) -> str:
@@ -72,7 +72,7 @@ class Document:
                     out.append("<tr>" + "".join(f"<td>{_inline(str(c))}</td>" for c in r) + "</tr>")
                 out.append("</table>")
             elif kind == "fig":
-                data = base64.b64encode((root / "figures" / f"{block[1]}.png").read_bytes()).decode()
+                data = base64.b64encode((root / f"{block[1]}.png").read_bytes()).decode()
                 out.append(
                     f'<figure><img alt="{html.escape(block[2])}" src="data:image/png;base64,{data}">'
                     f"<figcaption>{_inline(block[2])}</figcaption></figure>"

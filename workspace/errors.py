@@ -31,3 +31,7 @@ class EmptyWorkspaceError(InputError):
 
 class FolderBusyError(InputError):
     """Another deltasens run is writing to the output folder; the message names it."""
+
+
+class TaskFileError(InputError):
+    """A synthesis task file is malformed; the message names the field."""

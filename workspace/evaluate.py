@@ -1,9 +1,11 @@
-"""One chunk of a grid through the whole pipeline: reach, limit, collide, K, indices.
+"""Poses through the whole pipeline: reach, limit, collide, K, indices.
 
-The only place that knows the order of the filters.  Every grid goes through
-:func:`evaluate_chunk`: the 3-D sweeps, the z-slices of the maps (a grid with
-the slice heights as its z).  It is a pure function of its arguments, so any
-executor can run it anywhere.
+The only place that knows the order of the filters (:func:`evaluate_poses`).
+Every grid goes through it: the 3-D sweeps and the z-slices of the maps (a grid
+with the slice heights as its z) chunk by chunk (:func:`evaluate_chunk`), the
+candidate designs of a synthesis point set by point set (the points of its grid
+that are still usable).  Both are pure functions of their arguments, so any
+executor can run them anywhere.
 """
 
 from __future__ import annotations
@@ -35,13 +37,31 @@ KEEP_ON = ("collision_free", "theoretical")
 def evaluate_chunk(
     robot, grid, chunk, collision_method: str = "exact", indices_on: str = "collision_free", dtype=np.float32
 ) -> dict:
-    """Masks and indices of one chunk of the grid.
+    """Masks and indices of one chunk of the grid: :func:`evaluate_poses` of ``grid.poses(chunk)``.
 
     Parameters
     ----------
     robot : Robot
     grid : workspace.grid.Grid
     chunk : (alpha index, z start, z stop), one of ``grid.chunks()``
+    collision_method, indices_on, dtype : see :func:`evaluate_poses`
+
+    Returns
+    -------
+    dict name -> ndarray, shape (nz, ny, nx)
+    """
+    return evaluate_poses(robot, grid.poses(chunk), collision_method, indices_on, dtype)
+
+
+def evaluate_poses(
+    robot, poses, collision_method: str = "exact", indices_on: str = "collision_free", dtype=np.float32
+) -> dict:
+    """Masks and indices of any array of poses (a grid's chunk, or the points of a grid still in question).
+
+    Parameters
+    ----------
+    robot : Robot
+    poses : ndarray (..., 4): x, y, z [mm], alpha [rad]
     collision_method : {"exact", "paper"}
     indices_on : {"collision_free", "theoretical"}
         Where the indices are kept: the dataset keeps them on the collision-free
@@ -50,7 +70,7 @@ def evaluate_chunk(
 
     Returns
     -------
-    dict name -> ndarray, shape (nz, ny, nx)
+    dict name -> ndarray, shape (...)
         The masks of MASK_NAMES (bool): ``theoretical`` = reachable and not
         singular (serial or parallel), ``within_limits`` and the rest are
         restricted to the theoretical workspace, ``collision_free`` = within
@@ -59,7 +79,6 @@ def evaluate_chunk(
     """
     if indices_on not in KEEP_ON:
         raise ParameterError("indices_on", f"expected one of {KEEP_ON}, got {indices_on!r}")
-    poses = grid.poses(chunk)
     # filters 1-4 of docs/model.md in one compiled pass: reach, joint limits, links, conveyor
     st = classify(robot, poses, collision_method=collision_method)
     reach = st["reachable"]

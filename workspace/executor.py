@@ -6,6 +6,7 @@ result, in chunk order, to ``sink``.
 
 from __future__ import annotations
 
+import contextlib
 import multiprocessing
 import os
 import sys
@@ -34,20 +35,33 @@ def connect(address: str, timeout: float | None = None):
         raise SchedulerError("scheduler", f"cannot reach {address!r}: {exc}") from None
 
 
+@contextlib.contextmanager
+def connected(address: str | None):
+    """A Client for ``address`` (None: yields None), closed at the end (a long-lived caller keeps no stale one)."""
+    if not address:
+        yield None
+        return
+    client = connect(address)
+    try:
+        yield client
+    finally:
+        client.close()
+
+
 def check_workers(workers) -> None:
     """``workers`` must be None (all cores) or a whole number >= 1."""
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
         raise ParameterError("workers", f"expected a whole number >= 1, got {workers!r}")
 
 
-def _progress(total, quiet, label):
+def _progress(total, quiet, label, unit="chunk"):
     from tqdm import tqdm
 
     # shown on a terminal only, and only for runs that last more than 2 s
     return tqdm(
         total=total,
         desc=label,
-        unit="chunk",
+        unit=unit,
         file=sys.stderr,
         disable=quiet or not sys.stderr.isatty(),
         delay=2.0,
@@ -55,7 +69,23 @@ def _progress(total, quiet, label):
     )
 
 
-def run(fn, chunks, sink, workers: int | None = None, client=None, quiet=False, label="grid"):
+@contextlib.contextmanager
+def local_pool(workers: int | None = None, client=None):
+    """Local worker processes kept for several :func:`run` calls (a search runs one batch per generation).
+
+    Yields None when no pool is needed (one worker, or a Dask ``client``: the
+    cluster keeps its own workers), else a ProcessPoolExecutor to pass as ``pool``.
+    """
+    check_workers(workers)
+    workers = workers or os.cpu_count() or 1
+    if client is not None or workers == 1:
+        yield None
+        return
+    with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn")) as pool:
+        yield pool
+
+
+def run(fn, chunks, sink, workers: int | None = None, client=None, quiet=False, label="grid", pool=None, unit="chunk"):
     """Call ``sink(i, fn(chunks[i]))`` for every chunk, in order.
 
     Parameters
@@ -68,14 +98,21 @@ def run(fn, chunks, sink, workers: int | None = None, client=None, quiet=False, 
     client : a dask.distributed Client; the chunks then run on its cluster
     quiet : no progress bar
     label : the progress bar's name
+    pool : a pool of :func:`local_pool` to run on (instead of starting one for this call)
+    unit : what a chunk is, for the progress bar
     """
     check_workers(workers)
-    bar = _progress(len(chunks), quiet, label)
+    bar = _progress(len(chunks), quiet, label, unit)
     try:
         if client is not None:
             futures = client.map(fn, chunks, pure=False)
             for i, fut in enumerate(futures):
                 sink(i, fut.result())
+                bar.update()
+            return
+        if pool is not None:
+            for i, res in enumerate(pool.map(fn, chunks)):
+                sink(i, res)
                 bar.update()
             return
         workers = workers or os.cpu_count() or 1

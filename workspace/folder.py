@@ -189,7 +189,14 @@ class OutputFolder:
         return stage
 
     def install(self, stage: Path, names: list[str]) -> None:
-        """Move ``names`` (relative paths) from ``stage`` into the folder; drop our files of the last run."""
+        """Move ``names`` (relative paths) from ``stage`` into the folder; drop our files of the last run.
+
+        Every name is checked first (distinct, staged), so a caller's mistake
+        moves nothing rather than leaving files the manifest does not list.
+        """
+        missing = [n for n in names if not (stage / n).is_file()]
+        if missing or len(set(names)) != len(names):
+            raise RuntimeError(f"install: names repeated or not staged: {missing or sorted(names)}")
         for name in names:
             target = self.path / name
             target.parent.mkdir(parents=True, exist_ok=True)

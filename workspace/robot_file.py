@@ -262,3 +262,31 @@ def to_document(robot) -> dict:
         else:
             doc.setdefault(f.section, {})[f.key] = value
     return doc
+
+
+def _toml_value(value) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    if isinstance(value, (int, float)):
+        v = float(value)
+        if not math.isfinite(v):
+            raise ValueError(f"a robot file holds finite numbers only, got {value!r}")
+        return repr(v)  # the shortest text that reads back as the same float
+    raise TypeError(f"cannot write {value!r} to a robot file")
+
+
+def to_toml(doc: dict, header: str = "") -> str:
+    """A robot document (:func:`to_document`) as robot-file text that reads back to the same numbers, bit for bit.
+
+    ``header`` becomes comment lines at the top.
+    """
+    lines = [f"# {line}".rstrip() for line in header.splitlines()]
+    lines += [f"{k} = {_toml_value(v)}" for k, v in doc.items() if not isinstance(v, dict)]
+    for section, table in doc.items():
+        if isinstance(table, dict):
+            lines += ["", f"[{section}]"] + [f"{k} = {_toml_value(v)}" for k, v in table.items()]
+    return "\n".join(lines) + "\n"

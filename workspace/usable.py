@@ -37,10 +37,13 @@ class UsableCylinder:
     z_bottom_mm: float
     volume_l: float
     worst_position_error_mm: float  # the largest inside the cylinder, over every rotation
+    mean_position_error_mm: float  # the mean inside the cylinder, over its grid points and every rotation
     front: list = field(default_factory=list)  # [(height_mm, diameter_mm)], heights increasing
     alpha_deg: tuple = ()
     max_position_error_mm: float | None = None
     max_orientation_error_deg: float | None = None
+    min_diameter_mm: float | None = None  # the cylinder was chosen among those at least this wide
+    min_height_mm: float | None = None  # ... and at least this tall
     actuator_error_arcsec: tuple = ()
     step_mm: float = float("nan")
     usable_points: int = 0  # grid points usable over every rotation
@@ -62,13 +65,31 @@ class UsableCylinder:
         doc["actuator_error_arcsec"] = [round(v, 9) for v in self.actuator_error_arcsec]
         return doc
 
+    @classmethod
+    def from_dict(cls, doc: dict) -> UsableCylinder:
+        """The cylinder of :meth:`to_dict` (None read back as NaN where a number is due)."""
+
+        def num(v):
+            return float("nan") if v is None else float(v)
+
+        kw = dict(doc)
+        for k in ("diameter_mm", "height_mm", "z_top_mm", "z_bottom_mm", "volume_l", "worst_position_error_mm",
+                  "mean_position_error_mm", "step_mm", "usable_volume_l"):
+            kw[k] = num(kw[k])
+        kw["center_mm"] = tuple(num(v) for v in kw["center_mm"])
+        kw["front"] = [(num(h), num(d)) for h, d in kw["front"]]
+        kw["alpha_deg"] = tuple(kw["alpha_deg"])
+        kw["actuator_error_arcsec"] = tuple(kw["actuator_error_arcsec"])
+        return cls(**kw)
+
     def datasheet(self) -> str:
         """One line, as a robot's datasheet prints it."""
         rot = f"rotation {min(self.alpha_deg):g}-{max(self.alpha_deg):g} deg"
         err = sorted(set(round(v, 6) for v in self.actuator_error_arcsec))
         act = f"actuator error {err[0]:g} arcsec" if len(err) == 1 else f"actuator errors {err} arcsec"
         if self.diameter_mm == 0 and not self.height_mm >= 0:
-            return f"usable cylinder: none ({rot}, {act})"
+            least = [f"{w} >= {v:g} mm" for w, v in (("Ø", self.min_diameter_mm), ("H", self.min_height_mm)) if v]
+            return f"usable cylinder: none{' with ' + ' and '.join(least) if least else ''} ({rot}, {act})"
         cx, cy = self.center_mm
         return (
             f"usable cylinder: Ø {self.diameter_mm:.0f} x {self.height_mm:.0f} mm, "
@@ -84,6 +105,7 @@ class UsableSet:
     ----------
     usable : bool (nz, ny, nx), usable at every alpha seen
     worst : float (nz, ny, nx), the largest position error over the alphas [mm]
+    total : float (nz, ny, nx), the sum of the position errors over the alphas [mm]
     """
 
     def __init__(self, grid: Grid, max_position_error_mm=None, max_orientation_error_deg=None):
@@ -93,10 +115,10 @@ class UsableSet:
         shape = (len(grid.z), len(grid.y), len(grid.x))
         self.usable = np.ones(shape, dtype=bool)
         self.worst = np.zeros(shape)
+        self.total = np.zeros(shape)
 
-    def add(self, chunk, res: dict) -> None:
-        """Fold in one chunk's results (the masks and errors of :func:`evaluate_chunk`)."""
-        _, z0, z1 = chunk
+    def usable_here(self, res: dict):
+        """(usable, position error [mm]) of evaluated poses, from the masks and errors of :func:`evaluate_poses`."""
         ok = res["collision_free"] & ~res["singular"]
         pos = res["position_error_mm"].astype(np.float64)
         with np.errstate(invalid="ignore"):
@@ -104,8 +126,22 @@ class UsableSet:
                 ok &= pos <= self.max_pos
             if self.max_ori is not None:
                 ok &= res["orientation_error_deg"] <= self.max_ori
-        self.usable[z0:z1] &= ok
-        self.worst[z0:z1] = np.fmax(self.worst[z0:z1], np.where(ok, pos, np.nan))
+        return ok, pos
+
+    def add(self, chunk, res: dict) -> None:
+        """Fold in one chunk's results (the masks and errors of :func:`evaluate_chunk`)."""
+        _, z0, z1 = chunk
+        self._fold((slice(z0, z1),), res)
+
+    def add_points(self, where, res: dict) -> None:
+        """Fold in the results at some grid points: ``where`` = (iz, iy, ix) index arrays of the poses of ``res``."""
+        self._fold(tuple(where), res)
+
+    def _fold(self, where, res: dict) -> None:
+        ok, pos = self.usable_here(res)
+        self.usable[where] &= ok
+        self.worst[where] = np.fmax(self.worst[where], np.where(ok, pos, np.nan))
+        self.total[where] += np.where(ok, pos, 0.0)
 
 
 def _sums_of_two_squares(limit: int) -> np.ndarray:
@@ -155,27 +191,38 @@ def largest_cylinders(usable: np.ndarray):
     return out
 
 
-def cylinder_of(accumulated: UsableSet, robot, alpha_deg) -> UsableCylinder:
-    """The largest-volume usable cylinder and the front of an accumulated usable set."""
+def cylinder_of(
+    accumulated: UsableSet, robot, alpha_deg, min_diameter_mm=None, min_height_mm=None
+) -> UsableCylinder:
+    """The largest-volume usable cylinder and the front of an accumulated usable set.
+
+    With ``min_diameter_mm`` / ``min_height_mm``, the largest-volume cylinder
+    among those at least that wide / tall (none: diameter 0, as for an empty
+    set); the front is that of every cylinder.
+    """
     g, s = accumulated.grid, accumulated.grid.step
     usable = accumulated.usable
     common = dict(
         alpha_deg=tuple(float(a) for a in alpha_deg),
         max_position_error_mm=accumulated.max_pos,
         max_orientation_error_deg=accumulated.max_ori,
+        min_diameter_mm=_check_bound(min_diameter_mm, "min_diameter_mm"),
+        min_height_mm=_check_bound(min_height_mm, "min_height_mm"),
         actuator_error_arcsec=tuple(float(v) for v in to_arcsec(robot.actuator_error)),
         step_mm=s,
         usable_points=int(usable.sum()),
         usable_volume_l=float(usable.sum() * s**3 / 1e6),
     )
     cands = largest_cylinders(usable)
-    if not cands:
-        nan = float("nan")
-        return UsableCylinder(0.0, nan, (nan, nan), nan, nan, 0.0, nan, [], **common)
     front = {}
     for c in cands:
         h = c.bottom - c.top
         front[h] = max(front.get(h, 0), c.radius2)
+    front = [(float(h * s), float(2 * np.sqrt(r2) * s)) for h, r2 in sorted(front.items())]
+    cands = [c for c in cands if _fits(c, s, min_diameter_mm, min_height_mm)]
+    if not cands:
+        nan = float("nan")
+        return UsableCylinder(0.0, nan, (nan, nan), nan, nan, 0.0, nan, nan, front, **common)
 
     def volume(c):  # ties: the larger diameter, then the first found
         return (c.radius2 * (c.bottom - c.top), c.radius2)
@@ -187,7 +234,9 @@ def cylinder_of(accumulated: UsableSet, robot, alpha_deg) -> UsableCylinder:
         np.arange(best.top, best.bottom + 1), np.arange(len(g.y)), np.arange(len(g.x)), indexing="ij"
     )
     inside = (iy - best.iy) ** 2 + (ix - best.ix) ** 2 <= best.radius2
-    worst = float(np.nanmax(accumulated.worst[iz[inside], iy[inside], ix[inside]]))
+    cells = (iz[inside], iy[inside], ix[inside])
+    worst = float(np.nanmax(accumulated.worst[cells]))
+    mean = float(accumulated.total[cells].sum() / (len(cells[0]) * len(alpha_deg)))
     return UsableCylinder(
         diameter_mm=float(2 * R),
         height_mm=float(H),
@@ -196,9 +245,17 @@ def cylinder_of(accumulated: UsableSet, robot, alpha_deg) -> UsableCylinder:
         z_bottom_mm=float(g.z[best.bottom]),
         volume_l=float(np.pi * R**2 * H / 1e6),
         worst_position_error_mm=worst,
-        front=[(float(h * s), float(2 * np.sqrt(r2) * s)) for h, r2 in sorted(front.items())],
+        mean_position_error_mm=mean,
+        front=front,
         **common,
     )
+
+
+def _fits(c: _Candidate, step: float, min_diameter_mm, min_height_mm) -> bool:
+    """Whether a candidate cylinder is at least as wide and as tall as asked (within rounding)."""
+    wide = min_diameter_mm is None or 2 * np.sqrt(c.radius2) * step >= min_diameter_mm * (1 - 1e-12)
+    tall = min_height_mm is None or (c.bottom - c.top) * step >= min_height_mm * (1 - 1e-12)
+    return wide and tall
 
 
 def _check_bound(value, name):
@@ -222,6 +279,8 @@ def usable_cylinder(
     client=None,
     quiet=True,
     store=None,
+    min_diameter_mm=None,
+    min_height_mm=None,
 ) -> UsableCylinder:
     """The largest usable cylinder of the robot over the rotations ``alpha_deg``.
 
@@ -235,14 +294,18 @@ def usable_cylinder(
     bounds : grid bounds ((x0, x1), (y0, y1), (z0, z1)) [mm] (default: from the geometry)
     workers, client, quiet : where the sweep runs (see :func:`workspace.executor.run`)
     store : a ChunkStore to save finished chunks in and resume from (default: none)
+    min_diameter_mm, min_height_mm : the cylinder is the largest among those at
+        least this wide and tall [mm] (None: any)
 
     Returns
     -------
     UsableCylinder
     """
     alpha_deg, acc = _prepare(robot, alpha_deg, step, max_position_error_mm, max_orientation_error_deg, bounds)
+    _check_bound(min_diameter_mm, "min_diameter_mm")
+    _check_bound(min_height_mm, "min_height_mm")
     sweep_reduce(robot, acc.grid, acc.add, store=store, workers=workers, client=client, quiet=quiet)
-    return cylinder_of(acc, robot, alpha_deg)
+    return cylinder_of(acc, robot, alpha_deg, min_diameter_mm, min_height_mm)
 
 
 def _prepare(robot, alpha_deg, step, max_position_error_mm, max_orientation_error_deg, bounds):
@@ -268,6 +331,8 @@ def write_usable(
     workers=None,
     scheduler=None,
     quiet=False,
+    min_diameter_mm=None,
+    min_height_mm=None,
 ) -> UsableCylinder:
     """:func:`usable_cylinder` into the folder ``out``: ``usable.json`` and ``front.csv``, resumable.
 
@@ -284,12 +349,14 @@ def write_usable(
     check_workers(workers)
     names = ["usable.json", "front.csv"]
     alpha_deg, acc = _prepare(robot, alpha_deg, step, max_position_error_mm, max_orientation_error_deg, bounds)
+    _check_bound(min_diameter_mm, "min_diameter_mm")
+    _check_bound(min_height_mm, "min_height_mm")
     client = connect(scheduler) if scheduler else None
     with OutputFolder(out, "usable", identity=robot.to_dict()) as folder:
         folder.refuse_overwriting(names)
         store = resumable_store(folder.path, robot, acc.grid)
         sweep_reduce(robot, acc.grid, acc.add, store=store, workers=workers, client=client, quiet=quiet)
-        cyl = cylinder_of(acc, robot, alpha_deg)
+        cyl = cylinder_of(acc, robot, alpha_deg, min_diameter_mm, min_height_mm)
         stage = folder.staging()
         (stage / "usable.json").write_text(json.dumps(cyl.to_dict(), indent=1))
         buf = io.StringIO()

@@ -1,0 +1,205 @@
+"""``deltasens optimize``: a synthesis run into its folder: the front, its robot files, the history, a report.
+
+The search is :func:`workspace.synthesis.search`; this module re-checks the
+front on a grid twice as fine, ranks it, measures the template beside it and
+writes every output through an :class:`~workspace.folder.OutputFolder`.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import sys
+
+from workspace.design import OBJECTIVES, robot_document, template_design
+from workspace.executor import connected, local_pool
+from workspace.folder import OutputFolder
+from workspace.robot_file import to_toml
+from workspace.synthesis import TEMPLATE, EvaluationLog, Runner, check_search, rank_front, search
+
+#: The evaluations of a folder's runs, kept after the run (a rerun or another seed replays them).
+LOG = ".deltasens-evaluations.jsonl"
+FIXED = ["front.csv", "history.csv", "summary.json", "front.png", "front.svg", "report.md", "report.html"]
+#: The names of FIXED that the report writes (the rest are written here).
+REPORT_FILES = ("front.png", "front.svg", "report.md", "report.html")
+
+
+def _num(v) -> str:
+    """A float as the shortest text that reads back to it (CSV files: exact, and byte-stable)."""
+    return repr(float(v))
+
+
+def _finite(v):
+    return v if v == v and abs(v) != float("inf") else None
+
+
+def _csv(header, rows) -> str:
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(header)
+    w.writerows(rows)
+    return buf.getvalue()
+
+
+def check_call(task, robot_file: str, step: float) -> str:
+    """The Python call that re-measures a design file at ``step`` (its numbers: front.csv's).
+
+    The command line passes its own ``check`` to :func:`run_optimization`,
+    which says the same as a ``deltasens usable`` command.
+    """
+    args = [f"Robot.from_toml({robot_file!r})", f"alpha_deg={list(task.alpha_deg)}", f"step={step:g}"]
+    for name in ("max_position_error_mm", "max_orientation_error_deg", "min_diameter_mm", "min_height_mm"):
+        if getattr(task, name) is not None:
+            args.append(f"{name}={getattr(task, name):g}")
+    return f"workspace.usable_cylinder({', '.join(args)})"
+
+
+def run_optimization(
+    task, out, seed: int = 1, workers=None, scheduler=None, quiet: bool = False, check=check_call
+) -> dict:
+    """Search, re-check, rank and write the outputs of ``task`` into the folder ``out``; returns the summary.
+
+    Parameters
+    ----------
+    task : workspace.task_file.Task
+    out : output folder (the rules of :class:`~workspace.folder.OutputFolder`)
+    seed : pymoo's seed (the same seed gives the same files, bytes included)
+    workers, scheduler : local processes, or a Dask scheduler's address
+    quiet : no progress on stderr
+    check : (task, robot file, step) -> the words that re-measure a design (see :func:`check_call`)
+    """
+    check_search(workers, seed)
+    with connected(scheduler) as client:
+        return _run(task, out, seed, workers, client, quiet, check)
+
+
+def _run(task, out, seed, workers, client, quiet, check) -> dict:
+
+    def progress(text):
+        if not quiet:
+            print(f"deltasens: {text}", file=sys.stderr, flush=True)
+
+    with OutputFolder(out, "optimize", identity=task.to_dict()) as folder:
+        folder.refuse_overwriting(FIXED)
+        if "designs" in folder.user_files():  # a designs/ of the user's: never written into
+            folder.refuse_overwriting(["designs"])
+        log = EvaluationLog(folder.path / LOG, task)
+        if log.saved:
+            progress(f"resuming: {len(log.saved)} evaluations were saved by an earlier run; replaying them")
+        fine_step = task.step_mm / 2
+        with local_pool(workers, client) as pool:
+            runner = Runner(task, log, workers, client, pool, quiet)
+            result = search(task, seed, runner, progress)
+            progress(f"re-checking the {len(result.front)} designs of the front and the template at {fine_step:g} mm")
+            (t_coarse,) = runner.evaluate([TEMPLATE], task.step_mm)
+            fine = runner.evaluate([ev.design for ev in result.front] + [TEMPLATE], fine_step)
+        t_fine = fine.pop()
+        order = rank_front(task, result.front, fine)
+        front = [(k + 1, result.front[i], fine[i]) for k, i in enumerate(order)]
+        summary = _summary(task, seed, result.history, front, (t_coarse, t_fine), fine_step)
+        summary["check"] = check(task, "designs/RANK.toml", task.step_mm)
+        stage = folder.staging()
+        names = [n for n in FIXED if n not in REPORT_FILES]
+        (stage / "designs").mkdir()
+        for rank, c, _ in front:
+            header = (
+                f"Design {rank} of the front of a deltasens synthesis (seed {seed}).\n"
+                f"Check it: {check(task, f'designs/{rank}.toml', task.step_mm)}"
+            )
+            doc = robot_document(task, c.design)
+            doc["name"] = f"design-{rank}"
+            (stage / "designs" / f"{rank}.toml").write_text(to_toml(doc, header))
+            names.append(f"designs/{rank}.toml")
+        (stage / "front.csv").write_text(_front_csv(task, front, fine_step))
+        (stage / "history.csv").write_text(_history_csv(task, result.history))
+        (stage / "summary.json").write_text(json.dumps(summary, indent=1, sort_keys=True) + "\n")
+        from .synthesis_report import write_report
+
+        names += write_report(stage, task, summary, result.history, front, (t_coarse, t_fine), fine_step)
+        folder.install(stage, names)
+    return summary
+
+
+def _front_csv(task, front, fine_step) -> str:
+    steps = (task.step_mm, fine_step)
+    header = ["rank", *task.names]
+    header += [f"feasible@{s:g}mm" for s in steps]
+    header += [f"{name}@{s:g}mm" for name in OBJECTIVES for s in steps]
+    header += [f"reason@{s:g}mm" for s in steps]
+    rows = []
+    for rank, c, f in front:
+        row = [rank, *(_num(v) for v in c.design), int(c.feasible), int(f.feasible)]
+        row += [_num(ev.values[name]) for name in OBJECTIVES for ev in (c, f)]
+        rows.append(row + [c.reason, f.reason])
+    return _csv(header, rows)
+
+
+def _history_csv(task, history) -> str:
+    header = ["evaluation", "generation", *task.names, "feasible", "violation", *OBJECTIVES, "reason"]
+    rows = [
+        [k + 1, gen, *(_num(v) for v in ev.design), int(ev.feasible), _num(ev.violation)]
+        + [_num(ev.values[n]) for n in OBJECTIVES]
+        + [ev.reason]
+        for k, (gen, ev) in enumerate(history)
+    ]
+    return _csv(header, rows)
+
+
+def _values(ev) -> dict:
+    return {
+        "feasible": ev.feasible,
+        "reason": ev.reason,
+        "values": {k: _finite(v) for k, v in ev.values.items()},
+        "cylinder": ev.cylinder,
+    }
+
+
+def dominates(task, a, b) -> bool:
+    """Whether evaluation ``a`` is at least as good as ``b`` in every objective and better in one."""
+    if not a.feasible:
+        return False
+    if not b.feasible:
+        return True
+    better = False
+    for name, sense in task.objectives:
+        va, vb = (a.values[name], b.values[name]) if sense == "min" else (-a.values[name], -b.values[name])
+        if va > vb:
+            return False
+        better |= va < vb
+    return better
+
+
+def _summary(task, seed, history, front, template, fine_step) -> dict:
+    t_coarse, t_fine = template
+    best = {}
+    for name, sense in task.objectives:
+        ok = [(rank, f.values[name]) for rank, _, f in front if f.feasible]
+        if ok:
+            best[name] = (max if sense == "max" else min)(ok, key=lambda rv: rv[1])[0]
+    distinct = {ev.design for _, ev in history}
+    return {
+        "task": task.to_dict(),
+        "seed": seed,
+        "steps_mm": [task.step_mm, fine_step],
+        "evaluations": len(history),
+        "distinct_designs": len(distinct),
+        "feasible_designs": len({ev.design for _, ev in history if ev.feasible}),
+        "front": [
+            {
+                "rank": rank,
+                "design": dict(zip(task.names, c.design)),
+                "file": f"designs/{rank}.toml",
+                "search": _values(c),
+                "fine": _values(f),
+            }
+            for rank, c, f in front
+        ],
+        "best": best,
+        "template": {
+            "design": dict(zip(task.names, template_design(task))),
+            "search": _values(t_coarse),
+            "fine": _values(t_fine),
+            "dominated_by": [rank for rank, _, f in front if dominates(task, f, t_fine)],
+        },
+    }

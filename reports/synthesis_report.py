@@ -1,0 +1,170 @@
+"""The report of a synthesis (report.md and a self-contained report.html): task, front, template, best designs."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from workspace.design import OBJECTIVES, VARIABLES, robot_document
+from workspace.robot import Robot
+from workspace.units import from_degrees
+from workspace.usable import UsableCylinder
+
+from .document import Document
+from .figures import save
+from .front_figure import plot_front
+from .views import draw_robot
+
+
+def _v(x, digits=4) -> str:
+    return "-" if x is None or not np.isfinite(x) else f"{x:.{digits}g}"
+
+
+def _cylinder_line(ev) -> str:
+    if ev.cylinder is None:
+        return f"none ({ev.reason})"
+    return UsableCylinder.from_dict(ev.cylinder).datasheet()
+
+
+def write_report(stage, task, summary, history, front, template, fine_step) -> list[str]:
+    """Write the front figure, a drawing of each objective's best design and the report into ``stage``.
+
+    Returns the relative names written.
+    """
+    names = ["front.png", "front.svg", "report.md", "report.html"]
+    fig = plot_front(task, history, front, template, fine_step)
+    save_top(fig, stage, "front")
+    (stage / "figures").mkdir(exist_ok=True)
+    doc = Document(f"Dimensional synthesis: {len(front)} designs on the front")
+    _task(doc, task, summary)
+    doc.h2("2. The front")
+    if not front:
+        doc.p(
+            "No design met the task: every evaluation was infeasible (see `history.csv`, column `reason`). "
+            "Widen the design ranges, relax the accuracy or the cylinder's minimum size, or search longer."
+        )
+    else:
+        doc.figure(
+            "front",
+            f"Grey: every feasible evaluation on the {task.step_mm:g} mm grid; blue: the front (open: search grid, "
+            f"filled: re-checked at {fine_step:g} mm; numbers: ranks); red: the template robot.",
+            folder="",
+        )
+        objectives = [n for n, _ in task.objectives]
+        header = ["rank", *task.names, *(f"{n} ({fine_step:g} mm / {task.step_mm:g} mm)" for n in objectives)]
+        rows = []
+        for rank, c, f in front:
+            vals = [f"{_v(f.values[n])} / {_v(c.values[n])}" for n in objectives]
+            rows.append([rank, *(f"{v:g}" for v in c.design), *vals])
+        doc.table(header, rows)
+        doc.p(
+            f"Ranked by the values on the {fine_step:g} mm grid: designs still feasible there first, then by "
+            "non-dominated layers, then by the first objective. Each is a complete robot file in `designs/`."
+        )
+    _template(doc, task, summary, front, template, fine_step)
+    names += _best(doc, stage, task, summary, front, fine_step)
+    doc.h2("5. Check a design")
+    doc.p(
+        f"`{summary['check']}` measures design RANK again with the same function: its numbers are those of "
+        f"`front.csv` at {task.step_mm:g} mm (and at {fine_step:g} mm with that step). "
+        "A report of the robot file (`deltasens report`) gives its full study."
+    )
+    (stage / "report.md").write_text(doc.markdown())
+    (stage / "report.html").write_text(doc.html(stage))
+    return names
+
+
+def save_top(fig, stage, stem) -> None:
+    """Save a figure as ``stage/<stem>.png`` and ``.svg`` (outside figures/)."""
+    from .figures import render
+
+    for ext, data in render(fig).items():
+        (stage / f"{stem}.{ext}").write_bytes(data)
+
+
+def _task(doc, task, summary) -> None:
+    doc.h2("1. The task")
+    acc = task.max_position_error_mm
+    rot = task.max_orientation_error_deg
+    need = [f"rotations {', '.join(f'{a:g}' for a in task.alpha_deg)} deg at every point"]
+    need.append(f"tool position error at most {acc:g} mm" if acc else "no bound on the position error")
+    if rot:
+        need.append(f"rotation error at most {rot:g} deg")
+    if task.min_diameter_mm or task.min_height_mm:
+        need.append(
+            "a usable cylinder at least "
+            + " x ".join(f"{w} {v:g} mm" for w, v in (("Ø", task.min_diameter_mm), ("H", task.min_height_mm)) if v)
+        )
+    doc.p(
+        f"Template robot: `{task.template_name}`; what is not varied stays as it is. The task: {'; '.join(need)}. "
+        f"The search: NSGA-II (pymoo), population {task.population}, {task.generations} generations, seed "
+        f"{summary['seed']}, on a {task.step_mm:g} mm grid: {summary['evaluations']} evaluations of "
+        f"{summary['distinct_designs']} distinct designs, {summary['feasible_designs']} of them feasible."
+    )
+    doc.table(
+        ["variable", "min", "max", "resolution"],
+        [[n, f"{lo:g}", f"{hi:g}", f"{10.0 ** -VARIABLES[n].digits:g} {VARIABLES[n].unit}"] for n, lo, hi in task.vary],
+    )
+    doc.table(
+        ["objective", "sense", "meaning"],
+        [[n, f"{s}imise", f"{OBJECTIVES[n].meaning} [{OBJECTIVES[n].unit}]"] for n, s in task.objectives],
+    )
+
+
+def _template(doc, task, summary, front, template, fine_step) -> None:
+    doc.h2("3. The template beside the front")
+    t_coarse, t_fine = template
+    by = summary["template"]["dominated_by"]
+    design = ", ".join(f"{k} = {v:g}" for k, v in summary["template"]["design"].items())
+    if not t_fine.feasible:
+        verdict = f"it does not meet the task at {fine_step:g} mm ({t_fine.reason}), so every feasible design beats it"
+    elif by:
+        more = " ..." if len(by) > 12 else ""
+        verdict = f"designs {', '.join(map(str, by[:12]))}{more} dominate it ({len(by)} of {len(summary['front'])})"
+    else:
+        verdict = "no design of the front dominates it"
+    doc.p(f"The template ({design}), measured by the same function: {verdict}.")
+    rows = []
+    for name, _ in task.objectives:
+        best = summary["best"].get(name)
+        bv = next((f.values[name] for r, _, f in front if r == best), None)
+        rows.append([name, _v(t_fine.values[name]), _v(t_coarse.values[name]), _v(bv), best or "-"])
+    doc.table(
+        ["objective", f"template ({fine_step:g} mm)", f"template ({task.step_mm:g} mm)", "best of the front", "rank"],
+        rows,
+    )
+    doc.p(f"Template: {_cylinder_line(t_fine)}.")
+
+
+def _best(doc, stage, task, summary, front, fine_step) -> list[str]:
+    doc.h2("4. The best design for each objective")
+    names = []
+    by_rank = {rank: (c, f) for rank, c, f in front}
+    picks = {}
+    for name, rank in summary["best"].items():
+        picks.setdefault(rank, []).append(name)
+    if not picks:
+        doc.p("No design of the front stayed feasible on the finer grid.")
+    for rank, objectives in picks.items():
+        c, f = by_rank[rank]
+        design = ", ".join(f"{n} = {v:g}" for n, v in zip(task.names, c.design))
+        doc.p(f"Design {rank} (`designs/{rank}.toml`), best in {', '.join(objectives)}: {design}. {_cylinder_line(f)}.")
+        cyl = UsableCylinder.from_dict(f.cylinder)
+        robot = Robot.from_dict(robot_document(task, c.design))
+        z = (cyl.z_top_mm + cyl.z_bottom_mm) / 2
+        ax = draw_robot(robot, np.array([*cyl.center_mm, z, float(from_degrees(task.alpha_deg[0]))]))
+        ax.set_title(f"design {rank} at the centre of its usable cylinder", fontsize=9)
+        _draw_cylinder(ax, cyl)
+        save(ax.figure, stage, f"design-{rank}")
+        names += [f"figures/design-{rank}.png", f"figures/design-{rank}.svg"]
+        doc.figure(f"design-{rank}", f"Design {rank} at the centre of its usable cylinder (red).")
+    return names
+
+
+def _draw_cylinder(ax, cyl) -> None:
+    t = np.linspace(0, 2 * np.pi, 60)
+    r = cyl.diameter_mm / 2
+    x, y = cyl.center_mm[0] + r * np.cos(t), cyl.center_mm[1] + r * np.sin(t)
+    for z in (cyl.z_top_mm, cyl.z_bottom_mm):
+        ax.plot(x, y, np.full_like(t, z), color="r", lw=1)
+    for k in range(0, 60, 15):
+        ax.plot([x[k]] * 2, [y[k]] * 2, [cyl.z_top_mm, cyl.z_bottom_mm], color="r", lw=1)

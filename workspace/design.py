@@ -1,0 +1,304 @@
+"""One candidate design of a synthesis: its robot, its usable cylinder on the task's grid, its objectives.
+
+:func:`evaluate_design` is a pure function of (task, design vector, step), so
+any executor can run it anywhere, and its :class:`Evaluation` is a small JSON
+document that a search saves as soon as it is done.
+
+Each evaluation is one sweep of the task's grid, made as cheap as the answer
+allows: the first rotation is evaluated on the whole box any chain could
+reach, every later rotation only at the points still usable, and the sweep
+stops as soon as the design is clearly infeasible (no usable point left, or
+no cylinder as large as the task asks for even before the later rotations
+shrink the set).  Every pose goes through :func:`~workspace.evaluate.evaluate_poses`
+on :func:`~workspace.executor.run`, like every other grid.
+"""
+
+from __future__ import annotations
+
+import copy
+import functools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from sensitivity.errors import InputError
+
+from .errors import ParameterError
+from .evaluate import evaluate_chunk, evaluate_poses
+from .executor import run
+from .grid import CHUNK_POINTS, Grid
+from .units import from_degrees
+
+
+@dataclass(frozen=True)
+class Variable:
+    """A design variable: where it goes in the robot document, its unit, range and resolution."""
+
+    unit: str
+    least: float
+    most: float
+    digits: int  # the design is rounded to this many decimals: what a drawing can specify
+
+    def place(self, doc: dict, name: str, value: float) -> None:
+        geometry = doc["geometry"]
+        if name == "platform_offset_deg":  # the +d, -d, +d, -d pattern, for any number of chains
+            m = len(geometry["platform_offsets_deg"])
+            geometry["platform_offsets_deg"] = [value if i % 2 == 0 else -value for i in range(m)]
+        else:
+            geometry[name] = value
+
+
+#: The design variables a task may vary (robot-file keys of ``[geometry]``, mm and degrees).
+VARIABLES = {
+    "base_radius_mm": Variable("mm", 1e-3, 1e6, 3),
+    "platform_radius_mm": Variable("mm", 1e-3, 1e6, 3),
+    "upper_arm_mm": Variable("mm", 1e-3, 1e6, 3),
+    "forearm_mm": Variable("mm", 1e-3, 1e6, 3),
+    "platform_offset_deg": Variable("deg", -90.0, 90.0, 4),
+}
+
+
+@dataclass(frozen=True)
+class Objective:
+    sense: str  # "max" or "min"
+    unit: str
+    meaning: str
+
+
+#: Every value an evaluation reports; a task optimises some of them.
+OBJECTIVES = {
+    "usable_volume_l": Objective("max", "L", "volume of the usable grid points (count x step^3)"),
+    "cylinder_volume_l": Objective("max", "L", "volume of the usable cylinder"),
+    "diameter_mm": Objective("max", "mm", "diameter of the usable cylinder"),
+    "height_mm": Objective("max", "mm", "height of the usable cylinder"),
+    "worst_position_error_mm": Objective("min", "mm", "largest tool position error in the cylinder, every rotation"),
+    "mean_position_error_mm": Objective("min", "mm", "mean tool position error in the cylinder, every rotation"),
+    "footprint_mm": Objective("min", "mm", "diameter of the circle the upper arms sweep, 2 (R + a)"),
+    "link_length_mm": Objective("min", "mm", "upper arm plus forearm, a + b"),
+}
+
+#: Constraint violations of infeasible designs, worst last (a search prefers the smaller).
+VIOLATION_SHORT = 1.0  # plus up to 1: the cylinder is smaller than the task's minimum
+VIOLATION_INACCURATE = 2.0  # plus up to 1: collision-free points exist but none is accurate enough
+VIOLATION_UNREACHABLE = 4.0  # no collision-free, non-singular point at the first rotation
+VIOLATION_INVALID = 5.0  # the robot cannot be built (e.g. a platform that cannot be assembled)
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """What one design achieves on one grid.
+
+    Attributes
+    ----------
+    design : the design vector, rounded, in the task's variable order (mm, deg)
+    step_mm : grid step [mm]
+    feasible : the task is met (usable points, cylinder as large as asked)
+    reason : why not, in words ("" when feasible)
+    violation : 0 when feasible, else how far from it (see VIOLATION_*)
+    values : every objective of OBJECTIVES (NaN where undefined, e.g. no cylinder)
+    cylinder : the UsableCylinder as a dict (None when the sweep stopped early or never ran)
+    """
+
+    design: tuple
+    step_mm: float
+    feasible: bool
+    reason: str
+    violation: float
+    values: dict
+    cylinder: dict | None
+
+    def to_dict(self) -> dict:
+        """JSON-ready (NaN as None); :meth:`from_dict` gives back the same floats."""
+        return {
+            "design": list(self.design),
+            "step_mm": self.step_mm,
+            "feasible": self.feasible,
+            "reason": self.reason,
+            "violation": self.violation,
+            "values": {k: (v if math.isfinite(v) else None) for k, v in self.values.items()},
+            "cylinder": self.cylinder,
+        }
+
+    @classmethod
+    def from_dict(cls, doc: dict) -> Evaluation:
+        values = {k: (float("nan") if v is None else float(v)) for k, v in doc["values"].items()}
+        return cls(
+            tuple(doc["design"]),
+            doc["step_mm"],
+            doc["feasible"],
+            doc["reason"],
+            doc["violation"],
+            values,
+            doc["cylinder"],
+        )
+
+
+def rounded(task, design) -> tuple:
+    """The design vector checked against the task's ranges and rounded to each variable's resolution."""
+    x = np.asarray(design, dtype=float)
+    if x.shape != (len(task.vary),) or not np.isfinite(x).all():
+        raise ParameterError("design", f"expected {len(task.vary)} finite numbers ({task.names}), got {design!r}")
+    out = []
+    for (name, lo, hi), v in zip(task.vary, x.tolist()):
+        if not lo - 1e-9 * max(1.0, abs(lo)) <= v <= hi + 1e-9 * max(1.0, abs(hi)):
+            raise ParameterError("design", f"{name} = {v!r} is outside the task's range [{lo:g}, {hi:g}]")
+        out.append(round(v, VARIABLES[name].digits))
+    return tuple(out)
+
+
+def robot_document(task, design) -> dict:
+    """The robot file (TOML layout) of a design: the task's template with the design's values."""
+    doc = copy.deepcopy(task.template)
+    for (name, _, _), v in zip(task.vary, rounded(task, design)):
+        VARIABLES[name].place(doc, name, v)
+    return doc
+
+
+def _sizes(geometry: dict) -> dict:
+    return {
+        "footprint_mm": 2.0 * (geometry["base_radius_mm"] + geometry["upper_arm_mm"]),
+        "link_length_mm": geometry["upper_arm_mm"] + geometry["forearm_mm"],
+    }
+
+
+def _infeasible(design, step, reason, violation, sizes, cylinder=None) -> Evaluation:
+    values = {name: float("nan") for name in OBJECTIVES}
+    values.update(sizes)
+    return Evaluation(design, step, False, reason, float(violation), values, cylinder)
+
+
+def _box(robot, step, alpha) -> Grid:
+    """Every grid point any chain could reach: |x|, |y| <= R + a + b + r, 0 < z <= a + b (no scan needed)."""
+    big = robot.base_radius + robot.upper_arm + robot.forearm + robot.platform_radius
+    return Grid.from_bounds(step, (-big, big), (-big, big), (step, max(robot.upper_arm + robot.forearm, step)), alpha)
+
+
+def evaluate_design(task, design, step_mm: float | None = None) -> Evaluation:
+    """Build the design's robot and measure it against the task on a grid of step ``step_mm``.
+
+    Parameters
+    ----------
+    task : workspace.task_file.Task
+    design : sequence of float, one per design variable (mm, deg), within the task's ranges
+    step_mm : grid step [mm] (default: the task's)
+
+    Returns
+    -------
+    Evaluation (an infeasible one, never an exception, for a design that cannot
+    be built, reaches nothing or misses the task)
+    """
+
+    x = rounded(task, design)
+    return _evaluate(task, robot_document(task, x), x, _step(task, step_mm))
+
+
+def template_design(task) -> tuple:
+    """The template's own values of the task's variables (they may lie outside the task's ranges)."""
+    geometry = task.template["geometry"]
+    return tuple(
+        float(geometry["platform_offsets_deg"][0] if name == "platform_offset_deg" else geometry[name])
+        for name in task.names
+    )
+
+
+def evaluate_template(task, step_mm: float | None = None) -> Evaluation:
+    """The task's template robot measured by the same function as the designs (for comparison)."""
+    return _evaluate(task, task.template, template_design(task), _step(task, step_mm))
+
+
+def _step(task, step_mm) -> float:
+    step = task.step_mm if step_mm is None else step_mm
+    if isinstance(step, bool) or not isinstance(step, (int, float)) or not (math.isfinite(step) and step > 0):
+        raise ParameterError("step_mm", f"expected a positive number of mm, got {step_mm!r}")
+    return float(step)
+
+
+def _evaluate(task, doc, x, step) -> Evaluation:
+    """The evaluation of the robot document ``doc`` (whose variables are ``x``) on the grid of ``step``."""
+    from .robot import Robot
+    from .usable import UsableSet, cylinder_of
+
+    sizes = _sizes(doc["geometry"])
+    try:
+        robot = Robot.from_dict(doc)
+    except InputError as exc:
+        return _infeasible(x, step, f"invalid robot: {exc}", VIOLATION_INVALID, sizes)
+    alpha_deg = np.asarray(task.alpha_deg, dtype=float)
+    grid = _box(robot, step, from_degrees(alpha_deg))
+    acc = UsableSet(grid, task.max_position_error_mm, task.max_orientation_error_deg)
+    least = {"errors": [], "free": False}
+
+    chunks = grid.chunks()[: _chunks_per_alpha(grid)]
+
+    def first(k, res):  # the first rotation on the whole box
+        acc.add(chunks[k], res)
+        free = res["collision_free"] & ~res["singular"]
+        least["free"] |= bool(free.any())
+        least["errors"].append(np.nanmin(res["position_error_mm"][free], initial=np.inf))
+
+    run(functools.partial(evaluate_chunk, robot, grid), chunks, first, workers=1)
+    if not least["free"]:
+        return _infeasible(x, step, "no collision-free, non-singular point", VIOLATION_UNREACHABLE, sizes)
+    for ia in range(1, len(grid.alpha)):
+        if not acc.usable.any():
+            break
+        if ia == 1 and task.constraints() and _short(acc, robot, task) > 0:
+            break  # the set only shrinks: a cylinder too small now stays too small
+        where = np.nonzero(acc.usable)
+        poses = np.stack([grid.x[where[2]], grid.y[where[1]], grid.z[where[0]]], axis=-1)
+        poses = np.concatenate([poses, np.full((len(poses), 1), grid.alpha[ia])], axis=-1)
+        pieces = [slice(i, i + CHUNK_POINTS) for i in range(0, len(poses), CHUNK_POINTS)]
+        run(
+            functools.partial(evaluate_poses, robot), [poses[p] for p in pieces], _folder(acc, where, pieces), workers=1
+        )
+    if not acc.usable.any():
+        bound = task.max_position_error_mm
+        e = min(least["errors"])
+        grade = 0.0 if bound is None or not np.isfinite(e) else float(np.clip(np.log10(e / bound), 0.0, 1.0))
+        return _infeasible(x, step, "no point is usable at every rotation", VIOLATION_INACCURATE + grade, sizes)
+    cyl = cylinder_of(acc, robot, alpha_deg, task.min_diameter_mm, task.min_height_mm)
+    if cyl.diameter_mm == 0 and task.constraints():
+        shortfall = VIOLATION_SHORT + _short(acc, robot, task)
+        return _infeasible(x, step, "no usable cylinder as large as the task asks", shortfall, sizes, cyl.to_dict())
+    values = {
+        "usable_volume_l": cyl.usable_volume_l,
+        "cylinder_volume_l": cyl.volume_l,
+        "diameter_mm": cyl.diameter_mm,
+        "height_mm": cyl.height_mm,
+        "worst_position_error_mm": cyl.worst_position_error_mm,
+        "mean_position_error_mm": cyl.mean_position_error_mm,
+        **sizes,
+    }
+    return Evaluation(x, step, True, "", 0.0, values, cyl.to_dict())
+
+
+def _folder(acc, where, pieces):
+    """The sink that folds piece k's results into the usable set at its grid points."""
+    return lambda k, res: acc.add_points(tuple(w[pieces[k]] for w in where), res)
+
+
+def _chunks_per_alpha(grid: Grid) -> int:
+    return len(grid.chunks()) // len(grid.alpha)
+
+
+def _short(acc, robot, task) -> float:
+    """How far the set's cylinders fall short of the task's minimum size, in (0, 1]; 0 if one is large enough.
+
+    The mean of the relative shortfalls of the widest cylinder at least as tall
+    as asked and the tallest at least as wide.
+    """
+    from .usable import largest_cylinders
+
+    s = acc.grid.step
+    cands = largest_cylinders(acc.usable)
+    dh = [(2 * math.sqrt(c.radius2) * s, (c.bottom - c.top) * s) for c in cands]
+    d_min = task.min_diameter_mm or 0.0
+    h_min = task.min_height_mm or 0.0
+    tol = 1 - 1e-12
+    if any(d >= d_min * tol and h >= h_min * tol for d, h in dh):
+        return 0.0
+    widest = max((d for d, h in dh if h >= h_min * tol), default=0.0)
+    tallest = max((h for d, h in dh if d >= d_min * tol), default=0.0)
+    parts = [max(0.0, 1 - widest / d_min) if d_min else 0.0, max(0.0, 1 - tallest / h_min) if h_min else 0.0]
+    return max(1e-9, sum(parts) / len([p for p in (d_min, h_min) if p]))

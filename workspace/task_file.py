@@ -1,0 +1,261 @@
+"""The task file of a dimensional synthesis (TOML): what may vary, what the task needs, what to optimise.
+
+:func:`load_task` reads and checks it; every error is one line naming the
+field (``task file: `vary.forearm_mm`: expected ...``).  The layout is in the
+README; the variables and objectives it may name are those of
+:mod:`workspace.design`.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+
+from .design import OBJECTIVES, VARIABLES
+from .errors import TaskFileError
+from .robot import Robot
+
+#: The keys of each table, and whether they are required.
+LAYOUT = {
+    None: {"robot": False},
+    "vary": {name: False for name in VARIABLES},
+    "task": {
+        "alpha_deg": True,
+        "max_position_error_mm": False,
+        "max_orientation_error_deg": False,
+        "step_mm": False,
+        "min_diameter_mm": False,
+        "min_height_mm": False,
+    },
+    "objectives": {"maximize": False, "minimize": False},
+    "search": {"population": False, "generations": False},
+}
+DEFAULT_STEP_MM = 40.0
+DEFAULT_POPULATION = 40
+DEFAULT_GENERATIONS = 30
+
+
+@dataclass(frozen=True)
+class Task:
+    """A checked task.
+
+    Attributes
+    ----------
+    template : the robot document (TOML layout, mm and degrees) that the designs start from
+    template_name : "paper" or the robot file's path, as the task file gives it
+    vary : ((variable, min, max), ...) in the file's order, units of :data:`VARIABLES`
+    alpha_deg : rotations the tool needs at every point [deg]
+    max_position_error_mm, max_orientation_error_deg : accuracy required (None: no bound)
+    step_mm : grid step of the search [mm]
+    min_diameter_mm, min_height_mm : constraints on the usable cylinder (None: none)
+    objectives : ((name, "max" | "min"), ...)
+    population, generations : NSGA-II's sizes
+    """
+
+    template: dict
+    template_name: str
+    vary: tuple
+    alpha_deg: tuple
+    max_position_error_mm: float | None
+    max_orientation_error_deg: float | None
+    step_mm: float
+    min_diameter_mm: float | None
+    min_height_mm: float | None
+    objectives: tuple
+    population: int
+    generations: int
+
+    @property
+    def names(self) -> list[str]:
+        """The design variables, in order."""
+        return [v[0] for v in self.vary]
+
+    @property
+    def lower(self) -> list[float]:
+        return [v[1] for v in self.vary]
+
+    @property
+    def upper(self) -> list[float]:
+        return [v[2] for v in self.vary]
+
+    def constraints(self) -> list[tuple[str, float]]:
+        """The cylinder constraints given: [(objective name, minimum)]."""
+        out = []
+        if self.min_diameter_mm is not None:
+            out.append(("diameter_mm", self.min_diameter_mm))
+        if self.min_height_mm is not None:
+            out.append(("height_mm", self.min_height_mm))
+        return out
+
+    def to_dict(self) -> dict:
+        """The task as a JSON-ready dict: its identity (for folders and the evaluation keys)."""
+        return {
+            "template": self.template,
+            "template_name": self.template_name,
+            "vary": [list(v) for v in self.vary],
+            "alpha_deg": list(self.alpha_deg),
+            "max_position_error_mm": self.max_position_error_mm,
+            "max_orientation_error_deg": self.max_orientation_error_deg,
+            "step_mm": self.step_mm,
+            "min_diameter_mm": self.min_diameter_mm,
+            "min_height_mm": self.min_height_mm,
+            "objectives": [list(o) for o in self.objectives],
+            "population": self.population,
+            "generations": self.generations,
+        }
+
+
+def _fail(where: str, expected: str, got) -> None:
+    raise TaskFileError(f"task file: `{where}`: expected {expected}, got {got!r}")
+
+
+def _number(where, value) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        _fail(where, "a finite number", value)
+    return float(value)
+
+
+def _positive(where, value) -> float | None:
+    if value is None:
+        return None
+    v = _number(where, value)
+    if v <= 0:
+        _fail(where, "a positive number", value)
+    return v
+
+
+def _whole(where, value, least: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or value < least:
+        _fail(where, f"a whole number >= {least}", value)
+    return value
+
+
+def _check_keys(doc: dict) -> None:
+    for key, value in doc.items():
+        if key in LAYOUT and key is not None:
+            if not isinstance(value, dict):
+                _fail(key, "a [table]", value)
+            for sub in value:
+                if sub not in LAYOUT[key]:
+                    _unknown(f"{key}.", sub, LAYOUT[key])
+        elif key not in LAYOUT[None]:
+            _unknown("", key, [*LAYOUT[None], *(k for k in LAYOUT if k)])
+    for section, keys in LAYOUT.items():
+        table = doc if section is None else doc.get(section, {})
+        for key, required in keys.items():
+            if required and key not in table:
+                raise TaskFileError(f"task file: missing key `{section + '.' if section else ''}{key}`")
+
+
+def _unknown(where: str, key: str, known) -> None:
+    close = difflib.get_close_matches(key, list(known), n=1)
+    hint = f" (did you mean `{where}{close[0]}`?)" if close else ""
+    raise TaskFileError(f"task file: unknown key `{where}{key}`{hint}")
+
+
+def _template(value, base: Path) -> tuple[dict, str]:
+    if value is None or value == "paper":
+        return Robot.paper().to_dict(), "paper"
+    if not isinstance(value, str) or not value.strip():
+        _fail("robot", '"paper" or the path of a robot file', value)
+    path = Path(value) if Path(value).is_absolute() else base / value
+    try:
+        robot = Robot.from_toml(path)
+    except TaskFileError:
+        raise
+    except Exception as exc:  # the robot file's own one-line message
+        raise TaskFileError(f"task file: `robot`: {exc}") from None
+    return robot.to_dict(), value
+
+
+def _vary(table: dict) -> tuple:
+    if not table:
+        raise TaskFileError(f"task file: `vary`: expected at least one design variable, one of {list(VARIABLES)}")
+    out = []
+    for name, value in table.items():
+        where = f"vary.{name}"
+        if not isinstance(value, list) or len(value) != 2:
+            _fail(where, "[min, max]", value)
+        lo, hi = (_number(where, v) for v in value)
+        if not lo < hi:
+            _fail(where, "[min, max] with min < max (a fixed value belongs in the robot file)", value)
+        spec = VARIABLES[name]
+        if not (spec.least <= lo and hi <= spec.most):
+            _fail(where, f"values in [{spec.least:g}, {spec.most:g}] {spec.unit}", value)
+        out.append((name, lo, hi))
+    return tuple(out)
+
+
+def _alphas(value) -> tuple:
+    if not isinstance(value, list) or not value:
+        _fail("task.alpha_deg", "a list of angles in degrees", value)
+    alphas = tuple(_number(f"task.alpha_deg[{i}]", v) for i, v in enumerate(value))
+    if any(abs(a) > 180 for a in alphas):
+        _fail("task.alpha_deg", "angles in [-180, 180] degrees", value)
+    if len(set(alphas)) != len(alphas):
+        _fail("task.alpha_deg", "distinct angles", value)
+    return alphas
+
+
+def _objectives(table: dict) -> tuple:
+    out = []
+    for sense, key in (("max", "maximize"), ("min", "minimize")):
+        names = table.get(key, [])
+        if not isinstance(names, list) or not all(isinstance(n, str) for n in names):
+            _fail(f"objectives.{key}", "a list of objective names", names)
+        for name in names:
+            if name not in OBJECTIVES:
+                close = difflib.get_close_matches(name, list(OBJECTIVES), n=1)
+                hint = f" (did you mean {close[0]!r}?)" if close else ""
+                _fail(f"objectives.{key}", f"names of {list(OBJECTIVES)}{hint}", name)
+            if OBJECTIVES[name].sense != sense:
+                other = OBJECTIVES[name].sense
+                _fail(f"objectives.{key}", f"objectives to {key} ({name!r} is to be {other}imised)", name)
+            if name in (o[0] for o in out):
+                _fail(f"objectives.{key}", "each objective once", name)
+            out.append((name, sense))
+    if not out:
+        raise TaskFileError("task file: `objectives`: expected at least one objective in `maximize` or `minimize`")
+    return tuple(out)
+
+
+def parse_task(doc: dict, base: Path = Path(".")) -> Task:
+    """Check a parsed task document; ``base`` is where a relative robot path starts."""
+    _check_keys(doc)
+    template, name = _template(doc.get("robot"), base)
+    task = doc["task"]
+    step = _positive("task.step_mm", task.get("step_mm", DEFAULT_STEP_MM))
+    search = doc.get("search", {})
+    return Task(
+        template=template,
+        template_name=name,
+        vary=_vary(doc.get("vary", {})),
+        alpha_deg=_alphas(task["alpha_deg"]),
+        max_position_error_mm=_positive("task.max_position_error_mm", task.get("max_position_error_mm")),
+        max_orientation_error_deg=_positive("task.max_orientation_error_deg", task.get("max_orientation_error_deg")),
+        step_mm=step,
+        min_diameter_mm=_positive("task.min_diameter_mm", task.get("min_diameter_mm")),
+        min_height_mm=_positive("task.min_height_mm", task.get("min_height_mm")),
+        objectives=_objectives(doc.get("objectives", {})),
+        population=_whole("search.population", search.get("population", DEFAULT_POPULATION), 4),
+        generations=_whole("search.generations", search.get("generations", DEFAULT_GENERATIONS), 1),
+    )
+
+
+def load_task(path) -> Task:
+    """Read and check a task file (TOML); a robot path in it is relative to the task file's folder."""
+    path = Path(path)
+    try:
+        text = path.read_bytes()
+    except OSError as exc:
+        raise TaskFileError(f"task file: cannot read {str(path)!r}: {exc.strerror}") from None
+    try:
+        doc = tomllib.loads(text.decode("utf-8"))
+    except UnicodeDecodeError:
+        raise TaskFileError(f"task file: {str(path)!r} is not UTF-8 text") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise TaskFileError(f"task file: {str(path)!r} is not valid TOML: {exc}") from None
+    return parse_task(doc, path.parent)
