@@ -80,7 +80,7 @@ def _run(task, out, seed, workers, client, quiet, check) -> dict:
         if not quiet:
             print(f"deltasens: {text}", file=sys.stderr, flush=True)
 
-    with OutputFolder(out, "optimize", identity=task.to_dict()) as folder:
+    with OutputFolder(out, "optimize", identity=task.evaluation_identity()) as folder:
         folder.refuse_overwriting(FIXED)
         if "designs" in folder.user_files():  # a designs/ of the user's: never written into
             folder.refuse_overwriting(["designs"])

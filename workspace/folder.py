@@ -140,8 +140,9 @@ class OutputFolder:
             )
         if self.identity is not None and man.get("identity") not in (None, self.identity):
             name = man["identity"].get("name") if isinstance(man["identity"], dict) else None
+            what = f"robot ({name!r})" if name is not None else "task"
             self._refuse(
-                f"{str(self.requested)!r} holds the {self.kind} of a different robot ({name!r}); "
+                f"{str(self.requested)!r} holds the {self.kind} of a different {what}; "
                 "choose another folder or delete it"
             )
         self.previous = [str(n) for n in man.get("files", [])]

@@ -50,7 +50,7 @@ class EvaluationLog:
 
     def __init__(self, path, task):
         self.path = Path(path)
-        self._identity = json.dumps({"task": task.to_dict(), "version": version()}, sort_keys=True)
+        self._identity = json.dumps({"task": task.evaluation_identity(), "version": version()}, sort_keys=True)
         self.saved: dict[str, Evaluation] = {}
         if self.path.exists():
             for line in self.path.read_text().splitlines():

@@ -90,8 +90,22 @@ class Task:
             out.append(("height_mm", self.min_height_mm))
         return out
 
+    def evaluation_identity(self) -> dict:
+        """What an evaluation depends on besides the design and the step: the template, the variables'
+        order and the task's needs.  Not the ranges, the objectives or the search's sizes, so a longer
+        search, or another choice of objectives, in the same folder reuses every saved evaluation."""
+        return {
+            "template": self.template,
+            "variables": self.names,
+            "alpha_deg": list(self.alpha_deg),
+            "max_position_error_mm": self.max_position_error_mm,
+            "max_orientation_error_deg": self.max_orientation_error_deg,
+            "min_diameter_mm": self.min_diameter_mm,
+            "min_height_mm": self.min_height_mm,
+        }
+
     def to_dict(self) -> dict:
-        """The task as a JSON-ready dict: its identity (for folders and the evaluation keys)."""
+        """The task as a JSON-ready dict (summary.json)."""
         return {
             "template": self.template,
             "template_name": self.template_name,

@@ -131,7 +131,7 @@ def test_rerun_replays_and_refuses_other_folders(whole, task_file, tmp_path, cap
     assert "resuming:" in err and "(0 computed" in err
     (tmp_path / "task2.toml").write_text(TASK.replace("[0.0, 45.0]", "[0.0]"))
     assert main(_cli(tmp_path / "task2.toml", whole)) == 2
-    assert "different" in capsys.readouterr().err
+    assert "different task" in capsys.readouterr().err
     mine = tmp_path / "mine"
     (mine / "designs").mkdir(parents=True)
     (mine / "designs" / "notes.txt").write_text("mine")

@@ -272,4 +272,6 @@ def test_log_replays_and_keys_on_task_step_and_design(tmp_path, task):
         EvaluationLog(tmp_path / "x", parse_task(task_doc(**{"task.alpha_deg": [0.0]}))).key((370.0, 810.0), 80.0),
     }
     assert len(keys) == 4
+    longer = parse_task(task_doc(**{"search.generations": 9, "objectives.minimize": ["link_length_mm"]}))
+    assert EvaluationLog(tmp_path / "y", longer).key((370.0, 810.0), 80.0) == log.key((370.0, 810.0), 80.0)
     assert set(OBJECTIVES) == set(first[0].values)
