@@ -76,7 +76,10 @@ def plot_front(task, history, front, template, fine_step):
         ax.grid(alpha=0.3)
     for ax in axes.ravel()[len(pairs) :]:
         ax.set_visible(False)
-    axes.ravel()[0].legend(fontsize=7, loc="best")
+    if axes.ravel()[0].get_legend_handles_labels()[0]:
+        axes.ravel()[0].legend(fontsize=7, loc="best")
+    else:
+        axes.ravel()[0].text(0.5, 0.5, "no feasible design", ha="center", transform=axes.ravel()[0].transAxes)
     fig.suptitle(f"Designs of the task: {len(history)} evaluations, {len(front)} on the front", fontsize=10)
     fig.tight_layout()
     return fig

@@ -201,3 +201,18 @@ def test_local_cluster_and_processes_equal_one_process(whole, task_file, tmp_pat
             == 0
         )
     assert _files(dask) == _files(whole)
+
+
+def test_a_task_no_design_meets_still_reports(tmp_path, capsys):
+    (tmp_path / "t.toml").write_text(TASK.replace("max_position_error_mm = 1.0", "max_position_error_mm = 1e-6"))
+    out = tmp_path / "o"
+    assert main(_cli(tmp_path / "t.toml", out)) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["front"] == [] and summary["feasible_designs"] == 0 and summary["best"] == {}
+    assert not summary["template"]["fine"]["feasible"] and "usable" in summary["template"]["fine"]["reason"]
+    assert _rows(out) == [] and not list(out.glob("designs/*.toml"))
+    assert "No design met the task" in (out / "report.md").read_text()
+    with open(out / "history.csv") as f:
+        reasons = {row["reason"] for row in csv.DictReader(f)}
+    assert reasons == {"no point is usable at every rotation"}
+    assert "0 designs on the front" in capsys.readouterr().out
