@@ -156,9 +156,10 @@ def robot_document(task, design) -> dict:
 
 
 def _sizes(geometry: dict) -> dict:
+    # rounded to 1e-6 mm (the lengths are multiples of 1e-3 mm): 1413.66, not 1413.6599999999999
     return {
-        "footprint_mm": 2.0 * (geometry["base_radius_mm"] + geometry["upper_arm_mm"]),
-        "link_length_mm": geometry["upper_arm_mm"] + geometry["forearm_mm"],
+        "footprint_mm": round(2.0 * (geometry["base_radius_mm"] + geometry["upper_arm_mm"]), 6),
+        "link_length_mm": round(geometry["upper_arm_mm"] + geometry["forearm_mm"], 6),
     }
 
 

@@ -175,8 +175,7 @@ def search(task, seed: int, runner: Runner, progress: Callable[[str], None] | No
     from pymoo.core.problem import Problem
     from pymoo.problems.static import StaticProblem
 
-    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**32:
-        raise ParameterError("seed", f"expected a whole number in [0, 2^32), got {seed!r}")
+    check_search(runner.workers, seed)
     problem = Problem(
         n_var=len(task.vary),
         n_obj=len(task.objectives),
@@ -186,7 +185,7 @@ def search(task, seed: int, runner: Runner, progress: Callable[[str], None] | No
     )
     algorithm = NSGA2(pop_size=task.population)
     algorithm.setup(problem, termination=("n_gen", task.generations), seed=seed, verbose=False)
-    history, last = [], []
+    history = []
     generation = 0
     while algorithm.has_next():
         generation += 1
@@ -222,8 +221,8 @@ def _progress_line(task, generation, history, new) -> str:
             best.append(f"{name} {v:.4g} {OBJECTIVES[name].unit}")
     tail = "best so far: " + ", ".join(best) if best else "no feasible design yet"
     return (
-        f"generation {generation}/{task.generations}: {len(history)} evaluations ({new} computed, the rest replayed "
-        f"or repeated), {len(feasible)} feasible; {tail}"
+        f"generation {generation}/{task.generations}: {len(history)} evaluations ({new} computed, "
+        f"{len(history) - new} replayed or repeated), {len(feasible)} feasible; {tail}"
     )
 
 

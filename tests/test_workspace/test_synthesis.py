@@ -153,9 +153,11 @@ def test_evaluation_equals_the_usable_cylinder_of_the_full_sweep(constrained):
             assert ev.values["mean_position_error_mm"] == cyl.mean_position_error_mm
             if constrained:
                 assert cyl.diameter_mm >= 250.0 and cyl.height_mm >= 40.0
-        g = robot_document(t, design)["geometry"]
-        assert ev.values["footprint_mm"] == 2 * (g["base_radius_mm"] + g["upper_arm_mm"])
-        assert ev.values["link_length_mm"] == g["upper_arm_mm"] + g["forearm_mm"]
+        # by hand: R = 300 mm, footprint 2 (R + a), links a + b
+        assert (ev.values["footprint_mm"], ev.values["link_length_mm"]) == {
+            (370.0, 810.0): (1340.0, 1180.0),
+            (420.0, 700.0): (1440.0, 1120.0),
+        }[tuple(design)]
 
 
 def test_mean_error_counted_from_the_dataset():
