@@ -11,11 +11,15 @@ from .style import setup
 FORMATS = {"png": {"Software": None}, "svg": {"Date": None, "Creator": None}}
 
 
-def render(fig) -> dict[str, bytes]:
-    """The figure's bytes per format (then closed); what a map-drawing worker returns."""
+def render(fig, fixed_layout: bool = False) -> dict[str, bytes]:
+    """The figure's bytes per format (then closed); what a map-drawing worker returns.
+
+    ``fixed_layout``: the figure places its axes itself, margins included, so
+    it is saved as it is (a "tight" bounding box costs a second drawing).
+    """
     plt = setup()
     # constrained layout already fits its figure; "tight" would lay it out twice
-    tight = None if fig.get_layout_engine() is not None else "tight"
+    tight = None if fixed_layout or fig.get_layout_engine() is not None else "tight"
     out = {}
     for ext, meta in FORMATS.items():
         buf = io.BytesIO()

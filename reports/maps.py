@@ -79,12 +79,29 @@ def save_slice(sl: dict, name: str, path) -> None:
 ERROR_AXES = {"sigma_p_inf_2": ("µm", 1e3), "sigma_r_inf_inf": ("arcmin", 180 * 60 / np.pi)}
 
 
+def _ticks(coords) -> list:
+    """Three to five round ticks within the coordinates' range (the panels are small)."""
+    from matplotlib.ticker import MaxNLocator
+
+    lo, hi = float(coords[0]), float(coords[-1])
+    return [t for t in MaxNLocator(4).tick_values(lo, hi) if lo <= t <= hi]
+
+
+#: The fixed layout of the map grids, in inches: one panel, the gaps, the margins.
+PANEL_IN = 2.35
+GAP_IN = 0.12
+MARGIN_IN = {"left": 0.75, "right": 1.55, "bottom": 0.55, "top": 0.6, "title": 0.28}
+
+
 def plot_index_maps(slices: list[dict], name: str, zs, alphas, actuator_error=None, actuator_words=""):
     """All slices of one index on one colour scale: rows z, columns alpha.
 
-    With ``actuator_error`` (one bound for every joint [rad]) the maps of
-    ERROR_AXES get a second scale on their colour bar: the tool error itself
-    (sigma times the bound) in µm or arc-minutes.  Returns the figure.
+    The panels sit at fixed positions (no layout engine: laying out 14 panels
+    again for every format was most of a report's time), with ticks and labels
+    on the outer panels only.  With ``actuator_error`` (one bound for every joint
+    [rad]) the maps of ERROR_AXES get a second scale on their colour bar: the
+    tool error itself (sigma times the bound) in µm or arc-minutes.  Returns
+    the figure.
     """
     plt = setup()
     from matplotlib.colors import LogNorm, Normalize
@@ -92,34 +109,39 @@ def plot_index_maps(slices: list[dict], name: str, zs, alphas, actuator_error=No
     values = np.concatenate([np.where(s["theoretical"], s[name], np.nan).ravel() for s in slices])
     vmin, vmax, log = colour_range(values, name)
     nr, nc = len(zs), len(alphas)
-    fig, axes = plt.subplots(
-        nr,
-        nc,
-        figsize=(2.6 * nc + 1.4, 2.7 * nr + 0.6),
-        squeeze=False,
-        sharex=True,
-        sharey=True,
-        layout="constrained",
-    )
+    m = MARGIN_IN
+    row_in = PANEL_IN + m["title"]
+    width = m["left"] + nc * PANEL_IN + (nc - 1) * GAP_IN + m["right"]
+    height = m["bottom"] + nr * row_in + (nr - 1) * GAP_IN + m["top"]
+    fig = plt.figure(figsize=(width, height))
     by_key = {(s["z"], s["alpha"]): s for s in slices}
+    ticks = [_ticks(slices[0][c]) for c in ("x", "y")]
     for i, z in enumerate(zs):
         for j, a in enumerate(alphas):
-            ax = axes[i, j]
-            plot_slice(by_key[(float(z), float(a))], name, ax=ax, vmin=vmin, vmax=vmax, log=log, colorbar=False)
-            if i < nr - 1:
-                ax.set_xlabel("")
-            if j > 0:
-                ax.set_ylabel("")
+            left = m["left"] + j * (PANEL_IN + GAP_IN)
+            bottom = m["bottom"] + (nr - 1 - i) * (row_in + GAP_IN)
+            ax = fig.add_axes((left / width, bottom / height, PANEL_IN / width, PANEL_IN / height))
+            _, im = plot_slice(by_key[(float(z), float(a))], name, ax=ax, vmin=vmin, vmax=vmax, log=log, colorbar=False)
+            ax.set_xticks(ticks[0])  # fixed ticks: no locator runs, and the same on every panel
+            ax.set_yticks(ticks[1])
+            ax.title.set_fontsize(9)
+            ax.tick_params(labelsize=8, labelbottom=i == nr - 1, labelleft=j == 0)
+            ax.set_xlabel("x [mm]" if i == nr - 1 else "", fontsize=9)
+            ax.set_ylabel("y [mm]" if j == 0 else "", fontsize=9)
     label, unit = INDEX_INFO[name]
     norm = LogNorm(vmin, vmax) if log else Normalize(vmin, vmax)
     sm = plt.cm.ScalarMappable(norm=norm, cmap=CMAP)
-    bar = fig.colorbar(
-        sm, ax=axes, label=f"{label} [{unit}]", shrink=0.9, extend="both" if name != "dexterity" else "max"
-    )
+    top = m["bottom"] + nr * row_in + (nr - 1) * GAP_IN - m["title"]
+    bar_left = m["left"] + nc * PANEL_IN + (nc - 1) * GAP_IN + 0.75
+    cax = fig.add_axes((bar_left / width, 0.9 * m["bottom"] / height, 0.16 / width, (top - 0.9 * m["bottom"]) / height))
+    bar = fig.colorbar(sm, cax=cax, label=f"{label} [{unit}]", extend="both" if name != "dexterity" else "max")
     if actuator_error is not None and name in ERROR_AXES:
         words, factor = ERROR_AXES[name]
         k = actuator_error * factor
         second = bar.ax.secondary_yaxis("left", functions=(lambda v: v * k, lambda u: u / k))
         second.set_ylabel(f"tool error [{words}] at {actuator_words}")
-    fig.suptitle(f"{label}: black line = boundary of the collision-free workspace; blank = unreachable")
+    fig.suptitle(
+        f"{label}: black line = boundary of the collision-free workspace; blank = unreachable",
+        y=1 - 0.25 / height,
+    )
     return fig

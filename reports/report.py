@@ -20,13 +20,14 @@ import numpy as np
 from workspace.checkpoint import ChunkStore
 from workspace.dataset import cfw_table_from_store, to_dataset, write_csv, write_netcdf_from_store
 from workspace.errors import ParameterError
-from workspace.executor import check_workers, connect
+from workspace.executor import check_workers, connect, local_pool
 from workspace.folder import OutputFolder, files_under
 from workspace.grid import Grid, check_distinct
 from workspace.sweep import lazy_arrays, plan, resumable_store, sweep_to_store
 from workspace.units import display_degrees, from_degrees
 
 from . import sections
+from .background import in_background
 from .document import Document
 from .slices import compute_slices
 from .tables import approximation_rows, certificate, free_poses, global_rows, paper_test_rows
@@ -96,6 +97,7 @@ class Study:
     collision_method : {"exact", "paper"}
     store : the sweep's ChunkStore (inside the report folder until the report is complete)
     client, workers, quiet : where and how the grids run (see workspace.executor.run)
+    pool : the report's local worker processes (None: one process, or a Dask client)
     """
 
     robot: object
@@ -110,6 +112,7 @@ class Study:
     client: object = None
     workers: int | None = None
     quiet: bool = False
+    pool: object = None  # local worker processes kept for the whole report (workspace.executor.local_pool)
 
 
 def _say(quiet, text):
@@ -188,26 +191,33 @@ def build_report(
         store = resumable_store(folder.path, robot, grid, collision_method)
         stage = folder.staging()
         (stage / "figures").mkdir()
-        study = Study(
-            robot,
-            stage,
-            grid,
-            alpha,
-            zs,
-            slice_step,
-            certificate_poses,
-            collision_method,
-            store,
-            client,
-            workers,
-            quiet,
-        )
-        summary = _build(study)
+        with local_pool(workers, client) as pool:  # one set of processes for every grid and the maps
+            study = Study(
+                robot,
+                stage,
+                grid,
+                alpha,
+                zs,
+                slice_step,
+                certificate_poses,
+                collision_method,
+                store,
+                client,
+                workers,
+                quiet,
+                pool,
+            )
+            summary = _build(study)
         folder.install(stage, files_under(stage))
         store.remove()
     finally:
         folder.close()
     return summary
+
+
+def _certificate(job) -> dict:
+    robot, poses = job
+    return certificate(robot, poses)
 
 
 def _build(study: Study) -> dict:
@@ -218,22 +228,32 @@ def _build(study: Study) -> dict:
     # the results live in the chunk files only; the dataset reads them alpha by
     # alpha, so memory is bounded by one alpha's slice, not by the grid
     sweep_to_store(
-        robot, grid, study.store, study.collision_method, workers=study.workers, client=study.client, quiet=quiet
+        robot,
+        grid,
+        study.store,
+        study.collision_method,
+        workers=study.workers,
+        client=study.client,
+        quiet=quiet,
+        pool=study.pool,
     )
+    _say(quiet, f"slices at z = {', '.join(f'{z:g}' for z in study.zs)} mm ({study.slice_step:g} mm x-y grid)")
+    # the slices span the 3-D grid's x-y extent (already the robot's default bounds)
+    bounds_xy = ((float(grid.x[0]), float(grid.x[-1])), (float(grid.y[0]), float(grid.y[-1])))
+    slices = compute_slices(
+        robot, study.zs, study.alpha, study.slice_step, bounds_xy, study.workers, study.client, quiet, study.pool
+    )
+    maps = sections.start_maps(study, slices)  # drawn by the workers while the rest is computed here
     ds = to_dataset(robot, grid, lazy_arrays(grid, study.store), study.collision_method)
     cfw = cfw_table_from_store(grid, study.store)
     glob = global_rows(ds)
     _say(quiet, "the paper's collision test, the SVD shortcuts and the certificate")
     paper = paper_test_rows(robot, ds, grid)
     approx, _ = approximation_rows(robot, free_poses(ds, limit=100_000))
-    cert = certificate(robot, free_poses(ds, limit=study.certificate_poses))
-    _say(quiet, f"slices at z = {', '.join(f'{z:g}' for z in study.zs)} mm ({study.slice_step:g} mm x-y grid)")
-    # the slices span the 3-D grid's x-y extent (already the robot's default bounds)
-    bounds_xy = ((float(grid.x[0]), float(grid.x[-1])), (float(grid.y[0]), float(grid.y[-1])))
-    slices = compute_slices(
-        robot, study.zs, study.alpha, study.slice_step, bounds_xy, study.workers, study.client, quiet
+    cert = {}
+    checking = in_background(
+        study, _certificate, [(robot, free_poses(ds, limit=study.certificate_poses))], lambda i, c: cert.update(c)
     )
-
     _say(quiet, "figures")
     doc = Document(f"deltasens report: robot {robot.name!r}")
     sections.section_robot(doc, robot, root)
@@ -242,6 +262,7 @@ def _build(study: Study) -> dict:
     sections.section_maps(doc, study, slices)
     # the approximation maps are drawn on the last z asked for, at the first alpha
     sections.section_approximations(doc, robot, approx, slices[(len(study.zs) - 1) * len(study.alpha)], root)
+    checking.wait()
     sections.section_certificate(doc, cert, paper)
     sections.section_global(doc, glob, root)
     levels = usable_levels(robot, grid, study.store, alpha_deg)
@@ -270,6 +291,7 @@ def _build(study: Study) -> dict:
         "usable": [cyl.to_dict() for _, cyl in levels],
     }
     (root / SUMMARY).write_text(json.dumps(summary, indent=1, allow_nan=True))
+    maps.wait()
     (root / "report.md").write_text(doc.markdown())
     (root / "report.html").write_text(doc.html(root))
     return summary

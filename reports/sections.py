@@ -2,17 +2,16 @@
 
 from __future__ import annotations
 
-import os
 from typing import NamedTuple
 
 import numpy as np
 
 from sensitivity import APPROXIMATES, SIGMA_KEYS, svd_approximations
 from workspace.dataset import UNITS
-from workspace.executor import run
 from workspace.indices import ROTATION, TRANSLATION
 from workspace.units import to_arcsec, to_degrees
 
+from .background import Pending, in_background
 from .figures import render, save, write_figure
 from .maps import plot_index_maps
 from .style import INDEX_INFO, MAP_INDICES, setup
@@ -59,7 +58,8 @@ def index_slice(sl: dict, name: str) -> dict:
 
 def render_map_job(job: MapJob) -> dict:
     """Draw one index's maps; returns the figure's bytes (a pure function, run by any executor)."""
-    return render(plot_index_maps(job.slices, job.name, job.zs, job.alphas, job.actuator_error, job.actuator_words))
+    fig = plot_index_maps(job.slices, job.name, job.zs, job.alphas, job.actuator_error, job.actuator_words)
+    return render(fig, fixed_layout=True)
 
 
 def section_robot(doc, robot, root):
@@ -202,8 +202,28 @@ def section_cfw(doc, cfw, root):
     doc.figure("eta", "The CFW index against the platform rotation alpha.")
 
 
+def start_maps(study, slices) -> Pending:
+    """Draw the z-slice maps of section 4 on the executor, in the background when it has processes of its own.
+
+    matplotlib is the slow part of the report: one job per index, each sent only
+    its own values; the report's other work goes on meanwhile.
+    """
+    e = np.asarray(study.robot.actuator_error)
+    uniform = float(e[0]) if np.all(e == e[0]) else None
+    jobs = [
+        MapJob(
+            name, [index_slice(sl, name) for sl in slices], study.zs, study.alpha, uniform, actuator_words(study.robot)
+        )
+        for name in MAP_INDICES
+    ]
+
+    return in_background(
+        study, render_map_job, jobs, lambda i, images: write_figure(images, study.root, f"map_{jobs[i].name}")
+    )
+
+
 def section_maps(doc, study, slices):
-    """Section 4: the z-slice maps, drawn through the project's executor (local cores or Dask)."""
+    """Section 4: the z-slice maps (their figures are drawn by :func:`start_maps`)."""
     doc.h2("4. z-slice maps (the paper's Figs. 7-9, and all eight sensitivities)")
     doc.p(
         "Each slice is computed at exactly the z asked for, on its own x-y grid, which is finer than the 3-D "
@@ -222,24 +242,6 @@ def section_maps(doc, study, slices):
             f"No pose is reachable at z = {', '.join(f'{z:g}' for z in empty)} mm, at any rotation asked for: "
             "those rows of the maps are blank."
         )
-    # matplotlib is the slow part of the report: one job per index, each sent only its own values
-    e = np.asarray(study.robot.actuator_error)
-    uniform = float(e[0]) if np.all(e == e[0]) else None
-    jobs = [
-        MapJob(
-            name, [index_slice(sl, name) for sl in slices], study.zs, study.alpha, uniform, actuator_words(study.robot)
-        )
-        for name in MAP_INDICES
-    ]
-    run(
-        render_map_job,
-        jobs,
-        lambda i, images: write_figure(images, study.root, f"map_{jobs[i].name}"),
-        workers=min(study.workers or os.cpu_count() or 1, len(jobs)),
-        client=study.client,
-        quiet=study.quiet,
-        label="maps",
-    )
     for name in MAP_INDICES:
         doc.figure(f"map_{name}", f"`{name}` [{UNITS[name]}] at z = {', '.join(f'{z:g}' for z in study.zs)} mm.")
 

@@ -14,7 +14,9 @@ from workspace.grid import Grid
 from workspace.sweep import sweep_arrays
 
 
-def compute_slices(robot, zs, alphas, step, bounds_xy, workers=None, client=None, quiet=True) -> list[dict]:
+def compute_slices(
+    robot, zs, alphas, step, bounds_xy, workers=None, client=None, quiet=True, pool=None
+) -> list[dict]:
     """Masks and indices at every height of ``zs`` [mm] and rotation of ``alphas`` [rad].
 
     Parameters
@@ -24,7 +26,7 @@ def compute_slices(robot, zs, alphas, step, bounds_xy, workers=None, client=None
     alphas : sequence of float [rad]
     step : x-y grid step [mm] (grid points are multiples of it)
     bounds_xy : ((x0, x1), (y0, y1)) [mm]
-    workers, client, quiet : as for :func:`workspace.executor.run`
+    workers, client, quiet, pool : as for :func:`workspace.executor.run`
 
     Returns
     -------
@@ -35,7 +37,7 @@ def compute_slices(robot, zs, alphas, step, bounds_xy, workers=None, client=None
     """
     grid = Grid.at_heights(step, bounds_xy[0], bounds_xy[1], zs, alphas)
     arrays = sweep_arrays(
-        robot, grid, indices_on="theoretical", dtype=np.float64, workers=workers, client=client, quiet=quiet
+        robot, grid, indices_on="theoretical", dtype=np.float64, workers=workers, client=client, quiet=quiet, pool=pool
     )
     out = []
     for iz, z in enumerate(grid.z):

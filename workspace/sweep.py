@@ -108,7 +108,7 @@ def resumable_store(folder, robot, grid, collision_method="exact"):
     return store
 
 
-def _run(robot, grid, collision_method, workers, client, quiet, store, place, **options) -> None:
+def _run(robot, grid, collision_method, workers, client, quiet, store, place, pool=None, **options) -> None:
     """Evaluate the chunks not yet in ``store``; ``place(i, result)`` gets every chunk, saved (None) or new."""
     chunks = grid.chunks()
     saved = store.done() if store is not None else set()
@@ -126,17 +126,19 @@ def _run(robot, grid, collision_method, workers, client, quiet, store, place, **
         place(todo[k], res)
 
     fn = functools.partial(evaluate_chunk, robot, grid, collision_method=collision_method, **options)
-    run(fn, [chunks[i] for i in todo], sink, workers=workers, client=client, quiet=quiet, label="workspace")
+    run(fn, [chunks[i] for i in todo], sink, workers=workers, client=client, quiet=quiet, label="workspace", pool=pool)
 
 
-def sweep_to_store(robot, grid, store, collision_method="exact", workers=None, client=None, quiet=False) -> None:
+def sweep_to_store(
+    robot, grid, store, collision_method="exact", workers=None, client=None, quiet=False, pool=None
+) -> None:
     """Evaluate every chunk of ``grid`` into the ChunkStore ``store``, holding nothing else in memory.
 
     Chunks already in the store (saved by an earlier, interrupted run with the
     same arguments) are not computed again.  The outputs are then written from
     the store chunk by chunk (:func:`workspace.dataset.write_netcdf_from_store`).
     """
-    _run(robot, grid, collision_method, workers, client, quiet, store, lambda i, res: None)
+    _run(robot, grid, collision_method, workers, client, quiet, store, lambda i, res: None, pool=pool)
 
 
 def sweep_arrays(
@@ -148,6 +150,7 @@ def sweep_arrays(
     workers=None,
     client=None,
     quiet=False,
+    pool=None,
 ) -> dict:
     """Evaluate every chunk of ``grid`` into arrays in memory, shape (alpha, z, y, x).
 
@@ -163,7 +166,8 @@ def sweep_arrays(
         for name, value in res.items():
             arrays[name][ia, z0:z1] = value
 
-    _run(robot, grid, collision_method, workers, client, quiet, None, place, indices_on=indices_on, dtype=dtype)
+    options = dict(pool=pool, indices_on=indices_on, dtype=dtype)
+    _run(robot, grid, collision_method, workers, client, quiet, None, place, **options)
     return arrays
 
 
