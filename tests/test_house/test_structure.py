@@ -55,7 +55,7 @@ def test_the_graph_was_read():
     # a sanity check on the parser itself: known edges are there
     assert "workspace.geometry" in GRAPH["workspace.kinematics"]
     assert "sensitivity" in GRAPH["workspace.evaluate"]
-    assert "workspace.executor" in GRAPH["reports.sections"]
+    assert "workspace.executor" in GRAPH["reports.background"]
 
 
 @pytest.mark.parametrize("pkg", PACKAGES)
