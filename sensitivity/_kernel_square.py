@@ -114,7 +114,27 @@ def _set_sigmas(Ji, idx, S, v, out, col):
 
 
 @jit
-def square_kernel(K, rot, trans, colscale, do_sigma, do_kappa, sig, manip, kappa, status):
+def _kappa(G, Ji, colscale, n, d, e, v):
+    """kappa = sqrt(lambda_max / lambda_min) of the Gram matrix G (the scaled K^T K, overwritten)."""
+    lmax, lmin = gram_extremes(G, n, d, e, v)
+    if lmax > 1e4 * lmin:
+        # lambda_min from K^T K is only accurate to eps * lambda_max: past
+        # kappa = 100 take it as 1 / lambda_max of (K^T K)^-1 = J J^T instead
+        for i in range(n):
+            for j in range(i, n):
+                acc = 0.0
+                for r in range(n):
+                    acc += Ji[i, r] * Ji[j, r]
+                G[i, j] = acc / (colscale[i] * colscale[j])
+                G[j, i] = G[i, j]
+        lmin = 1.0 / gram_extremes(G, n, d, e, v)[0]
+    return np.sqrt(lmax / lmin) if lmin > 0.0 else np.inf
+
+
+@jit
+def square_kernel(
+    K, rot, trans, colscale, colscale2, do_sigma, do_kappa, do_kappa2, sig, manip, kappa, kappa2, status
+):
     """All closed-form indices of a stack of square ``K``.
 
     Parameters
@@ -122,8 +142,9 @@ def square_kernel(K, rot, trans, colscale, do_sigma, do_kappa, sig, manip, kappa
     K : (N, n, n) float64
     rot, trans : int arrays, the rotational / translational columns
     colscale : (n,) float64, column factors of the homogenised K (1/L on rotation)
+    colscale2 : (n,) float64, those of a second kappa (all 1: kappa with units mixed), if do_kappa2
     sig : (N, 8) out, in the order of ``SIGMA_KEYS``
-    manip, kappa : (N,) out
+    manip, kappa, kappa2 : (N,) out
     status : (N,) int8 out: CODE_OK, CODE_NAN_INPUT or CODE_SINGULAR
     """
     N, n, _ = K.shape
@@ -131,6 +152,7 @@ def square_kernel(K, rot, trans, colscale, do_sigma, do_kappa, sig, manip, kappa
     Ji = np.empty((n, n))
     S = np.empty((n, n))
     G = np.empty((n, n))
+    G2 = np.empty((n, n))
     d = np.empty(n)
     e = np.empty(n)
     v = np.empty(n)
@@ -162,12 +184,17 @@ def square_kernel(K, rot, trans, colscale, do_sigma, do_kappa, sig, manip, kappa
             sig[t, :] = np.nan
             manip[t] = np.nan
             kappa[t] = np.nan
+            kappa2[t] = np.nan
             continue
         if do_kappa:
             for i in range(n):
                 for j in range(i, n):
                     G[i, j] = S[i, j] * colscale[i] * colscale[j]
                     G[j, i] = G[i, j]
+        if do_kappa2:  # the second kappa's Gram matrix, before the sigmas reuse S
+            for i in range(n):
+                for j in range(i, n):
+                    G2[i, j] = S[i, j] * colscale2[i] * colscale2[j]
         equilibrate(Kt, ri, cn)
         if n == 4:
             det = invert4(Kt, Ji)
@@ -183,6 +210,7 @@ def square_kernel(K, rot, trans, colscale, do_sigma, do_kappa, sig, manip, kappa
             sig[t, :] = np.inf
             manip[t] = np.inf
             kappa[t] = np.inf
+            kappa2[t] = np.inf
             continue
         status[t] = CODE_OK
         manip[t] = 1.0 / abs(det)
@@ -196,20 +224,13 @@ def square_kernel(K, rot, trans, colscale, do_sigma, do_kappa, sig, manip, kappa
             else:
                 sig[t, 4:] = np.nan
         if do_kappa:
-            # kappa = sqrt(lambda_max / lambda_min) of the homogenised Gram matrix
-            lmax, lmin = gram_extremes(G, n, d, e, v)
-            if lmax > 1e4 * lmin:
-                # lambda_min from K^T K is only accurate to eps * lambda_max: past
-                # kappa = 100 take it as 1 / lambda_max of (K^T K)^-1 = J J^T instead
-                for i in range(n):
-                    for j in range(i, n):
-                        acc = 0.0
-                        for r in range(n):
-                            acc += Ji[i, r] * Ji[j, r]
-                        G[i, j] = acc / (colscale[i] * colscale[j])
-                        G[j, i] = G[i, j]
-                lmin = 1.0 / gram_extremes(G, n, d, e, v)[0]
-            kappa[t] = np.sqrt(lmax / lmin) if lmin > 0.0 else np.inf
+            kappa[t] = _kappa(G, Ji, colscale, n, d, e, v)
+        if do_kappa2:
+            for i in range(n):
+                for j in range(i, n):
+                    G[i, j] = G2[i, j]
+                    G[j, i] = G2[i, j]
+            kappa2[t] = _kappa(G, Ji, colscale2, n, d, e, v)
         if p != 0:
             # K = 2^p K': J = 2^-p J', so every sigma scales by 2^-p and 1/|det K| by 2^(-n p)
             for c in range(8):
@@ -224,15 +245,17 @@ class SquareResult(NamedTuple):
     manipulability: np.ndarray  # (...)
     kappa: np.ndarray  # (...), NaN unless asked for
     status: np.ndarray  # (...) int8, CODE_* of sensitivity.result
+    kappa2: np.ndarray  # (...), the second kappa (colscale2), NaN unless asked for
 
 
-def run_square(K, rot, trans, colscale, do_sigma=True, do_kappa=True) -> SquareResult:
+def run_square(K, rot, trans, colscale, do_sigma=True, do_kappa=True, colscale2=None) -> SquareResult:
     """Call :func:`square_kernel` on validated ``K`` of shape ``(..., n, n)``.
 
     A pose whose entries are far from 1 (beyond 2^+-SAFE_EXPONENT) is scaled by
     a power of two inside the kernel, which is exact: the results are the
     unscaled ones, without the overflow and underflow that would otherwise make
     them wrong (the closed forms hold from 1e-100 to 1e100 times a robot's K).
+    With ``colscale2`` a second kappa (other column factors) comes from the same pass.
     """
     batch = K.shape[:-2]
     n = K.shape[-1]
@@ -241,17 +264,27 @@ def run_square(K, rot, trans, colscale, do_sigma=True, do_kappa=True) -> SquareR
     sig = np.empty((N, 8)) if do_sigma else np.full((N, 8), np.nan)
     manip = np.empty(N)
     kappa = np.full(N, np.nan)
+    kappa2 = np.full(N, np.nan)
     status = np.empty(N, dtype=np.int8)
     square_kernel(
         Kf,
         np.ascontiguousarray(rot, dtype=np.int64),
         np.ascontiguousarray(trans, dtype=np.int64),
         np.ascontiguousarray(colscale, dtype=np.float64),
+        np.ascontiguousarray(colscale if colscale2 is None else colscale2, dtype=np.float64),
         do_sigma,
         do_kappa,
+        colscale2 is not None,
         sig,
         manip,
         kappa,
+        kappa2,
         status,
     )
-    return SquareResult(sig.reshape(batch + (8,)), manip.reshape(batch), kappa.reshape(batch), status.reshape(batch))
+    return SquareResult(
+        sig.reshape(batch + (8,)),
+        manip.reshape(batch),
+        kappa.reshape(batch),
+        status.reshape(batch),
+        kappa2.reshape(batch),
+    )

@@ -104,10 +104,13 @@ def kinetostatic_indices(K, rotation, translation, length: float, unscaled: bool
         raise SensitivityError(f"`unscaled` must be True or False; got {unscaled!r}")
     n = K.shape[-1]
     scale = _colscale(n, rot, length)
+    kappa_unscaled = None
     if use_kernel(K):
-        res = _kernel_square.run_square(K, rot, trans, scale, True, True)
+        # kappa with and without L in the same pass: one inverse per pose
+        res = _kernel_square.run_square(K, rot, trans, scale, True, True, np.ones(n) if unscaled else None)
         values, manip, kappa = kernel_values(res.sigma, rot, trans), res.manipulability, res.kappa
         status = status_from_codes(res.status)
+        kappa_unscaled = res.kappa2
     else:
         res = kinematic_sensitivity(K, rot, trans, on_singular="inf")
         values, status = dict(res), res.status
@@ -117,7 +120,7 @@ def kinetostatic_indices(K, rotation, translation, length: float, unscaled: bool
     out["manipulability"] = manip
     out["kappa"] = kappa
     if unscaled:
-        out["kappa_unscaled"] = condition_number(K, rot, 1.0)
+        out["kappa_unscaled"] = condition_number(K, rot, 1.0) if kappa_unscaled is None else kappa_unscaled
     out["dexterity"] = 1.0 / kappa
     out["status"] = status
     return out

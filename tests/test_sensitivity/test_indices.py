@@ -91,3 +91,20 @@ def test_approximations_hand_case():
     assert a["sqrt_m_svd_Jp"] == pytest.approx(np.sqrt(3) * (1 + np.sqrt(5)) / 2)
     assert a["abs_Jp_sum"] == pytest.approx(np.sqrt(1 + 4))
     assert a["norm2_Jr"] == pytest.approx(0.5)
+
+
+def test_second_kappa_of_the_same_pass_changes_nothing_else(robot, rng):
+    # kappa with and without L from one pass: each bit for bit what its own pass gives
+    from sensitivity._kernel_square import HAVE_NUMBA, run_square
+
+    if not HAVE_NUMBA:
+        pytest.skip("the compiled kernel is switched off")
+    K = robot.inverse_jacobian(random_poses(rng, 300, robot))
+    scale = np.array([1, 1, 1, 1 / robot.r])
+    both = run_square(K, [3], [0, 1, 2], scale, True, True, np.ones(4))
+    one = run_square(K, [3], [0, 1, 2], scale, True, True)
+    alone = run_square(K, [3], [0, 1, 2], np.ones(4), False, True)
+    np.testing.assert_array_equal(both.sigma, one.sigma)
+    np.testing.assert_array_equal(both.kappa, one.kappa)
+    np.testing.assert_array_equal(both.kappa2, alone.kappa)
+    assert np.isnan(one.kappa2).all() and (both.kappa2 > both.kappa).all()
