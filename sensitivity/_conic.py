@@ -25,7 +25,57 @@ def settings():
     s.tol_feas = SOLVER_TOL
     s.max_iter = 100
     s.chordal_decomposition_enable = False  # the PSD blocks are small and dense
+    # kept off so that a solver can take the next stack of the same structure (Solvers.solve);
+    # equilibration too: an updated solver keeps the scaling of its first data, not the new one's
+    # (the blocks are scaled to order 1 already, see convex.py)
+    s.presolve_enable = False
+    s.input_sparse_dropzeros = False
+    s.equilibrate_enable = False
     return s
+
+
+class Solvers:
+    """Clarabel solvers kept for stacks of the same structure (a process's own; never shared).
+
+    Stacks of one kind and size have the same sparsity pattern and cones, so
+    the next one's data replace the last one's in place (``solver.update``):
+    Clarabel keeps its set-up, symbolic factorisation included, and the
+    interior-point iterations are those of a fresh solve.
+    """
+
+    LIMIT = 8  # structures kept (the stacks of a run come in a few sizes)
+
+    def __init__(self):
+        self.kept: dict = {}
+
+    def solve(self, A, q, b, cones):
+        import clarabel
+
+        options = settings()
+        # a solver is reused only for the same structure and the same settings
+        key = (A.shape, tuple((type(c).__name__, c.dim) for c in cones), _settings_key(options))
+        hit = self.kept.get(key)
+        if hit is not None and np.array_equal(hit[1], A.indptr) and np.array_equal(hit[2], A.indices):
+            solver = hit[0]
+            solver.update(q=q, A=A.data, b=b)
+        else:
+            P = sp.csc_matrix((A.shape[1], A.shape[1]))
+            solver = clarabel.DefaultSolver(P, q, A, b, cones, options)
+            if len(self.kept) >= self.LIMIT:
+                self.kept.pop(next(iter(self.kept)))
+            self.kept[key] = (solver, A.indptr.copy(), A.indices.copy())
+        return solver.solve()
+
+
+def _settings_key(options) -> tuple:
+    return tuple(
+        (name, repr(getattr(options, name)))
+        for name in dir(options)
+        if not name.startswith("_") and not callable(getattr(options, name))
+    )
+
+
+SOLVERS = Solvers()
 
 
 class Stack:
@@ -50,11 +100,11 @@ class Stack:
         return idx
 
     def _entries(self, r, c, v):
+        # zeros kept: every stack of one kind and size then has the same sparsity pattern
         r, c, v = np.broadcast_arrays(r, c, v)
-        keep = v != 0
-        self.rows.append(r[keep])
-        self.cols.append(c[keep])
-        self.vals.append(v[keep])
+        self.rows.append(r.ravel())
+        self.cols.append(c.ravel())
+        self.vals.append(v.ravel())
 
     def polytope_lps(self, Ks, C):
         """``max C_p . y  s.t.  -1 <= Ks y <= 1`` for each pose and each row p of C.
@@ -110,15 +160,11 @@ class Stack:
         return t, rows, b
 
     def solve(self):
-        import clarabel
-
         A = sp.csc_matrix(
             (np.concatenate(self.vals), (np.concatenate(self.rows), np.concatenate(self.cols))),
             shape=(self.nrow, self.nvar),
         )
-        P = sp.csc_matrix((self.nvar, self.nvar))
-        solver = clarabel.DefaultSolver(P, np.concatenate(self.q), A, np.concatenate(self.b), self.cones, settings())
-        sol = solver.solve()
+        sol = SOLVERS.solve(A, np.concatenate(self.q), np.concatenate(self.b), self.cones)
         return str(sol.status), np.asarray(sol.x), np.asarray(sol.z)
 
 

@@ -18,10 +18,10 @@ The formulations of docs/model.md, on the block-scaled ``Ks = K diag(d)`` (``x =
 Speed: no modelling layer to compile.  The LPs and SOCPs of many poses are
 stacked into one sparse block-diagonal conic program (the optimum of
 independent problems summed is each one's optimum) and handed to Clarabel
-directly.  The SDPs are solved one pose at a time: stacked, a shared
-interior-point step makes every block wait for the slowest and the stack's
-stopping rule no longer bounds each block's gap (measured: 3x the
-iterations, and per-block errors of 1e-6 under a "Solved" status).
+directly.  So are the SDPs, 16 poses per stack, each block normalised to
+order 1 first: the stack's stopping rule bounds the sum of the blocks' gaps,
+and only blocks of one scale make that bound each one's (measured: per-block
+errors of 1e-6 under a "Solved" status without it, 1e-10 with it).
 Honesty: after the solve each block is checked on its own (its primal
 feasibility and its duality gap, from Clarabel's primal ``x`` and dual ``z``);
 a pose whose blocks do not all pass, or whose solve did not end ``Solved``, is
@@ -42,7 +42,11 @@ from .vertices import vertex_sigmas
 
 #: Poses per stacked Clarabel problem: large enough to amortise the solver's
 #: set-up, small enough that one hard pose does not slow many others.
-CHUNK = 64
+CHUNK = 16
+
+#: Poses per stacked SDP problem (measured on the paper's robot: 16 is the fastest of
+#: 16, 64, 128 and 512, about 4,400 SDPs per second against 2,100 one at a time).
+SDP_CHUNK = 16
 
 #: A block passes its certificate when its duality gap and its primal
 #: infeasibility are below this, relative to max(1, |value|).
@@ -143,6 +147,51 @@ def _sdp_one(Ks1, idx, Y) -> SDPSolution:
     return SDPSolution(t, Z, bool(passed), status)
 
 
+def _sdp_stack(Ks, idx, Y):
+    """Solve the (2, 2) SDPs of a chunk of poses (N, m, n) in one stacked problem.
+
+    Each block is first normalised (``A / max|A|``, ``B / max|B|``, so that every
+    block's optimum is of order 1): the stack's stopping rule bounds the sum of
+    the blocks' gaps, and with blocks of one scale that bounds each one's (without
+    it, errors of 1e-6 under "Solved"; with it, 1e-10).  Each block is then
+    certified on its own, as :func:`_sdp_one` does.
+
+    Returns
+    -------
+    t : (N,) the optima, sigma^2 in the scaled units
+    passed : bool (N,), the block's certificate
+    status : Clarabel's status for the stack
+    """
+    N, m, n = Ks.shape
+    E = np.zeros((n, len(idx)))
+    E[idx, np.arange(len(idx))] = 1.0
+    KY = Ks @ Y
+    A = np.swapaxes(KY, -1, -2) @ KY
+    EY = E.T @ Y
+    B = np.swapaxes(EY, -1, -2) @ EY
+    na = np.abs(A).max(axis=(1, 2))
+    nb = np.abs(B).max(axis=(1, 2))
+    An, Bn = A / na[:, None, None], B / nb[:, None, None]
+    st = Stack()
+    tv, rows, _ = st.gram_sdps(An, Bn)
+    status, x, z = st.solve()
+    tn = x[tv]
+    iu, ju = svec_order(n)
+    vals = z[rows] / np.where(iu == ju, 1.0, SQRT2)
+    Z = np.zeros((N, n, n))
+    Z[:, iu, ju] = vals
+    Z[:, ju, iu] = vals
+    # the certificate of each block, in its normalised units (|An| = 1): see _sdp_one
+    scale = np.maximum(1.0, np.abs(tn))
+    primal = np.linalg.eigvalsh(tn[:, None, None] * An - Bn)[:, 0] >= -CERT_TOL * scale
+    dual = (np.linalg.eigvalsh(Z)[:, 0] >= -CERT_TOL * np.abs(Z).max(axis=(1, 2))) & (
+        np.abs(np.sum(An * Z, axis=(1, 2)) - 1) <= CERT_TOL
+    )
+    gap = tn - np.sum(Bn * Z, axis=(1, 2))
+    passed = primal & dual & (_rel(gap, tn) <= CERT_TOL) & (status == "Solved")
+    return tn * nb / na, passed, status
+
+
 def _smat(v, n):
     """Inverse of Clarabel's svec: the symmetric n x n matrix."""
     iu, ju = svec_order(n)
@@ -218,10 +267,15 @@ def convex_values(K: np.ndarray, rot: np.ndarray, trans: np.ndarray, chunk: int 
             values[f"sigma_{kind}_2_2"][good] = dk * so[good][:, g[0]]
             values[f"sigma_{kind}_inf_2"][good] = dk * lp[good][:, g[0]]
             continue
-        for k in good[status[good] == "ok"]:
-            sdp = _sdp_one(Ks[k], g, Y[k])
-            values[f"sigma_{kind}_2_2"][k] = d[k, g[0]] * np.sqrt(sdp.t)
-            flag(np.array([k]), [sdp.passed], sdp.status)
+        todo = good[status[good] == "ok"]
+        for start in range(0, len(todo), SDP_CHUNK):
+            sel = todo[start : start + SDP_CHUNK]
+            t, passed, st = _sdp_stack(Ks[sel], g, Y[sel])
+            values[f"sigma_{kind}_2_2"][sel] = d[sel, g[0]] * np.sqrt(t)
+            for k in sel[~passed]:  # a block the stack did not certify: on its own
+                sdp = _sdp_one(Ks[k], g, Y[k])
+                values[f"sigma_{kind}_2_2"][k] = d[k, g[0]] * np.sqrt(sdp.t)
+                flag(np.array([k]), [sdp.passed], sdp.status)
         inf2, _ = vertex_sigmas(Ks[good], g)
         values[f"sigma_{kind}_inf_2"][good] = dk * inf2
     for key in values:

@@ -1,0 +1,84 @@
+"""The stacked conic programs: solvers reused between stacks of one structure, SDPs stacked."""
+
+import numpy as np
+from helpers import random_poses
+
+from sensitivity import _conic, convex, kinematic_sensitivity
+from sensitivity._validate import block_scaling
+
+ROT, TRANS = [3], [0, 1, 2]
+
+
+def _scaled(K):
+    return K * block_scaling(K, [np.array(TRANS), np.array(ROT)])[:, None, :]
+
+
+def test_a_reused_solver_gives_what_a_fresh_one_gives(robot, rng, monkeypatch):
+    P = random_poses(rng, 32, robot)
+    first, second = _scaled(robot.inverse_jacobian(P[:16])), _scaled(robot.inverse_jacobian(P[16:]))
+    monkeypatch.setattr(_conic, "SOLVERS", _conic.Solvers())
+    convex._stack_lp_socp(first)
+    reused = convex._stack_lp_socp(second)  # the first stack's solver, its data replaced
+    assert len(_conic.SOLVERS.kept) == 1
+    monkeypatch.setattr(_conic, "SOLVERS", _conic.Solvers())
+    fresh = convex._stack_lp_socp(second)
+    assert reused.status == fresh.status == "Solved" and reused.passed.all()
+    np.testing.assert_allclose(reused.lp, fresh.lp, rtol=1e-9)
+    np.testing.assert_allclose(reused.socp, fresh.socp, rtol=1e-9)
+
+
+def test_other_settings_get_their_own_solver(robot, rng, monkeypatch):
+    Ks = _scaled(robot.inverse_jacobian(random_poses(rng, 4, robot)))
+    monkeypatch.setattr(_conic, "SOLVERS", _conic.Solvers())
+    convex._stack_lp_socp(Ks)
+    real = _conic.settings
+
+    def starved():
+        s = real()
+        s.max_iter = 2
+        return s
+
+    monkeypatch.setattr(_conic, "settings", starved)
+    assert convex._stack_lp_socp(Ks).status != "Solved"
+    monkeypatch.setattr(_conic, "settings", real)
+    assert convex._stack_lp_socp(Ks).status == "Solved" and len(_conic.SOLVERS.kept) == 2
+
+
+def test_stacked_sdps_equal_the_closed_form_and_one_at_a_time(robot, rng):
+    K = robot.inverse_jacobian(random_poses(rng, 40, robot))
+    Ks = _scaled(K)
+    sol = convex._stack_lp_socp(Ks)
+    t, passed, status = convex._sdp_stack(Ks, np.array(TRANS), sol.Y)
+    alone = np.array([convex._sdp_one(Ks[k], np.array(TRANS), sol.Y[k]).t for k in range(len(Ks))])
+    assert status == "Solved" and passed.all()
+    np.testing.assert_allclose(t, alone, rtol=1e-8)
+    # and the whole convex path against the closed form of sigma_p_2_2 (the largest singular value)
+    s = kinematic_sensitivity(K, ROT, TRANS, method="convex")
+    exact = np.linalg.svd(np.linalg.inv(K)[:, :3, :], compute_uv=False)[:, 0]
+    np.testing.assert_allclose(s["sigma_p_2_2"], exact, rtol=1e-8)
+
+
+def test_a_block_the_sdp_stack_does_not_certify_is_solved_alone(robot, rng, monkeypatch):
+    K = robot.inverse_jacobian(random_poses(rng, 6, robot))
+    real, alone = convex._sdp_stack, []
+
+    def flaky(Ks, idx, Y):
+        t, passed, status = real(Ks, idx, Y)
+        passed = passed.copy()
+        passed[1] = False
+        t = t.copy()
+        t[1] = 1e9  # a wrong value that must not survive
+        return t, passed, status
+
+    real_one = convex._sdp_one
+
+    def counted(*args):
+        alone.append(1)
+        return real_one(*args)
+
+    monkeypatch.setattr(convex, "_sdp_stack", flaky)
+    monkeypatch.setattr(convex, "_sdp_one", counted)
+    s = kinematic_sensitivity(K, ROT, TRANS, method="convex")
+    ref = kinematic_sensitivity(K, ROT, TRANS)
+    assert len(alone) == 1 and (s.status == "ok").all()
+    np.testing.assert_allclose(s["sigma_p_2_2"], ref["sigma_p_2_2"], rtol=1e-8)
