@@ -76,6 +76,13 @@ def _number(name):
 ROBOT_HELP = "robot TOML file (default: the paper's robot)"
 
 
+METHOD_HELP = "sensitivities from the closed forms (default) or the LP/SOCP/SDP solved with Clarabel"
+
+
+def _add_method(parser) -> None:
+    parser.add_argument("--method", choices=("closed", "convex"), default="closed", help=METHOD_HELP)
+
+
 def _add_executor(parser) -> None:
     """Where the grids run: --scheduler and --workers."""
     parser.add_argument("--scheduler", metavar="ADDRESS", help="a Dask scheduler (tcp://host:port) to run on")
@@ -107,12 +114,7 @@ def build_parser() -> argparse.ArgumentParser:
     pose.add_argument("ALPHA_DEG", type=_number("ALPHA_DEG"), help="platform rotation about z [deg]")
     pose.add_argument("--robot", metavar="FILE", help=ROBOT_HELP)
     pose.add_argument("--json", action="store_true", help="print one JSON object")
-    pose.add_argument(
-        "--method",
-        choices=("closed", "convex"),
-        default="closed",
-        help="closed forms (default) or the LP/SOCP/SDP solved with Clarabel",
-    )
+    _add_method(pose)
     pose.add_argument("--worst-case", action="store_true", help="also the joint error pattern behind each sensitivity")
     us = sub.add_parser(
         "usable",
@@ -131,6 +133,7 @@ def build_parser() -> argparse.ArgumentParser:
     us.add_argument(
         "--min-height", type=_number("--min-height"), metavar="MM", help="the cylinder must be at least this tall"
     )
+    _add_method(us)
     _add_executor(us)
     us.add_argument("--out", default="usable-out", metavar="DIR", help="output folder (usable.json, front.csv)")
     us.add_argument("--json", action="store_true", help="print one JSON object")
@@ -148,6 +151,7 @@ def build_parser() -> argparse.ArgumentParser:
         default="exact",
         help="segment test: exact distance (default) or the paper's projection test",
     )
+    _add_method(ws)
     _add_executor(ws)
     ws.add_argument("--out", default="workspace-out", metavar="DIR", help="output folder")
     ws.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -176,6 +180,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     for axis, flag in (("x", "--x"), ("y", "--y"), ("z", "--z-bounds")):
         rep.add_argument(flag, dest=f"{axis}_bounds", metavar="MIN,MAX", help=f"{axis} bounds of the 3-D grid [mm]")
+    _add_method(rep)
     _add_executor(rep)
     rep.add_argument("--quiet", action="store_true", help="no progress output")
 
@@ -207,6 +212,7 @@ def build_parser() -> argparse.ArgumentParser:
     sl.add_argument("--robot", metavar="FILE", help=ROBOT_HELP)
     sl.add_argument("--step", type=_number("--step"), default=5.0, metavar="MM", help="x-y step [mm]")
     sl.add_argument("--out", default="slice.png", metavar="FILE", help="output file: .png, .svg or .pdf")
+    _add_method(sl)
     return parser
 
 
@@ -306,13 +312,13 @@ def _run(args, robot) -> None:
         commands.pose(robot, args.X, args.Y, args.Z, args.ALPHA_DEG, args.method, args.json, args.worst_case)
         return
     if args.command == "slice":
-        commands.slice_map(robot, args.z, args.alpha, args.index, args.step, args.out)
+        commands.slice_map(robot, args.z, args.alpha, args.index, args.step, args.out, args.method)
         return
     alpha = parse_alphas(args.alpha)
     executor = dict(workers=args.workers, scheduler=getattr(args, "scheduler", None), quiet=args.quiet)
     if args.command == "workspace":
         bounds = _grid_bounds(robot, alpha, [args.x, args.y, args.z], ("--x", "--y", "--z"))
-        commands.workspace(robot, args.out, args.step, alpha, bounds, args.collision, **executor)
+        commands.workspace(robot, args.out, args.step, alpha, bounds, args.collision, method=args.method, **executor)
     elif args.command == "report":
         bounds = _grid_bounds(robot, alpha, [args.x_bounds, args.y_bounds, args.z_bounds], ("--x", "--y", "--z-bounds"))
         commands.report(
@@ -324,6 +330,7 @@ def _run(args, robot) -> None:
             slice_step=args.slice_step,
             certificate_poses=args.certificate_poses,
             bounds=bounds,
+            method=args.method,
             **executor,
         )
     elif args.command == "usable":
@@ -339,6 +346,7 @@ def _run(args, robot) -> None:
             min_diameter_mm=args.min_diameter,
             min_height_mm=args.min_height,
             bounds=bounds,
+            method=args.method,
             **executor,
         )
 

@@ -41,12 +41,15 @@ def pose(robot, x, y, z, alpha_deg, method, as_json, worst):
     emit(format_json(res) if as_json else format_text(res))
 
 
-def workspace(robot, out, step, alpha, bounds, collision, workers, scheduler, quiet):
+def workspace(robot, out, step, alpha, bounds, collision, workers, scheduler, quiet, method="closed"):
     from workspace.dataset import format_cfw
     from workspace.study import write_workspace
 
-    run = write_workspace(robot, out, step, alpha, bounds, collision, workers, scheduler, quiet)
-    emit(f"robot {robot.name!r}, step {run.grid.step:g} mm, {run.grid.size:,d} poses, collisions: {collision}")
+    run = write_workspace(robot, out, step, alpha, bounds, collision, workers, scheduler, quiet, method)
+    emit(
+        f"robot {robot.name!r}, step {run.grid.step:g} mm, {run.grid.size:,d} poses, collisions: {collision}, "
+        f"sensitivities: {method}"
+    )
     emit(format_cfw(run.cfw))
     emit(f"wrote {Path(out) / 'workspace.nc'} and {Path(out) / 'cfw.csv'}")
 
@@ -67,8 +70,8 @@ def report(robot, out, **options):
     )
 
 
-def slice_map(robot, z, alpha_deg, index, step, out):
-    from workspace.evaluate import INDEX_NAMES
+def slice_map(robot, z, alpha_deg, index, step, out, method="closed"):
+    from workspace.evaluate import INDEX_NAMES, check_method
     from workspace.grid import default_bounds
 
     from .maps import save_slice
@@ -76,6 +79,7 @@ def slice_map(robot, z, alpha_deg, index, step, out):
 
     if index not in INDEX_NAMES:
         raise ParameterError("index", f"expected one of {', '.join(INDEX_NAMES)}; got {index!r}")
+    check_method(method)
     if not -180 <= alpha_deg <= 180:
         raise ParameterError("alpha", f"expected an angle in [-180, 180] degrees, got {alpha_deg:g}")
     if z <= 0:
@@ -94,7 +98,7 @@ def slice_map(robot, z, alpha_deg, index, step, out):
         raise OSError(errno.EACCES, f"cannot write to the folder {str(folder)!r}: permission denied")
     alpha = float(from_degrees(alpha_deg))
     bounds = default_bounds(robot, [alpha])
-    (sl,) = compute_slices(robot, [z], [alpha], step, bounds[:2], workers=1)
+    (sl,) = compute_slices(robot, [z], [alpha], step, bounds[:2], workers=1, method=method)
     save_slice(sl, index, out)
     if not sl["theoretical"].any():
         note(f"no pose is reachable at z = {z:g} mm, alpha = {alpha_deg:g} deg: the map is blank")

@@ -20,6 +20,7 @@ import numpy as np
 from workspace.checkpoint import ChunkStore
 from workspace.dataset import cfw_table_from_store, to_dataset, write_csv, write_netcdf_from_store
 from workspace.errors import ParameterError
+from workspace.evaluate import SOLVER_CODES, SOLVER_STATUS, check_method
 from workspace.executor import check_workers, connect, local_pool
 from workspace.folder import OutputFolder, files_under
 from workspace.grid import Grid, check_distinct
@@ -28,6 +29,7 @@ from workspace.units import display_degrees, from_degrees
 
 from . import sections
 from .background import in_background
+from .certificate_section import section_certificate
 from .document import Document
 from .slices import compute_slices
 from .tables import approximation_rows, certificate, free_poses, global_rows, paper_test_rows
@@ -113,6 +115,7 @@ class Study:
     workers: int | None = None
     quiet: bool = False
     pool: object = None  # local worker processes kept for the whole report (workspace.executor.local_pool)
+    method: str = "closed"  # where the sensitivities come from: "closed" or "convex"
 
 
 def _say(quiet, text):
@@ -142,6 +145,7 @@ def build_report(
     certificate_poses=3000,
     collision_method="exact",
     bounds=None,
+    method="closed",
 ) -> dict:
     """Run the study and write the report folder; returns the summary (what summary.json holds).
 
@@ -160,6 +164,7 @@ def build_report(
     certificate_poses : collision-free poses recomputed by both methods
     collision_method : {"exact", "paper"}
     bounds : ((x0, x1), (y0, y1), (z0, z1)) [mm] of the 3-D grid (default: from the geometry)
+    method : {"closed", "convex"}: where every sensitivity stored or drawn comes from
     """
     alpha = from_degrees(DEFAULT_ALPHA_DEG) if alpha is None else np.asarray(alpha, dtype=float)
     check_distinct(alpha, "alpha")
@@ -169,6 +174,7 @@ def build_report(
             raise ParameterError("zs", f"every slice height must be a positive number of mm (z down); got {z:g}")
     check_distinct(zs, "zs")
     check_workers(workers)
+    check_method(method)
     grid = plan(robot, step, alpha, bounds)  # checks the step and the bounds first
     slice_step = grid.step / 4 if slice_step is None else slice_step
     number = not isinstance(slice_step, bool) and isinstance(slice_step, (int, float))
@@ -188,7 +194,7 @@ def build_report(
             _say(quiet, f"{str(out)!r} is a symlink: writing into its target {str(folder.path)!r}")
         # the finished chunks live in the folder until the report is complete, so an
         # interrupted report started again with the same arguments resumes from them
-        store = resumable_store(folder.path, robot, grid, collision_method)
+        store = resumable_store(folder.path, robot, grid, collision_method, method)
         stage = folder.staging()
         (stage / "figures").mkdir()
         with local_pool(workers, client) as pool:  # one set of processes for every grid and the maps
@@ -206,6 +212,7 @@ def build_report(
                 workers,
                 quiet,
                 pool,
+                method,
             )
             summary = _build(study)
         folder.install(stage, files_under(stage))
@@ -213,6 +220,16 @@ def build_report(
     finally:
         folder.close()
     return summary
+
+
+def solver_outcomes(ds) -> dict:
+    """{outcome: number of poses} of the dataset's solver_status, alpha by alpha (bounded memory)."""
+    counts = dict.fromkeys(SOLVER_CODES, 0)
+    for ia in range(ds.sizes["alpha"]):
+        codes = ds[SOLVER_STATUS].isel(alpha=ia).values
+        for name, code in SOLVER_CODES.items():
+            counts[name] += int((codes == code).sum())
+    return counts
 
 
 def _certificate(job) -> dict:
@@ -236,15 +253,26 @@ def _build(study: Study) -> dict:
         client=study.client,
         quiet=quiet,
         pool=study.pool,
+        method=study.method,
     )
     _say(quiet, f"slices at z = {', '.join(f'{z:g}' for z in study.zs)} mm ({study.slice_step:g} mm x-y grid)")
     # the slices span the 3-D grid's x-y extent (already the robot's default bounds)
     bounds_xy = ((float(grid.x[0]), float(grid.x[-1])), (float(grid.y[0]), float(grid.y[-1])))
     slices = compute_slices(
-        robot, study.zs, study.alpha, study.slice_step, bounds_xy, study.workers, study.client, quiet, study.pool
+        robot,
+        study.zs,
+        study.alpha,
+        study.slice_step,
+        bounds_xy,
+        study.workers,
+        study.client,
+        quiet,
+        study.pool,
+        study.method,
     )
     maps = sections.start_maps(study, slices)  # drawn by the workers while the rest is computed here
-    ds = to_dataset(robot, grid, lazy_arrays(grid, study.store), study.collision_method)
+    ds = to_dataset(robot, grid, lazy_arrays(grid, study.store), study.collision_method, study.method)
+    solver_counts = solver_outcomes(ds) if study.method == "convex" else None
     cfw = cfw_table_from_store(grid, study.store)
     glob = global_rows(ds)
     _say(quiet, "the paper's collision test, the SVD shortcuts and the certificate")
@@ -263,13 +291,13 @@ def _build(study: Study) -> dict:
     # the approximation maps are drawn on the last z asked for, at the first alpha
     sections.section_approximations(doc, robot, approx, slices[(len(study.zs) - 1) * len(study.alpha)], root)
     checking.wait()
-    sections.section_certificate(doc, cert, paper)
+    section_certificate(doc, cert, paper, study.method, solver_counts)
     sections.section_global(doc, glob, root)
     levels = usable_levels(robot, grid, study.store, alpha_deg)
     section_usable(doc, robot, levels, sections.actuator_words(robot), root)
 
     _say(quiet, "data")
-    write_netcdf_from_store(robot, grid, study.store, study.collision_method, root / "workspace.nc")
+    write_netcdf_from_store(robot, grid, study.store, study.collision_method, root / "workspace.nc", study.method)
     write_csv(cfw, root / "cfw.csv")
     _write_rows(glob, root / "global.csv")
     _write_rows(approx, root / "approximations.csv")
@@ -281,12 +309,14 @@ def _build(study: Study) -> dict:
             "bounds_mm": {c: [float(getattr(grid, c)[0]), float(getattr(grid, c)[-1])] for c in ("x", "y", "z")},
             "poses": grid.size,
             "collision_method": study.collision_method,
+            "sensitivity_method": study.method,
         },
         "slices": {"z_mm": study.zs, "step_mm": study.slice_step},
         "cfw": cfw,
         "global": glob,
         "approximations": approx,
         "certificate": cert,
+        "solver_outcomes": solver_counts,
         "paper_collision_test": paper,
         "usable": [cyl.to_dict() for _, cyl in levels],
     }

@@ -321,42 +321,6 @@ def section_approximations(doc, robot, approx, sl, root):
     doc.figure("approximations", "Where each shortcut errs: the ratio approx/exact on one slice.")
 
 
-def section_certificate(doc, cert, paper):
-    """Section 6: closed forms against the convex programs; the paper's collision test against the exact one."""
-    doc.h2("6. Certificate")
-    doc.p(
-        f"The closed forms and the convex programs (LP, SOCP and SDP, solved with Clarabel, each block checked "
-        f"on its own for feasibility and duality gap) were run again on {cert['poses']:,d} collision-free poses. "
-        f"{cert['certified']:,d} of them were certified optimal. The largest relative disagreement over all "
-        f"eight sensitivities is {fmt(cert['overall_max_relative_difference'], 3)}, and the project's "
-        "tolerance is 1e-7. Convex solver statuses: "
-        + ", ".join(f"{k}: {v:,d}" for k, v in cert["convex_statuses"].items())
-        + "."
-    )
-    doc.table(
-        ["sensitivity", "max relative difference"],
-        [[f"`{k}`", fmt(v, 3)] for k, v in cert["max_relative_difference"].items()],
-    )
-    doc.p(
-        "The paper's projection test against the exact segment distance, counting link collisions in the "
-        "joint-limited workspace. The paper's test never finds a collision that the exact test does not, "
-        "but it misses those whose closest points are at a segment's end."
-    )
-    doc.table(
-        ["alpha [deg]", "exact", "paper's test", "missed by the paper's test", "false alarms"],
-        [
-            [
-                fmt(r["alpha_deg"]),
-                fmt(r["exact_link_collisions"]),
-                fmt(r["paper_link_collisions"]),
-                fmt(r["missed_by_paper"]),
-                fmt(r["false_by_paper"]),
-            ]
-            for r in paper
-        ],
-    )
-
-
 def section_global(doc, glob, root):
     """Section 7: GCI and the spread of the sensitivities per alpha."""
     plt = setup()

@@ -15,7 +15,7 @@ from workspace.sweep import sweep_arrays
 
 
 def compute_slices(
-    robot, zs, alphas, step, bounds_xy, workers=None, client=None, quiet=True, pool=None
+    robot, zs, alphas, step, bounds_xy, workers=None, client=None, quiet=True, pool=None, method="closed"
 ) -> list[dict]:
     """Masks and indices at every height of ``zs`` [mm] and rotation of ``alphas`` [rad].
 
@@ -27,6 +27,7 @@ def compute_slices(
     step : x-y grid step [mm] (grid points are multiples of it)
     bounds_xy : ((x0, x1), (y0, y1)) [mm]
     workers, client, quiet, pool : as for :func:`workspace.executor.run`
+    method : {"closed", "convex"}: where the sensitivities come from
 
     Returns
     -------
@@ -37,7 +38,15 @@ def compute_slices(
     """
     grid = Grid.at_heights(step, bounds_xy[0], bounds_xy[1], zs, alphas)
     arrays = sweep_arrays(
-        robot, grid, indices_on="theoretical", dtype=np.float64, workers=workers, client=client, quiet=quiet, pool=pool
+        robot,
+        grid,
+        indices_on="theoretical",
+        dtype=np.float64,
+        workers=workers,
+        client=client,
+        quiet=quiet,
+        pool=pool,
+        method=method,
     )
     out = []
     for iz, z in enumerate(grid.z):

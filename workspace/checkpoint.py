@@ -17,8 +17,8 @@ from pathlib import Path
 import numpy as np
 
 
-def run_key(robot, grid, collision_method: str) -> str:
-    """A short hash of the robot, the grid, the method and the package version."""
+def run_key(robot, grid, collision_method: str, method: str = "closed") -> str:
+    """A short hash of the robot, the grid, the methods and the package version."""
     try:
         ver = version("deltasens")
     except PackageNotFoundError:  # pragma: no cover
@@ -33,6 +33,7 @@ def run_key(robot, grid, collision_method: str) -> str:
         "chunks": grid.chunks(),
         "method": collision_method,
         "version": ver,
+        **({"sensitivity_method": method} if method != "closed" else {}),  # closed keys stay as they were
     }
     return hashlib.sha256(json.dumps(doc, sort_keys=True).encode()).hexdigest()[:16]
 

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .evaluate import INDEX_NAMES, MASK_NAMES
+from .evaluate import CODE_NAMES, INDEX_NAMES, MASK_NAMES, SOLVER_CODES, VARIABLES
 from .units import display_degrees
 
 UNITS = {
@@ -53,28 +53,35 @@ def _coords(grid):
 def _var_attrs(name):
     if name in MASK_NAMES:
         return {"description": f"mask: {name.replace('_', ' ')}"}
+    if name in CODE_NAMES:
+        return {
+            "description": "outcome of the sensitivities' computation at each pose",
+            "flag_values": np.array(list(SOLVER_CODES.values()), dtype=np.int8),
+            "flag_meanings": " ".join(k.replace(" ", "_") for k in SOLVER_CODES),
+        }
     return {"units": UNITS[name]}
 
 
-def _global_attrs(robot, grid, collision_method):
+def _global_attrs(robot, grid, collision_method, method="closed"):
     return {
         "title": "deltasens workspace",
         "robot_name": robot.name,
         "robot_toml": json.dumps(robot.to_dict(), sort_keys=True),
         "step_mm": grid.step,
         "collision_method": collision_method,
+        "sensitivity_method": method,
         "frame": "origin at the base centre, z down; lengths mm, alpha deg",
     }
 
 
-def to_dataset(robot, grid, arrays: dict, collision_method: str):
+def to_dataset(robot, grid, arrays: dict, collision_method: str, method: str = "closed"):
     """An xarray Dataset with dims (alpha, z, y, x); alpha in degrees, lengths in mm."""
     import xarray as xr
 
     dims = ("alpha", "z", "y", "x")
-    data = {name: (dims, arrays[name], _var_attrs(name)) for name in MASK_NAMES + INDEX_NAMES}
+    data = {name: (dims, arrays[name], _var_attrs(name)) for name in VARIABLES}
     coords = {name: (name, values, attrs) for name, (values, attrs) in _coords(grid).items()}
-    return xr.Dataset(data, coords=coords, attrs=_global_attrs(robot, grid, collision_method))
+    return xr.Dataset(data, coords=coords, attrs=_global_attrs(robot, grid, collision_method, method))
 
 
 def _cfw_row(alpha_deg, theo, lim, link_free, free, dex_sum, step):
@@ -166,7 +173,7 @@ def _atomic(path: Path, write):
 COMPRESSION = {"compression": "gzip", "compression_opts": 1}
 
 
-def write_netcdf_from_store(robot, grid, store, collision_method, path):
+def write_netcdf_from_store(robot, grid, store, collision_method, path, method="closed"):
     """The dataset of a sweep as NetCDF 4 (HDF5), compressed, written chunk by chunk from a ChunkStore.
 
     Memory stays bounded by a chunk; the file appears atomically (written under
@@ -188,10 +195,13 @@ def write_netcdf_from_store(robot, grid, store, collision_method, path):
             for name, (values, attrs) in _coords(grid).items():
                 v = f.create_variable(name, (name,), data=np.asarray(values, dtype=np.float64))
                 v.attrs.update(attrs)
-            for name in MASK_NAMES + INDEX_NAMES:
+            for name in VARIABLES:
                 if name in MASK_NAMES:
                     v = f.create_variable(name, dims, dtype="i1", chunks=hchunks, **COMPRESSION)
                     v.attrs["dtype"] = "bool"
+                elif name in CODE_NAMES:
+                    # no fill value: -1 is a code ("no indices kept"), not a gap
+                    v = f.create_variable(name, dims, dtype="i1", chunks=hchunks, **COMPRESSION)
                 else:
                     v = f.create_variable(
                         name, dims, dtype="f4", chunks=hchunks, fillvalue=np.float32(np.nan), **COMPRESSION
@@ -200,9 +210,10 @@ def write_netcdf_from_store(robot, grid, store, collision_method, path):
                 v.attrs.update(_var_attrs(name))
             for i, (ia, z0, z1) in enumerate(grid.chunks()):
                 res = store.load(i)
-                for name in MASK_NAMES + INDEX_NAMES:
-                    f.variables[name][ia, z0:z1] = res[name].astype("i1" if name in MASK_NAMES else "f4")
-            f.attrs.update(_global_attrs(robot, grid, collision_method))
+                for name in VARIABLES:
+                    kind = "i1" if name in MASK_NAMES or name in CODE_NAMES else "f4"
+                    f.variables[name][ia, z0:z1] = res[name].astype(kind)
+            f.attrs.update(_global_attrs(robot, grid, collision_method, method))
 
     try:
         _atomic(path, write)

@@ -32,10 +32,48 @@ MASK_NAMES = (
 )
 #: The masks the indices may be kept on.
 KEEP_ON = ("collision_free", "theoretical")
+#: How the sensitivities are computed (the other indices are closed forms either way).
+METHODS = ("closed", "convex")
+#: The solver outcome at each pose (int8), and its codes: the indices of a pose whose
+#: programs were not certified are NaN, never filled in.
+SOLVER_STATUS = "solver_status"
+SOLVER_CODES = {"no indices kept": -1, "ok": 0, "not certified": 1, "solver failed": 2}
+#: The integer codes stored per pose.
+CODE_NAMES = (SOLVER_STATUS,)
+#: Every variable of a chunk's results, in the order the datasets hold them.
+VARIABLES = MASK_NAMES + CODE_NAMES + INDEX_NAMES
+
+
+def check_method(method) -> None:
+    """``method`` must be one of METHODS (before any work)."""
+    if method not in METHODS:
+        raise ParameterError("method", f"expected one of {METHODS}, got {method!r}")
+
+
+def empty_variable(name: str, shape, dtype=np.float32) -> np.ndarray:
+    """An array for variable ``name`` where nothing was evaluated: False, code -1 or NaN."""
+    if name in MASK_NAMES:
+        return np.zeros(shape, dtype=bool)
+    if name in CODE_NAMES:
+        return np.full(shape, -1, dtype=np.int8)
+    return np.full(shape, np.nan, dtype=dtype)
+
+
+def _solver_codes(status) -> np.ndarray:
+    """SOLVER_CODES of the status strings of :func:`robot_indices` (kept poses only: no singular ones)."""
+    status = np.asarray(status).astype(str)
+    failed = np.char.startswith(status, "solver:")
+    return np.where(status == "ok", 0, np.where(failed, 2, 1)).astype(np.int8)
 
 
 def evaluate_chunk(
-    robot, grid, chunk, collision_method: str = "exact", indices_on: str = "collision_free", dtype=np.float32
+    robot,
+    grid,
+    chunk,
+    collision_method: str = "exact",
+    indices_on: str = "collision_free",
+    dtype=np.float32,
+    method: str = "closed",
 ) -> dict:
     """Masks and indices of one chunk of the grid: :func:`evaluate_poses` of ``grid.poses(chunk)``.
 
@@ -44,17 +82,22 @@ def evaluate_chunk(
     robot : Robot
     grid : workspace.grid.Grid
     chunk : (alpha index, z start, z stop), one of ``grid.chunks()``
-    collision_method, indices_on, dtype : see :func:`evaluate_poses`
+    collision_method, indices_on, dtype, method : see :func:`evaluate_poses`
 
     Returns
     -------
     dict name -> ndarray, shape (nz, ny, nx)
     """
-    return evaluate_poses(robot, grid.poses(chunk), collision_method, indices_on, dtype)
+    return evaluate_poses(robot, grid.poses(chunk), collision_method, indices_on, dtype, method)
 
 
 def evaluate_poses(
-    robot, poses, collision_method: str = "exact", indices_on: str = "collision_free", dtype=np.float32
+    robot,
+    poses,
+    collision_method: str = "exact",
+    indices_on: str = "collision_free",
+    dtype=np.float32,
+    method: str = "closed",
 ) -> dict:
     """Masks and indices of any array of poses (a grid's chunk, or the points of a grid still in question).
 
@@ -67,6 +110,11 @@ def evaluate_poses(
         Where the indices are kept: the dataset keeps them on the collision-free
         poses, the z-slice maps on the whole theoretical workspace.
     dtype : float dtype of the indices (float32 in the dataset, float64 for maps)
+    method : {"closed", "convex"}
+        Where the sensitivities (and the tool errors) of the kept poses come
+        from: the closed forms, or the LP / SOCP / SDP solved with Clarabel
+        (vertex enumeration for (inf, 2)).  The masks, manipulability and
+        dexterity are closed forms either way.
 
     Returns
     -------
@@ -75,10 +123,12 @@ def evaluate_poses(
         singular (serial or parallel), ``within_limits`` and the rest are
         restricted to the theoretical workspace, ``collision_free`` = within
         limits and no link or conveyor collision.  The indices of INDEX_NAMES
-        on the poses of ``indices_on``, NaN elsewhere.
+        on the poses of ``indices_on``, NaN elsewhere (and NaN where the convex
+        programs were not certified).  ``solver_status`` (int8): SOLVER_CODES.
     """
     if indices_on not in KEEP_ON:
         raise ParameterError("indices_on", f"expected one of {KEEP_ON}, got {indices_on!r}")
+    check_method(method)
     # filters 1-4 of docs/model.md in one compiled pass: reach, joint limits, links, conveyor
     st = classify(robot, poses, collision_method=collision_method)
     reach = st["reachable"]
@@ -98,8 +148,20 @@ def evaluate_poses(
         "collision_free": st["collision_free"] & theoretical,
     }
     keep_in_reach = out[indices_on][reach]
+    codes = np.zeros(int(keep_in_reach.sum()), dtype=np.int8)
+    if method == "convex" and keep_in_reach.any():
+        # the programs only where the indices are kept; the masks above need the closed forms
+        conv = robot_indices(robot, poses[reach][keep_in_reach], method="convex")
+        for name in (*SIGMA_KEYS, *ERROR_NAMES):
+            ind[name] = ind[name].copy()
+            ind[name][keep_in_reach] = conv[name]
+        codes = _solver_codes(conv["status"])
     for name in INDEX_NAMES:
         arr = np.full(reach.shape, np.nan, dtype=dtype)
         arr[reach] = np.where(keep_in_reach, ind[name], np.nan)
         out[name] = arr
+    status = np.full(reach.shape, -1, dtype=np.int8)
+    where = np.flatnonzero(reach.ravel())[keep_in_reach]
+    status.ravel()[where] = codes
+    out[SOLVER_STATUS] = status
     return out

@@ -11,6 +11,7 @@ import sys
 from typing import NamedTuple
 
 from .dataset import cfw_table_from_store, write_csv, write_netcdf_from_store
+from .evaluate import check_method
 from .executor import check_workers, connect
 from .folder import OutputFolder
 from .grid import Grid
@@ -29,7 +30,16 @@ class WorkspaceRun(NamedTuple):
 
 
 def write_workspace(
-    robot, out, step, alpha, bounds=None, collision_method="exact", workers=None, scheduler=None, quiet=False
+    robot,
+    out,
+    step,
+    alpha,
+    bounds=None,
+    collision_method="exact",
+    workers=None,
+    scheduler=None,
+    quiet=False,
+    method="closed",
 ) -> WorkspaceRun:
     """Sweep the grid and write ``workspace.nc`` and ``cfw.csv`` into the folder ``out``.
 
@@ -43,21 +53,23 @@ def write_workspace(
     bounds : ((x0, x1), (y0, y1), (z0, z1)) [mm], or None for the robot's default bounds
     collision_method : {"exact", "paper"}
     workers, scheduler, quiet : local processes, a Dask scheduler address, no progress output
+    method : {"closed", "convex"}: where the sensitivities come from (see :func:`~workspace.evaluate.evaluate_poses`)
     """
     check_workers(workers)
+    check_method(method)
     grid = plan(robot, step, alpha, bounds)
     client = connect(scheduler) if scheduler else None
     with OutputFolder(out, "workspace", identity=robot.to_dict()) as folder:
         folder.refuse_overwriting(OUTPUTS)
         if folder.followed and not quiet:
             print(f"deltasens: {str(out)!r} is a symlink: writing into {str(folder.path)!r}", file=sys.stderr)
-        store = resumable_store(folder.path, robot, grid, collision_method)
+        store = resumable_store(folder.path, robot, grid, collision_method, method)
         # only the chunk files hold the results: memory stays bounded by a chunk
-        sweep_to_store(robot, grid, store, collision_method, workers=workers, client=client, quiet=quiet)
+        sweep_to_store(robot, grid, store, collision_method, workers=workers, client=client, quiet=quiet, method=method)
         rows = cfw_table_from_store(grid, store)
         check_disk(grid, folder.path, store)  # the disk may have filled meanwhile: say so before HDF5 meets it
         stage = folder.staging()
-        write_netcdf_from_store(robot, grid, store, collision_method, stage / "workspace.nc")
+        write_netcdf_from_store(robot, grid, store, collision_method, stage / "workspace.nc", method)
         write_csv(rows, stage / "cfw.csv")
         folder.install(stage, list(OUTPUTS))
         store.remove()

@@ -17,12 +17,12 @@ from pathlib import Path
 import numpy as np
 
 from .errors import ParameterError
-from .evaluate import INDEX_NAMES, MASK_NAMES, evaluate_chunk
+from .evaluate import CODE_NAMES, INDEX_NAMES, MASK_NAMES, VARIABLES, empty_variable, evaluate_chunk
 from .executor import run
 from .grid import CHUNK_POINTS, Grid, default_bounds
 
-#: Bytes per pose of one chunk's results: the masks (1 byte each) and indices (float32).
-BYTES_PER_POINT = len(MASK_NAMES) + 4 * len(INDEX_NAMES)
+#: Bytes per pose of one chunk's results: the masks and codes (1 byte each) and indices (float32).
+BYTES_PER_POINT = len(MASK_NAMES) + len(CODE_NAMES) + 4 * len(INDEX_NAMES)
 
 #: What a sweep needs on disk per pose, at most: its chunk files (.npz, not
 #: compressed) and, while they are still there, the dataset written from them
@@ -94,7 +94,7 @@ def check_disk(grid: Grid, folder, store=None) -> None:
         )
 
 
-def resumable_store(folder, robot, grid, collision_method="exact"):
+def resumable_store(folder, robot, grid, collision_method="exact", method="closed"):
     """The ChunkStore of a sweep inside an output folder, its disk need checked (before any work).
 
     Named by a key of everything the chunks depend on, so a rerun with the same
@@ -103,7 +103,7 @@ def resumable_store(folder, robot, grid, collision_method="exact"):
     """
     from .checkpoint import ChunkStore, run_key
 
-    store = ChunkStore(Path(folder) / f".deltasens-chunks-{run_key(robot, grid, collision_method)}")
+    store = ChunkStore(Path(folder) / f".deltasens-chunks-{run_key(robot, grid, collision_method, method)}")
     check_disk(grid, folder, store)
     return store
 
@@ -130,7 +130,7 @@ def _run(robot, grid, collision_method, workers, client, quiet, store, place, po
 
 
 def sweep_to_store(
-    robot, grid, store, collision_method="exact", workers=None, client=None, quiet=False, pool=None
+    robot, grid, store, collision_method="exact", workers=None, client=None, quiet=False, pool=None, method="closed"
 ) -> None:
     """Evaluate every chunk of ``grid`` into the ChunkStore ``store``, holding nothing else in memory.
 
@@ -138,7 +138,7 @@ def sweep_to_store(
     same arguments) are not computed again.  The outputs are then written from
     the store chunk by chunk (:func:`workspace.dataset.write_netcdf_from_store`).
     """
-    _run(robot, grid, collision_method, workers, client, quiet, store, lambda i, res: None, pool=pool)
+    _run(robot, grid, collision_method, workers, client, quiet, store, lambda i, res: None, pool=pool, method=method)
 
 
 def sweep_arrays(
@@ -151,14 +151,14 @@ def sweep_arrays(
     client=None,
     quiet=False,
     pool=None,
+    method="closed",
 ) -> dict:
     """Evaluate every chunk of ``grid`` into arrays in memory, shape (alpha, z, y, x).
 
     For grids that fit in memory (the z-slices of the maps, tests); the
     arguments are those of :func:`evaluate_chunk` and :func:`workspace.executor.run`.
     """
-    arrays = {name: np.zeros(grid.shape, dtype=bool) for name in MASK_NAMES}
-    arrays.update({name: np.full(grid.shape, np.nan, dtype=dtype) for name in INDEX_NAMES})
+    arrays = {name: empty_variable(name, grid.shape, dtype) for name in VARIABLES}
     chunks = grid.chunks()
 
     def place(i, res):
@@ -166,13 +166,13 @@ def sweep_arrays(
         for name, value in res.items():
             arrays[name][ia, z0:z1] = value
 
-    options = dict(pool=pool, indices_on=indices_on, dtype=dtype)
+    options = dict(pool=pool, indices_on=indices_on, dtype=dtype, method=method)
     _run(robot, grid, collision_method, workers, client, quiet, None, place, **options)
     return arrays
 
 
 def sweep_reduce(
-    robot, grid, reduce, store=None, collision_method="exact", workers=None, client=None, quiet=False
+    robot, grid, reduce, store=None, collision_method="exact", workers=None, client=None, quiet=False, method="closed"
 ) -> None:
     """Evaluate every chunk of ``grid`` and hand each result to ``reduce(chunk, result)``, in chunk order.
 
@@ -185,7 +185,7 @@ def sweep_reduce(
     def place(i, res):
         reduce(chunks[i], store.load(i) if res is None else res)
 
-    _run(robot, grid, collision_method, workers, client, quiet, store, place)
+    _run(robot, grid, collision_method, workers, client, quiet, store, place, method=method)
 
 
 def _load_one(store, i, name):
@@ -202,8 +202,8 @@ def lazy_arrays(grid, store) -> dict:
     import dask.array as da
 
     out = {}
-    for name in MASK_NAMES + INDEX_NAMES:
-        dtype = bool if name in MASK_NAMES else np.float32
+    for name in VARIABLES:
+        dtype = empty_variable(name, (), np.float32).dtype
         per_alpha = [[] for _ in grid.alpha]
         for i, (ia, z0, z1) in enumerate(grid.chunks()):
             piece = dask.delayed(_load_one, pure=True)(store, i, name, dask_key_name=f"load-{name}-{i}")

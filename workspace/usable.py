@@ -11,12 +11,13 @@ for how the grid's cylinder relates to the continuous one.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from scipy import ndimage
 
 from .errors import ParameterError
+from .evaluate import check_method
 from .grid import Grid, check_distinct
 from .sweep import plan, resumable_store, sweep_reduce
 from .units import from_degrees, to_arcsec
@@ -48,6 +49,7 @@ class UsableCylinder:
     step_mm: float = float("nan")
     usable_points: int = 0  # grid points usable over every rotation
     usable_volume_l: float = 0.0  # their count times step^3
+    method: str = "closed"  # where the tool errors came from: closed forms or convex programs
 
     def to_dict(self) -> dict:
         """The cylinder as a JSON-ready dict (NaN as None)."""
@@ -94,7 +96,8 @@ class UsableCylinder:
         return (
             f"usable cylinder: Ø {self.diameter_mm:.0f} x {self.height_mm:.0f} mm, "
             f"z {self.z_top_mm:.0f}-{self.z_bottom_mm:.0f} mm, centre ({cx:.0f}, {cy:.0f}), {rot}, "
-            f"worst position error {self.worst_position_error_mm:.3g} mm ({act})"
+            f"worst position error {self.worst_position_error_mm:.3g} mm ({act}"
+            + (", convex programs)" if self.method == "convex" else ")")
         )
 
 
@@ -119,8 +122,9 @@ class UsableSet:
 
     def usable_here(self, res: dict):
         """(usable, position error [mm]) of evaluated poses, from the masks and errors of :func:`evaluate_poses`."""
-        ok = res["collision_free"] & ~res["singular"]
         pos = res["position_error_mm"].astype(np.float64)
+        # a pose whose programs were not certified (method "convex") has NaN errors: not usable
+        ok = res["collision_free"] & ~res["singular"] & ~np.isnan(pos)
         with np.errstate(invalid="ignore"):
             if self.max_pos is not None:
                 ok &= pos <= self.max_pos
@@ -281,6 +285,7 @@ def usable_cylinder(
     store=None,
     min_diameter_mm=None,
     min_height_mm=None,
+    method="closed",
 ) -> UsableCylinder:
     """The largest usable cylinder of the robot over the rotations ``alpha_deg``.
 
@@ -296,6 +301,8 @@ def usable_cylinder(
     store : a ChunkStore to save finished chunks in and resume from (default: none)
     min_diameter_mm, min_height_mm : the cylinder is the largest among those at
         least this wide and tall [mm] (None: any)
+    method : {"closed", "convex"}: where the tool errors come from; a pose whose
+        programs are not certified has NaN errors and is not usable
 
     Returns
     -------
@@ -304,8 +311,9 @@ def usable_cylinder(
     alpha_deg, acc = _prepare(robot, alpha_deg, step, max_position_error_mm, max_orientation_error_deg, bounds)
     _check_bound(min_diameter_mm, "min_diameter_mm")
     _check_bound(min_height_mm, "min_height_mm")
-    sweep_reduce(robot, acc.grid, acc.add, store=store, workers=workers, client=client, quiet=quiet)
-    return cylinder_of(acc, robot, alpha_deg, min_diameter_mm, min_height_mm)
+    check_method(method)
+    sweep_reduce(robot, acc.grid, acc.add, store=store, workers=workers, client=client, quiet=quiet, method=method)
+    return replace(cylinder_of(acc, robot, alpha_deg, min_diameter_mm, min_height_mm), method=method)
 
 
 def _prepare(robot, alpha_deg, step, max_position_error_mm, max_orientation_error_deg, bounds):
@@ -333,6 +341,7 @@ def write_usable(
     quiet=False,
     min_diameter_mm=None,
     min_height_mm=None,
+    method="closed",
 ) -> UsableCylinder:
     """:func:`usable_cylinder` into the folder ``out``: ``usable.json`` and ``front.csv``, resumable.
 
@@ -351,12 +360,13 @@ def write_usable(
     alpha_deg, acc = _prepare(robot, alpha_deg, step, max_position_error_mm, max_orientation_error_deg, bounds)
     _check_bound(min_diameter_mm, "min_diameter_mm")
     _check_bound(min_height_mm, "min_height_mm")
+    check_method(method)
     client = connect(scheduler) if scheduler else None
     with OutputFolder(out, "usable", identity=robot.to_dict()) as folder:
         folder.refuse_overwriting(names)
-        store = resumable_store(folder.path, robot, acc.grid)
-        sweep_reduce(robot, acc.grid, acc.add, store=store, workers=workers, client=client, quiet=quiet)
-        cyl = cylinder_of(acc, robot, alpha_deg, min_diameter_mm, min_height_mm)
+        store = resumable_store(folder.path, robot, acc.grid, method=method)
+        sweep_reduce(robot, acc.grid, acc.add, store=store, workers=workers, client=client, quiet=quiet, method=method)
+        cyl = replace(cylinder_of(acc, robot, alpha_deg, min_diameter_mm, min_height_mm), method=method)
         stage = folder.staging()
         (stage / "usable.json").write_text(json.dumps(cyl.to_dict(), indent=1))
         buf = io.StringIO()

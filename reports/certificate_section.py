@@ -1,0 +1,59 @@
+"""Section 6 of the report: the closed forms against the convex programs, the paper's collision test."""
+
+from __future__ import annotations
+
+from .sections import fmt
+
+
+def section_certificate(doc, cert, paper, method="closed", solver_counts=None):
+    """Section 6: one method's numbers checked by the other; the paper's collision test against the exact one.
+
+    ``solver_counts``: with method "convex", {outcome: poses} over the whole grid.
+    """
+    doc.h2("6. Certificate")
+    if method == "convex":
+        counts = solver_counts or {}
+        failed = sum(v for k, v in counts.items() if k not in ("ok", "no indices kept"))
+        doc.p(
+            "The sensitivities of this report come from the convex programs (LP, SOCP and SDP solved with "
+            "Clarabel, each block checked on its own for feasibility and duality gap; vertex enumeration for "
+            f"(inf, 2)). Over the grid, {counts.get('ok', 0):,d} collision-free poses were certified and "
+            f"{failed:,d} were not: their sensitivities are NaN, never filled in "
+            f"({', '.join(f'{k}: {v:,d}' for k, v in counts.items() if k != 'no indices kept') or 'none'}). "
+            f"The closed forms were computed again on {cert['poses']:,d} collision-free poses and compared."
+        )
+    else:
+        doc.p(
+            "The sensitivities of this report come from the closed forms. The convex programs (LP, SOCP and "
+            "SDP, solved with Clarabel, each block checked on its own for feasibility and duality gap) were run "
+            f"again on {cert['poses']:,d} collision-free poses."
+        )
+    doc.p(
+        f"{cert['certified']:,d} of them were certified optimal. The largest relative disagreement over all "
+        f"eight sensitivities is {fmt(cert['overall_max_relative_difference'], 3)}, and the project's "
+        "tolerance is 1e-7. Convex solver statuses: "
+        + ", ".join(f"{k}: {v:,d}" for k, v in cert["convex_statuses"].items())
+        + "."
+    )
+    doc.table(
+        ["sensitivity", "max relative difference"],
+        [[f"`{k}`", fmt(v, 3)] for k, v in cert["max_relative_difference"].items()],
+    )
+    doc.p(
+        "The paper's projection test against the exact segment distance, counting link collisions in the "
+        "joint-limited workspace. The paper's test never finds a collision that the exact test does not, "
+        "but it misses those whose closest points are at a segment's end."
+    )
+    doc.table(
+        ["alpha [deg]", "exact", "paper's test", "missed by the paper's test", "false alarms"],
+        [
+            [
+                fmt(r["alpha_deg"]),
+                fmt(r["exact_link_collisions"]),
+                fmt(r["paper_link_collisions"]),
+                fmt(r["missed_by_paper"]),
+                fmt(r["false_by_paper"]),
+            ]
+            for r in paper
+        ],
+    )
