@@ -64,7 +64,22 @@ class Solvers:
             if len(self.kept) >= self.LIMIT:
                 self.kept.pop(next(iter(self.kept)))
             self.kept[key] = (solver, A.indptr.copy(), A.indices.copy())
-        return solver.solve()
+        try:
+            return solver.solve()
+        except BaseException as exc:  # Clarabel's Rust panics arrive as pyo3's PanicException
+            if type(exc).__name__ != "PanicException":
+                raise
+            self.kept.pop(key, None)  # its state is unknown now
+            return _Failed(A.shape[1], A.shape[0], f"Panic ({exc})")
+
+
+class _Failed:
+    """The result of a solve that Clarabel abandoned with a panic: no solution (NaN), a status saying so."""
+
+    def __init__(self, nvar, nrow, status):
+        self.status = status.split("\n")[0][:60]
+        self.x = np.full(nvar, np.nan)
+        self.z = np.full(nrow, np.nan)
 
 
 def _settings_key(options) -> tuple:

@@ -135,6 +135,8 @@ def _sdp_one(Ks1, idx, Y) -> SDPSolution:
     st = Stack()
     tv, rows, b = st.gram_sdps(A[None], B[None])
     status, x, z = st.solve()
+    if not np.isfinite(x).all() or not np.isfinite(z).all():  # no solution at all (a panic)
+        return SDPSolution(float("nan"), np.full((n, n), np.nan), False, status)
     t = x[tv][0]
     Z = _smat(z[rows[0]], n)
     scale = max(1.0, abs(t)) * np.abs(A).max()
@@ -175,6 +177,8 @@ def _sdp_stack(Ks, idx, Y):
     st = Stack()
     tv, rows, _ = st.gram_sdps(An, Bn)
     status, x, z = st.solve()
+    if not np.isfinite(x).all() or not np.isfinite(z).all():  # no solution at all (a panic)
+        return np.full(N, np.nan), np.zeros(N, dtype=bool), status
     tn = x[tv]
     iu, ju = svec_order(n)
     vals = z[rows] / np.where(iu == ju, 1.0, SQRT2)

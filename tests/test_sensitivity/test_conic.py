@@ -82,3 +82,40 @@ def test_a_block_the_sdp_stack_does_not_certify_is_solved_alone(robot, rng, monk
     ref = kinematic_sensitivity(K, ROT, TRANS)
     assert len(alone) == 1 and (s.status == "ok").all()
     np.testing.assert_allclose(s["sigma_p_2_2"], ref["sigma_p_2_2"], rtol=1e-8)
+
+
+def test_a_clarabel_panic_is_a_flagged_failure_not_a_crash(robot, rng, monkeypatch):
+    # Clarabel's Rust code can panic (seen: "Eigval error" in a PSD cone's step); pyo3 raises
+    # a PanicException (a BaseException) that must not end the run
+    import clarabel
+
+    class PanicException(BaseException):
+        pass
+
+    real = clarabel.DefaultSolver
+
+    class Panicking:
+        def __init__(self, *args):
+            self.inner = real(*args)
+
+        def update(self, **data):
+            self.inner.update(**data)
+
+        def solve(self):
+            if any(type(c).__name__ == "PSDTriangleConeT" for c in cones_seen[-1:]):
+                raise PanicException("Eigval error: Eigen(1)")
+            return self.inner.solve()
+
+    cones_seen = []
+
+    def make(P, q, A, b, cones, settings):
+        cones_seen.append(cones[0])
+        return Panicking(P, q, A, b, cones, settings)
+
+    monkeypatch.setattr(_conic, "SOLVERS", _conic.Solvers())
+    monkeypatch.setattr(clarabel, "DefaultSolver", make)
+    K = robot.inverse_jacobian(random_poses(rng, 5, robot))
+    s = kinematic_sensitivity(K, ROT, TRANS, method="convex")
+    assert all(st.startswith("solver:Panic") for st in s.status)  # every SDP panicked, alone too
+    for key in s:  # a pose that is not certified has no values at all, never a partial answer
+        assert np.isnan(s[key]).all(), key
