@@ -5,6 +5,9 @@ Used by :mod:`sensitivity.convex`; it knows cones and sparse matrices, not sensi
 
 from __future__ import annotations
 
+import contextlib
+import os
+
 import numpy as np
 import scipy.sparse as sp
 
@@ -26,8 +29,9 @@ def settings():
     s.max_iter = 100
     s.chordal_decomposition_enable = False  # the PSD blocks are small and dense
     # kept off so that a solver can take the next stack of the same structure (Solvers.solve);
-    # equilibration too: an updated solver keeps the scaling of its first data, not the new one's
-    # (the blocks are scaled to order 1 already, see convex.py)
+    # equilibration too: an updated solver would apply its first data's scaling to the next
+    # data (measured: single-pose SDPs then end "Solved" at values off by 1e90, which the
+    # certificate rejects); the blocks are scaled to order 1 already (see convex.py)
     s.presolve_enable = False
     s.input_sparse_dropzeros = False
     s.equilibrate_enable = False
@@ -65,12 +69,36 @@ class Solvers:
                 self.kept.pop(next(iter(self.kept)))
             self.kept[key] = (solver, A.indptr.copy(), A.indices.copy())
         try:
-            return solver.solve()
+            with _rust_panics_silenced():
+                return solver.solve()
         except BaseException as exc:  # Clarabel's Rust panics arrive as pyo3's PanicException
             if type(exc).__name__ != "PanicException":
                 raise
             self.kept.pop(key, None)  # its state is unknown now
             return _Failed(A.shape[1], A.shape[0], f"Panic ({exc})")
+
+
+@contextlib.contextmanager
+def _rust_panics_silenced():
+    """Standard error (fd 2) to /dev/null for the length of one solve.
+
+    With verbose off Clarabel writes nothing there, except the message (and, with
+    RUST_BACKTRACE, the backtrace) of a panic, which is caught and reported as the
+    pose's status instead.
+    """
+    try:
+        saved = os.dup(2)
+        null = os.open(os.devnull, os.O_WRONLY)
+    except OSError:  # no standard error to redirect
+        yield
+        return
+    try:
+        os.dup2(null, 2)
+        yield
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+        os.close(null)
 
 
 class _Failed:
