@@ -116,6 +116,7 @@ def test_design_files_give_back_their_rows(whole, task_file):
         assert float(row["forearm_mm"]) == geometry["forearm_mm"]
 
 
+@pytest.mark.slow
 def test_same_seed_same_bytes_other_seed_other_search(whole, task_file, tmp_path):
     again = tmp_path / "again"
     assert main(_cli(task_file, again)) == 0

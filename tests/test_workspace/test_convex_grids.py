@@ -82,6 +82,7 @@ def test_method_is_checked_before_any_work(robot, tmp_path, capsys):
     assert stop.value.code == 2 and "--method" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_report_says_which_method(tmp_path):
     from reports.report import build_report
 
