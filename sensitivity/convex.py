@@ -125,28 +125,9 @@ def _sdp_one(Ks1, idx, Y) -> SDPSolution:
     idx : coordinates of the kind
     Y : (n, n) SOCP maximisers as columns
     """
-    n = Ks1.shape[1]
-    E = np.zeros((n, len(idx)))
-    E[idx, np.arange(len(idx))] = 1.0
-    KY = Ks1 @ Y
-    A = KY.T @ KY
-    EY = E.T @ Y
-    B = EY.T @ EY
-    st = Stack()
-    tv, rows, b = st.gram_sdps(A[None], B[None])
-    status, x, z = st.solve()
-    if not np.isfinite(x).all() or not np.isfinite(z).all():  # no solution at all (a panic)
-        return SDPSolution(float("nan"), np.full((n, n), np.nan), False, status)
-    t = x[tv][0]
-    Z = _smat(z[rows[0]], n)
-    scale = max(1.0, abs(t)) * np.abs(A).max()
-    # primal feasibility: t A - B >= 0; dual feasibility: Z >= 0 and <A, Z> = 1;
-    # then <B, Z> <= optimum <= t, and the gap bounds the error
-    primal = np.linalg.eigvalsh(t * A - B)[0] >= -CERT_TOL * scale
-    dual = (np.linalg.eigvalsh(Z)[0] >= -CERT_TOL * np.abs(Z).max()) and abs(np.sum(A * Z) - 1) <= CERT_TOL
-    gap = t - np.sum(B * Z)
-    passed = primal and dual and _rel(gap, t) <= CERT_TOL
-    return SDPSolution(t, Z, bool(passed), status)
+    A, B = _sdp_data(Ks1[None], idx, Y[None])
+    t, Z, status = _sdp_solve(A, B)
+    return SDPSolution(float(t[0]), Z[0], bool(_sdp_certified(t, A, B, Z)[0]), status)
 
 
 def _sdp_stack(Ks, idx, Y):
@@ -156,7 +137,7 @@ def _sdp_stack(Ks, idx, Y):
     block's optimum is of order 1): the stack's stopping rule bounds the sum of
     the blocks' gaps, and with blocks of one scale that bounds each one's (without
     it, errors of 1e-6 under "Solved"; with it, 1e-10).  Each block is then
-    certified on its own, as :func:`_sdp_one` does.
+    certified on its own, as :func:`_sdp_one` does, and the stack must end "Solved".
 
     Returns
     -------
@@ -164,45 +145,64 @@ def _sdp_stack(Ks, idx, Y):
     passed : bool (N,), the block's certificate
     status : Clarabel's status for the stack
     """
-    N, m, n = Ks.shape
-    E = np.zeros((n, len(idx)))
-    E[idx, np.arange(len(idx))] = 1.0
-    KY = Ks @ Y
-    A = np.swapaxes(KY, -1, -2) @ KY
-    EY = E.T @ Y
-    B = np.swapaxes(EY, -1, -2) @ EY
+    A, B = _sdp_data(Ks, idx, Y)
     na = np.abs(A).max(axis=(1, 2))
     nb = np.abs(B).max(axis=(1, 2))
     An, Bn = A / na[:, None, None], B / nb[:, None, None]
-    st = Stack()
-    tv, rows, _ = st.gram_sdps(An, Bn)
-    status, x, z = st.solve()
-    if not np.isfinite(x).all() or not np.isfinite(z).all():  # no solution at all (a panic)
-        return np.full(N, np.nan), np.zeros(N, dtype=bool), status
-    tn = x[tv]
-    iu, ju = svec_order(n)
-    vals = z[rows] / np.where(iu == ju, 1.0, SQRT2)
-    Z = np.zeros((N, n, n))
-    Z[:, iu, ju] = vals
-    Z[:, ju, iu] = vals
-    # the certificate of each block, in its normalised units (|An| = 1): see _sdp_one
-    scale = np.maximum(1.0, np.abs(tn))
-    primal = np.linalg.eigvalsh(tn[:, None, None] * An - Bn)[:, 0] >= -CERT_TOL * scale
-    dual = (np.linalg.eigvalsh(Z)[:, 0] >= -CERT_TOL * np.abs(Z).max(axis=(1, 2))) & (
-        np.abs(np.sum(An * Z, axis=(1, 2)) - 1) <= CERT_TOL
-    )
-    gap = tn - np.sum(Bn * Z, axis=(1, 2))
-    passed = primal & dual & (_rel(gap, tn) <= CERT_TOL) & (status == "Solved")
+    tn, Z, status = _sdp_solve(An, Bn)
+    passed = _sdp_certified(tn, An, Bn, Z) & (status == "Solved")
     return tn * nb / na, passed, status
 
 
+def _sdp_data(Ks, idx, Y):
+    """A = (Ks Y)^T (Ks Y) and B = (E^T Y)^T (E^T Y), each (N, n, n): the SDP ``min t, t A - B >= 0``."""
+    n = Ks.shape[-1]
+    E = np.zeros((n, len(idx)))
+    E[idx, np.arange(len(idx))] = 1.0
+    KY = Ks @ Y
+    EY = E.T @ Y
+    return np.swapaxes(KY, -1, -2) @ KY, np.swapaxes(EY, -1, -2) @ EY
+
+
+def _sdp_solve(A, B):
+    """The SDPs of A, B (N, n, n) in one stack: t (N,), the dual matrices Z (N, n, n), Clarabel's status.
+
+    t and Z are NaN when Clarabel gave no solution at all (a panic).
+    """
+    N, n, _ = A.shape
+    st = Stack()
+    tv, rows, _ = st.gram_sdps(A, B)
+    status, x, z = st.solve()
+    if not np.isfinite(x).all() or not np.isfinite(z).all():
+        return np.full(N, np.nan), np.full((N, n, n), np.nan), status
+    return x[tv], _smat(z[rows], n), status
+
+
+def _sdp_certified(t, A, B, Z) -> np.ndarray:
+    """Each block's certificate (bool (N,)): primal feasibility ``t A - B >= 0``, dual feasibility
+    ``Z >= 0`` and ``<A, Z> = 1``; then ``<B, Z> <= optimum <= t`` and the gap bounds the error."""
+    passed = np.zeros(len(t), dtype=bool)
+    ok = np.isfinite(t) & np.isfinite(Z).all(axis=(1, 2))
+    if not ok.any():
+        return passed
+    t, A, B, Z = t[ok], A[ok], B[ok], Z[ok]
+    scale = np.maximum(1.0, np.abs(t)) * np.abs(A).max(axis=(1, 2))
+    primal = np.linalg.eigvalsh(t[:, None, None] * A - B)[:, 0] >= -CERT_TOL * scale
+    dual = (np.linalg.eigvalsh(Z)[:, 0] >= -CERT_TOL * np.abs(Z).max(axis=(1, 2))) & (
+        np.abs(np.sum(A * Z, axis=(1, 2)) - 1) <= CERT_TOL
+    )
+    gap = t - np.sum(B * Z, axis=(1, 2))
+    passed[ok] = primal & dual & (_rel(gap, t) <= CERT_TOL)
+    return passed
+
+
 def _smat(v, n):
-    """Inverse of Clarabel's svec: the symmetric n x n matrix."""
+    """Inverse of Clarabel's svec: the symmetric n x n matrices of the rows of v (..., n (n + 1) / 2)."""
     iu, ju = svec_order(n)
-    M = np.zeros((n, n))
     vals = v / np.where(iu == ju, 1.0, SQRT2)
-    M[iu, ju] = vals
-    M[ju, iu] = vals
+    M = np.zeros(vals.shape[:-1] + (n, n))
+    M[..., iu, ju] = vals
+    M[..., ju, iu] = vals
     return M
 
 
