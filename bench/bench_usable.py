@@ -14,10 +14,11 @@ import time
 import numpy as np
 
 from workspace import Robot
+from workspace.cylinders import largest_cylinders
 from workspace.study import write_workspace
 from workspace.sweep import sweep_reduce
 from workspace.units import from_degrees
-from workspace.usable import UsableSet, cylinder_of, largest_cylinders, write_usable
+from workspace.usable import UsableSet, cylinder_of, write_usable
 
 
 def main():

@@ -24,11 +24,13 @@ import numpy as np
 
 from sensitivity.errors import InputError
 
+from .cylinders import fits, largest_cylinders
 from .errors import ParameterError
 from .evaluate import evaluate_chunk, evaluate_poses
 from .executor import run
 from .grid import CHUNK_POINTS, Grid
 from .units import from_degrees
+from .usable import UsableSet, cylinder_of
 
 
 @dataclass(frozen=True)
@@ -218,7 +220,6 @@ def _step(task, step_mm) -> float:
 def _evaluate(task, doc, x, step) -> Evaluation:
     """The evaluation of the robot document ``doc`` (whose variables are ``x``) on the grid of ``step``."""
     from .robot import Robot
-    from .usable import UsableSet, cylinder_of
 
     sizes = _sizes(doc["geometry"])
     try:
@@ -244,7 +245,7 @@ def _evaluate(task, doc, x, step) -> Evaluation:
     for ia in range(1, len(grid.alpha)):
         if not acc.usable.any():
             break
-        if ia == 1 and task.constraints() and _short(acc, robot, task) > 0:
+        if ia == 1 and task.constraints() and _short(largest_cylinders(acc.usable), step, task) > 0:
             break  # the set only shrinks: a cylinder too small now stays too small
         where = np.nonzero(acc.usable)
         poses = np.stack([grid.x[where[2]], grid.y[where[1]], grid.z[where[0]]], axis=-1)
@@ -258,9 +259,10 @@ def _evaluate(task, doc, x, step) -> Evaluation:
         e = min(least["errors"])
         grade = 0.0 if bound is None or not np.isfinite(e) else float(np.clip(np.log10(e / bound), 0.0, 1.0))
         return _infeasible(x, step, "no point is usable at every rotation", VIOLATION_INACCURATE + grade, sizes)
-    cyl = cylinder_of(acc, robot, alpha_deg, task.min_diameter_mm, task.min_height_mm)
+    cands = largest_cylinders(acc.usable)  # once, for the cylinder and for its shortfall
+    cyl = cylinder_of(acc, robot, alpha_deg, task.min_diameter_mm, task.min_height_mm, cands=cands)
     if cyl.diameter_mm == 0 and task.constraints():
-        shortfall = VIOLATION_SHORT + _short(acc, robot, task)
+        shortfall = VIOLATION_SHORT + _short(cands, step, task)
         return _infeasible(x, step, "no usable cylinder as large as the task asks", shortfall, sizes, cyl.to_dict())
     values = {
         "usable_volume_l": cyl.usable_volume_l,
@@ -283,23 +285,18 @@ def _chunks_per_alpha(grid: Grid) -> int:
     return len(grid.chunks()) // len(grid.alpha)
 
 
-def _short(acc, robot, task) -> float:
+def _short(cands, step, task) -> float:
     """How far the set's cylinders fall short of the task's minimum size, in (0, 1]; 0 if one is large enough.
 
-    The mean of the relative shortfalls of the widest cylinder at least as tall
-    as asked and the tallest at least as wide.
+    ``cands``: :func:`~workspace.cylinders.largest_cylinders` of the set.  The mean
+    of the relative shortfalls of the widest cylinder at least as tall as asked
+    and the tallest at least as wide.
     """
-    from .usable import largest_cylinders
-
-    s = acc.grid.step
-    cands = largest_cylinders(acc.usable)
-    dh = [(2 * math.sqrt(c.radius2) * s, (c.bottom - c.top) * s) for c in cands]
-    d_min = task.min_diameter_mm or 0.0
-    h_min = task.min_height_mm or 0.0
-    tol = 1 - 1e-12
-    if any(d >= d_min * tol and h >= h_min * tol for d, h in dh):
+    d_min, h_min = task.min_diameter_mm, task.min_height_mm
+    if any(fits(c, step, d_min, h_min) for c in cands):
         return 0.0
-    widest = max((d for d, h in dh if h >= h_min * tol), default=0.0)
-    tallest = max((h for d, h in dh if d >= d_min * tol), default=0.0)
-    parts = [max(0.0, 1 - widest / d_min) if d_min else 0.0, max(0.0, 1 - tallest / h_min) if h_min else 0.0]
-    return max(1e-9, sum(parts) / len([p for p in (d_min, h_min) if p]))
+    widest = max((2 * math.sqrt(c.radius2) * step for c in cands if fits(c, step, None, h_min)), default=0.0)
+    tallest = max(((c.bottom - c.top) * step for c in cands if fits(c, step, d_min, None)), default=0.0)
+    parts = [1 - widest / d_min if d_min else None, 1 - tallest / h_min if h_min else None]
+    parts = [max(0.0, v) for v in parts if v is not None]
+    return max(1e-9, sum(parts) / len(parts))

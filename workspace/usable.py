@@ -11,11 +11,11 @@ for how the grid's cylinder relates to the continuous one.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import numpy as np
-from scipy import ndimage
 
+from .cylinders import fits, largest_cylinders
 from .errors import ParameterError
 from .evaluate import check_method
 from .grid import Grid, check_distinct
@@ -75,8 +75,17 @@ class UsableCylinder:
             return float("nan") if v is None else float(v)
 
         kw = dict(doc)
-        for k in ("diameter_mm", "height_mm", "z_top_mm", "z_bottom_mm", "volume_l", "worst_position_error_mm",
-                  "mean_position_error_mm", "step_mm", "usable_volume_l"):
+        for k in (
+            "diameter_mm",
+            "height_mm",
+            "z_top_mm",
+            "z_bottom_mm",
+            "volume_l",
+            "worst_position_error_mm",
+            "mean_position_error_mm",
+            "step_mm",
+            "usable_volume_l",
+        ):
             kw[k] = num(kw[k])
         kw["center_mm"] = tuple(num(v) for v in kw["center_mm"])
         kw["front"] = [(num(h), num(d)) for h, d in kw["front"]]
@@ -148,61 +157,16 @@ class UsableSet:
         self.total[where] += np.where(ok, pos, 0.0)
 
 
-def _sums_of_two_squares(limit: int) -> np.ndarray:
-    """Sorted distinct i^2 + j^2 <= limit (the squared distances between grid points, in steps^2)."""
-    r = np.arange(int(np.sqrt(limit)) + 1)
-    s = np.unique((r[:, None] ** 2 + r[None, :] ** 2).ravel())
-    return s[s <= limit]
-
-
-@dataclass(frozen=True)
-class _Candidate:
-    top: int  # layer index of the top (smallest z)
-    bottom: int
-    radius2: int  # squared radius in steps^2: every grid point within it is usable
-    iy: int
-    ix: int
-
-
-def largest_cylinders(usable: np.ndarray):
-    """Every layer range's largest inscribed cylinder on a boolean grid (nz, ny, nx).
-
-    For the layers top..bottom (contiguous), the points usable in all of them form
-    one 2-D set; its largest inscribed disc centred at a grid point has a squared
-    radius (in steps^2) that is the largest sum of two squares below the squared
-    distance to the nearest point outside the set (the grid's edge counts as
-    outside).  Euclidean distance transforms give that distance at once.
-
-    Returns
-    -------
-    list of _Candidate, one per (top, bottom) with a non-empty set
-    """
-    nz, ny, nx = usable.shape
-    squares = _sums_of_two_squares((ny + 2) ** 2 + (nx + 2) ** 2)
-    out = []
-    for top in range(nz):
-        layer = usable[top].copy()
-        for bottom in range(top, nz):
-            if bottom > top:
-                layer &= usable[bottom]
-            if not layer.any():
-                break
-            d = ndimage.distance_transform_edt(np.pad(layer, 1))[1:-1, 1:-1]
-            k = int(np.argmax(d))
-            d2 = int(round(d.flat[k] ** 2))
-            r2 = int(squares[np.searchsorted(squares, d2, side="left") - 1])
-            out.append(_Candidate(top, bottom, r2, *np.unravel_index(k, d.shape)))
-    return out
-
-
 def cylinder_of(
-    accumulated: UsableSet, robot, alpha_deg, min_diameter_mm=None, min_height_mm=None
+    accumulated: UsableSet, robot, alpha_deg, min_diameter_mm=None, min_height_mm=None, method="closed", cands=None
 ) -> UsableCylinder:
     """The largest-volume usable cylinder and the front of an accumulated usable set.
 
     With ``min_diameter_mm`` / ``min_height_mm``, the largest-volume cylinder
     among those at least that wide / tall (none: diameter 0, as for an empty
-    set); the front is that of every cylinder.
+    set); the front is that of every cylinder.  ``method`` says where the
+    errors came from; ``cands``: :func:`largest_cylinders` of the set, if the
+    caller has them already.
     """
     g, s = accumulated.grid, accumulated.grid.step
     usable = accumulated.usable
@@ -212,18 +176,19 @@ def cylinder_of(
         max_orientation_error_deg=accumulated.max_ori,
         min_diameter_mm=_check_bound(min_diameter_mm, "min_diameter_mm"),
         min_height_mm=_check_bound(min_height_mm, "min_height_mm"),
+        method=method,
         actuator_error_arcsec=tuple(float(v) for v in to_arcsec(robot.actuator_error)),
         step_mm=s,
         usable_points=int(usable.sum()),
         usable_volume_l=float(usable.sum() * s**3 / 1e6),
     )
-    cands = largest_cylinders(usable)
+    cands = largest_cylinders(usable) if cands is None else cands
     front = {}
     for c in cands:
         h = c.bottom - c.top
         front[h] = max(front.get(h, 0), c.radius2)
     front = [(float(h * s), float(2 * np.sqrt(r2) * s)) for h, r2 in sorted(front.items())]
-    cands = [c for c in cands if _fits(c, s, min_diameter_mm, min_height_mm)]
+    cands = [c for c in cands if fits(c, s, min_diameter_mm, min_height_mm)]
     if not cands:
         nan = float("nan")
         return UsableCylinder(0.0, nan, (nan, nan), nan, nan, 0.0, nan, nan, front, **common)
@@ -253,13 +218,6 @@ def cylinder_of(
         front=front,
         **common,
     )
-
-
-def _fits(c: _Candidate, step: float, min_diameter_mm, min_height_mm) -> bool:
-    """Whether a candidate cylinder is at least as wide and as tall as asked (within rounding)."""
-    wide = min_diameter_mm is None or 2 * np.sqrt(c.radius2) * step >= min_diameter_mm * (1 - 1e-12)
-    tall = min_height_mm is None or (c.bottom - c.top) * step >= min_height_mm * (1 - 1e-12)
-    return wide and tall
 
 
 def _check_bound(value, name):
@@ -308,22 +266,42 @@ def usable_cylinder(
     -------
     UsableCylinder
     """
-    alpha_deg, acc = _prepare(robot, alpha_deg, step, max_position_error_mm, max_orientation_error_deg, bounds)
-    _check_bound(min_diameter_mm, "min_diameter_mm")
-    _check_bound(min_height_mm, "min_height_mm")
-    check_method(method)
+    alpha_deg, acc = _prepare(
+        robot,
+        alpha_deg,
+        step,
+        max_position_error_mm,
+        max_orientation_error_deg,
+        bounds,
+        min_diameter_mm,
+        min_height_mm,
+        method,
+    )
     sweep_reduce(robot, acc.grid, acc.add, store=store, workers=workers, client=client, quiet=quiet, method=method)
-    return replace(cylinder_of(acc, robot, alpha_deg, min_diameter_mm, min_height_mm), method=method)
+    return cylinder_of(acc, robot, alpha_deg, min_diameter_mm, min_height_mm, method)
 
 
-def _prepare(robot, alpha_deg, step, max_position_error_mm, max_orientation_error_deg, bounds):
-    """Every argument checked, the grid planned: (alpha_deg as an array, an empty UsableSet on the grid)."""
+def _prepare(
+    robot,
+    alpha_deg,
+    step,
+    max_position_error_mm,
+    max_orientation_error_deg,
+    bounds,
+    min_diameter_mm,
+    min_height_mm,
+    method,
+):
+    """Every argument checked, then the grid planned: (alpha_deg as an array, an empty UsableSet on the grid)."""
     alpha_deg = np.atleast_1d(np.asarray(alpha_deg, dtype=float))
     if alpha_deg.ndim != 1 or not alpha_deg.size or not (np.isfinite(alpha_deg) & (np.abs(alpha_deg) <= 180)).all():
         raise ParameterError("alpha_deg", f"expected angles in [-180, 180] degrees, got {alpha_deg.tolist()}")
     check_distinct(alpha_deg, "alpha_deg")
     pos = _check_bound(max_position_error_mm, "max_position_error_mm")
     ori = _check_bound(max_orientation_error_deg, "max_orientation_error_deg")
+    _check_bound(min_diameter_mm, "min_diameter_mm")
+    _check_bound(min_height_mm, "min_height_mm")
+    check_method(method)
     grid = plan(robot, step, from_degrees(alpha_deg), bounds)
     return alpha_deg, UsableSet(grid, pos, ori)
 
@@ -357,16 +335,23 @@ def write_usable(
 
     check_workers(workers)
     names = ["usable.json", "front.csv"]
-    alpha_deg, acc = _prepare(robot, alpha_deg, step, max_position_error_mm, max_orientation_error_deg, bounds)
-    _check_bound(min_diameter_mm, "min_diameter_mm")
-    _check_bound(min_height_mm, "min_height_mm")
-    check_method(method)
+    alpha_deg, acc = _prepare(
+        robot,
+        alpha_deg,
+        step,
+        max_position_error_mm,
+        max_orientation_error_deg,
+        bounds,
+        min_diameter_mm,
+        min_height_mm,
+        method,
+    )
     client = connect(scheduler) if scheduler else None
     with OutputFolder(out, "usable", identity=robot.to_dict()) as folder:
         folder.refuse_overwriting(names)
         store = resumable_store(folder.path, robot, acc.grid, method=method)
         sweep_reduce(robot, acc.grid, acc.add, store=store, workers=workers, client=client, quiet=quiet, method=method)
-        cyl = replace(cylinder_of(acc, robot, alpha_deg, min_diameter_mm, min_height_mm), method=method)
+        cyl = cylinder_of(acc, robot, alpha_deg, min_diameter_mm, min_height_mm, method)
         stage = folder.staging()
         (stage / "usable.json").write_text(json.dumps(cyl.to_dict(), indent=1))
         buf = io.StringIO()
