@@ -3,10 +3,8 @@
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass, field
 from importlib import resources
-from pathlib import Path
 
 import numpy as np
 
@@ -15,6 +13,7 @@ from . import indices as _indices
 from . import kinematics as _kinematics
 from .errors import RobotFileError
 from .robot_file import ELBOW_MODES, parse_document, to_document
+from .toml_file import read_toml
 from .units import from_arcsec, from_degrees, to_degrees
 
 #: The paper's robot's actuator error bound [arcsec] when a file gives none: a
@@ -205,17 +204,7 @@ class Robot:
     @classmethod
     def from_toml(cls, path) -> Robot:
         """Load and validate a robot file (see README for its fields)."""
-        try:
-            text = (path if hasattr(path, "read_bytes") else Path(path)).read_bytes()
-        except OSError as exc:
-            raise RobotFileError(f"robot file: cannot read {str(path)!r}: {exc.strerror}") from None
-        try:
-            doc = tomllib.loads(text.decode("utf-8"))
-        except UnicodeDecodeError:
-            raise RobotFileError(f"robot file: {str(path)!r} is not UTF-8 text") from None
-        except tomllib.TOMLDecodeError as exc:
-            raise RobotFileError(f"robot file: {str(path)!r} is not valid TOML: {exc}") from None
-        return cls.from_dict(doc)
+        return cls.from_dict(read_toml(path, "robot file", RobotFileError))
 
     def to_dict(self) -> dict:
         """The robot as a TOML-layout document (degrees, mm)."""

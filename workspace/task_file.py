@@ -10,13 +10,13 @@ from __future__ import annotations
 
 import difflib
 import math
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
 from .design import OBJECTIVES, VARIABLES
 from .errors import TaskFileError
 from .robot import Robot
+from .toml_file import read_toml
 
 #: The keys of each table, and whether they are required.
 LAYOUT = {
@@ -262,14 +262,4 @@ def parse_task(doc: dict, base: Path = Path(".")) -> Task:
 def load_task(path) -> Task:
     """Read and check a task file (TOML); a robot path in it is relative to the task file's folder."""
     path = Path(path)
-    try:
-        text = path.read_bytes()
-    except OSError as exc:
-        raise TaskFileError(f"task file: cannot read {str(path)!r}: {exc.strerror}") from None
-    try:
-        doc = tomllib.loads(text.decode("utf-8"))
-    except UnicodeDecodeError:
-        raise TaskFileError(f"task file: {str(path)!r} is not UTF-8 text") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise TaskFileError(f"task file: {str(path)!r} is not valid TOML: {exc}") from None
-    return parse_task(doc, path.parent)
+    return parse_task(read_toml(path, "task file", TaskFileError), path.parent)
