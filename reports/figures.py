@@ -29,12 +29,12 @@ def render(fig, fixed_layout: bool = False) -> dict[str, bytes]:
     return out
 
 
-def write_figure(images: dict[str, bytes], root: Path, stem: str) -> None:
-    """Write rendered figure bytes as ``root/figures/<stem>.<ext>``."""
+def write_figure(images: dict[str, bytes], root: Path, stem: str, folder: str = "figures") -> None:
+    """Write rendered figure bytes as ``root/<folder>/<stem>.<ext>`` (folder "": in root itself)."""
     for ext, data in images.items():
-        (Path(root) / "figures" / f"{stem}.{ext}").write_bytes(data)
+        (Path(root) / folder / f"{stem}.{ext}").write_bytes(data)
 
 
-def save(fig, root: Path, stem: str) -> None:
-    """PNG and SVG of a figure under ``root/figures/``."""
-    write_figure(render(fig), root, stem)
+def save(fig, root: Path, stem: str, folder: str = "figures") -> None:
+    """PNG and SVG of a figure under ``root/<folder>/``."""
+    write_figure(render(fig), root, stem, folder)

@@ -16,7 +16,7 @@ from workspace.design import OBJECTIVES, robot_document, template_design
 from workspace.executor import connected, local_pool
 from workspace.folder import OutputFolder
 from workspace.robot_file import to_toml
-from workspace.synthesis import TEMPLATE, EvaluationLog, Runner, check_search, rank_front, search
+from workspace.synthesis import TEMPLATE, EvaluationLog, Runner, check_search, objective_matrix, rank_front, search
 
 #: The evaluations of a folder's runs, kept after the run (a rerun or another seed replays them).
 LOG = ".deltasens-evaluations.jsonl"
@@ -28,10 +28,6 @@ REPORT_FILES = ("front.png", "front.svg", "report.md", "report.html")
 def _num(v) -> str:
     """A float as the shortest text that reads back to it (CSV files: exact, and byte-stable)."""
     return repr(float(v))
-
-
-def _finite(v):
-    return v if v == v and abs(v) != float("inf") else None
 
 
 def _csv(header, rows) -> str:
@@ -147,27 +143,20 @@ def _history_csv(task, history) -> str:
 
 
 def _values(ev) -> dict:
-    return {
-        "feasible": ev.feasible,
-        "reason": ev.reason,
-        "values": {k: _finite(v) for k, v in ev.values.items()},
-        "cylinder": ev.cylinder,
-    }
+    """What summary.json keeps of an evaluation (its JSON form, NaN as None)."""
+    doc = ev.to_dict()
+    return {k: doc[k] for k in ("feasible", "reason", "values", "cylinder")}
 
 
 def dominates(task, a, b) -> bool:
-    """Whether evaluation ``a`` is at least as good as ``b`` in every objective and better in one."""
+    """Whether evaluation ``a`` is at least as good as ``b`` in every objective and better in one
+    (a feasible design dominates an infeasible one; an infeasible one dominates nothing)."""
     if not a.feasible:
         return False
     if not b.feasible:
         return True
-    better = False
-    for name, sense in task.objectives:
-        va, vb = (a.values[name], b.values[name]) if sense == "min" else (-a.values[name], -b.values[name])
-        if va > vb:
-            return False
-        better |= va < vb
-    return better
+    F, _ = objective_matrix(task, [a, b])  # every objective as minimised
+    return bool((F[0] <= F[1]).all() and (F[0] < F[1]).any())
 
 
 def _summary(task, seed, history, front, template, fine_step) -> dict:

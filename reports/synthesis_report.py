@@ -32,7 +32,7 @@ def write_report(stage, task, summary, history, front, template, fine_step) -> l
     """
     names = ["front.png", "front.svg", "report.md", "report.html"]
     fig = plot_front(task, history, front, template, fine_step)
-    save_top(fig, stage, "front")
+    save(fig, stage, "front", folder="")  # front.png beside front.csv
     (stage / "figures").mkdir(exist_ok=True)
     doc = Document(f"Dimensional synthesis: {len(front)} designs on the front")
     _task(doc, task, summary)
@@ -71,14 +71,6 @@ def write_report(stage, task, summary, history, front, template, fine_step) -> l
     (stage / "report.md").write_text(doc.markdown())
     (stage / "report.html").write_text(doc.html(stage))
     return names
-
-
-def save_top(fig, stage, stem) -> None:
-    """Save a figure as ``stage/<stem>.png`` and ``.svg`` (outside figures/)."""
-    from .figures import render
-
-    for ext, data in render(fig).items():
-        (stage / f"{stem}.{ext}").write_bytes(data)
 
 
 def _task(doc, task, summary) -> None:
