@@ -35,3 +35,21 @@ def random_K(rng, shape, m, n, cond=20.0):
     K = (U * s[:, None, :]) @ V
     col = np.where(np.arange(n) == n - 1, 0.1, 1e-3)
     return (K * col).reshape(tuple(shape) + (m, n))
+
+
+def starve_clarabel(monkeypatch):
+    """Let Clarabel take 2 iterations only: no program can finish (every pose a solver failure).
+
+    Returns the real settings factory, to put back within the test if need be.
+    """
+    from sensitivity import _conic
+
+    real = _conic.settings
+
+    def starved():
+        s = real()
+        s.max_iter = 2
+        return s
+
+    monkeypatch.setattr(_conic, "settings", starved)
+    return real

@@ -1,7 +1,7 @@
 """The stacked conic programs: solvers reused between stacks of one structure, SDPs stacked."""
 
 import numpy as np
-from helpers import random_poses
+from helpers import random_poses, starve_clarabel
 
 from sensitivity import _conic, convex, kinematic_sensitivity
 from sensitivity._validate import block_scaling
@@ -31,14 +31,7 @@ def test_other_settings_get_their_own_solver(robot, rng, monkeypatch):
     Ks = _scaled(robot.inverse_jacobian(random_poses(rng, 4, robot)))
     monkeypatch.setattr(_conic, "SOLVERS", _conic.Solvers())
     convex._stack_lp_socp(Ks)
-    real = _conic.settings
-
-    def starved():
-        s = real()
-        s.max_iter = 2
-        return s
-
-    monkeypatch.setattr(_conic, "settings", starved)
+    real = starve_clarabel(monkeypatch)  # no program can finish: every pose is a solver failure
     assert convex._stack_lp_socp(Ks).status != "Solved"
     monkeypatch.setattr(_conic, "settings", real)
     assert convex._stack_lp_socp(Ks).status == "Solved" and len(_conic.SOLVERS.kept) == 2

@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from helpers import random_K
+from helpers import random_K, starve_clarabel
 
 from sensitivity import (
     RankDeficientError,
@@ -82,16 +82,7 @@ def test_noise_column_counts_as_zero():
 
 
 def test_solver_failure_is_flagged_not_reported(rng, monkeypatch):
-    from sensitivity import _conic
-
-    real = _conic.settings
-
-    def starved():
-        s = real()
-        s.max_iter = 2
-        return s
-
-    monkeypatch.setattr(_conic, "settings", starved)
+    starve_clarabel(monkeypatch)  # no program can finish: every pose is a solver failure
     s = kinematic_sensitivity(random_K(rng, (4,), 4, 4), [3], [0, 1, 2], method="convex")
     assert all(st.startswith("solver:") for st in s.status)
     for key in ("sigma_p_2_2", "sigma_p_2_inf", "sigma_p_inf_inf", "sigma_r_inf_inf"):

@@ -5,9 +5,10 @@ import json
 import numpy as np
 import pytest
 import xarray as xr
+from helpers import starve_clarabel
 
 from reports.cli import main
-from sensitivity import SIGMA_KEYS, _conic
+from sensitivity import SIGMA_KEYS
 from workspace import Robot, usable_cylinder
 from workspace.errors import ParameterError
 from workspace.evaluate import SOLVER_CODES, SOLVER_STATUS, evaluate_chunk, evaluate_poses
@@ -36,14 +37,7 @@ def test_convex_chunk_equals_the_closed_one(robot, grid):
 
 
 def test_uncertified_poses_are_nan_and_counted_never_filled(robot, monkeypatch):
-    real = _conic.settings
-
-    def starved():
-        s = real()
-        s.max_iter = 2  # no program can finish: every pose is a solver failure
-        return s
-
-    monkeypatch.setattr(_conic, "settings", starved)
+    starve_clarabel(monkeypatch)  # no program can finish: every pose is a solver failure
     P = np.array([[0.0, 0.0, 850.0, 0.0], [100.0, 50.0, 800.0, 0.3], [5000.0, 0.0, 800.0, 0.0]])
     out = evaluate_poses(robot, P, method="convex", dtype=np.float64)
     assert out["collision_free"].tolist() == [True, True, False]
