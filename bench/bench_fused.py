@@ -19,7 +19,6 @@ for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA
 
 import argparse
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -27,19 +26,11 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).parent))
 
 from lean_numpy import indices as lean_indices  # noqa: E402
+from timing import best_of  # noqa: E402
 
 from workspace import Robot  # noqa: E402
 from workspace.classify import classify_numpy  # noqa: E402
 from workspace.evaluate import evaluate_poses  # noqa: E402
-
-
-def best_of(fn, repeat):
-    times = []
-    for _ in range(repeat):
-        t = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t)
-    return min(times)
 
 
 def main():

@@ -18,6 +18,7 @@ import tempfile
 import time
 
 import numpy as np
+from timing import best_of
 
 from workspace import Robot
 from workspace.checkpoint import ChunkStore
@@ -26,15 +27,6 @@ from workspace.dataset import cfw_table_from_store
 from workspace.grid import Grid
 from workspace.sweep import plan, sweep_to_store
 from workspace.units import from_degrees
-
-
-def best_of(fn, repeat):
-    times = []
-    for _ in range(repeat):
-        t = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t)
-    return min(times)
 
 
 def main():
