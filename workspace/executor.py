@@ -81,8 +81,17 @@ def local_pool(workers: int | None = None, client=None):
     if client is not None or workers == 1:
         yield None
         return
+    # spawned, not forked: no copied BLAS or numba threads
     with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn")) as pool:
         yield pool
+
+
+def _map(pool, fn, chunks, sink, bar) -> None:
+    """``sink(i, fn(chunks[i]))`` in order, on ``pool`` or (None) in this process."""
+    results = pool.map(fn, chunks) if pool is not None else (fn(c) for c in chunks)
+    for i, res in enumerate(results):
+        sink(i, res)
+        bar.update()
 
 
 def run(fn, chunks, sink, workers: int | None = None, client=None, quiet=False, label="grid", pool=None, unit="chunk"):
@@ -110,21 +119,10 @@ def run(fn, chunks, sink, workers: int | None = None, client=None, quiet=False, 
                 sink(i, fut.result())
                 bar.update()
             return
-        if pool is not None:
-            for i, res in enumerate(pool.map(fn, chunks)):
-                sink(i, res)
-                bar.update()
+        if pool is None and len(chunks) > 1:
+            with local_pool(workers) as own:  # None for one worker: this process
+                _map(own, fn, chunks, sink, bar)
             return
-        workers = workers or os.cpu_count() or 1
-        if workers == 1 or len(chunks) == 1:
-            for i, chunk in enumerate(chunks):
-                sink(i, fn(chunk))
-                bar.update()
-            return
-        ctx = multiprocessing.get_context("spawn")  # no forked BLAS or numba threads
-        with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
-            for i, res in enumerate(pool.map(fn, chunks)):
-                sink(i, res)
-                bar.update()
+        _map(pool, fn, chunks, sink, bar)
     finally:
         bar.close()
