@@ -77,9 +77,7 @@ def _run(task, out, seed, workers, client, quiet, check) -> dict:
             print(f"deltasens: {text}", file=sys.stderr, flush=True)
 
     with OutputFolder(out, "optimize", identity=task.evaluation_identity()) as folder:
-        folder.refuse_overwriting(FIXED)
-        if "designs" in folder.user_files():  # a designs/ of the user's: never written into
-            folder.refuse_overwriting(["designs"])
+        folder.refuse_overwriting([*FIXED, "designs"])  # a designs/ of the user's is never written into
         log = EvaluationLog(folder.path / LOG, task)
         if log.saved:
             progress(f"resuming: {len(log.saved)} evaluations were saved by an earlier run; replaying them")

@@ -166,14 +166,19 @@ class OutputFolder:
                 return {"kind": kind, "identity": identity(self.path), "files": files}
         return None
 
+    def _ours(self) -> set[str]:
+        """The names of the last run's files, and of the top-level folders that hold them."""
+        return set(self.previous) | {n.split("/")[0] for n in self.previous}
+
     def user_files(self) -> list[str]:
         """Files and folders in the folder that deltasens did not write (relative names, top level)."""
-        ours = {n.split("/")[0] for n in self.previous}
+        ours = self._ours()
         return sorted(p.name for p in self.path.iterdir() if p.name not in ours and not p.name.startswith(OWN_PREFIX))
 
     def refuse_overwriting(self, names) -> None:
-        """Refuse (before work) when a file this run will write is there and is not one of ours."""
-        theirs = [n for n in names if (self.path / n).exists() and n not in self.previous]
+        """Refuse (before work) when a file (or folder) this run will write is there and is not one of ours."""
+        ours = self._ours()
+        theirs = [n for n in names if (self.path / n).exists() and n not in ours]
         if theirs:
             self._refuse(
                 f"{str(self.requested)!r} already holds {theirs[0]!r}, which deltasens did not write; "
