@@ -15,6 +15,14 @@ import numpy as np
 from ._jit import jit
 from ._validate import ZERO_COLUMN
 
+#: Inside this range of entry magnitudes the kernels' products (Gram matrices,
+#: determinants, their recurrences) neither overflow nor reach subnormal numbers.
+SAFE_EXPONENT = 60
+
+#: Below this reciprocal condition the 4x4 inverse by minors is redone by
+#: elimination with pivoting (minors lose about cond^2 eps; elimination cond eps).
+ADJUGATE_RCOND = 1e-3
+
 
 @jit
 def invert(K, W, Ji):
@@ -104,26 +112,22 @@ def invert4(K, Ji):
 
 
 @jit
-def _eig_max_3(S):
-    """Largest eigenvalue of a symmetric 3x3 (Smith's trigonometric closed form).
+def eig_max_3(s00, s11, s22, s01, s02, s12):
+    """Largest eigenvalue of the symmetric 3x3 with these entries (Smith's trigonometric closed form).
 
     Accurate for the largest root even when it is double: there the angle is
     near 0, where cos is flat.
     """
-    q = (S[0, 0] + S[1, 1] + S[2, 2]) / 3.0
-    p1 = S[0, 1] * S[0, 1] + S[0, 2] * S[0, 2] + S[1, 2] * S[1, 2]
-    a0 = S[0, 0] - q
-    a1 = S[1, 1] - q
-    a2 = S[2, 2] - q
+    q = (s00 + s11 + s22) / 3.0
+    p1 = s01 * s01 + s02 * s02 + s12 * s12
+    a0 = s00 - q
+    a1 = s11 - q
+    a2 = s22 - q
     p2 = a0 * a0 + a1 * a1 + a2 * a2 + 2.0 * p1
     if p2 <= 1e-300:
         return q
     p = np.sqrt(p2 / 6.0)
-    det = (
-        a0 * (a1 * a2 - S[1, 2] * S[1, 2])
-        - S[0, 1] * (S[0, 1] * a2 - S[1, 2] * S[0, 2])
-        + S[0, 2] * (S[0, 1] * S[1, 2] - a1 * S[0, 2])
-    )
+    det = a0 * (a1 * a2 - s12 * s12) - s01 * (s01 * a2 - s12 * s02) + s02 * (s01 * s12 - a1 * s02)
     half = det / (2.0 * p * p * p)
     half = min(1.0, max(-1.0, half))
     return q + 2.0 * p * np.cos(np.arccos(half) / 3.0)
@@ -139,7 +143,7 @@ def sym_eig_max(S, k):
         half = 0.5 * (S[0, 0] - S[1, 1])
         return mid + np.sqrt(half * half + S[0, 1] * S[0, 1])
     if k == 3:
-        return _eig_max_3(S)
+        return eig_max_3(S[0, 0], S[1, 1], S[2, 2], S[0, 1], S[0, 2], S[1, 2])
     for _sweep in range(60):
         off = 0.0
         diag = 0.0
@@ -226,13 +230,14 @@ def _tridiagonalize(S, k, d, e, v):
 
 
 @jit
-def _tridiagonalize4(S, d, e):
-    """:func:`_tridiagonalize` for 4x4, in scalars (the same two reflections, unrolled)."""
-    g00, g11, g22, g33 = S[0, 0], S[1, 1], S[2, 2], S[3, 3]
-    g10, g20, g30 = S[1, 0], S[2, 0], S[3, 0]
-    g21, g31, g32 = S[2, 1], S[3, 1], S[3, 2]
+def tridiag4(g00, g11, g22, g33, g10, g20, g30, g21, g31, g32):
+    """:func:`_tridiagonalize` for a 4x4 given by its lower triangle, in scalars (the same two reflections).
+
+    Returns the diagonal ``d0..d3`` and the off-diagonal ``e0..e2``.
+    """
     # first reflection: zero (g20, g30) against g10
     xn = np.sqrt(g10 * g10 + g20 * g20 + g30 * g30)
+    e0 = 0.0
     if xn > 0.0:
         alpha = -xn if g10 >= 0.0 else xn
         v1 = g10 - alpha
@@ -252,11 +257,10 @@ def _tridiagonalize4(S, d, e):
         g21 -= v2 * w1 + w2 * v1
         g31 -= v3 * w1 + w3 * v1
         g32 -= v3 * w2 + w3 * v2
-        e[0] = alpha
-    else:
-        e[0] = 0.0
+        e0 = alpha
     # second reflection: zero g31 against g21 in the trailing 3x3
     xn = np.sqrt(g21 * g21 + g31 * g31)
+    e1 = g21
     if xn > 0.0:
         alpha = -xn if g21 >= 0.0 else xn
         v2 = g21 - alpha
@@ -270,18 +274,20 @@ def _tridiagonalize4(S, d, e):
         g22 -= 2.0 * v2 * w2
         g33 -= 2.0 * v3 * w3
         g32 -= v3 * w2 + w3 * v2
-        e[1] = alpha
-    else:
-        e[1] = g21
-    d[0] = g00
-    d[1] = g11
-    d[2] = g22
-    d[3] = g33
-    e[2] = g32
+        e1 = alpha
+    return g00, g11, g22, g33, e0, e1, g32
 
 
 @jit
-def _tridiag_newton(d, e, k, lam, sign):
+def _tridiagonalize4(S, d, e):
+    """:func:`tridiag4` of the symmetric 4x4 ``S``, into ``d`` (4,) and ``e`` (3,)."""
+    d[0], d[1], d[2], d[3], e[0], e[1], e[2] = tridiag4(
+        S[0, 0], S[1, 1], S[2, 2], S[3, 3], S[1, 0], S[2, 0], S[3, 0], S[2, 1], S[3, 1], S[3, 2]
+    )
+
+
+@jit
+def tridiag_newton(d, e, k, lam, sign):
     """Newton on det(T - lam I) from outside the spectrum (monotone for a real-rooted polynomial).
 
     ``sign=+1`` starts above the spectrum and converges down to the largest
@@ -329,8 +335,8 @@ def gram_extremes(S, k, d, e, v):
         if i < k - 1:
             g += abs(e[i])
         upper = max(upper, g)
-    lmax = _tridiag_newton(d, e, k, upper, 1.0)
-    lmin = _tridiag_newton(d, e, k, 0.0, -1.0)  # a Gram matrix has no negative eigenvalue
+    lmax = tridiag_newton(d, e, k, upper, 1.0)
+    lmin = tridiag_newton(d, e, k, 0.0, -1.0)  # a Gram matrix has no negative eigenvalue
     return lmax, lmin
 
 

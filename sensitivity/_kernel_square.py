@@ -14,18 +14,20 @@ from typing import NamedTuple
 
 import numpy as np
 
+from . import _kernel_block
 from ._jit import HAVE_NUMBA, jit  # noqa: F401  (callers test HAVE_NUMBA here)
-from ._kernel_linalg import equilibrate, gram_extremes, invert, invert4, rcond, sym_eig_max
+from ._kernel_linalg import (
+    ADJUGATE_RCOND,
+    SAFE_EXPONENT,
+    equilibrate,
+    gram_extremes,
+    invert,
+    invert4,
+    rcond,
+    sym_eig_max,
+)
 from ._validate import RCOND_MIN
 from .result import CODE_NAN_INPUT, CODE_OK, CODE_SINGULAR
-
-#: Inside this range of entry magnitudes the kernel's products (Gram matrices,
-#: determinants, their recurrences) neither overflow nor reach subnormal numbers.
-SAFE_EXPONENT = 60
-
-#: Below this reciprocal condition the 4x4 inverse by minors is redone by
-#: elimination with pivoting (minors lose about cond^2 eps; elimination cond eps).
-ADJUGATE_RCOND = 1e-3
 
 
 @jit
@@ -249,13 +251,15 @@ class SquareResult(NamedTuple):
 
 
 def run_square(K, rot, trans, colscale, do_sigma=True, do_kappa=True, colscale2=None) -> SquareResult:
-    """Call :func:`square_kernel` on validated ``K`` of shape ``(..., n, n)``.
+    """Every closed-form index of validated ``K`` of shape ``(..., n, n)``, through the compiled kernels.
 
     A pose whose entries are far from 1 (beyond 2^+-SAFE_EXPONENT) is scaled by
     a power of two inside the kernel, which is exact: the results are the
     unscaled ones, without the overflow and underflow that would otherwise make
     them wrong (the closed forms hold from 1e-100 to 1e100 times a robot's K).
     With ``colscale2`` a second kappa (other column factors) comes from the same pass.
+    A 4x4 K with one rotational column goes through :mod:`sensitivity._kernel_block`
+    first, and only the poses it leaves come here.
     """
     batch = K.shape[:-2]
     n = K.shape[-1]
@@ -266,21 +270,26 @@ def run_square(K, rot, trans, colscale, do_sigma=True, do_kappa=True, colscale2=
     kappa = np.full(N, np.nan)
     kappa2 = np.full(N, np.nan)
     status = np.empty(N, dtype=np.int8)
-    square_kernel(
-        Kf,
-        np.ascontiguousarray(rot, dtype=np.int64),
-        np.ascontiguousarray(trans, dtype=np.int64),
-        np.ascontiguousarray(colscale, dtype=np.float64),
-        np.ascontiguousarray(colscale if colscale2 is None else colscale2, dtype=np.float64),
-        do_sigma,
-        do_kappa,
-        colscale2 is not None,
-        sig,
-        manip,
-        kappa,
-        kappa2,
-        status,
-    )
+    rot = np.ascontiguousarray(rot, dtype=np.int64)
+    trans = np.ascontiguousarray(trans, dtype=np.int64)
+    colscale = np.ascontiguousarray(colscale, dtype=np.float64)
+    colscale2 = colscale if colscale2 is None else np.ascontiguousarray(colscale2, dtype=np.float64)
+    do_kappa2 = colscale2 is not colscale
+    outs = (sig, manip, kappa, kappa2, status)
+    which = np.arange(N)
+    if n == 4 and len(rot) == 1 and len(trans) == 3 and do_sigma and N:
+        # the 3T1R case block by block; the scalar kernel takes the poses it leaves
+        redo = np.empty(N, dtype=bool)
+        perm = np.concatenate([trans, rot])
+        _kernel_block.block_kernel(Kf, perm, colscale, colscale2, do_kappa, do_kappa2, *outs, redo)
+        which = np.flatnonzero(redo)
+    if len(which) == N:
+        square_kernel(Kf, rot, trans, colscale, colscale2, do_sigma, do_kappa, do_kappa2, *outs)
+    elif len(which):
+        part = [np.full((len(which),) + a.shape[1:], np.nan if a.dtype.kind == "f" else 0, dtype=a.dtype) for a in outs]
+        square_kernel(Kf[which], rot, trans, colscale, colscale2, do_sigma, do_kappa, do_kappa2, *part)
+        for full, p in zip(outs, part):
+            full[which] = p
     return SquareResult(
         sig.reshape(batch + (8,)),
         manip.reshape(batch),

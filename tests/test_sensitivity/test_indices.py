@@ -103,7 +103,7 @@ def test_second_kappa_of_the_same_pass_changes_nothing_else(robot, rng):
     scale = np.array([1, 1, 1, 1 / robot.r])
     both = run_square(K, [3], [0, 1, 2], scale, True, True, np.ones(4))
     one = run_square(K, [3], [0, 1, 2], scale, True, True)
-    alone = run_square(K, [3], [0, 1, 2], np.ones(4), False, True)
+    alone = run_square(K, [3], [0, 1, 2], np.ones(4), True, True)
     np.testing.assert_array_equal(both.sigma, one.sigma)
     np.testing.assert_array_equal(both.kappa, one.kappa)
     np.testing.assert_array_equal(both.kappa2, alone.kappa)
