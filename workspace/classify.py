@@ -9,7 +9,7 @@ from ._kernel_classify import MASK_COLUMNS
 from .collision import conveyor_collision, link_collision
 from .errors import ParameterError
 from .geometry import PARALLEL_EPS, SERIAL_TOL, as_poses
-from .kinematics import jacobians
+from .kinematics import inverse_jacobian_numpy, jacobians
 from .limits import within_limits
 
 COLLISION_METHODS = ("exact", "paper")
@@ -20,7 +20,7 @@ def _check_method(collision_method):
         raise ParameterError("collision_method", f"expected one of {COLLISION_METHODS}, got {collision_method!r}")
 
 
-def classify(robot, poses, collision_method: str = "exact") -> dict:
+def classify(robot, poses, collision_method: str = "exact", with_K: bool = False) -> dict:
     """Which poses the platform can take, and why not.
 
     Parameters
@@ -30,6 +30,9 @@ def classify(robot, poses, collision_method: str = "exact") -> dict:
         x, y, z [mm] (z down), alpha [rad].
     collision_method : {"exact", "paper"}
         Exact segment-segment distance (default) or the paper's projection test.
+    with_K : bool
+        Also return ``K``, the inverse Jacobian (..., m, 4) of the reachable
+        poses (NaN elsewhere), from the same IK as the masks.
 
     Returns
     -------
@@ -43,11 +46,19 @@ def classify(robot, poses, collision_method: str = "exact") -> dict:
         removes them.)
     """
     _check_method(collision_method)
+    if not isinstance(with_K, bool):
+        raise ParameterError("with_K", f"expected True or False, got {with_K!r}")
     X = as_poses(poses)
     if not _kernel_classify.HAVE_NUMBA:  # pragma: no cover
-        return classify_numpy(robot, X, collision_method)
-    out = _kernel_classify.run_classify(robot, X, SERIAL_TOL, PARALLEL_EPS, paper=collision_method == "paper")
-    return {name: out[..., k] for k, name in enumerate(MASK_COLUMNS)}
+        out = classify_numpy(robot, X, collision_method)
+        if with_K:
+            out["K"] = np.where(out["reachable"][..., None, None], inverse_jacobian_numpy(robot, X), np.nan)
+        return out
+    res = _kernel_classify.run_classify(robot, X, SERIAL_TOL, PARALLEL_EPS, paper=collision_method == "paper")
+    out = {name: res.masks[..., k] for k, name in enumerate(MASK_COLUMNS)}
+    if with_K:
+        out["K"] = res.K
+    return out
 
 
 def classify_numpy(robot, poses, collision_method: str = "exact") -> dict:

@@ -16,7 +16,7 @@ from sensitivity import SIGMA_KEYS
 
 from .classify import classify
 from .errors import ParameterError
-from .indices import ERROR_NAMES, robot_indices
+from .indices import ERROR_NAMES, indices_of_K
 
 #: Every index stored per pose; NaN off the poses they are kept on.
 INDEX_NAMES = (*SIGMA_KEYS, "manipulability", "dexterity", "kappa", "kappa_unscaled", *ERROR_NAMES)
@@ -129,12 +129,14 @@ def evaluate_poses(
     if indices_on not in KEEP_ON:
         raise ParameterError("indices_on", f"expected one of {KEEP_ON}, got {indices_on!r}")
     check_method(method)
-    # filters 1-4 of docs/model.md in one compiled pass: reach, joint limits, links, conveyor
-    st = classify(robot, poses, collision_method=collision_method)
+    # filters 1-4 of docs/model.md in one compiled pass: reach, joint limits, links, conveyor,
+    # and K where the chains reach (one IK per pose)
+    st = classify(robot, poses, collision_method=collision_method, with_K=True)
     reach = st["reachable"]
-    # K and every index where the chains reach; a parallel singularity (K loses rank)
+    K = st["K"][reach]
+    # every index where the chains reach; a parallel singularity (K loses rank)
     # completes filter 1: it leaves the theoretical workspace
-    ind = robot_indices(robot, poses[reach])
+    ind = indices_of_K(robot, K)
     parallel = np.zeros_like(reach)
     parallel[reach] = ind["parallel_singular"]
     theoretical = reach & ~parallel
@@ -151,7 +153,7 @@ def evaluate_poses(
     codes = np.zeros(int(keep_in_reach.sum()), dtype=np.int8)
     if method == "convex" and keep_in_reach.any():
         # the programs only where the indices are kept; the masks above need the closed forms
-        conv = robot_indices(robot, poses[reach][keep_in_reach], method="convex")
+        conv = indices_of_K(robot, K[keep_in_reach], method="convex")
         for name in (*SIGMA_KEYS, *ERROR_NAMES):
             ind[name] = ind[name].copy()
             ind[name][keep_in_reach] = conv[name]

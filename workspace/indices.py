@@ -92,6 +92,46 @@ def _parallel(K, dex, length) -> np.ndarray:
     return out.reshape(np.shape(dex))
 
 
+def indices_of_K(robot, K, method: str = "closed", unscaled: bool = True) -> dict:
+    """Every index of the robot at poses whose inverse Jacobian K is known (and not NaN).
+
+    The second half of :func:`robot_indices`, for the pipeline, whose
+    classification kernel builds K along with the masks (one IK per pose).
+
+    Parameters
+    ----------
+    robot : Robot
+    K : ndarray (..., m, 4), of reachable poses without a serial singularity
+    method, unscaled : see :func:`robot_indices`
+
+    Returns
+    -------
+    dict of ndarray, shape (...)
+        The indices of :func:`robot_indices` with ``parallel_singular`` and
+        ``status`` (``"ok"``, ``"singular"`` or a convex solver's flag).
+    """
+    if method not in METHODS:
+        raise ParameterError("method", f"expected one of {METHODS}, got {method!r}")
+    if not isinstance(unscaled, bool):
+        raise ParameterError("unscaled", f"expected True or False, got {unscaled!r}")
+    out = kinetostatic_indices(K, ROTATION, TRANSLATION, robot.characteristic_length, unscaled)
+    status = out.pop("status")
+    if method == "convex":
+        res = kinematic_sensitivity(K, ROTATION, TRANSLATION, method="convex", on_singular="inf")
+        out.update(res)
+        status = np.where(status == "ok", res.status, status)
+    out.update(_errors(robot, K, out, method))
+    parallel = (status == "singular") | _parallel(K, out["dexterity"], robot.characteristic_length)
+    if parallel.any():
+        for key in out:
+            if key.startswith("sigma_") or key in ("manipulability", "kappa", "kappa_unscaled", *ERROR_NAMES):
+                out[key] = np.where(parallel, np.inf, out[key])
+        out["dexterity"] = np.where(parallel, 0.0, out["dexterity"])
+        status = np.where(parallel, "singular", status)
+    out.update(parallel_singular=parallel, status=status)
+    return out
+
+
 def robot_indices(
     robot, poses, method: str = "closed", unscaled: bool = True, serial_tol: float = SERIAL_TOL
 ) -> dict:
@@ -140,20 +180,9 @@ def robot_indices(
         K = inverse_jacobian_numpy(robot, X, serial_tol)
         reachable = ~np.isnan(theta).any(axis=-1)
         serial = reachable & np.isnan(K).any(axis=(-2, -1))
-    out = kinetostatic_indices(K, ROTATION, TRANSLATION, robot.characteristic_length, unscaled)
-    status = out.pop("status")
-    if method == "convex":
-        res = kinematic_sensitivity(K, ROTATION, TRANSLATION, method="convex", on_singular="inf")
-        out.update(res)
-        status = np.where(status == "ok", res.status, status)
-    out.update(_errors(robot, K, out, method))
-    parallel = (status == "singular") | _parallel(K, out["dexterity"], robot.characteristic_length)
-    if parallel.any():
-        for key in out:
-            if key.startswith("sigma_") or key in ("manipulability", "kappa", "kappa_unscaled", *ERROR_NAMES):
-                out[key] = np.where(parallel, np.inf, out[key])
-        out["dexterity"] = np.where(parallel, 0.0, out["dexterity"])
-        status = np.where(parallel, "singular", status)
+    out = indices_of_K(robot, K, method, unscaled)
+    parallel = out["parallel_singular"]
+    status = out["status"]
     if serial.any() or not reachable.all():
         status = np.array(status, dtype=object if status.dtype == object else "<U16")
         status[serial] = "serial_singular"

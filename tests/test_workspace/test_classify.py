@@ -9,7 +9,7 @@ import pytest
 from test_collision import _capsule
 
 from workspace import Robot
-from workspace.classify import MASK_COLUMNS, classify_numpy
+from workspace.classify import MASK_COLUMNS, classify, classify_numpy
 from workspace.grid import Grid
 from workspace.robot import Conveyor
 
@@ -173,3 +173,21 @@ def test_clearance_and_switches(robot):
     off = replace(robot, conveyor=Conveyor(enabled=False)).classify(P)
     assert not off["conveyor_collision"].any()
     np.testing.assert_array_equal(off["link_collision"], base["link_collision"])
+
+
+def test_the_masks_come_with_K(robot, rng):
+    # one IK per pose in the pipeline: the classification's K is the IK kernel's (to rounding)
+    n = 4000
+    P = np.column_stack(
+        [rng.uniform(-900, 900, n), rng.uniform(-900, 900, n), rng.uniform(0, 1400, n), rng.uniform(-2, 2, n)]
+    )
+    st = classify(robot, P, with_K=True)
+    reach = st["reachable"]
+    assert 0 < reach.sum() < n
+    np.testing.assert_allclose(st["K"][reach], robot.inverse_jacobian(P[reach]), rtol=1e-12, atol=1e-18)
+    assert np.isnan(st["K"][~reach]).all()
+    plain = robot.classify(P)
+    for name in MASK_COLUMNS:
+        np.testing.assert_array_equal(plain[name], st[name])
+    with pytest.raises(ValueError, match="with_K"):
+        classify(robot, P, with_K="yes")
