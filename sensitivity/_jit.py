@@ -37,12 +37,21 @@ def _cache_dir(package: Path) -> str:
     return os.path.join(base, "deltasens", "numba", f"{package.name}-{digest}")
 
 
-def jit(f):
-    """Compile ``f`` with numba (cached on disk where it can be), or return it unchanged without numba."""
+def jit(f=None, *, inline: bool = False):
+    """Compile ``f`` with numba (cached on disk where it can be), or return it unchanged without numba.
+
+    ``@jit(inline=True)`` inlines a small helper into its callers (numba calls
+    other compiled functions through a pointer, which costs more than a short
+    helper's body in a loop over poses).
+    """
+    if f is None:
+        return functools.partial(jit, inline=inline)
     if not HAVE_NUMBA:
         return f
     # error_model="numpy": IEEE division (inf/NaN) instead of a zero check per division
     options = dict(nogil=True, error_model="numpy", fastmath=FASTMATH)
+    if inline:
+        options["inline"] = "always"
     saved = numba.config.CACHE_DIR
     if not os.environ.get("NUMBA_CACHE_DIR"):  # the user's own choice wins
         numba.config.CACHE_DIR = _cache_dir(Path(inspect.getfile(f)).parent)

@@ -1,19 +1,20 @@
 """Compiled closed forms for blocks of 4x4 K with three translational columns and one rotational.
 
-The common case of :mod:`sensitivity._kernel_square`, written for the core's
-throughput rather than its latency: per pose, every formula is straight-line
-code on scalars (no loops over 4x4 arrays, no branch on the data), and the one
-iterative part, the eigenvalues behind kappa, runs across a block of poses at
-a time, which the compiler vectorises.  kappa is taken as
+The 3T1R case of :mod:`sensitivity._kernel_square` (the same formulas and the
+same tests), written for the core's throughput rather than its latency: per
+pose, the common path is straight-line code on scalars (no loops over 4x4
+arrays), and the one iterative part, the eigenvalues behind kappa, runs across
+a block of poses at a time, which the compiler vectorises.  kappa is taken as
 ``sqrt(lambda_max(G) lambda_max(H))`` with ``G = D K^T K D`` and
 ``H = G^-1 = D^-1 J J^T D^-1`` (``D`` the column factors): two largest
 eigenvalues, each by Newton from above on the tridiagonal recurrence.
 
-A pose this path does not vouch for is flagged in ``redo`` and left to the
-scalar kernel: entries beyond 2^+-SAFE_EXPONENT, NaN, a reciprocal condition
-below ADJUGATE_RCOND (where the 2x2 minors lose digits; every singular K is
-there).  A Newton iteration still moving after NEWTON_STEPS is finished by the
-scalar one, so each kappa is the same whatever else the call computes.
+The rare poses take the scalar kernel's remedies inside the same pass: entries
+beyond 2^+-SAFE_EXPONENT are scaled by a power of two, a reciprocal condition
+below ADJUGATE_RCOND has its inverse redone by pivoted elimination, and a
+Newton iteration still moving after NEWTON_STEPS (a nearly double eigenvalue)
+is finished alone.  So this kernel alone serves the robot's poses, and each
+kappa is the same whatever else the call computes.
 """
 
 from __future__ import annotations
@@ -23,21 +24,21 @@ import math
 import numpy as np
 
 from ._jit import jit
-from ._kernel_linalg import ADJUGATE_RCOND, SAFE_EXPONENT, eig_max_3, tridiag4, tridiag_newton
-from ._validate import ZERO_COLUMN
-from .result import CODE_OK
+from ._kernel_linalg import ADJUGATE_RCOND, SAFE_EXPONENT, eig_max_3, invert, tridiag4, tridiag_newton
+from ._validate import RCOND_MIN, ZERO_COLUMN
+from .result import CODE_NAN_INPUT, CODE_OK, CODE_SINGULAR
 
 #: Poses per block: the Newton loop runs over a block at a time (measured: 128-512 alike).
 BLOCK = 256
 #: Newton steps across a block from the Gershgorin bound (the robot's poses need at most 10
 #: for a simple largest eigenvalue; a nearly double one converges linearly, and is finished alone).
 NEWTON_STEPS = 16
+#: The largest entries that need no scaling (frexp exponents within +-SAFE_EXPONENT).
+LARGEST = 2.0**SAFE_EXPONENT
+SMALLEST = 2.0 ** -(SAFE_EXPONENT + 1)
 #: A largest eigenvalue is accepted when the last Newton step is below this times it: from
 #: above, with n = 4 roots, the error is at most 4 times the step.
 NEWTON_TOL = 1e-14
-#: The range of the largest entry in which :mod:`sensitivity._kernel_square` works unscaled.
-SMALLEST = 2.0 ** -(SAFE_EXPONENT + 1)
-LARGEST = 2.0**SAFE_EXPONENT
 
 
 @jit
@@ -70,12 +71,15 @@ def _newton_max(T, lam, step, nb):
 
 
 @jit
-def _scaled_tridiagonal(k00, k11, k22, k33, k10, k20, k30, k21, k31, k32, c0, c1, c2, c3):
-    """The tridiagonal form of ``diag(c) M diag(c)`` (M symmetric 4x4, by its lower triangle), and its Gershgorin bound.
+def _scaled_tridiagonal(k, c0, c1, c2, c3):
+    """The tridiagonal form of ``diag(c) M diag(c)`` and its Gershgorin bound.
+
+    ``k`` is M's lower triangle (M symmetric 4x4) as :func:`_gram` returns it.
 
     Returns ``d0, d1, d2, d3, e0, e1, e2, bound`` (scalars: a helper that took
     arrays would pay for reference counting at every pose).
     """
+    k00, k11, k22, k33, k10, k20, k30, k21, k31, k32 = k
     d0, d1, d2, d3, e0, e1, e2 = tridiag4(
         k00 * c0 * c0, k11 * c1 * c1, k22 * c2 * c2, k33 * c3 * c3,
         k10 * c1 * c0, k20 * c2 * c0, k30 * c3 * c0, k21 * c2 * c1, k31 * c3 * c1, k32 * c3 * c2,
@@ -87,18 +91,188 @@ def _scaled_tridiagonal(k00, k11, k22, k33, k10, k20, k30, k21, k31, k32, c0, c1
     return d0, d1, d2, d3, e0, e1, e2, bound
 
 
+@jit(inline=True)
+def _inverse4(A):
+    """det and inverse of the 4x4 ``A`` (a row-major 16-tuple) by its 2x2 minors (as ``invert4``)."""
+    a00, a01, a02, a03, a10, a11, a12, a13, a20, a21, a22, a23, a30, a31, a32, a33 = A
+    s0 = a00 * a11 - a10 * a01
+    s1 = a00 * a12 - a10 * a02
+    s2 = a00 * a13 - a10 * a03
+    s3 = a01 * a12 - a11 * a02
+    s4 = a01 * a13 - a11 * a03
+    s5 = a02 * a13 - a12 * a03
+    c5 = a22 * a33 - a32 * a23
+    c4 = a21 * a33 - a31 * a23
+    c3 = a21 * a32 - a31 * a22
+    c2 = a20 * a33 - a30 * a23
+    c1 = a20 * a32 - a30 * a22
+    c0 = a20 * a31 - a30 * a21
+    det = s0 * c5 - s1 * c4 + s2 * c3 + s3 * c2 - s4 * c1 + s5 * c0
+    inv = 1.0 / det
+    return det, (
+        (a11 * c5 - a12 * c4 + a13 * c3) * inv,
+        (-a01 * c5 + a02 * c4 - a03 * c3) * inv,
+        (a31 * s5 - a32 * s4 + a33 * s3) * inv,
+        (-a21 * s5 + a22 * s4 - a23 * s3) * inv,
+        (-a10 * c5 + a12 * c2 - a13 * c1) * inv,
+        (a00 * c5 - a02 * c2 + a03 * c1) * inv,
+        (-a30 * s5 + a32 * s2 - a33 * s1) * inv,
+        (a20 * s5 - a22 * s2 + a23 * s1) * inv,
+        (a10 * c4 - a11 * c2 + a13 * c0) * inv,
+        (-a00 * c4 + a01 * c2 - a03 * c0) * inv,
+        (a30 * s4 - a31 * s2 + a33 * s0) * inv,
+        (-a20 * s4 + a21 * s2 - a23 * s0) * inv,
+        (-a10 * c3 + a11 * c1 - a12 * c0) * inv,
+        (a00 * c3 - a01 * c1 + a02 * c0) * inv,
+        (-a30 * s3 + a31 * s1 - a32 * s0) * inv,
+        (a20 * s3 - a21 * s1 + a22 * s0) * inv,
+    )
+
+
 @jit
-def block_kernel(K, perm, colscale, colscale2, do_kappa, do_kappa2, sig, manip, kappa, kappa2, status, redo):
-    """Every closed-form index of a stack of 4x4 K, for the poses it vouches for.
+def _by_elimination(A, W, X, Ji):
+    """:func:`_inverse4` by pivoted elimination (``invert``), for the ill-conditioned; W, X, Ji (4, 4) scratch."""
+    for i in range(4):
+        for j in range(4):
+            X[i, j] = A[4 * i + j]
+    det = invert(X, W, Ji)
+    return det, (
+        Ji[0, 0], Ji[0, 1], Ji[0, 2], Ji[0, 3], Ji[1, 0], Ji[1, 1], Ji[1, 2], Ji[1, 3],
+        Ji[2, 0], Ji[2, 1], Ji[2, 2], Ji[2, 3], Ji[3, 0], Ji[3, 1], Ji[3, 2], Ji[3, 3],
+    )  # fmt: skip
+
+
+@jit(inline=True)
+def _col1(A, j, w0, w1, w2, w3):
+    """The weighted 1-norm of column j of the row-major 16-tuple A: sum_i w_i |A_ij|."""
+    return abs(A[j]) * w0 + abs(A[4 + j]) * w1 + abs(A[8 + j]) * w2 + abs(A[12 + j]) * w3
+
+
+@jit(inline=True)
+def _rcond4(A, J):
+    """The unit-free reciprocal condition of ``A`` with inverse ``J`` (as ``equilibrate`` and ``rcond``).
+
+    0.0 for a column, or a row, of rounding noise next to the others (ZERO_COLUMN).
+    """
+    # 1 / row norms, then the column norms of diag(r) A
+    r0 = 1.0 / math.sqrt(A[0] * A[0] + A[1] * A[1] + A[2] * A[2] + A[3] * A[3])
+    r1 = 1.0 / math.sqrt(A[4] * A[4] + A[5] * A[5] + A[6] * A[6] + A[7] * A[7])
+    r2 = 1.0 / math.sqrt(A[8] * A[8] + A[9] * A[9] + A[10] * A[10] + A[11] * A[11])
+    r3 = 1.0 / math.sqrt(A[12] * A[12] + A[13] * A[13] + A[14] * A[14] + A[15] * A[15])
+    n = (
+        math.sqrt((A[0] * r0) ** 2 + (A[4] * r1) ** 2 + (A[8] * r2) ** 2 + (A[12] * r3) ** 2),
+        math.sqrt((A[1] * r0) ** 2 + (A[5] * r1) ** 2 + (A[9] * r2) ** 2 + (A[13] * r3) ** 2),
+        math.sqrt((A[2] * r0) ** 2 + (A[6] * r1) ** 2 + (A[10] * r2) ** 2 + (A[14] * r3) ** 2),
+        math.sqrt((A[3] * r0) ** 2 + (A[7] * r1) ** 2 + (A[11] * r2) ** 2 + (A[15] * r3) ** 2),
+    )
+    # 1-norms of E = diag(r) A diag(1/n) and of E^-1 = diag(n) J diag(1/r), column by column
+    nk = max(
+        max(_col1(A, 0, r0, r1, r2, r3) / n[0], _col1(A, 1, r0, r1, r2, r3) / n[1]),
+        max(_col1(A, 2, r0, r1, r2, r3) / n[2], _col1(A, 3, r0, r1, r2, r3) / n[3]),
+    )
+    nj = max(
+        max(_col1(J, 0, n[0], n[1], n[2], n[3]) / r0, _col1(J, 1, n[0], n[1], n[2], n[3]) / r1),
+        max(_col1(J, 2, n[0], n[1], n[2], n[3]) / r2, _col1(J, 3, n[0], n[1], n[2], n[3]) / r3),
+    )
+    nmax = max(max(n[0], n[1]), max(n[2], n[3]))
+    rmin = min(min(r0, r1), min(r2, r3))
+    rmax = max(max(r0, r1), max(r2, r3))
+    if not (min(min(n[0], n[1]), min(n[2], n[3])) > ZERO_COLUMN * nmax) or not (ZERO_COLUMN * rmax < rmin):
+        return 0.0
+    return 1.0 / (nk * nj)
+
+
+@jit(inline=True)
+def _scale_of(A):
+    """The power of two p to divide A by (0 unless its largest entry is beyond 2^+-SAFE_EXPONENT)."""
+    big = 0.0
+    for x in A:
+        big = max(big, abs(x))
+    if big < LARGEST and (big >= SMALLEST or big == 0.0):  # nearly always: no frexp call
+        return 0
+    m, p = math.frexp(big)
+    return p
+
+
+@jit(inline=True)
+def _ldexp_or_inf(x, p):
+    """x * 2^p, inf where that leaves the range of doubles (math.ldexp raises instead)."""
+    if x == 0.0 or not (abs(x) < np.inf):
+        return x
+    m, q = math.frexp(x)
+    if q + p > 1024:
+        return np.inf
+    if q + p < -1074:
+        return 0.0
+    return math.ldexp(x, p)
+
+
+@jit(inline=True)
+def _sigmas(J):
+    """Seven of the closed-form sensitivities from J (16-tuple; rows 0-2 translation, row 3 rotation).
+
+    Returns columns 1-7 of SIGMA_KEYS' order; column 0 (sigma_p_2_2) is the
+    caller's (Smith's form, outside the vectorised loop).
+    """
+    q0 = abs(J[0]) + abs(J[1]) + abs(J[2]) + abs(J[3])
+    q1 = abs(J[4]) + abs(J[5]) + abs(J[6]) + abs(J[7])
+    q2 = abs(J[8]) + abs(J[9]) + abs(J[10]) + abs(J[11])
+    q3 = abs(J[12]) + abs(J[13]) + abs(J[14]) + abs(J[15])
+    w0 = J[0] * J[0] + J[1] * J[1] + J[2] * J[2] + J[3] * J[3]
+    w1 = J[4] * J[4] + J[5] * J[5] + J[6] * J[6] + J[7] * J[7]
+    w2 = J[8] * J[8] + J[9] * J[9] + J[10] * J[10] + J[11] * J[11]
+    w3 = J[12] * J[12] + J[13] * J[13] + J[14] * J[14] + J[15] * J[15]
+    # (inf, 2): the 8 vertices J s, s in {-1, 1}^4 with s_0 = +1 (the rest by symmetry)
+    best = 0.0
+    for m1 in (-1.0, 1.0):
+        for m2 in (-1.0, 1.0):
+            x0 = J[0] + m1 * J[1] + m2 * J[2]
+            x1 = J[4] + m1 * J[5] + m2 * J[6]
+            x2 = J[8] + m1 * J[9] + m2 * J[10]
+            y = (x0 + J[3]) ** 2 + (x1 + J[7]) ** 2 + (x2 + J[11]) ** 2
+            z = (x0 - J[3]) ** 2 + (x1 - J[7]) ** 2 + (x2 - J[11]) ** 2
+            best = max(best, max(y, z))
+    r2 = math.sqrt(w3)  # one rotation: both objective norms coincide
+    return math.sqrt(max(max(w0, w1), w2)), math.sqrt(best), max(max(q0, q1), q2), r2, r2, q3, q3
+
+
+@jit(inline=True)
+def _gram(A):
+    """The lower triangle of A^T A (A a row-major 16-tuple), in the order 00 11 22 33 10 20 30 21 31 32."""
+    a = A
+    return (
+        a[0] * a[0] + a[4] * a[4] + a[8] * a[8] + a[12] * a[12],
+        a[1] * a[1] + a[5] * a[5] + a[9] * a[9] + a[13] * a[13],
+        a[2] * a[2] + a[6] * a[6] + a[10] * a[10] + a[14] * a[14],
+        a[3] * a[3] + a[7] * a[7] + a[11] * a[11] + a[15] * a[15],
+        a[1] * a[0] + a[5] * a[4] + a[9] * a[8] + a[13] * a[12],
+        a[2] * a[0] + a[6] * a[4] + a[10] * a[8] + a[14] * a[12],
+        a[3] * a[0] + a[7] * a[4] + a[11] * a[8] + a[15] * a[12],
+        a[2] * a[1] + a[6] * a[5] + a[10] * a[9] + a[14] * a[13],
+        a[3] * a[1] + a[7] * a[5] + a[11] * a[9] + a[15] * a[13],
+        a[3] * a[2] + a[7] * a[6] + a[11] * a[10] + a[15] * a[14],
+    )
+
+
+@jit(inline=True)
+def _store(T, lam, u, t, r):
+    """Put one tridiagonal form and its bound (what :func:`_scaled_tridiagonal` returns) in slot u, pose t."""
+    for j in range(7):
+        T[u, j, t] = r[j]
+    lam[u, t] = r[7]
+
+
+@jit
+def block_kernel(K, perm, colscale, colscale2, do_kappa, do_kappa2, sig, manip, kappa, kappa2, status):
+    """Every closed-form index of a stack of 4x4 K with three translational columns and one rotational.
 
     Parameters
     ----------
-    K : (N, 4, 4) float64
+    K : (N, 4, 4) float64, finite or NaN
     perm : (4,) int, the translational columns then the rotational one
     colscale, colscale2 : (4,) float64, column factors of kappa and of the second kappa (K's order)
     sig : (N, 8) out, in the order of SIGMA_KEYS; manip, kappa, kappa2 : (N,) out
-    status : (N,) int8 out, CODE_OK where ``redo`` is False
-    redo : (N,) bool out, True where the scalar kernel must compute the pose instead
+    status : (N,) int8 out: CODE_OK, CODE_NAN_INPUT or CODE_SINGULAR (as :func:`square_kernel`)
     """
     N = K.shape[0]
     B = BLOCK
@@ -107,8 +281,12 @@ def block_kernel(K, perm, colscale, colscale2, do_kappa, do_kappa2, sig, manip, 
     lam = np.empty((nslot, B))
     step = np.empty((nslot, B))
     S = np.empty((6, B))  # J_p J_p^T for sigma_p_2_2
+    pe = np.empty(B, dtype=np.int64)  # the power of two each pose was scaled by
     dd = np.empty(4)
     ee = np.empty(3)
+    W = np.empty((4, 4))
+    X = np.empty((4, 4))
+    Ji = np.empty((4, 4))
     # the column factors in the reordered columns, and their inverses for H
     cs = np.empty((nslot, 4))
     for j in range(4):
@@ -121,168 +299,82 @@ def block_kernel(K, perm, colscale, colscale2, do_kappa, do_kappa2, sig, manip, 
     for s0 in range(0, N, B):
         nb = min(B, N - s0)
         for t in range(nb):
-            Kt = K[s0 + t]
-            # columns reordered: x y z (translation) then the rotation, so that J's rows are too
-            a00, a01, a02, a03 = Kt[0, j0], Kt[0, j1], Kt[0, j2], Kt[0, j3]
-            a10, a11, a12, a13 = Kt[1, j0], Kt[1, j1], Kt[1, j2], Kt[1, j3]
-            a20, a21, a22, a23 = Kt[2, j0], Kt[2, j1], Kt[2, j2], Kt[2, j3]
-            a30, a31, a32, a33 = Kt[3, j0], Kt[3, j1], Kt[3, j2], Kt[3, j3]
-            big = max(
-                max(max(abs(a00), abs(a01)), max(abs(a02), abs(a03))),
-                max(max(abs(a10), abs(a11)), max(abs(a12), abs(a13))),
-            )
-            big = max(
-                big,
-                max(
-                    max(max(abs(a20), abs(a21)), max(abs(a22), abs(a23))),
-                    max(max(abs(a30), abs(a31)), max(abs(a32), abs(a33))),
-                ),
-            )
-            # the inverse by 2x2 minors (as _kernel_linalg.invert4)
-            s0_ = a00 * a11 - a10 * a01
-            s1 = a00 * a12 - a10 * a02
-            s2 = a00 * a13 - a10 * a03
-            s3 = a01 * a12 - a11 * a02
-            s4 = a01 * a13 - a11 * a03
-            s5 = a02 * a13 - a12 * a03
-            c5 = a22 * a33 - a32 * a23
-            c4 = a21 * a33 - a31 * a23
-            c3 = a21 * a32 - a31 * a22
-            c2 = a20 * a33 - a30 * a23
-            c1 = a20 * a32 - a30 * a22
-            c0 = a20 * a31 - a30 * a21
-            det = s0_ * c5 - s1 * c4 + s2 * c3 + s3 * c2 - s4 * c1 + s5 * c0
-            inv = 1.0 / det
-            b00 = (a11 * c5 - a12 * c4 + a13 * c3) * inv
-            b01 = (-a01 * c5 + a02 * c4 - a03 * c3) * inv
-            b02 = (a31 * s5 - a32 * s4 + a33 * s3) * inv
-            b03 = (-a21 * s5 + a22 * s4 - a23 * s3) * inv
-            b10 = (-a10 * c5 + a12 * c2 - a13 * c1) * inv
-            b11 = (a00 * c5 - a02 * c2 + a03 * c1) * inv
-            b12 = (-a30 * s5 + a32 * s2 - a33 * s1) * inv
-            b13 = (a20 * s5 - a22 * s2 + a23 * s1) * inv
-            b20 = (a10 * c4 - a11 * c2 + a13 * c0) * inv
-            b21 = (-a00 * c4 + a01 * c2 - a03 * c0) * inv
-            b22 = (a30 * s4 - a31 * s2 + a33 * s0_) * inv
-            b23 = (-a20 * s4 + a21 * s2 - a23 * s0_) * inv
-            b30 = (-a10 * c3 + a11 * c1 - a12 * c0) * inv
-            b31 = (a00 * c3 - a01 * c1 + a02 * c0) * inv
-            b32 = (-a30 * s3 + a31 * s1 - a32 * s0_) * inv
-            b33 = (a20 * s3 - a21 * s1 + a22 * s0_) * inv
-            # the unit-free reciprocal condition (as _kernel_linalg.equilibrate and rcond)
-            r0 = 1.0 / np.sqrt(a00 * a00 + a01 * a01 + a02 * a02 + a03 * a03)
-            r1 = 1.0 / np.sqrt(a10 * a10 + a11 * a11 + a12 * a12 + a13 * a13)
-            r2 = 1.0 / np.sqrt(a20 * a20 + a21 * a21 + a22 * a22 + a23 * a23)
-            r3 = 1.0 / np.sqrt(a30 * a30 + a31 * a31 + a32 * a32 + a33 * a33)
-            n0 = np.sqrt((a00 * r0) ** 2 + (a10 * r1) ** 2 + (a20 * r2) ** 2 + (a30 * r3) ** 2)
-            n1 = np.sqrt((a01 * r0) ** 2 + (a11 * r1) ** 2 + (a21 * r2) ** 2 + (a31 * r3) ** 2)
-            n2 = np.sqrt((a02 * r0) ** 2 + (a12 * r1) ** 2 + (a22 * r2) ** 2 + (a32 * r3) ** 2)
-            n3 = np.sqrt((a03 * r0) ** 2 + (a13 * r1) ** 2 + (a23 * r2) ** 2 + (a33 * r3) ** 2)
-            nk = max(
-                max((abs(a00) * r0 + abs(a10) * r1 + abs(a20) * r2 + abs(a30) * r3) / n0,
-                    (abs(a01) * r0 + abs(a11) * r1 + abs(a21) * r2 + abs(a31) * r3) / n1),
-                max((abs(a02) * r0 + abs(a12) * r1 + abs(a22) * r2 + abs(a32) * r3) / n2,
-                    (abs(a03) * r0 + abs(a13) * r1 + abs(a23) * r2 + abs(a33) * r3) / n3),
-            )  # fmt: skip
-            nj = max(
-                max((n0 * abs(b00) + n1 * abs(b10) + n2 * abs(b20) + n3 * abs(b30)) / r0,
-                    (n0 * abs(b01) + n1 * abs(b11) + n2 * abs(b21) + n3 * abs(b31)) / r1),
-                max((n0 * abs(b02) + n1 * abs(b12) + n2 * abs(b22) + n3 * abs(b32)) / r2,
-                    (n0 * abs(b03) + n1 * abs(b13) + n2 * abs(b23) + n3 * abs(b33)) / r3),
-            )  # fmt: skip
-            rc = 1.0 / (nk * nj)
-            nmax = max(max(n0, n1), max(n2, n3))
-            rmin = min(min(r0, r1), min(r2, r3))
-            # the scalar kernel's tests, every one: its range, no rounding-noise column or
-            # row (rcond's ZERO_COLUMN), and minors it trusts; NaN fails them all
-            good = (
-                (big >= SMALLEST)
-                & (big < LARGEST)
-                & (min(min(n0, n1), min(n2, n3)) > ZERO_COLUMN * nmax)
-                & (ZERO_COLUMN * max(max(r0, r1), max(r2, r3)) < rmin)
-                & (rc >= ADJUGATE_RCOND)
-            )
             i = s0 + t
-            redo[i] = not good
-            status[i] = CODE_OK
-            manip[i] = 1.0 / abs(det)
-            # sigma_p: rows 0-2 of J; sigma_r: row 3
-            q0 = abs(b00) + abs(b01) + abs(b02) + abs(b03)
-            q1 = abs(b10) + abs(b11) + abs(b12) + abs(b13)
-            q2 = abs(b20) + abs(b21) + abs(b22) + abs(b23)
-            q3 = abs(b30) + abs(b31) + abs(b32) + abs(b33)
-            S00 = b00 * b00 + b01 * b01 + b02 * b02 + b03 * b03
-            S11 = b10 * b10 + b11 * b11 + b12 * b12 + b13 * b13
-            S22 = b20 * b20 + b21 * b21 + b22 * b22 + b23 * b23
-            S33 = b30 * b30 + b31 * b31 + b32 * b32 + b33 * b33
-            S10 = b00 * b10 + b01 * b11 + b02 * b12 + b03 * b13
-            S20 = b00 * b20 + b01 * b21 + b02 * b22 + b03 * b23
-            S30 = b00 * b30 + b01 * b31 + b02 * b32 + b03 * b33
-            S21 = b10 * b20 + b11 * b21 + b12 * b22 + b13 * b23
-            S31 = b10 * b30 + b11 * b31 + b12 * b32 + b13 * b33
-            S32 = b20 * b30 + b21 * b31 + b22 * b32 + b23 * b33
-            S[0, t] = S00
-            S[1, t] = S11
-            S[2, t] = S22
-            S[3, t] = S10
-            S[4, t] = S20
-            S[5, t] = S21
-            sig[i, 1] = np.sqrt(max(max(S00, S11), S22))
-            sig[i, 3] = max(max(q0, q1), q2)
-            # (inf, 2): the 8 vertices J s, s in {-1, 1}^4 with s_0 = +1 (the rest by symmetry)
-            best = 0.0
-            for m1 in (-1.0, 1.0):
-                for m2 in (-1.0, 1.0):
-                    x0 = b00 + m1 * b01 + m2 * b02
-                    x1 = b10 + m1 * b11 + m2 * b12
-                    x2 = b20 + m1 * b21 + m2 * b22
-                    y0 = x0 + b03
-                    y1 = x1 + b13
-                    y2 = x2 + b23
-                    z0 = x0 - b03
-                    z1 = x1 - b13
-                    z2 = x2 - b23
-                    best = max(best, max(y0 * y0 + y1 * y1 + y2 * y2, z0 * z0 + z1 * z1 + z2 * z2))
-            sig[i, 2] = np.sqrt(best)
-            sig[i, 4] = np.sqrt(S33)
-            sig[i, 5] = sig[i, 4]
-            sig[i, 6] = q3
-            sig[i, 7] = q3
+            Kt = K[i]
+            # columns reordered: x y z (translation) then the rotation, so that J's rows are too
+            A = (
+                Kt[0, j0], Kt[0, j1], Kt[0, j2], Kt[0, j3], Kt[1, j0], Kt[1, j1], Kt[1, j2], Kt[1, j3],
+                Kt[2, j0], Kt[2, j1], Kt[2, j2], Kt[2, j3], Kt[3, j0], Kt[3, j1], Kt[3, j2], Kt[3, j3],
+            )  # fmt: skip
+            total = 0.0
+            for x in A:
+                total += x
+            good = not math.isnan(total)  # K is finite or NaN (checked before the call)
+            p = _scale_of(A) if good else 0
+            if p != 0:
+                # far from 1: work on 2^-p K, exactly, so that no product overflows or turns subnormal
+                A = (
+                    math.ldexp(A[0], -p), math.ldexp(A[1], -p), math.ldexp(A[2], -p), math.ldexp(A[3], -p),
+                    math.ldexp(A[4], -p), math.ldexp(A[5], -p), math.ldexp(A[6], -p), math.ldexp(A[7], -p),
+                    math.ldexp(A[8], -p), math.ldexp(A[9], -p), math.ldexp(A[10], -p), math.ldexp(A[11], -p),
+                    math.ldexp(A[12], -p), math.ldexp(A[13], -p), math.ldexp(A[14], -p), math.ldexp(A[15], -p),
+                )  # fmt: skip
+            det, J = _inverse4(A)
+            rc = _rcond4(A, J) if det != 0.0 and good else 0.0
+            if good and rc < ADJUGATE_RCOND:  # the minors lose digits: redo by elimination
+                det, J = _by_elimination(A, W, X, Ji)
+                rc = _rcond4(A, J) if det != 0.0 else 0.0
+            if not good:
+                status[i] = CODE_NAN_INPUT
+            elif not (rc >= RCOND_MIN):
+                status[i] = CODE_SINGULAR
+            else:
+                status[i] = CODE_OK
+            pe[t] = p
+            manip[i] = _ldexp_or_inf(1.0 / abs(det), -4 * p)  # and 1/|det K| by 2^(-n p)
+            sig[i, 1], sig[i, 2], sig[i, 3], sig[i, 4], sig[i, 5], sig[i, 6], sig[i, 7] = _sigmas(J)
+            S[0, t] = J[0] * J[0] + J[1] * J[1] + J[2] * J[2] + J[3] * J[3]
+            S[1, t] = J[4] * J[4] + J[5] * J[5] + J[6] * J[6] + J[7] * J[7]
+            S[2, t] = J[8] * J[8] + J[9] * J[9] + J[10] * J[10] + J[11] * J[11]
+            S[3, t] = J[0] * J[4] + J[1] * J[5] + J[2] * J[6] + J[3] * J[7]
+            S[4, t] = J[0] * J[8] + J[1] * J[9] + J[2] * J[10] + J[3] * J[11]
+            S[5, t] = J[4] * J[8] + J[5] * J[9] + J[6] * J[10] + J[7] * J[11]
             if do_kappa:
-                k00 = a00 * a00 + a10 * a10 + a20 * a20 + a30 * a30
-                k11 = a01 * a01 + a11 * a11 + a21 * a21 + a31 * a31
-                k22 = a02 * a02 + a12 * a12 + a22 * a22 + a32 * a32
-                k33 = a03 * a03 + a13 * a13 + a23 * a23 + a33 * a33
-                k10 = a00 * a01 + a10 * a11 + a20 * a21 + a30 * a31
-                k20 = a00 * a02 + a10 * a12 + a20 * a22 + a30 * a32
-                k30 = a00 * a03 + a10 * a13 + a20 * a23 + a30 * a33
-                k21 = a01 * a02 + a11 * a12 + a21 * a22 + a31 * a32
-                k31 = a01 * a03 + a11 * a13 + a21 * a23 + a31 * a33
-                k32 = a02 * a03 + a12 * a13 + a22 * a23 + a32 * a33
-                for u in range(nslot):
-                    c0, c1, c2, c3 = cs[u, 0], cs[u, 1], cs[u, 2], cs[u, 3]
-                    if u % 2 == 0:  # G = D K^T K D
-                        r = _scaled_tridiagonal(k00, k11, k22, k33, k10, k20, k30, k21, k31, k32, c0, c1, c2, c3)
-                    else:  # H = D^-1 J J^T D^-1
-                        r = _scaled_tridiagonal(S00, S11, S22, S33, S10, S20, S30, S21, S31, S32, c0, c1, c2, c3)
-                    for j in range(7):
-                        T[u, j, t] = r[j]
-                    lam[u, t] = r[7]
+                k = _gram(A)
+                w = _gram((J[0], J[4], J[8], J[12], J[1], J[5], J[9], J[13],
+                           J[2], J[6], J[10], J[14], J[3], J[7], J[11], J[15]))  # fmt: skip  (J J^T)
+                # G = D K^T K D and H = D^-1 J J^T D^-1, for each kappa asked for
+                for u in range(0, nslot, 2):
+                    _store(T, lam, u, t, _scaled_tridiagonal(k, cs[u, 0], cs[u, 1], cs[u, 2], cs[u, 3]))
+                    h = _scaled_tridiagonal(w, cs[u + 1, 0], cs[u + 1, 1], cs[u + 1, 2], cs[u + 1, 3])
+                    _store(T, lam, u + 1, t, h)
         for t in range(nb):  # Smith's closed form: its arccos and cos are not vectorised
-            sig[s0 + t, 0] = np.sqrt(max(eig_max_3(S[0, t], S[1, t], S[2, t], S[3, t], S[4, t], S[5, t]), 0.0))
-        if not do_kappa:
-            continue
-        for u in range(nslot):
-            _newton_max(T[u], lam[u], step[u], nb)
-        for t in range(nb):
+            i = s0 + t
+            sig[i, 0] = math.sqrt(max(eig_max_3(S[0, t], S[1, t], S[2, t], S[3, t], S[4, t], S[5, t]), 0.0))
+        if do_kappa:
             for u in range(nslot):
-                if not (step[u, t] <= NEWTON_TOL * lam[u, t]):
-                    # still moving (a nearly double eigenvalue): the scalar iteration takes it from here
-                    for j in range(4):
-                        dd[j] = T[u, j, t]
-                    for j in range(3):
-                        ee[j] = T[u, 4 + j, t]
-                    lam[u, t] = tridiag_newton(dd, ee, 4, lam[u, t], 1.0)
-            kappa[s0 + t] = math.sqrt(lam[0, t] * lam[1, t])
-            if do_kappa2:
-                kappa2[s0 + t] = math.sqrt(lam[2, t] * lam[3, t])
+                _newton_max(T[u], lam[u], step[u], nb)
+        for t in range(nb):
+            i = s0 + t
+            if status[i] != CODE_OK:
+                fill = np.nan if status[i] == CODE_NAN_INPUT else np.inf
+                sig[i, :] = fill
+                manip[i] = fill
+                kappa[i] = fill
+                kappa2[i] = fill
+                continue
+            if do_kappa:
+                for u in range(nslot):
+                    if not (step[u, t] <= NEWTON_TOL * lam[u, t]):
+                        # still moving (a nearly double eigenvalue): the scalar iteration takes it from here
+                        for j in range(4):
+                            dd[j] = T[u, j, t]
+                        for j in range(3):
+                            ee[j] = T[u, 4 + j, t]
+                        lam[u, t] = tridiag_newton(dd, ee, 4, lam[u, t], 1.0)
+                kappa[i] = math.sqrt(lam[0, t] * lam[1, t])
+                if do_kappa2:
+                    kappa2[i] = math.sqrt(lam[2, t] * lam[3, t])
+            if pe[t] != 0:  # K = 2^p K': J = 2^-p J', so every sigma scales by 2^-p
+                for c in range(8):
+                    sig[i, c] = math.ldexp(sig[i, c], -pe[t])

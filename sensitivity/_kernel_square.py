@@ -259,7 +259,7 @@ def run_square(K, rot, trans, colscale, do_sigma=True, do_kappa=True, colscale2=
     them wrong (the closed forms hold from 1e-100 to 1e100 times a robot's K).
     With ``colscale2`` a second kappa (other column factors) comes from the same pass.
     A 4x4 K with one rotational column goes through :mod:`sensitivity._kernel_block`
-    first, and only the poses it leaves come here.
+    instead (the same results, several times faster).
     """
     batch = K.shape[:-2]
     n = K.shape[-1]
@@ -276,20 +276,12 @@ def run_square(K, rot, trans, colscale, do_sigma=True, do_kappa=True, colscale2=
     colscale2 = colscale if colscale2 is None else np.ascontiguousarray(colscale2, dtype=np.float64)
     do_kappa2 = colscale2 is not colscale
     outs = (sig, manip, kappa, kappa2, status)
-    which = np.arange(N)
-    if n == 4 and len(rot) == 1 and len(trans) == 3 and do_sigma and N:
-        # the 3T1R case block by block; the scalar kernel takes the poses it leaves
-        redo = np.empty(N, dtype=bool)
+    if n == 4 and len(rot) == 1 and len(trans) == 3 and do_sigma:
+        # the 3T1R case: block by block, for the core's throughput
         perm = np.concatenate([trans, rot])
-        _kernel_block.block_kernel(Kf, perm, colscale, colscale2, do_kappa, do_kappa2, *outs, redo)
-        which = np.flatnonzero(redo)
-    if len(which) == N:
+        _kernel_block.block_kernel(Kf, perm, colscale, colscale2, do_kappa, do_kappa2, *outs)
+    else:
         square_kernel(Kf, rot, trans, colscale, colscale2, do_sigma, do_kappa, do_kappa2, *outs)
-    elif len(which):
-        part = [np.full((len(which),) + a.shape[1:], np.nan if a.dtype.kind == "f" else 0, dtype=a.dtype) for a in outs]
-        square_kernel(Kf[which], rot, trans, colscale, colscale2, do_sigma, do_kappa, do_kappa2, *part)
-        for full, p in zip(outs, part):
-            full[which] = p
     return SquareResult(
         sig.reshape(batch + (8,)),
         manip.reshape(batch),

@@ -6,7 +6,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from sensitivity import dexterity, kinematic_sensitivity, kinetostatic_indices
+from sensitivity import kinematic_sensitivity, kinetostatic_indices
 
 from . import _kernel_ik
 from .errors import ParameterError
@@ -88,7 +88,8 @@ def _parallel(K, dex, length) -> np.ndarray:
     Kf = K[flagged]
     rows = np.linalg.norm(Kf, axis=-1, keepdims=True)
     out = flagged.copy()
-    out[flagged] = dexterity(Kf / rows, ROTATION, length) < PARALLEL_TOL
+    again = kinetostatic_indices(Kf / rows, ROTATION, TRANSLATION, length, unscaled=False)
+    out[flagged] = again["dexterity"] < PARALLEL_TOL
     return out.reshape(np.shape(dex))
 
 

@@ -1,4 +1,4 @@
-"""The block kernel (4x4, one rotation column) against the scalar kernel and numpy, special poses included."""
+"""The block kernel (4x4, one rotation column) against the scalar kernel and numpy, the rare poses included."""
 
 import numpy as np
 import pytest
@@ -21,7 +21,7 @@ def _scalar(K, rot, trans, colscale, colscale2):
 
 
 def _special(K):
-    """The robot's K with the poses the block path must hand on: far scales, NaN, singular, ill-conditioned."""
+    """The robot's K with the rare poses: far scales, NaN, singular, ill-conditioned, a column of noise."""
     special = [K[0] * 1e100, K[1] * 1e-100, K[2] * 2.0**61, np.full((4, 4), np.nan)]
     sing = K[3].copy()
     sing[2] = sing[1]  # two equal rows: rank 3
@@ -45,12 +45,19 @@ def test_block_path_equals_the_scalar_kernel(robot, rng, rot):
     fast = _kernel_square.run_square(K, [rot], trans, cs, True, True, cs2)
     sig, manip, kappa, kappa2, status = _scalar(K, [rot], trans, cs, cs2)
     np.testing.assert_array_equal(fast.status, status)
-    assert (status[-7:] != 0).sum() == 3  # NaN, singular and noise column are flagged; the scaled ones are not
+    assert (status[-7:] != 0).sum() == 3  # NaN, singular and the noise column; the scaled ones are fine
+    # two inverses of K agree to about kappa eps: the tolerance grows with the condition
+    tol = np.maximum(1e-11, 4e-15 * kappa2)
     for a, b in ((fast.sigma, sig), (fast.manipulability, manip), (fast.kappa, kappa), (fast.kappa2, kappa2)):
         np.testing.assert_array_equal(np.isfinite(a), np.isfinite(b))
         np.testing.assert_array_equal(np.isnan(a), np.isnan(b))
         ok = np.isfinite(b)
-        np.testing.assert_allclose(a[ok], b[ok], rtol=1e-11, atol=0)
+        bound = np.broadcast_to(tol[:, None] if a.ndim == 2 else tol, b.shape)
+        assert (np.abs(a[ok] - b[ok]) <= bound[ok] * np.abs(b[ok])).all()
+    # without kappa (kinematic_sensitivity's call), the rest is the same
+    alone = _kernel_square.run_square(K, [rot], trans, cs, True, False)
+    np.testing.assert_array_equal(alone.sigma, fast.sigma)
+    np.testing.assert_array_equal(alone.manipulability, fast.manipulability)
 
 
 def test_block_kappa_equals_svd(robot, rng):
@@ -71,7 +78,7 @@ def test_nearly_double_largest_eigenvalue(rng, gap):
     # the block's own iteration is still moving after NEWTON_STEPS: the case takes the finishing path
     G = K.T @ K
     lower = [G[1, 0], G[2, 0], G[3, 0], G[2, 1], G[3, 1], G[3, 2]]
-    r = _kernel_block._scaled_tridiagonal(*np.diag(G), *lower, 1.0, 1.0, 1.0, 1.0)
+    r = _kernel_block._scaled_tridiagonal((*np.diag(G), *lower), 1.0, 1.0, 1.0, 1.0)
     T, lam, step = np.array(r[:7])[:, None], np.array([r[7]]), np.zeros(1)
     _kernel_block._newton_max(T, lam, step, 1)
     assert step[0] > _kernel_block.NEWTON_TOL * lam[0]
