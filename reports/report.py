@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
+from workspace import warmup
 from workspace.checkpoint import ChunkStore
 from workspace.dataset import cfw_table_from_store, to_dataset, write_csv, write_netcdf_from_store
 from workspace.errors import ParameterError
@@ -34,6 +35,7 @@ from .document import Document
 from .slices import compute_slices
 from .tables import approximation_rows, certificate, free_poses, global_rows, paper_test_rows
 from .usable_section import section_usable, usable_levels
+from .workspace_section import section_workspace, start_views
 
 SUMMARY = "summary.json"
 
@@ -175,6 +177,8 @@ def build_report(
     check_distinct(zs, "zs")
     check_workers(workers)
     check_method(method)
+    if not scheduler and workers != 1:
+        warmup.start()  # the sensitivity kernels compile elsewhere while the bounds are scanned here
     grid = plan(robot, step, alpha, bounds)  # checks the step and the bounds first
     slice_step = grid.step / 4 if slice_step is None else slice_step
     number = not isinstance(slice_step, bool) and isinstance(slice_step, (int, float))
@@ -272,6 +276,8 @@ def _build(study: Study) -> dict:
     )
     maps = sections.start_maps(study, slices)  # drawn by the workers while the rest is computed here
     ds = to_dataset(robot, grid, lazy_arrays(grid, study.store), study.collision_method, study.method)
+    picks = sections.pick(alpha_deg)
+    views = start_views(study, ds, picks, alpha_deg)  # the 3-D views, drawn by the workers too
     solver_counts = solver_outcomes(ds) if study.method == "convex" else None
     cfw = cfw_table_from_store(grid, study.store)
     glob = global_rows(ds)
@@ -285,7 +291,7 @@ def _build(study: Study) -> dict:
     _say(quiet, "figures")
     doc = Document(f"deltasens report: robot {robot.name!r}")
     sections.section_robot(doc, robot, root)
-    sections.section_workspace(doc, ds, root, alpha_deg)
+    section_workspace(doc, ds, root, picks)
     sections.section_cfw(doc, cfw, root)
     sections.section_maps(doc, study, slices)
     # the approximation maps are drawn on the last z asked for, at the first alpha
@@ -322,6 +328,7 @@ def _build(study: Study) -> dict:
     }
     (root / SUMMARY).write_text(json.dumps(summary, indent=1, allow_nan=True))
     maps.wait()
+    views.wait()
     (root / "report.md").write_text(doc.markdown())
     (root / "report.html").write_text(doc.html(root))
     return summary

@@ -15,7 +15,7 @@ from .background import Pending, in_background
 from .figures import render, save, write_figure
 from .maps import plot_index_maps
 from .style import INDEX_INFO, MAP_INDICES, setup
-from .views import draw_robot, plot_section, plot_workspace_3d
+from .views import draw_robot
 
 
 def actuator_words(robot) -> str:
@@ -85,62 +85,6 @@ def section_robot(doc, robot, root):
         "The robot at the central pose z = 850 mm, alpha = 0: upper arms (red), forearms (blue), "
         "platform disc, tool and the top of the conveyor.",
     )
-
-
-def section_workspace(doc, ds, root, alpha_deg):
-    """Section 2: 3-D views and y = 0 sections of what each filter removes."""
-    plt = setup()
-    doc.h2("2. Workspace (the paper's Figs. 4-6)")
-    doc.p(
-        "Each pose of the grid passes four filters in turn. It must be reachable and not singular (the "
-        "theoretical workspace). It must be inside every joint limit: actuated angle, elbow fold and "
-        "U-joint tilt. No two links of different chains may touch; the test is the exact segment-segment "
-        "distance between capsules. And no link, neither the platform nor the tool, may enter the conveyor. "
-        "The 3-D views show the surface of what remains, with the poses that each filter removed in red. "
-        "The sections cut the workspace at y = 0 and colour each point by the filter that removed it."
-    )
-    picks = pick(alpha_deg)
-    views = (
-        ("limits", "joint limits", lambda s: (s["within_limits"], s["theoretical"] & ~s["within_limits"])),
-        (
-            "links",
-            "link collisions",
-            lambda s: (s["within_limits"] & ~s["link_collision"], s["within_limits"] & s["link_collision"]),
-        ),
-        (
-            "conveyor",
-            "the conveyor",
-            lambda s: (
-                s["collision_free"],
-                s["within_limits"] & ~s["link_collision"] & s["conveyor_collision"],
-            ),
-        ),
-    )
-    for stem, words, masks in views:
-        fig = plt.figure(figsize=(5.0 * len(picks), 4.8))
-        for k, ia in enumerate(picks):
-            sub = {
-                n: ds[n].isel(alpha=ia).values.astype(bool)
-                for n in (
-                    "theoretical",
-                    "within_limits",
-                    "link_collision",
-                    "conveyor_collision",
-                    "collision_free",
-                )
-            }
-            kept, removed = masks(sub)
-            ax = fig.add_subplot(1, len(picks), k + 1, projection="3d")
-            plot_workspace_3d(ds, kept, removed, f"alpha = {alpha_deg[ia]:g}°", ax=ax)
-        fig.suptitle(f"Removed by {words} (red) from the workspace that was left before (blue surface)")
-        save(fig, root, f"workspace_{stem}")
-        doc.figure(f"workspace_{stem}", f"Poses removed by {words}, for several alpha.")
-    fig, axes = plt.subplots(1, len(picks), figsize=(5.2 * len(picks), 4.4), squeeze=False)
-    for k, ia in enumerate(picks):
-        plot_section(ds, ia, ax=axes[0, k])
-    fig.tight_layout()
-    save(fig, root, "sections")
-    doc.figure("sections", "Sections at y = 0: collision-free (blue), and where each filter removed poses.")
 
 
 def section_cfw(doc, cfw, root):

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
 from workspace.geometry import chain_axes
@@ -69,38 +71,48 @@ def surface_points(mask: np.ndarray) -> np.ndarray:
     return inner & ~full
 
 
-def plot_workspace_3d(ds, kept: np.ndarray, removed: np.ndarray, title: str, ax=None, max_points=25000):
+class Cloud(NamedTuple):
+    """The points of a workspace's surface to draw in 3-D [mm], and how many poses the workspace holds."""
+
+    x: np.ndarray
+    y: np.ndarray
+    z: np.ndarray
+    count: int
+
+
+def surface_cloud(coords, mask: np.ndarray, max_points: int = 25000) -> Cloud:
+    """The surface points of ``mask`` (bool (z, y, x) on the grid ``coords`` = (x, y, z)), at most ``max_points``."""
+    x, y, z = coords
+    iz, iy, ix = np.nonzero(surface_points(mask))  # the surfaces say it all, and draw fast
+    if len(iz) > max_points:
+        keep = np.random.default_rng(0).choice(len(iz), max_points, replace=False)  # the same every run
+        iz, iy, ix = iz[keep], iy[keep], ix[keep]
+    return Cloud(x[ix], y[iy], z[iz], int(mask.sum()))
+
+
+def plot_workspace_3d(kept: Cloud, removed: Cloud, zlim, title: str, ax=None):
     """The surface of a workspace (light) and the points a filter removed from it (red), 3-D.
 
-    ``kept`` and ``removed`` are boolean arrays (z, y, x) on the grid of ``ds``
-    (its coordinates place them); at most ``max_points`` surface points of each
-    are drawn.
+    ``kept`` and ``removed`` come from :func:`surface_cloud`; ``zlim`` is (top, bottom) [mm] (z drawn down).
     """
     plt = setup()
     if ax is None:
         fig = plt.figure(figsize=(5.4, 4.8))
         ax = fig.add_subplot(projection="3d")
-    z, y, x = (ds[c].values for c in ("z", "y", "x"))
-    rng = np.random.default_rng(0)  # the same subsample every run
-    for mask, colour, label, size in ((kept, "#4c72b0", "kept", 1.0), (removed, "#c44e52", "removed", 1.5)):
-        count = int(mask.sum())
-        iz, iy, ix = np.nonzero(surface_points(mask))  # the surfaces say it all, and draw fast
-        if len(iz) > max_points:
-            keep = rng.choice(len(iz), max_points, replace=False)
-            iz, iy, ix = iz[keep], iy[keep], ix[keep]
+    for cloud, colour, label, size in ((kept, "#4c72b0", "kept", 1.0), (removed, "#c44e52", "removed", 1.5)):
         ax.scatter(
-            x[ix],
-            y[iy],
-            z[iz],
+            cloud.x,
+            cloud.y,
+            cloud.z,
             s=size,
             c=colour,
             alpha=0.3 if colour == "#4c72b0" else 0.5,
-            label=f"{label}: {count:,d} poses",
+            label=f"{label}: {cloud.count:,d} poses",
             depthshade=False,
             linewidths=0,
             rasterized=True,
         )
-    ax.set_zlim(z.max(), z.min())
+    ax.set_zlim(*zlim)
     ax.set_xlabel("x [mm]")
     ax.set_ylabel("y [mm]")
     ax.set_zlabel("z [mm]")

@@ -23,7 +23,7 @@ FASTMATH = {"contract", "reassoc", "nsz", "arcp"}
 
 
 @functools.cache
-def _cache_dir(package: Path) -> str:
+def cache_dir(package: Path) -> str:
     """A cache folder named by a digest of every kernel source of ``package`` (and of this file).
 
     numba checks only the timestamp of the file that defines a function, not of the
@@ -54,7 +54,7 @@ def jit(f=None, *, inline: bool = False):
         options["inline"] = "always"
     saved = numba.config.CACHE_DIR
     if not os.environ.get("NUMBA_CACHE_DIR"):  # the user's own choice wins
-        numba.config.CACHE_DIR = _cache_dir(Path(inspect.getfile(f)).parent)
+        numba.config.CACHE_DIR = cache_dir(Path(inspect.getfile(f)).parent)
     try:
         # an unwritable folder there makes numba fall back to its other places
         return numba.njit(cache=True, **options)(f)

@@ -76,13 +76,18 @@ def local_pool(workers: int | None = None, client=None):
     Yields None when no pool is needed (one worker, or a Dask ``client``: the
     cluster keeps its own workers), else a ProcessPoolExecutor to pass as ``pool``.
     """
+    from .warmup import ready, start
+
     check_workers(workers)
     workers = workers or os.cpu_count() or 1
     if client is not None or workers == 1:
         yield None
         return
-    # spawned, not forked: no copied BLAS or numba threads
-    with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn")) as pool:
+    # spawned, not forked: no copied BLAS or numba threads; each worker loads the kernels
+    # first, so that a cold start compiles each of them once (workspace.warmup)
+    start()
+    context = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=ready) as pool:
         yield pool
 
 
