@@ -6,10 +6,12 @@ The formulations of docs/model.md, on the block-scaled ``Ks = K diag(d)`` (``x =
 * (2, inf): an SOCP per coordinate j, ``max y_j  s.t.  ||Ks y||_2 <= 1``;
 * (2, 2): an SDP per kind, ``min t  s.t.  [[Ks^T Ks, E], [E^T, t I]] >= 0``,
   whose optimum is sigma^2.  By the Schur complement lemma (``Ks^T Ks`` is
-  positive definite) this LMI holds iff ``t Ks^T Ks - E E^T >= 0``, which is
-  what we hand to Clarabel: an n x n cone instead of (n + n_k) x (n + n_k),
-  about half the interior-point iterations and none of the stalls we saw
-  with the larger form.  For a single coordinate (the 3T1R rotation) f = 2
+  positive definite) this LMI holds iff ``t Ks^T Ks - E E^T >= 0``, and again
+  (on the other coordinates' block) iff ``t S - I >= 0`` with S the Schur
+  complement of the other coordinates in ``Ks^T Ks``: what we hand to Clarabel
+  is a k x k cone (k = 3 for the 3T1R translation) instead of
+  (n + k) x (n + k), with none of the stalls we saw with the larger form
+  (:func:`_sdp_data`).  For a single coordinate (the 3T1R rotation) f = 2
   and f = inf coincide, so (2, 2) is the SOCP's value and (inf, 2) the LP's;
 * (inf, 2) is not convex: exact by vertex enumeration (:mod:`.vertices`); the
   LPs of the support function in many directions
@@ -105,19 +107,13 @@ class SDPSolution(NamedTuple):
     """The (2, 2) SDP of one pose."""
 
     t: float  # the optimum, sigma^2 in the scaled units
-    Z: np.ndarray  # (n, n) the dual matrix, in the SOCP basis Y (rank one at the optimum: w w^T, x = Y w)
+    x: np.ndarray  # (n,) a maximiser in the scaled coordinates (from the dual matrix), up to its length
     passed: bool  # primal and dual feasible, gap within CERT_TOL
     status: str  # Clarabel's status
 
 
 def _sdp_one(Ks1, idx, Y) -> SDPSolution:
-    """Solve the (2, 2) SDP of one pose.
-
-    The LMI ``t Ks^T Ks - E E^T >= 0`` is posed in the basis of the (2, inf)
-    SOCP maximisers (``x = Y w``, Y nonsingular): a congruence, so the same t
-    is optimal, but near singular poses Clarabel then converges where in the
-    plain coordinates it stalls (measured: "InsufficientProgress" and 1e-2
-    errors at kappa ~ 1e4, "Solved" to 1e-9 in the SOCP basis).
+    """Solve the (2, 2) SDP of one pose (the program of :func:`_sdp_data`).
 
     Parameters
     ----------
@@ -125,9 +121,11 @@ def _sdp_one(Ks1, idx, Y) -> SDPSolution:
     idx : coordinates of the kind
     Y : (n, n) SOCP maximisers as columns
     """
-    A, B = _sdp_data(Ks1[None], idx, Y[None])
+    A, B, X = _sdp_data(Ks1[None], idx, Y[None])
     t, Z, status = _sdp_solve(A, B)
-    return SDPSolution(float(t[0]), Z[0], bool(_sdp_certified(t, A, B, Z)[0]), status)
+    # at the optimum Z = w w^T, and x = X w maximises (an eigenvector: any length, any sign)
+    x = X[0] @ np.linalg.eigh(Z[0])[1][:, -1] if np.isfinite(Z).all() else np.full(Ks1.shape[1], np.nan)
+    return SDPSolution(float(t[0]), x, bool(_sdp_certified(t, A, B, Z)[0]), status)
 
 
 def _sdp_stack(Ks, idx, Y):
@@ -145,7 +143,7 @@ def _sdp_stack(Ks, idx, Y):
     passed : bool (N,), the block's certificate
     status : Clarabel's status for the stack
     """
-    A, B = _sdp_data(Ks, idx, Y)
+    A, B, _ = _sdp_data(Ks, idx, Y)
     na = np.abs(A).max(axis=(1, 2))
     nb = np.abs(B).max(axis=(1, 2))
     An, Bn = A / na[:, None, None], B / nb[:, None, None]
@@ -155,13 +153,39 @@ def _sdp_stack(Ks, idx, Y):
 
 
 def _sdp_data(Ks, idx, Y):
-    """A = (Ks Y)^T (Ks Y) and B = (E^T Y)^T (E^T Y), each (N, n, n): the SDP ``min t, t A - B >= 0``."""
+    """The (2, 2) SDP of each pose as ``min t  s.t.  t A - B >= 0`` over the kind's k coordinates.
+
+    With ``A0 = Ks^T Ks``, ``t A0 - E E^T >= 0`` holds iff ``t S - I >= 0``, where
+    ``S = A0_pp - A0_po A0_oo^-1 A0_op`` is the Schur complement of the other
+    coordinates o (A0_oo is positive definite; their best values for given x_p are
+    ``x_o = -A0_oo^-1 A0_op x_p``): a k x k cone instead of n x n.  It is posed
+    in the basis ``Q`` of the kind's SOCP maximisers (their rows p, ``x_p = Q w``),
+    a congruence that leaves the optimum unchanged but gives Clarabel a matrix
+    ``Q^T S Q`` with unit diagonal: near singular poses it converges where in the
+    plain coordinates it stalls (measured: "InsufficientProgress" and 1e-2 errors
+    at kappa ~ 1e4, "Solved" to 1e-9 in the SOCP basis).
+
+    Returns
+    -------
+    A, B : (N, k, k), ``Q^T S Q`` and ``Q^T Q``
+    X : (N, n, k), the maximiser of the pose from the SDP's w: ``x = X w``
+    """
     n = Ks.shape[-1]
-    E = np.zeros((n, len(idx)))
-    E[idx, np.arange(len(idx))] = 1.0
-    KY = Ks @ Y
-    EY = E.T @ Y
-    return np.swapaxes(KY, -1, -2) @ KY, np.swapaxes(EY, -1, -2) @ EY
+    p = np.asarray(idx)
+    o = np.setdiff1d(np.arange(n), p)
+    Q = Y[:, p][:, :, p]
+    Kp = Ks[..., p]
+    X = np.zeros(Ks.shape[:-2] + (n, len(p)))
+    X[:, p, :] = Q
+    if len(o):
+        # S = R^T R with R = K_p less its projection on the span of K_o (by a QR of K_o): a Gram
+        # matrix, as accurate as K_p is, where A0_pp - A0_po A0_oo^-1 A0_op would cancel digits
+        Qo, Ro = np.linalg.qr(Ks[..., o])
+        proj = np.swapaxes(Qo, -1, -2) @ Kp
+        Kp = Kp - Qo @ proj
+        X[:, o, :] = -np.linalg.solve(Ro, proj) @ Q
+    M = Kp @ Q
+    return np.swapaxes(M, -1, -2) @ M, np.swapaxes(Q, -1, -2) @ Q, X
 
 
 def _sdp_solve(A, B):

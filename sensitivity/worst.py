@@ -141,7 +141,7 @@ def _convex_worst(Kw, idx, c, f):
     """The maximiser from Clarabel's solutions, certified block by block; (X, status).
 
     c = inf: the LP of the worst coordinate; c = 2: its SOCP, or for f = 2 over
-    several coordinates the SDP's dual matrix in the SOCP basis.
+    several coordinates the SDP's dual matrix (``SDPSolution.x``).
     """
     from .convex import _sdp_one, solve_lp_socp
 
@@ -166,9 +166,7 @@ def _convex_worst(Kw, idx, c, f):
                 if not sdp.passed:
                     status[k] = "certificate" if sdp.status == "Solved" else f"solver:{sdp.status}"
                     continue
-                w = np.linalg.eigh(sdp.Z)[1][:, -1]  # Z = w w^T at the optimum
-                x = sol.Y[i] @ w
-                X[k] = x / np.linalg.norm(Ks[k] @ x)  # on the boundary of the ball
+                X[k] = sdp.x / np.linalg.norm(Ks[k] @ sdp.x)  # on the boundary of the ball
     X = X * d
     X[status != OK] = np.nan
     return X, status

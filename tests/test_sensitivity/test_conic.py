@@ -1,7 +1,7 @@
 """The stacked conic programs: solvers reused between stacks of one structure, SDPs stacked."""
 
 import numpy as np
-from helpers import random_poses, starve_clarabel
+from helpers import random_K, random_poses, starve_clarabel
 
 from sensitivity import _conic, convex, kinematic_sensitivity
 from sensitivity._validate import block_scaling
@@ -112,3 +112,23 @@ def test_a_clarabel_panic_is_a_flagged_failure_not_a_crash(robot, rng, monkeypat
     assert all(st.startswith("solver:Panic") for st in s.status)  # every SDP panicked, alone too
     for key in s:  # a pose that is not certified has no values at all, never a partial answer
         assert np.isnan(s[key]).all(), key
+
+
+def test_the_reduced_sdp_keeps_the_optimum_and_its_maximiser(robot, rng):
+    # the other coordinates eliminated (a k x k cone): the same optimum, lambda_max(J_p J_p^T),
+    # and x = X w (from the dual matrix) a maximiser: ||x_p||^2 / ||Ks x||^2 equals it
+    cases = ((robot.inverse_jacobian(random_poses(rng, 20, robot)), TRANS), (random_K(rng, (20,), 5, 3), [0, 1, 2]))
+    for K, idx in cases:
+        n = K.shape[-1]
+        others = [j for j in range(n) if j not in idx]
+        d = block_scaling(K, [np.array(idx)] + ([np.array(others)] if others else []))
+        Ks = K * d[:, None, :]
+        sol = convex._stack_lp_socp(Ks)
+        J = np.linalg.pinv(Ks)[:, idx, :]
+        exact = np.linalg.svd(J, compute_uv=False)[:, 0] ** 2
+        for k in range(len(Ks)):
+            sdp = convex._sdp_one(Ks[k], np.array(idx), sol.Y[k])
+            assert sdp.passed
+            np.testing.assert_allclose(sdp.t, exact[k], rtol=1e-8)
+            x = sdp.x
+            np.testing.assert_allclose(np.sum(x[idx] ** 2) / np.sum((Ks[k] @ x) ** 2), exact[k], rtol=1e-7)
