@@ -4,10 +4,10 @@ Run by hand (never in the unit tests):  .venv/bin/python bench/bench_core.py [--
 
 Everything runs on one core (BLAS threads pinned to 1 before numpy loads), and
 each figure is measured side by side in this one run, so the ratios hold even
-on a noisy machine.  Targets (the core issue): closed path >= 1,000,000 poses/s for
-IK + K + eight sigma + manipulability + dexterity; convex path >= 50x a naive
-loop that builds one cvxpy problem per pose and per coordinate, agreeing with
-the closed forms to 1e-7.
+on a noisy machine.  Targets: closed path >= 1,000,000 poses/s for IK + K +
+eight sigma + manipulability + dexterity; convex path (all eight sigma,
+certified) >= 2,500 poses/s and >= 200x a naive loop that builds one cvxpy
+problem per pose and per coordinate, agreeing with the closed forms to 1e-7.
 """
 
 import os
@@ -130,11 +130,14 @@ def bench_convex(robot, n_ours, n_naive):
     ok = ours.status == "ok"
     worst = max(np.max(np.abs(ours[k][ok] - exact[k][ok]) / exact[k][ok]) for k in SIGMA_KEYS)
     worst_naive = max(abs(v[k] - exact[k][i]) / exact[k][i] for i, v in enumerate(naive) for k in v)
+    certified = ok.sum() / t_ours
     print(
         f"  stacked Clarabel (deltasens) {n_ours:>6d} poses  {ours_rate:>9.1f} poses/s  ({ok.sum()} certified optimal)"
     )
     print(f"  naive cvxpy loop             {n_naive:>6d} poses  {naive_rate:>9.1f} poses/s")
-    print(f"  ratio: {ours_rate / naive_rate:6.0f}x   (target >= 50x)")
+    print(f"  certified poses/s: {certified:,.0f}   (target >= 2,500: {'met' if certified >= 2500 else 'NOT met'})")
+    ratio = ours_rate / naive_rate
+    print(f"  ratio: {ratio:6.0f}x   (target >= 200x: {'met' if ratio >= 200 else 'NOT met'})")
     print(f"  largest relative difference to the closed forms: deltasens {worst:.1e}, naive {worst_naive:.1e}")
 
 

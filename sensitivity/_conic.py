@@ -52,22 +52,28 @@ class Solvers:
     def __init__(self):
         self.kept: dict = {}
 
-    def solve(self, A, q, b, cones):
+    def solve(self, stack):
+        """Solve a :class:`Stack`: Clarabel's solution object."""
         import clarabel
 
-        options = settings()
-        # a solver is reused only for the same structure and the same settings
-        key = (A.shape, tuple((type(c).__name__, c.dim) for c in cones), _settings_key(options))
+        # the stack's blocks fix its structure; a solver is reused only with the same settings
+        # (``settings`` is looked up here, so that a test may replace it)
+        key = (stack.nrow, stack.nvar, tuple(stack.signature), settings)
+        q, b = np.concatenate(stack.q), np.concatenate(stack.b)
+        vals = np.concatenate(stack.vals)
         hit = self.kept.get(key)
-        if hit is not None and np.array_equal(hit[1], A.indptr) and np.array_equal(hit[2], A.indices):
-            solver = hit[0]
-            solver.update(q=q, A=A.data, b=b)
+        if hit is not None:
+            solver, order = hit
+            solver.update(q=q, A=vals[order], b=b)
         else:
-            P = sp.csc_matrix((A.shape[1], A.shape[1]))
-            solver = clarabel.DefaultSolver(P, q, A, b, cones, options)
+            rows, cols = np.concatenate(stack.rows), np.concatenate(stack.cols)
+            order = np.lexsort((rows, cols))  # the entries in the CSC order (column, then row)
+            A = sp.csc_matrix((vals[order], rows[order], _indptr(cols[order], stack.nvar)), (stack.nrow, stack.nvar))
+            P = sp.csc_matrix((stack.nvar, stack.nvar))
+            solver = clarabel.DefaultSolver(P, q, A, b, stack.cones, settings())
             if len(self.kept) >= self.LIMIT:
                 self.kept.pop(next(iter(self.kept)))
-            self.kept[key] = (solver, A.indptr.copy(), A.indices.copy())
+            self.kept[key] = (solver, order)
         try:
             with _rust_panics_silenced():
                 return solver.solve()
@@ -75,7 +81,12 @@ class Solvers:
             if type(exc).__name__ != "PanicException":
                 raise
             self.kept.pop(key, None)  # its state is unknown now
-            return _Failed(A.shape[1], A.shape[0], f"Panic ({exc})")
+            return _Failed(stack.nvar, stack.nrow, f"Panic ({exc})")
+
+
+def _indptr(cols, ncol) -> np.ndarray:
+    """CSC column pointers of entries sorted by column."""
+    return np.concatenate([[0], np.cumsum(np.bincount(cols, minlength=ncol))]).astype(np.int64)
 
 
 @contextlib.contextmanager
@@ -110,14 +121,6 @@ class _Failed:
         self.z = np.full(nrow, np.nan)
 
 
-def _settings_key(options) -> tuple:
-    return tuple(
-        (name, repr(getattr(options, name)))
-        for name in dir(options)
-        if not name.startswith("_") and not callable(getattr(options, name))
-    )
-
-
 SOLVERS = Solvers()
 
 
@@ -129,6 +132,7 @@ class Stack:
         self.b, self.q, self.cones = [], [], []
         self.nvar = 0
         self.nrow = 0
+        self.signature = []  # the blocks added, by kind and shape: with them the sparsity pattern
 
     def _new_vars(self, shape) -> np.ndarray:
         count = int(np.prod(shape))
@@ -158,6 +162,7 @@ class Stack:
 
         N, m, n = Ks.shape
         P = C.shape[1]
+        self.signature.append(("lp", N, P, m, n))
         x = self._new_vars((N, P, n))
         rows = self._new_rows((N, P, 2 * m))
         blk = np.concatenate([Ks, -Ks], axis=1)[:, None, :, :]  # (N, 1, 2m, n)
@@ -173,6 +178,7 @@ class Stack:
 
         N, m, n = Ks.shape
         P = C.shape[1]
+        self.signature.append(("socp", N, P, m, n))
         x = self._new_vars((N, P, n))
         rows = self._new_rows((N, P, m + 1))
         self._entries(rows[..., 1:, None], x[..., None, :], np.broadcast_to(-Ks[:, None], (N, P, m, n)))
@@ -191,6 +197,7 @@ class Stack:
         import clarabel
 
         N, n, _ = A.shape
+        self.signature.append(("sdp", N, n))
         t = self._new_vars((N,))
         iu, ju = svec_order(n)
         weight = np.where(iu == ju, 1.0, SQRT2)
@@ -203,11 +210,7 @@ class Stack:
         return t, rows, b
 
     def solve(self):
-        A = sp.csc_matrix(
-            (np.concatenate(self.vals), (np.concatenate(self.rows), np.concatenate(self.cols))),
-            shape=(self.nrow, self.nvar),
-        )
-        sol = SOLVERS.solve(A, np.concatenate(self.q), np.concatenate(self.b), self.cones)
+        sol = SOLVERS.solve(self)
         return str(sol.status), np.asarray(sol.x), np.asarray(sol.z)
 
 
