@@ -6,6 +6,7 @@ result, in chunk order, to ``sink``.
 
 from __future__ import annotations
 
+import collections
 import contextlib
 import multiprocessing
 import os
@@ -91,11 +92,30 @@ def local_pool(workers: int | None = None, client=None):
         yield pool
 
 
+#: Chunks in flight per worker process: enough to keep every worker busy while this
+#: process sinks a result, few enough that results never pile up here.
+AHEAD = 2
+
+
 def _map(pool, fn, chunks, sink, bar) -> None:
-    """``sink(i, fn(chunks[i]))`` in order, on ``pool`` or (None) in this process."""
-    results = pool.map(fn, chunks) if pool is not None else (fn(c) for c in chunks)
-    for i, res in enumerate(results):
-        sink(i, res)
+    """``sink(i, fn(chunks[i]))`` in order, on ``pool`` or (None) in this process.
+
+    On a pool at most AHEAD chunks per worker are submitted ahead of the one
+    being sunk (``pool.map`` would submit them all, and when the workers outrun
+    the sink, say a disk writing chunk files, their results would wait here, in
+    memory, without bound).
+    """
+    if pool is None:
+        for i, c in enumerate(chunks):
+            sink(i, fn(c))
+            bar.update()
+        return
+    window = AHEAD * getattr(pool, "_max_workers", os.cpu_count() or 1)  # the pool's own count
+    pending = collections.deque()
+    for i in range(len(chunks)):
+        while len(pending) < window and i + len(pending) < len(chunks):
+            pending.append(pool.submit(fn, chunks[i + len(pending)]))
+        sink(i, pending.popleft().result())
         bar.update()
 
 

@@ -147,3 +147,36 @@ def test_plan_refuses_grids_beyond_memory(robot, monkeypatch):
     monkeypatch.setattr(sw, "available_memory", lambda: 10**6)
     with pytest.raises(ValueError, match="more than half the memory"):
         plan(robot, 50.0, ALPHA, BOUNDS)
+
+
+def test_a_pool_is_kept_only_a_few_chunks_ahead_of_the_sink():
+    # pool.map would submit every chunk at once: with workers faster than the sink
+    # (a disk) their results would pile up in this process without bound
+    from concurrent.futures import Future
+
+    from workspace import executor
+
+    class Pool:
+        _max_workers = 3
+        outstanding = most = 0
+
+        def submit(self, fn, chunk):
+            Pool.outstanding += 1
+            Pool.most = max(Pool.most, Pool.outstanding)
+            f = Future()
+            f.set_result(fn(chunk))
+            return f
+
+    got = []
+
+    def sink(i, res):
+        Pool.outstanding -= 1
+        got.append((i, res))
+
+    class Bar:
+        def update(self):
+            pass
+
+    executor._map(Pool(), lambda c: c * c, list(range(50)), sink, Bar())
+    assert got == [(i, i * i) for i in range(50)]  # every chunk once, in order
+    assert Pool.most == executor.AHEAD * Pool._max_workers
