@@ -28,7 +28,7 @@ from ._kernel_linalg import ADJUGATE_RCOND, SAFE_EXPONENT, eig_max_3, invert, tr
 from ._validate import RCOND_MIN, ZERO_COLUMN
 from .result import CODE_NAN_INPUT, CODE_OK, CODE_SINGULAR
 
-#: Poses per block: the Newton loop runs over a block at a time (measured: 128-512 alike).
+#: Poses per block: the Newton loop runs over a block at a time (measured: 64 and 256 alike).
 BLOCK = 256
 #: Newton steps across a block from the Gershgorin bound (the robot's poses need at most 10
 #: for a simple largest eigenvalue; a nearly double one converges linearly, and is finished alone).

@@ -2,9 +2,11 @@
 
 One pass per pose computes ``J = K^-1``, the rank test, the eight closed-form
 sensitivities, ``1/|det K|`` and kappa of the homogenised ``K``.  It is the fast
-path of ``method="closed"``; :mod:`sensitivity.closed` holds the plain-numpy
-formulation of the same formulas, and the tests hold the two against each
-other.  Without numba the numpy path is used.
+path of ``method="closed"`` for any square K; the 3T1R shape (4x4, one rotation
+column) goes through :mod:`sensitivity._kernel_block` instead, several times
+faster.  :mod:`sensitivity.closed` holds the plain-numpy formulation of the same
+formulas, and the tests hold the three against each other.  Without numba the
+numpy path is used.
 """
 
 from __future__ import annotations

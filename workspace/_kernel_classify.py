@@ -112,13 +112,13 @@ def _enters_conveyor(m, y, z, Ay, B, C, bod, con):
 
 
 @jit
-def classify_kernel(X, phi, psi, R, r, a, b, branch, serial_tol, lim, bod, con, paper, parallel_eps, out, K):
+def classify_kernel(X, phi, psi, R, r, a, b, branch, serial_tol, lim, bod, con, paper, parallel_eps, out, want_K, K):
     """The workspace masks of poses X (N, 4), written to ``out`` (N, 5) bool in MASK_COLUMNS order.
 
     ``reachable`` means every chain reaches and none is serially singular.
-    ``K`` (N, m, 4) gets the inverse Jacobian of the reachable poses, by the
-    same operations as :func:`workspace._kernel_ik.ik_kernel` (NaN elsewhere),
-    so that the indices need no second IK.
+    With ``want_K``, ``K`` (N, m, 4) gets the inverse Jacobian of the reachable
+    poses, by the same operations as :func:`workspace._kernel_ik.ik_kernel`
+    (NaN elsewhere), so that the indices need no second IK.
     """
     N = X.shape[0]
     m = phi.shape[0]
@@ -155,15 +155,15 @@ def classify_kernel(X, phi, psi, R, r, a, b, branch, serial_tol, lim, bod, con, 
             if abs(jt) < serial_tol * a * b:
                 reach = False
                 break
-            # K's row as the IK kernel computes it (from D = C - A, not from C - B)
-            kx = Dx - a * ct * cphi[i]
-            ky = Dy - a * ct * sphi[i]
-            kz = Dz - a * sn
-            inv = 1.0 / (a * (-sn * (kx * cphi[i] + ky * sphi[i]) + ct * kz))
-            K[t, i, 0] = kx * inv
-            K[t, i, 1] = ky * inv
-            K[t, i, 2] = kz * inv
-            K[t, i, 3] = (kx * -cy + ky * cx) * inv
+            if want_K:  # K's row as the IK kernel computes it (from D = C - A, not from C - B)
+                kx = Dx - a * ct * cphi[i]
+                ky = Dy - a * ct * sphi[i]
+                kz = Dz - a * sn
+                inv = 1.0 / (a * (-sn * (kx * cphi[i] + ky * sphi[i]) + ct * kz))
+                K[t, i, 0] = kx * inv
+                K[t, i, 1] = ky * inv
+                K[t, i, 2] = kz * inv
+                K[t, i, 3] = (kx * -cy + ky * cx) * inv
             th = np.arctan2(sn, ct)
             if th < lim.theta_min or th > lim.theta_max:
                 limits = False
@@ -174,7 +174,8 @@ def classify_kernel(X, phi, psi, R, r, a, b, branch, serial_tol, lim, bod, con, 
                 limits = False
         out[t, 0] = reach
         if not reach:
-            K[t, :, :] = np.nan
+            if want_K:
+                K[t, :, :] = np.nan
             out[t, 1] = False
             out[t, 2] = False
             out[t, 3] = False
@@ -192,15 +193,19 @@ class ClassifyResult(NamedTuple):
     """What :func:`run_classify` returns, with the poses' batch shape (...)."""
 
     masks: np.ndarray  # (..., 5) bool, in MASK_COLUMNS order
-    K: np.ndarray  # (..., m, 4), NaN unless reachable
+    K: np.ndarray | None  # (..., m, 4), NaN unless reachable; None unless asked for
 
 
-def run_classify(robot, X, serial_tol: float, parallel_eps: float, paper: bool = False) -> ClassifyResult:
+def run_classify(
+    robot, X, serial_tol: float, parallel_eps: float, paper: bool = False, want_K: bool = False
+) -> ClassifyResult:
     """Run :func:`classify_kernel` on validated poses (..., 4)."""
     batch = X.shape[:-1]
     Xf = np.ascontiguousarray(X.reshape((-1, 4)), dtype=np.float64)
-    out = np.empty((Xf.shape[0], 5), dtype=np.bool_)
-    K = np.empty((Xf.shape[0], robot.m, 4))
+    N = Xf.shape[0]
+    out = np.empty((N, 5), dtype=np.bool_)
+    K = np.empty((N if want_K else 0, robot.m, 4))
     lim, bod, con = kernel_params(robot)
-    classify_kernel(Xf, *chain_geometry(robot), serial_tol, lim, bod, con, bool(paper), parallel_eps, out, K)
-    return ClassifyResult(out.reshape(batch + (5,)), K.reshape(batch + (robot.m, 4)))
+    args = (serial_tol, lim, bod, con, bool(paper), parallel_eps, out, bool(want_K), K)
+    classify_kernel(Xf, *chain_geometry(robot), *args)
+    return ClassifyResult(out.reshape(batch + (5,)), K.reshape(batch + (robot.m, 4)) if want_K else None)

@@ -54,7 +54,8 @@ def classify(robot, poses, collision_method: str = "exact", with_K: bool = False
         if with_K:
             out["K"] = np.where(out["reachable"][..., None, None], inverse_jacobian_numpy(robot, X), np.nan)
         return out
-    res = _kernel_classify.run_classify(robot, X, SERIAL_TOL, PARALLEL_EPS, paper=collision_method == "paper")
+    paper = collision_method == "paper"
+    res = _kernel_classify.run_classify(robot, X, SERIAL_TOL, PARALLEL_EPS, paper=paper, want_K=with_K)
     out = {name: res.masks[..., k] for k, name in enumerate(MASK_COLUMNS)}
     if with_K:
         out["K"] = res.K

@@ -46,8 +46,7 @@ def _workspace() -> None:
 
     robot = Robot.paper()
     poses = np.array([[0.0, 0.0, 850.0, 0.0], [5.0, 0.0, 800.0, 0.1]])
-    classify(robot, poses, with_K=True)
-    classify(robot, poses, collision_method="paper")
+    classify(robot, poses, with_K=True)  # one compiled version serves both (want_K is an argument)
     _kernel_ik.run_ik(robot, poses, SERIAL_TOL)
 
 
