@@ -24,7 +24,8 @@ import math
 import numpy as np
 
 from ._jit import jit
-from ._kernel_linalg import ADJUGATE_RCOND, SAFE_EXPONENT, eig_max_3, invert, tridiag4, tridiag_newton
+from ._kernel_eigen import eig_max_3, tridiag4, tridiag_newton
+from ._kernel_linalg import ADJUGATE_RCOND, SAFE_EXPONENT, inverse4, invert, ldexp_or_inf
 from ._validate import RCOND_MIN, ZERO_COLUMN
 from .result import CODE_NAN_INPUT, CODE_OK, CODE_SINGULAR
 
@@ -91,47 +92,9 @@ def _scaled_tridiagonal(k, c0, c1, c2, c3):
     return d0, d1, d2, d3, e0, e1, e2, bound
 
 
-@jit(inline=True)
-def _inverse4(A):
-    """det and inverse of the 4x4 ``A`` (a row-major 16-tuple) by its 2x2 minors (as ``invert4``)."""
-    a00, a01, a02, a03, a10, a11, a12, a13, a20, a21, a22, a23, a30, a31, a32, a33 = A
-    s0 = a00 * a11 - a10 * a01
-    s1 = a00 * a12 - a10 * a02
-    s2 = a00 * a13 - a10 * a03
-    s3 = a01 * a12 - a11 * a02
-    s4 = a01 * a13 - a11 * a03
-    s5 = a02 * a13 - a12 * a03
-    c5 = a22 * a33 - a32 * a23
-    c4 = a21 * a33 - a31 * a23
-    c3 = a21 * a32 - a31 * a22
-    c2 = a20 * a33 - a30 * a23
-    c1 = a20 * a32 - a30 * a22
-    c0 = a20 * a31 - a30 * a21
-    det = s0 * c5 - s1 * c4 + s2 * c3 + s3 * c2 - s4 * c1 + s5 * c0
-    inv = 1.0 / det
-    return det, (
-        (a11 * c5 - a12 * c4 + a13 * c3) * inv,
-        (-a01 * c5 + a02 * c4 - a03 * c3) * inv,
-        (a31 * s5 - a32 * s4 + a33 * s3) * inv,
-        (-a21 * s5 + a22 * s4 - a23 * s3) * inv,
-        (-a10 * c5 + a12 * c2 - a13 * c1) * inv,
-        (a00 * c5 - a02 * c2 + a03 * c1) * inv,
-        (-a30 * s5 + a32 * s2 - a33 * s1) * inv,
-        (a20 * s5 - a22 * s2 + a23 * s1) * inv,
-        (a10 * c4 - a11 * c2 + a13 * c0) * inv,
-        (-a00 * c4 + a01 * c2 - a03 * c0) * inv,
-        (a30 * s4 - a31 * s2 + a33 * s0) * inv,
-        (-a20 * s4 + a21 * s2 - a23 * s0) * inv,
-        (-a10 * c3 + a11 * c1 - a12 * c0) * inv,
-        (a00 * c3 - a01 * c1 + a02 * c0) * inv,
-        (-a30 * s3 + a31 * s1 - a32 * s0) * inv,
-        (a20 * s3 - a21 * s1 + a22 * s0) * inv,
-    )
-
-
 @jit
 def _by_elimination(A, W, X, Ji):
-    """:func:`_inverse4` by pivoted elimination (``invert``), for the ill-conditioned; W, X, Ji (4, 4) scratch."""
+    """:func:`inverse4` by pivoted elimination (``invert``), for the ill-conditioned; W, X, Ji (4, 4) scratch."""
     for i in range(4):
         for j in range(4):
             X[i, j] = A[4 * i + j]
@@ -192,19 +155,6 @@ def _scale_of(A):
         return 0
     m, p = math.frexp(big)
     return p
-
-
-@jit(inline=True)
-def _ldexp_or_inf(x, p):
-    """x * 2^p, inf where that leaves the range of doubles (math.ldexp raises instead)."""
-    if x == 0.0 or not (abs(x) < np.inf):
-        return x
-    m, q = math.frexp(x)
-    if q + p > 1024:
-        return np.inf
-    if q + p < -1074:
-        return 0.0
-    return math.ldexp(x, p)
 
 
 @jit(inline=True)
@@ -319,7 +269,7 @@ def block_kernel(K, perm, colscale, colscale2, do_kappa, do_kappa2, sig, manip, 
                     math.ldexp(A[8], -p), math.ldexp(A[9], -p), math.ldexp(A[10], -p), math.ldexp(A[11], -p),
                     math.ldexp(A[12], -p), math.ldexp(A[13], -p), math.ldexp(A[14], -p), math.ldexp(A[15], -p),
                 )  # fmt: skip
-            det, J = _inverse4(A)
+            det, J = inverse4(A)
             rc = _rcond4(A, J) if det != 0.0 and good else 0.0
             if good and rc < ADJUGATE_RCOND:  # the minors lose digits: redo by elimination
                 det, J = _by_elimination(A, W, X, Ji)
@@ -331,7 +281,7 @@ def block_kernel(K, perm, colscale, colscale2, do_kappa, do_kappa2, sig, manip, 
             else:
                 status[i] = CODE_OK
             pe[t] = p
-            manip[i] = _ldexp_or_inf(1.0 / abs(det), -4 * p)  # and 1/|det K| by 2^(-n p)
+            manip[i] = ldexp_or_inf(1.0 / abs(det), -4 * p)  # and 1/|det K| by 2^(-n p)
             sig[i, 1], sig[i, 2], sig[i, 3], sig[i, 4], sig[i, 5], sig[i, 6], sig[i, 7] = _sigmas(J)
             S[0, t] = J[0] * J[0] + J[1] * J[1] + J[2] * J[2] + J[3] * J[3]
             S[1, t] = J[4] * J[4] + J[5] * J[5] + J[6] * J[6] + J[7] * J[7]

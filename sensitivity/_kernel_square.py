@@ -18,16 +18,8 @@ import numpy as np
 
 from . import _kernel_block
 from ._jit import HAVE_NUMBA, jit  # noqa: F401  (callers test HAVE_NUMBA here)
-from ._kernel_linalg import (
-    ADJUGATE_RCOND,
-    SAFE_EXPONENT,
-    equilibrate,
-    gram_extremes,
-    invert,
-    invert4,
-    rcond,
-    sym_eig_max,
-)
+from ._kernel_eigen import gram_extremes, sym_eig_max
+from ._kernel_linalg import ADJUGATE_RCOND, SAFE_EXPONENT, equilibrate, invert, invert4, ldexp_or_inf, rcond
 from ._validate import RCOND_MIN
 from .result import CODE_NAN_INPUT, CODE_OK, CODE_SINGULAR
 
@@ -43,19 +35,6 @@ def _scale_exponent(Kt):
         return 0
     m, p = math.frexp(big)
     return p if abs(p) > SAFE_EXPONENT else 0
-
-
-@jit
-def _ldexp_or_inf(x, p):
-    """x * 2^p, inf where that leaves the range of doubles (math.ldexp raises instead)."""
-    if x == 0.0 or not (abs(x) < np.inf):
-        return x
-    m, q = math.frexp(x)
-    if q + p > 1024:
-        return np.inf
-    if q + p < -1074:
-        return 0.0
-    return math.ldexp(x, p)
 
 
 @jit
@@ -239,7 +218,7 @@ def square_kernel(
             # K = 2^p K': J = 2^-p J', so every sigma scales by 2^-p and 1/|det K| by 2^(-n p)
             for c in range(8):
                 sig[t, c] = math.ldexp(sig[t, c], -p)
-            manip[t] = _ldexp_or_inf(manip[t], -n * p)
+            manip[t] = ldexp_or_inf(manip[t], -n * p)
 
 
 class SquareResult(NamedTuple):
