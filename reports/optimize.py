@@ -7,11 +7,10 @@ writes every output through an :class:`~workspace.folder.OutputFolder`.
 
 from __future__ import annotations
 
-import csv
-import io
 import json
 import sys
 
+from workspace.csv_text import csv_text
 from workspace.design import OBJECTIVES, robot_document, template_design
 from workspace.executor import connected, local_pool
 from workspace.folder import OutputFolder
@@ -28,14 +27,6 @@ REPORT_FILES = ("front.png", "front.svg", "report.md", "report.html")
 def _num(v) -> str:
     """A float as the shortest text that reads back to it (CSV files: exact, and byte-stable)."""
     return repr(float(v))
-
-
-def _csv(header, rows) -> str:
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(header)
-    w.writerows(rows)
-    return buf.getvalue()
 
 
 def check_call(task, robot_file: str, step: float) -> str:
@@ -126,7 +117,7 @@ def _front_csv(task, front, fine_step) -> str:
         row = [rank, *(_num(v) for v in c.design), int(c.feasible), int(f.feasible)]
         row += [_num(ev.values[name]) for name in OBJECTIVES for ev in (c, f)]
         rows.append(row + [c.reason, f.reason])
-    return _csv(header, rows)
+    return csv_text(header, rows)
 
 
 def _history_csv(task, history) -> str:
@@ -137,7 +128,7 @@ def _history_csv(task, history) -> str:
         + [ev.reason]
         for k, (gen, ev) in enumerate(history)
     ]
-    return _csv(header, rows)
+    return csv_text(header, rows)
 
 
 def _values(ev) -> dict:

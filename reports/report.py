@@ -8,8 +8,6 @@ a temporary name and renamed at the end.
 
 from __future__ import annotations
 
-import csv
-import io
 import json
 import sys
 from dataclasses import dataclass
@@ -19,6 +17,7 @@ import numpy as np
 
 from workspace import warmup
 from workspace.checkpoint import ChunkStore
+from workspace.csv_text import dict_rows_text
 from workspace.dataset import cfw_table_from_store, to_dataset, write_csv, write_netcdf_from_store
 from workspace.errors import ParameterError
 from workspace.evaluate import SOLVER_CODES, SOLVER_STATUS, check_method
@@ -126,12 +125,7 @@ def _say(quiet, text):
 
 
 def _write_rows(rows, path):
-    buf = io.StringIO()
-    w = csv.DictWriter(buf, fieldnames=list(rows[0]), lineterminator="\n")
-    w.writeheader()
-    for r in rows:
-        w.writerow({k: (json.dumps(v) if isinstance(v, list) else v) for k, v in r.items()})
-    Path(path).write_text(buf.getvalue())
+    Path(path).write_text(dict_rows_text(rows, cell=lambda v: json.dumps(v) if isinstance(v, list) else v))
 
 
 def build_report(

@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import csv
-import io
 import json
 import os
 from pathlib import Path
 
 import numpy as np
 
+from .csv_text import dict_rows_text
 from .evaluate import CODE_NAMES, INDEX_NAMES, MASK_NAMES, SOLVER_CODES, VARIABLES
 from .units import display_degrees
 
@@ -223,11 +222,6 @@ def write_netcdf_from_store(robot, grid, store, collision_method, path, method="
 
 def write_csv(rows, path):
     def write(p):
-        buf = io.StringIO()
-        w = csv.DictWriter(buf, fieldnames=CFW_COLUMNS, lineterminator="\n")
-        w.writeheader()
-        for r in rows:
-            w.writerow({k: (f"{v:.10g}" if isinstance(v, float) else v) for k, v in r.items()})
-        Path(p).write_text(buf.getvalue())
+        Path(p).write_text(dict_rows_text(rows, CFW_COLUMNS, lambda v: f"{v:.10g}" if isinstance(v, float) else v))
 
     _atomic(path, write)

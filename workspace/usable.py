@@ -326,10 +326,9 @@ def write_usable(
     The folder follows the rules of :class:`~workspace.folder.OutputFolder`; the
     sweep's finished chunks are kept in it until both files are written.
     """
-    import csv
-    import io
     import json
 
+    from .csv_text import csv_text
     from .executor import check_workers, connect
     from .folder import OutputFolder
 
@@ -354,11 +353,8 @@ def write_usable(
         cyl = cylinder_of(acc, robot, alpha_deg, min_diameter_mm, min_height_mm, method)
         stage = folder.staging()
         (stage / "usable.json").write_text(json.dumps(cyl.to_dict(), indent=1))
-        buf = io.StringIO()
-        w = csv.writer(buf, lineterminator="\n")
-        w.writerow(["height_mm", "diameter_mm"])
-        w.writerows([[f"{h:.10g}", f"{d:.10g}"] for h, d in cyl.front])
-        (stage / "front.csv").write_text(buf.getvalue())
+        front = [[f"{h:.10g}", f"{d:.10g}"] for h, d in cyl.front]
+        (stage / "front.csv").write_text(csv_text(["height_mm", "diameter_mm"], front))
         folder.install(stage, names)
         store.remove()
     return cyl
