@@ -7,9 +7,10 @@ Two ratios, one core (threads pinned before numpy loads):
 * ``robot.indices`` (IK, K, eight sigma, manipulability, kappa with and
   without L, the tool errors) against ``bench/lean_numpy.py`` (IK, K,
   np.linalg inv / svd / det, the vertices by einsum): target >= 10x;
-* ``evaluate_chunk`` (masks and every index) against the same baseline plus
-  the masks of the batched-numpy classification (``workspace.classify.classify_numpy``):
-  target >= 5x.
+* ``evaluate_poses`` (masks and every index: the classification kernel builds
+  K with the masks, one IK per pose, and the block kernel computes the rest)
+  against the same baseline plus the masks of the batched-numpy classification
+  (``workspace.classify.classify_numpy``): target >= 5x.
 """
 
 import os
