@@ -9,7 +9,6 @@ against it (messages name the field, with "did you mean" for a typo) and
 
 from __future__ import annotations
 
-import difflib
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -18,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from .errors import RobotFileError
+from .toml_file import unknown_key
 from .units import from_arcsec, from_degrees, to_arcsec, to_degrees
 
 ELBOW_MODES = ("out", "in")
@@ -180,9 +180,7 @@ SECTIONS = tuple(dict.fromkeys(f.section for f in FIELDS if f.section))
 
 
 def _unknown(where: str, key: str, known) -> None:
-    close = difflib.get_close_matches(key, list(known), n=1)
-    hint = f" (did you mean `{close[0]}`?)" if close else ""
-    raise RobotFileError(f"robot file: unknown key `{where}{key}`{hint}")
+    unknown_key("robot file", RobotFileError, where, key, known)
 
 
 def parse_document(doc: dict) -> dict:

@@ -16,7 +16,7 @@ from pathlib import Path
 from .design import OBJECTIVES, VARIABLES
 from .errors import TaskFileError
 from .robot import Robot
-from .toml_file import read_toml
+from .toml_file import read_toml, unknown_key
 
 #: The keys of each table, and whether they are required.
 LAYOUT = {
@@ -165,9 +165,7 @@ def _check_keys(doc: dict) -> None:
 
 
 def _unknown(where: str, key: str, known) -> None:
-    close = difflib.get_close_matches(key, list(known), n=1)
-    hint = f" (did you mean `{where}{close[0]}`?)" if close else ""
-    raise TaskFileError(f"task file: unknown key `{where}{key}`{hint}")
+    unknown_key("task file", TaskFileError, where, key, known)
 
 
 def _template(value, base: Path) -> tuple[dict, str]:

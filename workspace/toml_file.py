@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import difflib
 import tomllib
 from pathlib import Path
 
@@ -22,3 +23,13 @@ def read_toml(path, label: str, error: type) -> dict:
         raise error(f"{label}: {str(path)!r} is not UTF-8 text") from None
     except tomllib.TOMLDecodeError as exc:
         raise error(f"{label}: {str(path)!r} is not valid TOML: {exc}") from None
+
+
+def unknown_key(label: str, error: type, where: str, key: str, known) -> None:
+    """Raise ``error`` for the unknown key ``where + key``, naming the known key one typo away if there is one.
+
+    ``where`` is the section's prefix (``"geometry."``, or ``""`` at the top level).
+    """
+    close = difflib.get_close_matches(key, list(known), n=1)
+    hint = f" (did you mean `{where}{close[0]}`?)" if close else ""
+    raise error(f"{label}: unknown key `{where}{key}`{hint}")

@@ -50,7 +50,7 @@ def test_characteristic_length_optional(tmp_path):
 
 BAD = [
     (PAPER.replace("forearm_mm = 810.0\n", ""), "missing key `geometry.forearm_mm`"),
-    (PAPER.replace("forearm_mm", "forarm_mm"), "did you mean `forearm_mm`"),
+    (PAPER.replace("forearm_mm", "forarm_mm"), "did you mean `geometry.forearm_mm`"),
     (PAPER + "colour = 3\n", "unknown key `geometry.colour`"),
     (PAPER.replace('name = "paper"', 'nmae = "paper"'), "did you mean `name`"),
     (PAPER.replace("810.0", '"long"'), "`geometry.forearm_mm`: expected a number"),
@@ -82,7 +82,7 @@ BAD = [
     (PAPER + "[limits]\ntheta_max_deg = nan\n", "`limits.theta_max_deg`: expected a finite number"),
     (PAPER + "[bodies]\nclearance_mm = -1.0\n", "`bodies.clearance_mm`: expected a number >= 0"),
     (PAPER + "[bodies]\ntool_length_mm = 5.0\n", "`bodies.tool_length_mm`: expected at least"),
-    (PAPER + "[bodies]\narm_radius = 30.0\n", "did you mean `arm_radius_mm`"),
+    (PAPER + "[bodies]\narm_radius = 30.0\n", "did you mean `bodies.arm_radius_mm`"),
     (PAPER + "[conveyor]\nenabled = 1\n", "`conveyor.enabled`: expected true or false"),
     (PAPER + "[conveyor]\nwidth_mm = 0.0\n", "`conveyor.width_mm`: expected a positive number"),
 ]
