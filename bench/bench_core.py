@@ -124,9 +124,12 @@ def bench_convex(robot, n_ours, n_naive):
     K = robot.inverse_jacobian(P[:n_ours])
     exact = kinematic_sensitivity(K, ROT, TRANS)
     kinematic_sensitivity(K[:2], ROT, TRANS, method="convex")  # warm up imports
-    t_ours, ours = best_of(lambda: kinematic_sensitivity(K, ROT, TRANS, method="convex"), 1)
-    t_naive, naive = best_of(lambda: [naive_cvxpy(k) for k in K[:n_naive]], 1)
-    ours_rate, naive_rate = n_ours / t_ours, n_naive / t_naive
+    # ours first: cvxpy leaves many live objects behind, and Python's collector then slows what follows
+    t_ours, ours = best_of(lambda: kinematic_sensitivity(K, ROT, TRANS, method="convex"), 2)
+    # the naive loop's first run pays cvxpy's first-call costs; a loop over a grid pays them once
+    t_cold, naive = best_of(lambda: [naive_cvxpy(k) for k in K[:n_naive]], 1)
+    t_naive, naive = best_of(lambda: [naive_cvxpy(k) for k in K[:n_naive]], 2)
+    ours_rate, naive_rate, cold_rate = n_ours / t_ours, n_naive / t_naive, n_naive / t_cold
     ok = ours.status == "ok"
     worst = max(np.max(np.abs(ours[k][ok] - exact[k][ok]) / exact[k][ok]) for k in SIGMA_KEYS)
     worst_naive = max(abs(v[k] - exact[k][i]) / exact[k][i] for i, v in enumerate(naive) for k in v)
@@ -134,11 +137,37 @@ def bench_convex(robot, n_ours, n_naive):
     print(
         f"  stacked Clarabel (deltasens) {n_ours:>6d} poses  {ours_rate:>9.1f} poses/s  ({ok.sum()} certified optimal)"
     )
-    print(f"  naive cvxpy loop             {n_naive:>6d} poses  {naive_rate:>9.1f} poses/s")
+    print(f"  naive cvxpy loop, warm       {n_naive:>6d} poses  {naive_rate:>9.1f} poses/s")
+    print(f"  naive cvxpy loop, first run  {n_naive:>6d} poses  {cold_rate:>9.1f} poses/s")
     print(f"  certified poses/s: {certified:,.0f}   (target >= 2,500: {'met' if certified >= 2500 else 'NOT met'})")
     ratio = ours_rate / naive_rate
-    print(f"  ratio: {ratio:6.0f}x   (target >= 200x: {'met' if ratio >= 200 else 'NOT met'})")
+    print(
+        f"  ratio: {ratio:6.0f}x the warm loop (target >= 200x: {'met' if ratio >= 200 else 'NOT met'}), "
+        f"{ours_rate / cold_rate:.0f}x its first run"
+    )
     print(f"  largest relative difference to the closed forms: deltasens {worst:.1e}, naive {worst_naive:.1e}")
+    # how much of our time is Clarabel's own: the bound on any gain outside the solver
+    from sensitivity import _conic
+
+    spent = [0.0]
+    real = _conic.Solvers.solve
+
+    def timed(self, stack):
+        t = time.perf_counter()
+        out = real(self, stack)
+        spent[0] += time.perf_counter() - t
+        return out
+
+    _conic.Solvers.solve = timed
+    t_all = time.perf_counter()
+    kinematic_sensitivity(K, ROT, TRANS, method="convex")
+    t_all = time.perf_counter() - t_all
+    _conic.Solvers.solve = real
+    cap = n_ours / spent[0]
+    print(
+        f"  Clarabel itself: {spent[0]:.3f} s of {t_all:.3f} s ({spent[0] / t_all:.0%}); with nothing else at all, "
+        f"{cap:,.0f} poses/s = {cap / naive_rate:.0f}x the warm loop"
+    )
 
 
 def main():

@@ -18,8 +18,8 @@ def test_a_reused_solver_gives_what_a_fresh_one_gives(robot, rng, monkeypatch):
     first, second = _scaled(robot.inverse_jacobian(P[:16])), _scaled(robot.inverse_jacobian(P[16:]))
     monkeypatch.setattr(_conic, "SOLVERS", _conic.Solvers())
     convex._stack_lp_socp(first)
-    reused = convex._stack_lp_socp(second)  # the first stack's solver, its data replaced
-    assert len(_conic.SOLVERS.kept) == 1
+    reused = convex._stack_lp_socp(second)  # the first stacks' solvers, their data replaced
+    assert len(_conic.SOLVERS.kept) == 2  # one for the LPs, one for the SOCPs
     monkeypatch.setattr(_conic, "SOLVERS", _conic.Solvers())
     fresh = convex._stack_lp_socp(second)
     assert reused.status == fresh.status == "Solved" and reused.passed.all()
@@ -34,7 +34,7 @@ def test_other_settings_get_their_own_solver(robot, rng, monkeypatch):
     real = starve_clarabel(monkeypatch)  # no program can finish: every pose is a solver failure
     assert convex._stack_lp_socp(Ks).status != "Solved"
     monkeypatch.setattr(_conic, "settings", real)
-    assert convex._stack_lp_socp(Ks).status == "Solved" and len(_conic.SOLVERS.kept) == 2
+    assert convex._stack_lp_socp(Ks).status == "Solved" and len(_conic.SOLVERS.kept) == 4  # LPs, SOCPs twice
 
 
 def test_stacked_sdps_equal_the_closed_form_and_one_at_a_time(robot, rng):
