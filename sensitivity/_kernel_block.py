@@ -158,20 +158,18 @@ def _scale_of(A):
 
 
 @jit(inline=True)
-def _sigmas(J):
+def _sigmas(J, w):
     """Seven of the closed-form sensitivities from J (16-tuple; rows 0-2 translation, row 3 rotation).
 
-    Returns columns 1-7 of SIGMA_KEYS' order; column 0 (sigma_p_2_2) is the
-    caller's (Smith's form, outside the vectorised loop).
+    ``w`` is J J^T as :func:`_gram` returns it (its diagonal: the rows' squared
+    norms).  Returns columns 1-7 of SIGMA_KEYS' order; column 0 (sigma_p_2_2)
+    is the caller's (Smith's form, outside the vectorised loop).
     """
     q0 = abs(J[0]) + abs(J[1]) + abs(J[2]) + abs(J[3])
     q1 = abs(J[4]) + abs(J[5]) + abs(J[6]) + abs(J[7])
     q2 = abs(J[8]) + abs(J[9]) + abs(J[10]) + abs(J[11])
     q3 = abs(J[12]) + abs(J[13]) + abs(J[14]) + abs(J[15])
-    w0 = J[0] * J[0] + J[1] * J[1] + J[2] * J[2] + J[3] * J[3]
-    w1 = J[4] * J[4] + J[5] * J[5] + J[6] * J[6] + J[7] * J[7]
-    w2 = J[8] * J[8] + J[9] * J[9] + J[10] * J[10] + J[11] * J[11]
-    w3 = J[12] * J[12] + J[13] * J[13] + J[14] * J[14] + J[15] * J[15]
+    w0, w1, w2, w3 = w[0], w[1], w[2], w[3]
     # (inf, 2): the 8 vertices J s, s in {-1, 1}^4 with s_0 = +1 (the rest by symmetry)
     best = 0.0
     for m1 in (-1.0, 1.0):
@@ -230,7 +228,7 @@ def block_kernel(K, perm, colscale, colscale2, do_kappa, do_kappa2, sig, manip, 
     T = np.empty((nslot, 7, B))  # the tridiagonal forms of G, H (and of the second kappa's)
     lam = np.empty((nslot, B))
     step = np.empty((nslot, B))
-    S = np.empty((6, B))  # J_p J_p^T for sigma_p_2_2
+    S = np.empty((6, B))  # J_p J_p^T for sigma_p_2_2 (00 11 22 10 20 21)
     pe = np.empty(B, dtype=np.int64)  # the power of two each pose was scaled by
     dd = np.empty(4)
     ee = np.empty(3)
@@ -282,17 +280,13 @@ def block_kernel(K, perm, colscale, colscale2, do_kappa, do_kappa2, sig, manip, 
                 status[i] = CODE_OK
             pe[t] = p
             manip[i] = ldexp_or_inf(1.0 / abs(det), -4 * p)  # and 1/|det K| by 2^(-n p)
-            sig[i, 1], sig[i, 2], sig[i, 3], sig[i, 4], sig[i, 5], sig[i, 6], sig[i, 7] = _sigmas(J)
-            S[0, t] = J[0] * J[0] + J[1] * J[1] + J[2] * J[2] + J[3] * J[3]
-            S[1, t] = J[4] * J[4] + J[5] * J[5] + J[6] * J[6] + J[7] * J[7]
-            S[2, t] = J[8] * J[8] + J[9] * J[9] + J[10] * J[10] + J[11] * J[11]
-            S[3, t] = J[0] * J[4] + J[1] * J[5] + J[2] * J[6] + J[3] * J[7]
-            S[4, t] = J[0] * J[8] + J[1] * J[9] + J[2] * J[10] + J[3] * J[11]
-            S[5, t] = J[4] * J[8] + J[5] * J[9] + J[6] * J[10] + J[7] * J[11]
+            # J J^T once: its diagonal for the row sensitivities, its 3x3 block for sigma_p_2_2, all of it for H
+            w = _gram((J[0], J[4], J[8], J[12], J[1], J[5], J[9], J[13],
+                       J[2], J[6], J[10], J[14], J[3], J[7], J[11], J[15]))  # fmt: skip
+            sig[i, 1], sig[i, 2], sig[i, 3], sig[i, 4], sig[i, 5], sig[i, 6], sig[i, 7] = _sigmas(J, w)
+            S[0, t], S[1, t], S[2, t], S[3, t], S[4, t], S[5, t] = w[0], w[1], w[2], w[4], w[5], w[7]
             if do_kappa:
                 k = _gram(A)
-                w = _gram((J[0], J[4], J[8], J[12], J[1], J[5], J[9], J[13],
-                           J[2], J[6], J[10], J[14], J[3], J[7], J[11], J[15]))  # fmt: skip  (J J^T)
                 # G = D K^T K D and H = D^-1 J J^T D^-1, for each kappa asked for
                 for u in range(0, nslot, 2):
                     _store(T, lam, u, t, _scaled_tridiagonal(k, cs[u, 0], cs[u, 1], cs[u, 2], cs[u, 3]))
