@@ -14,7 +14,7 @@ import numpy as np
 from sensitivity._jit import HAVE_NUMBA, jit  # noqa: F401  (callers test HAVE_NUMBA here)
 
 from ._kernel_collision import conveyor_dist, paper_hit, seg_dist
-from ._kernel_ik import chain_geometry, chain_trig, solve_chain
+from ._kernel_ik import chain_geometry, chain_row, chain_trig, solve_chain
 
 #: The mask columns :func:`classify_kernel` writes, in order.
 MASK_COLUMNS = ("reachable", "within_limits", "link_collision", "conveyor_collision", "collision_free")
@@ -155,15 +155,10 @@ def classify_kernel(X, phi, psi, R, r, a, b, branch, serial_tol, lim, bod, con, 
             if abs(jt) < serial_tol * a * b:
                 reach = False
                 break
-            if want_K:  # K's row as the IK kernel computes it (from D = C - A, not from C - B)
-                kx = Dx - a * ct * cphi[i]
-                ky = Dy - a * ct * sphi[i]
-                kz = Dz - a * sn
-                inv = 1.0 / (a * (-sn * (kx * cphi[i] + ky * sphi[i]) + ct * kz))
-                K[t, i, 0] = kx * inv
-                K[t, i, 1] = ky * inv
-                K[t, i, 2] = kz * inv
-                K[t, i, 3] = (kx * -cy + ky * cx) * inv
+            if want_K:  # K's row as the IK kernel computes it
+                _, K[t, i, 0], K[t, i, 1], K[t, i, 2], K[t, i, 3] = chain_row(
+                    Dx, Dy, Dz, ct, sn, cx, cy, cphi[i], sphi[i], a
+                )
             th = np.arctan2(sn, ct)
             if th < lim.theta_min or th > lim.theta_max:
                 limits = False

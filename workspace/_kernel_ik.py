@@ -80,6 +80,22 @@ def solve_chain(x, y, z, ca, sa, cphi, sphi, cpsi, spsi, R, r, a, b, branch):
     return True, cg * cb + sg * sb, sg * cb - cg * sb, Dx, Dy, Dz, cx, cy
 
 
+@jit(inline=True)
+def chain_row(Dx, Dy, Dz, ct, sn, cx, cy, cphi, sphi, a):
+    """J_theta,ii of one chain and its row of K = J_theta^-1 J_x, from :func:`solve_chain`'s values.
+
+    Returns ``jt, K_i0, K_i1, K_i2, K_i3`` (the row is inf or NaN where jt = 0).
+    """
+    # b_i = C_i - B_i, B_i = A_i + a (cos theta u_i + sin theta e_z)
+    bx = Dx - a * ct * cphi
+    by = Dy - a * ct * sphi
+    bz = Dz - a * sn
+    # J_theta = b_i . a (-sin theta u_i + cos theta e_z)
+    jt = a * (-sn * (bx * cphi + by * sphi) + ct * bz)
+    inv = 1.0 / jt
+    return jt, bx * inv, by * inv, bz * inv, (bx * -cy + by * cx) * inv  # the last: b_i . (e_z x c_i)
+
+
 @jit
 def ik_kernel(X, phi, psi, R, r, a, b, branch, serial_tol, want_theta, theta, K, status):
     """theta (N, m) and K (N, m, 4) of poses X (N, 4); status REACH_OK / REACH_UNREACHABLE / REACH_SERIAL.
@@ -103,19 +119,11 @@ def ik_kernel(X, phi, psi, R, r, a, b, branch, serial_tol, want_theta, theta, K,
                 break
             if want_theta:
                 theta[t, i] = np.arctan2(sn, ct)
-            # b_i = C_i - B_i, B_i = A_i + a (cos theta u_i + sin theta e_z)
-            bx = Dx - a * ct * cphi[i]
-            by = Dy - a * ct * sphi[i]
-            bz = Dz - a * sn
-            # J_theta = b_i . a (-sin theta u_i + cos theta e_z)
-            jt = a * (-sn * (bx * cphi[i] + by * sphi[i]) + ct * bz)
+            jt, K[t, i, 0], K[t, i, 1], K[t, i, 2], K[t, i, 3] = chain_row(
+                Dx, Dy, Dz, ct, sn, cx, cy, cphi[i], sphi[i], a
+            )
             if abs(jt) < serial_tol * a * b:
                 st = REACH_SERIAL
-            inv = 1.0 / jt
-            K[t, i, 0] = bx * inv
-            K[t, i, 1] = by * inv
-            K[t, i, 2] = bz * inv
-            K[t, i, 3] = (bx * -cy + by * cx) * inv  # b_i . (e_z x c_i)
         status[t] = st
         if st != REACH_OK:
             for i in range(m):
