@@ -88,9 +88,19 @@ def _parallel(K, dex, length) -> np.ndarray:
     Kf = K[flagged]
     rows = np.linalg.norm(Kf, axis=-1, keepdims=True)
     out = flagged.copy()
+    # the full closed-form pass (sigmas too) rather than dexterity() alone: it takes the 3T1R
+    # block kernel, so the robot's path never compiles the generic scalar one
     again = kinetostatic_indices(Kf / rows, ROTATION, TRANSLATION, length, unscaled=False)
     out[flagged] = again["dexterity"] < PARALLEL_TOL
     return out.reshape(np.shape(dex))
+
+
+def _check_options(method, unscaled) -> None:
+    """``method`` one of METHODS and ``unscaled`` a bool (before any work)."""
+    if method not in METHODS:
+        raise ParameterError("method", f"expected one of {METHODS}, got {method!r}")
+    if not isinstance(unscaled, bool):
+        raise ParameterError("unscaled", f"expected True or False, got {unscaled!r}")
 
 
 def indices_of_K(robot, K, method: str = "closed", unscaled: bool = True) -> dict:
@@ -111,10 +121,7 @@ def indices_of_K(robot, K, method: str = "closed", unscaled: bool = True) -> dic
         The indices of :func:`robot_indices` with ``parallel_singular`` and
         ``status`` (``"ok"``, ``"singular"`` or a convex solver's flag).
     """
-    if method not in METHODS:
-        raise ParameterError("method", f"expected one of {METHODS}, got {method!r}")
-    if not isinstance(unscaled, bool):
-        raise ParameterError("unscaled", f"expected True or False, got {unscaled!r}")
+    _check_options(method, unscaled)
     out = kinetostatic_indices(K, ROTATION, TRANSLATION, robot.characteristic_length, unscaled)
     status = out.pop("status")
     if method == "convex":
@@ -167,10 +174,7 @@ def robot_indices(
         the status is ``"ok"``, except at parallel singularities where the
         sensitivities, kappa and manipulability are inf and dexterity 0.
     """
-    if method not in METHODS:
-        raise ParameterError("method", f"expected one of {METHODS}, got {method!r}")
-    if not isinstance(unscaled, bool):
-        raise ParameterError("unscaled", f"expected True or False, got {unscaled!r}")
+    _check_options(method, unscaled)
     X = as_poses(poses)
     if _kernel_ik.HAVE_NUMBA:
         theta, K, code = _kernel_ik.run_ik(robot, X, serial_tol, want_theta=True)
