@@ -58,7 +58,7 @@ class Solvers:
 
         # the stack's blocks fix its structure; a solver is reused only with the same settings
         # (``settings`` is looked up here, so that a test may replace it)
-        key = (stack.nrow, stack.nvar, tuple(stack.signature), settings)
+        key = (tuple(stack.signature), settings)
         q, b = np.concatenate(stack.q), np.concatenate(stack.b)
         vals = np.concatenate(stack.vals)
         hit = self.kept.get(key)

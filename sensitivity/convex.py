@@ -87,7 +87,7 @@ def _stack_lp_socp(Ks) -> StackSolution:
     x_lp, r_lp = lps.polytope_lps(Ks, eye)
     x_so, r_so = socps.ball_socps(Ks, eye)
     status, x, z = lps.solve()
-    status_so, x2, z2 = socps.solve()
+    status_so, x_s, z_s = socps.solve()
     status = status if status != "Solved" else status_so
     diag = np.arange(n)
     passed = np.ones(N, dtype=bool)
@@ -99,10 +99,10 @@ def _stack_lp_socp(Ks) -> StackSolution:
     gap = z[r_lp].sum(-1) - lp  # dual objective minus primal, per block
     passed &= ((_rel(infeas, lp) <= CERT_TOL) & (_rel(gap, lp) <= CERT_TOL)).all(-1)
 
-    y = x2[x_so]
+    y = x_s[x_so]
     so = y[:, diag, diag]
     infeas = np.linalg.norm(np.einsum("kri,kji->kjr", Ks, y), axis=-1) - 1.0
-    gap = z2[r_so][..., 0] - so
+    gap = z_s[r_so][..., 0] - so
     passed &= ((_rel(infeas, so) <= CERT_TOL) & (_rel(gap, so) <= CERT_TOL)).all(-1)
     return StackSolution(lp, so, np.swapaxes(y, -1, -2), y_lp, passed, status)
 
