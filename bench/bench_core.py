@@ -16,27 +16,23 @@ for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA
     os.environ[var] = "1"
 
 import argparse
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
-from sensitivity import SIGMA_KEYS, kinematic_sensitivity
-from sensitivity.closed import closed_numpy
-from sensitivity.indices import kappa_numpy, manipulability_numpy
-from workspace import Robot
-from workspace.kinematics import inverse_jacobian_numpy, inverse_kinematics
+sys.path.insert(0, str(Path(__file__).parent))
+
+from timing import best_and_result  # noqa: E402
+
+from sensitivity import SIGMA_KEYS, kinematic_sensitivity  # noqa: E402
+from sensitivity.closed import closed_numpy  # noqa: E402
+from sensitivity.indices import kappa_numpy, manipulability_numpy  # noqa: E402
+from workspace import Robot  # noqa: E402
+from workspace.kinematics import inverse_jacobian_numpy, inverse_kinematics  # noqa: E402
 
 ROT, TRANS = np.array([3]), np.array([0, 1, 2])
-
-
-def best_of(fn, repeat):
-    """Fastest wall time of ``repeat`` calls (the least disturbed by other work)."""
-    times = []
-    for _ in range(repeat):
-        t = time.perf_counter()
-        out = fn()
-        times.append(time.perf_counter() - t)
-    return min(times), out
 
 
 def grid_poses(robot, step, alphas_deg):
@@ -64,13 +60,13 @@ def bench_closed(robot, n_grid, quick):
     robot.indices(P[:10], unscaled=False)  # compile / load the kernels
     rows = []
     for label, poses in (("grid over the box", P), ("reachable poses only", R)):
-        t, _ = best_of(lambda poses=poses: robot.indices(poses, unscaled=False), 3)
+        t, _ = best_and_result(lambda poses=poses: robot.indices(poses, unscaled=False), 3)
         rows.append((label, len(poses), len(poses) / t))
     sub = R[: min(len(R), 200_000)]
-    t_np, _ = best_of(lambda: numpy_pipeline(robot, sub), 2)
+    t_np, _ = best_and_result(lambda: numpy_pipeline(robot, sub), 2)
     np_rate = len(sub) / t_np
     loop = R[:2000]
-    t_loop, _ = best_of(lambda: [numpy_pipeline(robot, p[None]) for p in loop], 1)
+    t_loop, _ = best_and_result(lambda: [numpy_pipeline(robot, p[None]) for p in loop], 1)
     loop_rate = len(loop) / t_loop
     for label, n, rate in rows:
         print(f"  kernel, {label:<22} {n:>9,d} poses  {rate:>12,.0f} poses/s")
@@ -125,10 +121,10 @@ def bench_convex(robot, n_ours, n_naive):
     exact = kinematic_sensitivity(K, ROT, TRANS)
     kinematic_sensitivity(K[:2], ROT, TRANS, method="convex")  # warm up imports
     # ours first: cvxpy leaves many live objects behind, and Python's collector then slows what follows
-    t_ours, ours = best_of(lambda: kinematic_sensitivity(K, ROT, TRANS, method="convex"), 2)
+    t_ours, ours = best_and_result(lambda: kinematic_sensitivity(K, ROT, TRANS, method="convex"), 2)
     # the naive loop's first run pays cvxpy's first-call costs; a loop over a grid pays them once
-    t_cold, naive = best_of(lambda: [naive_cvxpy(k) for k in K[:n_naive]], 1)
-    t_naive, naive = best_of(lambda: [naive_cvxpy(k) for k in K[:n_naive]], 2)
+    t_cold, naive = best_and_result(lambda: [naive_cvxpy(k) for k in K[:n_naive]], 1)
+    t_naive, naive = best_and_result(lambda: [naive_cvxpy(k) for k in K[:n_naive]], 2)
     ours_rate, naive_rate, cold_rate = n_ours / t_ours, n_naive / t_naive, n_naive / t_cold
     ok = ours.status == "ok"
     worst = max(np.max(np.abs(ours[k][ok] - exact[k][ok]) / exact[k][ok]) for k in SIGMA_KEYS)

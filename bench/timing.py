@@ -3,11 +3,16 @@
 import time
 
 
-def best_of(fn, repeat):
-    """Fastest wall time [s] of ``repeat`` calls of ``fn()``."""
+def best_and_result(fn, repeat):
+    """Fastest wall time [s] of ``repeat`` calls of ``fn()``, and what the last call returned."""
     times = []
     for _ in range(repeat):
         t = time.perf_counter()
-        fn()
+        out = fn()
         times.append(time.perf_counter() - t)
-    return min(times)
+    return min(times), out
+
+
+def best_of(fn, repeat):
+    """Fastest wall time [s] of ``repeat`` calls of ``fn()``."""
+    return best_and_result(fn, repeat)[0]
