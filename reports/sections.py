@@ -259,7 +259,9 @@ def section_approximations(doc, robot, approx, sl, root):
         ax.set_xlabel("x [mm]")
         if k == 0:
             ax.set_ylabel("y [mm]")
-    fig.colorbar(im, ax=axes, label="approx / exact (log scale; red over-, blue under-estimates)", shrink=0.9)
+    # in two lines: on one it is longer than the figure is tall, and both ends were cut off
+    label = "approx / exact (log scale)\nred over-, blue under-estimates"
+    fig.colorbar(im, ax=axes, label=label, shrink=0.9)
     fig.suptitle(f"SVD shortcuts over their exact values at z = {sl['z']:g} mm, alpha = {to_degrees(sl['alpha']):g}°")
     save(fig, root, "approximations")
     doc.figure("approximations", "Where each shortcut errs: the ratio approx/exact on one slice.")
