@@ -11,7 +11,8 @@ eigenvalues, each by Newton from above on the tridiagonal recurrence.
 
 The rare poses take the scalar kernel's remedies inside the same pass: entries
 beyond 2^+-SAFE_EXPONENT are scaled by a power of two, a reciprocal condition
-below ADJUGATE_RCOND has its inverse redone by pivoted elimination, and a
+below ADJUGATE_RCOND (or an equilibrated determinant below MINORS_DET_MIN) has
+its inverse redone by pivoted elimination, and a
 Newton iteration still moving after NEWTON_STEPS (a nearly double eigenvalue)
 is finished alone.  So this kernel alone serves the robot's poses, and each
 kappa is the same whatever else the call computes.
@@ -25,7 +26,7 @@ import numpy as np
 
 from ._jit import jit
 from ._kernel_eigen import eig_max_3, tridiag4, tridiag_newton
-from ._kernel_linalg import ADJUGATE_RCOND, SAFE_EXPONENT, inverse4, invert, ldexp_or_inf
+from ._kernel_linalg import ADJUGATE_RCOND, MINORS_DET_MIN, SAFE_EXPONENT, inverse4, invert, ldexp_or_inf
 from ._validate import RCOND_MIN, ZERO_COLUMN
 from .result import CODE_NAN_INPUT, CODE_OK, CODE_SINGULAR
 
@@ -112,10 +113,12 @@ def _col1(A, j, w0, w1, w2, w3):
 
 
 @jit(inline=True)
-def _rcond4(A, J):
-    """The unit-free reciprocal condition of ``A`` with inverse ``J`` (as ``equilibrate`` and ``rcond``).
+def _rcond4(A, J, det):
+    """The unit-free reciprocal condition of ``A`` with inverse ``J`` and determinant ``det``
+    (as ``equilibrate``, ``rcond`` and ``equilibrated_det``).
 
-    0.0 for a column, or a row, of rounding noise next to the others (ZERO_COLUMN).
+    Returns (rcond, |det| of the equilibrated A); rcond is 0.0 for a column, or a
+    row, of rounding noise next to the others (ZERO_COLUMN).
     """
     # 1 / row norms, then the column norms of diag(r) A
     r0 = 1.0 / math.sqrt(A[0] * A[0] + A[1] * A[1] + A[2] * A[2] + A[3] * A[3])
@@ -140,9 +143,10 @@ def _rcond4(A, J):
     nmax = max(max(n[0], n[1]), max(n[2], n[3]))
     rmin = min(min(r0, r1), min(r2, r3))
     rmax = max(max(r0, r1), max(r2, r3))
+    deq = abs(det) * (r0 / n[0]) * (r1 / n[1]) * (r2 / n[2]) * (r3 / n[3])
     if not (min(min(n[0], n[1]), min(n[2], n[3])) > ZERO_COLUMN * nmax) or not (ZERO_COLUMN * rmax < rmin):
-        return 0.0
-    return 1.0 / (nk * nj)
+        return 0.0, deq
+    return 1.0 / (nk * nj), deq
 
 
 @jit(inline=True)
@@ -268,10 +272,11 @@ def block_kernel(K, perm, colscale, colscale2, do_kappa, do_kappa2, sig, manip, 
                     math.ldexp(A[12], -p), math.ldexp(A[13], -p), math.ldexp(A[14], -p), math.ldexp(A[15], -p),
                 )  # fmt: skip
             det, J = inverse4(A)
-            rc = _rcond4(A, J) if det != 0.0 and good else 0.0
-            if good and rc < ADJUGATE_RCOND:  # the minors lose digits: redo by elimination
+            rc, deq = _rcond4(A, J, det) if det != 0.0 and good else (0.0, 0.0)
+            # the minors lose digits, or are all rounding noise (rank 2 or less): redo by elimination
+            if good and (rc < ADJUGATE_RCOND or deq < MINORS_DET_MIN):
                 det, J = _by_elimination(A, W, X, Ji)
-                rc = _rcond4(A, J) if det != 0.0 else 0.0
+                rc = _rcond4(A, J, det)[0] if det != 0.0 else 0.0
             if not good:
                 status[i] = CODE_NAN_INPUT
             elif not (rc >= RCOND_MIN):

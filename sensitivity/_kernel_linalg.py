@@ -24,6 +24,15 @@ SAFE_EXPONENT = 60
 #: elimination with pivoting (minors lose about cond^2 eps; elimination cond eps).
 ADJUGATE_RCOND = 1e-3
 
+#: The inverse by minors is trusted only when |det| of the row- and column-equilibrated
+#: matrix is at least this.  At rank n - 2 or less every minor and the determinant are
+#: rounding noise (about 1e-15 relative): their quotient is then a moderate matrix that
+#: is no inverse at all, and its condition estimate looks healthy.  Above this bound the
+#: determinant is far from that noise, the condition number is at most about 16 / MINORS_DET_MIN,
+#: and the minors' error (cond^2 eps) leaves the estimate meaningful; below it,
+#: pivoted elimination, whose tiny pivots show any loss of rank, decides.
+MINORS_DET_MIN = 1e-5
+
 
 @jit
 def invert(K, W, Ji):
@@ -134,6 +143,15 @@ def ldexp_or_inf(x, p):
     if q + p < -1074:
         return 0.0
     return math.ldexp(x, p)
+
+
+@jit(inline=True)
+def equilibrated_det(det, ri, cn, n):
+    """|det| of ``diag(ri) K diag(1/cn)`` from det(K): in [0, 1], 0 when K has lost rank."""
+    out = abs(det)
+    for j in range(n):
+        out *= ri[j] / cn[j]
+    return out
 
 
 @jit

@@ -19,7 +19,17 @@ import numpy as np
 from . import _kernel_block
 from ._jit import HAVE_NUMBA, jit  # noqa: F401  (callers test HAVE_NUMBA here)
 from ._kernel_eigen import gram_extremes, sym_eig_max
-from ._kernel_linalg import ADJUGATE_RCOND, SAFE_EXPONENT, equilibrate, invert, invert4, ldexp_or_inf, rcond
+from ._kernel_linalg import (
+    ADJUGATE_RCOND,
+    MINORS_DET_MIN,
+    SAFE_EXPONENT,
+    equilibrate,
+    equilibrated_det,
+    invert,
+    invert4,
+    ldexp_or_inf,
+    rcond,
+)
 from ._validate import RCOND_MIN
 from .result import CODE_NAN_INPUT, CODE_OK, CODE_SINGULAR
 
@@ -182,7 +192,8 @@ def square_kernel(
         if n == 4:
             det = invert4(Kt, Ji)
             rc = rcond(Kt, Ji, ri, cn) if det != 0.0 else 0.0
-            if rc < ADJUGATE_RCOND:  # the minors lose digits: redo by elimination
+            # the minors lose digits, or are all rounding noise (rank n - 2 or less): redo by elimination
+            if rc < ADJUGATE_RCOND or equilibrated_det(det, ri, cn, n) < MINORS_DET_MIN:
                 det = invert(Kt, W, Ji)
                 rc = rcond(Kt, Ji, ri, cn) if det != 0.0 else 0.0
         else:
