@@ -16,7 +16,7 @@ from sensitivity.result import SINGULAR
 from helpers import random_K
 
 #: How the dependent rows (or columns) repeat the independent ones.
-FACTORS = {"repeated": 1.0, "negated": -1.0, "scaled": 2.5, "tiny": 1e-7, "huge": 1e7}
+FACTORS = {"repeated": 1.0, "negated": -1.0, "scaled": 2.5, "tiny": 1e-7, "huge": 1e7, "zero": 0.0}
 
 
 def _dependent(rng, m, n, rank, factor, axis):
