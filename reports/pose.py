@@ -9,7 +9,7 @@ import numpy as np
 
 from sensitivity import SIGMA_KEYS, worst_case
 from workspace.indices import ROTATION, TRANSLATION
-from workspace.units import from_degrees, to_arcsec, to_degrees
+from workspace.units import angle_from_degrees, reduced_degrees, to_arcsec, to_degrees
 
 #: Units and the plain-words meaning of each sensitivity, for the text output.
 SIGMA_UNITS = {"p": "mm/rad", "r": "rad/rad"}
@@ -27,7 +27,8 @@ def pose_report(robot, x: float, y: float, z: float, alpha_deg: float, method: s
     method : {"closed", "convex"}
     worst : also the worst case of every sensitivity (``worst_case``), at the robot's actuator errors
     """
-    pose = np.array([x, y, z, float(from_degrees(alpha_deg))])
+    # a rotation, reduced exactly modulo 360 deg (1e300 deg is the rotation it names)
+    pose = np.array([x, y, z, float(angle_from_degrees(alpha_deg))])
     out = robot.indices(pose, method=method)
     ok = out["status"] == "ok"
     K = out["K"]
@@ -36,7 +37,13 @@ def pose_report(robot, x: float, y: float, z: float, alpha_deg: float, method: s
         J = np.linalg.inv(K) if K.shape[0] == K.shape[1] else np.linalg.pinv(K)
     res = {
         "robot": robot.name,
-        "pose": {"x_mm": x, "y_mm": y, "z_mm": z, "alpha_deg": alpha_deg},
+        "pose": {
+            "x_mm": x,
+            "y_mm": y,
+            "z_mm": z,
+            "alpha_deg": alpha_deg,
+            "alpha_mod_360_deg": float(reduced_degrees(alpha_deg)),
+        },
         "method": method,
         "theta_deg": _clean(to_degrees(out["theta"])) if out["reachable"] else None,
         "K": _clean(K) if ok else None,
@@ -121,7 +128,8 @@ def format_text(res: dict) -> str:
     p = res["pose"]
     lines = [
         f"robot {res['robot']!r}: pose x = {p['x_mm']:g} mm, y = {p['y_mm']:g} mm, "
-        f"z = {p['z_mm']:g} mm (z down), alpha = {p['alpha_deg']:g} deg",
+        f"z = {p['z_mm']:g} mm (z down), alpha = {p['alpha_deg']:g} deg"
+        + (f" (that is {p['alpha_mod_360_deg']:g} deg)" if p["alpha_mod_360_deg"] != p["alpha_deg"] else ""),
         f"reachable: {'yes' if res['reachable'] else 'no'}    "
         f"singular: {_singular_words(res)}    status: {res['status']}",
     ]

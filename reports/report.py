@@ -24,7 +24,7 @@ from workspace.evaluate import SOLVER_CODES, SOLVER_STATUS, check_method
 from workspace.executor import check_workers, connect, local_pool
 from workspace.folder import OutputFolder, files_under
 from workspace.grid import Grid, check_distinct
-from workspace.sweep import lazy_arrays, plan, resumable_store, sweep_to_store
+from workspace.sweep import check_arrays_fit, lazy_arrays, plan, resumable_store, sweep_to_store
 from workspace.units import display_degrees, from_degrees
 
 from . import sections
@@ -180,7 +180,8 @@ def build_report(
         raise ParameterError("slice_step", f"expected a positive number of mm, got {slice_step!r}")
     if isinstance(certificate_poses, bool) or not isinstance(certificate_poses, int) or certificate_poses < 1:
         raise ParameterError("certificate_poses", f"expected a whole number >= 1, got {certificate_poses!r}")
-    slices = Grid.at_heights(slice_step, (grid.x[0], grid.x[-1]), (grid.y[0], grid.y[-1]), zs, alpha)
+    slices = Grid.at_heights(slice_step, (grid.x[0], grid.x[-1]), (grid.y[0], grid.y[-1]), zs, alpha, "slice_step")
+    check_arrays_fit(slices, np.float64, "slice_step")  # the slices are held in memory (float64, for the maps)
     if min(len(slices.x), len(slices.y)) < 2:
         raise ParameterError(
             "slice_step", f"{slice_step:g} mm leaves fewer than 2 points across the workspace; use a finer step"
@@ -267,6 +268,7 @@ def _build(study: Study) -> dict:
         quiet,
         study.pool,
         study.method,
+        "slice_step",
     )
     maps = sections.start_maps(study, slices)  # drawn by the workers while the rest is computed here
     ds = to_dataset(robot, grid, lazy_arrays(grid, study.store), study.collision_method, study.method)

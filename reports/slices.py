@@ -15,7 +15,17 @@ from workspace.sweep import sweep_arrays
 
 
 def compute_slices(
-    robot, zs, alphas, step, bounds_xy, workers=None, client=None, quiet=True, pool=None, method="closed"
+    robot,
+    zs,
+    alphas,
+    step,
+    bounds_xy,
+    workers=None,
+    client=None,
+    quiet=True,
+    pool=None,
+    method="closed",
+    step_name="step",
 ) -> list[dict]:
     """Masks and indices at every height of ``zs`` [mm] and rotation of ``alphas`` [rad].
 
@@ -28,6 +38,7 @@ def compute_slices(
     bounds_xy : ((x0, x1), (y0, y1)) [mm]
     workers, client, quiet, pool : as for :func:`workspace.executor.run`
     method : {"closed", "convex"}: where the sensitivities come from
+    step_name : the parameter named when the step makes the grid too large (checked before any work)
 
     Returns
     -------
@@ -36,7 +47,7 @@ def compute_slices(
         ``theoretical`` and ``collision_free`` (ny, nx); every index of
         INDEX_NAMES on the theoretical points (ny, nx, float64), NaN elsewhere.
     """
-    grid = Grid.at_heights(step, bounds_xy[0], bounds_xy[1], zs, alphas)
+    grid = Grid.at_heights(step, bounds_xy[0], bounds_xy[1], zs, alphas, step_name)
     arrays = sweep_arrays(
         robot,
         grid,
@@ -47,6 +58,7 @@ def compute_slices(
         quiet=quiet,
         pool=pool,
         method=method,
+        step_name=step_name,
     )
     out = []
     for iz, z in enumerate(grid.z):

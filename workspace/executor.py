@@ -13,7 +13,9 @@ import os
 import sys
 from concurrent.futures import ProcessPoolExecutor
 
+from . import interrupts
 from .errors import ParameterError
+from .sizes import MAX_WORKERS, check_count
 
 
 class SchedulerError(ParameterError):
@@ -50,9 +52,13 @@ def connected(address: str | None):
 
 
 def check_workers(workers) -> None:
-    """``workers`` must be None (all cores) or a whole number >= 1."""
+    """``workers`` must be None (all cores) or a whole number in [1, MAX_WORKERS]."""
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
         raise ParameterError("workers", f"expected a whole number >= 1, got {workers!r}")
+    if workers is not None:
+        check_count(
+            "workers", "local worker processes", workers, MAX_WORKERS, f"this machine has {os.cpu_count()} cores"
+        )
 
 
 def _progress(total, quiet, label, unit="chunk"):
@@ -107,7 +113,9 @@ def _map(pool, fn, chunks, sink, bar) -> None:
     """
     if pool is None:
         for i, c in enumerate(chunks):
-            sink(i, fn(c))
+            result = fn(c)
+            interrupts.check()  # an interrupt lost inside the chunk's work stops the run here
+            sink(i, result)
             bar.update()
         return
     window = AHEAD * getattr(pool, "_max_workers", os.cpu_count() or 1)  # the pool's own count
@@ -115,7 +123,9 @@ def _map(pool, fn, chunks, sink, bar) -> None:
     for i in range(len(chunks)):
         while len(pending) < window and i + len(pending) < len(chunks):
             pending.append(pool.submit(fn, chunks[i + len(pending)]))
-        sink(i, pending.popleft().result())
+        result = pending.popleft().result()
+        interrupts.check()
+        sink(i, result)
         bar.update()
 
 
@@ -141,7 +151,9 @@ def run(fn, chunks, sink, workers: int | None = None, client=None, quiet=False, 
         if client is not None:
             futures = client.map(fn, chunks, pure=False)
             for i, fut in enumerate(futures):
-                sink(i, fut.result())
+                result = fut.result()
+                interrupts.check()
+                sink(i, result)
                 bar.update()
             return
         if pool is None and len(chunks) > 1:

@@ -28,6 +28,7 @@ import shutil
 import socket
 from pathlib import Path
 
+from . import interrupts
 from .errors import FolderBusyError, ParameterError
 
 MANIFEST = ".deltasens-manifest.json"
@@ -203,14 +204,17 @@ class OutputFolder:
         missing = [n for n in names if not (stage / n).is_file()]
         if missing or len(set(names)) != len(names):
             raise RuntimeError(f"install: names repeated or not staged: {missing or sorted(names)}")
-        for name in names:
-            target = self.path / name
-            target.parent.mkdir(parents=True, exist_ok=True)
-            os.replace(stage / name, target)
-        for name in self.previous:
-            if name not in names:
-                (self.path / name).unlink(missing_ok=True)
-        _write_json(self.path / MANIFEST, {"kind": self.kind, "identity": self.identity, "files": sorted(names)})
+        # an interrupt lost during the run stops it here, before anything is replaced; one that
+        # comes during the renames waits for them (the folder is never left half old, half new)
+        with interrupts.deferred():
+            for name in names:
+                target = self.path / name
+                target.parent.mkdir(parents=True, exist_ok=True)
+                os.replace(stage / name, target)
+            for name in self.previous:
+                if name not in names:
+                    (self.path / name).unlink(missing_ok=True)
+            _write_json(self.path / MANIFEST, {"kind": self.kind, "identity": self.identity, "files": sorted(names)})
         self.previous = sorted(names)
         shutil.rmtree(stage, ignore_errors=True)
 

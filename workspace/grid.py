@@ -13,6 +13,7 @@ import numpy as np
 
 from .classify import classify
 from .errors import EmptyWorkspaceError, ParameterError
+from .sizes import MAX_POSES, MAX_ROTATIONS, axis_count, check_count
 
 #: Default number of poses per chunk: small enough for a worker's memory and a
 #: smooth progress bar, large enough to amortise the per-chunk overhead.
@@ -49,34 +50,54 @@ class Grid:
     alpha: np.ndarray
 
     @classmethod
-    def from_bounds(cls, step, x, y, z, alpha) -> Grid:
-        """Grid of the multiples of ``step`` within the (min, max) bounds [mm]; alpha [rad]."""
+    def from_bounds(cls, step, x, y, z, alpha, step_name: str = "step", heights: int | None = None) -> Grid:
+        """Grid of the multiples of ``step`` within the (min, max) bounds [mm]; alpha [rad].
+
+        Its size (points x rotations) is counted and checked against
+        :data:`~workspace.sizes.MAX_POSES` before any array is built; ``step_name``
+        is the parameter named when the step makes it too large.  ``heights``: the
+        number of z layers, when they are given apart from the bounds (the slices).
+        """
         if isinstance(step, bool) or not (isinstance(step, (int, float)) and math.isfinite(step) and step > 0):
-            raise ParameterError("step", f"expected a positive number of mm, got {step!r}")
-        axes = []
-        for name, (lo, hi) in (("x", x), ("y", y), ("z", z)):
-            if not (math.isfinite(lo) and math.isfinite(hi)) or lo > hi:
-                raise ParameterError(name, f"expected finite bounds with min <= max, got ({lo:g}, {hi:g})")
-            k = np.arange(math.ceil(lo / step - 1e-9), math.floor(hi / step + 1e-9) + 1)
-            if len(k) == 0:
-                raise ParameterError(name, f"the bounds ({lo:g}, {hi:g}) hold no multiple of the step {step:g} mm")
-            axes.append(k * float(step))
+            raise ParameterError(step_name, f"expected a positive number of mm, got {step!r}")
         alpha = np.atleast_1d(np.asarray(alpha, dtype=float))
         if alpha.size == 0 or alpha.ndim != 1 or not np.isfinite(alpha).all():
             raise ParameterError("alpha", f"expected a list of finite angles, got {alpha.tolist()}")
+        check_count("alpha", "rotations", alpha.size, MAX_ROTATIONS)
+        counts = []
+        for name, (lo, hi) in (("x", x), ("y", y), ("z", z)):
+            if not (math.isfinite(lo) and math.isfinite(hi)) or lo > hi:
+                raise ParameterError(name, f"expected finite bounds with min <= max, got ({lo:g}, {hi:g})")
+            counts.append(axis_count(lo, hi, step))
+            if counts[-1] == 0:
+                raise ParameterError(name, f"the bounds ({lo:g}, {hi:g}) hold no multiple of the step {step:g} mm")
+        layers = counts[2] if heights is None else heights
+        size = counts[0] * counts[1] * layers * alpha.size
+        shape = " x ".join(f"{c:,.0f}" if math.isfinite(c) else "?" for c in (*counts[:2], layers))
+        check_count(
+            step_name,
+            f"a {step:g} mm step gives {shape} points x {alpha.size} rotations",
+            size,
+            MAX_POSES,
+            "use a coarser step or tighter bounds",
+        )
+        axes = [
+            np.arange(math.ceil(lo / step - 1e-9), math.floor(hi / step + 1e-9) + 1) * float(step)
+            for lo, hi in (x, y, z)
+        ]
         check_distinct(alpha, "alpha")
         return cls(float(step), axes[0], axes[1], axes[2], alpha)
 
     @classmethod
-    def at_heights(cls, step, x, y, zs, alpha) -> Grid:
+    def at_heights(cls, step, x, y, zs, alpha, step_name: str = "step") -> Grid:
         """x-y grids of the multiples of ``step`` within the bounds x, y [mm], at exactly the heights ``zs``.
 
         The grid of z-slices: the heights need not be multiples of the step.
         """
-        g = cls.from_bounds(step, x, y, (step, step), alpha)
         zs = np.atleast_1d(np.asarray(zs, dtype=float))
         if zs.ndim != 1 or zs.size == 0 or not (np.isfinite(zs) & (zs > 0)).all():
             raise ParameterError("zs", f"expected positive heights in mm (z down), got {zs.tolist()}")
+        g = cls.from_bounds(step, x, y, (step, step), alpha, step_name, heights=zs.size)
         check_distinct(zs, "zs")
         return cls(g.step, g.x, g.y, zs, g.alpha)
 

@@ -12,7 +12,7 @@ from . import classify as _classify
 from . import indices as _indices
 from . import kinematics as _kinematics
 from .errors import RobotFileError
-from .robot_file import ELBOW_MODES, parse_document, to_document
+from .robot_file import ELBOW_MODES, ERROR_ARCSEC_RANGE, parse_document, to_document
 from .toml_file import read_toml
 from .units import from_arcsec, from_degrees, to_degrees
 
@@ -154,9 +154,11 @@ class Robot:
         e = tuple(float(v) for v in np.atleast_1d(np.asarray(e, dtype=float)))
         if len(e) == 1:
             e = e * len(phi)
-        if len(e) != len(phi) or not all(math.isfinite(v) and v > 0 for v in e):
+        least, most = (float(from_arcsec(v)) for v in ERROR_ARCSEC_RANGE)
+        if len(e) != len(phi) or not all(math.isfinite(v) and least <= v <= most for v in e):
             raise RobotFileError(
-                f"robot: `actuator_error`: expected one positive number [rad] or one per chain ({len(phi)}), got {e!r}"
+                f"robot: `actuator_error`: expected one number in [{least:.3g}, {most:.3g}] rad or one per chain "
+                f"({len(phi)}), got {e!r}"
             )
         object.__setattr__(self, "actuator_error", e)
 

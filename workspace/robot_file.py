@@ -18,9 +18,14 @@ import numpy as np
 
 from .errors import RobotFileError
 from .toml_file import unknown_key
-from .units import from_arcsec, from_degrees, to_arcsec, to_degrees
+from .units import angle_from_degrees, from_arcsec, from_degrees, to_arcsec, to_degrees
 
 ELBOW_MODES = ("out", "in")
+
+#: The actuator error bounds a robot file may state [arcsec]: from a billionth of an
+#: arcsecond to one degree (a joint error of a degree is no error budget, and the
+#: first-order tool errors built on it would mean nothing).
+ERROR_ARCSEC_RANGE = (1e-9, 3600.0)
 
 
 def fail(where: str, expected: str, got) -> None:
@@ -82,8 +87,11 @@ def _errors(where, value):
         values = tuple(_number(f"{where}[{i}]", v) for i, v in enumerate(value))
     else:
         values = (_number(where, value),)
-    if not all(v > 0 for v in values):
-        fail(where, "positive numbers of arcsec", value)
+    if not all(ERROR_ARCSEC_RANGE[0] <= v <= ERROR_ARCSEC_RANGE[1] for v in values):
+        least, most = ERROR_ARCSEC_RANGE
+        fail(
+            where, f"numbers of arcsec in [{least:g}, {most:g}] (beyond 1 deg a first-order error means nothing)", value
+        )
     return values
 
 
@@ -101,7 +109,8 @@ def _same(v):
 
 
 def _angles_in(v):
-    return tuple(from_degrees(np.array(v, dtype=float)).tolist())
+    # chain directions: reduced exactly modulo 360 deg (1e300 deg names a direction, like any other)
+    return tuple(angle_from_degrees(np.array(v, dtype=float)).tolist())
 
 
 def _angles_out(v):

@@ -9,17 +9,16 @@ from __future__ import annotations
 
 import errno
 import functools
-import os
 import shutil
 import sys
 from pathlib import Path
 
 import numpy as np
 
-from .errors import ParameterError
 from .evaluate import CODE_NAMES, INDEX_NAMES, MASK_NAMES, VARIABLES, empty_variable, evaluate_chunk
 from .executor import run
 from .grid import CHUNK_POINTS, Grid, default_bounds
+from .sizes import check_memory
 
 #: Bytes per pose of one chunk's results: the masks and codes (1 byte each) and indices (float32).
 BYTES_PER_POINT = len(MASK_NAMES) + len(CODE_NAMES) + 4 * len(INDEX_NAMES)
@@ -28,14 +27,6 @@ BYTES_PER_POINT = len(MASK_NAMES) + len(CODE_NAMES) + 4 * len(INDEX_NAMES)
 #: compressed) and, while they are still there, the dataset written from them
 #: (compressed, so far less than this bound of its uncompressed size).
 DISK_BYTES_PER_POINT = 2 * BYTES_PER_POINT
-
-
-def available_memory() -> int:
-    """Bytes of memory available now (Linux), or a large number if unknown."""
-    try:
-        return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
-    except (ValueError, OSError, AttributeError):  # pragma: no cover
-        return 1 << 62
 
 
 def free_disk(folder) -> int:
@@ -66,14 +57,12 @@ def plan(robot, step, alpha, bounds=None) -> Grid:
     grid = Grid.from_bounds(step, *bounds, alpha)
     per_alpha = grid.size // len(grid.alpha)
     need = max(per_alpha * 8, min(grid.size, CHUNK_POINTS) * BYTES_PER_POINT)
-    have = available_memory()
-    if need > 0.5 * have:
-        raise ParameterError(
-            "step",
-            f"{step:g} mm gives {grid.size:,d} poses ({per_alpha:,d} per alpha, {need / 2**30:.1f} GiB per variable "
-            f"and alpha), more than half the memory available ({have / 2**30:.1f} GiB): use a coarser step or "
-            "tighter bounds",
-        )
+    check_memory(
+        "step",
+        f"a {step:g} mm step gives {grid.size:,d} poses ({per_alpha:,d} per alpha), and a variable of one alpha",
+        need,
+        "use a coarser step or tighter bounds",
+    )
     return grid
 
 
@@ -141,6 +130,14 @@ def sweep_to_store(
     _run(robot, grid, collision_method, workers, client, quiet, store, lambda i, res: None, pool=pool, method=method)
 
 
+def check_arrays_fit(grid, dtype=np.float32, step_name="step") -> None:
+    """Refuse (before any work) a grid whose arrays of :func:`sweep_arrays` would not fit in memory."""
+    per_pose = len(MASK_NAMES) + len(CODE_NAMES) + np.dtype(dtype).itemsize * len(INDEX_NAMES)
+    check_memory(
+        step_name, f"a grid of {grid.size:,d} poses held in memory", grid.size * per_pose, "use a coarser step"
+    )
+
+
 def sweep_arrays(
     robot,
     grid,
@@ -152,12 +149,16 @@ def sweep_arrays(
     quiet=False,
     pool=None,
     method="closed",
+    step_name="step",
 ) -> dict:
     """Evaluate every chunk of ``grid`` into arrays in memory, shape (alpha, z, y, x).
 
     For grids that fit in memory (the z-slices of the maps, tests); the
     arguments are those of :func:`evaluate_chunk` and :func:`workspace.executor.run`.
+    A grid whose arrays would take more than half the memory available is refused
+    first, naming ``step_name``.
     """
+    check_arrays_fit(grid, dtype, step_name)
     arrays = {name: empty_variable(name, grid.shape, dtype) for name in VARIABLES}
     chunks = grid.chunks()
 

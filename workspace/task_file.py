@@ -14,8 +14,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from .design import OBJECTIVES, VARIABLES
-from .errors import TaskFileError
+from .errors import ParameterError, TaskFileError
 from .robot import Robot
+from .sizes import MAX_EVALUATIONS, MAX_POPULATION, MAX_POSES, axis_count, check_count, check_memory
 from .toml_file import read_toml, unknown_key
 
 #: The keys of each table, and whether they are required.
@@ -234,6 +235,40 @@ def _objectives(table: dict) -> tuple:
     return tuple(out)
 
 
+#: Bytes an evaluation holds per grid point of its box: the usable mask and the worst and summed errors.
+BYTES_PER_BOX_POINT = 17
+
+
+def _check_sizes(task: Task) -> None:
+    """The search's sizes and the largest design's grid, before any work (one line each, naming the field)."""
+    if task.population > MAX_POPULATION:
+        _fail("search.population", f"at most {MAX_POPULATION:,}", task.population)
+    if task.population * task.generations > MAX_EVALUATIONS:
+        _fail(
+            "search.generations",
+            f"population x generations at most {MAX_EVALUATIONS:,} evaluations "
+            f"({task.population:,} x {task.generations:,} = {task.population * task.generations:,})",
+            task.generations,
+        )
+    # the largest box a design of the ranges can have (section 14 of docs/model.md)
+    geometry = task.template["geometry"]
+    upper = {name: hi for name, _, hi in task.vary}
+    size = {
+        k: upper.get(k, geometry[k]) for k in ("base_radius_mm", "platform_radius_mm", "upper_arm_mm", "forearm_mm")
+    }
+    big = sum(size.values())
+    reach = size["upper_arm_mm"] + size["forearm_mm"]
+    side = axis_count(-big, big, task.step_mm)
+    points = side * side * axis_count(task.step_mm, max(reach, task.step_mm), task.step_mm)
+    try:
+        check_count(
+            "step_mm", f"the largest design's grid at {task.step_mm:g} mm", points * len(task.alpha_deg), MAX_POSES
+        )
+        check_memory("step_mm", "one evaluation of the largest design", points * BYTES_PER_BOX_POINT)
+    except ParameterError as exc:
+        raise TaskFileError(f"task file: `task.step_mm`: {exc.detail}; use a coarser step") from None
+
+
 def parse_task(doc: dict, base: Path = Path(".")) -> Task:
     """Check a parsed task document; ``base`` is where a relative robot path starts."""
     _check_keys(doc)
@@ -241,7 +276,7 @@ def parse_task(doc: dict, base: Path = Path(".")) -> Task:
     task = doc["task"]
     step = _positive("task.step_mm", task.get("step_mm", DEFAULT_STEP_MM))
     search = doc.get("search", {})
-    return Task(
+    checked = Task(
         template=template,
         template_name=name,
         vary=_vary(doc.get("vary", {})),
@@ -255,6 +290,8 @@ def parse_task(doc: dict, base: Path = Path(".")) -> Task:
         population=_whole("search.population", search.get("population", DEFAULT_POPULATION), 4),
         generations=_whole("search.generations", search.get("generations", DEFAULT_GENERATIONS), 1),
     )
+    _check_sizes(checked)
+    return checked
 
 
 def load_task(path) -> Task:

@@ -12,6 +12,21 @@ def from_degrees(value):
     return np.deg2rad(value)
 
 
+def angle_from_degrees(value):
+    """A direction or rotation in degrees (user input) to radians, reduced exactly modulo 360 deg first.
+
+    ``math.fmod`` (and ``np.fmod``) is exact, so 1e300 deg is the rotation it names
+    (the double 1e300 is a multiple of 360: no rotation at all), not whatever a rounded
+    1e300 * pi / 180 turns into.  Values inside (-360, 360) pass unchanged.
+    """
+    return np.deg2rad(np.fmod(np.asarray(value, dtype=float), 360.0))
+
+
+def reduced_degrees(value):
+    """An angle in degrees reduced exactly into (-360, 360) (its sign kept): what :func:`angle_from_degrees` uses."""
+    return np.fmod(np.asarray(value, dtype=float), 360.0)
+
+
 def to_degrees(value):
     """Radians (internal) to degrees (display)."""
     return np.rad2deg(value)

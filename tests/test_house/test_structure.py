@@ -13,10 +13,12 @@ ALLOWED = {"sensitivity": {"sensitivity"}, "workspace": {"sensitivity", "workspa
 
 
 def _modules() -> dict[str, Path]:
+    """Every module of the packages, subpackages included (``reports.cli.parser``)."""
     out = {}
     for pkg in PACKAGES:
-        for path in sorted((ROOT / pkg).glob("*.py")):
-            name = pkg if path.stem == "__init__" else f"{pkg}.{path.stem}"
+        for path in sorted((ROOT / pkg).rglob("*.py")):
+            parts = path.relative_to(ROOT).with_suffix("").parts
+            name = ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
             out[name] = path
     return out
 
@@ -24,9 +26,13 @@ def _modules() -> dict[str, Path]:
 MODULES = _modules()
 
 
+def _package(name: str, path: Path) -> str:
+    """The package a module's relative imports start from: itself for an ``__init__``, else its parent."""
+    return name if path.stem == "__init__" else name.rpartition(".")[0]
+
+
 def _imports(name: str, path: Path) -> set[str]:
     """The project modules that ``name`` imports, at any level (inside functions too)."""
-    pkg = name.split(".")[0]
     found = set()
     for node in ast.walk(ast.parse(path.read_text())):
         if isinstance(node, ast.Import):
@@ -34,6 +40,9 @@ def _imports(name: str, path: Path) -> set[str]:
         elif isinstance(node, ast.ImportFrom):
             base = node.module or ""
             if node.level:
+                pkg = _package(name, path)
+                for _ in range(node.level - 1):
+                    pkg = pkg.rpartition(".")[0]
                 base = f"{pkg}.{base}" if base else pkg
             # `from pkg import mod` names a module when one exists by that name
             targets = [f"{base}.{a.name}" if f"{base}.{a.name}" in MODULES else base for a in node.names]
@@ -52,10 +61,12 @@ GRAPH = {name: _imports(name, path) for name, path in MODULES.items()}
 
 
 def test_the_graph_was_read():
-    # a sanity check on the parser itself: known edges are there
+    # a sanity check on the parser itself: known edges are there, subpackages and relative imports included
     assert "workspace.geometry" in GRAPH["workspace.kinematics"]
     assert "sensitivity" in GRAPH["workspace.evaluate"]
     assert "workspace.executor" in GRAPH["reports.background"]
+    assert {"reports.cli.parser", "reports.cli.values", "reports.commands"} <= GRAPH["reports.cli"]
+    assert "reports.cli.parser" in GRAPH["reports.cli.values"]
 
 
 @pytest.mark.parametrize("pkg", PACKAGES)
@@ -103,7 +114,7 @@ def _strings(path: Path):
 def test_only_the_command_line_speaks_of_flags():
     flag = re.compile(r"(?<![\w-])--[a-z][a-z-]+")
     for name, path in MODULES.items():
-        if name == "reports.cli":
+        if name == "reports.cli" or name.startswith("reports.cli."):
             continue
         said = [s for s in _strings(path) if flag.search(s)]
         assert not said, f"{name} names a flag: {said[0]!r}"

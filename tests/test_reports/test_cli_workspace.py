@@ -37,7 +37,13 @@ def test_paper_collision_method(capsys, tmp_path):
     [
         (["--step", "0"], "step"),
         (["--step", "-5"], "step"),
-        (["--step", "0.05"], "more than half the memory"),
+        (["--step", "0.05"], "more than the limit of 10,000,000,000"),
+        (["--step", "1e-300"], "more than can be counted"),  # the bounds over the step overflow
+        (["--alpha=0,1e-6,...,90"], "90,000,001 rotations, more than the limit of 3,601"),
+        (["--alpha", "0,7,...,90"], "would stop at 84"),
+        (["--alpha", "0,,90"], "empty item"),
+        (["--alpha=-180,180"], "same rotation"),
+        (["--workers", "100000"], "more than the limit of 256"),
         (["--alpha", "0,190"], "[-180, 180]"),
         (["--alpha", "zero"], "--alpha"),
         (["--x=5,-5"], "--x"),

@@ -8,12 +8,11 @@ one of full rank is not, however badly its rows and columns are scaled.
 
 import numpy as np
 import pytest
+from helpers import random_K
 
 from sensitivity import kinematic_sensitivity, kinetostatic_indices
 from sensitivity.closed import closed_numpy
 from sensitivity.result import SINGULAR
-
-from helpers import random_K
 
 #: How the dependent rows (or columns) repeat the independent ones.
 FACTORS = {"repeated": 1.0, "negated": -1.0, "scaled": 2.5, "tiny": 1e-7, "huge": 1e7, "zero": 0.0}
@@ -38,9 +37,13 @@ def _cases(rng):
         for m in (n, n + 2):
             for rank in range(1, n):
                 for name, f in FACTORS.items():
-                    for axis in ((0, 1) if m == n else (1,)):  # a tall K with dependent rows may keep its rank
-                        out.append((f"{m}x{n} rank {rank} {name} {'rows' if axis == 0 else 'cols'}",
-                                    _dependent(rng, m, n, rank, f, axis)))
+                    for axis in (0, 1) if m == n else (1,):  # a tall K with dependent rows may keep its rank
+                        out.append(
+                            (
+                                f"{m}x{n} rank {rank} {name} {'rows' if axis == 0 else 'cols'}",
+                                _dependent(rng, m, n, rank, f, axis),
+                            )
+                        )
                 U, V = rng.normal(size=(m, rank)), rng.normal(size=(rank, n))
                 out.append((f"{m}x{n} rank {rank} product", U @ V))
     return out

@@ -127,8 +127,11 @@ def _paper_text():
     "value, message",
     [
         ("[7.0, 7.0]", r"one number or one per chain \(4\), got 2"),
-        ("-7.0", "positive numbers of arcsec"),
-        ("[7.0, 0.0, 7.0, 7.0]", "positive numbers of arcsec"),
+        ("-7.0", r"numbers of arcsec in \[1e-09, 3600\]"),
+        ("[7.0, 0.0, 7.0, 7.0]", r"numbers of arcsec in \[1e-09, 3600\]"),
+        ("1e300", r"numbers of arcsec in \[1e-09, 3600\]"),  # it leaked an overflow warning and printed inf mm
+        ("3600.5", "beyond 1 deg"),
+        ("1e-12", r"\[1e-09, 3600\]"),
         ('"seven"', "expected a number"),
         ("[]", "a number of arcsec or a list"),
         ("nan", "finite"),

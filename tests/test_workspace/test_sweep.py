@@ -142,9 +142,9 @@ def test_atomic_write_leaves_nothing_when_interrupted(tmp_path):
 
 
 def test_plan_refuses_grids_beyond_memory(robot, monkeypatch):
-    import workspace.sweep as sw
+    import workspace.sizes as sizes
 
-    monkeypatch.setattr(sw, "available_memory", lambda: 10**6)
+    monkeypatch.setattr(sizes, "available_memory", lambda: 10**6)
     with pytest.raises(ValueError, match="more than half the memory"):
         plan(robot, 50.0, ALPHA, BOUNDS)
 

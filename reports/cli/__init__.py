@@ -1,0 +1,157 @@
+"""The ``deltasens`` command line: the only module that speaks of flags.
+
+Exit status: 0 done; 2 bad input (one line on stderr naming the flag and what
+was expected); 1 a fault of the environment (one line naming the path and the
+cause: a read-only folder, a full disk); 130 interrupted.  Anything else is a
+bug: its traceback is shown, with a line asking to report it.
+"""
+
+import os
+import sys
+import traceback
+
+from sensitivity.errors import InputError
+from workspace import Robot, interrupts
+from workspace.errors import ParameterError
+
+from .parser import UsageError, build_parser
+from .values import COMMAND_FLAGS, FLAGS, floats, grid_bounds, parse_alphas, to_degrees_list, usable_command
+
+__all__ = ["FLAGS", "UsageError", "build_parser", "main", "parse_alphas", "usable_command"]
+
+
+def _robot(path):
+    return Robot.paper() if path is None else Robot.from_toml(path)
+
+
+def _optimize(args) -> None:
+    from workspace.task_file import load_task
+
+    from .. import commands
+
+    task = load_task(args.TASK)
+    commands.optimize(task, args.out, args.seed, args.workers, args.scheduler, args.quiet, usable_command)
+
+
+def _run(args, robot) -> None:
+    """The command, with its flag texts parsed into parameters."""
+    from .. import commands
+
+    if args.command == "pose":
+        commands.pose(robot, args.X, args.Y, args.Z, args.ALPHA_DEG, args.method, args.json, args.worst_case)
+        return
+    if args.command == "slice":
+        commands.slice_map(robot, args.z, args.alpha, args.index, args.step, args.out, args.method)
+        return
+    alpha = parse_alphas(args.alpha)
+    executor = dict(workers=args.workers, scheduler=getattr(args, "scheduler", None), quiet=args.quiet)
+    if args.command == "workspace":
+        bounds = grid_bounds(robot, alpha, [args.x, args.y, args.z], ("--x", "--y", "--z"))
+        commands.workspace(robot, args.out, args.step, alpha, bounds, args.collision, method=args.method, **executor)
+    elif args.command == "report":
+        bounds = grid_bounds(robot, alpha, [args.x_bounds, args.y_bounds, args.z_bounds], ("--x", "--y", "--z-bounds"))
+        commands.report(
+            robot,
+            args.out,
+            step=args.step,
+            alpha=alpha,
+            zs=floats(args.z, "--z"),
+            slice_step=args.slice_step,
+            certificate_poses=args.certificate_poses,
+            bounds=bounds,
+            method=args.method,
+            **executor,
+        )
+    elif args.command == "usable":
+        bounds = grid_bounds(robot, alpha, [args.x, args.y, args.z], ("--x", "--y", "--z"))
+        commands.usable(
+            robot,
+            args.out,
+            args.json,
+            alpha_deg=to_degrees_list(alpha),
+            step=args.step,
+            max_position_error_mm=args.max_error,
+            max_orientation_error_deg=args.max_rotation_error,
+            min_diameter_mm=args.min_diameter,
+            min_height_mm=args.min_height,
+            bounds=bounds,
+            method=args.method,
+            **executor,
+        )
+
+
+#: What an interrupted command keeps for its rerun (the one line of exit status 130).
+KEPT = {
+    "optimize": "the finished evaluations are kept for a rerun",
+    "workspace": "finished chunks are kept for a rerun",
+    "report": "finished chunks are kept for a rerun",
+    "usable": "finished chunks are kept for a rerun",
+}
+#: Exit status when standard output is closed under us (``deltasens pose ... | head -1``): the
+#: shell's own for a command that a closed pipe stopped (128 + SIGPIPE), and not a word said.
+CLOSED_PIPE = 141
+
+
+def main(argv=None) -> int:
+    interrupts.install()  # an interrupt that a library swallows is raised again between chunks
+    command = None
+    try:
+        args = build_parser().parse_args(argv)
+        command = args.command
+        if args.command == "optimize":
+            _optimize(args)
+        else:
+            _run(args, _robot(args.robot))
+        sys.stdout.flush()  # a closed pipe shows here, inside the handlers below
+    except BrokenPipeError:
+        return _pipe_closed()
+    except ParameterError as exc:  # the library names its parameter; name the flag the user typed
+        flag = COMMAND_FLAGS.get(command, {}).get(exc.parameter) or FLAGS.get(exc.parameter)
+        return _fail(f"{flag}: {exc.detail}" if flag else str(exc), 2)
+    except InputError as exc:  # every other input error has a one-line message of its own
+        return _fail(str(exc), 2)
+    except OSError as exc:  # the environment: a read-only folder, a full disk, a vanished file
+        where = f"{exc.filename}: " if exc.filename else ""
+        code = _fail(f"{where}{exc.strerror or exc}", 1)
+        if getattr(exc, "library_state_lost", False):
+            sys.stdout.flush()
+            sys.stderr.flush()
+            os._exit(code)  # HDF5 cannot be shut down cleanly after a failed write
+        return code
+    except KeyboardInterrupt:
+        return _interrupted(command)
+    except Exception:  # a bug: show it whole (unless an interrupt broke a library on its way)
+        if interrupts.received():
+            return _interrupted(command)
+        traceback.print_exc()
+        return _fail("this is a bug in deltasens; please report it with the command and the traceback above", 1)
+    if interrupts.received():  # it came while the outputs were put in place, and waited for them
+        from ..commands import note
+
+        note("interrupted as the run was finishing; it finished first, and every output is complete")
+    return 0
+
+
+def _interrupted(command) -> int:
+    kept = KEPT.get(command)
+    return _fail("interrupted; no output file was left half-written" + (f" ({kept})" if kept else ""), 130)
+
+
+def _pipe_closed() -> int:
+    """Standard output was closed (a pager or ``head`` stopped reading): stop quietly."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())  # so that the interpreter's last flush finds nowhere to fail
+    except (OSError, ValueError):
+        pass
+    return CLOSED_PIPE
+
+
+def _fail(message: str, code: int) -> int:
+    from ..commands import say
+
+    try:
+        say(f"deltasens: error: {message}", sys.stderr)
+    except (BrokenPipeError, ValueError):  # nobody reads standard error any more (or it is closed)
+        pass
+    return code

@@ -1,0 +1,145 @@
+"""Flag texts into parameters: angle lists, bounds, numbers; and the flag of each library parameter.
+
+Every malformed value is a :class:`~.parser.UsageError` whose message starts
+with the flag.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from workspace.sizes import MAX_ROTATIONS
+from workspace.units import from_degrees
+
+from .parser import UsageError
+
+#: The flag of each library parameter, to name in an error message.
+FLAGS = {
+    "alpha": "--alpha",
+    "certificate_poses": "--certificate-poses",
+    "collision_method": "--collision",
+    "method": "--method",
+    "index": "--index",
+    "alpha_deg": "--alpha",
+    "max_position_error_mm": "--max-error",
+    "max_orientation_error_deg": "--max-rotation-error",
+    "min_diameter_mm": "--min-diameter",
+    "min_height_mm": "--min-height",
+    "seed": "--seed",
+    "out": "--out",
+    "scheduler": "--scheduler",
+    "slice_step": "--slice-step",
+    "step": "--step",
+    "workers": "--workers",
+    "x": "--x",
+    "y": "--y",
+    "z": "--z",
+    "zs": "--z",
+}
+#: Where a command names a parameter's flag otherwise.
+COMMAND_FLAGS = {"report": {"z": "--z-bounds"}, "slice": {"z": "--z"}}
+
+
+def parse_alphas(text: str) -> np.ndarray:
+    """Alpha values in degrees from ``"0,15,30"`` or ``"0,15,...,90"``; returns radians.
+
+    Raises UsageError naming the flag for an empty item, a non-number, a value
+    outside [-180, 180], a range whose LAST is not FIRST plus a whole number of
+    steps (it would drop or invent an angle), -180 beside 180 (one rotation
+    twice), or more rotations than :data:`~workspace.sizes.MAX_ROTATIONS` (counted
+    before any list is built).
+    """
+    parts = [p.strip() for p in text.split(",")]
+    if any(not p for p in parts):
+        raise UsageError(f"--alpha: {text!r} has an empty item; expected angles in degrees, separated by commas")
+    if "..." in parts:
+        if len(parts) != 4 or parts[2] != "...":
+            raise UsageError("--alpha: the range form is FIRST,SECOND,...,LAST (e.g. 0,15,...,90)")
+        try:
+            a, b, c = float(parts[0]), float(parts[1]), float(parts[3])
+        except ValueError:
+            raise UsageError(f"--alpha: expected numbers, got {text!r}") from None
+        if not (math.isfinite(a) and math.isfinite(b) and math.isfinite(c)):
+            raise UsageError(f"--alpha: every angle must be in [-180, 180] degrees; got {text!r}")
+        if not b != a or (c - a) / (b - a) < 0:
+            raise UsageError(f"--alpha: {text!r} does not step from {a:g} towards {c:g}")
+        steps = (c - a) / (b - a)
+        if not steps + 1 <= MAX_ROTATIONS:
+            raise UsageError(
+                f"--alpha: {text!r} is {steps + 1:,.0f} rotations, more than the limit of {MAX_ROTATIONS:,}"
+            )
+        count = round(steps)
+        if abs(steps - count) > 1e-9 * max(1.0, steps):
+            last = a + (b - a) * math.floor(steps + 1e-9)
+            raise UsageError(
+                f"--alpha: {text!r}: {c:g} is not {a:g} plus a whole number of {b - a:g} deg steps "
+                f"(the range would stop at {last:g}); give a LAST on the steps"
+            )
+        values = a + (b - a) * np.arange(count + 1)
+        values[-1] = c  # the LAST as typed, not as the steps round it
+    else:
+        if len(parts) > MAX_ROTATIONS:
+            raise UsageError(f"--alpha: {len(parts):,} rotations, more than the limit of {MAX_ROTATIONS:,}")
+        try:
+            values = np.array([float(p) for p in parts])
+        except ValueError:
+            raise UsageError(f"--alpha: expected numbers in degrees, got {text!r}") from None
+    if not np.isfinite(values).all() or (np.abs(values) > 180).any():
+        raise UsageError(f"--alpha: every angle must be in [-180, 180] degrees; got {text!r}")
+    if -180.0 in values and 180.0 in values:
+        raise UsageError("--alpha: -180 and 180 deg are the same rotation; give one of them")
+    return from_degrees(values)
+
+
+def floats(text, flag):
+    try:
+        values = [float(p) for p in text.split(",") if p.strip()]
+    except ValueError:
+        raise UsageError(f"{flag}: expected comma-separated numbers, got {text!r}") from None
+    if not values:
+        raise UsageError(f"{flag}: expected at least one number")
+    return values
+
+
+def bounds(text, flag):
+    if text is None:
+        return None
+    parts = text.split(",")
+    try:
+        lo, hi = (float(p) for p in parts)
+    except ValueError:
+        raise UsageError(f"{flag}: expected MIN,MAX in mm, got {text!r}") from None
+    if not (math.isfinite(lo) and math.isfinite(hi)) or lo > hi:
+        raise UsageError(f"{flag}: expected finite MIN <= MAX, got {text!r}")
+    return (lo, hi)
+
+
+def grid_bounds(robot, alpha, texts, flags):
+    """The grid bounds the flags give, the rest from the geometry (scanned only when one is missing)."""
+    from workspace.grid import default_bounds
+
+    given = [bounds(t, f) for t, f in zip(texts, flags)]
+    if all(g is None for g in given):
+        return None
+    if any(g is None for g in given):
+        auto = default_bounds(robot, alpha)
+        given = [g if g is not None else a for g, a in zip(given, auto)]
+    return tuple(given)
+
+
+def usable_command(task, robot_file: str, step: float) -> str:
+    """The ``deltasens usable`` command that re-measures a design file of a synthesis at ``step``."""
+    parts = ["deltasens usable --robot", robot_file, FLAGS["step"], f"{step:g}"]
+    parts += [FLAGS["alpha_deg"], ",".join(f"{a:g}" for a in task.alpha_deg)]
+    for name in ("max_position_error_mm", "max_orientation_error_deg", "min_diameter_mm", "min_height_mm"):
+        if getattr(task, name) is not None:
+            parts += [FLAGS[name], f"{getattr(task, name):g}"]
+    return " ".join(parts)
+
+
+def to_degrees_list(alpha) -> list:
+    from workspace.units import display_degrees
+
+    return [float(a) for a in display_degrees(alpha)]

@@ -1,0 +1,85 @@
+"""Ctrl-C that is never lost: an interrupt is remembered, raised again where a run can stop, and held off
+while finished outputs are being put in place.
+
+Python turns SIGINT into a KeyboardInterrupt raised wherever the main thread
+happens to be, and some places swallow it: a finaliser or weakref callback (it
+is printed as "Exception ignored" and dropped), or a compiled extension that
+clears the errors of a call it makes.  A run would then go on and exit 0 as if
+nothing had happened.  With :func:`install` (the command line calls it) the
+handler records every interrupt before it raises, and :func:`check`, called by
+the executor between chunks and by an output folder before it installs, raises
+it again if it was lost.  :func:`deferred` holds an interrupt off for a short
+block that must be all or nothing (the renames of an install); it is raised,
+or reported as come too late, when the block is done.
+
+Without :func:`install` (the library used from Python) none of this is active:
+the interpreter's own handler is left alone.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import signal
+import sys
+import threading
+
+_installed = False
+_received = False  # an interrupt arrived (set by the handler before it raises)
+_depth = 0  # nesting of deferred() blocks
+
+
+def _handler(signum, frame):
+    global _received
+    _received = True
+    if _depth == 0:
+        raise KeyboardInterrupt
+
+
+def _unraisable(hook):
+    """sys.unraisablehook that drops a KeyboardInterrupt lost in a finaliser (it is remembered, and raised again)."""
+
+    def quiet(unraisable):
+        if isinstance(unraisable.exc_value, KeyboardInterrupt):
+            return
+        hook(unraisable)
+
+    return quiet
+
+
+def install() -> None:
+    """Take over SIGINT for this process (main thread only) and forget any earlier interrupt."""
+    global _installed, _received
+    if threading.current_thread() is not threading.main_thread():
+        return
+    _received = False
+    if not _installed:
+        signal.signal(signal.SIGINT, _handler)
+        sys.unraisablehook = _unraisable(sys.unraisablehook)
+        _installed = True
+
+
+def received() -> bool:
+    """Whether an interrupt arrived since :func:`install` (raised or not)."""
+    return _received
+
+
+def check() -> None:
+    """Raise KeyboardInterrupt if an interrupt arrived and was lost on its way (outside deferred blocks)."""
+    if _received and _depth == 0:
+        raise KeyboardInterrupt
+
+
+@contextlib.contextmanager
+def deferred():
+    """An interrupt during the block waits until it is done; the block should be short (renames, a manifest).
+
+    It is not raised at the end: what the block finished stands, and the caller
+    (the command line, through :func:`received`) says the run finished first.
+    """
+    global _depth
+    check()
+    _depth += 1
+    try:
+        yield
+    finally:
+        _depth -= 1
