@@ -8,12 +8,12 @@ raise :class:`~workspace.errors.ParameterError` naming it.
 from __future__ import annotations
 
 import errno
-import json
 import os
 import sys
 from pathlib import Path
 
 from workspace.errors import ParameterError
+from workspace.json_text import json_text
 from workspace.units import from_degrees
 
 
@@ -74,7 +74,7 @@ def slice_map(robot, z, alpha_deg, index, step, out, method="closed"):
     from workspace.evaluate import INDEX_NAMES, check_method
     from workspace.grid import default_bounds
 
-    from .maps import save_slice
+    from .maps import is_slice_file, save_slice
     from .slices import compute_slices
 
     if index not in INDEX_NAMES:
@@ -96,6 +96,12 @@ def slice_map(robot, z, alpha_deg, index, step, out, method="closed"):
         raise ParameterError("out", f"the folder {str(folder)!r} does not exist")
     if not os.access(folder, os.W_OK | os.X_OK):
         raise OSError(errno.EACCES, f"cannot write to the folder {str(folder)!r}: permission denied")
+    if out.exists() and not is_slice_file(out):
+        raise ParameterError(
+            "out",
+            f"{str(out)!r} exists and was not written by deltasens slice; not overwriting it: "
+            "move it or name another file",
+        )
     alpha = float(from_degrees(alpha_deg))
     bounds = default_bounds(robot, [alpha])
     (sl,) = compute_slices(robot, [z], [alpha], step, bounds[:2], workers=1, method=method)
@@ -110,7 +116,7 @@ def usable(robot, out, as_json, **options):
 
     cyl = write_usable(robot, out, **options)
     if as_json:
-        emit(json.dumps(cyl.to_dict(), indent=2))
+        emit(json_text(cyl.to_dict(), indent=2))
         return
     emit(cyl.datasheet())
     if cyl.front:

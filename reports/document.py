@@ -21,7 +21,8 @@ class Document:
         self.blocks.append(("p", text))
 
     def table(self, header, rows):
-        self.blocks.append(("table", list(header), [list(r) for r in rows]))
+        """A table; a cell that reads as "nan" (an undefined figure formatted anyway) is shown "-"."""
+        self.blocks.append(("table", list(header), [[_cell(c) for c in r] for r in rows]))
 
     def figure(self, stem, caption, folder="figures"):
         """A figure saved as ``<folder>/<stem>.png`` (and .svg); folder "" is the report's own folder."""
@@ -79,6 +80,11 @@ class Document:
                 )
         out.append("</body></html>")
         return "\n".join(out)
+
+
+def _cell(value):
+    text = str(value)
+    return "-" if text.strip().lower() in ("nan", "nan%") else value
 
 
 def _inline(text: str) -> str:

@@ -58,16 +58,43 @@ def plot_slice(sl: dict, name: str, ax=None, vmin=None, vmax=None, log=False, co
     return ax, im
 
 
+#: The mark a slice file carries in its metadata (PNG text, SVG creator, PDF creator), so that a
+#: rerun replaces its own file and never a file of the user's that happens to have the name.
+SLICE_MARK = "deltasens slice"
+#: The metadata of each format: the mark, and no timestamps (a rerun writes the same bytes).
+SLICE_META = {
+    ".png": {"Software": SLICE_MARK},
+    ".svg": {"Creator": SLICE_MARK, "Date": None},
+    ".pdf": {"Creator": SLICE_MARK, "Producer": None, "CreationDate": None},
+}
+
+
+def is_slice_file(path) -> bool:
+    """Whether ``path`` is a map written by :func:`save_slice` (its metadata carries SLICE_MARK)."""
+    from pathlib import Path
+
+    path = Path(path)
+    try:
+        data = path.read_bytes() if path.stat().st_size < 1 << 26 else b""
+    except OSError:
+        return False
+    return SLICE_MARK.encode() in data
+
+
 def save_slice(sl: dict, name: str, path) -> None:
-    """Draw one index on one slice into ``path`` (.png, .svg or .pdf), atomically (no timestamps in a PNG)."""
+    """Draw one index on one slice into ``path`` (.png, .svg or .pdf), atomically, marked as ours."""
+    import os
+    import tempfile
     from pathlib import Path
 
     plt = setup()
     path = Path(path)
     ax, _ = plot_slice(sl, name)
-    tmp = path.with_name(f".{path.name}.part")
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
+    os.close(fd)
+    tmp = Path(tmp)
     try:
-        meta = {"Software": None} if path.suffix.lower() == ".png" else None
+        meta = SLICE_META[path.suffix.lower()]
         ax.figure.savefig(tmp, format=path.suffix.lower()[1:], bbox_inches="tight", metadata=meta)
         tmp.replace(path)
     finally:

@@ -7,13 +7,13 @@ writes every output through an :class:`~workspace.folder.OutputFolder`.
 
 from __future__ import annotations
 
-import json
 import sys
 
-from workspace.csv_text import csv_text
+from workspace.csv_text import csv_text, number
 from workspace.design import OBJECTIVES, robot_document, template_design
 from workspace.executor import connected, local_pool
 from workspace.folder import OutputFolder
+from workspace.json_text import json_text
 from workspace.robot_file import to_toml
 from workspace.synthesis import TEMPLATE, EvaluationLog, Runner, check_search, objective_matrix, rank_front, search
 
@@ -25,8 +25,8 @@ REPORT_FILES = ("front.png", "front.svg", "report.md", "report.html")
 
 
 def _num(v) -> str:
-    """A float as the shortest text that reads back to it (CSV files: exact, and byte-stable)."""
-    return repr(float(v))
+    """A float as the shortest text that reads back to it (CSV files: exact, and byte-stable); NaN empty."""
+    return number(v)
 
 
 def check_call(task, robot_file: str, step: float) -> str:
@@ -68,7 +68,10 @@ def _run(task, out, seed, workers, client, quiet, check) -> dict:
             print(f"deltasens: {text}", file=sys.stderr, flush=True)
 
     with OutputFolder(out, "optimize", identity=task.evaluation_identity()) as folder:
-        folder.refuse_overwriting([*FIXED, "designs"])  # a designs/ of the user's is never written into
+        # the designs and their drawings are numbered by rank: no file of the user's may stand among them
+        folder.refuse_overwriting(FIXED, folders=("designs", "figures"))
+        if folder.followed:
+            progress(f"{str(out)!r} is a symlink: writing into its target {str(folder.path)!r}")
         log = EvaluationLog(folder.path / LOG, task)
         if log.saved:
             progress(f"resuming: {len(log.saved)} evaluations were saved by an earlier run; replaying them")
@@ -98,7 +101,7 @@ def _run(task, out, seed, workers, client, quiet, check) -> dict:
             names.append(f"designs/{rank}.toml")
         (stage / "front.csv").write_text(_front_csv(task, front, fine_step))
         (stage / "history.csv").write_text(_history_csv(task, result.history))
-        (stage / "summary.json").write_text(json.dumps(summary, indent=1, sort_keys=True) + "\n")
+        (stage / "summary.json").write_text(json_text(summary, indent=1, sort_keys=True) + "\n")
         from .synthesis_report import write_report
 
         names += write_report(stage, task, summary, result.history, front, (t_coarse, t_fine), fine_step)

@@ -31,9 +31,12 @@ def pose_report(robot, x: float, y: float, z: float, alpha_deg: float, method: s
     pose = np.array([x, y, z, float(angle_from_degrees(alpha_deg))])
     out = robot.indices(pose, method=method)
     ok = out["status"] == "ok"
+    # K, J and the closed-form indices exist wherever the pose is reachable and not singular; only
+    # the sensitivities (and the tool errors) depend on a convex solve that may not be certified
+    exists = bool(out["reachable"]) and not bool(out["singular"])
     K = out["K"]
     J = None
-    if ok:
+    if exists:
         J = np.linalg.inv(K) if K.shape[0] == K.shape[1] else np.linalg.pinv(K)
     res = {
         "robot": robot.name,
@@ -46,15 +49,13 @@ def pose_report(robot, x: float, y: float, z: float, alpha_deg: float, method: s
         },
         "method": method,
         "theta_deg": _clean(to_degrees(out["theta"])) if out["reachable"] else None,
-        "K": _clean(K) if ok else None,
-        "J": _clean(J) if ok else None,
+        "K": _clean(K) if exists else None,
+        "J": _clean(J) if exists else None,
     }
     for key in SIGMA_KEYS:
         res[key] = _clean(out[key]) if ok else None
-    res["manipulability"] = _clean(out["manipulability"]) if ok else None
-    res["kappa"] = _clean(out["kappa"]) if ok else None
-    res["kappa_unscaled"] = _clean(out["kappa_unscaled"]) if ok else None
-    res["dexterity"] = _clean(out["dexterity"]) if ok else None
+    for key in ("manipulability", "kappa", "kappa_unscaled", "dexterity"):
+        res[key] = _clean(out[key]) if exists else None
     res["actuator_error_arcsec"] = _clean(to_arcsec(robot.actuator_error))
     res["position_error_mm"] = _clean(out["position_error_mm"]) if ok else None
     res["orientation_error_deg"] = _clean(out["orientation_error_deg"]) if ok else None
@@ -95,7 +96,8 @@ def pattern(ratio) -> str:
         if not np.isfinite(r):
             return "-"
         sign = "+" if r >= 0 else "-"
-        words.append(f"{sign}e{i}" if abs(abs(r) - 1) < 1e-6 else f"{r:+.3f}e{i}")
+        # a share is written apart from its joint: -0.5 e1, not -0.500e1 (which reads as -5.0)
+        words.append(f"{sign}e{i}" if abs(abs(r) - 1) < 1e-6 else f"{r:+.3g} e{i}")
     return " ".join(words)
 
 
@@ -145,11 +147,13 @@ def format_text(res: dict) -> str:
     lines.append(f"{jname}  (rows x, y, z [mm/rad], alpha [rad/rad]):")
     lines += _matrix(res["J"])
     lines.append(f"kinematic sensitivities ({res['method']}; worst platform error per unit actuator error):")
+    if res["status"] != "ok":
+        lines.append(f"  (the convex programs were not certified here: {res['status']}; no sensitivity is given)")
     for key in SIGMA_KEYS:
         _, kind, c, f = key.split("_")
         what = "translation" if kind == "p" else "rotation"
         value = res[key]
-        shown = "inf" if value is None else f"{value:.9g}"
+        shown = "-" if value is None else f"{value:.9g}"  # None here: the programs were not certified
         lines.append(
             f"  {key:<16} {shown:>16} {SIGMA_UNITS[kind]:<8} "
             f"({what}, actuators bounded in {NORM_WORDS[c]}, error in {NORM_WORDS[f]})"
@@ -180,11 +184,11 @@ def _arcsec_words(values) -> str:
 
 
 def _um(mm) -> str:
-    return "inf" if mm is None else f"{mm * 1000:.1f} um"
+    return "-" if mm is None else f"{mm * 1000:.1f} um"
 
 
 def _arcmin(deg) -> str:
-    return "inf" if deg is None else f"{deg * 60:.2f} arcmin"
+    return "-" if deg is None else f"{deg * 60:.2f} arcmin"
 
 
 def _singular_words(res: dict) -> str:

@@ -24,6 +24,7 @@ from workspace.evaluate import SOLVER_CODES, SOLVER_STATUS, check_method
 from workspace.executor import check_workers, connect, local_pool
 from workspace.folder import OutputFolder, files_under
 from workspace.grid import Grid, check_distinct
+from workspace.json_text import json_text
 from workspace.sweep import check_arrays_fit, lazy_arrays, plan, resumable_store, sweep_to_store
 from workspace.units import display_degrees, from_degrees
 
@@ -49,9 +50,13 @@ class ReportFolderError(ParameterError):
         super().__init__("out", detail)
 
 
+#: The files of a report outside its figures/ folder.
+TOP_FILES = ("report.html", "report.md", SUMMARY, "workspace.nc", "cfw.csv", "global.csv", "approximations.csv")
+
+
 def _legacy_files(folder: Path) -> list[str]:
     """What a report written before manifests existed holds: its named files and figures."""
-    names = ["report.html", "report.md", SUMMARY, "workspace.nc", "cfw.csv", "global.csv", "approximations.csv"]
+    names = list(TOP_FILES)
     figures = folder / "figures"
     return names + ([f"figures/{p.name}" for p in figures.iterdir()] if figures.is_dir() else [])
 
@@ -78,6 +83,8 @@ def open_report_folder(out, robot) -> OutputFolder:
             raise ReportFolderError(
                 f"{str(folder.requested)!r} is not empty and holds no deltasens report; not overwriting"
             )
+        # the figures' names follow the heights and rotations asked for: none of the user's may stand among them
+        folder.refuse_overwriting(TOP_FILES, folders=("figures",))
     except BaseException:
         folder.close()
         raise
@@ -215,7 +222,7 @@ def build_report(
             )
             summary = _build(study)
         folder.install(stage, files_under(stage))
-        store.remove()
+        folder.remove_saved_runs(store.folder, quiet)
     finally:
         folder.close()
     return summary
@@ -322,7 +329,7 @@ def _build(study: Study) -> dict:
         "paper_collision_test": paper,
         "usable": [cyl.to_dict() for _, cyl in levels],
     }
-    (root / SUMMARY).write_text(json.dumps(summary, indent=1, allow_nan=True))
+    (root / SUMMARY).write_text(json_text(summary, indent=1))
     maps.wait()
     views.wait()
     (root / "report.md").write_text(doc.markdown())

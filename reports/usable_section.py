@@ -46,14 +46,14 @@ def section_usable(doc, robot, levels, words, root) -> None:
     rows = []
     free_everywhere = levels[0][1].usable_volume_l  # no bound: collision-free and regular at every rotation
     for acc, c in levels:
-        has = c.diameter_mm > 0 or c.height_mm > 0
+        has = c.found
         rows.append(
             [
                 _level(acc.max_pos),
                 f"Ø {c.diameter_mm:.0f} x {c.height_mm:.0f}" if has else "none",
                 f"{c.z_top_mm:.0f}-{c.z_bottom_mm:.0f}" if has else "-",
                 f"({c.center_mm[0]:.0f}, {c.center_mm[1]:.0f})" if has else "-",
-                f"{c.volume_l:.1f}",
+                f"{c.volume_l:.1f}" if has else "-",
                 f"{c.worst_position_error_mm:.3g}" if has else "-",
                 f"{c.usable_volume_l:.1f}",
                 f"{free_everywhere:.1f}",
@@ -87,7 +87,7 @@ def section_usable(doc, robot, levels, words, root) -> None:
     fig.tight_layout()
     save(fig, root, "usable_front")
     doc.figure("usable_front", "Usable cylinders: for each height, the largest diameter, per accuracy.")
-    drawn = [(acc, c) for acc, c in levels if c.diameter_mm > 0 and c.height_mm > 0]
+    drawn = [(acc, c) for acc, c in levels if c.found and c.diameter_mm > 0 and c.height_mm > 0]
     if drawn:
         _views(drawn, root)
         doc.figure(

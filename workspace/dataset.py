@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .csv_text import dict_rows_text
+from .csv_text import dict_rows_text, number, shown
 from .evaluate import CODE_NAMES, INDEX_NAMES, MASK_NAMES, SOLVER_CODES, VARIABLES
 from .units import display_degrees
 
@@ -134,8 +134,12 @@ def format_cfw(rows) -> str:
         lines.append(
             f"{r['alpha_deg']:>7g} {r['theoretical']:>12,d} {r['joint_limited']:>11,d} {r['link_free']:>10,d}"
             f" {r['collision_free']:>10,d} {r['joint_limited_l']:>10.1f} {r['collision_free_l']:>10.1f}"
-            f" {r['eta_links']:>9.4f} {r['eta_links_conveyor']:>8.4f} {r['gci']:>6.3f}"
+            f" {shown(r['eta_links'], '.4f'):>9} {shown(r['eta_links_conveyor'], '.4f'):>8} {shown(r['gci'], '.3f'):>6}"
         )
+    if any(r["joint_limited"] == 0 for r in rows):
+        lines.append("-: undefined (eta needs a pose within the joint limits, the GCI a collision-free one)")
+    elif any(r["collision_free"] == 0 for r in rows):
+        lines.append("-: undefined (the GCI needs a collision-free pose)")
     return "\n".join(lines)
 
 
@@ -222,6 +226,8 @@ def write_netcdf_from_store(robot, grid, store, collision_method, path, method="
 
 def write_csv(rows, path):
     def write(p):
-        Path(p).write_text(dict_rows_text(rows, CFW_COLUMNS, lambda v: f"{v:.10g}" if isinstance(v, float) else v))
+        Path(p).write_text(
+            dict_rows_text(rows, CFW_COLUMNS, lambda v: number(v, ".10g") if isinstance(v, float) else v)
+        )
 
     _atomic(path, write)

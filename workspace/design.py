@@ -261,7 +261,7 @@ def _evaluate(task, doc, x, step) -> Evaluation:
         return _infeasible(x, step, "no point is usable at every rotation", VIOLATION_INACCURATE + grade, sizes)
     cands = largest_cylinders(acc.usable)  # once, for the cylinder and for its shortfall
     cyl = cylinder_of(acc, robot, alpha_deg, task.min_diameter_mm, task.min_height_mm, cands=cands)
-    if cyl.diameter_mm == 0 and task.constraints():
+    if not cyl.found and task.constraints():
         shortfall = VIOLATION_SHORT + _short(cands, step, task)
         return _infeasible(x, step, "no usable cylinder as large as the task asks", shortfall, sizes, cyl.to_dict())
     values = {

@@ -22,10 +22,12 @@ from __future__ import annotations
 
 import errno
 import fcntl
+import hashlib
 import json
 import os
 import shutil
 import socket
+import sys
 from pathlib import Path
 
 from . import interrupts
@@ -34,6 +36,8 @@ from .errors import FolderBusyError, ParameterError
 MANIFEST = ".deltasens-manifest.json"
 LOCK = ".deltasens.lock"
 STAGING = ".deltasens-partial"
+#: The folders of saved chunks start with this (workspace.sweep names them by the run's key).
+CHUNKS = ".deltasens-chunks-"
 #: Hidden names of deltasens's own in the folder (the lock, the manifest, staging, chunk files).
 OWN_PREFIX = ".deltasens"
 
@@ -67,6 +71,8 @@ class OutputFolder:
         self._lock = None
         self._created = False
         self.previous: list[str] = []
+        self._stamps: dict = {}  # name -> [size, sha256] of each file as deltasens left it
+        self._new_claim = False  # this run wrote the folder's first manifest (withdrawn if nothing follows)
 
     # -- opening: every check before any work ------------------------------------
     def __enter__(self) -> OutputFolder:
@@ -99,6 +105,10 @@ class OutputFolder:
         os.write(fd, f"pid {os.getpid()} on {socket.gethostname()}: deltasens {self.kind}\n".encode())
         try:
             self._check_contents()
+            # the folder is ours from now on, for this command and input: an interrupted run leaves
+            # its claim (a folder holding only saved chunks or an evaluation log is not up for grabs)
+            self._new_claim = not (self.path / MANIFEST).exists()
+            self._write_manifest(self.previous, self._stamps)
         except BaseException:
             self.close()
             raise
@@ -147,6 +157,8 @@ class OutputFolder:
                 "choose another folder or delete it"
             )
         self.previous = [str(n) for n in man.get("files", [])]
+        stamps = man.get("stamps", {})
+        self._stamps = {n: stamps[n] for n in self.previous if isinstance(stamps, dict) and n in stamps}
 
     def _read_manifest(self):
         """The folder's manifest: its own, a legacy one, or None for a folder deltasens never wrote."""
@@ -167,24 +179,49 @@ class OutputFolder:
                 return {"kind": kind, "identity": identity(self.path), "files": files}
         return None
 
+    def _changed(self, name: str) -> bool:
+        """Whether a file of the last run's was changed since deltasens wrote it (it is the user's now)."""
+        stamp = self._stamps.get(name)
+        if stamp is None or not (self.path / name).is_file():
+            return False
+        return _stamp(self.path / name) != list(stamp)
+
     def _ours(self) -> set[str]:
-        """The names of the last run's files, and of the top-level folders that hold them."""
-        return set(self.previous) | {n.split("/")[0] for n in self.previous}
+        """The names of the last run's files (as deltasens left them), and of the top-level folders that hold them."""
+        files = {n for n in self.previous if not self._changed(n)}
+        return files | {n.split("/")[0] for n in self.previous}
 
     def user_files(self) -> list[str]:
         """Files and folders in the folder that deltasens did not write (relative names, top level)."""
         ours = self._ours()
         return sorted(p.name for p in self.path.iterdir() if p.name not in ours and not p.name.startswith(OWN_PREFIX))
 
-    def refuse_overwriting(self, names) -> None:
-        """Refuse (before work) when a file (or folder) this run will write is there and is not one of ours."""
+    def refuse_overwriting(self, names, folders=()) -> None:
+        """Refuse (before work) when a file this run will write is there and is not one of ours.
+
+        ``names``: the files (relative paths) the run writes; ``folders``: the folders
+        it writes files into whose names are not known yet (numbered by rank): every
+        file in them must be one of ours.  A file of the last run's that was changed
+        since (a design file the user edited) is the user's now.
+        """
         ours = self._ours()
-        theirs = [n for n in names if (self.path / n).exists() and n not in ours]
+        theirs = [n for n in names if (self.path / n).exists() and n not in ours and n not in folders]
+        for folder in folders:
+            inside = self.path / folder
+            if inside.is_dir():
+                theirs += [n for n in files_under(inside, folder) if n not in ours]
+            elif inside.exists():
+                theirs.append(folder)
         if theirs:
-            self._refuse(
-                f"{str(self.requested)!r} already holds {theirs[0]!r}, which deltasens did not write; "
-                "not overwriting it: move it or choose another folder"
-            )
+            self._refuse_theirs(sorted(theirs)[0])
+
+    def _refuse_theirs(self, name: str):
+        changed = name in self.previous
+        self._refuse(
+            f"{str(self.requested)!r} already holds {name!r}, which "
+            + ("was changed since deltasens wrote it" if changed else "deltasens did not write")
+            + "; not overwriting it: move it or choose another folder"
+        )
 
     # -- writing ----------------------------------------------------------------------
     def staging(self) -> Path:
@@ -204,25 +241,61 @@ class OutputFolder:
         missing = [n for n in names if not (stage / n).is_file()]
         if missing or len(set(names)) != len(names):
             raise RuntimeError(f"install: names repeated or not staged: {missing or sorted(names)}")
+        # checked again at the end: a file of the user's may have appeared (or been edited) meanwhile
+        ours = self._ours()
+        theirs = [n for n in names if (self.path / n).exists() and n not in ours]
+        theirs += [n for n in self.previous if n not in names and self._changed(n)]
+        if theirs:
+            self._refuse_theirs(sorted(theirs)[0])
         # an interrupt lost during the run stops it here, before anything is replaced; one that
         # comes during the renames waits for them (the folder is never left half old, half new)
+        stamps = {}
         with interrupts.deferred():
             for name in names:
                 target = self.path / name
                 target.parent.mkdir(parents=True, exist_ok=True)
+                stamps[name] = _stamp(stage / name)
                 os.replace(stage / name, target)
             for name in self.previous:
                 if name not in names:
                     (self.path / name).unlink(missing_ok=True)
-            _write_json(self.path / MANIFEST, {"kind": self.kind, "identity": self.identity, "files": sorted(names)})
-        self.previous = sorted(names)
+            self._write_manifest(sorted(names), stamps)
+        self.previous, self._stamps, self._new_claim = sorted(names), stamps, False
         shutil.rmtree(stage, ignore_errors=True)
+
+    def _write_manifest(self, files, stamps) -> None:
+        doc = {"kind": self.kind, "identity": self.identity, "files": sorted(files), "stamps": stamps}
+        _write_json(self.path / MANIFEST, doc)
+
+    def remove_saved_runs(self, current=None, quiet: bool = True) -> None:
+        """Remove every folder of saved chunks (once the outputs are in place: nothing is left to resume).
+
+        ``current``: this run's (a ChunkStore's folder).  Those of earlier runs into
+        this folder with other arguments, which were interrupted and never resumed,
+        go too, and a note says how much they held.
+        """
+        runs = [p for p in self.path.glob(f"{CHUNKS}*") if p.is_dir()]
+        stale = [p for p in runs if current is None or p.name != Path(current).name]
+        size = sum(f.stat().st_size for p in stale for f in p.glob("*") if f.is_file())
+        for p in runs:
+            shutil.rmtree(p, ignore_errors=True)
+        if stale and not quiet:
+            print(
+                f"deltasens: note: removed the saved chunks of {len(stale)} interrupted run(s) with other "
+                f"arguments ({size / 2**20:,.1f} MiB); they could only have been resumed by the same arguments",
+                file=sys.stderr,
+            )
 
     def close(self) -> None:
         if self._lock is not None:
             stage = self.path / STAGING
             if stage.exists():
                 shutil.rmtree(stage, ignore_errors=True)
+            # a new claim with nothing behind it (the run was refused or failed before saving anything)
+            # is withdrawn; one that guards saved chunks or evaluations stays, for the rerun
+            state = [p for p in self.path.iterdir() if p.name.startswith(OWN_PREFIX) and p.name not in (MANIFEST, LOCK)]
+            if self._new_claim and not state:
+                (self.path / MANIFEST).unlink(missing_ok=True)
             # unlinked while still held: a run that opened it meanwhile sees the inode change and retries
             (self.path / LOCK).unlink(missing_ok=True)
             fcntl.flock(self._lock, fcntl.LOCK_UN)
@@ -230,6 +303,16 @@ class OutputFolder:
             self._lock = None
             if self._created and not any(self.path.iterdir()):
                 self.path.rmdir()  # a folder this run created and left empty (it failed early)
+
+
+def _stamp(path: Path) -> list:
+    """[size, sha256] of a file: what tells a file as deltasens wrote it from one changed since (and is
+    the same for the same bytes, so the manifest of the same run is the same too)."""
+    digest = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            digest.update(block)
+    return [path.stat().st_size, digest.hexdigest()]
 
 
 def _inside(name) -> bool:
@@ -254,6 +337,7 @@ def _write_json(path: Path, doc) -> None:
     os.replace(tmp, path)
 
 
-def files_under(root: Path) -> list[str]:
-    """Every file below ``root``, as sorted relative POSIX paths."""
-    return sorted(p.relative_to(root).as_posix() for p in root.rglob("*") if p.is_file())
+def files_under(root: Path, prefix: str = "") -> list[str]:
+    """Every file below ``root``, as sorted relative POSIX paths (under ``prefix``, if given)."""
+    names = sorted(p.relative_to(root).as_posix() for p in root.rglob("*") if p.is_file())
+    return [f"{prefix}/{n}" for n in names] if prefix else names

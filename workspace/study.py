@@ -72,5 +72,5 @@ def write_workspace(
         write_netcdf_from_store(robot, grid, store, collision_method, stage / "workspace.nc", method)
         write_csv(rows, stage / "cfw.csv")
         folder.install(stage, list(OUTPUTS))
-        store.remove()
+        folder.remove_saved_runs(store.folder, quiet)
     return WorkspaceRun(grid, rows, folder)

@@ -17,6 +17,7 @@ import numpy as np
 
 from .evaluate import CODE_NAMES, INDEX_NAMES, MASK_NAMES, VARIABLES, empty_variable, evaluate_chunk
 from .executor import run
+from .folder import CHUNKS
 from .grid import CHUNK_POINTS, Grid, default_bounds
 from .sizes import check_memory
 
@@ -92,15 +93,35 @@ def resumable_store(folder, robot, grid, collision_method="exact", method="close
     """
     from .checkpoint import ChunkStore, run_key
 
-    store = ChunkStore(Path(folder) / f".deltasens-chunks-{run_key(robot, grid, collision_method, method)}")
+    store = ChunkStore(Path(folder) / f"{CHUNKS}{run_key(robot, grid, collision_method, method)}")
     check_disk(grid, folder, store)
     return store
+
+
+def _readable(grid, store, quiet) -> set[int]:
+    """The saved chunks that read back whole; the others (cut short by a crash, damaged) are computed again."""
+    chunks = grid.chunks()
+    good = set()
+    for i in sorted(store.done()):
+        ia, z0, z1 = chunks[i] if i < len(chunks) else (0, 0, -1)
+        shapes = {name: (z1 - z0, len(grid.y), len(grid.x)) for name in VARIABLES}
+        if i < len(chunks) and store.readable(i, shapes):
+            good.add(i)
+            continue
+        store.discard(i)
+        if not quiet:
+            print(
+                f"deltasens: note: the saved chunk {i} cannot be read (cut short by a crash or a full disk?); "
+                "computing it again",
+                file=sys.stderr,
+            )
+    return good
 
 
 def _run(robot, grid, collision_method, workers, client, quiet, store, place, pool=None, **options) -> None:
     """Evaluate the chunks not yet in ``store``; ``place(i, result)`` gets every chunk, saved (None) or new."""
     chunks = grid.chunks()
-    saved = store.done() if store is not None else set()
+    saved = _readable(grid, store, quiet) if store is not None else set()
     for i in sorted(saved):
         place(i, None)
     todo = [i for i in range(len(chunks)) if i not in saved]

@@ -28,7 +28,8 @@ class UsableCylinder:
     """The datasheet answer: a cylinder "Ø D x H mm" and the rotation range it holds for.
 
     Lengths in mm (z down: ``z_top_mm`` < ``z_bottom_mm``), volume in litres.
-    An empty usable set gives diameter 0 and NaN elsewhere.
+    With no cylinder (no usable point, or none as large as asked) every size is
+    NaN (null in JSON; a real single column has diameter 0) and ``reason`` says why.
     """
 
     diameter_mm: float
@@ -50,6 +51,12 @@ class UsableCylinder:
     usable_points: int = 0  # grid points usable over every rotation
     usable_volume_l: float = 0.0  # their count times step^3
     method: str = "closed"  # where the tool errors came from: closed forms or convex programs
+    reason: str = ""  # why there is no cylinder ("" when there is one)
+
+    @property
+    def found(self) -> bool:
+        """Whether there is a cylinder (else every size is NaN and :attr:`reason` says why)."""
+        return bool(np.isfinite(self.height_mm))
 
     def to_dict(self) -> dict:
         """The cylinder as a JSON-ready dict (NaN as None)."""
@@ -98,9 +105,8 @@ class UsableCylinder:
         rot = f"rotation {min(self.alpha_deg):g}-{max(self.alpha_deg):g} deg"
         err = sorted(set(round(v, 6) for v in self.actuator_error_arcsec))
         act = f"actuator error {err[0]:g} arcsec" if len(err) == 1 else f"actuator errors {err} arcsec"
-        if self.diameter_mm == 0 and not self.height_mm >= 0:
-            least = [f"{w} >= {v:g} mm" for w, v in (("Ø", self.min_diameter_mm), ("H", self.min_height_mm)) if v]
-            return f"usable cylinder: none{' with ' + ' and '.join(least) if least else ''} ({rot}, {act})"
+        if not self.found:
+            return f"usable cylinder: none ({self.reason}; {rot}, {act})"
         cx, cy = self.center_mm
         return (
             f"usable cylinder: Ø {self.diameter_mm:.0f} x {self.height_mm:.0f} mm, "
@@ -191,10 +197,12 @@ def cylinder_of(
     cands = [c for c in cands if fits(c, s, min_diameter_mm, min_height_mm)]
     if not cands:
         nan = float("nan")
-        return UsableCylinder(0.0, nan, (nan, nan), nan, nan, 0.0, nan, nan, front, **common)
+        least = [f"{w} >= {v:g} mm" for w, v in (("Ø", min_diameter_mm), ("H", min_height_mm)) if v]
+        reason = "no usable point" if not usable.any() else "none as large as " + " and ".join(least)
+        return UsableCylinder(nan, nan, (nan, nan), nan, nan, nan, nan, nan, front, reason=reason, **common)
 
-    def volume(c):  # ties: the larger diameter, then the first found
-        return (c.radius2 * (c.bottom - c.top), c.radius2)
+    def volume(c):  # ties: the larger diameter, then the taller (columns of diameter 0), then the first found
+        return (c.radius2 * (c.bottom - c.top), c.radius2, c.bottom - c.top)
 
     best = max(cands, key=volume)
     R = np.sqrt(best.radius2) * s
@@ -326,11 +334,10 @@ def write_usable(
     The folder follows the rules of :class:`~workspace.folder.OutputFolder`; the
     sweep's finished chunks are kept in it until both files are written.
     """
-    import json
-
     from .csv_text import csv_text
     from .executor import check_workers, connect
     from .folder import OutputFolder
+    from .json_text import json_text
 
     check_workers(workers)
     names = ["usable.json", "front.csv"]
@@ -352,9 +359,9 @@ def write_usable(
         sweep_reduce(robot, acc.grid, acc.add, store=store, workers=workers, client=client, quiet=quiet, method=method)
         cyl = cylinder_of(acc, robot, alpha_deg, min_diameter_mm, min_height_mm, method)
         stage = folder.staging()
-        (stage / "usable.json").write_text(json.dumps(cyl.to_dict(), indent=1))
+        (stage / "usable.json").write_text(json_text(cyl.to_dict(), indent=1))
         front = [[f"{h:.10g}", f"{d:.10g}"] for h, d in cyl.front]
         (stage / "front.csv").write_text(csv_text(["height_mm", "diameter_mm"], front))
         folder.install(stage, names)
-        store.remove()
+        folder.remove_saved_runs(store.folder, quiet)
     return cyl

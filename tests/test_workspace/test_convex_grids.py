@@ -47,7 +47,7 @@ def test_uncertified_poses_are_nan_and_counted_never_filled(robot, monkeypatch):
     assert np.isfinite(out["dexterity"][:2]).all()  # closed forms, unaffected
     # and a usable set made of such poses is empty: NaN errors are never within a bound, nor usable without one
     cyl = usable_cylinder(robot, [0.0], 100.0, bounds=((-100, 100), (-100, 100), (800, 900)), method="convex")
-    assert cyl.usable_points == 0 and cyl.diameter_mm == 0
+    assert cyl.usable_points == 0 and not cyl.found
 
 
 def test_workspace_dataset_stores_the_outcome(tmp_path, capsys):

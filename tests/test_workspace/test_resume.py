@@ -7,6 +7,7 @@ import sys
 import numpy as np
 import pytest
 
+from reports.cli import main
 from workspace import Robot
 from workspace.checkpoint import ChunkStore, run_key
 from workspace.grid import Grid
@@ -104,3 +105,58 @@ def test_killed_workspace_run_resumes_to_identical_files(tmp_path, whole, sig):
     for name in ("workspace.nc", "cfw.csv"):
         assert (out / name).read_bytes() == (whole / name).read_bytes(), name
     assert not list(out.glob(".deltasens-chunks-*"))  # the saved chunks are gone once the files are written
+
+
+def _partial(out, n):
+    """A workspace run into ``out`` that stops after saving ``n`` chunks (as a kill would leave it)."""
+    import workspace.checkpoint as checkpoint
+
+    real, saved = checkpoint.ChunkStore.save, []
+
+    def save(self, i, result):
+        real(self, i, result)
+        saved.append(i)
+        if len(saved) == n:
+            raise SystemExit("killed")
+
+    checkpoint.ChunkStore.save = save
+    try:
+        with pytest.raises(SystemExit):
+            main([*ARGS, "--out", str(out)])
+    finally:
+        checkpoint.ChunkStore.save = real
+
+
+@pytest.mark.parametrize("damage", ["truncated", "emptied", "garbage", "wrong shape"])
+def test_a_damaged_chunk_is_computed_again_to_identical_files(tmp_path, whole, damage, capsys):
+    out = tmp_path / "cut"
+    _partial(out, 3)
+    (victim,) = [p for p in out.glob(".deltasens-chunks-*/chunk-000001.npz")]
+    data = victim.read_bytes()
+    if damage == "truncated":  # a crash of the machine, or a full disk
+        victim.write_bytes(data[: len(data) // 2])
+    elif damage == "emptied":
+        victim.write_bytes(b"")
+    elif damage == "garbage":
+        victim.write_bytes(data[:100] + bytes(len(data) - 100))
+    else:  # a readable file that is not this chunk
+        np.savez(victim, reachable=np.zeros((1, 2, 3), dtype=bool))
+    capsys.readouterr()
+    assert main([a for a in ARGS if a != "--quiet"] + ["--out", str(out)]) == 0
+    err = capsys.readouterr().err
+    assert "the saved chunk 1 cannot be read" in err and "resuming: 2 of" in err
+    for name in ("workspace.nc", "cfw.csv"):
+        assert (out / name).read_bytes() == (whole / name).read_bytes(), name
+
+
+def test_chunks_are_flushed_to_disk_before_the_rename(tmp_path, monkeypatch):
+    import os
+
+    from workspace.checkpoint import ChunkStore
+
+    events = []
+    real_fsync, real_replace = os.fsync, os.replace
+    monkeypatch.setattr(os, "fsync", lambda fd: (events.append("fsync"), real_fsync(fd)))
+    monkeypatch.setattr(os, "replace", lambda a, b: (events.append("rename"), real_replace(a, b)))
+    ChunkStore(tmp_path / "c").save(0, {"x": np.arange(3)})
+    assert events == ["fsync", "rename", "fsync"]  # the data, the rename, the folder's entry

@@ -77,9 +77,17 @@ def test_a_hole_moves_the_cylinder_off_the_axis():
 
 def test_an_empty_set_gets_an_answer():
     cyl = cylinder_of(_set(np.zeros((4, 9, 9), dtype=bool)), Robot.paper(), [0.0, 90.0])
-    assert cyl.diameter_mm == 0 and cyl.volume_l == 0 and cyl.front == [] and cyl.usable_points == 0
-    assert "none" in cyl.datasheet()
-    assert json.loads(json.dumps(cyl.to_dict()))["height_mm"] is None
+    assert not cyl.found and cyl.front == [] and cyl.usable_points == 0 and cyl.reason == "no usable point"
+    assert "none (no usable point" in cyl.datasheet()
+    doc = json.loads(json.dumps(cyl.to_dict()))
+    # undefined sizes are null, never a 0 that reads like a real single-column cylinder
+    assert doc["height_mm"] is None and doc["diameter_mm"] is None and doc["volume_l"] is None
+    assert doc["reason"] == "no usable point"
+    # a single column is a real cylinder of diameter 0
+    column = np.zeros((4, 9, 9), dtype=bool)
+    column[1:3, 4, 4] = True
+    one = cylinder_of(_set(column), Robot.paper(), [0.0])
+    assert one.found and one.diameter_mm == 0 and one.height_mm == STEP and one.reason == ""
 
 
 @pytest.fixture(scope="module")
