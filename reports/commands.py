@@ -51,6 +51,14 @@ def workspace(robot, out, step, alpha, bounds, collision, workers, scheduler, qu
         f"sensitivities: {method}"
     )
     emit(format_cfw(run.cfw))
+    if method == "convex":
+        missed = sum(r["not_certified"] for r in run.cfw)
+        emit(
+            f"{missed:,d} collision-free poses were not certified by the convex programs: their sensitivities and "
+            "tool errors are NaN in workspace.nc (solver_status); the counts, volumes and GCI are closed forms"
+            if missed
+            else "every collision-free pose was certified by the convex programs"
+        )
     emit(f"wrote {Path(out) / 'workspace.nc'} and {Path(out) / 'cfw.csv'}")
 
 
@@ -119,6 +127,14 @@ def usable(robot, out, as_json, **options):
         emit(json_text(cyl.to_dict(), indent=2))
         return
     emit(cyl.datasheet())
+    if cyl.method == "convex":
+        emit(
+            f"{cyl.not_certified_poses:,d} collision-free poses were not certified by the convex programs; they count "
+            f"as not usable, which removed {cyl.points_removed_by_uncertified:,d} grid points that passed every other "
+            "test"
+            if cyl.not_certified_poses
+            else "every collision-free pose was certified by the convex programs"
+        )
     if cyl.front:
         emit("front (the largest diameter for each height):")
         emit(f"  {'height [mm]':>11} {'diameter [mm]':>13}")

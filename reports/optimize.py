@@ -70,8 +70,7 @@ def _run(task, out, seed, workers, client, quiet, check) -> dict:
     with OutputFolder(out, "optimize", identity=task.evaluation_identity()) as folder:
         # the designs and their drawings are numbered by rank: no file of the user's may stand among them
         folder.refuse_overwriting(FIXED, folders=("designs", "figures"))
-        if folder.followed:
-            progress(f"{str(out)!r} is a symlink: writing into its target {str(folder.path)!r}")
+        folder.say_followed(quiet)
         log = EvaluationLog(folder.path / LOG, task)
         if log.saved:
             progress(f"resuming: {len(log.saved)} evaluations were saved by an earlier run; replaying them")

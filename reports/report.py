@@ -196,8 +196,7 @@ def build_report(
     client = connect(scheduler) if scheduler else None
     folder = open_report_folder(out, robot)
     try:
-        if folder.followed:
-            _say(quiet, f"{str(out)!r} is a symlink: writing into its target {str(folder.path)!r}")
+        folder.say_followed(quiet)
         # the finished chunks live in the folder until the report is complete, so an
         # interrupted report started again with the same arguments resumes from them
         store = resumable_store(folder.path, robot, grid, collision_method, method)
@@ -282,7 +281,7 @@ def _build(study: Study) -> dict:
     picks = sections.pick(alpha_deg)
     views = start_views(study, ds, picks, alpha_deg)  # the 3-D views, drawn by the workers too
     solver_counts = solver_outcomes(ds) if study.method == "convex" else None
-    cfw = cfw_table_from_store(grid, study.store)
+    cfw = cfw_table_from_store(grid, study.store, study.method)
     glob = global_rows(ds)
     _say(quiet, "the paper's collision test, the SVD shortcuts and the certificate")
     paper = paper_test_rows(robot, ds, grid)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from workspace.usable import UsableSet, cylinder_of
+from workspace.usable import UsableSet, cylinder_of, rotation_words
 
 from .figures import save
 from .style import setup
@@ -33,11 +33,11 @@ def section_usable(doc, robot, levels, words, root) -> None:
     """The datasheet table, the fronts, and each cylinder drawn in a section and a top view."""
     doc.h2("8. The usable workspace")
     cyl0 = levels[0][1]
-    rot = f"{min(cyl0.alpha_deg):g}-{max(cyl0.alpha_deg):g} deg"
+    rot = rotation_words(cyl0.alpha_deg)
     doc.p(
-        f"Where the robot can work through the whole rotation range of this report ({rot}): a grid point is "
-        "usable when, at every rotation, its pose is collision-free, not singular, and the tool's worst position "
-        f"error, with every joint off by up to {words}, is within the bound. The cylinder is the largest "
+        f"Where the robot can work at every rotation of this report ({rot}, checked at those angles): a grid "
+        "point is usable when, at each of them, its pose is collision-free, not singular, and the tool's worst "
+        f"position error, with every joint off by up to {words}, is within the bound. The cylinder is the largest "
         "vertical one all of whose grid points are usable, as a datasheet prints it (diameter x height); it is "
         "exact on the grid, and one step wider or taller would hold a point that is not usable. The usable "
         "volume counts every usable point; without a bound it is the volume that is collision-free and "

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from .csv_text import dict_rows_text, number, shown
-from .evaluate import CODE_NAMES, INDEX_NAMES, MASK_NAMES, SOLVER_CODES, VARIABLES
+from .evaluate import CODE_NAMES, INDEX_NAMES, MASK_NAMES, SOLVER_CODES, SOLVER_STATUS, VARIABLES
 from .units import display_degrees
 
 UNITS = {
@@ -102,7 +102,7 @@ def _cfw_row(alpha_deg, theo, lim, link_free, free, dex_sum, step):
 
 
 def _counts(get):
-    """The CFW counts and the sum of 1/kappa [float64] of arrays given by ``get(name)``."""
+    """The CFW counts, the sum of 1/kappa [float64] and the uncertified poses of arrays given by ``get(name)``."""
     lim = get("within_limits")
     free = get("collision_free")
     return (
@@ -111,17 +111,28 @@ def _counts(get):
         int((lim & ~get("link_collision")).sum()),
         int(free.sum()),
         float(np.nansum(get("dexterity")[free].astype(np.float64))),
+        int((free & (get(SOLVER_STATUS) > 0)).sum()),
     )
 
 
-def cfw_table_from_store(grid, store) -> list[dict]:
-    """The CFW table (paper's Table 1): counts, volumes [L] and eta per alpha, chunk by chunk from a ChunkStore."""
-    totals = [np.zeros(5) for _ in grid.alpha]
+def cfw_table_from_store(grid, store, method: str = "closed") -> list[dict]:
+    """The CFW table (paper's Table 1): counts, volumes [L] and eta per alpha, chunk by chunk from a ChunkStore.
+
+    With ``method`` "convex" each row also counts the collision-free poses whose
+    programs were not certified (``not_certified``: their sensitivities and tool
+    errors are NaN; the masks, counts and GCI are closed forms, unaffected).
+    """
+    totals = [np.zeros(6) for _ in grid.alpha]
     for i, (ia, _, _) in enumerate(grid.chunks()):
         res = store.load(i)
         totals[ia] += np.array(_counts(res.__getitem__), dtype=float)
     alpha_deg = _coords(grid)["alpha"][0]
-    return [_cfw_row(a, int(t[0]), int(t[1]), int(t[2]), int(t[3]), t[4], grid.step) for a, t in zip(alpha_deg, totals)]
+    rows = []
+    for a, t in zip(alpha_deg, totals):
+        rows.append(_cfw_row(a, int(t[0]), int(t[1]), int(t[2]), int(t[3]), t[4], grid.step))
+        if method == "convex":
+            rows[-1]["not_certified"] = int(t[5])
+    return rows
 
 
 def format_cfw(rows) -> str:
@@ -129,12 +140,14 @@ def format_cfw(rows) -> str:
         f"{'alpha':>7} {'theoretical':>12} {'joint-lim.':>11} {'link-free':>10} {'coll.-free':>10}"
         f" {'V_lim [L]':>10} {'V_free [L]':>10} {'eta_links':>9} {'eta_all':>8} {'GCI':>6}"
     )
-    lines = [head]
+    convex = any("not_certified" in r for r in rows)
+    lines = [head + (f" {'uncertified':>11}" if convex else "")]
     for r in rows:
         lines.append(
             f"{r['alpha_deg']:>7g} {r['theoretical']:>12,d} {r['joint_limited']:>11,d} {r['link_free']:>10,d}"
             f" {r['collision_free']:>10,d} {r['joint_limited_l']:>10.1f} {r['collision_free_l']:>10.1f}"
             f" {shown(r['eta_links'], '.4f'):>9} {shown(r['eta_links_conveyor'], '.4f'):>8} {shown(r['gci'], '.3f'):>6}"
+            + (f" {r['not_certified']:>11,d}" if convex else "")
         )
     if any(r["joint_limited"] == 0 for r in rows):
         lines.append("-: undefined (eta needs a pose within the joint limits, the GCI a collision-free one)")
@@ -226,8 +239,7 @@ def write_netcdf_from_store(robot, grid, store, collision_method, path, method="
 
 def write_csv(rows, path):
     def write(p):
-        Path(p).write_text(
-            dict_rows_text(rows, CFW_COLUMNS, lambda v: number(v, ".10g") if isinstance(v, float) else v)
-        )
+        columns = CFW_COLUMNS + (("not_certified",) if any("not_certified" in r for r in rows) else ())
+        Path(p).write_text(dict_rows_text(rows, columns, lambda v: number(v, ".10g") if isinstance(v, float) else v))
 
     _atomic(path, write)

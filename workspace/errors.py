@@ -29,8 +29,8 @@ class EmptyWorkspaceError(InputError):
     """The robot reaches no pose at all, so no grid can be laid over its workspace."""
 
 
-class FolderBusyError(InputError):
-    """Another deltasens run is writing to the output folder; the message names it."""
+class FolderBusyError(ParameterError):
+    """Another deltasens run is writing to the output folder; the message names it (and the folder's parameter)."""
 
 
 class TaskFileError(InputError):

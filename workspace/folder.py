@@ -113,6 +113,11 @@ class OutputFolder:
             self.close()
             raise
 
+    def say_followed(self, quiet: bool = False) -> None:
+        """Say (on stderr, unless quiet) that the folder asked for is a symlink and where the files go."""
+        if self.followed and not quiet:
+            print(f"deltasens: {self.raw!r} is a symlink: writing into {str(self.path)!r}", file=sys.stderr)
+
     def _acquire(self) -> int:
         """Open and lock ``.deltasens.lock``; the lock file is removed on close, so make sure
         the file locked is still the one at that path (else another run replaced it: retry)."""
@@ -129,8 +134,9 @@ class OutputFolder:
                 if exc.errno not in (errno.EWOULDBLOCK, errno.EAGAIN, errno.EACCES):
                     raise
                 raise FolderBusyError(
-                    f"`{self.parameter}`: {str(self.requested)!r} is in use by another deltasens run "
-                    f"({_holder(lock)}); wait for it to finish or choose another folder"
+                    self.parameter,
+                    f"{str(self.requested)!r} is in use by another deltasens run "
+                    f"({_holder(lock)}); wait for it to finish or choose another folder",
                 ) from None
             try:
                 same = os.stat(lock).st_ino == os.fstat(fd).st_ino

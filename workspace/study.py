@@ -7,7 +7,6 @@ place, so an interrupted call with the same arguments resumes.
 
 from __future__ import annotations
 
-import sys
 from typing import NamedTuple
 
 from .dataset import cfw_table_from_store, write_csv, write_netcdf_from_store
@@ -61,12 +60,11 @@ def write_workspace(
     client = connect(scheduler) if scheduler else None
     with OutputFolder(out, "workspace", identity=robot.to_dict()) as folder:
         folder.refuse_overwriting(OUTPUTS)
-        if folder.followed and not quiet:
-            print(f"deltasens: {str(out)!r} is a symlink: writing into {str(folder.path)!r}", file=sys.stderr)
+        folder.say_followed(quiet)
         store = resumable_store(folder.path, robot, grid, collision_method, method)
         # only the chunk files hold the results: memory stays bounded by a chunk
         sweep_to_store(robot, grid, store, collision_method, workers=workers, client=client, quiet=quiet, method=method)
-        rows = cfw_table_from_store(grid, store)
+        rows = cfw_table_from_store(grid, store, method)
         check_disk(grid, folder.path, store)  # the disk may have filled meanwhile: say so before HDF5 meets it
         stage = folder.staging()
         write_netcdf_from_store(robot, grid, store, collision_method, stage / "workspace.nc", method)

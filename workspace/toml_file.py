@@ -18,7 +18,7 @@ def read_toml(path, label: str, error: type) -> dict:
     except OSError as exc:
         raise error(f"{label}: cannot read {str(path)!r}: {exc.strerror}") from None
     try:
-        return tomllib.loads(text.decode("utf-8"))
+        return tomllib.loads(text.decode("utf-8-sig"))  # a byte-order mark (some editors write one) is not text
     except UnicodeDecodeError:
         raise error(f"{label}: {str(path)!r} is not UTF-8 text") from None
     except tomllib.TOMLDecodeError as exc:

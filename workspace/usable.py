@@ -17,7 +17,7 @@ import numpy as np
 
 from .cylinders import fits, largest_cylinders
 from .errors import ParameterError
-from .evaluate import check_method
+from .evaluate import SOLVER_STATUS, check_method
 from .grid import Grid, check_distinct
 from .sweep import plan, resumable_store, sweep_reduce
 from .units import from_degrees, to_arcsec
@@ -52,6 +52,8 @@ class UsableCylinder:
     usable_volume_l: float = 0.0  # their count times step^3
     method: str = "closed"  # where the tool errors came from: closed forms or convex programs
     reason: str = ""  # why there is no cylinder ("" when there is one)
+    not_certified_poses: int = 0  # method "convex": collision-free poses whose programs were not certified
+    points_removed_by_uncertified: int = 0  # grid points that passed every other test, hence not usable
 
     @property
     def found(self) -> bool:
@@ -102,7 +104,7 @@ class UsableCylinder:
 
     def datasheet(self) -> str:
         """One line, as a robot's datasheet prints it."""
-        rot = f"rotation {min(self.alpha_deg):g}-{max(self.alpha_deg):g} deg"
+        rot = rotation_words(self.alpha_deg)
         err = sorted(set(round(v, 6) for v in self.actuator_error_arcsec))
         act = f"actuator error {err[0]:g} arcsec" if len(err) == 1 else f"actuator errors {err} arcsec"
         if not self.found:
@@ -116,6 +118,19 @@ class UsableCylinder:
         )
 
 
+def rotation_words(alpha_deg) -> str:
+    """The rotations an answer was checked at, as they were: one angle, or the samples (not a range)."""
+    a = sorted(float(v) for v in alpha_deg)
+    if len(a) == 1:
+        return f"rotation {a[0]:g} deg"
+    steps = np.diff(a)
+    if len(a) > 6 and np.allclose(steps, steps[0]):
+        return f"rotations {a[0]:g}, {a[1]:g}, ..., {a[-1]:g} deg ({len(a)} angles)"
+    if len(a) > 6:
+        return f"{len(a)} rotations from {a[0]:g} to {a[-1]:g} deg"
+    return "rotations " + ", ".join(f"{v:g}" for v in a) + " deg"
+
+
 class UsableSet:
     """The usable mask of a grid, accumulated chunk by chunk over its rotations.
 
@@ -124,6 +139,9 @@ class UsableSet:
     usable : bool (nz, ny, nx), usable at every alpha seen
     worst : float (nz, ny, nx), the largest position error over the alphas [mm]
     total : float (nz, ny, nx), the sum of the position errors over the alphas [mm]
+    uncertified : int, collision-free, regular poses whose convex programs were not certified
+    passing : bool (nz, ny, nx), usable at every alpha if the uncertified poses had passed: with
+        ``usable``, what the uncertified poses removed (they are never usable themselves)
     """
 
     def __init__(self, grid: Grid, max_position_error_mm=None, max_orientation_error_deg=None):
@@ -132,20 +150,24 @@ class UsableSet:
         self.max_ori = max_orientation_error_deg
         shape = (len(grid.z), len(grid.y), len(grid.x))
         self.usable = np.ones(shape, dtype=bool)
+        self.passing = np.ones(shape, dtype=bool)
         self.worst = np.zeros(shape)
         self.total = np.zeros(shape)
+        self.uncertified = 0
 
     def usable_here(self, res: dict):
-        """(usable, position error [mm]) of evaluated poses, from the masks and errors of :func:`evaluate_poses`."""
+        """(usable, position error [mm], not certified) of evaluated poses, from :func:`evaluate_poses`."""
         pos = res["position_error_mm"].astype(np.float64)
+        free = res["collision_free"] & ~res["singular"]
         # a pose whose programs were not certified (method "convex") has NaN errors: not usable
-        ok = res["collision_free"] & ~res["singular"] & ~np.isnan(pos)
+        unknown = free & (res[SOLVER_STATUS] > 0)
+        ok = free & ~np.isnan(pos)
         with np.errstate(invalid="ignore"):
             if self.max_pos is not None:
                 ok &= pos <= self.max_pos
             if self.max_ori is not None:
                 ok &= res["orientation_error_deg"] <= self.max_ori
-        return ok, pos
+        return ok, pos, unknown
 
     def add(self, chunk, res: dict) -> None:
         """Fold in one chunk's results (the masks and errors of :func:`evaluate_chunk`)."""
@@ -157,8 +179,10 @@ class UsableSet:
         self._fold(tuple(where), res)
 
     def _fold(self, where, res: dict) -> None:
-        ok, pos = self.usable_here(res)
+        ok, pos, unknown = self.usable_here(res)
         self.usable[where] &= ok
+        self.passing[where] &= ok | unknown
+        self.uncertified += int(unknown.sum())
         self.worst[where] = np.fmax(self.worst[where], np.where(ok, pos, np.nan))
         self.total[where] += np.where(ok, pos, 0.0)
 
@@ -187,6 +211,8 @@ def cylinder_of(
         step_mm=s,
         usable_points=int(usable.sum()),
         usable_volume_l=float(usable.sum() * s**3 / 1e6),
+        not_certified_poses=accumulated.uncertified,
+        points_removed_by_uncertified=int((accumulated.passing & ~usable).sum()),
     )
     cands = largest_cylinders(usable) if cands is None else cands
     front = {}
@@ -355,6 +381,7 @@ def write_usable(
     client = connect(scheduler) if scheduler else None
     with OutputFolder(out, "usable", identity=robot.to_dict()) as folder:
         folder.refuse_overwriting(names)
+        folder.say_followed(quiet)
         store = resumable_store(folder.path, robot, acc.grid, method=method)
         sweep_reduce(robot, acc.grid, acc.add, store=store, workers=workers, client=client, quiet=quiet, method=method)
         cyl = cylinder_of(acc, robot, alpha_deg, min_diameter_mm, min_height_mm, method)
