@@ -5,6 +5,8 @@ from __future__ import annotations
 import io
 from pathlib import Path
 
+from workspace.folder import write_file
+
 from .style import setup
 
 #: The formats every figure is saved in, and the metadata left out so that runs are byte-identical.
@@ -32,7 +34,7 @@ def render(fig, fixed_layout: bool = False) -> dict[str, bytes]:
 def write_figure(images: dict[str, bytes], root: Path, stem: str, folder: str = "figures") -> None:
     """Write rendered figure bytes as ``root/<folder>/<stem>.<ext>`` (folder "": in root itself)."""
     for ext, data in images.items():
-        (Path(root) / folder / f"{stem}.{ext}").write_bytes(data)
+        write_file(Path(root) / folder / f"{stem}.{ext}", data)
 
 
 def save(fig, root: Path, stem: str, folder: str = "figures") -> None:

@@ -12,7 +12,7 @@ import sys
 from workspace.csv_text import csv_text, number
 from workspace.design import OBJECTIVES, robot_document, template_design
 from workspace.executor import connected, local_pool
-from workspace.folder import OutputFolder
+from workspace.folder import OutputFolder, write_file
 from workspace.json_text import json_text
 from workspace.robot_file import to_toml
 from workspace.synthesis import TEMPLATE, EvaluationLog, Runner, check_search, objective_matrix, rank_front, search
@@ -96,11 +96,11 @@ def _run(task, out, seed, workers, client, quiet, check) -> dict:
             )
             doc = robot_document(task, c.design)
             doc["name"] = f"design-{rank}"
-            (stage / "designs" / f"{rank}.toml").write_text(to_toml(doc, header))
+            write_file(stage / "designs" / f"{rank}.toml", to_toml(doc, header))
             names.append(f"designs/{rank}.toml")
-        (stage / "front.csv").write_text(_front_csv(task, front, fine_step))
-        (stage / "history.csv").write_text(_history_csv(task, result.history))
-        (stage / "summary.json").write_text(json_text(summary, indent=1, sort_keys=True) + "\n")
+        write_file(stage / "front.csv", _front_csv(task, front, fine_step))
+        write_file(stage / "history.csv", _history_csv(task, result.history))
+        write_file(stage / "summary.json", json_text(summary, indent=1, sort_keys=True) + "\n")
         from .synthesis_report import write_report
 
         names += write_report(stage, task, summary, result.history, front, (t_coarse, t_fine), fine_step)

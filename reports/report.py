@@ -22,7 +22,7 @@ from workspace.dataset import cfw_table_from_store, to_dataset, write_csv, write
 from workspace.errors import ParameterError
 from workspace.evaluate import SOLVER_CODES, SOLVER_STATUS, check_method
 from workspace.executor import check_workers, connect, local_pool
-from workspace.folder import OutputFolder, files_under
+from workspace.folder import OutputFolder, files_under, write_file
 from workspace.grid import Grid, check_distinct
 from workspace.json_text import json_text
 from workspace.sweep import check_arrays_fit, lazy_arrays, plan, resumable_store, sweep_to_store
@@ -132,7 +132,7 @@ def _say(quiet, text):
 
 
 def _write_rows(rows, path):
-    Path(path).write_text(dict_rows_text(rows, cell=lambda v: json.dumps(v) if isinstance(v, list) else v))
+    write_file(path, dict_rows_text(rows, cell=lambda v: json.dumps(v) if isinstance(v, list) else v))
 
 
 def build_report(
@@ -328,9 +328,9 @@ def _build(study: Study) -> dict:
         "paper_collision_test": paper,
         "usable": [cyl.to_dict() for _, cyl in levels],
     }
-    (root / SUMMARY).write_text(json_text(summary, indent=1))
+    write_file(root / SUMMARY, json_text(summary, indent=1))
     maps.wait()
     views.wait()
-    (root / "report.md").write_text(doc.markdown())
-    (root / "report.html").write_text(doc.html(root))
+    write_file(root / "report.md", doc.markdown())
+    write_file(root / "report.html", doc.html(root))
     return summary

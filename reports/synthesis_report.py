@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from workspace.design import OBJECTIVES, VARIABLES, robot_document
+from workspace.folder import write_file
 from workspace.robot import Robot
 from workspace.units import from_degrees
 from workspace.usable import UsableCylinder
@@ -68,8 +69,8 @@ def write_report(stage, task, summary, history, front, template, fine_step) -> l
         f"`front.csv` at {task.step_mm:g} mm (and at {fine_step:g} mm with that step). "
         "A report of the robot file (`deltasens report`) gives its full study."
     )
-    (stage / "report.md").write_text(doc.markdown())
-    (stage / "report.html").write_text(doc.html(stage))
+    write_file(stage / "report.md", doc.markdown())
+    write_file(stage / "report.html", doc.html(stage))
     return names
 
 

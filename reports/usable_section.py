@@ -11,15 +11,13 @@ from .style import setup
 
 #: The accuracies the report's table compares: no bound, then position errors [mm].
 LEVELS_MM = (None, 0.5, 0.2, 0.1, 0.05)
-#: What the usable set needs of each chunk.
-NEEDED = ("collision_free", "singular", "position_error_mm", "orientation_error_deg")
 
 
 def usable_levels(robot, grid, store, alpha_deg) -> list:
     """(UsableSet, UsableCylinder) per accuracy of LEVELS_MM, from the sweep's chunk files (one pass)."""
     accs = [UsableSet(grid, level) for level in LEVELS_MM]
     for i, chunk in enumerate(grid.chunks()):
-        res = {name: store.load_one(i, name) for name in NEEDED}
+        res = {name: store.load_one(i, name) for name in UsableSet.NEEDED}
         for acc in accs:
             acc.add(chunk, res)
     return [(acc, cylinder_of(acc, robot, alpha_deg)) for acc in accs]

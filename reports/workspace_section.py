@@ -90,4 +90,3 @@ def section_workspace(doc, ds, root, picks):
     fig.tight_layout()
     save(fig, root, "sections")
     doc.figure("sections", "Sections at y = 0: collision-free (blue), and where each filter removed poses.")
-

@@ -10,6 +10,7 @@ import numpy as np
 
 from .csv_text import dict_rows_text, number, shown
 from .evaluate import CODE_NAMES, INDEX_NAMES, MASK_NAMES, SOLVER_CODES, SOLVER_STATUS, VARIABLES
+from .folder import write_file
 from .units import display_degrees
 
 UNITS = {
@@ -240,6 +241,6 @@ def write_netcdf_from_store(robot, grid, store, collision_method, path, method="
 def write_csv(rows, path):
     def write(p):
         columns = CFW_COLUMNS + (("not_certified",) if any("not_certified" in r for r in rows) else ())
-        Path(p).write_text(dict_rows_text(rows, columns, lambda v: number(v, ".10g") if isinstance(v, float) else v))
+        write_file(p, dict_rows_text(rows, columns, lambda v: number(v, ".10g") if isinstance(v, float) else v))
 
     _atomic(path, write)

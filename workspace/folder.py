@@ -195,7 +195,7 @@ class OutputFolder:
     def _ours(self) -> set[str]:
         """The names of the last run's files (as deltasens left them), and of the top-level folders that hold them."""
         files = {n for n in self.previous if not self._changed(n)}
-        return files | {n.split("/")[0] for n in self.previous}
+        return files | {n.split("/")[0] for n in self.previous if "/" in n}
 
     def user_files(self) -> list[str]:
         """Files and folders in the folder that deltasens did not write (relative names, top level)."""
@@ -309,6 +309,22 @@ class OutputFolder:
             self._lock = None
             if self._created and not any(self.path.iterdir()):
                 self.path.rmdir()  # a folder this run created and left empty (it failed early)
+
+
+def write_file(path, data) -> None:
+    """Write ``data`` (str or bytes) to ``path``; a fault (a full disk, a vanished folder) names the file.
+
+    ``Path.write_text`` raises a full disk's OSError without the file's name
+    (only ``open`` sets it), and a one-line fault must say where it happened.
+    """
+    path = Path(path)
+    try:
+        if isinstance(data, bytes):
+            path.write_bytes(data)
+        else:
+            path.write_text(data)
+    except OSError as exc:
+        raise OSError(exc.errno, exc.strerror or str(exc), str(path)) from None
 
 
 def _stamp(path: Path) -> list:

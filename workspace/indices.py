@@ -140,9 +140,7 @@ def indices_of_K(robot, K, method: str = "closed", unscaled: bool = True) -> dic
     return out
 
 
-def robot_indices(
-    robot, poses, method: str = "closed", unscaled: bool = True, serial_tol: float = SERIAL_TOL
-) -> dict:
+def robot_indices(robot, poses, method: str = "closed", unscaled: bool = True, serial_tol: float = SERIAL_TOL) -> dict:
     """theta, K, the eight sensitivities, manipulability and dexterity at each pose.
 
     Parameters

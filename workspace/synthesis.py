@@ -66,11 +66,14 @@ class EvaluationLog:
 
     def put(self, key: str, ev: Evaluation) -> None:
         """Append one evaluation and make it durable before returning."""
-        line = json.dumps({"key": key, "evaluation": ev.to_dict()}, sort_keys=True)
-        with open(self.path, "a") as f:
-            f.write(line + "\n")
-            f.flush()
-            os.fsync(f.fileno())
+        line = json.dumps({"key": key, "evaluation": ev.to_dict()}, sort_keys=True, allow_nan=False)
+        try:
+            with open(self.path, "a") as f:
+                f.write(line + "\n")
+                f.flush()
+                os.fsync(f.fileno())
+        except OSError as exc:  # a full disk: say which file (write() does not)
+            raise OSError(exc.errno, exc.strerror or str(exc), str(self.path)) from None
         self.saved[key] = ev
 
 

@@ -144,6 +144,9 @@ class UsableSet:
         ``usable``, what the uncertified poses removed (they are never usable themselves)
     """
 
+    #: The variables of a chunk's results that :meth:`add` reads.
+    NEEDED = ("collision_free", "singular", "position_error_mm", "orientation_error_deg", SOLVER_STATUS)
+
     def __init__(self, grid: Grid, max_position_error_mm=None, max_orientation_error_deg=None):
         self.grid = grid
         self.max_pos = max_position_error_mm
@@ -362,7 +365,7 @@ def write_usable(
     """
     from .csv_text import csv_text
     from .executor import check_workers, connect
-    from .folder import OutputFolder
+    from .folder import OutputFolder, write_file
     from .json_text import json_text
 
     check_workers(workers)
@@ -386,9 +389,9 @@ def write_usable(
         sweep_reduce(robot, acc.grid, acc.add, store=store, workers=workers, client=client, quiet=quiet, method=method)
         cyl = cylinder_of(acc, robot, alpha_deg, min_diameter_mm, min_height_mm, method)
         stage = folder.staging()
-        (stage / "usable.json").write_text(json_text(cyl.to_dict(), indent=1))
+        write_file(stage / "usable.json", json_text(cyl.to_dict(), indent=1))
         front = [[f"{h:.10g}", f"{d:.10g}"] for h, d in cyl.front]
-        (stage / "front.csv").write_text(csv_text(["height_mm", "diameter_mm"], front))
+        write_file(stage / "front.csv", csv_text(["height_mm", "diameter_mm"], front))
         folder.install(stage, names)
         folder.remove_saved_runs(store.folder, quiet)
     return cyl

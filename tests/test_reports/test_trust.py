@@ -1,0 +1,453 @@
+"""What a careless user broke (round 3), one test per case, by kind: wrong numbers, data loss, crashes
+and hangs, messages that did not say what happened.  Each kind has cases beyond the ones first reported
+(marked "beyond")."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from reports.cli import main
+
+ROOT = Path(__file__).resolve().parents[2]
+WS = ["workspace", "--step", "60", "--alpha", "0", "--workers", "1", "--quiet"]
+
+ROBOT = """name = "{name}"
+[geometry]
+base_radius_mm = 300.0
+platform_radius_mm = 150.0
+upper_arm_mm = 370.0
+forearm_mm = 810.0
+base_angles_deg = {phi}
+platform_offsets_deg = {delta}
+"""
+
+TASK = """robot = "paper"
+[vary]
+upper_arm_mm = [330.0, 420.0]
+[task]
+alpha_deg = [0.0]
+max_position_error_mm = 1.0
+step_mm = {step}
+[objectives]
+maximize = ["cylinder_volume_l"]
+[search]
+population = {population}
+generations = {generations}
+"""
+
+
+def _robot(tmp_path, name="r", phi="[0.0, 90.0, 180.0, 270.0]", delta="[15.0, -15.0, 15.0, -15.0]", text=None):
+    path = tmp_path / f"{name}.toml"
+    path.write_text(text if text is not None else ROBOT.format(name=name, phi=phi, delta=delta))
+    return path
+
+
+def _task(tmp_path, step=80.0, population=4, generations=1):
+    path = tmp_path / "task.toml"
+    path.write_text(TASK.format(step=step, population=population, generations=generations))
+    return path
+
+
+def _run(capsys, *argv):
+    code = main([str(a) for a in argv])
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def _strict_json(text):
+    def refuse(name):
+        raise ValueError(f"{name} in JSON")
+
+    return json.loads(text, parse_constant=refuse)
+
+
+# -- wrong numbers --------------------------------------------------------------------------------
+def test_coinciding_chains_are_a_singular_robot_not_a_healthy_pose(tmp_path, capsys):
+    robot = _robot(tmp_path, phi="[0.0, 0.0, 0.0, 0.0]")
+    code, out, _ = _run(capsys, "pose", 0, 0, 850, 0, "--robot", robot, "--json")
+    res = _strict_json(out)
+    assert code == 0 and res["singular"] and res["parallel_singular"] and res["status"] == "singular"
+    assert res["position_error_mm"] is None and res["J"] is None
+    code, out, _ = _run(capsys, "pose", 0, 0, 850, 0, "--robot", robot)
+    assert "singular: yes (parallel" in out and "tool position error" not in out
+
+
+def test_a_huge_angle_is_the_rotation_it_names(capsys):
+    ref = _strict_json(_run(capsys, "pose", 0, 0, 850, 0, "--json")[1])
+    huge = _strict_json(_run(capsys, "pose", 0, 0, 850, 1e300, "--json")[1])  # the double 1e300 is 0 mod 360
+    assert huge["theta_deg"] == ref["theta_deg"] and huge["pose"]["alpha_mod_360_deg"] == 0.0
+    ten = _strict_json(_run(capsys, "pose", 0, 0, 850, 10, "--json")[1])
+    turns = _strict_json(_run(capsys, "pose", 0, 0, 850, 730, "--json")[1])
+    assert turns["theta_deg"] == ten["theta_deg"] and turns["sigma_p_inf_2"] == ten["sigma_p_inf_2"]
+    assert "(that is 10 deg)" in _run(capsys, "pose", 0, 0, 850, 730)[1]
+
+
+def test_chain_angles_beyond_a_turn_name_their_direction(tmp_path, capsys):
+    # beyond: the robot file's angles are directions too (360 + phi is phi, bit for bit)
+    from workspace import Robot
+
+    turned = Robot.from_toml(_robot(tmp_path, phi="[360.0, 450.0, 540.0, 630.0]", delta="[375.0, -375.0, 15.0, -15.0]"))
+    paper = Robot.paper()
+    assert turned.base_angles == paper.base_angles and turned.platform_offsets == paper.platform_offsets
+
+
+@pytest.mark.parametrize("value", ["1e300", "3601", "-7", "1e-12"])
+def test_absurd_error_budgets_are_refused_without_warnings(tmp_path, capsys, value):
+    text = _robot(tmp_path).read_text() + f"\n[actuators]\nerror_arcsec = {value}\n"
+    robot = _robot(tmp_path, "budget", text=text)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        code, out, err = _run(capsys, "pose", 0, 0, 850, 0, "--robot", robot)
+    assert code == 2 and "actuators.error_arcsec" in err and "[1e-09, 3600]" in err and err.count("\n") == 1, err
+
+
+# -- data loss ----------------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def optimized(tmp_path_factory):
+    base = tmp_path_factory.mktemp("opt")
+    task = _task(base)
+    out = base / "out"
+    assert main(["optimize", str(task), "--out", str(out), "--workers", "1", "--quiet"]) == 0
+    return base, task, out
+
+
+def _snapshot(folder):
+    return {p.relative_to(folder).as_posix(): p.read_bytes() for p in folder.rglob("*") if p.is_file()}
+
+
+@pytest.mark.parametrize("mine", ["designs/17.toml", "figures/design-9.png", "designs/notes.txt"])
+def test_optimize_never_overwrites_a_file_among_its_numbered_outputs(optimized, tmp_path, capsys, mine):
+    import shutil
+
+    base, _, out = optimized
+    folder = tmp_path / "again"
+    shutil.copytree(out, folder)
+    (folder / mine).parent.mkdir(exist_ok=True)
+    (folder / mine).write_text("my own design")
+    before = _snapshot(folder)
+    bigger = _task(tmp_path, population=20)  # a larger front could number a design 17
+    code, _, err = _run(capsys, "optimize", bigger, "--out", folder, "--workers", "1", "--quiet")
+    assert code == 2 and mine in err and "did not write" in err and err.count("\n") == 1, err
+    assert _snapshot(folder) == before
+
+
+def test_a_design_file_the_user_edited_is_theirs(optimized, tmp_path, capsys):
+    # beyond: a file deltasens wrote and the user changed since is not replaced (nor deleted) by a rerun
+    import shutil
+
+    base, task, out = optimized
+    folder = tmp_path / "edited"
+    shutil.copytree(out, folder)
+    (folder / "designs" / "1.toml").write_text((folder / "designs" / "1.toml").read_text() + "# my tweak\n")
+    before = _snapshot(folder)
+    code, _, err = _run(capsys, "optimize", task, "--out", folder, "--workers", "1", "--quiet")
+    assert code == 2 and "designs/1.toml" in err and "was changed since deltasens wrote it" in err, err
+    assert _snapshot(folder) == before
+
+
+def test_an_edited_output_of_workspace_is_kept(tmp_path, capsys):
+    # beyond: the same rule for a top-level file (cfw.csv annotated by hand)
+    out = tmp_path / "ws"
+    assert _run(capsys, *WS, "--out", out)[0] == 0
+    (out / "cfw.csv").write_text((out / "cfw.csv").read_text() + "my note\n")
+    code, _, err = _run(capsys, *WS, "--out", out)
+    assert code == 2 and "'cfw.csv', which was changed since deltasens wrote it" in err, err
+    assert (out / "cfw.csv").read_text().endswith("my note\n")
+
+
+@pytest.mark.parametrize("name", ["slice.png", "mine.pdf", "mine.svg"])
+def test_slice_replaces_its_own_file_and_never_the_users(tmp_path, capsys, monkeypatch, name):
+    monkeypatch.chdir(tmp_path)
+    args = ["slice", "--z", "850", "--index", "dexterity", "--step", "60"] + ([] if name == "slice.png" else ["--out", name])
+    Path(name).write_bytes(b"my own picture")
+    code, _, err = _run(capsys, *args)
+    assert code == 2 and "was not written by deltasens slice" in err and err.count("\n") == 1, err
+    assert Path(name).read_bytes() == b"my own picture"
+    Path(name).unlink()
+    assert _run(capsys, *args)[0] == 0
+    first = Path(name).read_bytes()
+    assert _run(capsys, *args)[0] == 0  # a rerun replaces its own file: the same bytes
+    assert Path(name).read_bytes() == first
+    assert sorted(os.listdir(tmp_path)) == [name]  # no temporary file left beside it
+
+
+def test_a_users_file_among_the_report_figures_is_refused(tmp_path, capsys):
+    # beyond: the report's figures are named by the heights and rotations asked for
+    out = tmp_path / "rep"
+    args = ["report", "--step", "80", "--alpha", "0", "--z", "850", "--slice-step", "80", "--workers", "1", "--quiet"]
+    args += ["--certificate-poses", "20", "--out", str(out)]
+    assert _run(capsys, *args)[0] == 0
+    (out / "figures" / "mine.png").write_bytes(b"mine")
+    code, _, err = _run(capsys, *args)
+    assert code == 2 and "figures/mine.png" in err, err
+    assert (out / "figures" / "mine.png").read_bytes() == b"mine"
+
+
+def test_a_folder_of_an_interrupted_optimize_is_not_taken_by_usable(tmp_path, capsys):
+    task = _task(tmp_path)
+    out = tmp_path / "opt"
+    import workspace.synthesis as synthesis
+
+    real = synthesis.EvaluationLog.put
+
+    def killed(self, key, ev):
+        real(self, key, ev)
+        raise KeyboardInterrupt
+
+    synthesis.EvaluationLog.put = killed
+    try:
+        code, _, err = _run(capsys, "optimize", task, "--out", out, "--workers", "1", "--quiet")
+    finally:
+        synthesis.EvaluationLog.put = real
+    assert code == 130 and "finished evaluations are kept" in err and "chunks" not in err, err
+    code, _, err = _run(capsys, "usable", "--step", "80", "--alpha", "0", "--workers", "1", "--quiet", "--out", out)
+    assert code == 2 and "holds the outputs of `deltasens optimize`" in err, err
+    code, _, err = _run(capsys, "optimize", task, "--out", out, "--workers", "1", "--quiet")
+    assert code == 0, err
+
+
+def test_stale_chunks_of_an_abandoned_run_are_removed_with_a_note(tmp_path, capsys):
+    out = tmp_path / "ws"
+    stale = out / ".deltasens-chunks-0123456789abcdef"
+    stale.mkdir(parents=True)
+    (stale / "chunk-000000.npz").write_bytes(b"x" * 2048)
+    (out / ".deltasens-manifest.json").write_text(json.dumps({"kind": "workspace", "identity": None, "files": []}))
+    code, _, err = _run(capsys, *[a for a in WS if a != "--quiet"], "--out", out)
+    assert code == 0 and "removed the saved chunks of 1 interrupted run" in err, err
+    assert not list(out.glob(".deltasens-chunks-*"))
+
+
+# -- crashes and hangs ----------------------------------------------------------------------------
+@pytest.mark.parametrize(
+    "argv, flag",
+    [
+        (["slice", "--z", "850", "--index", "dexterity", "--step", "0.001"], "--step"),
+        (["report", "--step", "60", "--slice-step", "1e-3", "--quiet"], "--slice-step"),
+        (["usable", "--alpha=0,1e-12,...,1", "--quiet"], "--alpha"),
+        (["workspace", "--alpha=0,1e-6,...,90", "--quiet"], "--alpha"),
+        (["workspace", "--x=-1e300,1e300", "--y=0,1", "--z=1,2", "--step", "1", "--quiet"], "--step"),  # beyond
+        (["usable", "--workers", "1000000", "--quiet"], "--workers"),  # beyond: a fork bomb
+    ],
+)
+def test_every_size_is_checked_before_any_work(tmp_path, capsys, monkeypatch, argv, flag):
+    import time
+
+    monkeypatch.chdir(tmp_path)
+    start = time.perf_counter()
+    code, _, err = _run(capsys, *argv)
+    assert code == 2 and err.startswith(f"deltasens: error: {flag}: ") and err.count("\n") == 1, err
+    assert "limit" in err or "memory" in err, err
+    assert time.perf_counter() - start < 20  # refused at once, not after minutes of work
+    assert os.listdir(tmp_path) == []
+
+
+@pytest.mark.parametrize(
+    "fields, where",
+    [
+        (dict(step=1e-6), "task.step_mm"),
+        (dict(population=10_000_000_000), "search.population"),
+        (dict(population=1000, generations=10_000), "search.generations"),  # beyond: their product
+    ],
+)
+def test_a_task_too_large_is_refused_when_read(tmp_path, capsys, fields, where):
+    code, _, err = _run(capsys, "optimize", _task(tmp_path, **fields), "--out", tmp_path / "o", "--quiet")
+    assert code == 2 and f"`{where}`" in err and err.count("\n") == 1, err
+    assert not (tmp_path / "o").exists()
+
+
+#: Runs the command line (argv[2:]) and sends itself SIGINT at the moment named by argv[1]:
+#: "finaliser": inside an object's __del__ during the final write (where Python drops the
+#: KeyboardInterrupt, printing "Exception ignored"), "install": while the outputs are moved in.
+INTERRUPTED = """
+import gc, os, signal, sys
+import workspace.dataset as dataset, workspace.folder as folder
+when = sys.argv[1]
+class Finaliser:
+    def __del__(self):
+        os.kill(os.getpid(), signal.SIGINT)
+real_csv, real_replace = dataset.write_csv, folder.os.replace
+def write_csv(rows, path):
+    if when == "finaliser":
+        Finaliser()  # dropped at once: its __del__ runs, and the interrupt it raises is lost there
+    real_csv(rows, path)
+def replace(a, b):
+    if when == "install" and str(b).endswith("cfw.csv") and ".deltasens-partial" not in str(b):  # not the staging
+        os.kill(os.getpid(), signal.SIGINT)
+    real_replace(a, b)
+dataset.write_csv = write_csv
+import workspace.study as study
+study.write_csv = write_csv
+folder.os.replace = replace
+from reports.cli import main
+sys.exit(main(sys.argv[2:]))
+"""
+
+
+@pytest.mark.slow
+def test_an_interrupt_lost_in_a_finaliser_still_stops_the_run(tmp_path):
+    out = tmp_path / "ws"
+    cut = subprocess.run([sys.executable, "-c", INTERRUPTED, "finaliser", *WS, "--out", str(out)], capture_output=True)
+    assert cut.returncode == 130, cut.stderr
+    assert cut.stderr.decode().count("\n") == 1 and b"interrupted" in cut.stderr and b"Exception ignored" not in cut.stderr
+    assert not (out / "workspace.nc").exists() and list(out.glob(".deltasens-chunks-*/chunk-*.npz"))
+    whole = tmp_path / "whole"
+    assert main([*WS, "--out", str(whole)]) == 0
+    assert main([*WS, "--out", str(out)]) == 0  # resumes
+    for name in ("workspace.nc", "cfw.csv"):
+        assert (out / name).read_bytes() == (whole / name).read_bytes()
+
+
+@pytest.mark.slow
+def test_an_interrupt_during_the_install_waits_for_it_and_says_the_run_finished(tmp_path):
+    out = tmp_path / "ws"
+    done = subprocess.run([sys.executable, "-c", INTERRUPTED, "install", *WS, "--out", str(out)], capture_output=True)
+    assert done.returncode == 0, done.stderr
+    assert b"it finished first, and every output is complete" in done.stderr and b"error" not in done.stderr
+    assert (out / "workspace.nc").exists() and (out / "cfw.csv").exists()
+    manifest = json.loads((out / ".deltasens-manifest.json").read_text())
+    assert manifest["files"] == ["cfw.csv", "workspace.nc"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("argv", [["pose", "0", "0", "850", "0", "--worst-case"], ["workspace", "--help"]])
+def test_a_closed_stdout_ends_the_program_quietly(argv):
+    r, w = os.pipe()
+    os.close(r)  # nobody reads: the first write meets a closed pipe
+    try:
+        proc = subprocess.run([sys.executable, "-m", "reports.cli", *argv], stdout=w, stderr=subprocess.PIPE, cwd=ROOT)
+    finally:
+        os.close(w)
+    assert proc.returncode in (141, 0) and proc.stderr == b"", proc.stderr  # argparse's help exits 0 by itself
+    if argv[0] == "pose":
+        assert proc.returncode == 141
+
+
+@pytest.mark.slow
+def test_a_closed_stdout_while_head_reads_one_line():
+    # the shell pipe of the report: `deltasens pose ... --worst-case | head -1`
+    done = subprocess.run(
+        f"{sys.executable} -m reports.cli pose 0 0 850 0 --worst-case | head -1; echo rc=${{PIPESTATUS[0]}}",
+        shell=True,
+        executable="/bin/bash",
+        capture_output=True,
+        cwd=ROOT,
+    )
+    lines = done.stdout.decode().splitlines()
+    assert lines[0].startswith("robot 'paper'") and lines[1] in ("rc=0", "rc=141") and done.stderr == b""
+
+
+# -- messages that say what happened ------------------------------------------------------------------
+@pytest.mark.parametrize("command", ["workspace", "usable", "report"])
+def test_a_negative_bound_after_a_flag_is_a_value(tmp_path, capsys, command):
+    x = "--x" if command != "report" else "--x"
+    argv = [command, x, "-300,300", "--y", "-300,300", "--step", "100", "--alpha", "0", "--workers", "1", "--quiet"]
+    argv += ["--z" if command != "report" else "--z-bounds", "700,900", "--out", str(tmp_path / command)]
+    if command == "report":
+        argv += ["--z", "800", "--slice-step", "100", "--certificate-poses", "10"]
+    code, _, err = _run(capsys, *argv)
+    assert code == 0, err
+    code, out, err = _run(capsys, "pose", "-1e2", "-0.5e2", "850", "-10", "--json")  # beyond: exponents
+    res = _strict_json(out)
+    assert code == 0 and res["pose"]["x_mm"] == -100.0 and res["pose"]["y_mm"] == -50.0
+
+
+def test_uncertified_poses_are_counted_by_usable_and_workspace(tmp_path, capsys, monkeypatch):
+    from helpers import starve_clarabel
+
+    starve_clarabel(monkeypatch)  # no program can finish: every kept pose is uncertified
+    common = ["--step", "100", "--alpha", "0", "--x=-100,100", "--y=-100,100", "--z=800,900", "--workers", "1"]
+    code, out, err = _run(capsys, "usable", *common, "--method", "convex", "--out", tmp_path / "u", "--quiet")
+    doc = _strict_json((tmp_path / "u" / "usable.json").read_text())
+    assert code == 0 and doc["not_certified_poses"] == 18 and doc["points_removed_by_uncertified"] == 18
+    assert "18 collision-free poses were not certified" in out and "removed 18 grid points" in out
+    assert doc["diameter_mm"] is None and doc["reason"] == "no usable point"
+    code, out, err = _run(capsys, "workspace", *common, "--method", "convex", "--out", tmp_path / "w", "--quiet")
+    csv_rows = (tmp_path / "w" / "cfw.csv").read_text().splitlines()
+    assert code == 0 and csv_rows[0].endswith(",not_certified") and csv_rows[1].endswith(",18")
+    assert "uncertified" in out.splitlines()[1] and "18 collision-free poses were not certified" in out
+
+
+def test_undefined_figures_are_empty_null_or_dash(tmp_path, capsys):
+    # a region the robot does not reach: eta and the GCI are undefined, and so is the cylinder
+    far = ["--step", "50", "--alpha", "0", "--x=2000,2100", "--y=0,50", "--z=100,150", "--workers", "1", "--quiet"]
+    code, out, _ = _run(capsys, "workspace", *far, "--out", tmp_path / "w")
+    assert code == 0 and "nan" not in out.lower() and " - " in out and "-: undefined" in out
+    row = (tmp_path / "w" / "cfw.csv").read_text().splitlines()[1].split(",")
+    assert row[-3:] == ["", "", ""]  # eta_links, eta_links_conveyor, gci
+    code, out, _ = _run(capsys, "usable", *far, "--out", tmp_path / "u", "--json")
+    doc = _strict_json(out)
+    assert doc["diameter_mm"] is None and doc["height_mm"] is None and doc["reason"] == "no usable point"
+    assert "nan" not in (tmp_path / "u" / "usable.json").read_text().lower()
+
+
+def test_quiet_keeps_the_results_and_says_nothing_else(tmp_path, capsys):
+    code, out, err = _run(capsys, "usable", "--step", "80", "--alpha", "0", "--workers", "1", "--quiet", "--out", tmp_path)
+    assert code == 0 and out.startswith("usable cylinder:") and err == ""
+
+
+def test_usable_says_it_follows_a_symlink(tmp_path, capsys):
+    target = tmp_path / "target"
+    target.mkdir()
+    (tmp_path / "link").symlink_to(target)
+    code, _, err = _run(capsys, "usable", "--step", "80", "--alpha", "0", "--workers", "1", "--out", tmp_path / "link")
+    assert code == 0 and "is a symlink: writing into" in err and (target / "usable.json").exists()
+
+
+def test_a_busy_folder_names_the_flag(tmp_path, capsys):
+    from workspace.folder import OutputFolder
+
+    with OutputFolder(tmp_path / "busy", "usable"):
+        code, _, err = _run(capsys, "usable", "--step", "80", "--alpha", "0", "--out", tmp_path / "busy")
+    assert code == 2 and err.startswith("deltasens: error: --out: ") and "in use by another deltasens run" in err
+
+
+def test_a_robot_file_with_a_byte_order_mark_reads(tmp_path, capsys):
+    robot = _robot(tmp_path)
+    robot.write_bytes(b"\xef\xbb\xbf" + robot.read_bytes())
+    code, out, err = _run(capsys, "pose", 0, 0, 850, 0, "--robot", robot, "--json")
+    assert code == 0 and _strict_json(out)["status"] == "ok", err
+
+
+def test_a_share_of_a_joint_error_does_not_read_as_an_exponent():
+    from reports.pose import pattern
+
+    assert pattern([-0.5, 1.0, -1.0, 0.25]) == "-0.5 e1 +e2 -e3 +0.25 e4"
+
+
+def test_convex_pose_keeps_what_does_not_depend_on_the_solver(capsys, monkeypatch):
+    from helpers import starve_clarabel
+
+    starve_clarabel(monkeypatch)
+    code, out, _ = _run(capsys, "pose", 0, 0, 850, 0, "--method", "convex", "--json")
+    res = _strict_json(out)
+    assert code == 0 and res["status"].startswith("solver:") and res["sigma_p_inf_2"] is None
+    assert res["K"] is not None and res["J"] is not None and res["kappa"] > 1 and res["manipulability"] > 0
+    text = _run(capsys, "pose", 0, 0, 850, 0, "--method", "convex")[1]
+    assert "not certified here" in text and "nan" not in text.lower()
+
+
+def test_labels_say_which_rotations_were_checked(tmp_path, capsys):
+    code, out, _ = _run(capsys, "usable", "--step", "80", "--alpha", "0,90", "--workers", "1", "--quiet", "--out", tmp_path)
+    assert code == 0 and "rotations 0, 90 deg" in out and "0-90" not in out
+
+
+@pytest.mark.slow
+def test_optimize_on_a_full_disk_names_the_file(tmp_path):
+    from test_folders import _mounted
+
+    with _mounted(tmp_path / "small", "-t", "tmpfs", "-o", "size=24k", "tmpfs") as small:
+        task = _task(tmp_path, population=8, generations=3)
+        done = subprocess.run(
+            [sys.executable, "-m", "reports.cli", "optimize", str(task), "--out", str(small / "o"), "--workers", "1"],
+            capture_output=True,
+            cwd=ROOT,
+        )
+    err = done.stderr.decode().strip().splitlines()
+    assert done.returncode == 1 and str(small / "o") in err[-1] and "No space left on device" in err[-1], err
