@@ -4,13 +4,11 @@ and hangs, messages that did not say what happened.  Each kind has cases beyond 
 
 import json
 import os
-import signal
 import subprocess
 import sys
 import warnings
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 from reports.cli import main
@@ -165,7 +163,9 @@ def test_an_edited_output_of_workspace_is_kept(tmp_path, capsys):
 @pytest.mark.parametrize("name", ["slice.png", "mine.pdf", "mine.svg"])
 def test_slice_replaces_its_own_file_and_never_the_users(tmp_path, capsys, monkeypatch, name):
     monkeypatch.chdir(tmp_path)
-    args = ["slice", "--z", "850", "--index", "dexterity", "--step", "60"] + ([] if name == "slice.png" else ["--out", name])
+    args = ["slice", "--z", "850", "--index", "dexterity", "--step", "60"] + (
+        [] if name == "slice.png" else ["--out", name]
+    )
     Path(name).write_bytes(b"my own picture")
     code, _, err = _run(capsys, *args)
     assert code == 2 and "was not written by deltasens slice" in err and err.count("\n") == 1, err
@@ -295,7 +295,9 @@ def test_an_interrupt_lost_in_a_finaliser_still_stops_the_run(tmp_path):
     out = tmp_path / "ws"
     cut = subprocess.run([sys.executable, "-c", INTERRUPTED, "finaliser", *WS, "--out", str(out)], capture_output=True)
     assert cut.returncode == 130, cut.stderr
-    assert cut.stderr.decode().count("\n") == 1 and b"interrupted" in cut.stderr and b"Exception ignored" not in cut.stderr
+    assert (
+        cut.stderr.decode().count("\n") == 1 and b"interrupted" in cut.stderr and b"Exception ignored" not in cut.stderr
+    )
     assert not (out / "workspace.nc").exists() and list(out.glob(".deltasens-chunks-*/chunk-*.npz"))
     whole = tmp_path / "whole"
     assert main([*WS, "--out", str(whole)]) == 0
@@ -388,7 +390,9 @@ def test_undefined_figures_are_empty_null_or_dash(tmp_path, capsys):
 
 
 def test_quiet_keeps_the_results_and_says_nothing_else(tmp_path, capsys):
-    code, out, err = _run(capsys, "usable", "--step", "80", "--alpha", "0", "--workers", "1", "--quiet", "--out", tmp_path)
+    code, out, err = _run(
+        capsys, "usable", "--step", "80", "--alpha", "0", "--workers", "1", "--quiet", "--out", tmp_path
+    )
     assert code == 0 and out.startswith("usable cylinder:") and err == ""
 
 
@@ -434,7 +438,9 @@ def test_convex_pose_keeps_what_does_not_depend_on_the_solver(capsys, monkeypatc
 
 
 def test_labels_say_which_rotations_were_checked(tmp_path, capsys):
-    code, out, _ = _run(capsys, "usable", "--step", "80", "--alpha", "0,90", "--workers", "1", "--quiet", "--out", tmp_path)
+    code, out, _ = _run(
+        capsys, "usable", "--step", "80", "--alpha", "0,90", "--workers", "1", "--quiet", "--out", tmp_path
+    )
     assert code == 0 and "rotations 0, 90 deg" in out and "0-90" not in out
 
 
