@@ -158,12 +158,12 @@ def format_text(res: dict) -> str:
             f"  {key:<16} {shown:>16} {SIGMA_UNITS[kind]:<8} "
             f"({what}, actuators bounded in {NORM_WORDS[c]}, error in {NORM_WORDS[f]})"
         )
-    lines.append(f"manipulability   {res['manipulability']:.9g} mm^3/rad^3  (sqrt det(J^T J))")
+    lines.append(f"manipulability   {_big(res['manipulability'])} mm^3/rad^3  (sqrt det(J^T J))")
     lines.append(
-        f"kappa            {res['kappa']:.9g}  (homogenised, L = {res['characteristic_length_mm']:g} mm)"
-        f"    1/kappa = {res['dexterity']:.9g}"
+        f"kappa            {_big(res['kappa'])}  (homogenised, L = {res['characteristic_length_mm']:g} mm)"
+        f"    1/kappa = {_big(res['dexterity'])}"
     )
-    lines.append(f"kappa unscaled   {res['kappa_unscaled']:.9g}  (units mixed: a side figure)")
+    lines.append(f"kappa unscaled   {_big(res['kappa_unscaled'])}  (units mixed: a side figure)")
     lines.append(
         f"with every joint off by up to {_arcsec_words(res['actuator_error_arcsec'])}: tool position error "
         f"{_um(res['position_error_mm'])}, rotation error {_arcmin(res['orientation_error_deg'])}"
@@ -176,6 +176,11 @@ def format_text(res: dict) -> str:
             d = ", ".join("-" if c is None else f"{c:+.3f}" for c in w["direction"])
             lines.append(f"  {key:<16} {shown:>14}  {w['pattern']:<28} direction ({d})")
     return "\n".join(lines)
+
+
+def _big(value) -> str:
+    """A closed-form index where K exists: None only when it left the range of doubles."""
+    return "inf (beyond the range of doubles)" if value is None else f"{value:.9g}"
 
 
 def _arcsec_words(values) -> str:

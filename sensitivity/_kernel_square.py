@@ -125,9 +125,7 @@ def _kappa(G, Ji, colscale, n, d, e, v):
 
 
 @jit
-def square_kernel(
-    K, rot, trans, colscale, colscale2, do_sigma, do_kappa, do_kappa2, sig, manip, kappa, kappa2, status
-):
+def square_kernel(K, rot, trans, colscale, colscale2, do_sigma, do_kappa, do_kappa2, sig, manip, kappa, kappa2, status):
     """All closed-form indices of a stack of square ``K``.
 
     Parameters

@@ -55,7 +55,6 @@ SDP_CHUNK = 16
 CERT_TOL = 1e-8
 
 
-
 def _rel(err, value):
     return np.abs(err) / np.maximum(1.0, np.abs(value))
 

@@ -74,14 +74,22 @@ def robot_accuracy(robot, poses) -> Accuracy:
     return Accuracy(out["position_error_mm"], out["orientation_error_deg"])
 
 
-def _parallel(K, dex, length) -> np.ndarray:
-    """Parallel singularities: 1/kappa of the homogenised K_L below PARALLEL_TOL, with K's rows normalised.
+def _parallel(robot, K, dex) -> np.ndarray:
+    """Parallel singularities: 1/kappa of K homogenised by the platform radius r, with K's rows
+    normalised, below PARALLEL_TOL.
 
     A chain near a serial singularity makes its row of K huge and 1/kappa tiny
     without any loss of rank; normalising the rows (K_i / |K_i| is J_x's row,
     up to sign) leaves J_x, whose rank is what a parallel singularity loses.
-    Only the poses the plain test flags are looked at again (there are few).
+    The rotation column is measured as an arc of the platform's own radius r,
+    not of the characteristic length L of the dexterity (a reporting choice: an
+    L of 1e-30 mm made every pose singular).  ``dex`` is the dexterity already
+    computed with L; only the poses the plain test flags are looked at again
+    (there are few).
     """
+    length = robot.platform_radius
+    if robot.characteristic_length != length:
+        dex = kinetostatic_indices(K, ROTATION, TRANSLATION, length, unscaled=False)["dexterity"]
     flagged = np.asarray(dex < PARALLEL_TOL)
     if not flagged.any():
         return flagged
@@ -129,7 +137,7 @@ def indices_of_K(robot, K, method: str = "closed", unscaled: bool = True) -> dic
         out.update(res)
         status = np.where(status == "ok", res.status, status)
     out.update(_errors(robot, K, out, method))
-    parallel = (status == "singular") | _parallel(K, out["dexterity"], robot.characteristic_length)
+    parallel = (status == "singular") | _parallel(robot, K, out["dexterity"])
     if parallel.any():
         for key in out:
             if key.startswith("sigma_") or key in ("manipulability", "kappa", "kappa_unscaled", *ERROR_NAMES):

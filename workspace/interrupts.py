@@ -47,12 +47,17 @@ def _unraisable(hook):
 
 
 def install() -> None:
-    """Take over SIGINT for this process (main thread only) and forget any earlier interrupt."""
+    """Take over SIGINT for this process (main thread only) and forget any earlier interrupt.
+
+    A process started with SIGINT ignored keeps it ignored, as Unix programs do
+    (a background job of a non-interactive shell is started so, that a Ctrl-C
+    meant for the foreground does not stop it; Python itself keeps it ignored).
+    """
     global _installed, _received
     if threading.current_thread() is not threading.main_thread():
         return
     _received = False
-    if not _installed:
+    if not _installed and signal.getsignal(signal.SIGINT) is not signal.SIG_IGN:
         signal.signal(signal.SIGINT, _handler)
         sys.unraisablehook = _unraisable(sys.unraisablehook)
         _installed = True

@@ -12,7 +12,7 @@ from . import classify as _classify
 from . import indices as _indices
 from . import kinematics as _kinematics
 from .errors import RobotFileError
-from .robot_file import ELBOW_MODES, ERROR_ARCSEC_RANGE, parse_document, to_document
+from .robot_file import ELBOW_MODES, ERROR_ARCSEC_RANGE, LENGTH_RATIO, parse_document, to_document
 from .toml_file import read_toml
 from .units import from_arcsec, from_degrees, to_degrees
 
@@ -146,8 +146,12 @@ class Robot:
         object.__setattr__(self, "base_angles", phi)
         object.__setattr__(self, "platform_offsets", delta)
         L = self.platform_radius if self.characteristic_length is None else self.characteristic_length
-        if not (math.isfinite(L) and L > 0):
-            raise RobotFileError(f"robot: `characteristic_length`: expected a positive number of mm, got {L!r}")
+        lo, hi = (f * self.platform_radius for f in LENGTH_RATIO)
+        if not (math.isfinite(L) and lo <= L <= hi):
+            raise RobotFileError(
+                f"robot: `characteristic_length`: expected a length in [{lo:g}, {hi:g}] mm "
+                f"({LENGTH_RATIO[0]:g} to {LENGTH_RATIO[1]:g} times the platform radius), got {L!r}"
+            )
         object.__setattr__(self, "characteristic_length", float(L))
         e = self.actuator_error
         e = (float(from_arcsec(DEFAULT_ACTUATOR_ERROR_ARCSEC)),) if e is None else e

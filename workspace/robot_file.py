@@ -27,6 +27,10 @@ ELBOW_MODES = ("out", "in")
 #: first-order tool errors built on it would mean nothing).
 ERROR_ARCSEC_RANGE = (1e-9, 3600.0)
 
+#: The characteristic length L of the dexterity, as a multiple of the platform radius: a length of
+#: the robot's own size (beyond this range the homogenised K leaves the range of doubles).
+LENGTH_RATIO = (1e-6, 1e6)
+
 
 def fail(where: str, expected: str, got) -> None:
     """Raise the loader's one-line error for field ``where``."""
@@ -227,6 +231,13 @@ def parse_document(doc: dict) -> dict:
         {f.key: v for f, v in parsed if f.section == "geometry"},
         next((v for f, v in parsed if f.section == "actuators"), None),
     )
+    length = next((v for f, v in parsed if f.key == "characteristic_length_mm"), None)
+    r = next(v for f, v in parsed if f.key == "platform_radius_mm")
+    if length is not None and not LENGTH_RATIO[0] <= length / r <= LENGTH_RATIO[1]:
+        lo, hi = LENGTH_RATIO
+        fail(
+            "indices.characteristic_length_mm", f"a length between {lo:g} and {hi:g} times the platform radius", length
+        )
     out: dict = {}
     for f, value in parsed:
         model = f.to_model(value)

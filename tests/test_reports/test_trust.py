@@ -9,6 +9,7 @@ import sys
 import warnings
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from reports.cli import main
@@ -267,6 +268,7 @@ def test_a_task_too_large_is_refused_when_read(tmp_path, capsys, fields, where):
 #: KeyboardInterrupt, printing "Exception ignored"), "install": while the outputs are moved in.
 INTERRUPTED = """
 import gc, os, signal, sys
+signal.signal(signal.SIGINT, signal.default_int_handler)  # a run in the foreground (see test_resume.DRIVER)
 import workspace.dataset as dataset, workspace.folder as folder
 when = sys.argv[1]
 class Finaliser:
@@ -457,3 +459,41 @@ def test_optimize_on_a_full_disk_names_the_file(tmp_path):
         )
     err = done.stderr.decode().strip().splitlines()
     assert done.returncode == 1 and str(small / "o") in err[-1] and "No space left on device" in err[-1], err
+
+
+@pytest.mark.slow
+def test_a_run_started_with_sigint_ignored_keeps_it_ignored(tmp_path):
+    # the suite's flake: started in the background of a non-interactive shell (SIGINT ignored), a run
+    # that signals itself goes on to the end; that is the launcher's choice, and it is kept
+    driver = "import os, signal, sys\nfrom reports.cli import main\nos.kill(os.getpid(), signal.SIGINT)\n"
+    driver += "sys.exit(main(sys.argv[1:]))"
+    out = tmp_path / "ws"
+    ignoring = (
+        "import os, signal, sys; signal.signal(signal.SIGINT, signal.SIG_IGN); os.execv(sys.argv[1], sys.argv[1:])"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", ignoring, sys.executable, "-c", driver, *WS, "--out", str(out)], capture_output=True
+    )
+    assert done.returncode == 0 and done.stderr == b"" and (out / "cfw.csv").exists()
+
+
+@pytest.mark.parametrize("length", ["1e-300", "1e30"])
+def test_the_characteristic_length_is_a_length_of_the_robots_size(tmp_path, capsys, length):
+    # beyond: L of 1e-30 or 1e30 mm made a healthy pose "singular" (L entered the singularity test),
+    # and 1e-300 crashed the text output (kappa beyond the range of doubles)
+    text = _robot(tmp_path).read_text() + f"\n[indices]\ncharacteristic_length_mm = {length}\n"
+    code, _, err = _run(capsys, "pose", 0, 0, 850, 0, "--robot", _robot(tmp_path, "L", text=text))
+    assert code == 2 and "indices.characteristic_length_mm" in err and "times the platform radius" in err, err
+
+
+def test_singularity_does_not_depend_on_the_characteristic_length(robot):
+    from dataclasses import replace
+
+    from workspace.indices import robot_indices
+
+    poses = np.array([[0, 0, 850, 0.0], [100, -50, 700, 0.3], [0, 0, 850, np.radians(90.0)]])
+    ref = robot_indices(robot, poses)
+    for L in (robot.platform_radius * 1e-6, 1.0, robot.platform_radius * 1e6):
+        other = robot_indices(replace(robot, characteristic_length=L), poses)
+        np.testing.assert_array_equal(other["parallel_singular"], ref["parallel_singular"])
+        np.testing.assert_array_equal(other["sigma_p_inf_2"], ref["sigma_p_inf_2"])

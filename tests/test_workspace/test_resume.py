@@ -59,9 +59,13 @@ def test_run_key_depends_on_everything(robot):
 ARGS = ["workspace", "--step", "30", "--alpha", "0,30,60,90", "--workers", "1", "--quiet"]
 
 #: Runs the command line and sends itself a signal right after the third chunk is saved:
-#: the interruption lands at the same point on any machine, however fast.
+#: the interruption lands at the same point on any machine, however fast, and however the
+#: suite itself was started.
 DRIVER = """
-import os, sys
+import os, signal, sys
+# a Ctrl-C on a run in the foreground: a suite started in the background of a non-interactive
+# shell has SIGINT ignored, and every process it starts inherits that (deltasens keeps it ignored)
+signal.signal(signal.SIGINT, signal.default_int_handler)
 import workspace.checkpoint as checkpoint
 real, saved = checkpoint.ChunkStore.save, []
 def save(self, i, result):
