@@ -81,6 +81,7 @@ def report(robot, out, **options):
 def slice_map(robot, z, alpha_deg, index, step, out, method="closed"):
     from workspace.evaluate import INDEX_NAMES, check_method
     from workspace.grid import default_bounds
+    from workspace.sizes import axis_count
 
     from .maps import is_slice_file, save_slice
     from .slices import compute_slices
@@ -94,12 +95,16 @@ def slice_map(robot, z, alpha_deg, index, step, out, method="closed"):
         raise ParameterError("z", f"expected a positive height in mm (z down), got {z:g}")
     if step <= 0:
         raise ParameterError("step", f"expected a positive number of mm, got {step:g}")
+    if not str(out).strip():
+        raise ParameterError("out", "expected a file name (.png, .svg or .pdf), got an empty string")
     out = Path(out)
     if out.suffix.lower() not in (".png", ".svg", ".pdf"):
         raise ParameterError("out", f"expected a .png, .svg or .pdf file name, got {str(out)!r}")
     if out.is_dir():
         raise ParameterError("out", f"{str(out)!r} is a folder; give a file name such as {str(out / 'slice.png')!r}")
     folder = out.parent if str(out.parent) else Path(".")
+    if folder.exists() and not folder.is_dir():
+        raise ParameterError("out", f"{str(folder)!r} is a file, not a folder: {str(out)!r} cannot be written")
     if not folder.is_dir():
         raise ParameterError("out", f"the folder {str(folder)!r} does not exist")
     if not os.access(folder, os.W_OK | os.X_OK):
@@ -112,10 +117,15 @@ def slice_map(robot, z, alpha_deg, index, step, out, method="closed"):
         )
     alpha = float(from_degrees(alpha_deg))
     bounds = default_bounds(robot, [alpha])
+    across = min(axis_count(lo, hi, step) for lo, hi in bounds[:2])
+    if not across >= 2:
+        raise ParameterError("step", f"{step:g} mm leaves fewer than 2 points across the workspace; use a finer step")
     (sl,) = compute_slices(robot, [z], [alpha], step, bounds[:2], workers=1, method=method)
     save_slice(sl, index, out)
-    if not sl["theoretical"].any():
+    if not sl["reachable"].any():
         note(f"no pose is reachable at z = {z:g} mm, alpha = {alpha_deg:g} deg: the map is blank")
+    elif not sl["theoretical"].any():
+        note(f"every reachable pose at z = {z:g} mm, alpha = {alpha_deg:g} deg is singular: the map is blank")
     emit(f"wrote {out}")
 
 

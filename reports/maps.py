@@ -90,15 +90,19 @@ def save_slice(sl: dict, name: str, path) -> None:
     plt = setup()
     path = Path(path)
     ax, _ = plot_slice(sl, name)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
-    os.close(fd)
-    tmp = Path(tmp)
+    tmp = None
     try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
+        os.close(fd)
+        tmp = Path(tmp)
         meta = SLICE_META[path.suffix.lower()]
         ax.figure.savefig(tmp, format=path.suffix.lower()[1:], bbox_inches="tight", metadata=meta)
         tmp.replace(path)
+    except OSError as exc:  # name the file asked for, not the temporary one beside it
+        raise OSError(exc.errno, exc.strerror or str(exc), str(path)) from None
     finally:
-        tmp.unlink(missing_ok=True)
+        if tmp is not None:
+            tmp.unlink(missing_ok=True)
         plt.close(ax.figure)
 
 

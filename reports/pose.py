@@ -9,7 +9,7 @@ import numpy as np
 
 from sensitivity import SIGMA_KEYS, worst_case
 from workspace.indices import ROTATION, TRANSLATION
-from workspace.units import angle_from_degrees, reduced_degrees, to_arcsec, to_degrees
+from workspace.units import angle_from_degrees, arcsec_words, from_arcsec, reduced_degrees, to_arcsec, to_degrees
 
 #: Units and the plain-words meaning of each sensitivity, for the text output.
 SIGMA_UNITS = {"p": "mm/rad", "r": "rad/rad"}
@@ -165,7 +165,7 @@ def format_text(res: dict) -> str:
     )
     lines.append(f"kappa unscaled   {_big(res['kappa_unscaled'])}  (units mixed: a side figure)")
     lines.append(
-        f"with every joint off by up to {_arcsec_words(res['actuator_error_arcsec'])}: tool position error "
+        f"with every joint off by up to {arcsec_words(from_arcsec(res['actuator_error_arcsec']))}: tool position error "
         f"{_um(res['position_error_mm'])}, rotation error {_arcmin(res['orientation_error_deg'])}"
     )
     if res.get("worst_case"):
@@ -183,17 +183,22 @@ def _big(value) -> str:
     return "inf (beyond the range of doubles)" if value is None else f"{value:.9g}"
 
 
-def _arcsec_words(values) -> str:
-    vals = sorted(set(round(v, 6) for v in values))
-    return f"{vals[0]:g} arcsec" if len(vals) == 1 else f"{', '.join(f'{v:g}' for v in values)} arcsec"
-
-
 def _um(mm) -> str:
-    return "-" if mm is None else f"{mm * 1000:.1f} um"
+    """A tool position error: in um with one decimal from 0.1 um to 1 mm, in mm above, three digits below."""
+    if mm is None:
+        return "-"
+    um = mm * 1000
+    if um >= 1000:
+        return f"{mm:.4g} mm"
+    return f"{um:.1f} um" if um >= 0.1 else f"{um:.3g} um"
 
 
 def _arcmin(deg) -> str:
-    return "-" if deg is None else f"{deg * 60:.2f} arcmin"
+    """A rotation error in arcmin: two decimals from 0.01 arcmin, three significant digits below."""
+    if deg is None:
+        return "-"
+    arcmin = deg * 60
+    return f"{arcmin:.2f} arcmin" if arcmin >= 0.01 else f"{arcmin:.3g} arcmin"
 
 
 def _singular_words(res: dict) -> str:

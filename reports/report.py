@@ -79,10 +79,6 @@ def open_report_folder(out, robot) -> OutputFolder:
     )
     folder.open()
     try:
-        if not folder.previous and folder.user_files():
-            raise ReportFolderError(
-                f"{str(folder.requested)!r} is not empty and holds no deltasens report; not overwriting"
-            )
         # the figures' names follow the heights and rotations asked for: none of the user's may stand among them
         folder.refuse_overwriting(TOP_FILES, folders=("figures",))
     except BaseException:

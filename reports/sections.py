@@ -9,7 +9,7 @@ import numpy as np
 from sensitivity import APPROXIMATES, SIGMA_KEYS, svd_approximations
 from workspace.dataset import UNITS
 from workspace.indices import ROTATION, TRANSLATION
-from workspace.units import to_arcsec, to_degrees
+from workspace.units import arcsec_words, to_degrees
 
 from .background import Pending, in_background
 from .figures import render, save, write_figure
@@ -19,9 +19,8 @@ from .views import draw_robot
 
 
 def actuator_words(robot) -> str:
-    """The robot's actuator error bounds in words: "7 arcsec" or "5, 7, 9, 7 arcsec"."""
-    vals = [round(float(v), 6) for v in to_arcsec(robot.actuator_error)]
-    return f"{vals[0]:g} arcsec" if len(set(vals)) == 1 else f"{', '.join(f'{v:g}' for v in vals)} arcsec"
+    """The robot's actuator error bounds in words: "7 arcsec" or "5, 7, 9, 7 arcsec (joints 1 to 4)"."""
+    return arcsec_words(robot.actuator_error)
 
 
 def fmt(v, digits=4):
@@ -176,9 +175,16 @@ def section_maps(doc, study, slices):
         "its 1st to 99th percentile, so the slices compare at a glance. The scale is logarithmic where the "
         "index spans decades. Near the parallel singularities (the bright curves) the sensitivities and the "
         "manipulability grow without bound. sigma_p is in mm of platform error per rad of actuator error, "
-        "and sigma_r in rad/rad. The maps of sigma_p_inf_2 and sigma_r_inf_inf have a second scale on their "
-        "colour bar: the tool's worst position error in micrometres and its rotation error in arc-minutes, "
-        f"with every joint off by up to {actuator_words(study.robot)}."
+        "and sigma_r in rad/rad. "
+        + (
+            "The maps of sigma_p_inf_2 and sigma_r_inf_inf have a second scale on their colour bar: the tool's "
+            "worst position error in micrometres and its rotation error in arc-minutes, with every joint off by "
+            f"up to {actuator_words(study.robot)}."
+            if len(set(np.asarray(study.robot.actuator_error).tolist())) == 1
+            else "The maps of sigma_p_inf_2 and sigma_r_inf_inf carry no second scale here: the joints' error "
+            f"bounds differ ({actuator_words(study.robot)}), so the tool's error is not one multiple of the "
+            "per-radian sensitivity (it is in the dataset, as position_error_mm and orientation_error_deg)."
+        )
     )
     empty = sorted({sl["z"] for sl in slices} - {sl["z"] for sl in slices if sl["theoretical"].any()})
     if empty:

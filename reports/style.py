@@ -25,6 +25,8 @@ INDEX_INFO = {
     "manipulability": (r"manipulability $\mu$", r"mm$^3$/rad$^3$"),
     "kappa": (r"$\kappa$", "-"),
     "kappa_unscaled": (r"$\kappa$ (unscaled)", "-"),
+    "position_error_mm": ("tool position error", "mm"),
+    "orientation_error_deg": ("tool rotation error", "deg"),
 }
 
 #: indices drawn as z-slice maps (the paper's Figs. 7-9, and all eight sensitivities)
@@ -42,13 +44,17 @@ def _config_dir_fallback() -> None:
     """
     if os.environ.get("MPLCONFIGDIR"):
         return
-    base = os.environ.get("XDG_CONFIG_HOME") or os.path.join(os.path.expanduser("~"), ".config")
+    xdg, home = os.environ.get("XDG_CONFIG_HOME", ""), os.path.expanduser("~")
+    # an empty HOME would make ".config" a folder of the current one (or of the file system's root)
+    base = xdg if os.path.isabs(xdg) else os.path.join(home, ".config") if os.path.isabs(home) and home != "/" else ""
     folder = os.path.join(base, "matplotlib")
-    try:
-        os.makedirs(folder, exist_ok=True)
-        writable = os.access(folder, os.W_OK)
-    except OSError:
-        writable = False
+    writable = False
+    if base:
+        try:
+            os.makedirs(folder, exist_ok=True)
+            writable = os.access(folder, os.W_OK)
+        except OSError:
+            pass
     if not writable:
         os.environ["MPLCONFIGDIR"] = tempfile.mkdtemp(prefix="deltasens-matplotlib-")
 

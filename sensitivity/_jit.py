@@ -33,8 +33,22 @@ def cache_dir(package: Path) -> str:
     """
     sources = sorted(package.glob("_kernel_*.py")) + [Path(__file__)]
     digest = hashlib.sha256(b"".join(p.read_bytes() for p in sources)).hexdigest()[:16]
-    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
-    return os.path.join(base, "deltasens", "numba", f"{package.name}-{digest}")
+    return os.path.join(cache_base(), "deltasens", "numba", f"{package.name}-{digest}")
+
+
+def cache_base() -> str:
+    """Where caches go: $XDG_CACHE_HOME, else ~/.cache; with neither usable (HOME empty, unset or "/"),
+    a folder of this user's in the system's temporary folder (never the file system's root, nor the
+    current folder, which an empty HOME would give)."""
+    xdg = os.environ.get("XDG_CACHE_HOME", "")
+    if os.path.isabs(xdg):
+        return xdg
+    home = os.path.expanduser("~")
+    if os.path.isabs(home) and home != os.path.sep:
+        return os.path.join(home, ".cache")
+    import tempfile
+
+    return os.path.join(tempfile.gettempdir(), f"deltasens-cache-{os.getuid() if hasattr(os, 'getuid') else 0}")
 
 
 def jit(f=None, *, inline: bool = False):

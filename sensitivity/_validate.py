@@ -178,6 +178,27 @@ def block_scaling(K: np.ndarray, groups) -> np.ndarray:
     return d
 
 
+#: Entries within 2^+-SAFE_EXPONENT need no scaling (the same bound as the compiled kernels').
+_SAFE = 2.0**60
+
+
+def power_scaled(K: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """K divided, pose by pose, by the power of two 2^p that brings its largest entry near 1, and p (...).
+
+    Exact (only exponents change), so every sensitivity of K is 2^-p times that
+    of the scaled K, and a worst platform error 2^-p times its.  A K whose
+    largest entry is within 2^+-60 is returned as it is (p = 0): only the far
+    scales (1e-200, 1e200) are touched, where norms and products would overflow
+    or underflow.
+    """
+    big = np.abs(np.nan_to_num(K, nan=0.0)).max(axis=(-2, -1))
+    _, p = np.frexp(np.where(big > 0, big, 1.0))
+    p = np.where((big < _SAFE) & ((big >= 1.0 / _SAFE) | (big == 0)), 0, p)
+    if not p.any():
+        return K, p
+    return np.ldexp(K, -p[..., None, None]), p
+
+
 def nan_and_rank(K: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Split a stack of K into missing, singular and usable poses.
 
@@ -197,9 +218,10 @@ def nan_and_rank(K: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     eye = np.eye(m, n)
     Kc = np.where(nan[..., None, None], eye, K)
     with np.errstate(all="ignore"):
-        rows = np.linalg.norm(Kc, axis=-1)
+        Kt = power_scaled(Kc)[0]  # the test is scale-free, and its norms must not overflow nor underflow
+        rows = np.linalg.norm(Kt, axis=-1)
         zero_row = ~(rows > ZERO_COLUMN * rows.max(axis=-1, keepdims=True)).all(axis=-1)
-        Kr = Kc / np.where(rows > 0, rows, 1.0)[..., :, None]
+        Kr = Kt / np.where(rows > 0, rows, 1.0)[..., :, None]
         cols = np.linalg.norm(Kr, axis=-2)
         zero = ~(cols > ZERO_COLUMN * cols.max(axis=-1, keepdims=True)).all(axis=-1)
         Ke = Kr / np.where(cols > 0, cols, 1.0)[..., None, :]

@@ -18,7 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import _kernel_square
-from ._validate import SIGMA_KEYS, block_scaling, nan_and_rank
+from ._validate import SIGMA_KEYS, block_scaling, nan_and_rank, power_scaled
 from .result import CODE_NAN_INPUT, CODE_SINGULAR
 from .vertices import vertex_sigmas
 
@@ -37,6 +37,7 @@ def closed_numpy(K: np.ndarray, rot: np.ndarray, trans: np.ndarray):
     nan, singular : bool arrays (...)
     """
     m, n = K.shape[-2:]
+    K, p = power_scaled(K)  # K = 2^p K': every sigma of K is 2^-p that of K' (exact, and no overflow)
     nan, singular, Kc = nan_and_rank(K)
     d = block_scaling(Kc, [trans, rot])
     Ks = Kc * d[..., None, :]
@@ -59,7 +60,7 @@ def closed_numpy(K: np.ndarray, rot: np.ndarray, trans: np.ndarray):
         values[f"sigma_{kind}_inf_2"] = dk * inf2
         values[f"sigma_{kind}_inf_inf"] = dk * infinf
     for key in values:
-        values[key] = np.where(nan, np.nan, np.where(singular, np.inf, values[key]))
+        values[key] = np.where(nan, np.nan, np.where(singular, np.inf, np.ldexp(values[key], -p)))
     return values, nan, singular
 
 

@@ -37,7 +37,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ._conic import SQRT2, Stack, svec_order
-from ._validate import as_jacobians, block_scaling, column_list, nan_and_rank, real_array
+from ._validate import as_jacobians, block_scaling, column_list, nan_and_rank, power_scaled, real_array
 from .errors import RankDeficientError, SensitivityError
 from .result import status_from_masks
 from .vertices import vertex_sigmas
@@ -263,7 +263,7 @@ def convex_values(K: np.ndarray, rot: np.ndarray, trans: np.ndarray, chunk: int 
     """
     batch = K.shape[:-2]
     m, n = K.shape[-2:]
-    Kf = K.reshape((-1, m, n))
+    Kf, p = power_scaled(K.reshape((-1, m, n)))  # exact; every sigma of K is 2^-p that of Kf
     nan, singular, Kc = nan_and_rank(Kf)
     groups = [(kind, g) for kind, g in (("p", trans), ("r", rot)) if len(g)]
     d = block_scaling(Kc, [g for _, g in groups])
@@ -310,6 +310,7 @@ def convex_values(K: np.ndarray, rot: np.ndarray, trans: np.ndarray, chunk: int 
         inf2, _ = vertex_sigmas(Ks[good], g)
         values[f"sigma_{kind}_inf_2"][good] = dk * inf2
     for key in values:
+        values[key] = np.ldexp(values[key], -p)
         values[key][singular] = np.inf
         values[key][~np.isin(status, ["ok", "singular"])] = np.nan
         values[key] = values[key].reshape(batch)

@@ -11,6 +11,7 @@ gives (inf, 2), which is not a convex program, and (inf, inf) exactly.
 
 from __future__ import annotations
 
+import math
 from itertools import combinations
 
 import numpy as np
@@ -55,6 +56,10 @@ def polytope_vertices(K: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return _vertices(K)
 
 
+#: Candidate-vertex coordinates held at once by :func:`vertex_sigmas` (about 80 MB of float64 per array).
+BLOCK_ENTRIES = 10_000_000
+
+
 def _vertices(K: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """:func:`polytope_vertices` on a validated, full-rank K."""
     m, n = K.shape[-2:]
@@ -64,12 +69,12 @@ def _vertices(K: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
             J = np.linalg.inv(K)
         X = np.einsum("...ij,vj->...vi", J, signs)
         return X, np.isfinite(X).all(axis=-1)
-    subsets = list(combinations(range(m), n))
-    if len(subsets) * len(signs) > MAX_CANDIDATES:
+    count = math.comb(m, n) * len(signs)  # counted before any list of them is made
+    if count > MAX_CANDIDATES:
         raise SensitivityError(
-            f"vertex enumeration for m={m}, n={n} needs {len(subsets) * len(signs)} "
-            f"candidates per pose, more than {MAX_CANDIDATES}"
+            f"vertex enumeration for m={m}, n={n} needs {count:,d} candidates per pose, more than {MAX_CANDIDATES:,d}"
         )
+    subsets = list(combinations(range(m), n))
     rows = np.array(subsets)  # (C, n)
     KS = K[..., rows, :]  # (..., C, n, n)
     det = np.linalg.det(KS)
@@ -96,8 +101,16 @@ def vertex_sigmas(Ks: np.ndarray, idx: np.ndarray) -> tuple[np.ndarray, np.ndarr
     -------
     sigma_inf_2, sigma_inf_inf : ndarray, shape (...), in the units of ``Ks``'s columns
     """
-    X, valid = _vertices(Ks)
-    sub = X[..., idx]
-    two = np.where(valid, np.sqrt(np.einsum("...vi,...vi->...v", sub, sub)), -np.inf).max(-1)
-    inf = np.where(valid, np.abs(sub).max(axis=-1), -np.inf).max(-1)
-    return two, inf
+    m, n = Ks.shape[-2:]
+    flat = Ks.reshape((-1, m, n))
+    two = np.empty(len(flat))
+    inf = np.empty(len(flat))
+    # poses a block at a time: each holds every candidate vertex (C(m, n) 2^n of them), so a grid
+    # chunk of a redundant robot at once would need gigabytes
+    block = max(1, BLOCK_ENTRIES // ((math.comb(m, n) if m > n else 1) * 2**n * n))
+    for start in range(0, len(flat), block):
+        X, valid = _vertices(flat[start : start + block])
+        sub = X[..., idx]
+        two[start : start + block] = np.where(valid, np.sqrt(np.einsum("...vi,...vi->...v", sub, sub)), -np.inf).max(-1)
+        inf[start : start + block] = np.where(valid, np.abs(sub).max(axis=-1), -np.inf).max(-1)
+    return two.reshape(Ks.shape[:-2]), inf.reshape(Ks.shape[:-2])

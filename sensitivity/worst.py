@@ -24,7 +24,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._validate import SIGMA_KEYS, actuator_weights, as_jacobians, block_scaling, choice, index_sets, nan_and_rank
+from ._validate import (
+    SIGMA_KEYS,
+    actuator_weights,
+    as_jacobians,
+    block_scaling,
+    choice,
+    index_sets,
+    nan_and_rank,
+    power_scaled,
+)
 from .errors import SensitivityError
 from .result import NAN_INPUT, OK, SINGULAR
 from .vertices import _vertices
@@ -81,7 +90,7 @@ def worst_case(K, rotation, translation, key, actuator_error=None, method="close
     batch, (m, n) = K.shape[:-2], K.shape[-2:]
     e = actuator_weights(actuator_error, m)
     Kf = K.reshape((-1, m, n))
-    Kw = Kf if e is None else Kf / e[:, None]
+    Kw, p = power_scaled(Kf if e is None else Kf / e[:, None])  # exact: x* of K is 2^-p that of the scaled K
     nan, singular, _ = nan_and_rank(Kw)
     good = np.flatnonzero(~nan & ~singular)
     X = np.full((len(Kf), n), np.nan)
@@ -93,6 +102,7 @@ def worst_case(K, rotation, translation, key, actuator_error=None, method="close
             X[good] = _ellipsoid_worst(Kw[good], idx, f)
         else:
             X[good], status[good] = _convex_worst(Kw[good], idx, c, f)
+    X = np.ldexp(X, -p[:, None])
     value = _objective(X[:, idx], f)
     value = np.where(singular, np.inf, value)
     # the sign: the largest platform component of the kind positive
@@ -110,7 +120,12 @@ def worst_case(K, rotation, translation, key, actuator_error=None, method="close
 
 
 def _objective(sub: np.ndarray, f: str) -> np.ndarray:
-    return np.linalg.norm(sub, axis=-1) if f == "2" else np.abs(sub).max(axis=-1)
+    """||sub||_f per row; the 2-norm scaled by the largest entry first, so that it neither overflows nor underflows."""
+    big = np.abs(sub).max(axis=-1)
+    if f != "2":
+        return big
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return big * np.linalg.norm(sub / np.where(big > 0, big, 1.0)[..., None], axis=-1)
 
 
 def _vertex_worst(Kw, idx, f):

@@ -17,6 +17,7 @@ from sensitivity import SIGMA_KEYS
 from .classify import classify
 from .errors import ParameterError
 from .indices import ERROR_NAMES, indices_of_K
+from .robot import Robot
 
 #: Every index stored per pose; NaN off the poses they are kept on.
 INDEX_NAMES = (*SIGMA_KEYS, "manipulability", "dexterity", "kappa", "kappa_unscaled", *ERROR_NAMES)
@@ -126,6 +127,7 @@ def evaluate_poses(
         on the poses of ``indices_on``, NaN elsewhere (and NaN where the convex
         programs were not certified).  ``solver_status`` (int8): SOLVER_CODES.
     """
+    Robot.check(robot)
     if indices_on not in KEEP_ON:
         raise ParameterError("indices_on", f"expected one of {KEEP_ON}, got {indices_on!r}")
     check_method(method)

@@ -10,6 +10,7 @@ import collections
 import contextlib
 import multiprocessing
 import os
+import signal
 import sys
 from concurrent.futures import ProcessPoolExecutor
 
@@ -18,24 +19,41 @@ from .errors import ParameterError
 from .sizes import MAX_WORKERS, check_count
 
 
-class SchedulerError(ParameterError):
-    """The Dask scheduler address could not be reached."""
+class SchedulerError(ConnectionError):
+    """The Dask scheduler cannot be reached, or has no workers: a fault of the environment (exit status 1)."""
 
 
 #: Seconds to wait for a Dask scheduler before saying it cannot be reached.
 CONNECT_TIMEOUT = 5.0
+#: Seconds to wait for a scheduler's first worker (a cluster may still be starting) before saying it has none.
+WORKER_TIMEOUT = 30.0
 
 
 def connect(address: str, timeout: float | None = None):
-    """A dask.distributed Client for ``address``, or SchedulerError (before any work)."""
+    """A dask.distributed Client for ``address`` with at least one worker, or SchedulerError (before any work).
+
+    A scheduler without workers would accept the chunks and never run them: the
+    run would hang without a word.
+    """
+    if not isinstance(address, str) or not address.strip():
+        raise ParameterError("scheduler", f"expected an address such as tcp://host:8786, got {address!r}")
     try:
         from dask.distributed import Client
     except ImportError:  # pragma: no cover
-        raise SchedulerError("scheduler", "needs dask.distributed (pip install 'dask[distributed]')") from None
+        raise ParameterError("scheduler", "needs dask.distributed (pip install 'dask[distributed]')") from None
     try:
-        return Client(address, timeout=CONNECT_TIMEOUT if timeout is None else timeout)
+        client = Client(address, timeout=CONNECT_TIMEOUT if timeout is None else timeout)
     except (OSError, TimeoutError, ValueError) as exc:
-        raise SchedulerError("scheduler", f"cannot reach {address!r}: {exc}") from None
+        raise SchedulerError(f"cannot reach the Dask scheduler at {address!r}: {exc}") from None
+    try:
+        client.wait_for_workers(1, timeout=WORKER_TIMEOUT)
+    except (TimeoutError, OSError) as exc:
+        client.close()
+        raise SchedulerError(
+            f"the Dask scheduler at {address!r} has no worker (waited {WORKER_TIMEOUT:g} s): start one "
+            f"(`dask worker {address}`) and run again"
+        ) from exc
+    return client
 
 
 @contextlib.contextmanager
@@ -83,7 +101,7 @@ def local_pool(workers: int | None = None, client=None):
     Yields None when no pool is needed (one worker, or a Dask ``client``: the
     cluster keeps its own workers), else a ProcessPoolExecutor to pass as ``pool``.
     """
-    from .warmup import ready, start
+    from .warmup import start
 
     check_workers(workers)
     workers = workers or os.cpu_count() or 1
@@ -94,8 +112,26 @@ def local_pool(workers: int | None = None, client=None):
     # first, so that a cold start compiles each of them once (workspace.warmup)
     start()
     context = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=ready) as pool:
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_worker_start)
+    try:
         yield pool
+    except BaseException:
+        # an interrupt (or a fault): the chunks not started are dropped, and the run stops as soon as the
+        # workers' current ones end (terminating a worker mid-send can leave the pool's pipe waiting forever)
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise
+    pool.shutdown(wait=True)
+
+
+def _worker_start() -> None:
+    """A worker ignores Ctrl-C and SIGTERM (a terminal, or a batch system, signals the whole process group):
+    the run's own process stops the pool, and a worker's traceback would only bury the one line that says
+    what happened."""
+    from .warmup import ready
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    ready()
 
 
 #: Chunks in flight per worker process: enough to keep every worker busy while this

@@ -149,6 +149,12 @@ class OutputFolder:
     def _check_contents(self) -> None:
         man = self._read_manifest()
         if man is None:
+            theirs = self.user_files()
+            if theirs:  # a folder deltasens never wrote (`--out .` in a project, `--out /tmp`): not ours to fill
+                self._refuse(
+                    f"{str(self.requested)!r} is not empty ({theirs[0]!r} ...) and holds no deltasens outputs; "
+                    "not writing there: choose a new folder"
+                )
             return
         if man.get("kind") != self.kind:
             self._refuse(

@@ -1,5 +1,5 @@
-"""Ctrl-C that is never lost: an interrupt is remembered, raised again where a run can stop, and held off
-while finished outputs are being put in place.
+"""Ctrl-C (and SIGTERM) that is never lost: an interrupt is remembered, raised again where a run can stop,
+and held off while finished outputs are being put in place.
 
 Python turns SIGINT into a KeyboardInterrupt raised wherever the main thread
 happens to be, and some places swallow it: a finaliser or weakref callback (it
@@ -25,14 +25,23 @@ import threading
 
 _installed = False
 _received = False  # an interrupt arrived (set by the handler before it raises)
+_signal = None  # which: SIGINT or SIGTERM
 _depth = 0  # nesting of deferred() blocks
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM (``kill``, a scheduler's time limit): stopped like Ctrl-C, with its own exit status."""
+
+
+def _exception():
+    return Terminated() if _signal == signal.SIGTERM else KeyboardInterrupt()
+
+
 def _handler(signum, frame):
-    global _received
-    _received = True
+    global _received, _signal
+    _received, _signal = True, signum
     if _depth == 0:
-        raise KeyboardInterrupt
+        raise _exception()
 
 
 def _unraisable(hook):
@@ -53,14 +62,21 @@ def install() -> None:
     (a background job of a non-interactive shell is started so, that a Ctrl-C
     meant for the foreground does not stop it; Python itself keeps it ignored).
     """
-    global _installed, _received
+    global _installed, _received, _signal
     if threading.current_thread() is not threading.main_thread():
         return
-    _received = False
-    if not _installed and signal.getsignal(signal.SIGINT) is not signal.SIG_IGN:
-        signal.signal(signal.SIGINT, _handler)
+    _received, _signal = False, None
+    if not _installed:
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            if signal.getsignal(sig) is not signal.SIG_IGN:
+                signal.signal(sig, _handler)
         sys.unraisablehook = _unraisable(sys.unraisablehook)
         _installed = True
+
+
+def terminated() -> bool:
+    """Whether the interrupt that arrived was SIGTERM."""
+    return _signal == signal.SIGTERM
 
 
 def received() -> bool:
@@ -71,7 +87,7 @@ def received() -> bool:
 def check() -> None:
     """Raise KeyboardInterrupt if an interrupt arrived and was lost on its way (outside deferred blocks)."""
     if _received and _depth == 0:
-        raise KeyboardInterrupt
+        raise _exception()
 
 
 @contextlib.contextmanager

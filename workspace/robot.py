@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass, field
 from importlib import resources
 
@@ -11,10 +12,38 @@ import numpy as np
 from . import classify as _classify
 from . import indices as _indices
 from . import kinematics as _kinematics
-from .errors import RobotFileError
-from .robot_file import ELBOW_MODES, ERROR_ARCSEC_RANGE, LENGTH_RATIO, parse_document, to_document
+from .errors import ParameterError, RobotFileError
+from .robot_file import ELBOW_MODES, ERROR_ARCSEC_RANGE, LENGTH_RATIO, MAX_CHAINS, parse_document, to_document
 from .toml_file import read_toml
 from .units import from_arcsec, from_degrees, to_degrees
+
+
+def _real(record: str, name: str, value, least=None, above=None) -> float:
+    """A finite real number (a numpy float or int too; not a bool, not a string), at least ``least`` or
+    above ``above``, as float; else the one-line error naming ``record.name``."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise RobotFileError(f"robot: `{record}{name}`: expected a number, got {value!r}")
+    v = float(value)
+    if not math.isfinite(v) or (least is not None and v < least) or (above is not None and not v > above):
+        bound = f" >= {least:g}" if least is not None else f" > {above:g}" if above is not None else ""
+        raise RobotFileError(f"robot: `{record}{name}`: expected a finite number{bound}, got {value!r}")
+    return v
+
+
+def _reals(record: str, obj, least=None, above=None) -> None:
+    """Check (and store as float) every field of the frozen record ``obj``."""
+    for name in obj.__dataclass_fields__:
+        value = getattr(obj, name)
+        if not isinstance(value, bool):
+            object.__setattr__(obj, name, _real(record, name, value, least, above))
+
+
+def _angle_list(name: str, value, what: str = "angles in rad") -> tuple:
+    """A sequence of finite angles [rad] (a list, a tuple or an array; never a string), as floats."""
+    if isinstance(value, (str, bytes)) or not isinstance(value, (list, tuple, np.ndarray)):
+        raise RobotFileError(f"robot: `{name}`: expected a list of {what}, got {value!r}")
+    return tuple(_real("", name, v) for v in np.asarray(value, dtype=object).ravel())
+
 
 #: The paper's robot's actuator error bound [arcsec] when a file gives none: a
 #: joint-level accuracy of a precision servo drive (a high-resolution absolute
@@ -39,6 +68,7 @@ class Limits:
     tilt_max: float = float(from_degrees(55.0))
 
     def __post_init__(self):
+        _reals("limits.", self)
         if not self.theta_min < self.theta_max:
             raise RobotFileError(
                 "robot file: `limits.theta_min_deg`: expected less than `limits.theta_max_deg`, got "
@@ -74,6 +104,9 @@ class Bodies:
     tool_length: float = 120.0
 
     def __post_init__(self):
+        for name in self.__dataclass_fields__:
+            least, above = (0.0, None) if name == "clearance" else (None, 0.0)
+            object.__setattr__(self, name, _real("bodies.", name, getattr(self, name), least, above))
         if self.tool_length < self.tool_radius:
             raise RobotFileError(
                 "robot file: `bodies.tool_length_mm`: expected at least `bodies.tool_radius_mm` "
@@ -89,6 +122,13 @@ class Conveyor:
     y_center: float = 0.0
     half_width: float = 250.0
     top_z: float = 1050.0
+
+    def __post_init__(self):
+        if not isinstance(self.enabled, (bool, np.bool_)):
+            raise RobotFileError(f"robot: `conveyor.enabled`: expected True or False, got {self.enabled!r}")
+        object.__setattr__(self, "y_center", _real("conveyor.", "y_center", self.y_center))
+        object.__setattr__(self, "half_width", _real("conveyor.", "half_width", self.half_width, above=0.0))
+        object.__setattr__(self, "top_z", _real("conveyor.", "top_z", self.top_z, above=0.0))
 
 
 @dataclass(frozen=True)
@@ -129,14 +169,19 @@ class Robot:
     actuator_error: tuple | float | None = None
 
     def __post_init__(self):
+        if not isinstance(self.name, str) or not self.name.strip() or not self.name.isprintable():
+            raise RobotFileError(f"robot: `name`: expected a printable, non-empty string, got {self.name!r}")
         for label in ("base_radius", "platform_radius", "upper_arm", "forearm"):
-            value = getattr(self, label)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-                raise RobotFileError(f"robot: `{label}`: expected a positive number of mm, got {value!r}")
-        phi = tuple(float(v) for v in self.base_angles)
-        delta = tuple(float(v) for v in self.platform_offsets)
-        if len(phi) < 4:
-            raise RobotFileError(f"robot: `base_angles`: expected at least 4 chains (3T1R needs 4), got {len(phi)}")
+            object.__setattr__(self, label, _real("", label, getattr(self, label), above=0.0))
+        for label, kind in (("limits", Limits), ("bodies", Bodies), ("conveyor", Conveyor)):
+            if not isinstance(getattr(self, label), kind):
+                raise RobotFileError(f"robot: `{label}`: expected a {kind.__name__}, got {getattr(self, label)!r}")
+        phi = _angle_list("base_angles", self.base_angles)
+        delta = _angle_list("platform_offsets", self.platform_offsets)
+        if not 4 <= len(phi) <= MAX_CHAINS:
+            raise RobotFileError(
+                f"robot: `base_angles`: expected 4 to {MAX_CHAINS} chains (3T1R needs 4), got {len(phi)}"
+            )
         if len(delta) != len(phi):
             raise RobotFileError(f"robot: `platform_offsets`: expected one per chain ({len(phi)}), got {len(delta)}")
         if not all(math.isfinite(v) for v in phi + delta):
@@ -145,7 +190,8 @@ class Robot:
             raise RobotFileError(f"robot: `elbow`: expected one of {ELBOW_MODES}, got {self.elbow!r}")
         object.__setattr__(self, "base_angles", phi)
         object.__setattr__(self, "platform_offsets", delta)
-        L = self.platform_radius if self.characteristic_length is None else self.characteristic_length
+        L = self.characteristic_length
+        L = self.platform_radius if L is None else _real("", "characteristic_length", L)
         lo, hi = (f * self.platform_radius for f in LENGTH_RATIO)
         if not (math.isfinite(L) and lo <= L <= hi):
             raise RobotFileError(
@@ -155,7 +201,8 @@ class Robot:
         object.__setattr__(self, "characteristic_length", float(L))
         e = self.actuator_error
         e = (float(from_arcsec(DEFAULT_ACTUATOR_ERROR_ARCSEC)),) if e is None else e
-        e = tuple(float(v) for v in np.atleast_1d(np.asarray(e, dtype=float)))
+        e = e if isinstance(e, str) else list(np.atleast_1d(np.asarray(e, dtype=object)))
+        e = _angle_list("actuator_error", e, "error bounds in rad (or one number)")
         if len(e) == 1:
             e = e * len(phi)
         least, most = (float(from_arcsec(v)) for v in ERROR_ARCSEC_RANGE)
@@ -201,6 +248,8 @@ class Robot:
     @classmethod
     def from_dict(cls, doc: dict) -> Robot:
         """Build from a parsed robot document (the TOML layout); validates every field."""
+        if not isinstance(doc, dict):
+            raise RobotFileError(f"robot: expected a robot document (a dict of the TOML layout), got {doc!r}")
         kw = parse_document(doc)
         kw.setdefault("name", "robot")
         for record, kind in (("limits", Limits), ("bodies", Bodies), ("conveyor", Conveyor)):
@@ -211,6 +260,12 @@ class Robot:
     def from_toml(cls, path) -> Robot:
         """Load and validate a robot file (see README for its fields)."""
         return cls.from_dict(read_toml(path, "robot file", RobotFileError))
+
+    @staticmethod
+    def check(robot, name: str = "robot") -> None:
+        """Refuse anything but a Robot (a public function's first check)."""
+        if not isinstance(robot, Robot):
+            raise ParameterError(name, f"expected a workspace.Robot, got {type(robot).__name__} {robot!r:.60}")
 
     def to_dict(self) -> dict:
         """The robot as a TOML-layout document (degrees, mm)."""

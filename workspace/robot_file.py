@@ -27,6 +27,10 @@ ELBOW_MODES = ("out", "in")
 #: first-order tool errors built on it would mean nothing).
 ERROR_ARCSEC_RANGE = (1e-9, 3600.0)
 
+#: The most chains a robot may have: its sensitivities enumerate C(m, 4) x 16 candidate vertices per
+#: pose (sensitivity.vertices.MAX_CANDIDATES is 200,000: C(24, 4) x 16 = 170,016).
+MAX_CHAINS = 24
+
 #: The characteristic length L of the dexterity, as a multiple of the platform radius: a length of
 #: the robot's own size (beyond this range the homogenised K leaves the range of doubles).
 LENGTH_RATIO = (1e-6, 1e6)
@@ -80,6 +84,8 @@ def _flag(where, value):
 def _name(where, value):
     if not isinstance(value, str) or not value.strip():
         fail(where, "a non-empty string", value)
+    if not value.isprintable() or len(value) > 200:  # a NUL or a line break would break the files it names
+        fail(where, "a printable name of at most 200 characters (no control characters)", value)
     return value
 
 
@@ -260,6 +266,11 @@ def _check_chains(geometry: dict, errors=None) -> None:
     if len(phi) < 4:
         raise RobotFileError(
             f"robot file: `geometry.base_angles_deg`: expected at least 4 chains (3T1R needs 4), got {len(phi)}"
+        )
+    if len(phi) > MAX_CHAINS:
+        raise RobotFileError(
+            f"robot file: `geometry.base_angles_deg`: expected at most {MAX_CHAINS} chains (the exact sensitivities "
+            f"of a redundant robot try C(m, 4) x 16 vertices per pose), got {len(phi)}"
         )
     if len(delta) != len(phi):
         raise RobotFileError(

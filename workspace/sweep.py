@@ -19,6 +19,7 @@ from .evaluate import CODE_NAMES, INDEX_NAMES, MASK_NAMES, VARIABLES, empty_vari
 from .executor import run
 from .folder import CHUNKS
 from .grid import CHUNK_POINTS, Grid, default_bounds
+from .robot import Robot
 from .sizes import check_memory
 
 #: Bytes per pose of one chunk's results: the masks and codes (1 byte each) and indices (float32).
@@ -53,6 +54,7 @@ def plan(robot, step, alpha, bounds=None) -> Grid:
     once is one alpha's slice of one variable (the report's statistics), which
     must fit, as float64, in half the memory available.
     """
+    Robot.check(robot)
     if bounds is None:
         bounds = default_bounds(robot, alpha)
     grid = Grid.from_bounds(step, *bounds, alpha)

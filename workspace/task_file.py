@@ -250,8 +250,12 @@ def _check_sizes(task: Task) -> None:
             f"({task.population:,} x {task.generations:,} = {task.population * task.generations:,})",
             task.generations,
         )
-    # the largest box a design of the ranges can have (section 14 of docs/model.md)
     geometry = task.template["geometry"]
+    lower = {name: lo for name, lo, _ in task.vary}
+    shortest = sum(lower.get(k, geometry[k]) for k in ("upper_arm_mm", "forearm_mm"))
+    if task.step_mm > shortest / 2:  # a grid of one or two layers: every design "reaches nothing"
+        _fail("task.step_mm", f"a step of at most half the shortest reach a + b ({shortest:g} mm)", task.step_mm)
+    # the largest box a design of the ranges can have (section 14 of docs/model.md)
     upper = {name: hi for name, _, hi in task.vary}
     size = {
         k: upper.get(k, geometry[k]) for k in ("base_radius_mm", "platform_radius_mm", "upper_arm_mm", "forearm_mm")
@@ -260,13 +264,14 @@ def _check_sizes(task: Task) -> None:
     reach = size["upper_arm_mm"] + size["forearm_mm"]
     side = axis_count(-big, big, task.step_mm)
     points = side * side * axis_count(task.step_mm, max(reach, task.step_mm), task.step_mm)
+    what = f"the largest design of the ranges (R + a + b + r up to {big:g} mm) on a {task.step_mm:g} mm grid"
     try:
-        check_count(
-            "step_mm", f"the largest design's grid at {task.step_mm:g} mm", points * len(task.alpha_deg), MAX_POSES
-        )
-        check_memory("step_mm", "one evaluation of the largest design", points * BYTES_PER_BOX_POINT)
+        check_count("step_mm", f"{what}, in poses", points * len(task.alpha_deg), MAX_POSES)
+        check_memory("step_mm", f"one evaluation of {what}", points * BYTES_PER_BOX_POINT)
     except ParameterError as exc:
-        raise TaskFileError(f"task file: `task.step_mm`: {exc.detail}; use a coarser step") from None
+        raise TaskFileError(
+            f"task file: `task.step_mm`: {exc.detail}; use a coarser step or narrower [vary] ranges"
+        ) from None
 
 
 def parse_task(doc: dict, base: Path = Path(".")) -> Task:

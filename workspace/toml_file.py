@@ -3,8 +3,12 @@
 from __future__ import annotations
 
 import difflib
+import os
 import tomllib
 from pathlib import Path
+
+#: A robot or task file is a page of TOML; anything larger is not one (and /dev/zero never ends).
+MAX_BYTES = 1 << 20
 
 
 def read_toml(path, label: str, error: type) -> dict:
@@ -13,10 +17,17 @@ def read_toml(path, label: str, error: type) -> dict:
     Raises ``error`` (an InputError) with a line starting ``"<label>: "`` when
     the file cannot be read, is not UTF-8 or is not valid TOML.
     """
+    if not hasattr(path, "read_bytes") and not isinstance(path, (str, os.PathLike)):
+        raise error(f"{label}: expected a file name, got {path!r}")
+    if not str(path).strip():
+        raise error(f"{label}: expected a file name, got an empty string")
     try:
-        text = (path if hasattr(path, "read_bytes") else Path(path)).read_bytes()
+        with (path if hasattr(path, "read_bytes") else Path(path)).open("rb") as f:
+            text = f.read(MAX_BYTES + 1)
     except OSError as exc:
         raise error(f"{label}: cannot read {str(path)!r}: {exc.strerror}") from None
+    if len(text) > MAX_BYTES:  # /dev/zero, or a data file given by mistake
+        raise error(f"{label}: {str(path)!r} is larger than {MAX_BYTES // 2**20} MiB; a {label} is a short TOML text")
     try:
         return tomllib.loads(text.decode("utf-8-sig"))  # a byte-order mark (some editors write one) is not text
     except UnicodeDecodeError:

@@ -49,3 +49,14 @@ def from_arcsec(value):
 def to_arcsec(value):
     """Radians (internal) to arc-seconds (display)."""
     return np.asarray(value, dtype=float) * ARCSEC_PER_RAD
+
+
+def arcsec_words(error_rad) -> str:
+    """Actuator error bounds [rad] in words: "7 arcsec" for one bound, "7, 7, 7, 70 arcsec (joints 1 to 4)".
+
+    Three significant digits, never rounded to 0: 1e-9 arcsec reads "1e-09 arcsec".
+    """
+    vals = [float(f"{v:.3g}") for v in to_arcsec(np.atleast_1d(error_rad))]
+    if len(set(vals)) == 1:
+        return f"{vals[0]:g} arcsec"
+    return f"{', '.join(f'{v:g}' for v in vals)} arcsec (joints 1 to {len(vals)})"

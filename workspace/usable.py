@@ -20,7 +20,7 @@ from .errors import ParameterError
 from .evaluate import SOLVER_STATUS, check_method
 from .grid import Grid, check_distinct
 from .sweep import plan, resumable_store, sweep_reduce
-from .units import from_degrees, to_arcsec
+from .units import arcsec_words, from_arcsec, from_degrees, to_arcsec
 
 
 @dataclass(frozen=True)
@@ -105,13 +105,15 @@ class UsableCylinder:
     def datasheet(self) -> str:
         """One line, as a robot's datasheet prints it."""
         rot = rotation_words(self.alpha_deg)
-        err = sorted(set(round(v, 6) for v in self.actuator_error_arcsec))
-        act = f"actuator error {err[0]:g} arcsec" if len(err) == 1 else f"actuator errors {err} arcsec"
+        words = arcsec_words(from_arcsec(np.asarray(self.actuator_error_arcsec)))
+        act = f"actuator error{'s' if 'joints' in words else ''} {words}"
         if not self.found:
             return f"usable cylinder: none ({self.reason}; {rot}, {act})"
         cx, cy = self.center_mm
+        flat = " (a single grid layer: no height)" if self.height_mm == 0 else ""
+        thin = " (a single column of grid points)" if self.diameter_mm == 0 else ""
         return (
-            f"usable cylinder: Ø {self.diameter_mm:.0f} x {self.height_mm:.0f} mm, "
+            f"usable cylinder: Ø {self.diameter_mm:.0f} x {self.height_mm:.0f} mm{flat}{thin}, "
             f"z {self.z_top_mm:.0f}-{self.z_bottom_mm:.0f} mm, centre ({cx:.0f}, {cy:.0f}), {rot}, "
             f"worst position error {self.worst_position_error_mm:.3g} mm ({act}"
             + (", convex programs)" if self.method == "convex" else ")")

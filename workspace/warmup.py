@@ -89,6 +89,15 @@ def ready(*groups: str) -> None:
 _started = None
 
 
+def _compile_quietly(*groups: str) -> None:
+    """:func:`ready` in the background process, which leaves Ctrl-C to the run (no traceback of its own)."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    ready(*groups)
+
+
 def start():
     """Compile the sensitivity kernels in a background process (once per process); returns it, or None.
 
@@ -98,7 +107,7 @@ def start():
     global _started
     if _started is None and _jit.HAVE_NUMBA:
         _started = multiprocessing.get_context("spawn").Process(
-            target=ready, args=("sensitivity",), name="deltasens-compile", daemon=True
+            target=_compile_quietly, args=("sensitivity",), name="deltasens-compile", daemon=True
         )
         _started.start()
     return _started

@@ -118,23 +118,28 @@ def main(argv=None) -> int:
             sys.stderr.flush()
             os._exit(code)  # HDF5 cannot be shut down cleanly after a failed write
         return code
-    except KeyboardInterrupt:
-        return _interrupted(command)
+    except KeyboardInterrupt as exc:
+        return _interrupted(command, isinstance(exc, interrupts.Terminated))
     except Exception:  # a bug: show it whole (unless an interrupt broke a library on its way)
         if interrupts.received():
-            return _interrupted(command)
+            return _interrupted(command, interrupts.terminated())
         traceback.print_exc()
         return _fail("this is a bug in deltasens; please report it with the command and the traceback above", 1)
     if interrupts.received():  # it came while the outputs were put in place, and waited for them
         from ..commands import note
 
-        note("interrupted as the run was finishing; it finished first, and every output is complete")
+        what = "terminated (SIGTERM)" if interrupts.terminated() else "interrupted"
+        note(f"{what} as the run was finishing; it finished first, and every output is complete")
     return 0
 
 
-def _interrupted(command) -> int:
+def _interrupted(command, terminated: bool = False) -> int:
+    """The one line of an interrupted run: 130 for Ctrl-C (SIGINT), 143 for SIGTERM (128 + the signal)."""
     kept = KEPT.get(command)
-    return _fail("interrupted; no output file was left half-written" + (f" ({kept})" if kept else ""), 130)
+    what = "terminated (SIGTERM)" if terminated else "interrupted"
+    return _fail(
+        f"{what}; no output file was left half-written" + (f" ({kept})" if kept else ""), 143 if terminated else 130
+    )
 
 
 def _pipe_closed() -> int:

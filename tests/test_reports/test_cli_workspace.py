@@ -49,7 +49,6 @@ def test_paper_collision_method(capsys, tmp_path):
         (["--x=5,-5"], "--x"),
         (["--z", "1,2,3"], "--z"),
         (["--x=1,2", "--step", "10"], "no multiple"),
-        pytest.param(["--scheduler", "tcp://127.0.0.1:9"], "cannot reach", marks=pytest.mark.slow),
         (["--workers", "0"], "--workers"),
     ],
 )
@@ -78,3 +77,22 @@ def test_robot_that_reaches_nothing(capsys, tmp_path):
         _, err = capsys.readouterr()
         assert code == 2 and "reaches no pose at all" in err and err.count("\n") == 1
     assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.slow
+def test_a_scheduler_that_cannot_serve_is_a_fault_of_the_environment(capsys, tmp_path, monkeypatch):
+    # not bad input (exit 1, not 2), and never a silent hang: no scheduler there, or one without workers
+    from dask.distributed import LocalCluster
+
+    import workspace.executor as executor
+
+    monkeypatch.setattr(executor, "CONNECT_TIMEOUT", 0.5)
+    monkeypatch.setattr(executor, "WORKER_TIMEOUT", 2.0)
+    code = main(["workspace", "--quiet", "--out", str(tmp_path / "a"), "--scheduler", "tcp://127.0.0.1:9"])
+    err = capsys.readouterr().err
+    assert code == 1 and "cannot reach the Dask scheduler" in err and err.count("\n") == 1, err
+    with LocalCluster(n_workers=0, processes=False, dashboard_address=None) as cluster:
+        code = main(["workspace", "--quiet", "--out", str(tmp_path / "b"), "--scheduler", cluster.scheduler_address])
+    err = capsys.readouterr().err
+    assert code == 1 and "has no worker" in err and err.count("\n") == 1, err
+    assert not (tmp_path / "a").exists() and not (tmp_path / "b").exists()

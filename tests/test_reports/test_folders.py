@@ -95,7 +95,7 @@ def test_workspace_refuses_another_commands_folder(tmp_path, capsys):
     mine = tmp_path / "mine"
     mine.mkdir()
     (mine / "cfw.csv").write_text("my own table")
-    for folder, message in ((rep, "deltasens report"), (mine, "did not write")):
+    for folder, message in ((rep, "deltasens report"), (mine, "holds no deltasens outputs")):
         code = main([*WS, "--out", str(folder)])
         err = capsys.readouterr().err
         assert code == 2 and message in err and err.count("\n") == 1, err

@@ -11,7 +11,7 @@ import pytest
 import xarray as xr
 
 from reports.cli import main
-from reports.report import ReportFolderError, build_report
+from reports.report import build_report
 from sensitivity import kinematic_sensitivity, svd_approximations
 from workspace import Robot
 from workspace.errors import ParameterError
@@ -123,7 +123,7 @@ def test_never_overwrites_another_robots_report(report, tmp_path):
     with pytest.raises(ParameterError, match="different robot"):
         build_report(other, out, **SMALL)
     (tmp_path / "notes.txt").write_text("mine")
-    with pytest.raises(ReportFolderError, match="not empty"):
+    with pytest.raises(ParameterError, match="not empty"):
         build_report(Robot.paper(), tmp_path, **SMALL)
     assert (tmp_path / "notes.txt").read_text() == "mine"
 

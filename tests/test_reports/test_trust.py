@@ -4,6 +4,7 @@ and hangs, messages that did not say what happened.  Each kind has cases beyond 
 
 import json
 import os
+import signal
 import subprocess
 import sys
 import warnings
@@ -497,3 +498,28 @@ def test_singularity_does_not_depend_on_the_characteristic_length(robot):
         other = robot_indices(replace(robot, characteristic_length=L), poses)
         np.testing.assert_array_equal(other["parallel_singular"], ref["parallel_singular"])
         np.testing.assert_array_equal(other["sigma_p_inf_2"], ref["sigma_p_inf_2"])
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("sig, code, word", [(signal.SIGINT, 130, "interrupted"), (signal.SIGTERM, 143, "terminated")])
+def test_a_signal_to_the_whole_process_group_gives_one_line(tmp_path, sig, code, word):
+    # a terminal's Ctrl-C reaches every process of the group, workers included: 20-70 lines of their
+    # tracebacks came first; SIGTERM left the staging folder and the lock behind, and said nothing
+    import time
+
+    out = tmp_path / "ws"
+    cmd = [
+        sys.executable,
+        "-c",
+        "import signal, sys\nsignal.signal(signal.SIGINT, signal.default_int_handler)\n"
+        "from reports.cli import main\nsys.exit(main(sys.argv[1:]))",
+    ]
+    cmd += ["workspace", "--step", "20", "--workers", "2", "--out", str(out)]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=ROOT, start_new_session=True)
+    deadline = time.time() + 120
+    while not list(out.glob(".deltasens-chunks-*/chunk-*.npz")) and time.time() < deadline and proc.poll() is None:
+        time.sleep(0.05)
+    os.killpg(proc.pid, sig)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == code and err.decode().count("\n") == 1 and word in err.decode(), err.decode()
+    assert not (out / ".deltasens-partial").exists() and not (out / ".deltasens.lock").exists()

@@ -90,6 +90,34 @@ def test_closed_forms_hold_at_any_scale(robot, rng, method):
             np.testing.assert_allclose(manipulability(K * s) * s**4, manipulability(K), rtol=1e-12)
 
 
+@pytest.mark.parametrize("method", ["closed", "convex"])
+def test_every_path_holds_at_far_scales(robot, method):
+    # beyond the kernels: the numpy reference, the convex programs and the worst cases at 1e+-200 and 1e+-300
+    # (norms and the rank test overflowed there: a healthy K was "not of full column rank")
+    import warnings
+
+    from sensitivity import SIGMA_KEYS, worst_case
+    from sensitivity.closed import closed_numpy
+
+    K = robot.inverse_jacobian(np.array([[100.0, -50.0, 700.0, 0.3], [0.0, 0.0, 850.0, 1.2]]))
+    base = kinematic_sensitivity(K, [3], [0, 1, 2], method=method)
+    closed = kinematic_sensitivity(K, [3], [0, 1, 2])
+    tol = 1e-7 if method == "convex" else 1e-12
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # nothing overflows on the way
+        for s in (1e-300, 1e-200, 1e200, 1e300):
+            scaled = kinematic_sensitivity(K * s, [3], [0, 1, 2], method=method)
+            assert (scaled.status == "ok").all(), (s, scaled.status)
+            numpy_values, _, _ = closed_numpy(K * s, np.array([3]), np.array([0, 1, 2]))
+            for key in base:
+                np.testing.assert_allclose(scaled[key] * s, base[key], rtol=tol, err_msg=f"{key} at {s:g}")
+                np.testing.assert_allclose(numpy_values[key] * s, closed[key], rtol=1e-12, err_msg=f"numpy {key}")
+            for key in SIGMA_KEYS:
+                w = worst_case(K * s, [3], [0, 1, 2], key, method=method)
+                np.testing.assert_allclose(w.value * s, base[key], rtol=tol, err_msg=f"worst {key} at {s:g}")
+                np.testing.assert_allclose(np.einsum("kij,kj->ki", K * s, w.platform), w.actuator, rtol=1e-12)
+
+
 def _scaled(robot, s):
     """The same robot with every length multiplied by ``s`` (geometry, bodies, conveyor, L)."""
     b, c = robot.bodies, robot.conveyor

@@ -66,6 +66,7 @@ import os, signal, sys
 # a Ctrl-C on a run in the foreground: a suite started in the background of a non-interactive
 # shell has SIGINT ignored, and every process it starts inherits that (deltasens keeps it ignored)
 signal.signal(signal.SIGINT, signal.default_int_handler)
+signal.signal(signal.SIGTERM, signal.SIG_DFL)
 import workspace.checkpoint as checkpoint
 real, saved = checkpoint.ChunkStore.save, []
 def save(self, i, result):
@@ -98,11 +99,15 @@ def test_killed_workspace_run_resumes_to_identical_files(tmp_path, whole, sig):
     cut = subprocess.run(
         [sys.executable, "-c", DRIVER, str(int(sig)), *ARGS, "--out", str(out)], capture_output=True, check=False
     )
-    assert cut.returncode == (130 if sig == signal.SIGINT else -sig), cut.stderr
+    expected = {signal.SIGINT: 130, signal.SIGTERM: 143}.get(sig, -sig)  # SIGKILL cannot be caught
+    assert cut.returncode == expected, cut.stderr
     saved = list(out.glob(".deltasens-chunks-*/chunk-*.npz"))
     assert len(saved) == 3 and not (out / "workspace.nc").exists() and not (out / "cfw.csv").exists()
-    if sig == signal.SIGINT:
-        assert b"interrupted" in cut.stderr
+    if sig != signal.SIGKILL:  # one line, and the staging folder and the lock are gone
+        assert (
+            cut.stderr.count(b"\n") == 1 and (b"interrupted" if sig == signal.SIGINT else b"terminated") in cut.stderr
+        )
+        assert not (out / ".deltasens-partial").exists() and not (out / ".deltasens.lock").exists()
     done = subprocess.run([a for a in _cli(out) if a != "--quiet"], capture_output=True, check=False)
     assert done.returncode == 0, done.stderr
     assert b"resuming: 3 of" in done.stderr

@@ -109,8 +109,10 @@ def test_unreadable_and_binary_files(tmp_path):
 def test_constructor_validates():
     with pytest.raises(RobotFileError, match="forearm"):
         Robot(forearm=-1.0)
-    with pytest.raises(RobotFileError, match="at least 4 chains"):
+    with pytest.raises(RobotFileError, match="4 to 24 chains"):
         Robot(base_angles=(0.0, 1.0, 2.0), platform_offsets=(0.0, 0.0, 0.0))
+    with pytest.raises(RobotFileError, match="4 to 24 chains"):  # 300 chains ran out of memory in the vertices
+        Robot(base_angles=tuple(np.linspace(0, 6, 300)), platform_offsets=(0.2, -0.2) * 150)
     with pytest.raises(RobotFileError, match="elbow"):
         Robot(elbow="sideways")
     with pytest.raises(RobotFileError, match="characteristic_length"):
