@@ -21,7 +21,13 @@ def say(text: str, stream=None) -> None:
     """Print a line, replacing what the stream's encoding cannot show (a missing glyph is not an error)."""
     stream = stream or sys.stdout
     enc = stream.encoding or "utf-8"
-    print(text.encode(enc, errors="replace").decode(enc, errors="replace"), file=stream)
+    try:
+        print(text.encode(enc, errors="replace").decode(enc, errors="replace"), file=stream)
+    except BrokenPipeError:
+        raise
+    except OSError as exc:  # `> /dev/full`: say where (the fault has no file name of its own)
+        where = "standard output" if stream is sys.stdout else "standard error"
+        raise OSError(exc.errno, exc.strerror or str(exc), where) from None
 
 
 def emit(text: str) -> None:
@@ -69,7 +75,8 @@ def report(robot, out, **options):
     emit(f"wrote the report of robot {robot.name!r} to {Path(out) / 'report.html'} (and report.md, figures/, data)")
     best = max(summary["cfw"], key=lambda r: r["collision_free"])
     if best["collision_free"] == 0:
-        emit("this robot has no collision-free pose on this grid; the report says which filters removed them")
+        where = "within the grid bounds given" if options.get("bounds") else "on this grid"
+        emit(f"this robot has no collision-free pose {where}; the report says which filters removed them")
         return
     agree = summary["certificate"]["overall_max_relative_difference"]
     emit(

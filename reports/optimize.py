@@ -35,10 +35,10 @@ def check_call(task, robot_file: str, step: float) -> str:
     The command line passes its own ``check`` to :func:`run_optimization`,
     which says the same as a ``deltasens usable`` command.
     """
-    args = [f"Robot.from_toml({robot_file!r})", f"alpha_deg={list(task.alpha_deg)}", f"step={step:g}"]
+    args = [f"Robot.from_toml({robot_file!r})", f"alpha_deg={list(task.alpha_deg)}", f"step={float(step)!r}"]
     for name in ("max_position_error_mm", "max_orientation_error_deg", "min_diameter_mm", "min_height_mm"):
         if getattr(task, name) is not None:
-            args.append(f"{name}={getattr(task, name):g}")
+            args.append(f"{name}={float(getattr(task, name))!r}")
     return f"workspace.usable_cylinder({', '.join(args)})"
 
 

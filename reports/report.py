@@ -177,17 +177,18 @@ def build_report(
     if not scheduler and workers != 1:
         warmup.start()  # the sensitivity kernels compile elsewhere while the bounds are scanned here
     grid = plan(robot, step, alpha, bounds)  # checks the step and the bounds first
+    slice_name = "step" if slice_step is None else "slice_step"  # a default follows the step: blame that
     slice_step = grid.step / 4 if slice_step is None else slice_step
     number = not isinstance(slice_step, bool) and isinstance(slice_step, (int, float))
     if not (number and np.isfinite(slice_step) and slice_step > 0):
         raise ParameterError("slice_step", f"expected a positive number of mm, got {slice_step!r}")
     if isinstance(certificate_poses, bool) or not isinstance(certificate_poses, int) or certificate_poses < 1:
         raise ParameterError("certificate_poses", f"expected a whole number >= 1, got {certificate_poses!r}")
-    slices = Grid.at_heights(slice_step, (grid.x[0], grid.x[-1]), (grid.y[0], grid.y[-1]), zs, alpha, "slice_step")
-    check_arrays_fit(slices, np.float64, "slice_step")  # the slices are held in memory (float64, for the maps)
+    slices = Grid.at_heights(slice_step, (grid.x[0], grid.x[-1]), (grid.y[0], grid.y[-1]), zs, alpha, slice_name)
+    check_arrays_fit(slices, np.float64, slice_name)  # the slices are held in memory (float64, for the maps)
     if min(len(slices.x), len(slices.y)) < 2:
         raise ParameterError(
-            "slice_step", f"{slice_step:g} mm leaves fewer than 2 points across the workspace; use a finer step"
+            slice_name, f"{slice_step:g} mm leaves fewer than 2 points across the workspace; use a finer step"
         )
     client = connect(scheduler) if scheduler else None
     folder = open_report_folder(out, robot)

@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import logging
 import os
 import sys
 import tempfile
+import warnings
 
 import numpy as np
 
@@ -67,6 +69,11 @@ def setup():
 
     matplotlib.use("Agg", force=True)
     import matplotlib.pyplot as plt
+
+    # a robot named in a script the fonts lack (ロボット) draws boxes in the titles; that is no reason for a
+    # warning per glyph and per figure on the user's terminal (the text outputs carry the name whole)
+    warnings.filterwarnings("ignore", message=r"Glyph \d+ .*missing from", category=UserWarning)
+    logging.getLogger("matplotlib.mathtext").setLevel(logging.ERROR)  # "Font 'default' does not have a glyph"
 
     plt.rcParams.update(
         {

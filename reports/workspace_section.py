@@ -56,6 +56,8 @@ def start_views(study, ds, picks, alpha_deg) -> Pending:
     """Pick the points of the three 3-D views and draw them on the executor (in the background with processes)."""
     coords = tuple(ds[c].values for c in ("x", "y", "z"))
     zlim = (float(coords[2].max()), float(coords[2].min()))
+    if zlim[0] == zlim[1]:  # a single layer (bounds given that narrow): a span of one step around it
+        zlim = (zlim[0] + study.grid.step, zlim[1] - study.grid.step)
     panels = {stem: [] for stem, _, _ in VIEWS}
     for ia in picks:
         sub = {n: ds[n].isel(alpha=ia).values.astype(bool) for n in MASKS}

@@ -53,3 +53,25 @@ def starve_clarabel(monkeypatch):
 
     monkeypatch.setattr(_conic, "settings", starved)
     return real
+
+
+def usable_set(mask: np.ndarray, step: float = 10.0):
+    """A UsableSet on a grid of ``step`` [mm] whose usable mask is ``mask`` (z, y, x); errors 0.01 mm.
+
+    The grid is centred on the axis in x and y, its layers from z = 500 mm down.
+    """
+    from workspace.grid import Grid
+    from workspace.usable import UsableSet
+
+    nz, ny, nx = mask.shape
+    grid = Grid(
+        step,
+        step * (np.arange(nx) - nx // 2),
+        step * (np.arange(ny) - ny // 2),
+        500 + step * np.arange(nz),
+        np.array([0.0]),
+    )
+    acc = UsableSet(grid)
+    acc.usable[:] = mask
+    acc.worst[:] = np.where(mask, 0.01, np.nan)
+    return acc

@@ -136,6 +136,11 @@ def cfw_table_from_store(grid, store, method: str = "closed") -> list[dict]:
     return rows
 
 
+def _litres(v) -> str:
+    """A volume for the text table: one decimal, or three significant digits below 1 L (a small robot's)."""
+    return f"{v:.1f}" if v >= 1 or v == 0 else f"{v:.3g}"
+
+
 def format_cfw(rows) -> str:
     head = (
         f"{'alpha':>7} {'theoretical':>12} {'joint-lim.':>11} {'link-free':>10} {'coll.-free':>10}"
@@ -146,7 +151,7 @@ def format_cfw(rows) -> str:
     for r in rows:
         lines.append(
             f"{r['alpha_deg']:>7g} {r['theoretical']:>12,d} {r['joint_limited']:>11,d} {r['link_free']:>10,d}"
-            f" {r['collision_free']:>10,d} {r['joint_limited_l']:>10.1f} {r['collision_free_l']:>10.1f}"
+            f" {r['collision_free']:>10,d} {_litres(r['joint_limited_l']):>10} {_litres(r['collision_free_l']):>10}"
             f" {shown(r['eta_links'], '.4f'):>9} {shown(r['eta_links_conveyor'], '.4f'):>8} {shown(r['gci'], '.3f'):>6}"
             + (f" {r['not_certified']:>11,d}" if convex else "")
         )

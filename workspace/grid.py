@@ -19,6 +19,9 @@ from .sizes import MAX_POSES, MAX_ROTATIONS, axis_count, check_count
 #: smooth progress bar, large enough to amortise the per-chunk overhead.
 CHUNK_POINTS = 1 << 18
 
+#: The largest grid step [mm] (a million km): its cell volume, step^3, must not overflow.
+MAX_STEP = 1e12
+
 #: The scan that finds the default bounds divides the half-width of the box any
 #: chain could reach into this many steps: it scales with the robot, so a robot
 #: of any size (micrometres or kilometres) gets the same scan.
@@ -60,6 +63,8 @@ class Grid:
         """
         if isinstance(step, bool) or not (isinstance(step, (int, float)) and math.isfinite(step) and step > 0):
             raise ParameterError(step_name, f"expected a positive number of mm, got {step!r}")
+        if step > MAX_STEP:  # a cell volume (step^3, in litres) must stay a number
+            raise ParameterError(step_name, f"expected a step of at most {MAX_STEP:g} mm, got {step!r}")
         alpha = np.atleast_1d(np.asarray(alpha, dtype=float))
         if alpha.size == 0 or alpha.ndim != 1 or not np.isfinite(alpha).all():
             raise ParameterError("alpha", f"expected a list of finite angles, got {alpha.tolist()}")

@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .errors import ParameterError
 from .evaluate import CODE_NAMES, INDEX_NAMES, MASK_NAMES, VARIABLES, empty_variable, evaluate_chunk
 from .executor import run
 from .folder import CHUNKS
@@ -55,9 +56,15 @@ def plan(robot, step, alpha, bounds=None) -> Grid:
     must fit, as float64, in half the memory available.
     """
     Robot.check(robot)
-    if bounds is None:
+    defaulted = bounds is None
+    if defaulted:
         bounds = default_bounds(robot, alpha)
     grid = Grid.from_bounds(step, *bounds, alpha)
+    thin = [c for c in ("x", "y", "z") if len(getattr(grid, c)) < 2]
+    if defaulted and thin:  # the workspace the geometry spans, in one point across: no grid of it
+        raise ParameterError(
+            "step", f"{step:g} mm leaves fewer than 2 points across the workspace along {thin[0]}; use a finer step"
+        )
     per_alpha = grid.size // len(grid.alpha)
     need = max(per_alpha * 8, min(grid.size, CHUNK_POINTS) * BYTES_PER_POINT)
     check_memory(

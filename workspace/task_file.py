@@ -205,7 +205,7 @@ def _vary(table: dict) -> tuple:
 def _alphas(value) -> tuple:
     if not isinstance(value, list) or not value:
         _fail("task.alpha_deg", "a list of angles in degrees", value)
-    alphas = tuple(_number(f"task.alpha_deg[{i}]", v) for i, v in enumerate(value))
+    alphas = tuple(_number(f"task.alpha_deg[{i}]", v) + 0.0 for i, v in enumerate(value))  # -0 is 0
     if any(abs(a) > 180 for a in alphas):
         _fail("task.alpha_deg", "angles in [-180, 180] degrees", value)
     if len(set(alphas)) != len(alphas):

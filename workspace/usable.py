@@ -171,7 +171,7 @@ class UsableSet:
             if self.max_pos is not None:
                 ok &= pos <= self.max_pos
             if self.max_ori is not None:
-                ok &= res["orientation_error_deg"] <= self.max_ori
+                ok &= res["orientation_error_deg"].astype(np.float64) <= self.max_ori  # a bound beyond float32
         return ok, pos, unknown
 
     def add(self, chunk, res: dict) -> None:

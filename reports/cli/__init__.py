@@ -38,10 +38,11 @@ def _run(args, robot) -> None:
     from .. import commands
 
     if args.command == "pose":
-        commands.pose(robot, args.X, args.Y, args.Z, args.ALPHA_DEG, args.method, args.json, args.worst_case)
+        x, y, z, alpha = (v + 0.0 for v in (args.X, args.Y, args.Z, args.ALPHA_DEG))  # -0 is 0
+        commands.pose(robot, x, y, z, alpha, args.method, args.json, args.worst_case)
         return
     if args.command == "slice":
-        commands.slice_map(robot, args.z, args.alpha, args.index, args.step, args.out, args.method)
+        commands.slice_map(robot, args.z, args.alpha + 0.0, args.index, args.step, args.out, args.method)
         return
     alpha = parse_alphas(args.alpha)
     executor = dict(workers=args.workers, scheduler=getattr(args, "scheduler", None), quiet=args.quiet)
@@ -102,7 +103,7 @@ def main(argv=None) -> int:
             _optimize(args)
         else:
             _run(args, _robot(args.robot))
-        sys.stdout.flush()  # a closed pipe shows here, inside the handlers below
+        _flush_stdout()  # a closed pipe or a full disk under stdout shows here, inside the handlers below
     except BrokenPipeError:
         return _pipe_closed()
     except ParameterError as exc:  # the library names its parameter; name the flag the user typed
@@ -111,6 +112,8 @@ def main(argv=None) -> int:
     except InputError as exc:  # every other input error has a one-line message of its own
         return _fail(str(exc), 2)
     except OSError as exc:  # the environment: a read-only folder, a full disk, a vanished file
+        if exc.filename == "standard output":
+            _pipe_closed()  # nothing more can go there; the interpreter's last flush must not try
         where = f"{exc.filename}: " if exc.filename else ""
         code = _fail(f"{where}{exc.strerror or exc}", 1)
         if getattr(exc, "library_state_lost", False):
@@ -140,6 +143,17 @@ def _interrupted(command, terminated: bool = False) -> int:
     return _fail(
         f"{what}; no output file was left half-written" + (f" ({kept})" if kept else ""), 143 if terminated else 130
     )
+
+
+def _flush_stdout() -> None:
+    """Flush standard output; a fault there (``> /dev/full``) names it, and stdout is then dropped."""
+    try:
+        sys.stdout.flush()
+    except BrokenPipeError:
+        raise
+    except OSError as exc:
+        _pipe_closed()  # the interpreter's own last flush would fail again, with a traceback
+        raise OSError(exc.errno, exc.strerror or str(exc), "standard output") from None
 
 
 def _pipe_closed() -> int:

@@ -90,7 +90,7 @@ def parse_alphas(text: str) -> np.ndarray:
         raise UsageError(f"--alpha: every angle must be in [-180, 180] degrees; got {text!r}")
     if -180.0 in values and 180.0 in values:
         raise UsageError("--alpha: -180 and 180 deg are the same rotation; give one of them")
-    return from_degrees(values)
+    return from_degrees(values + 0.0)  # + 0.0: -0 is 0 (it printed as "alpha = -0")
 
 
 def floats(text, flag):
@@ -129,13 +129,19 @@ def grid_bounds(robot, alpha, texts, flags):
     return tuple(given)
 
 
+def exact(value) -> str:
+    """A number as the shortest text that reads back to it (55.5555555, not %g's 55.5556; 40, not 40.0)."""
+    text = repr(float(value))
+    return text[:-2] if text.endswith(".0") else text
+
+
 def usable_command(task, robot_file: str, step: float) -> str:
     """The ``deltasens usable`` command that re-measures a design file of a synthesis at ``step``."""
-    parts = ["deltasens usable --robot", robot_file, FLAGS["step"], f"{step:g}"]
-    parts += [FLAGS["alpha_deg"], ",".join(f"{a:g}" for a in task.alpha_deg)]
+    parts = ["deltasens usable --robot", robot_file, FLAGS["step"], exact(step)]
+    parts += [FLAGS["alpha_deg"], ",".join(exact(a) for a in task.alpha_deg)]
     for name in ("max_position_error_mm", "max_orientation_error_deg", "min_diameter_mm", "min_height_mm"):
         if getattr(task, name) is not None:
-            parts += [FLAGS[name], f"{getattr(task, name):g}"]
+            parts += [FLAGS[name], exact(getattr(task, name))]
     return " ".join(parts)
 
 

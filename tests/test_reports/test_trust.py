@@ -523,3 +523,178 @@ def test_a_signal_to_the_whole_process_group_gives_one_line(tmp_path, sig, code,
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == code and err.decode().count("\n") == 1 and word in err.decode(), err.decode()
     assert not (out / ".deltasens-partial").exists() and not (out / ".deltasens.lock").exists()
+
+
+# -- found by a careless-user probe of this round's fixes ------------------------------------------------
+def test_tiny_errors_are_not_printed_as_zero(tmp_path, capsys):
+    text = _robot(tmp_path).read_text() + "\n[actuators]\nerror_arcsec = 1e-9\n"
+    code, out, _ = _run(capsys, "pose", 0, 0, 850, 0, "--robot", _robot(tmp_path, "tiny", text=text))
+    line = next(s for s in out.splitlines() if s.startswith("with every joint"))
+    assert code == 0 and "1e-09 arcsec" in line and "0.0 um" not in line and "e-09 um" in line, line
+    ref = _strict_json(_run(capsys, "pose", 0, 0, 850, 0, "--json")[1])["position_error_mm"]
+    res = _strict_json(_run(capsys, "pose", 0, 0, 850, 0, "--robot", tmp_path / "tiny.toml", "--json")[1])
+    assert res["position_error_mm"] == pytest.approx(ref * 1e-9 / 7, rel=1e-12)
+
+
+def test_per_joint_errors_read_as_joints_not_chains(tmp_path, capsys):
+    text = _robot(tmp_path).read_text() + "\n[actuators]\nerror_arcsec = [7.0, 7.0, 7.0, 70.0]\n"
+    robot = _robot(tmp_path, "mixed", text=text)
+    out = _run(
+        capsys,
+        "usable",
+        "--robot",
+        robot,
+        "--step",
+        "80",
+        "--alpha",
+        "0",
+        "--workers",
+        "1",
+        "--quiet",
+        "--out",
+        tmp_path / "u",
+    )[1]
+    assert "actuator errors 7, 7, 7, 70 arcsec (joints 1 to 4)" in out and "[7.0, 70.0]" not in out
+
+
+def test_a_one_layer_cylinder_says_it_has_no_height():
+    from helpers import usable_set as _set
+
+    from workspace import Robot
+    from workspace.usable import cylinder_of
+
+    mask = np.zeros((3, 9, 9), dtype=bool)
+    mask[1, 2:7, 2:7] = True
+    cyl = cylinder_of(_set(mask), Robot.paper(), [0.0], min_diameter_mm=20.0)
+    assert cyl.height_mm == 0 and "(a single grid layer: no height)" in cyl.datasheet()
+
+
+def test_every_command_refuses_a_folder_deltasens_never_wrote(tmp_path, capsys, monkeypatch):
+    # `workspace --out /` wrote /workspace.nc beside the system's files: only `report` refused such a folder
+    monkeypatch.chdir(tmp_path)
+    Path("my_notes.txt").write_text("mine")
+    for argv in ([*WS, "--out", "."], ["usable", "--step", "80", "--alpha", "0", "--out", "."]):
+        code, _, err = _run(capsys, *argv)
+        assert code == 2 and "holds no deltasens outputs" in err and err.count("\n") == 1, err
+    assert sorted(os.listdir(".")) == ["my_notes.txt"]
+
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["workspace", "--step", "1e308"], "at most 1e+12 mm"),  # an OverflowError traceback
+        (["usable", "--step", "5000", "--alpha", "0"], "fewer than 2 points across the workspace"),
+        (["slice", "--z", "850", "--index", "dexterity", "--step", "1e5"], "fewer than 2 points"),  # a one-point map
+        (["report", "--step", "1e5", "--alpha", "0"], "--step: "),  # blamed --slice-step, which was not given
+        (["slice", "--z", "850", "--index", "dexterity", "--out", ""], "an empty string"),
+        (["pose", "0", "0", "850", "0", "--robot", ""], "expected a file name"),
+        (["pose", "0", "0", "850", "0", "--robot", "/dev/zero"], "larger than 1 MiB"),  # ate memory forever
+    ],
+)
+def test_more_bad_values_get_one_line(tmp_path, capsys, monkeypatch, argv, message):
+    monkeypatch.chdir(tmp_path)
+    code, _, err = _run(capsys, *argv)
+    assert code == 2 and message in err and err.count("\n") == 1, err
+
+
+@pytest.mark.parametrize("index", ["position_error_mm", "orientation_error_deg"])
+def test_slice_draws_the_tool_errors(tmp_path, capsys, index):
+    code, _, err = _run(capsys, "slice", "--z", "850", "--index", index, "--step", "60", "--out", tmp_path / "m.png")
+    assert code == 0 and (tmp_path / "m.png").stat().st_size > 1000, err  # a KeyError traceback
+
+
+def test_the_robot_files_own_limits(tmp_path, capsys):
+    cases = {
+        'name = "rob\\u0000ot"': "printable",  # crashed h5py later
+        "base_angles_deg = [" + ", ".join(f"{15.0 * i}" for i in range(25)) + "]": "at most 24 chains",
+    }
+    for change, message in cases.items():
+        text = _robot(tmp_path).read_text()
+        text = (
+            text.replace('name = "r"', change)
+            if change.startswith("name")
+            else text.replace("base_angles_deg = [0.0, 90.0, 180.0, 270.0]", change).replace(
+                "platform_offsets_deg = [15.0, -15.0, 15.0, -15.0]",
+                "platform_offsets_deg = [" + ", ".join(["15.0", "-15.0"] * 12 + ["15.0"]) + "]",
+            )
+        )
+        code, _, err = _run(capsys, "pose", 0, 0, 850, 0, "--robot", _robot(tmp_path, "x", text=text))
+        assert code == 2 and message in err and err.count("\n") == 1, (change, err)
+
+
+def test_the_python_api_names_a_bad_argument():
+    from workspace import ParameterError, Robot, RobotFileError, usable_cylinder
+    from workspace.robot import Bodies, Conveyor
+
+    cases = [
+        (lambda: Robot.from_toml(None), RobotFileError, "expected a file name"),
+        (lambda: Robot.from_dict([1]), RobotFileError, "robot document"),
+        (lambda: usable_cylinder(None, alpha_deg=[0], step=60), ParameterError, "`robot`"),
+        (lambda: Bodies(arm_radius=-5), RobotFileError, "bodies.arm_radius"),
+        (lambda: Bodies(arm_radius=float("nan")), RobotFileError, "bodies.arm_radius"),
+        (lambda: Conveyor(half_width=-1), RobotFileError, "conveyor.half_width"),
+        (lambda: Robot(base_radius=True), RobotFileError, "base_radius"),
+        (lambda: Robot(base_angles="0123"), RobotFileError, "base_angles"),
+        (lambda: Robot(actuator_error="7"), RobotFileError, "actuator_error"),
+    ]
+    for call, kind, message in cases:
+        with pytest.raises(kind, match=message):
+            call()
+    assert Robot(base_radius=np.float32(300)).base_radius == 300.0  # a numpy number is a number
+
+
+def test_no_warning_reaches_the_user(tmp_path, capsys):
+    common = ["--step", "80", "--alpha", "0", "--workers", "1", "--quiet"]
+    code, _, err = _run(capsys, "usable", *common, "--max-rotation-error", "1e308", "--out", tmp_path / "u")
+    assert code == 0 and err == "", err  # "RuntimeWarning: overflow encountered in cast"
+
+
+@pytest.mark.slow
+def test_a_narrow_report_of_a_robot_named_in_katakana_says_nothing_but_its_line(tmp_path):
+    text = _robot(tmp_path).read_text().replace('name = "r"', 'name = "ロボット"')
+    text += "\n[actuators]\nerror_arcsec = [7.0, 7.0, 7.0, 70.0]\n"
+    robot = _robot(tmp_path, "kana", text=text)
+    argv = ["report", "--robot", str(robot), "--step", "60", "--alpha", "0", "--z", "850", "--slice-step", "60"]
+    argv += [
+        "--certificate-poses",
+        "5",
+        "--z-bounds=840,840",
+        "--workers",
+        "1",
+        "--quiet",
+        "--out",
+        str(tmp_path / "r"),
+    ]
+    done = subprocess.run([sys.executable, "-m", "reports.cli", *argv], capture_output=True, cwd=ROOT)
+    assert done.returncode == 0 and done.stderr == b"", done.stderr.decode()[-2000:]  # glyph and zlim warnings
+    assert "within the grid bounds given" in done.stdout.decode() or "largest collision-free" in done.stdout.decode()
+    md = (tmp_path / "r" / "report.md").read_text()
+    assert "carry no second scale here" in md and "7, 7, 7, 70 arcsec (joints 1 to 4)" in md
+    _strict_json((tmp_path / "r" / "summary.json").read_text())
+
+
+@pytest.mark.slow
+def test_a_full_stdout_is_named():
+    done = subprocess.run(
+        f"{sys.executable} -m reports.cli pose 0 0 850 0 > /dev/full", shell=True, capture_output=True, cwd=ROOT
+    )
+    assert done.returncode == 1 and done.stderr == b"deltasens: error: standard output: No space left on device\n"
+
+
+def test_check_commands_give_numbers_exactly(tmp_path):
+    from reports.cli import usable_command
+    from workspace.task_file import load_task
+
+    path = _task(tmp_path, step=55.5555555)
+    path.write_text(path.read_text().replace("alpha_deg = [0.0]", "alpha_deg = [-10.0, 45.0]"))
+    cmd = usable_command(load_task(path), "designs/1.toml", 55.5555555)
+    assert "--step 55.5555555 " in cmd and "--alpha -10,45" in cmd
+    from reports.cli import build_parser
+
+    args = build_parser().parse_args(cmd.split()[1:])  # it reads back, negative angle and all
+    assert args.step == 55.5555555 and args.alpha == "-10,45"
+
+
+def test_minus_zero_is_zero(capsys):
+    out = _run(capsys, "pose", "-0", "-0.0", "850", "-0")[1]
+    assert out.splitlines()[0].startswith("robot 'paper': pose x = 0 mm, y = 0 mm, z = 850 mm (z down), alpha = 0 deg")

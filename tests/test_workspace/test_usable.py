@@ -4,31 +4,15 @@ import json
 
 import numpy as np
 import pytest
+from helpers import usable_set
 
 from reports.cli import main
 from workspace import Robot
 from workspace.errors import ParameterError
-from workspace.grid import Grid
 from workspace.units import from_degrees
-from workspace.usable import UsableSet, cylinder_of, usable_cylinder
+from workspace.usable import cylinder_of, usable_cylinder
 
 STEP = 10.0
-
-
-def _set(mask: np.ndarray) -> UsableSet:
-    """A UsableSet on a grid of step 10 mm whose usable mask is ``mask`` (z, y, x); errors 0.01 mm."""
-    nz, ny, nx = mask.shape
-    grid = Grid(
-        STEP,
-        STEP * (np.arange(nx) - nx // 2),
-        STEP * (np.arange(ny) - ny // 2),
-        500 + STEP * np.arange(nz),
-        np.array([0.0]),
-    )
-    acc = UsableSet(grid)
-    acc.usable[:] = mask
-    acc.worst[:] = np.where(mask, 0.01, np.nan)
-    return acc
 
 
 def _disc(ny, nx, cy, cx, r2):
@@ -40,7 +24,7 @@ def test_a_known_cylinder_is_found_exactly():
     # the usable points are exactly a cylinder of radius^2 = 25 steps^2 (radius 5), layers 3..9
     mask = np.zeros((14, 31, 31), dtype=bool)
     mask[3:10] = _disc(31, 31, 12, 17, 25)
-    cyl = cylinder_of(_set(mask), Robot.paper(), [0.0])
+    cyl = cylinder_of(usable_set(mask), Robot.paper(), [0.0])
     assert cyl.diameter_mm == pytest.approx(2 * 5 * STEP) and cyl.height_mm == pytest.approx(6 * STEP)
     assert cyl.center_mm == (pytest.approx((17 - 15) * STEP), pytest.approx((12 - 15) * STEP))
     assert (cyl.z_top_mm, cyl.z_bottom_mm) == (530.0, 590.0)
@@ -53,7 +37,7 @@ def test_a_cone_trades_height_for_diameter():
     # layer k (from the top) is a disc of radius^2 = (12 - k)^2: the front is the cone itself
     nz, n = 10, 41
     mask = np.stack([_disc(n, n, 20, 20, (12 - k) ** 2) for k in range(nz)])
-    cyl = cylinder_of(_set(mask), Robot.paper(), [0.0])
+    cyl = cylinder_of(usable_set(mask), Robot.paper(), [0.0])
     front = dict(cyl.front)
     for h in range(nz):  # h + 1 layers from the top down to layer h: the smallest is layer h
         assert front[h * STEP] == pytest.approx(2 * (12 - h) * STEP), h
@@ -66,7 +50,7 @@ def test_a_hole_moves_the_cylinder_off_the_axis():
     # a ring: radius 12 outside, a hole of radius 4 in the middle; the largest disc fits beside the hole
     n = 41
     ring = _disc(n, n, 20, 20, 144) & ~_disc(n, n, 20, 20, 16)
-    cyl = cylinder_of(_set(np.stack([ring] * 3)), Robot.paper(), [0.0])
+    cyl = cylinder_of(usable_set(np.stack([ring] * 3)), Robot.paper(), [0.0])
     r = cyl.diameter_mm / 2 / STEP
     cx, cy = cyl.center_mm[0] / STEP, cyl.center_mm[1] / STEP
     assert 3.5 <= r <= 4.5 and np.hypot(cx, cy) > 4  # a disc of radius ~4 between the hole and the rim
@@ -76,7 +60,7 @@ def test_a_hole_moves_the_cylinder_off_the_axis():
 
 
 def test_an_empty_set_gets_an_answer():
-    cyl = cylinder_of(_set(np.zeros((4, 9, 9), dtype=bool)), Robot.paper(), [0.0, 90.0])
+    cyl = cylinder_of(usable_set(np.zeros((4, 9, 9), dtype=bool)), Robot.paper(), [0.0, 90.0])
     assert not cyl.found and cyl.front == [] and cyl.usable_points == 0 and cyl.reason == "no usable point"
     assert "none (no usable point" in cyl.datasheet()
     doc = json.loads(json.dumps(cyl.to_dict()))
@@ -86,7 +70,7 @@ def test_an_empty_set_gets_an_answer():
     # a single column is a real cylinder of diameter 0
     column = np.zeros((4, 9, 9), dtype=bool)
     column[1:3, 4, 4] = True
-    one = cylinder_of(_set(column), Robot.paper(), [0.0])
+    one = cylinder_of(usable_set(column), Robot.paper(), [0.0])
     assert one.found and one.diameter_mm == 0 and one.height_mm == STEP and one.reason == ""
 
 
