@@ -48,6 +48,7 @@ def _number(name):
 
 
 ROBOT_HELP = "robot TOML file (default: the paper's robot)"
+QUIET_HELP = "no progress bar and no notes on stderr (the results still go to stdout)"
 
 
 METHOD_HELP = "sensitivities from the closed forms (default) or the LP/SOCP/SDP solved with Clarabel"
@@ -111,7 +112,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_executor(us)
     us.add_argument("--out", default="usable-out", metavar="DIR", help="output folder (usable.json, front.csv)")
     us.add_argument("--json", action="store_true", help="print one JSON object")
-    us.add_argument("--quiet", action="store_true", help="no progress bar")
+    us.add_argument("--quiet", action="store_true", help=QUIET_HELP)
     ws = sub.add_parser(
         "workspace",
         help="the collision-free workspace on a grid: CFW table, NetCDF dataset, CSV",
@@ -128,7 +129,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_method(ws)
     _add_executor(ws)
     ws.add_argument("--out", default="workspace-out", metavar="DIR", help="output folder")
-    ws.add_argument("--quiet", action="store_true", help="no progress bar")
+    ws.add_argument("--quiet", action="store_true", help=QUIET_HELP)
     rep = sub.add_parser(
         "report",
         help="the whole study: workspace, CFW table, z-slice maps, SVD shortcuts, certificate (HTML + MD)",
@@ -156,7 +157,7 @@ def build_parser() -> argparse.ArgumentParser:
         rep.add_argument(flag, dest=f"{axis}_bounds", metavar="MIN,MAX", help=f"{axis} bounds of the 3-D grid [mm]")
     _add_method(rep)
     _add_executor(rep)
-    rep.add_argument("--quiet", action="store_true", help="no progress output")
+    rep.add_argument("--quiet", action="store_true", help=QUIET_HELP)
 
     opt = sub.add_parser(
         "optimize",
@@ -168,7 +169,7 @@ def build_parser() -> argparse.ArgumentParser:
     opt.add_argument("--out", default="optimize-out", metavar="DIR", help="output folder (default optimize-out/)")
     opt.add_argument("--seed", type=int, default=1, metavar="S", help="the search's seed (default 1)")
     _add_executor(opt)
-    opt.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    opt.add_argument("--quiet", action="store_true", help=QUIET_HELP)
 
     sl = sub.add_parser(
         "slice",
