@@ -86,7 +86,7 @@ def report(robot, out, **options):
 
 
 def slice_map(robot, z, alpha_deg, index, step, out, method="closed"):
-    from workspace.evaluate import INDEX_NAMES, check_method
+    from workspace.evaluate import INDEX_NAMES, SOLVER_STATUS, check_method
     from workspace.grid import default_bounds
     from workspace.sizes import axis_count
 
@@ -133,6 +133,14 @@ def slice_map(robot, z, alpha_deg, index, step, out, method="closed"):
         note(f"no pose is reachable at z = {z:g} mm, alpha = {alpha_deg:g} deg: the map is blank")
     elif not sl["theoretical"].any():
         note(f"every reachable pose at z = {z:g} mm, alpha = {alpha_deg:g} deg is singular: the map is blank")
+    if method == "convex":
+        missed = int((sl[SOLVER_STATUS] > 0).sum())
+        emit(
+            f"{missed:,d} of the map's {int(sl['theoretical'].sum()):,d} poses were not certified by the convex "
+            "programs: they are blank"
+            if missed
+            else "every pose of the map was certified by the convex programs"
+        )
     emit(f"wrote {out}")
 
 

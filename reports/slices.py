@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from workspace.evaluate import INDEX_NAMES
+from workspace.evaluate import INDEX_NAMES, SOLVER_STATUS
 from workspace.grid import Grid
 from workspace.sweep import sweep_arrays
 
@@ -44,7 +44,7 @@ def compute_slices(
     -------
     list of dict, one per (z, alpha), z-major
         ``x``, ``y`` (coordinates, mm), ``z`` [mm], ``alpha`` [rad]; masks
-        ``reachable``, ``theoretical`` and ``collision_free`` (ny, nx); every index of
+        ``reachable``, ``theoretical`` and ``collision_free`` (ny, nx); ``solver_status`` (int8, ny, nx); every index of
         INDEX_NAMES on the theoretical points (ny, nx, float64), NaN elsewhere.
     """
     grid = Grid.at_heights(step, bounds_xy[0], bounds_xy[1], zs, alphas, step_name)
@@ -64,7 +64,7 @@ def compute_slices(
     for iz, z in enumerate(grid.z):
         for ia, alpha in enumerate(grid.alpha):
             sl = {"x": grid.x, "y": grid.y, "z": float(z), "alpha": float(alpha)}
-            for name in ("reachable", "theoretical", "collision_free", *INDEX_NAMES):
+            for name in ("reachable", "theoretical", "collision_free", SOLVER_STATUS, *INDEX_NAMES):
                 sl[name] = arrays[name][ia, iz]
             out.append(sl)
     return out

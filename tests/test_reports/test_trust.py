@@ -698,3 +698,13 @@ def test_check_commands_give_numbers_exactly(tmp_path):
 def test_minus_zero_is_zero(capsys):
     out = _run(capsys, "pose", "-0", "-0.0", "850", "-0")[1]
     assert out.splitlines()[0].startswith("robot 'paper': pose x = 0 mm, y = 0 mm, z = 850 mm (z down), alpha = 0 deg")
+
+
+def test_slice_counts_its_uncertified_poses(tmp_path, capsys, monkeypatch):
+    # beyond: every command that uses convex values says how many were not certified
+    from helpers import starve_clarabel
+
+    starve_clarabel(monkeypatch)
+    argv = ["slice", "--z", "850", "--index", "sigma_p_inf_2", "--step", "200", "--method", "convex"]
+    code, out, _ = _run(capsys, *argv, "--out", tmp_path / "m.png")
+    assert code == 0 and "poses were not certified by the convex programs: they are blank" in out, out
