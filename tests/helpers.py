@@ -73,5 +73,6 @@ def usable_set(mask: np.ndarray, step: float = 10.0):
     )
     acc = UsableSet(grid)
     acc.usable[:] = mask
+    acc.passing[:] = mask  # nothing was left uncertified
     acc.worst[:] = np.where(mask, 0.01, np.nan)
     return acc

@@ -95,11 +95,16 @@ def test_workspace_refuses_another_commands_folder(tmp_path, capsys):
     mine = tmp_path / "mine"
     mine.mkdir()
     (mine / "cfw.csv").write_text("my own table")
-    for folder, message in ((rep, "deltasens report"), (mine, "holds no deltasens outputs")):
+    for folder, message in (
+        (rep, "deltasens report"),
+        (mine, "holds no deltasens outputs"),
+        (legacy, "holds no deltasens outputs"),  # a report written before manifests: not workspace's either
+    ):
         code = main([*WS, "--out", str(folder)])
         err = capsys.readouterr().err
         assert code == 2 and message in err and err.count("\n") == 1, err
     assert (rep / "workspace.nc").read_bytes() == b"the report's"
+    assert sorted(p.name for p in legacy.iterdir()) == ["summary.json"]
     assert (mine / "cfw.csv").read_text() == "my own table"
     assert sorted(p.name for p in mine.iterdir()) == ["cfw.csv"]  # nothing left behind
 
@@ -170,7 +175,7 @@ def test_read_only_folder_is_a_one_line_fault(tmp_path):
         ):
             done = _cli(*args)
             err = done.stderr.decode()
-            assert done.returncode == 1 and "Read-only" in err or "permission" in err, err
+            assert done.returncode == 1 and ("Read-only" in err or "permission" in err), err
             assert err.count("\n") == 1 and "Traceback" not in err
 
 
@@ -361,3 +366,23 @@ def test_a_manifest_naming_files_outside_the_folder_is_refused(tmp_path, capsys)
         err = capsys.readouterr().err
         assert code == 2 and "is not a deltasens manifest" in err, err
     assert outside.read_text() == "keep me"
+
+
+def test_a_report_written_before_manifests_is_rerun_in_place(tmp_path):
+    # the legacy folder of a report: its named files are taken as the report's, replaced by a rerun; a
+    # file of the user's beside them stays
+    legacy = tmp_path / "legacy"
+    (legacy / "figures").mkdir(parents=True)
+    (legacy / "summary.json").write_text(json.dumps({"robot": Robot.paper().to_dict()}))
+    (legacy / "report.md").write_text("old")
+    (legacy / "figures" / "eta.png").write_bytes(b"old")
+    (legacy / "NOTES.txt").write_text("mine")
+    build_report(Robot.paper(), legacy, **SMALL)
+    assert (legacy / "NOTES.txt").read_text() == "mine"
+    assert (legacy / "report.md").read_text() != "old" and (legacy / "figures" / "eta.png").read_bytes() != b"old"
+    assert json.loads((legacy / MANIFEST).read_text())["kind"] == "report"
+    other = legacy.parent / "other"
+    other.mkdir()
+    (other / "summary.json").write_text(json.dumps({"robot": {"name": "someone else's"}}))
+    with pytest.raises(ValueError, match="different robot"):
+        build_report(Robot.paper(), other, **SMALL)

@@ -101,3 +101,103 @@ def test_invariants(rng, method):
     rotated = kinematic_sensitivity(K @ Rz, [3], [0, 1, 2], method=method)
     for key in ("sigma_p_2_2", "sigma_p_inf_2", "sigma_r_2_2", "sigma_r_inf_inf"):
         np.testing.assert_allclose(rotated[key], base[key], rtol=1e-8)
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_a_differential_couples_translation_and_rotation(method):
+    # theta1 = x + phi, theta2 = x - phi (two actuators share both coordinates). Drawn in (x, phi), the
+    # box |theta_i| <= 1 is the diamond |x| + |phi| <= 1 and the unit 2-ball the disc x^2 + phi^2 <= 1/2,
+    # so the worst |x| (phi free) is 1 at phi = 0, and 1/sqrt(2); the same for phi
+    K = np.array([[1.0, 1.0], [1.0, -1.0]])
+    s = kinematic_sensitivity(K, rotation=[1], translation=[0], method=method)
+    for kind in ("p", "r"):
+        assert s[f"sigma_{kind}_inf_inf"] == pytest.approx(1.0, rel=1e-8)
+        assert s[f"sigma_{kind}_inf_2"] == pytest.approx(1.0, rel=1e-8)
+        assert s[f"sigma_{kind}_2_inf"] == pytest.approx(1 / np.sqrt(2.0), rel=1e-8)
+        assert s[f"sigma_{kind}_2_2"] == pytest.approx(1 / np.sqrt(2.0), rel=1e-8)
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_a_rotation_actuator_that_moves_the_tool(method):
+    # theta1 = x + 2 phi, theta2 = phi: the second actuator's error turns the platform and, through the
+    # first chain, shifts it: x = theta1 - 2 theta2. Worst |x|: theta = (1, -1), 3; in the 2-ball,
+    # the norm of the row (1, -2), sqrt 5. The rotation alone: |phi| = |theta2| <= 1.
+    K = np.array([[1.0, 2.0], [0.0, 1.0]])
+    s = kinematic_sensitivity(K, rotation=[1], translation=[0], method=method)
+    assert s["sigma_p_inf_inf"] == pytest.approx(3.0, rel=1e-8)
+    assert s["sigma_p_inf_2"] == pytest.approx(3.0, rel=1e-8)
+    assert s["sigma_p_2_2"] == pytest.approx(np.sqrt(5.0), rel=1e-8)
+    assert s["sigma_p_2_inf"] == pytest.approx(np.sqrt(5.0), rel=1e-8)
+    for key in ("sigma_r_inf_inf", "sigma_r_inf_2", "sigma_r_2_2", "sigma_r_2_inf"):
+        assert s[key] == pytest.approx(1.0, rel=1e-8)
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_a_planar_robot_whose_rotation_shifts_both_axes(method):
+    # x = theta1 + theta3, y = theta2 + theta3, phi = theta3: the third actuator turns the platform and
+    # shifts it along (1, 1). Box: the worst is theta = (1, 1, 1): (x, y) = (2, 2), so ||.||_inf = 2
+    # and ||.||_2 = 2 sqrt 2. 2-ball: a row's norm, sqrt 2; sigma_max of J_p = [[1, 0, 1], [0, 1, 1]],
+    # whose J_p J_p^T = [[2, 1], [1, 2]] has eigenvalues 3 and 1: sqrt 3, at theta ~ (1, 1, 2).
+    J = np.array([[1.0, 0.0, 1.0], [0.0, 1.0, 1.0], [0.0, 0.0, 1.0]])
+    s = kinematic_sensitivity(np.linalg.inv(J), rotation=[2], translation=[0, 1], method=method)
+    assert s["sigma_p_inf_inf"] == pytest.approx(2.0, rel=1e-8)
+    assert s["sigma_p_inf_2"] == pytest.approx(2 * np.sqrt(2.0), rel=1e-8)
+    assert s["sigma_p_2_inf"] == pytest.approx(np.sqrt(2.0), rel=1e-8)
+    assert s["sigma_p_2_2"] == pytest.approx(np.sqrt(3.0), rel=1e-8)
+    for key in ("sigma_r_inf_inf", "sigma_r_inf_2", "sigma_r_2_2", "sigma_r_2_inf"):
+        assert s[key] == pytest.approx(1.0, rel=1e-8)
+
+
+def _vertices_by_hand(K):
+    """Every vertex of {x : |K x| <= 1}: n constraints made active (k_i . x = +-1), solved, kept if feasible.
+
+    Written here with plain loops, apart from sensitivity.vertices, to hold it to account.
+    """
+    import itertools
+
+    m, n = K.shape
+    out = []
+    for rows in itertools.combinations(range(m), n):
+        A = K[list(rows)]
+        if abs(np.linalg.det(A)) < 1e-12:
+            continue
+        for signs in itertools.product((-1.0, 1.0), repeat=n):
+            x = np.linalg.solve(A, np.array(signs))
+            if np.all(np.abs(K @ x) <= 1 + 1e-9):
+                out.append(x)
+    return np.array(out)
+
+
+def _support(K, idx, u):
+    """max u . x_idx over the polytope, by scipy's LP (another solver than Clarabel)."""
+    from scipy.optimize import linprog
+
+    n = K.shape[1]
+    c = np.zeros(n)
+    c[idx] = -u
+    res = linprog(c, A_ub=np.vstack([K, -K]), b_ub=np.ones(2 * len(K)), bounds=[(None, None)] * n, method="highs")
+    assert res.status == 0
+    return -res.fun, res.x
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_redundant_inf_2_against_an_enumeration_written_here(rng, method):
+    # 5 and 6 chains on 4 coordinates, and a 4-chain planar case: (inf, 2) by the hand enumeration,
+    # and the support function (scipy's LP in many directions) as an independent lower bound
+    for m, n, rot in ((5, 4, [3]), (6, 4, [3]), (4, 2, [1]), (4, 3, [2])):
+        for _ in range(4):
+            K = rng.normal(size=(m, n))
+            trans = [j for j in range(n) if j not in rot]
+            V = _vertices_by_hand(K)
+            s = kinematic_sensitivity(K, rotation=rot, translation=trans, method=method)
+            for kind, idx in (("p", trans), ("r", rot)):
+                exact = np.linalg.norm(V[:, idx], axis=1).max()
+                assert s[f"sigma_{kind}_inf_2"] == pytest.approx(exact, rel=1e-9)
+                assert s[f"sigma_{kind}_inf_inf"] == pytest.approx(np.abs(V[:, idx]).max(), rel=1e-9)
+                # the LP's optimum in the direction of the worst vertex attains it: the value is not above the truth
+                best = V[np.argmax(np.linalg.norm(V[:, idx], axis=1))][idx]
+                value, x = _support(K, idx, best / np.linalg.norm(best))
+                assert value == pytest.approx(exact, rel=1e-7)
+                dirs = rng.normal(size=(40, len(idx)))
+                dirs /= np.linalg.norm(dirs, axis=1, keepdims=True)
+                assert max(_support(K, idx, u)[0] for u in dirs) <= exact * (1 + 1e-9)

@@ -1,0 +1,152 @@
+"""Mutation testing (mutmut) of the design layer and of the numpy twins of the compiled kernels.
+
+Run by hand:  .venv/bin/python bench/mutation.py [--only NAME ...] [--max-children N]
+
+Needs mutmut, from the test extra (``pip install -e '.[test]'``).  For each module below, a copy of the
+working tree goes into a temporary folder. There mutmut mutates that module alone (a flipped comparison,
+a changed constant, a dropped call, ...) and runs, for each mutant, the fast tests (``-m "not slow"``)
+of the files named for it that reach the mutated function.  A mutant is *killed* when a test fails.  The
+script prints and writes ``bench/mutation-report.md``: the share killed per module, and the diff of
+every survivor, for a reader to call equivalent or to kill with a test.
+
+The compiled kernels themselves cannot be mutated this way (mutmut wraps every function in a Python
+trampoline, which numba cannot compile); their numpy twins are mutated instead, and the tests hold each
+twin against its kernel, against finite differences and against python-fcl.
+"""
+
+import argparse
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+#: module -> the test files whose fast tests may kill its mutants
+MODULES = {
+    # the design layer
+    "workspace/cylinders.py": ["tests/test_workspace/test_design_oracles.py", "tests/test_workspace/test_usable.py"],
+    "workspace/usable.py": [
+        "tests/test_workspace/test_design_oracles.py",
+        "tests/test_workspace/test_usable.py",
+        "tests/test_workspace/test_convex_grids.py",
+    ],
+    "workspace/design.py": ["tests/test_workspace/test_synthesis.py", "tests/test_workspace/test_design_oracles.py"],
+    "workspace/synthesis.py": ["tests/test_workspace/test_synthesis.py", "tests/test_workspace/test_design_oracles.py"],
+    "reports/optimize.py": ["tests/test_reports/test_optimize.py", "tests/test_workspace/test_design_oracles.py"],
+    "workspace/folder.py": ["tests/test_reports/test_folders.py", "tests/test_reports/test_trust.py"],
+    # the numpy twins of the compiled kernels
+    "sensitivity/closed.py": ["tests/test_sensitivity"],
+    "sensitivity/vertices.py": ["tests/test_sensitivity"],
+    "sensitivity/_validate.py": ["tests/test_sensitivity"],
+    "workspace/kinematics.py": ["tests/test_workspace/test_kinematics.py", "tests/test_workspace/test_properties.py"],
+    "workspace/collision.py": ["tests/test_workspace/test_collision.py", "tests/test_workspace/test_classify.py"],
+    "workspace/classify.py": ["tests/test_workspace/test_classify.py", "tests/test_workspace/test_properties.py"],
+    "workspace/limits.py": ["tests/test_workspace/test_classify.py", "tests/test_workspace/test_properties.py"],
+}
+
+CONFIG = """
+[tool.mutmut]
+source_paths = ["sensitivity", "workspace", "reports"]
+only_mutate = [{module!r}]
+also_copy = ["docs/", "README.md", "examples/", "bench/", ".ci/"]
+pytest_add_cli_args = ["-m", "not slow", "-q", "-p", "no:cacheprovider", "--ignore=tests/test_house"]
+pytest_add_cli_args_test_selection = {tests!r}
+use_git_change_detection = false
+"""
+
+
+def _copy_tree(target: Path) -> None:
+    """The working tree (not .git, the venv, earlier mutants or caches) into ``target``."""
+    skip = {".git", ".venv", "mutants", "__pycache__", ".hypothesis", "reports-out", "workspace-out"}
+    shutil.copytree(ROOT, target, ignore=lambda d, names: [n for n in names if n in skip or n.endswith(".egg-info")])
+
+
+def _results(work: Path, module: str) -> dict:
+    """{mutant name: exit code} from mutmut's record of the module's mutants."""
+    meta = work / "mutants" / f"{module}.meta"
+    return json.loads(meta.read_text())["exit_code_by_key"]
+
+
+def _show(work: Path, env, name: str) -> str:
+    done = subprocess.run([sys.executable, "-m", "mutmut", "show", name], cwd=work, env=env, capture_output=True)
+    return done.stdout.decode(errors="replace").strip()
+
+
+def run_module(module: str, tests: list, max_children: int) -> dict:
+    with tempfile.TemporaryDirectory(prefix="deltasens-mutation-") as tmp:
+        work = Path(tmp) / "tree"
+        _copy_tree(work)
+        text = (work / "pyproject.toml").read_text()
+        if "[tool.mutmut]" in text:
+            text = text[: text.index("[tool.mutmut]")]
+        (work / "pyproject.toml").write_text(text + CONFIG.format(module=module, tests=tests))
+        env = dict(os.environ)
+        start = time.perf_counter()
+        cmd = [sys.executable, "-m", "mutmut", "run", "--max-children", str(max_children)]
+        done = subprocess.run(cmd, cwd=work, env=env, capture_output=True)
+        seconds = time.perf_counter() - start
+        if not (work / "mutants" / f"{module}.meta").exists():
+            raise SystemExit(f"mutmut failed on {module}:\n{done.stdout.decode()[-3000:]}\n{done.stderr.decode()[-3000:]}")
+        codes = _results(work, module)
+        killed = [n for n, c in codes.items() if c in (1, 3, 36, 24, -24, 152, 255, 37)]
+        survived = [n for n, c in codes.items() if c == 0]
+        untested = [n for n, c in codes.items() if c in (5, 33)]
+        other = [n for n in codes if n not in killed and n not in survived and n not in untested]
+        return {
+            "module": module,
+            "mutants": len(codes),
+            "killed": len(killed),
+            "survived": {n: _show(work, env, n) for n in survived},
+            "no_tests": {n: _show(work, env, n) for n in untested},
+            "other": {n: codes[n] for n in other},
+            "seconds": seconds,
+        }
+
+
+def _report(results) -> str:
+    lines = ["# Mutation testing (bench/mutation.py)", "", "| module | mutants | killed | share | survived | no test | time |"]
+    lines.append("|---|---|---|---|---|---|---|")
+    for r in results:
+        tested = r["mutants"] - len(r["other"])
+        share = r["killed"] / tested if tested else float("nan")
+        lines.append(
+            f"| `{r['module']}` | {r['mutants']} | {r['killed']} | {share:.1%} | {len(r['survived'])} | "
+            f"{len(r['no_tests'])} | {r['seconds']:.0f} s |"
+        )
+    for r in results:
+        for label in ("survived", "no_tests"):
+            for name, diff in r[label].items():
+                lines += ["", f"## {name} ({label.replace('_', ' ')})", "", "```diff", diff, "```"]
+        for name, code in r["other"].items():
+            lines += ["", f"## {name}: exit code {code}"]
+    return "\n".join(lines) + "\n"
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--only", nargs="*", help="modules (or parts of their paths) to run, default all")
+    ap.add_argument("--max-children", type=int, default=os.cpu_count() or 1)
+    ap.add_argument("--report", default=str(ROOT / "bench" / "mutation-report.md"))
+    args = ap.parse_args()
+    chosen = [m for m in MODULES if not args.only or any(o in m for o in args.only)]
+    results = []
+    for module in chosen:
+        r = run_module(module, MODULES[module], args.max_children)
+        tested = r["mutants"] - len(r["other"])
+        print(
+            f"{module}: {r['killed']} of {tested} mutants killed ({r['killed'] / max(tested, 1):.1%}), "
+            f"{len(r['survived'])} survived, {len(r['no_tests'])} reached by no test, {r['seconds']:.0f} s",
+            flush=True,
+        )
+        results.append(r)
+    Path(args.report).write_text(_report(results))
+    print(f"wrote {args.report}")
+
+
+if __name__ == "__main__":
+    main()
