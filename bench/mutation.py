@@ -91,7 +91,9 @@ def run_module(module: str, tests: list, max_children: int) -> dict:
         done = subprocess.run(cmd, cwd=work, env=env, capture_output=True)
         seconds = time.perf_counter() - start
         if not (work / "mutants" / f"{module}.meta").exists():
-            raise SystemExit(f"mutmut failed on {module}:\n{done.stdout.decode()[-3000:]}\n{done.stderr.decode()[-3000:]}")
+            raise SystemExit(
+                f"mutmut failed on {module}:\n{done.stdout.decode()[-3000:]}\n{done.stderr.decode()[-3000:]}"
+            )
         codes = _results(work, module)
         killed = [n for n, c in codes.items() if c in (1, 3, 36, 24, -24, 152, 255, 37)]
         survived = [n for n, c in codes.items() if c == 0]
@@ -109,7 +111,11 @@ def run_module(module: str, tests: list, max_children: int) -> dict:
 
 
 def _report(results) -> str:
-    lines = ["# Mutation testing (bench/mutation.py)", "", "| module | mutants | killed | share | survived | no test | time |"]
+    lines = [
+        "# Mutation testing (bench/mutation.py)",
+        "",
+        "| module | mutants | killed | share | survived | no test | time |",
+    ]
     lines.append("|---|---|---|---|---|---|---|")
     for r in results:
         tested = r["mutants"] - len(r["other"])

@@ -21,7 +21,7 @@ from workspace.csv_text import dict_rows_text
 from workspace.dataset import cfw_table_from_store, to_dataset, write_csv, write_netcdf_from_store
 from workspace.errors import ParameterError
 from workspace.evaluate import SOLVER_CODES, SOLVER_STATUS, check_method
-from workspace.executor import check_workers, connect, local_pool
+from workspace.executor import check_workers, connected, local_pool
 from workspace.folder import OutputFolder, files_under, write_file
 from workspace.grid import Grid, check_distinct
 from workspace.json_text import json_text
@@ -190,7 +190,16 @@ def build_report(
         raise ParameterError(
             slice_name, f"{slice_step:g} mm leaves fewer than 2 points across the workspace; use a finer step"
         )
-    client = connect(scheduler) if scheduler else None
+    with connected(scheduler) as client:  # closed at the end: a library caller keeps no stale client
+        return _run_report(
+            robot, out, grid, alpha, zs, slice_step, certificate_poses, collision_method, method, client, workers, quiet
+        )
+
+
+def _run_report(
+    robot, out, grid, alpha, zs, slice_step, certificate_poses, collision_method, method, client, workers, quiet
+) -> dict:
+    """The report's run, its arguments checked, into its folder (see :func:`build_report`)."""
     folder = open_report_folder(out, robot)
     try:
         folder.say_followed(quiet)

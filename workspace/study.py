@@ -11,7 +11,7 @@ from typing import NamedTuple
 
 from .dataset import cfw_table_from_store, write_csv, write_netcdf_from_store
 from .evaluate import check_method
-from .executor import check_workers, connect
+from .executor import check_workers, connected
 from .folder import OutputFolder
 from .grid import Grid
 from .sweep import check_disk, plan, resumable_store, sweep_to_store
@@ -57,8 +57,7 @@ def write_workspace(
     check_workers(workers)
     check_method(method)
     grid = plan(robot, step, alpha, bounds)
-    client = connect(scheduler) if scheduler else None
-    with OutputFolder(out, "workspace", identity=robot.to_dict()) as folder:
+    with connected(scheduler) as client, OutputFolder(out, "workspace", identity=robot.to_dict()) as folder:
         folder.refuse_overwriting(OUTPUTS)
         folder.say_followed(quiet)
         store = resumable_store(folder.path, robot, grid, collision_method, method)

@@ -365,8 +365,8 @@ def write_usable(
     The folder follows the rules of :class:`~workspace.folder.OutputFolder`; the
     sweep's finished chunks are kept in it until both files are written.
     """
-    from .csv_text import csv_text
-    from .executor import check_workers, connect
+    from .csv_text import csv_text, number
+    from .executor import check_workers, connected
     from .folder import OutputFolder, write_file
     from .json_text import json_text
 
@@ -383,8 +383,7 @@ def write_usable(
         min_height_mm,
         method,
     )
-    client = connect(scheduler) if scheduler else None
-    with OutputFolder(out, "usable", identity=robot.to_dict()) as folder:
+    with connected(scheduler) as client, OutputFolder(out, "usable", identity=robot.to_dict()) as folder:
         folder.refuse_overwriting(names)
         folder.say_followed(quiet)
         store = resumable_store(folder.path, robot, acc.grid, method=method)
@@ -392,7 +391,7 @@ def write_usable(
         cyl = cylinder_of(acc, robot, alpha_deg, min_diameter_mm, min_height_mm, method)
         stage = folder.staging()
         write_file(stage / "usable.json", json_text(cyl.to_dict(), indent=1))
-        front = [[f"{h:.10g}", f"{d:.10g}"] for h, d in cyl.front]
+        front = [[number(h), number(d)] for h, d in cyl.front]  # exact: the shortest text that reads back
         write_file(stage / "front.csv", csv_text(["height_mm", "diameter_mm"], front))
         folder.install(stage, names)
         folder.remove_saved_runs(store.folder, quiet)

@@ -91,6 +91,17 @@ def test_approximations_hand_case():
     assert a["sqrt_m_svd_Jp"] == pytest.approx(np.sqrt(3) * (1 + np.sqrt(5)) / 2)
     assert a["abs_Jp_sum"] == pytest.approx(np.sqrt(1 + 4))
     assert a["norm2_Jr"] == pytest.approx(0.5)
+    # sigma_max of the whole J: the row (0, 0, 1/2) is shorter than J_p's, so it is J_p's, the golden ratio ...
+    assert a["svd_J"] == pytest.approx((1 + np.sqrt(5)) / 2)
+    # ... and a rotation row of 10 (K's rotation entry 0.1) makes it 10, units mixed
+    b = svd_approximations(np.diag([1.0, 2.0, 0.1]), [2], [0, 1])
+    assert (
+        b["svd_J"] == pytest.approx(10.0) and b["svd_Jp"] == pytest.approx(1.0) and b["norm2_Jr"] == pytest.approx(10.0)
+    )
+    # a singular value by hand: J = [[3, 4], [0, 0]] scaled... K = inv([[3, 4], [0, 5]])
+    c = svd_approximations(np.linalg.inv(np.array([[3.0, 4.0], [0.0, 5.0]])), [1], [0])
+    # J J^T = [[25, 20], [20, 25]]: eigenvalues 45 and 5
+    assert c["svd_J"] == pytest.approx(np.sqrt(45.0)) and c["svd_Jp"] == pytest.approx(5.0)
 
 
 def test_second_kappa_of_the_same_pass_changes_nothing_else(robot, rng):

@@ -89,3 +89,50 @@ def test_report_says_which_method(tmp_path):
     text = (tmp_path / "r" / "report.md").read_text()
     assert "come from the convex programs" in text and "closed forms were computed again" in text
     assert json.loads((tmp_path / "r" / "summary.json").read_text())["solver_outcomes"] == counts
+
+
+def test_convex_usable_equals_the_closed_one(robot):
+    # the convex usable set with a solver that finishes: every pose certified, the same cylinder (its errors
+    # within 1e-7 of the closed forms'), no point removed by an uncertified pose
+    bounds = ((-200, 200), (-200, 200), (600, 900))
+    closed = usable_cylinder(robot, [0.0, 90.0], 100.0, max_position_error_mm=0.5, bounds=bounds, workers=1)
+    convex = usable_cylinder(
+        robot, [0.0, 90.0], 100.0, max_position_error_mm=0.5, bounds=bounds, workers=1, method="convex"
+    )
+    assert convex.not_certified_poses == 0 and convex.points_removed_by_uncertified == 0 and closed.found
+    for key in ("diameter_mm", "height_mm", "center_mm", "usable_points", "front"):
+        assert getattr(convex, key) == getattr(closed, key), key
+    assert convex.worst_position_error_mm == pytest.approx(closed.worst_position_error_mm, rel=1e-7)
+
+
+def test_convex_slice_equals_the_closed_one(robot):
+    from reports.slices import compute_slices
+
+    args = (robot, [850.0], [0.0], 100.0, ((-600, 600), (-600, 600)))
+    (closed,) = compute_slices(*args, workers=1)
+    (convex,) = compute_slices(*args, workers=1, method="convex")
+    kept = closed["theoretical"]
+    assert kept.sum() > 50 and (convex[SOLVER_STATUS][kept] == 0).all()
+    for name in (*SIGMA_KEYS, "position_error_mm"):
+        np.testing.assert_allclose(convex[name][kept], closed[name][kept], rtol=1e-7, err_msg=name)
+
+
+@pytest.mark.slow
+def test_report_and_usable_on_a_dask_cluster_equal_the_local_run(tmp_path):
+    # --scheduler on the two commands that had no test of it: the same files, byte for byte
+    from dask.distributed import LocalCluster
+
+    usable = ["usable", "--step", "80", "--alpha", "0,90", "--max-error", "0.5", "--quiet"]
+    report = ["report", "--step", "80", "--alpha", "0", "--z", "850", "--slice-step", "80", "--certificate-poses", "20"]
+    report.append("--quiet")
+    for argv in (usable, report):
+        assert main([*argv, "--workers", "1", "--out", str(tmp_path / f"{argv[0]}-local")]) == 0
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        for argv in (usable, report):
+            assert main([*argv, "--scheduler", cluster.scheduler_address, "--out", str(tmp_path / argv[0])]) == 0
+    for name in ("usable.json", "front.csv"):
+        assert (tmp_path / "usable" / name).read_bytes() == (tmp_path / "usable-local" / name).read_bytes()
+    for name in ("workspace.nc", "cfw.csv", "global.csv", "approximations.csv"):
+        assert (tmp_path / "report" / name).read_bytes() == (tmp_path / "report-local" / name).read_bytes(), name
+    a, b = (json.loads((tmp_path / d / "summary.json").read_text()) for d in ("report", "report-local"))
+    assert a == b

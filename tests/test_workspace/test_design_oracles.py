@@ -215,9 +215,15 @@ def test_a_bound_is_met_by_an_error_equal_to_it():
     above = np.nextafter(bound, np.float32(1))
     pos = np.array([[[bound, above, 0.1]]], dtype=np.float32)
     for which in ("position", "orientation"):
-        acc = UsableSet(usable_set(np.zeros(shape, dtype=bool)).grid, *((0.25, None) if which == "position" else (None, 0.25)))
-        res = _results(np.random.default_rng(0), shape, pos=pos if which == "position" else np.zeros(shape),
-                       ori=pos if which == "orientation" else np.zeros(shape))
+        acc = UsableSet(
+            usable_set(np.zeros(shape, dtype=bool)).grid, *((0.25, None) if which == "position" else (None, 0.25))
+        )
+        res = _results(
+            np.random.default_rng(0),
+            shape,
+            pos=pos if which == "position" else np.zeros(shape),
+            ori=pos if which == "orientation" else np.zeros(shape),
+        )
         res["collision_free"][:] = True
         res["singular"][:] = False
         acc.add((0, 0, 1), res)
@@ -288,7 +294,9 @@ def test_dominance_and_the_non_dominated_set_against_a_pairwise_loop(objectives,
             assert dominates(task, a, b) == _reference_dominates(task.objectives, a, b)
     feasible = [ev for ev in evs if ev.feasible]
     F, _ = objective_matrix(task, feasible)
-    expected = [i for i, a in enumerate(feasible) if not any(_reference_dominates(task.objectives, b, a) for b in feasible)]
+    expected = [
+        i for i, a in enumerate(feasible) if not any(_reference_dominates(task.objectives, b, a) for b in feasible)
+    ]
     assert non_dominated(F).tolist() == expected
 
 
@@ -334,6 +342,13 @@ def test_the_fronts_layers_against_repeated_peeling():
                 layer[i] = depth
             left = [i for i in left if i not in top]
             depth += 1
-        key = [(not fine[i].feasible, layer.get(i, n), -fine[i].values["cylinder_volume_l"] if fine[i].feasible else 0.0, i)
-               for i in range(n)]
+        key = [
+            (
+                not fine[i].feasible,
+                layer.get(i, n),
+                -fine[i].values["cylinder_volume_l"] if fine[i].feasible else 0.0,
+                i,
+            )
+            for i in range(n)
+        ]
         assert order == sorted(range(n), key=lambda i: key[i])

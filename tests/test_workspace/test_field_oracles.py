@@ -34,7 +34,9 @@ def _frame_along(p, q):
 
 
 def _capsule(p, q, radius):
-    return fcl.CollisionObject(fcl.Capsule(radius, np.linalg.norm(q - p)), fcl.Transform(_frame_along(p, q), (p + q) / 2))
+    return fcl.CollisionObject(
+        fcl.Capsule(radius, np.linalg.norm(q - p)), fcl.Transform(_frame_along(p, q), (p + q) / 2)
+    )
 
 
 def _collide(a, b) -> bool:
@@ -54,7 +56,8 @@ def _conveyor_by_fcl(robot, pose, B, C, A) -> bool:
         return False
     depth = 1e5
     box = fcl.CollisionObject(
-        fcl.Box(1e6, 2 * con.half_width, depth), fcl.Transform(np.eye(3), [pose[0], con.y_center, con.top_z + depth / 2])
+        fcl.Box(1e6, 2 * con.half_width, depth),
+        fcl.Transform(np.eye(3), [pose[0], con.y_center, con.top_z + depth / 2]),
     )
     P = np.asarray(pose[:3], dtype=float)
     bodies = [_capsule(A[i], B[i], bod.arm_radius) for i in range(len(A))]
@@ -73,7 +76,9 @@ CONVEYORS = [
 ]
 
 
-@pytest.mark.parametrize("conveyor", CONVEYORS, ids=lambda c: f"y{c.y_center:g}w{c.half_width:g}t{c.top_z:g}{c.enabled}")
+@pytest.mark.parametrize(
+    "conveyor", CONVEYORS, ids=lambda c: f"y{c.y_center:g}w{c.half_width:g}t{c.top_z:g}{c.enabled}"
+)
 def test_the_conveyor_against_fcl_boxes(rng, conveyor):
     robot = dataclasses.replace(Robot.paper(), conveyor=conveyor)
     poses = random_poses(rng, 400, robot)
@@ -82,7 +87,9 @@ def test_the_conveyor_against_fcl_boxes(rng, conveyor):
     ok = jac["reachable"] & ~jac["serial_singular"]
     fast = classify(robot, poses)["conveyor_collision"]
     numpy = classify_numpy(robot, poses)["conveyor_collision"]
-    expected = np.array([_conveyor_by_fcl(robot, p, B, C, A) if k else False for p, B, C, k in zip(poses, jac["B"], jac["C"], ok)])
+    expected = np.array(
+        [_conveyor_by_fcl(robot, p, B, C, A) if k else False for p, B, C, k in zip(poses, jac["B"], jac["C"], ok)]
+    )
     np.testing.assert_array_equal(fast, expected)
     np.testing.assert_array_equal(numpy, expected)
     if conveyor.enabled:
@@ -104,7 +111,11 @@ def test_an_off_centre_conveyor_is_not_its_mirror(rng):
 
 @pytest.mark.parametrize(
     "bodies",
-    [Bodies(), Bodies(arm_radius=55.0, forearm_radius=35.0), Bodies(arm_radius=10.0, forearm_radius=8.0, clearance=40.0)],
+    [
+        Bodies(),
+        Bodies(arm_radius=55.0, forearm_radius=35.0),
+        Bodies(arm_radius=10.0, forearm_radius=8.0, clearance=40.0),
+    ],
     ids=["paper", "thick", "clearance"],
 )
 def test_link_collisions_against_fcl_capsules(rng, bodies):

@@ -94,14 +94,48 @@ def _points(cyl, robot, grow_r=0.0, grow_h=0.0):
     return np.column_stack([X[inside], Y[inside], Z[inside]])
 
 
-def _usable_pose_by_pose(robot, pts, alpha_deg, max_error):
+def _usable_pose_by_pose(robot, pts, alpha_deg, max_error, max_rotation_deg=None):
+    """docs/model.md section 13 at each point: collision-free, regular and within the bounds at every rotation."""
     ok = np.ones(len(pts), dtype=bool)
     for a in from_degrees(alpha_deg):
         P = np.column_stack([pts, np.full(len(pts), a)])
         free = robot.classify(P)["collision_free"]
         ind = robot.indices(P)
-        ok &= free & ~ind["singular"] & (ind["position_error_mm"] <= max_error)
+        ok &= free & ~ind["singular"]
+        if max_error is not None:
+            ok &= ind["position_error_mm"] <= max_error
+        if max_rotation_deg is not None:
+            ok &= ind["orientation_error_deg"] <= max_rotation_deg
     return ok
+
+
+def _grid_points(robot, step, alpha_deg):
+    from workspace.sweep import plan
+
+    g = plan(robot, step, from_degrees(alpha_deg))
+    Z, Y, X = np.meshgrid(g.z, g.y, g.x, indexing="ij")
+    return np.column_stack([X.ravel(), Y.ravel(), Z.ravel()])
+
+
+@pytest.mark.parametrize("bounds", [dict(max_position_error_mm=0.5), dict(max_orientation_error_deg=0.03)])
+def test_the_usable_count_is_that_of_the_poses_one_by_one(bounds):
+    # the sweep (evaluate_poses, UsableSet) against the robot's own per-pose calls at every grid point; the
+    # rotation bound is a filter like the position bound (a reversed comparison would keep the worst points)
+    robot, alpha_deg = Robot.paper(), [0.0, 90.0]
+    cyl = usable_cylinder(robot, alpha_deg, step=60.0, workers=1, **bounds)
+    pts = _grid_points(robot, 60.0, alpha_deg)
+    ok = _usable_pose_by_pose(
+        robot, pts, alpha_deg, bounds.get("max_position_error_mm"), bounds.get("max_orientation_error_deg")
+    )
+    free = _usable_pose_by_pose(robot, pts, alpha_deg, None)
+    assert cyl.usable_points == int(ok.sum()) and 0 < ok.sum() < free.sum()
+    assert _usable_pose_by_pose(
+        robot,
+        _points(cyl, robot),
+        alpha_deg,
+        bounds.get("max_position_error_mm"),
+        bounds.get("max_orientation_error_deg"),
+    ).all()
 
 
 def test_the_paper_robots_cylinder_holds_point_by_point(paper_cylinder):
@@ -160,23 +194,15 @@ def test_usable_command(capsys, tmp_path):
     captured = capsys.readouterr()
     assert code == 0, captured.err
     doc = json.loads(captured.out)
-    for key in (
-        "diameter_mm",
-        "height_mm",
-        "center_mm",
-        "z_top_mm",
-        "z_bottom_mm",
-        "volume_l",
-        "worst_position_error_mm",
-        "front",
-        "alpha_deg",
-        "max_position_error_mm",
-        "max_orientation_error_deg",
-        "actuator_error_arcsec",
-    ):
-        assert key in doc, key
+    # the command's answer is the library's, value for value, and front.csv is its front
+    library = usable_cylinder(Robot.paper(), [0.0, 45.0, 90.0], step=40.0, max_position_error_mm=0.5, workers=1)
+    assert doc == json.loads(json.dumps(library.to_dict()))
     assert doc["alpha_deg"] == [0.0, 45.0, 90.0] and doc["actuator_error_arcsec"] == [7.0] * 4
+    assert doc["diameter_mm"] > 0 and doc["worst_position_error_mm"] <= 0.5
     assert json.loads((out / "usable.json").read_text()) == doc
+    rows = (out / "front.csv").read_text().splitlines()
+    assert rows[0] == "height_mm,diameter_mm"
+    assert [tuple(float(v) for v in r.split(",")) for r in rows[1:]] == [tuple(hd) for hd in library.front]
     code = main(
         [
             "usable",
