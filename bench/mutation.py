@@ -85,7 +85,8 @@ def run_module(module: str, tests: list, max_children: int) -> dict:
         if "[tool.mutmut]" in text:
             text = text[: text.index("[tool.mutmut]")]
         (work / "pyproject.toml").write_text(text + CONFIG.format(module=module, tests=tests))
-        env = dict(os.environ)
+        # the property tests on their fixed examples: the same mutants killed run after run
+        env = dict(os.environ, HYPOTHESIS_PROFILE="ci")
         start = time.perf_counter()
         cmd = [sys.executable, "-m", "mutmut", "run", "--max-children", str(max_children)]
         done = subprocess.run(cmd, cwd=work, env=env, capture_output=True)
