@@ -170,11 +170,12 @@ def format_text(res: dict) -> str:
     )
     if res.get("worst_case"):
         lines.append("worst cases (joint error pattern -> platform error direction):")
+        width = max(len(w["pattern"]) for w in res["worst_case"].values())
         for key, w in res["worst_case"].items():
             v = w["value"]
             shown = "inf" if v is None else (_um(v) if w["unit"] == "mm" else _arcmin(float(to_degrees(v))))
             d = ", ".join("-" if c is None else f"{c:+.3f}" for c in w["direction"])
-            lines.append(f"  {key:<16} {shown:>14}  {w['pattern']:<28} direction ({d})")
+            lines.append(f"  {key:<16} {shown:>14}  {w['pattern']:<{width}}  direction ({d})")
     return "\n".join(lines)
 
 

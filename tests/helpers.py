@@ -76,3 +76,31 @@ def usable_set(mask: np.ndarray, step: float = 10.0):
     acc.passing[:] = mask  # nothing was left uncertified
     acc.worst[:] = np.where(mask, 0.01, np.nan)
     return acc
+
+
+def cylinder_points(cyl, robot, grow_r=0.0, grow_h=0.0):
+    """The grid points of a cylinder (or of one a little wider or taller at the same centre)."""
+    s = cyl.step_mm
+    cx, cy = cyl.center_mm
+    r = cyl.diameter_mm / 2 + grow_r
+    z = np.arange(cyl.z_top_mm, cyl.z_bottom_mm + grow_h + s / 2, s)
+    k = int(np.ceil(r / s)) + 1
+    xs, ys = cx + s * np.arange(-k, k + 1), cy + s * np.arange(-k, k + 1)
+    Z, Y, X = np.meshgrid(z, ys, xs, indexing="ij")
+    inside = (X - cx) ** 2 + (Y - cy) ** 2 <= r**2 + 1e-6
+    return np.column_stack([X[inside], Y[inside], Z[inside]])
+
+
+def usable_pose_by_pose(robot, pts, alpha_deg, max_error, max_rotation_deg=None):
+    """docs/model.md section 13 at each point: collision-free, regular and within the bounds at every rotation."""
+    ok = np.ones(len(pts), dtype=bool)
+    for a in np.radians(alpha_deg):
+        P = np.column_stack([pts, np.full(len(pts), a)])
+        free = robot.classify(P)["collision_free"]
+        ind = robot.indices(P)
+        ok &= free & ~ind["singular"]
+        if max_error is not None:
+            ok &= ind["position_error_mm"] <= max_error
+        if max_rotation_deg is not None:
+            ok &= ind["orientation_error_deg"] <= max_rotation_deg
+    return ok

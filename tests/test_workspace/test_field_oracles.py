@@ -68,21 +68,23 @@ def _conveyor_by_fcl(robot, pose, B, C, A) -> bool:
 
 
 CONVEYORS = [
-    Conveyor(),  # the paper's
-    Conveyor(y_center=180.0),  # off-centre: one side only
-    Conveyor(y_center=-240.0, half_width=120.0, top_z=980.0),
-    Conveyor(y_center=60.0, half_width=400.0, top_z=1120.0),
-    Conveyor(enabled=False),
+    (Conveyor(), Bodies()),  # the paper's
+    (Conveyor(y_center=180.0), Bodies()),  # off-centre: one side only
+    (Conveyor(y_center=-240.0, half_width=120.0, top_z=980.0), Bodies()),
+    (Conveyor(y_center=60.0, half_width=400.0, top_z=1120.0), Bodies()),
+    (Conveyor(enabled=False), Bodies()),
+    # a belt the platform reaches beside it, and larger platform and tool: every body's own test bites
+    (Conveyor(top_z=900.0), Bodies(platform_disc_radius=260.0, platform_thickness=60.0, tool_radius=45.0)),
+    (Conveyor(y_center=-100.0, top_z=900.0), Bodies(tool_length=220.0)),
 ]
 
 
-@pytest.mark.parametrize(
-    "conveyor", CONVEYORS, ids=lambda c: f"y{c.y_center:g}w{c.half_width:g}t{c.top_z:g}{c.enabled}"
-)
-def test_the_conveyor_against_fcl_boxes(rng, conveyor):
-    robot = dataclasses.replace(Robot.paper(), conveyor=conveyor)
+@pytest.mark.parametrize("conveyor, bodies", CONVEYORS, ids=[f"case{i}" for i in range(len(CONVEYORS))])
+def test_the_conveyor_against_fcl_boxes(rng, conveyor, bodies):
+    robot = dataclasses.replace(Robot.paper(), conveyor=conveyor, bodies=bodies)
     poses = random_poses(rng, 400, robot)
     poses[:, 2] = rng.uniform(700, 1150, len(poses))  # near the belt, where it matters
+    poses[::2, 1] = rng.uniform(-650, 650, len(poses[::2]))  # and beside it
     jac, A = _points(robot, poses)
     ok = jac["reachable"] & ~jac["serial_singular"]
     fast = classify(robot, poses)["conveyor_collision"]

@@ -4,7 +4,7 @@ import json
 
 import numpy as np
 import pytest
-from helpers import usable_set
+from helpers import cylinder_points, usable_pose_by_pose, usable_set
 
 from reports.cli import main
 from workspace import Robot
@@ -81,34 +81,6 @@ def paper_cylinder():
     return robot, alpha_deg, usable_cylinder(robot, alpha_deg, step=40.0, max_position_error_mm=0.5, workers=1)
 
 
-def _points(cyl, robot, grow_r=0.0, grow_h=0.0):
-    """The grid points of a cylinder (or of one a little wider or taller at the same centre)."""
-    s = cyl.step_mm
-    cx, cy = cyl.center_mm
-    r = cyl.diameter_mm / 2 + grow_r
-    z = np.arange(cyl.z_top_mm, cyl.z_bottom_mm + grow_h + s / 2, s)
-    k = int(np.ceil(r / s)) + 1
-    xs, ys = cx + s * np.arange(-k, k + 1), cy + s * np.arange(-k, k + 1)
-    Z, Y, X = np.meshgrid(z, ys, xs, indexing="ij")
-    inside = (X - cx) ** 2 + (Y - cy) ** 2 <= r**2 + 1e-6
-    return np.column_stack([X[inside], Y[inside], Z[inside]])
-
-
-def _usable_pose_by_pose(robot, pts, alpha_deg, max_error, max_rotation_deg=None):
-    """docs/model.md section 13 at each point: collision-free, regular and within the bounds at every rotation."""
-    ok = np.ones(len(pts), dtype=bool)
-    for a in from_degrees(alpha_deg):
-        P = np.column_stack([pts, np.full(len(pts), a)])
-        free = robot.classify(P)["collision_free"]
-        ind = robot.indices(P)
-        ok &= free & ~ind["singular"]
-        if max_error is not None:
-            ok &= ind["position_error_mm"] <= max_error
-        if max_rotation_deg is not None:
-            ok &= ind["orientation_error_deg"] <= max_rotation_deg
-    return ok
-
-
 def _grid_points(robot, step, alpha_deg):
     from workspace.sweep import plan
 
@@ -124,14 +96,14 @@ def test_the_usable_count_is_that_of_the_poses_one_by_one(bounds):
     robot, alpha_deg = Robot.paper(), [0.0, 90.0]
     cyl = usable_cylinder(robot, alpha_deg, step=60.0, workers=1, **bounds)
     pts = _grid_points(robot, 60.0, alpha_deg)
-    ok = _usable_pose_by_pose(
+    ok = usable_pose_by_pose(
         robot, pts, alpha_deg, bounds.get("max_position_error_mm"), bounds.get("max_orientation_error_deg")
     )
-    free = _usable_pose_by_pose(robot, pts, alpha_deg, None)
+    free = usable_pose_by_pose(robot, pts, alpha_deg, None)
     assert cyl.usable_points == int(ok.sum()) and 0 < ok.sum() < free.sum()
-    assert _usable_pose_by_pose(
+    assert usable_pose_by_pose(
         robot,
-        _points(cyl, robot),
+        cylinder_points(cyl, robot),
         alpha_deg,
         bounds.get("max_position_error_mm"),
         bounds.get("max_orientation_error_deg"),
@@ -141,14 +113,14 @@ def test_the_usable_count_is_that_of_the_poses_one_by_one(bounds):
 def test_the_paper_robots_cylinder_holds_point_by_point(paper_cylinder):
     robot, alpha_deg, cyl = paper_cylinder
     assert cyl.diameter_mm > 0 and cyl.height_mm > 0 and cyl.worst_position_error_mm <= 0.5
-    assert _usable_pose_by_pose(robot, _points(cyl, robot), alpha_deg, 0.5).all()
+    assert usable_pose_by_pose(robot, cylinder_points(cyl, robot), alpha_deg, 0.5).all()
     # one step wider, or one step taller, at the same centre: some point is not usable
     s = cyl.step_mm
-    assert not _usable_pose_by_pose(robot, _points(cyl, robot, grow_r=s), alpha_deg, 0.5).all()
-    taller = _points(cyl, robot, grow_h=s)  # one layer more below
+    assert not usable_pose_by_pose(robot, cylinder_points(cyl, robot, grow_r=s), alpha_deg, 0.5).all()
+    taller = cylinder_points(cyl, robot, grow_h=s)  # one layer more below
     above = taller - [0, 0, s]  # or one layer more above
-    assert not _usable_pose_by_pose(robot, taller, alpha_deg, 0.5).all()
-    assert not _usable_pose_by_pose(robot, above, alpha_deg, 0.5).all()
+    assert not usable_pose_by_pose(robot, taller, alpha_deg, 0.5).all()
+    assert not usable_pose_by_pose(robot, above, alpha_deg, 0.5).all()
 
 
 def test_tighter_accuracy_never_gives_a_larger_cylinder(paper_cylinder):
