@@ -449,9 +449,7 @@ def test_every_body_field_bites():
     # each removal to the bodies' real shapes)
     import dataclasses
 
-    from workspace.robot import Bodies
-
-    from workspace.robot import Conveyor
+    from workspace.robot import Bodies, Conveyor
 
     # a belt the platform can reach beside it (on the paper's, at 1050 mm, the forearms or the tool meet it first)
     belt = dataclasses.replace(Robot.paper(), conveyor=Conveyor(top_z=900.0))
