@@ -386,3 +386,65 @@ def test_a_report_written_before_manifests_is_rerun_in_place(tmp_path):
     (other / "summary.json").write_text(json.dumps({"robot": {"name": "someone else's"}}))
     with pytest.raises(ValueError, match="different robot"):
         build_report(Robot.paper(), other, **SMALL)
+
+
+# -- the folder's rules, one by one, without a sweep (the fast subset holds them too) ------------------
+def _install(path, kind, names, contents=None, identity=None):
+    from workspace.folder import OutputFolder
+
+    with OutputFolder(path, kind, identity=identity) as folder:
+        stage = folder.staging()
+        for n in names:
+            (stage / n).parent.mkdir(parents=True, exist_ok=True)
+            (stage / n).write_text((contents or {}).get(n, n))
+        folder.install(stage, names)
+        return folder
+
+
+def test_a_rerun_drops_its_own_stale_files_and_keeps_the_users(tmp_path):
+    out = tmp_path / "o"
+    _install(out, "usable", ["a.txt", "sub/b.txt", "gone.txt"])
+    (out / "NOTES.txt").write_text("mine")
+    (out / "sub" / "mine.txt").write_text("mine too")
+    _install(out, "usable", ["a.txt", "sub/b.txt"], {"a.txt": "new"})
+    names = sorted(p.relative_to(out).as_posix() for p in out.rglob("*") if p.is_file())
+    assert names == [MANIFEST, "NOTES.txt", "a.txt", "sub/b.txt", "sub/mine.txt"]  # gone.txt was ours: gone
+    assert (out / "a.txt").read_text() == "new" and (out / "NOTES.txt").read_text() == "mine"
+    manifest = json.loads((out / MANIFEST).read_text())
+    assert manifest["files"] == ["a.txt", "sub/b.txt"] and manifest["kind"] == "usable"
+    assert manifest["stamps"]["a.txt"][0] == 3  # the size of "new"
+
+
+def test_the_folder_rules_one_by_one(tmp_path):
+    from workspace.errors import FolderBusyError, ParameterError
+    from workspace.folder import OutputFolder
+
+    out = tmp_path / "o"
+    _install(out, "usable", ["a.txt"], identity={"name": "r1"})
+    with pytest.raises(ParameterError, match="holds the outputs of `deltasens usable`"):
+        _install(out, "workspace", ["a.txt"])
+    with pytest.raises(ParameterError, match="different robot"):
+        _install(out, "usable", ["a.txt"], identity={"name": "r2"})
+    (out / "b.txt").write_text("mine")
+    with OutputFolder(out, "usable", identity={"name": "r1"}) as folder:
+        with pytest.raises(ParameterError, match="'b.txt', which deltasens did not write"):
+            folder.refuse_overwriting(["a.txt", "b.txt"])
+        folder.refuse_overwriting(["a.txt"])  # ours: fine
+        with pytest.raises(FolderBusyError, match="in use by another deltasens run"):
+            OutputFolder(out, "usable", identity={"name": "r1"}).open()
+    (out / "a.txt").write_text("edited")
+    with OutputFolder(out, "usable", identity={"name": "r1"}) as folder:
+        with pytest.raises(ParameterError, match="'a.txt', which was changed since deltasens wrote it"):
+            folder.refuse_overwriting(["a.txt"])
+    fresh = tmp_path / "fresh"
+    fresh.mkdir()
+    (fresh / "x").write_text("mine")
+    with pytest.raises(ParameterError, match="holds no deltasens outputs"):
+        OutputFolder(fresh, "usable").open()
+    # a claim of a run that failed before anything of its own was written is withdrawn
+    empty = tmp_path / "empty"
+    folder = OutputFolder(empty, "usable")
+    folder.open()
+    assert (empty / MANIFEST).exists()
+    folder.close()
+    assert not empty.exists()
