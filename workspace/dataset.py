@@ -9,7 +9,16 @@ from pathlib import Path
 import numpy as np
 
 from .csv_text import dict_rows_text, number, shown
-from .evaluate import CODE_NAMES, INDEX_NAMES, MASK_NAMES, SOLVER_CODES, SOLVER_STATUS, VARIABLES
+from .evaluate import (
+    CODE_NAMES,
+    INDEX_NAMES,
+    LINEAR_CODES,
+    LINEAR_MODEL,
+    MASK_NAMES,
+    SOLVER_CODES,
+    SOLVER_STATUS,
+    VARIABLES,
+)
 from .folder import write_file
 from .units import display_degrees
 
@@ -22,6 +31,8 @@ UNITS = {
     "kappa_unscaled": "1 (units mixed)",
     "position_error_mm": "mm",
     "orientation_error_deg": "deg",
+    "nonlinear_position_error_mm": "mm",
+    "nonlinear_orientation_error_deg": "deg",
 }
 
 CFW_COLUMNS = (
@@ -54,10 +65,17 @@ def _var_attrs(name):
     if name in MASK_NAMES:
         return {"description": f"mask: {name.replace('_', ' ')}"}
     if name in CODE_NAMES:
+        what, codes = {
+            SOLVER_STATUS: ("outcome of the sensitivities' computation at each pose", SOLVER_CODES),
+            LINEAR_MODEL: (
+                "whether the first-order tool errors hold (forward kinematics at the corners)",
+                LINEAR_CODES,
+            ),
+        }[name]
         return {
-            "description": "outcome of the sensitivities' computation at each pose",
-            "flag_values": np.array(list(SOLVER_CODES.values()), dtype=np.int8),
-            "flag_meanings": " ".join(k.replace(" ", "_") for k in SOLVER_CODES),
+            "description": what,
+            "flag_values": np.array(list(codes.values()), dtype=np.int8),
+            "flag_meanings": " ".join(k.replace(" ", "_").replace("%", "_percent") for k in codes),
         }
     return {"units": UNITS[name]}
 

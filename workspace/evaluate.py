@@ -16,11 +16,15 @@ from sensitivity import SIGMA_KEYS
 
 from .classify import classify
 from .errors import ParameterError
+from .forward import nonlinear_errors
 from .indices import ERROR_NAMES, indices_of_K
 from .robot import Robot
 
+#: The tool's worst errors over the corners of the actuator-error box by forward kinematics (docs/model.md,
+#: section 12), beside the first-order ERROR_NAMES.
+NONLINEAR_NAMES = ("nonlinear_position_error_mm", "nonlinear_orientation_error_deg")
 #: Every index stored per pose; NaN off the poses they are kept on.
-INDEX_NAMES = (*SIGMA_KEYS, "manipulability", "dexterity", "kappa", "kappa_unscaled", *ERROR_NAMES)
+INDEX_NAMES = (*SIGMA_KEYS, "manipulability", "dexterity", "kappa", "kappa_unscaled", *ERROR_NAMES, *NONLINEAR_NAMES)
 #: The masks stored per pose.
 MASK_NAMES = (
     "reachable",
@@ -39,8 +43,12 @@ METHODS = ("closed", "convex")
 #: programs were not certified are NaN, never filled in.
 SOLVER_STATUS = "solver_status"
 SOLVER_CODES = {"no indices kept": -1, "ok": 0, "not certified": 1, "solver failed": 2}
+#: Whether the first-order tool errors hold at each pose (int8): checked by forward kinematics at the corners
+#: of the actuator-error box (a redundant robot's corners are over-determined: not checked).
+LINEAR_MODEL = "linear_model"
+LINEAR_CODES = {"not checked": -1, "no pose at a corner": 0, "off by more than 10%": 1, "valid": 2}
 #: The integer codes stored per pose.
-CODE_NAMES = (SOLVER_STATUS,)
+CODE_NAMES = (SOLVER_STATUS, LINEAR_MODEL)
 #: Every variable of a chunk's results, in the order the datasets hold them.
 VARIABLES = MASK_NAMES + CODE_NAMES + INDEX_NAMES
 
@@ -160,12 +168,26 @@ def evaluate_poses(
             ind[name] = ind[name].copy()
             ind[name][keep_in_reach] = conv[name]
         codes = _solver_codes(conv["status"])
+    linear = np.full(int(keep_in_reach.sum()), LINEAR_CODES["not checked"], dtype=np.int8)
+    for name in NONLINEAR_NAMES:
+        ind[name] = np.full(len(K), np.nan)
+    if robot.m == 4 and keep_in_reach.any():
+        # the first-order errors checked by forward kinematics, where the indices are kept
+        nl = nonlinear_errors(robot, np.asarray(poses, dtype=float)[reach][keep_in_reach])
+        ind["nonlinear_position_error_mm"][keep_in_reach] = nl.position_error_mm
+        ind["nonlinear_orientation_error_deg"][keep_in_reach] = nl.orientation_error_deg
+        linear = np.where(
+            ~nl.solved,
+            LINEAR_CODES["no pose at a corner"],
+            np.where(nl.linear_model_valid, LINEAR_CODES["valid"], LINEAR_CODES["off by more than 10%"]),
+        ).astype(np.int8)
     for name in INDEX_NAMES:
         arr = np.full(reach.shape, np.nan, dtype=dtype)
         arr[reach] = np.where(keep_in_reach, ind[name], np.nan)
         out[name] = arr
-    status = np.full(reach.shape, -1, dtype=np.int8)
     where = np.flatnonzero(reach.ravel())[keep_in_reach]
-    status.ravel()[where] = codes
-    out[SOLVER_STATUS] = status
+    for name, codes_kept in ((SOLVER_STATUS, codes), (LINEAR_MODEL, linear)):
+        arr = np.full(reach.shape, -1, dtype=np.int8)
+        arr.ravel()[where] = codes_kept
+        out[name] = arr
     return out

@@ -8,7 +8,7 @@ import xarray as xr
 
 from workspace.checkpoint import ChunkStore
 from workspace.dataset import _atomic, cfw_table_from_store, write_csv, write_netcdf_from_store
-from workspace.evaluate import INDEX_NAMES, MASK_NAMES, evaluate_chunk
+from workspace.evaluate import INDEX_NAMES, LINEAR_CODES, LINEAR_MODEL, MASK_NAMES, NONLINEAR_NAMES, evaluate_chunk
 from workspace.grid import Grid, default_bounds
 from workspace.sweep import plan, sweep_arrays, sweep_to_store
 
@@ -64,8 +64,12 @@ def test_masks_nest_and_indices_only_where_free(serial):
     theo, lim, free = serial["theoretical"], serial["within_limits"], serial["collision_free"]
     assert (lim <= theo).all() and (free <= lim).all() and (theo <= serial["reachable"]).all()
     assert not (free & (serial["link_collision"] | serial["conveyor_collision"])).any()
+    solved = serial[LINEAR_MODEL] != LINEAR_CODES["no pose at a corner"]  # the error box folds over a singularity
+    assert solved[free].mean() > 0.97 and (serial[LINEAR_MODEL][~free] == LINEAR_CODES["not checked"]).all()
     for name in INDEX_NAMES:
-        assert np.isfinite(serial[name][free]).all() and np.isnan(serial[name][~free]).all()
+        where = free & solved if name in NONLINEAR_NAMES else free
+        assert np.isfinite(serial[name][where]).all() and np.isnan(serial[name][~free]).all(), name
+    assert np.isnan(serial["nonlinear_position_error_mm"][free & ~solved]).all()
 
 
 def test_chunk_equals_direct_computation(robot, grid):

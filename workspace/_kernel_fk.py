@@ -1,0 +1,167 @@
+"""Compiled forward kinematics at the corners of the actuator-error box (numba): the sweeps' fast path.
+
+The same computation as :func:`workspace.forward.nonlinear_errors` (the
+readable reference; the tests hold the two against each other), fused per
+pose: the IK and K at the nominal pose, then for each of the 16 corners
+``theta0 + e s``, Newton from the first-order image ``X0 + J0 e s`` with the
+analytic K of each iterate, the assembly mode checked by the sign of det K.
+For the 4-chain robot only (a redundant robot's corners are over-determined).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from sensitivity._jit import HAVE_NUMBA, jit  # noqa: F401  (callers test HAVE_NUMBA here)
+from sensitivity._kernel_linalg import inverse4
+
+from ._kernel_ik import chain_geometry, chain_row, chain_trig, solve_chain
+
+
+@jit(inline=True)
+def _chain(x, y, z, ca, sa, cphi, sphi, cpsi, spsi, i, R, r, a, b, branch):
+    """One chain's (ok, theta, K row) at one pose."""
+    reach, ct, sn, Dx, Dy, Dz, cx, cy = solve_chain(
+        x, y, z, ca, sa, cphi[i], sphi[i], cpsi[i], spsi[i], R, r, a, b, branch
+    )
+    jt, k0, k1, k2, k3 = chain_row(Dx, Dy, Dz, ct, sn, cx, cy, cphi[i], sphi[i], a)
+    return reach, math.atan2(sn, ct), k0, k1, k2, k3
+
+
+@jit(inline=True)
+def _ik4(x, y, z, al, cphi, sphi, cpsi, spsi, R, r, a, b, branch):
+    """theta (4-tuple) and K (row-major 16-tuple) of one pose; ok False where a chain does not reach."""
+    ca = math.cos(al)
+    sa = math.sin(al)
+    o0, t0, a0, a1, a2, a3 = _chain(x, y, z, ca, sa, cphi, sphi, cpsi, spsi, 0, R, r, a, b, branch)
+    o1, t1, b0, b1, b2, b3 = _chain(x, y, z, ca, sa, cphi, sphi, cpsi, spsi, 1, R, r, a, b, branch)
+    o2, t2, c0, c1, c2, c3 = _chain(x, y, z, ca, sa, cphi, sphi, cpsi, spsi, 2, R, r, a, b, branch)
+    o3, t3, d0, d1, d2, d3 = _chain(x, y, z, ca, sa, cphi, sphi, cpsi, spsi, 3, R, r, a, b, branch)
+    K = (a0, a1, a2, a3, b0, b1, b2, b3, c0, c1, c2, c3, d0, d1, d2, d3)
+    return o0 and o1 and o2 and o3, (t0, t1, t2, t3), K
+
+
+@jit(inline=True)
+def _wrap(d):
+    return (d + math.pi) % (2.0 * math.pi) - math.pi
+
+
+@jit(inline=True)
+def _mul(J, v0, v1, v2, v3):
+    """J v for a row-major 16-tuple J."""
+    return (
+        J[0] * v0 + J[1] * v1 + J[2] * v2 + J[3] * v3,
+        J[4] * v0 + J[5] * v1 + J[6] * v2 + J[7] * v3,
+        J[8] * v0 + J[9] * v1 + J[10] * v2 + J[11] * v3,
+        J[12] * v0 + J[13] * v1 + J[14] * v2 + J[15] * v3,
+    )
+
+
+@jit
+def fk_corner_kernel(X, e, phi, psi, R, r, a, b, branch, tol, steps, halvings, lin_tol, out):
+    """For each pose of X (N, 4): out (N, 6) = nonlinear position [mm], orientation [rad] errors, the
+    first-order ones, solved (0/1), linear model valid (0/1); NaN errors where unreachable or failed."""
+    N = X.shape[0]
+    cphi, sphi, cpsi, spsi = chain_trig(phi, psi)
+    scale = a + b
+    for t in range(N):
+        x0, y0, z0, al0 = X[t, 0], X[t, 1], X[t, 2], X[t, 3]
+        ok, th, K0 = _ik4(x0, y0, z0, al0, cphi, sphi, cpsi, spsi, R, r, a, b, branch)
+        det0 = 0.0
+        J0 = K0
+        if ok:
+            det0, J0 = inverse4(K0)
+        if not ok or not (det0 != 0.0) or not math.isfinite(det0):
+            for c in range(6):
+                out[t, c] = np.nan
+            out[t, 4] = 0.0
+            out[t, 5] = 0.0
+            continue
+        pos = 0.0
+        ori = 0.0
+        lpos = 0.0
+        lori = 0.0
+        solved = True
+        for s in range(16):
+            s0 = e[0] * (1.0 if s & 1 else -1.0)
+            s1 = e[1] * (1.0 if s & 2 else -1.0)
+            s2 = e[2] * (1.0 if s & 4 else -1.0)
+            s3 = e[3] * (1.0 if s & 8 else -1.0)
+            f0, f1, f2, f3 = _mul(J0, s0, s1, s2, s3)
+            lpos = max(lpos, math.sqrt(f0 * f0 + f1 * f1 + f2 * f2))
+            lori = max(lori, abs(f3))
+            if not solved:
+                continue
+            x, y, z, al = x0 + f0, y0 + f1, z0 + f2, al0 + f3
+            done = False
+            detk = det0
+            for _ in range(steps):
+                okk, thk, Kk = _ik4(x, y, z, al, cphi, sphi, cpsi, spsi, R, r, a, b, branch)
+                if not okk:
+                    break
+                detk, Jk = inverse4(Kk)
+                if not (detk != 0.0) or not math.isfinite(detk):
+                    break
+                r0 = _wrap(thk[0] - th[0] - s0)
+                r1 = _wrap(thk[1] - th[1] - s1)
+                r2 = _wrap(thk[2] - th[2] - s2)
+                r3 = _wrap(thk[3] - th[3] - s3)
+                d0, d1, d2, d3 = _mul(Jk, r0, r1, r2, r3)
+                for _h in range(halvings):  # a step that leaves the reach is halved
+                    inside = _ik4(x - d0, y - d1, z - d2, al - d3, cphi, sphi, cpsi, spsi, R, r, a, b, branch)[0]
+                    if inside:
+                        break
+                    d0 *= 0.5
+                    d1 *= 0.5
+                    d2 *= 0.5
+                    d3 *= 0.5
+                x -= d0
+                y -= d1
+                z -= d2
+                al -= d3
+                if max(max(abs(d0), abs(d1)), abs(d2)) / scale + abs(d3) < tol:
+                    done = True
+                    break
+            if not done or (detk > 0.0) != (det0 > 0.0):  # no solution here, or another assembly mode
+                solved = False
+                continue
+            dx, dy, dz = x - x0, y - y0, z - z0
+            pos = max(pos, math.sqrt(dx * dx + dy * dy + dz * dz))
+            ori = max(ori, abs(_wrap(al - al0)))
+        out[t, 2] = lpos
+        out[t, 3] = lori
+        out[t, 4] = 1.0 if solved else 0.0
+        if solved:
+            out[t, 0] = pos
+            out[t, 1] = ori
+            valid = abs(pos - lpos) <= lin_tol * lpos and abs(ori - lori) <= lin_tol * lori
+            out[t, 5] = 1.0 if valid else 0.0
+        else:
+            out[t, 0] = np.nan
+            out[t, 1] = np.nan
+            out[t, 5] = 0.0
+
+
+class CornerErrors(NamedTuple):
+    """What :func:`run_fk_corners` returns, each with the poses' batch shape (...)."""
+
+    position: np.ndarray  # [mm]
+    orientation: np.ndarray  # [rad]
+    linear_position: np.ndarray  # [mm]
+    linear_orientation: np.ndarray  # [rad]
+    solved: np.ndarray  # bool
+    valid: np.ndarray  # bool
+
+
+def run_fk_corners(robot, X, tol: float, steps: int, halvings: int, lin_tol: float) -> CornerErrors:
+    """Run :func:`fk_corner_kernel` on validated poses X of shape (..., 4) of a 4-chain robot."""
+    batch = X.shape[:-1]
+    Xf = np.ascontiguousarray(X.reshape((-1, 4)), dtype=np.float64)
+    out = np.empty((len(Xf), 6))
+    e = np.ascontiguousarray(robot.actuator_error, dtype=np.float64)
+    fk_corner_kernel(Xf, e, *chain_geometry(robot), tol, steps, halvings, lin_tol, out)
+    cols = [out[:, c].reshape(batch) for c in range(6)]
+    return CornerErrors(*cols[:4], cols[4] > 0.5, cols[5] > 0.5)
