@@ -89,7 +89,7 @@ def forward_kinematics(robot, theta, guess) -> ForwardResult:
     active = np.isfinite(det0) & np.isfinite(T).all(-1)
     converged = np.zeros(len(X), dtype=bool)
     steps = np.zeros(len(X), dtype=int)
-    for k in range(FK_STEPS):
+    for _ in range(FK_STEPS):
         if not active.any():
             break
         Xa = X[active]
