@@ -18,7 +18,8 @@ from workspace.cylinders import largest_cylinders
 from workspace.study import write_workspace
 from workspace.sweep import sweep_reduce
 from workspace.units import from_degrees
-from workspace.usable import UsableSet, cylinder_of, write_usable
+from workspace.usable import cylinder_of, write_usable
+from workspace.usable_set import UsableSet
 
 
 def main():

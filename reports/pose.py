@@ -8,6 +8,7 @@ import math
 import numpy as np
 
 from sensitivity import SIGMA_KEYS, worst_case
+from workspace.forward import nonlinear_errors
 from workspace.indices import ROTATION, TRANSLATION
 from workspace.units import angle_from_degrees, arcsec_words, from_arcsec, reduced_degrees, to_arcsec, to_degrees
 
@@ -59,6 +60,7 @@ def pose_report(robot, x: float, y: float, z: float, alpha_deg: float, method: s
     res["actuator_error_arcsec"] = _clean(to_arcsec(robot.actuator_error))
     res["position_error_mm"] = _clean(out["position_error_mm"]) if ok else None
     res["orientation_error_deg"] = _clean(out["orientation_error_deg"]) if ok else None
+    res["nonlinear"] = _nonlinear(robot, pose) if exists else None
     if worst:
         res["worst_case"] = _worst_cases(robot, K, method) if ok else None
     res["characteristic_length_mm"] = robot.characteristic_length
@@ -68,6 +70,26 @@ def pose_report(robot, x: float, y: float, z: float, alpha_deg: float, method: s
     res["parallel_singular"] = bool(out["parallel_singular"])
     res["status"] = str(out["status"])
     return res
+
+
+def _nonlinear(robot, pose) -> dict:
+    """The tool's worst errors over the corners of the actuator-error box by forward kinematics, and whether
+    the first-order ones hold (within 10%, every corner with a pose of this assembly mode)."""
+    if robot.m != 4:
+        return {
+            "position_error_mm": None,
+            "orientation_error_deg": None,
+            "linear_model_valid": None,
+            "every_corner_solved": None,
+            "note": "not checked: a redundant robot's corners are over-determined",
+        }
+    nl = nonlinear_errors(robot, pose)
+    return {
+        "position_error_mm": _clean(nl.position_error_mm),
+        "orientation_error_deg": _clean(nl.orientation_error_deg),
+        "linear_model_valid": bool(nl.linear_model_valid),
+        "every_corner_solved": bool(nl.solved),
+    }
 
 
 def _worst_cases(robot, K, method) -> dict:
@@ -164,16 +186,31 @@ def format_text(res: dict) -> str:
         f"    1/kappa = {_big(res['dexterity'])}"
     )
     lines.append(f"kappa unscaled   {_big(res['kappa_unscaled'])}  (units mixed: a side figure)")
-    lines.append(
-        f"with every joint off by up to {arcsec_words(from_arcsec(res['actuator_error_arcsec']))}: tool position error "
-        f"{_um(res['position_error_mm'])}, rotation error {_arcmin(res['orientation_error_deg'])}"
-    )
+    joints = f"with every joint off by up to {arcsec_words(from_arcsec(res['actuator_error_arcsec']))}"
+    nl = res.get("nonlinear") or {}
+    beyond = nl.get("linear_model_valid") is False
+    if beyond:  # no number: the first-order one does not hold, and some corner may have no pose at all
+        why = "some corner of the error box has no pose" if not nl["every_corner_solved"] else "it differs by over 10%"
+        lines.append(f"{joints}: tool errors beyond the linear model ({why} by forward kinematics)")
+    else:
+        lines.append(
+            f"{joints}: tool position error {_um(res['position_error_mm'])}, rotation error "
+            f"{_arcmin(res['orientation_error_deg'])}"
+        )
+        if nl.get("linear_model_valid"):
+            lines.append(
+                f"  by forward kinematics at the corners of the error box: {_um(nl['position_error_mm'])}, "
+                f"{_arcmin(nl['orientation_error_deg'])} (the first-order model holds here)"
+            )
     if res.get("worst_case"):
         lines.append("worst cases (joint error pattern -> platform error direction):")
         width = max(len(w["pattern"]) for w in res["worst_case"].values())
         for key, w in res["worst_case"].items():
             v = w["value"]
-            shown = "inf" if v is None else (_um(v) if w["unit"] == "mm" else _arcmin(float(to_degrees(v))))
+            if beyond:
+                shown = "beyond linear"
+            else:
+                shown = "inf" if v is None else (_um(v) if w["unit"] == "mm" else _arcmin(float(to_degrees(v))))
             d = ", ".join("-" if c is None else f"{c:+.3f}" for c in w["direction"])
             lines.append(f"  {key:<16} {shown:>14}  {w['pattern']:<{width}}  direction ({d})")
     return "\n".join(lines)

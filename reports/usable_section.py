@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from workspace.usable import UsableSet, cylinder_of, rotation_words
+from workspace.usable import cylinder_of
+from workspace.usable_set import UsableSet, rotation_words
 
 from .figures import save
 from .style import setup

@@ -61,7 +61,7 @@ def usable_set(mask: np.ndarray, step: float = 10.0):
     The grid is centred on the axis in x and y, its layers from z = 500 mm down.
     """
     from workspace.grid import Grid
-    from workspace.usable import UsableSet
+    from workspace.usable_set import UsableSet
 
     nz, ny, nx = mask.shape
     grid = Grid(
@@ -92,15 +92,24 @@ def cylinder_points(cyl, robot, grow_r=0.0, grow_h=0.0):
 
 
 def usable_pose_by_pose(robot, pts, alpha_deg, max_error, max_rotation_deg=None):
-    """docs/model.md section 13 at each point: collision-free, regular and within the bounds at every rotation."""
+    """docs/model.md section 13 at each point: collision-free, regular and within the bounds at every rotation.
+
+    The errors are the larger of the first-order ones and forward kinematics' at the corners of the
+    actuator-error box; a pose where a corner has no pose is within no bound.
+    """
+    from workspace.forward import nonlinear_errors
+
     ok = np.ones(len(pts), dtype=bool)
     for a in np.radians(alpha_deg):
         P = np.column_stack([pts, np.full(len(pts), a)])
         free = robot.classify(P)["collision_free"]
         ind = robot.indices(P)
+        nl = nonlinear_errors(robot, P)
         ok &= free & ~ind["singular"]
-        if max_error is not None:
-            ok &= ind["position_error_mm"] <= max_error
-        if max_rotation_deg is not None:
-            ok &= ind["orientation_error_deg"] <= max_rotation_deg
+        for bound, first, exact in (
+            (max_error, ind["position_error_mm"], nl.position_error_mm),
+            (max_rotation_deg, ind["orientation_error_deg"], nl.orientation_error_deg),
+        ):
+            if bound is not None:
+                ok &= nl.solved & (np.maximum(first, np.nan_to_num(exact, nan=np.inf)) <= bound)
     return ok

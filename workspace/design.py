@@ -30,7 +30,8 @@ from .evaluate import evaluate_chunk, evaluate_poses
 from .executor import run
 from .grid import CHUNK_POINTS, Grid
 from .units import from_degrees
-from .usable import UsableSet, cylinder_of
+from .usable import cylinder_of
+from .usable_set import UsableSet
 
 
 @dataclass(frozen=True)

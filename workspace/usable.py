@@ -17,10 +17,11 @@ import numpy as np
 
 from .cylinders import fits, largest_cylinders
 from .errors import ParameterError
-from .evaluate import SOLVER_STATUS, check_method
-from .grid import Grid, check_distinct
+from .evaluate import check_method
+from .grid import check_distinct
 from .sweep import plan, resumable_store, sweep_reduce
 from .units import arcsec_words, from_arcsec, from_degrees, to_arcsec
+from .usable_set import UsableSet, rotation_words
 
 
 @dataclass(frozen=True)
@@ -118,78 +119,6 @@ class UsableCylinder:
             f"worst position error {self.worst_position_error_mm:.3g} mm ({act}"
             + (", convex programs)" if self.method == "convex" else ")")
         )
-
-
-def rotation_words(alpha_deg) -> str:
-    """The rotations an answer was checked at, as they were: one angle, or the samples (not a range)."""
-    a = sorted(float(v) for v in alpha_deg)
-    if len(a) == 1:
-        return f"rotation {a[0]:g} deg"
-    steps = np.diff(a)
-    if len(a) > 6 and np.allclose(steps, steps[0]):
-        return f"rotations {a[0]:g}, {a[1]:g}, ..., {a[-1]:g} deg ({len(a)} angles)"
-    if len(a) > 6:
-        return f"{len(a)} rotations from {a[0]:g} to {a[-1]:g} deg"
-    return "rotations " + ", ".join(f"{v:g}" for v in a) + " deg"
-
-
-class UsableSet:
-    """The usable mask of a grid, accumulated chunk by chunk over its rotations.
-
-    Attributes
-    ----------
-    usable : bool (nz, ny, nx), usable at every alpha seen
-    worst : float (nz, ny, nx), the largest position error over the alphas [mm]
-    total : float (nz, ny, nx), the sum of the position errors over the alphas [mm]
-    uncertified : int, collision-free, regular poses whose convex programs were not certified
-    passing : bool (nz, ny, nx), usable at every alpha if the uncertified poses had passed: with
-        ``usable``, what the uncertified poses removed (they are never usable themselves)
-    """
-
-    #: The variables of a chunk's results that :meth:`add` reads.
-    NEEDED = ("collision_free", "singular", "position_error_mm", "orientation_error_deg", SOLVER_STATUS)
-
-    def __init__(self, grid: Grid, max_position_error_mm=None, max_orientation_error_deg=None):
-        self.grid = grid
-        self.max_pos = max_position_error_mm
-        self.max_ori = max_orientation_error_deg
-        shape = (len(grid.z), len(grid.y), len(grid.x))
-        self.usable = np.ones(shape, dtype=bool)
-        self.passing = np.ones(shape, dtype=bool)
-        self.worst = np.zeros(shape)
-        self.total = np.zeros(shape)
-        self.uncertified = 0
-
-    def usable_here(self, res: dict):
-        """(usable, position error [mm], not certified) of evaluated poses, from :func:`evaluate_poses`."""
-        pos = res["position_error_mm"].astype(np.float64)
-        free = res["collision_free"] & ~res["singular"]
-        # a pose whose programs were not certified (method "convex") has NaN errors: not usable
-        unknown = free & (res[SOLVER_STATUS] > 0)
-        ok = free & ~np.isnan(pos)
-        with np.errstate(invalid="ignore"):
-            if self.max_pos is not None:
-                ok &= pos <= self.max_pos
-            if self.max_ori is not None:
-                ok &= res["orientation_error_deg"].astype(np.float64) <= self.max_ori  # a bound beyond float32
-        return ok, pos, unknown
-
-    def add(self, chunk, res: dict) -> None:
-        """Fold in one chunk's results (the masks and errors of :func:`evaluate_chunk`)."""
-        _, z0, z1 = chunk
-        self._fold((slice(z0, z1),), res)
-
-    def add_points(self, where, res: dict) -> None:
-        """Fold in the results at some grid points: ``where`` = (iz, iy, ix) index arrays of the poses of ``res``."""
-        self._fold(tuple(where), res)
-
-    def _fold(self, where, res: dict) -> None:
-        ok, pos, unknown = self.usable_here(res)
-        self.usable[where] &= ok
-        self.passing[where] &= ok | unknown
-        self.uncertified += int(unknown.sum())
-        self.worst[where] = np.fmax(self.worst[where], np.where(ok, pos, np.nan))
-        self.total[where] += np.where(ok, pos, 0.0)
 
 
 def cylinder_of(

@@ -10,13 +10,15 @@
 import math
 
 import numpy as np
+import pytest
 from helpers import usable_set
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from workspace import Robot
 from workspace.cylinders import largest_cylinders
-from workspace.usable import UsableSet, cylinder_of
+from workspace.usable import cylinder_of
+from workspace.usable_set import UsableSet
 
 STEP = 10.0
 
@@ -175,12 +177,17 @@ def test_minimum_sizes_pick_the_largest_candidate_that_meets_them():
 # -- the usable set: docs/model.md section 13, pose by pose --------------------------------------------
 def _results(rng, shape, pos=None, ori=None):
     free = rng.random(shape) < 0.8
+    pos = (rng.uniform(0, 1, shape) if pos is None else pos).astype(np.float32)
+    ori = (rng.uniform(0, 0.1, shape) if ori is None else ori).astype(np.float32)
     return {
         "collision_free": free,
         "singular": rng.random(shape) < 0.1,
-        "position_error_mm": (rng.uniform(0, 1, shape) if pos is None else pos).astype(np.float32),
-        "orientation_error_deg": (rng.uniform(0, 0.1, shape) if ori is None else ori).astype(np.float32),
+        "position_error_mm": pos,
+        "orientation_error_deg": ori,
+        "nonlinear_position_error_mm": pos.copy(),  # the linear model holds: forward kinematics agrees
+        "nonlinear_orientation_error_deg": ori.copy(),
         "solver_status": np.where(free, 0, -1).astype(np.int8),
+        "linear_model": np.where(free, 2, -1).astype(np.int8),
     }
 
 
@@ -352,3 +359,23 @@ def test_the_fronts_layers_against_repeated_peeling():
             for i in range(n)
         ]
         assert order == sorted(range(n), key=lambda i: key[i])
+
+
+def test_the_usable_set_counts_the_larger_error_and_no_corner_without_a_pose():
+    # docs/model.md 13: the larger of the first-order and the forward-kinematics errors; a pose where some
+    # corner of the error box has no pose (the box folds over a singularity) is within no bound
+    shape = (1, 1, 5)
+    res = _results(np.random.default_rng(1), shape)
+    res["collision_free"][:] = True
+    res["singular"][:] = False
+    res["position_error_mm"][:] = 0.4
+    res["nonlinear_position_error_mm"][:] = [0.4, 0.6, 0.3, np.nan, 0.45]
+    res["linear_model"][:] = [2, 1, 1, 0, -1]  # valid, off by 50%, off the other way, no pose, not checked
+    for bound, usable in ((0.5, [True, False, True, False, True]), (None, [True, True, True, True, True])):
+        acc = UsableSet(usable_set(np.zeros(shape, dtype=bool)).grid, bound)
+        acc.add((0, 0, 1), res)
+        assert acc.usable.ravel().tolist() == usable, bound
+    from workspace.usable_set import true_errors
+
+    pos, _ = true_errors(res)
+    assert pos.ravel().tolist() == pytest.approx([0.4, 0.6, 0.4, np.inf, 0.4])

@@ -161,12 +161,15 @@ def test_evaluation_equals_the_usable_cylinder_of_the_full_sweep(constrained):
 
 
 def test_mean_error_counted_from_the_dataset():
-    # the cylinder's mean error from arrays of every pose, counted here
+    # the cylinder's mean error from arrays of every pose, counted here (every pose inside holds the linear
+    # model within 10%, so the larger error is a number)
     robot = Robot.paper()
     alpha = [0.0, 45.0]
     cyl = usable_cylinder(robot, alpha, 40.0, 0.5, workers=1)
     grid = Grid.from_bounds(40.0, *default_bounds(robot, from_degrees(alpha)), from_degrees(alpha))
-    err = np.stack([evaluate_chunk(robot, grid, c)["position_error_mm"] for c in grid.chunks()])
+    # the error counted: the larger of the first-order one and forward kinematics' at the box's corners
+    chunks = [evaluate_chunk(robot, grid, c) for c in grid.chunks()]
+    err = np.stack([np.maximum(r["position_error_mm"], r["nonlinear_position_error_mm"]) for r in chunks])
     Z, Y, X = np.meshgrid(grid.z, grid.y, grid.x, indexing="ij")
     cx, cy = cyl.center_mm
     inside = ((X - cx) ** 2 + (Y - cy) ** 2 <= (cyl.diameter_mm / 2) ** 2 * (1 + 1e-12)) & (
