@@ -25,6 +25,7 @@ from workspace.executor import check_workers, connected, local_pool
 from workspace.folder import OutputFolder, files_under, write_file
 from workspace.grid import Grid, check_distinct
 from workspace.json_text import json_text
+from workspace.linear_model import linear_model_table
 from workspace.sweep import check_arrays_fit, lazy_arrays, plan, resumable_store, sweep_to_store
 from workspace.units import display_degrees, from_degrees
 
@@ -32,6 +33,7 @@ from . import sections
 from .background import in_background
 from .certificate_section import section_certificate
 from .document import Document
+from .linear_section import section_linear_model
 from .slices import compute_slices
 from .tables import approximation_rows, certificate, free_poses, global_rows, paper_test_rows
 from .usable_section import section_usable, usable_levels
@@ -307,8 +309,10 @@ def _build(study: Study) -> dict:
     checking.wait()
     section_certificate(doc, cert, paper, study.method, solver_counts)
     sections.section_global(doc, glob, root)
-    levels = usable_levels(robot, grid, study.store, alpha_deg)
+    levels = usable_levels(robot, grid, study.store, alpha_deg, study.workers, study.client, study.pool)
     section_usable(doc, robot, levels, sections.actuator_words(robot), root)
+    linear = linear_model_table(grid, study.store.load_one)
+    section_linear_model(doc, linear, sections.actuator_words(robot))
 
     _say(quiet, "data")
     write_netcdf_from_store(robot, grid, study.store, study.collision_method, root / "workspace.nc", study.method)
@@ -333,6 +337,7 @@ def _build(study: Study) -> dict:
         "solver_outcomes": solver_counts,
         "paper_collision_test": paper,
         "usable": [cyl.to_dict() for _, cyl in levels],
+        "linear_model": linear,
     }
     write_file(root / SUMMARY, json_text(summary, indent=1))
     maps.wait()

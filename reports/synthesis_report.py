@@ -78,7 +78,13 @@ def _task(doc, task, summary) -> None:
     doc.h2("1. The task")
     acc = task.max_position_error_mm
     rot = task.max_orientation_error_deg
-    need = [f"rotations {', '.join(f'{a:g}' for a in task.alpha_deg)} deg at every point"]
+    a = sorted(task.alpha_deg)
+    need = [
+        f"every rotation from {a[0]:g} to {a[-1]:g} deg at every point (sampled at "
+        f"{', '.join(f'{v:g}' for v in a)} deg, verified between the samples at 2 deg or finer)"
+        if len(a) > 1
+        else f"rotation {a[0]:g} deg at every point"
+    ]
     need.append(f"tool position error at most {acc:g} mm" if acc else "no bound on the position error")
     if rot:
         need.append(f"rotation error at most {rot:g} deg")

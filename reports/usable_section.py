@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from workspace.rotation_range import verify_rotations
 from workspace.usable import cylinder_of
 from workspace.usable_set import UsableSet, rotation_words
 
@@ -14,14 +15,30 @@ from .style import setup
 LEVELS_MM = (None, 0.5, 0.2, 0.1, 0.05)
 
 
-def usable_levels(robot, grid, store, alpha_deg) -> list:
-    """(UsableSet, UsableCylinder) per accuracy of LEVELS_MM, from the sweep's chunk files (one pass)."""
+def usable_levels(robot, grid, store, alpha_deg, workers=1, client=None, pool=None) -> list:
+    """(UsableSet, UsableCylinder) per accuracy of LEVELS_MM over the range of ``alpha_deg``.
+
+    The samples from the sweep's chunk files (one pass), then the rotations
+    between them for every level at once, until the range is verified
+    (:func:`~workspace.rotation_range.verify_rotations`, on the report's workers).
+    """
     accs = [UsableSet(grid, level) for level in LEVELS_MM]
     for i, chunk in enumerate(grid.chunks()):
         res = {name: store.load_one(i, name) for name in UsableSet.NEEDED}
         for acc in accs:
             acc.add(chunk, res)
-    return [(acc, cylinder_of(acc, robot, alpha_deg)) for acc in accs]
+    verified, _ = verify_rotations(accs, robot, alpha_deg, workers=workers, client=client, pool=pool)
+    return [(acc, cylinder_of(acc, robot, alpha_deg, verified=verified)) for acc in accs]
+
+
+def _size(c) -> str:
+    if c.diameter_mm == 0 and c.height_mm == 0:
+        return "one grid point"
+    return f"Ø {c.diameter_mm:.0f} x {c.height_mm:.0f}"
+
+
+def _error(mm) -> str:
+    return f"{mm:.3g}" if np.isfinite(mm) else "beyond the linear model"
 
 
 def _level(m) -> str:
@@ -32,11 +49,14 @@ def section_usable(doc, robot, levels, words, root) -> None:
     """The datasheet table, the fronts, and each cylinder drawn in a section and a top view."""
     doc.h2("8. The usable workspace")
     cyl0 = levels[0][1]
-    rot = rotation_words(cyl0.alpha_deg)
+    rot = rotation_words(cyl0.alpha_deg, cyl0.alpha_verified_step_deg)
     doc.p(
-        f"Where the robot can work at every rotation of this report ({rot}, checked at those angles): a grid "
+        f"Where the robot can work at every rotation of this report: {rot}. The rotations between the "
+        "report's samples were added, halving their spacing, until one more halving removed no point. A grid "
         "point is usable when, at each of them, its pose is collision-free, not singular, and the tool's worst "
-        f"position error, with every joint off by up to {words}, is within the bound. The cylinder is the largest "
+        f"position error, with every joint off by up to {words}, is within the bound (the larger of the "
+        "first-order error and the exact one by forward kinematics; a point where the error box reaches "
+        "beyond the robot's assembly mode is within no bound). The cylinder is the largest "
         "vertical one all of whose grid points are usable, as a datasheet prints it (diameter x height); it is "
         "exact on the grid, and one step wider or taller would hold a point that is not usable. The usable "
         "volume counts every usable point; without a bound it is the volume that is collision-free and "
@@ -49,11 +69,11 @@ def section_usable(doc, robot, levels, words, root) -> None:
         rows.append(
             [
                 _level(acc.max_pos),
-                f"Ø {c.diameter_mm:.0f} x {c.height_mm:.0f}" if has else "none",
+                _size(c) if has else "none",
                 f"{c.z_top_mm:.0f}-{c.z_bottom_mm:.0f}" if has else "-",
                 f"({c.center_mm[0]:.0f}, {c.center_mm[1]:.0f})" if has else "-",
                 f"{c.volume_l:.1f}" if has else "-",
-                f"{c.worst_position_error_mm:.3g}" if has else "-",
+                _error(c.worst_position_error_mm) if has else "-",
                 f"{c.usable_volume_l:.1f}",
                 f"{free_everywhere:.1f}",
             ]
@@ -82,7 +102,7 @@ def section_usable(doc, robot, levels, words, root) -> None:
     ax.grid(alpha=0.3)
     if ax.lines:
         ax.legend(title="position error bound", fontsize=8)
-    ax.set_title(f"The front: the largest usable diameter for each height (rotation {rot})")
+    ax.set_title(f"The front: the largest usable diameter for each height\n({rot})", fontsize=10)
     fig.tight_layout()
     save(fig, root, "usable_front")
     doc.figure("usable_front", "Usable cylinders: for each height, the largest diameter, per accuracy.")

@@ -75,6 +75,7 @@ def usable_set(mask: np.ndarray, step: float = 10.0):
     acc.usable[:] = mask
     acc.passing[:] = mask  # nothing was left uncertified
     acc.worst[:] = np.where(mask, 0.01, np.nan)
+    acc.count[:] = 1
     return acc
 
 

@@ -1,10 +1,13 @@
 """Compiled forward kinematics at the corners of the actuator-error box (numba): the sweeps' fast path.
 
-The same computation as :func:`workspace.forward.nonlinear_errors` (the
-readable reference; the tests hold the two against each other), fused per
-pose: the IK and K at the nominal pose, then for each of the 16 corners
-``theta0 + e s``, Newton from the first-order image ``X0 + J0 e s`` with the
-analytic K of each iterate, the assembly mode checked by the sign of det K.
+The same numbers as :func:`workspace.forward.nonlinear_errors_numpy` (the
+readable reference, Newton on the IK; the tests hold the two against each
+other), by another route, fused per pose: the IK and K at the nominal pose,
+then for each of the 16 corners ``theta0 + e s`` the elbows are fixed at the
+corner's angles and Newton solves the closure equations ``|C_i - B_i| = b`` on
+J_x (no trigonometry but alpha's in the loop) from the first-order image
+``X0 + J0 e s``; the answer's IK must give the angles back (working mode) and
+det J_x keep its sign (assembly mode).
 For the 4-chain robot only (a redundant robot's corners are over-determined).
 """
 
@@ -60,10 +63,85 @@ def _mul(J, v0, v1, v2, v3):
     )
 
 
+@jit(inline=True)
+def _elbow(th, cphi, sphi, R, a):
+    """The elbow B_i of a chain at the angle th (x, y, z)."""
+    c = a * math.cos(th)
+    return (R + c) * cphi, (R + c) * sphi, a * math.sin(th)
+
+
+@jit(inline=True)
+def _closure_row(x, y, z, ca, sa, cpsi, spsi, r, Bx, By, Bz, b):
+    """(g, row) of one chain: g = (|C - B|^2 - b^2) / 2 and its gradient in X, the chain's row of J_x."""
+    cx = r * (cpsi * ca - spsi * sa)
+    cy = r * (spsi * ca + cpsi * sa)
+    bx = x + cx - Bx
+    by = y + cy - By
+    bz = z - Bz
+    return 0.5 * (bx * bx + by * by + bz * bz - b * b), bx, by, bz, by * cx - bx * cy
+
+
+@jit(inline=True)
+def _closure(x, y, z, al, E, cpsi, spsi, r, b):
+    """g (4-tuple) and J_x (row-major 16-tuple) of the closure |C_i(X) - B_i| = b with the elbows E fixed."""
+    ca = math.cos(al)
+    sa = math.sin(al)
+    g0, a0, a1, a2, a3 = _closure_row(x, y, z, ca, sa, cpsi[0], spsi[0], r, E[0], E[1], E[2], b)
+    g1, b0, b1, b2, b3 = _closure_row(x, y, z, ca, sa, cpsi[1], spsi[1], r, E[3], E[4], E[5], b)
+    g2, c0, c1, c2, c3 = _closure_row(x, y, z, ca, sa, cpsi[2], spsi[2], r, E[6], E[7], E[8], b)
+    g3, d0, d1, d2, d3 = _closure_row(x, y, z, ca, sa, cpsi[3], spsi[3], r, E[9], E[10], E[11], b)
+    return (g0, g1, g2, g3), (a0, a1, a2, a3, b0, b1, b2, b3, c0, c1, c2, c3, d0, d1, d2, d3)
+
+
+@jit(inline=True)
+def _elbows(t0, t1, t2, t3, cphi, sphi, R, a):
+    """The four elbows at the angles t0..t3, as a 12-tuple (x, y, z each)."""
+    e0 = _elbow(t0, cphi[0], sphi[0], R, a)
+    e1 = _elbow(t1, cphi[1], sphi[1], R, a)
+    e2 = _elbow(t2, cphi[2], sphi[2], R, a)
+    e3 = _elbow(t3, cphi[3], sphi[3], R, a)
+    return (e0[0], e0[1], e0[2], e1[0], e1[1], e1[2], e2[0], e2[1], e2[2], e3[0], e3[1], e3[2])
+
+
+@jit(inline=True)
+def _jtheta(x, y, z, ca, sa, cpsi, spsi, r, Bx, By, Bz, th, cphi, sphi, a):
+    """J_theta,ii = b_i . dB_i/dtheta of one chain (its sign is the IK branch it is on)."""
+    bx = x + r * (cpsi * ca - spsi * sa) - Bx
+    by = y + r * (spsi * ca + cpsi * sa) - By
+    bz = z - Bz
+    s = math.sin(th)
+    c = math.cos(th)
+    return a * (-s * (bx * cphi + by * sphi) + c * bz)
+
+
+@jit(inline=True)
+def _jtheta_signs(x, y, z, al, E, t0, t1, t2, t3, cphi, sphi, cpsi, spsi, r, a):
+    """The signs of the four J_theta,ii at a pose whose elbows are E at the angles t0..t3, as a 4-tuple."""
+    ca = math.cos(al)
+    sa = math.sin(al)
+    j0 = _jtheta(x, y, z, ca, sa, cpsi[0], spsi[0], r, E[0], E[1], E[2], t0, cphi[0], sphi[0], a)
+    j1 = _jtheta(x, y, z, ca, sa, cpsi[1], spsi[1], r, E[3], E[4], E[5], t1, cphi[1], sphi[1], a)
+    j2 = _jtheta(x, y, z, ca, sa, cpsi[2], spsi[2], r, E[6], E[7], E[8], t2, cphi[2], sphi[2], a)
+    j3 = _jtheta(x, y, z, ca, sa, cpsi[3], spsi[3], r, E[9], E[10], E[11], t3, cphi[3], sphi[3], a)
+    return (j0 > 0.0, j1 > 0.0, j2 > 0.0, j3 > 0.0)
+
+
+@jit(inline=True)
+def _same_branches(x, y, z, al, E, t0, t1, t2, t3, sg, cphi, sphi, cpsi, spsi, r, a):
+    """Whether every chain of the pose is on the IK branch of the nominal pose (signs ``sg``)."""
+    s = _jtheta_signs(x, y, z, al, E, t0, t1, t2, t3, cphi, sphi, cpsi, spsi, r, a)
+    return s[0] == sg[0] and s[1] == sg[1] and s[2] == sg[2] and s[3] == sg[3]
+
+
 @jit
-def fk_corner_kernel(X, e, phi, psi, R, r, a, b, branch, tol, steps, halvings, lin_tol, out):
+def fk_corner_kernel(X, e, phi, psi, R, r, a, b, branch, tol, steps, lin_tol, out):
     """For each pose of X (N, 4): out (N, 6) = nonlinear position [mm], orientation [rad] errors, the
-    first-order ones, solved (0/1), linear model valid (0/1); NaN errors where unreachable or failed."""
+    first-order ones, solved (0/1), linear model valid (0/1); NaN errors where unreachable or failed.
+
+    Each corner's pose solves the closure equations |C_i(X) - B_i(theta*_i)| = b with the elbows at the
+    corner's angles, by Newton on J_x (no IK inside the loop); the answer is kept when its IK gives those
+    angles back (the robot's working mode) and det J_x kept its sign (its assembly mode).
+    """
     N = X.shape[0]
     cphi, sphi, cpsi, spsi = chain_trig(phi, psi)
     scale = a + b
@@ -80,6 +158,9 @@ def fk_corner_kernel(X, e, phi, psi, R, r, a, b, branch, tol, steps, halvings, l
             out[t, 4] = 0.0
             out[t, 5] = 0.0
             continue
+        E0 = _elbows(th[0], th[1], th[2], th[3], cphi, sphi, R, a)
+        detx0 = inverse4(_closure(x0, y0, z0, al0, E0, cpsi, spsi, r, b)[1])[0]
+        sg = _jtheta_signs(x0, y0, z0, al0, E0, th[0], th[1], th[2], th[3], cphi, sphi, cpsi, spsi, r, a)
         pos = 0.0
         ori = 0.0
         lpos = 0.0
@@ -95,29 +176,16 @@ def fk_corner_kernel(X, e, phi, psi, R, r, a, b, branch, tol, steps, halvings, l
             lori = max(lori, abs(f3))
             if not solved:
                 continue
+            E = _elbows(th[0] + s0, th[1] + s1, th[2] + s2, th[3] + s3, cphi, sphi, R, a)
             x, y, z, al = x0 + f0, y0 + f1, z0 + f2, al0 + f3
             done = False
-            detk = det0
+            detk = detx0
             for _ in range(steps):
-                okk, thk, Kk = _ik4(x, y, z, al, cphi, sphi, cpsi, spsi, R, r, a, b, branch)
-                if not okk:
-                    break
-                detk, Jk = inverse4(Kk)
+                g, Jx = _closure(x, y, z, al, E, cpsi, spsi, r, b)
+                detk, Jinv = inverse4(Jx)
                 if not (detk != 0.0) or not math.isfinite(detk):
                     break
-                r0 = _wrap(thk[0] - th[0] - s0)
-                r1 = _wrap(thk[1] - th[1] - s1)
-                r2 = _wrap(thk[2] - th[2] - s2)
-                r3 = _wrap(thk[3] - th[3] - s3)
-                d0, d1, d2, d3 = _mul(Jk, r0, r1, r2, r3)
-                for _h in range(halvings):  # a step that leaves the reach is halved
-                    inside = _ik4(x - d0, y - d1, z - d2, al - d3, cphi, sphi, cpsi, spsi, R, r, a, b, branch)[0]
-                    if inside:
-                        break
-                    d0 *= 0.5
-                    d1 *= 0.5
-                    d2 *= 0.5
-                    d3 *= 0.5
+                d0, d1, d2, d3 = _mul(Jinv, g[0], g[1], g[2], g[3])
                 x -= d0
                 y -= d1
                 z -= d2
@@ -125,7 +193,11 @@ def fk_corner_kernel(X, e, phi, psi, R, r, a, b, branch, tol, steps, halvings, l
                 if max(max(abs(d0), abs(d1)), abs(d2)) / scale + abs(d3) < tol:
                     done = True
                     break
-            if not done or (detk > 0.0) != (det0 > 0.0):  # no solution here, or another assembly mode
+            if done:  # the same working mode: no J_theta,ii changed sign (the elbows did not flip)
+                done = _same_branches(
+                    x, y, z, al, E, th[0] + s0, th[1] + s1, th[2] + s2, th[3] + s3, sg, cphi, sphi, cpsi, spsi, r, a
+                )
+            if not done or (detk > 0.0) != (detx0 > 0.0):  # no pose here, or another assembly mode
                 solved = False
                 continue
             dx, dy, dz = x - x0, y - y0, z - z0
@@ -156,12 +228,12 @@ class CornerErrors(NamedTuple):
     valid: np.ndarray  # bool
 
 
-def run_fk_corners(robot, X, tol: float, steps: int, halvings: int, lin_tol: float) -> CornerErrors:
+def run_fk_corners(robot, X, tol: float, steps: int, lin_tol: float) -> CornerErrors:
     """Run :func:`fk_corner_kernel` on validated poses X of shape (..., 4) of a 4-chain robot."""
     batch = X.shape[:-1]
     Xf = np.ascontiguousarray(X.reshape((-1, 4)), dtype=np.float64)
     out = np.empty((len(Xf), 6))
     e = np.ascontiguousarray(robot.actuator_error, dtype=np.float64)
-    fk_corner_kernel(Xf, e, *chain_geometry(robot), tol, steps, halvings, lin_tol, out)
+    fk_corner_kernel(Xf, e, *chain_geometry(robot), tol, steps, lin_tol, out)
     cols = [out[:, c].reshape(batch) for c in range(6)]
     return CornerErrors(*cols[:4], cols[4] > 0.5, cols[5] > 0.5)

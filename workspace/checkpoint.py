@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 
-def run_key(robot, grid, collision_method: str, method: str = "closed") -> str:
+def run_key(robot, grid, collision_method: str, method: str = "closed", nonlinear="all") -> str:
     """A short hash of the robot, the grid, the methods and the package version."""
     try:
         ver = version("deltasens")
@@ -36,6 +36,7 @@ def run_key(robot, grid, collision_method: str, method: str = "closed") -> str:
         "method": collision_method,
         "version": ver,
         **({"sensitivity_method": method} if method != "closed" else {}),  # closed keys stay as they were
+        **({"nonlinear": list(nonlinear) if isinstance(nonlinear, tuple) else nonlinear} if nonlinear != "all" else {}),
     }
     return hashlib.sha256(json.dumps(doc, sort_keys=True).encode()).hexdigest()[:16]
 

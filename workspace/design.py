@@ -6,11 +6,14 @@ document that a search saves as soon as it is done.
 
 Each evaluation is one sweep of the task's grid, made as cheap as the answer
 allows: the first rotation is evaluated on the whole box any chain could
-reach, every later rotation only at the points still usable, and the sweep
-stops as soon as the design is clearly infeasible (no usable point left, or
-no cylinder as large as the task asks for even before the later rotations
-shrink the set).  Every pose goes through :func:`~workspace.evaluate.evaluate_poses`
-on :func:`~workspace.executor.run`, like every other grid.
+reach, every later rotation only at the points still usable, then the
+rotations between them until the range is verified (as for ``usable``:
+:mod:`workspace.rotation_range`), and the sweep stops as soon as the design is
+clearly infeasible (no usable point left, or no cylinder as large as the task
+asks for even before the later rotations shrink the set).  The errors are the
+larger of the first-order and the forward-kinematics ones.  Every pose goes
+through :func:`~workspace.evaluate.evaluate_poses` on :func:`~workspace.executor.run`,
+like every other grid.
 """
 
 from __future__ import annotations
@@ -24,13 +27,15 @@ import numpy as np
 
 from sensitivity.errors import InputError
 
+from .cylinder_errors import checked_errors
 from .cylinders import fits, largest_cylinders
 from .errors import ParameterError
-from .evaluate import evaluate_chunk, evaluate_poses
+from .evaluate import evaluate_chunk
 from .executor import run
-from .grid import CHUNK_POINTS, Grid
+from .grid import Grid
+from .rotation_range import fold_rotations, verify_rotations
 from .units import from_degrees
-from .usable import cylinder_of
+from .usable import cylinder_of, nonlinear_for
 from .usable_set import UsableSet
 
 
@@ -119,7 +124,8 @@ class Evaluation:
             "feasible": self.feasible,
             "reason": self.reason,
             "violation": self.violation,
-            "values": {k: (v if math.isfinite(v) else None) for k, v in self.values.items()},
+            # an error beyond the linear model is "inf" (float("inf") reads it back); undefined is None
+            "values": {k: _json_value(v) for k, v in self.values.items()},
             "cylinder": self.cylinder,
         }
 
@@ -135,6 +141,10 @@ class Evaluation:
             values,
             doc["cylinder"],
         )
+
+
+def _json_value(v: float):
+    return v if math.isfinite(v) else "inf" if v == math.inf else None
 
 
 def rounded(task, design) -> tuple:
@@ -233,6 +243,7 @@ def _evaluate(task, doc, x, step) -> Evaluation:
     least = {"errors": [], "free": False}
 
     chunks = grid.chunks()[: _chunks_per_alpha(grid)]
+    nonlinear = nonlinear_for(acc)
 
     def first(k, res):  # the first rotation on the whole box
         acc.add(chunks[k], res)
@@ -240,28 +251,27 @@ def _evaluate(task, doc, x, step) -> Evaluation:
         least["free"] |= bool(free.any())
         least["errors"].append(np.nanmin(res["position_error_mm"][free], initial=np.inf))
 
-    run(functools.partial(evaluate_chunk, robot, grid), chunks, first, workers=1)
+    run(functools.partial(evaluate_chunk, robot, grid, nonlinear=nonlinear), chunks, first, workers=1)
     if not least["free"]:
         return _infeasible(x, step, "no collision-free, non-singular point", VIOLATION_UNREACHABLE, sizes)
-    for ia in range(1, len(grid.alpha)):
-        if not acc.usable.any():
-            break
-        if ia == 1 and task.constraints() and _short(largest_cylinders(acc.usable), step, task) > 0:
-            break  # the set only shrinks: a cylinder too small now stays too small
-        where = np.nonzero(acc.usable)
-        poses = np.stack([grid.x[where[2]], grid.y[where[1]], grid.z[where[0]]], axis=-1)
-        poses = np.concatenate([poses, np.full((len(poses), 1), grid.alpha[ia])], axis=-1)
-        pieces = [slice(i, i + CHUNK_POINTS) for i in range(0, len(poses), CHUNK_POINTS)]
-        run(
-            functools.partial(evaluate_poses, robot), [poses[p] for p in pieces], _folder(acc, where, pieces), workers=1
-        )
+
+    def open_question():  # the set only shrinks: one empty, or whose cylinders are too small, stays so
+        return acc.usable.any() and not (task.constraints() and _short(largest_cylinders(acc.usable), step, task) > 0)
+
+    verified, angles = None, alpha_deg
+    if open_question():
+        fold_rotations([acc], robot, alpha_deg[1:], workers=1, nonlinear=nonlinear)
+        if open_question():
+            verified, angles = verify_rotations([acc], robot, alpha_deg, workers=1, nonlinear=nonlinear)
     if not acc.usable.any():
         bound = task.max_position_error_mm
         e = min(least["errors"])
         grade = 0.0 if bound is None or not np.isfinite(e) else float(np.clip(np.log10(e / bound), 0.0, 1.0))
         return _infeasible(x, step, "no point is usable at every rotation", VIOLATION_INACCURATE + grade, sizes)
     cands = largest_cylinders(acc.usable)  # once, for the cylinder and for its shortfall
-    cyl = cylinder_of(acc, robot, alpha_deg, task.min_diameter_mm, task.min_height_mm, cands=cands)
+    cyl = cylinder_of(acc, robot, alpha_deg, task.min_diameter_mm, task.min_height_mm, cands=cands, verified=verified)
+    if nonlinear == "none" and cyl.found and robot.m == 4:
+        cyl = checked_errors(cyl, robot, angles, workers=1)  # the errors no bound needed, checked
     if not cyl.found and task.constraints():
         shortfall = VIOLATION_SHORT + _short(cands, step, task)
         return _infeasible(x, step, "no usable cylinder as large as the task asks", shortfall, sizes, cyl.to_dict())
@@ -275,11 +285,6 @@ def _evaluate(task, doc, x, step) -> Evaluation:
         **sizes,
     }
     return Evaluation(x, step, True, "", 0.0, values, cyl.to_dict())
-
-
-def _folder(acc, where, pieces):
-    """The sink that folds piece k's results into the usable set at its grid points."""
-    return lambda k, res: acc.add_points(tuple(w[pieces[k]] for w in where), res)
 
 
 def _chunks_per_alpha(grid: Grid) -> int:

@@ -83,6 +83,7 @@ def evaluate_chunk(
     indices_on: str = "collision_free",
     dtype=np.float32,
     method: str = "closed",
+    nonlinear="all",
 ) -> dict:
     """Masks and indices of one chunk of the grid: :func:`evaluate_poses` of ``grid.poses(chunk)``.
 
@@ -91,13 +92,22 @@ def evaluate_chunk(
     robot : Robot
     grid : workspace.grid.Grid
     chunk : (alpha index, z start, z stop), one of ``grid.chunks()``
-    collision_method, indices_on, dtype, method : see :func:`evaluate_poses`
+    collision_method, indices_on, dtype, method, nonlinear : see :func:`evaluate_poses`
 
     Returns
     -------
     dict name -> ndarray, shape (nz, ny, nx)
     """
-    return evaluate_poses(robot, grid.poses(chunk), collision_method, indices_on, dtype, method)
+    return evaluate_poses(robot, grid.poses(chunk), collision_method, indices_on, dtype, method, nonlinear)
+
+
+def check_nonlinear(nonlinear):
+    """``nonlinear`` is "all", "none" or (max position error [mm] or None, max orientation error [deg] or None)."""
+    if isinstance(nonlinear, str) and nonlinear in ("all", "none"):
+        return nonlinear
+    if isinstance(nonlinear, tuple) and len(nonlinear) == 2:
+        return tuple(None if v is None else float(v) for v in nonlinear)
+    raise ParameterError("nonlinear", f'expected "all", "none" or (max mm, max deg), got {nonlinear!r}')
 
 
 def evaluate_poses(
@@ -107,6 +117,7 @@ def evaluate_poses(
     indices_on: str = "collision_free",
     dtype=np.float32,
     method: str = "closed",
+    nonlinear="all",
 ) -> dict:
     """Masks and indices of any array of poses (a grid's chunk, or the points of a grid still in question).
 
@@ -124,6 +135,12 @@ def evaluate_poses(
         from: the closed forms, or the LP / SOCP / SDP solved with Clarabel
         (vertex enumeration for (inf, 2)).  The masks, manipulability and
         dexterity are closed forms either way.
+    nonlinear : "all", "none" or (max_position_error_mm, max_orientation_error_deg)
+        Where the first-order tool errors are checked by forward kinematics at the
+        corners of the actuator-error box (about 3 us a pose): every kept pose,
+        none, or only those within first-order bounds (either may be None): the
+        usable set needs no more, since the larger of the two errors is at least
+        the first-order one.  ``linear_model`` is "not checked" elsewhere.
 
     Returns
     -------
@@ -136,6 +153,7 @@ def evaluate_poses(
         programs were not certified).  ``solver_status`` (int8): SOLVER_CODES.
     """
     Robot.check(robot)
+    nonlinear = check_nonlinear(nonlinear)
     if indices_on not in KEEP_ON:
         raise ParameterError("indices_on", f"expected one of {KEEP_ON}, got {indices_on!r}")
     check_method(method)
@@ -171,16 +189,23 @@ def evaluate_poses(
     linear = np.full(int(keep_in_reach.sum()), LINEAR_CODES["not checked"], dtype=np.int8)
     for name in NONLINEAR_NAMES:
         ind[name] = np.full(len(K), np.nan)
-    if robot.m == 4 and keep_in_reach.any():
+    check = keep_in_reach.copy()
+    if isinstance(nonlinear, tuple):  # only where the first-order errors are within the bounds
+        with np.errstate(invalid="ignore"):
+            for bound, name in zip(nonlinear, ERROR_NAMES):
+                if bound is not None:
+                    check &= ind[name] <= bound
+    if robot.m == 4 and nonlinear != "none" and check.any():
         # the first-order errors checked by forward kinematics, where the indices are kept
-        nl = nonlinear_errors(robot, np.asarray(poses, dtype=float)[reach][keep_in_reach])
-        ind["nonlinear_position_error_mm"][keep_in_reach] = nl.position_error_mm
-        ind["nonlinear_orientation_error_deg"][keep_in_reach] = nl.orientation_error_deg
-        linear = np.where(
+        nl = nonlinear_errors(robot, np.asarray(poses, dtype=float)[reach][check])
+        ind["nonlinear_position_error_mm"][check] = nl.position_error_mm
+        ind["nonlinear_orientation_error_deg"][check] = nl.orientation_error_deg
+        codes_checked = np.where(
             ~nl.solved,
             LINEAR_CODES["no pose at a corner"],
             np.where(nl.linear_model_valid, LINEAR_CODES["valid"], LINEAR_CODES["off by more than 10%"]),
-        ).astype(np.int8)
+        )
+        linear[check[keep_in_reach]] = codes_checked
     for name in INDEX_NAMES:
         arr = np.full(reach.shape, np.nan, dtype=dtype)
         arr[reach] = np.where(keep_in_reach, ind[name], np.nan)

@@ -99,28 +99,54 @@ def local_pool(workers: int | None = None, client=None):
     """Local worker processes kept for several :func:`run` calls (a search runs one batch per generation).
 
     Yields None when no pool is needed (one worker, or a Dask ``client``: the
-    cluster keeps its own workers), else a ProcessPoolExecutor to pass as ``pool``.
+    cluster keeps its own workers), else a :class:`SharedPool` to pass as ``pool``:
+    its processes start with the first :func:`run` of more than one chunk (a small
+    question answered in this process never pays for them).
     """
-    from .warmup import start
-
     check_workers(workers)
     workers = workers or os.cpu_count() or 1
     if client is not None or workers == 1:
         yield None
         return
-    # spawned, not forked: no copied BLAS or numba threads; each worker loads the kernels
-    # first, so that a cold start compiles each of them once (workspace.warmup)
-    start()
-    context = multiprocessing.get_context("spawn")
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_worker_start)
+    pool = SharedPool(workers)
     try:
         yield pool
     except BaseException:
-        # an interrupt (or a fault): the chunks not started are dropped, and the run stops as soon as the
-        # workers' current ones end (terminating a worker mid-send can leave the pool's pipe waiting forever)
-        pool.shutdown(wait=False, cancel_futures=True)
+        pool.shutdown(wait=False)
         raise
     pool.shutdown(wait=True)
+
+
+class SharedPool:
+    """Local worker processes started on first use and kept for every later :func:`run` (see :func:`local_pool`)."""
+
+    def __init__(self, workers: int):
+        self.workers = workers
+        self._executor = None
+
+    @property
+    def executor(self) -> ProcessPoolExecutor:
+        if self._executor is None:
+            from .warmup import start
+
+            # spawned, not forked: no copied BLAS or numba threads; each worker loads the kernels
+            # first, so that a cold start compiles each of them once (workspace.warmup)
+            start()
+            context = multiprocessing.get_context("spawn")
+            self._executor = ProcessPoolExecutor(
+                max_workers=self.workers, mp_context=context, initializer=_worker_start
+            )
+        return self._executor
+
+    def shutdown(self, wait: bool) -> None:
+        if self._executor is None:
+            return
+        if wait:
+            self._executor.shutdown(wait=True)
+        else:
+            # an interrupt (or a fault): the chunks not started are dropped, and the run stops as soon as the
+            # workers' current ones end (terminating a worker mid-send can leave the pool's pipe waiting forever)
+            self._executor.shutdown(wait=False, cancel_futures=True)
 
 
 def _worker_start() -> None:
@@ -194,8 +220,9 @@ def run(fn, chunks, sink, workers: int | None = None, client=None, quiet=False, 
             return
         if pool is None and len(chunks) > 1:
             with local_pool(workers) as own:  # None for one worker: this process
-                _map(own, fn, chunks, sink, bar)
+                _map(own and own.executor, fn, chunks, sink, bar)
             return
-        _map(pool, fn, chunks, sink, bar)
+        # one chunk is done here: starting processes for it would cost more than it
+        _map(pool.executor if pool is not None and len(chunks) > 1 else None, fn, chunks, sink, bar)
     finally:
         bar.close()

@@ -93,7 +93,7 @@ def check_disk(grid: Grid, folder, store=None) -> None:
         )
 
 
-def resumable_store(folder, robot, grid, collision_method="exact", method="closed"):
+def resumable_store(folder, robot, grid, collision_method="exact", method="closed", nonlinear="all"):
     """The ChunkStore of a sweep inside an output folder, its disk need checked (before any work).
 
     Named by a key of everything the chunks depend on, so a rerun with the same
@@ -102,7 +102,7 @@ def resumable_store(folder, robot, grid, collision_method="exact", method="close
     """
     from .checkpoint import ChunkStore, run_key
 
-    store = ChunkStore(Path(folder) / f"{CHUNKS}{run_key(robot, grid, collision_method, method)}")
+    store = ChunkStore(Path(folder) / f"{CHUNKS}{run_key(robot, grid, collision_method, method, nonlinear)}")
     check_disk(grid, folder, store)
     return store
 
@@ -203,7 +203,17 @@ def sweep_arrays(
 
 
 def sweep_reduce(
-    robot, grid, reduce, store=None, collision_method="exact", workers=None, client=None, quiet=False, method="closed"
+    robot,
+    grid,
+    reduce,
+    store=None,
+    collision_method="exact",
+    workers=None,
+    client=None,
+    quiet=False,
+    method="closed",
+    pool=None,
+    nonlinear="all",
 ) -> None:
     """Evaluate every chunk of ``grid`` and hand each result to ``reduce(chunk, result)``, in chunk order.
 
@@ -216,7 +226,19 @@ def sweep_reduce(
     def place(i, res):
         reduce(chunks[i], store.load(i) if res is None else res)
 
-    _run(robot, grid, collision_method, workers, client, quiet, store, place, method=method)
+    _run(
+        robot,
+        grid,
+        collision_method,
+        workers,
+        client,
+        quiet,
+        store,
+        place,
+        pool=pool,
+        method=method,
+        nonlinear=nonlinear,
+    )
 
 
 def _load_one(store, i, name):

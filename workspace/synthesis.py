@@ -131,17 +131,24 @@ def _evaluate_item(task, step_mm, item) -> Evaluation:
     return evaluate_template(task, step_mm) if isinstance(item, str) else evaluate_design(task, item, step_mm)
 
 
+#: What pymoo sees for an error beyond the linear model [mm] (1 km: worse than any a robot has).
+BEYOND_LINEAR_MM = 1e6
+
+
 def objective_matrix(task, evaluations) -> tuple[np.ndarray, np.ndarray]:
     """pymoo's F (n, objectives; all minimised) and G (n, 1; <= 0 feasible) of evaluations.
 
     An infeasible design's objectives are 0 (pymoo ranks it by its violation
-    alone); a feasible one has violation 0.
+    alone); a feasible one has violation 0.  An error beyond the linear model
+    (inf) is BEYOND_LINEAR_MM: worse than any real one, finite for pymoo's
+    crowding distances.
     """
     F = np.zeros((len(evaluations), len(task.objectives)))
     G = np.zeros((len(evaluations), 1))
     for i, ev in enumerate(evaluations):
         if ev.feasible:
-            F[i] = [-ev.values[n] if s == "max" else ev.values[n] for n, s in task.objectives]
+            values = {n: min(v, BEYOND_LINEAR_MM) for n, v in ev.values.items()}
+            F[i] = [-values[n] if s == "max" else values[n] for n, s in task.objectives]
         else:
             G[i, 0] = ev.violation
     return F, G

@@ -15,10 +15,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .cylinder_errors import checked_errors
 from .cylinders import fits, largest_cylinders
 from .errors import ParameterError
 from .evaluate import check_method
-from .grid import check_distinct
+from .grid import Grid, check_distinct
 from .sweep import plan, resumable_store, sweep_reduce
 from .units import arcsec_words, from_arcsec, from_degrees, to_arcsec
 from .usable_set import UsableSet, rotation_words
@@ -53,6 +54,7 @@ class UsableCylinder:
     usable_volume_l: float = 0.0  # their count times step^3
     method: str = "closed"  # where the tool errors came from: closed forms or convex programs
     reason: str = ""  # why there is no cylinder ("" when there is one)
+    alpha_verified_step_deg: float | None = None  # the rotation range was verified at this spacing (None: one angle)
     not_certified_poses: int = 0  # method "convex": collision-free poses whose programs were not certified
     points_removed_by_uncertified: int = 0  # grid points that passed every other test, hence not usable
 
@@ -75,6 +77,8 @@ class UsableCylinder:
         doc["front"] = [[num(h), num(d)] for h, d in self.front]
         doc["alpha_deg"] = list(self.alpha_deg)
         doc["actuator_error_arcsec"] = [round(v, 9) for v in self.actuator_error_arcsec]
+        # a worst error beyond the linear model (some point's error box reaches no pose) is no number
+        doc["beyond_linear_model"] = bool(self.found and np.isinf(self.worst_position_error_mm))
         return doc
 
     @classmethod
@@ -85,6 +89,7 @@ class UsableCylinder:
             return float("nan") if v is None else float(v)
 
         kw = dict(doc)
+        beyond = kw.pop("beyond_linear_model", False)
         for k in (
             "diameter_mm",
             "height_mm",
@@ -101,11 +106,13 @@ class UsableCylinder:
         kw["front"] = [(num(h), num(d)) for h, d in kw["front"]]
         kw["alpha_deg"] = tuple(kw["alpha_deg"])
         kw["actuator_error_arcsec"] = tuple(kw["actuator_error_arcsec"])
+        if beyond:
+            kw["worst_position_error_mm"] = kw["mean_position_error_mm"] = float("inf")
         return cls(**kw)
 
     def datasheet(self) -> str:
         """One line, as a robot's datasheet prints it."""
-        rot = rotation_words(self.alpha_deg)
+        rot = rotation_words(self.alpha_deg, self.alpha_verified_step_deg)
         words = arcsec_words(from_arcsec(np.asarray(self.actuator_error_arcsec)))
         act = f"actuator error{'s' if 'joints' in words else ''} {words}"
         if not self.found:
@@ -116,13 +123,25 @@ class UsableCylinder:
         return (
             f"usable cylinder: Ø {self.diameter_mm:.0f} x {self.height_mm:.0f} mm{flat}{thin}, "
             f"z {self.z_top_mm:.0f}-{self.z_bottom_mm:.0f} mm, centre ({cx:.0f}, {cy:.0f}), {rot}, "
-            f"worst position error {self.worst_position_error_mm:.3g} mm ({act}"
+            f"worst position error {_error_words(self.worst_position_error_mm)} ({act}"
             + (", convex programs)" if self.method == "convex" else ")")
         )
 
 
+def _error_words(mm) -> str:
+    """A worst error for the datasheet: a number where the linear model holds, else what it is."""
+    return f"{mm:.3g} mm" if np.isfinite(mm) else "beyond the linear model"
+
+
 def cylinder_of(
-    accumulated: UsableSet, robot, alpha_deg, min_diameter_mm=None, min_height_mm=None, method="closed", cands=None
+    accumulated: UsableSet,
+    robot,
+    alpha_deg,
+    min_diameter_mm=None,
+    min_height_mm=None,
+    method="closed",
+    cands=None,
+    verified=None,
 ) -> UsableCylinder:
     """The largest-volume usable cylinder and the front of an accumulated usable set.
 
@@ -130,7 +149,9 @@ def cylinder_of(
     among those at least that wide / tall (none: diameter 0, as for an empty
     set); the front is that of every cylinder.  ``method`` says where the
     errors came from; ``cands``: :func:`largest_cylinders` of the set, if the
-    caller has them already.
+    caller has them already; ``verified``: the spacing [deg] the rotation range
+    was verified at (:func:`~workspace.rotation_range.verify_rotations`), None
+    for a single angle or a set folded at its samples only.
     """
     g, s = accumulated.grid, accumulated.grid.step
     usable = accumulated.usable
@@ -143,6 +164,7 @@ def cylinder_of(
         method=method,
         actuator_error_arcsec=tuple(float(v) for v in to_arcsec(robot.actuator_error)),
         step_mm=s,
+        alpha_verified_step_deg=verified,
         usable_points=int(usable.sum()),
         usable_volume_l=float(usable.sum() * s**3 / 1e6),
         not_certified_poses=accumulated.uncertified,
@@ -173,7 +195,7 @@ def cylinder_of(
     inside = (iy - best.iy) ** 2 + (ix - best.ix) ** 2 <= best.radius2
     cells = (iz[inside], iy[inside], ix[inside])
     worst = float(np.nanmax(accumulated.worst[cells]))
-    mean = float(accumulated.total[cells].sum() / (len(cells[0]) * len(alpha_deg)))
+    mean = float(accumulated.total[cells].sum() / accumulated.count[cells].sum())
     return UsableCylinder(
         diameter_mm=float(2 * R),
         height_mm=float(H),
@@ -245,8 +267,40 @@ def usable_cylinder(
         min_height_mm,
         method,
     )
-    sweep_reduce(robot, acc.grid, acc.add, store=store, workers=workers, client=client, quiet=quiet, method=method)
-    return cylinder_of(acc, robot, alpha_deg, min_diameter_mm, min_height_mm, method)
+    return _answer(robot, acc, alpha_deg, min_diameter_mm, min_height_mm, method, workers, client, quiet, store)
+
+
+def first_rotation(grid):
+    """The grid at its first rotation alone (the sweep of the whole grid; the others go by points)."""
+    return Grid(grid.step, grid.x, grid.y, grid.z, grid.alpha[:1])
+
+
+def nonlinear_for(acc: UsableSet):
+    """Where the sweep of a usable set needs forward kinematics: within its bounds; nowhere without bounds.
+
+    The larger of the two errors is at least the first-order one, so a pose beyond
+    a bound to first order is out either way; without bounds no error decides
+    usability, and the cylinder's own errors are checked afterwards.
+    """
+    return (acc.max_pos, acc.max_ori) if (acc.max_pos is not None or acc.max_ori is not None) else "none"
+
+
+def _answer(robot, acc, alpha_deg, min_diameter_mm, min_height_mm, method, workers, client, quiet, store):
+    """The grid at the samples, the rotations between them, the cylinder and its errors (one pool of processes)."""
+    from .executor import local_pool
+    from .rotation_range import fold_rotations, verify_rotations
+
+    nonlinear = nonlinear_for(acc)
+    with local_pool(workers, client) as pool:
+        options = dict(workers=workers, client=client, quiet=quiet, method=method, pool=pool, nonlinear=nonlinear)
+        # the first rotation on the whole grid (resumable), every other only where points are still usable
+        sweep_reduce(robot, first_rotation(acc.grid), acc.add, store=store, **options)
+        fold_rotations([acc], robot, alpha_deg[1:], store=store, **options)
+        verified, angles = verify_rotations([acc], robot, alpha_deg, store=store, **options)
+        cyl = cylinder_of(acc, robot, alpha_deg, min_diameter_mm, min_height_mm, method, verified=verified)
+        if nonlinear == "none" and cyl.found and robot.m == 4:
+            cyl = checked_errors(cyl, robot, angles, workers, client, pool)
+    return cyl
 
 
 def _prepare(
@@ -315,9 +369,9 @@ def write_usable(
     with connected(scheduler) as client, OutputFolder(out, "usable", identity=robot.to_dict()) as folder:
         folder.refuse_overwriting(names)
         folder.say_followed(quiet)
-        store = resumable_store(folder.path, robot, acc.grid, method=method)
-        sweep_reduce(robot, acc.grid, acc.add, store=store, workers=workers, client=client, quiet=quiet, method=method)
-        cyl = cylinder_of(acc, robot, alpha_deg, min_diameter_mm, min_height_mm, method)
+        grid = first_rotation(acc.grid)
+        store = resumable_store(folder.path, robot, grid, method=method, nonlinear=nonlinear_for(acc))
+        cyl = _answer(robot, acc, alpha_deg, min_diameter_mm, min_height_mm, method, workers, client, quiet, store)
         stage = folder.staging()
         write_file(stage / "usable.json", json_text(cyl.to_dict(), indent=1))
         front = [[number(h), number(d)] for h, d in cyl.front]  # exact: the shortest text that reads back

@@ -17,17 +17,20 @@ from .evaluate import LINEAR_CODES, LINEAR_MODEL, SOLVER_STATUS
 from .grid import Grid
 
 
-def rotation_words(alpha_deg) -> str:
-    """The rotations an answer was checked at, as they were: one angle, or the samples (not a range)."""
+def rotation_words(alpha_deg, verified=None) -> str:
+    """The rotations an answer holds for: one angle; a range and the spacing it was verified at; or, if it
+    was not verified between them, the samples it was checked at (never a range it was not checked over)."""
     a = sorted(float(v) for v in alpha_deg)
     if len(a) == 1:
         return f"rotation {a[0]:g} deg"
+    if verified is not None:
+        return f"rotation {a[0]:g} to {a[-1]:g} deg (verified every {verified:.3g} deg)"
     steps = np.diff(a)
     if len(a) > 6 and np.allclose(steps, steps[0]):
-        return f"rotations {a[0]:g}, {a[1]:g}, ..., {a[-1]:g} deg ({len(a)} angles)"
+        return f"rotations {a[0]:g}, {a[1]:g}, ..., {a[-1]:g} deg ({len(a)} angles, checked at those only)"
     if len(a) > 6:
-        return f"{len(a)} rotations from {a[0]:g} to {a[-1]:g} deg"
-    return "rotations " + ", ".join(f"{v:g}" for v in a) + " deg"
+        return f"{len(a)} rotations from {a[0]:g} to {a[-1]:g} deg (checked at those only)"
+    return "rotations " + ", ".join(f"{v:g}" for v in a) + " deg (checked at those only)"
 
 
 def true_errors(res: dict):
@@ -60,6 +63,8 @@ class UsableSet:
     usable : bool (nz, ny, nx), usable at every alpha seen
     worst : float (nz, ny, nx), the largest position error over the alphas [mm]
     total : float (nz, ny, nx), the sum of the position errors over the alphas [mm]
+    count : int (nz, ny, nx), the rotations folded in at each point (the samples, and those a range was
+        verified at)
     uncertified : int, collision-free, regular poses whose convex programs were not certified
     passing : bool (nz, ny, nx), usable at every alpha if the uncertified poses had passed: with
         ``usable``, what the uncertified poses removed (they are never usable themselves)
@@ -86,6 +91,7 @@ class UsableSet:
         self.passing = np.ones(shape, dtype=bool)
         self.worst = np.zeros(shape)
         self.total = np.zeros(shape)
+        self.count = np.zeros(shape, dtype=np.int64)
         self.uncertified = 0
 
     def usable_here(self, res: dict):
@@ -118,3 +124,4 @@ class UsableSet:
         self.uncertified += int(unknown.sum())
         self.worst[where] = np.fmax(self.worst[where], np.where(ok, pos, np.nan))
         self.total[where] += np.where(ok, pos, 0.0)
+        self.count[where] += 1

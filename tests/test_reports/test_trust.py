@@ -441,10 +441,19 @@ def test_convex_pose_keeps_what_does_not_depend_on_the_solver(capsys, monkeypatc
 
 
 def test_labels_say_which_rotations_were_checked(tmp_path, capsys):
+    # two samples ask for the range between them: verified there, and the label says at what spacing
     code, out, _ = _run(
-        capsys, "usable", "--step", "80", "--alpha", "0,90", "--workers", "1", "--quiet", "--out", tmp_path
+        capsys, "usable", "--step", "80", "--alpha", "0,90", "--workers", "1", "--quiet", "--out", tmp_path / "a"
     )
-    assert code == 0 and "rotations 0, 90 deg" in out and "0-90" not in out
+    doc = json.loads((tmp_path / "a" / "usable.json").read_text())
+    step = doc["alpha_verified_step_deg"]
+    assert code == 0 and 0 < step <= 2 and f"rotation 0 to 90 deg (verified every {step:.3g} deg)" in out
+    # one angle is one angle
+    code, out, _ = _run(
+        capsys, "usable", "--step", "80", "--alpha", "45", "--workers", "1", "--quiet", "--out", tmp_path / "b"
+    )
+    doc = json.loads((tmp_path / "b" / "usable.json").read_text())
+    assert code == 0 and "rotation 45 deg," in out and "verified" not in out and doc["alpha_verified_step_deg"] is None
 
 
 @pytest.mark.slow

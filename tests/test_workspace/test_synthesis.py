@@ -19,7 +19,7 @@ from workspace.design import (
     robot_document,
 )
 from workspace.errors import ParameterError, TaskFileError
-from workspace.evaluate import evaluate_chunk
+from workspace.evaluate import evaluate_poses
 from workspace.grid import Grid, default_bounds
 from workspace.synthesis import EvaluationLog, Runner, non_dominated, objective_matrix, search
 from workspace.task_file import load_task, parse_task
@@ -161,22 +161,26 @@ def test_evaluation_equals_the_usable_cylinder_of_the_full_sweep(constrained):
 
 
 def test_mean_error_counted_from_the_dataset():
-    # the cylinder's mean error from arrays of every pose, counted here (every pose inside holds the linear
-    # model within 10%, so the larger error is a number)
+    # the cylinder's mean error from the poses at its points and every rotation the range 0-45 deg was verified
+    # at, counted here (every pose inside holds the linear model within 10%, so the larger error is a number)
     robot = Robot.paper()
     alpha = [0.0, 45.0]
     cyl = usable_cylinder(robot, alpha, 40.0, 0.5, workers=1)
-    grid = Grid.from_bounds(40.0, *default_bounds(robot, from_degrees(alpha)), from_degrees(alpha))
-    # the error counted: the larger of the first-order one and forward kinematics' at the box's corners
-    chunks = [evaluate_chunk(robot, grid, c) for c in grid.chunks()]
-    err = np.stack([np.maximum(r["position_error_mm"], r["nonlinear_position_error_mm"]) for r in chunks])
+    angles = np.linspace(0.0, 45.0, round(45.0 / cyl.alpha_verified_step_deg) + 1)
+    grid = Grid.from_bounds(40.0, *default_bounds(robot, from_degrees(alpha)), [0.0])
     Z, Y, X = np.meshgrid(grid.z, grid.y, grid.x, indexing="ij")
     cx, cy = cyl.center_mm
     inside = ((X - cx) ** 2 + (Y - cy) ** 2 <= (cyl.diameter_mm / 2) ** 2 * (1 + 1e-12)) & (
         (Z >= cyl.z_top_mm) & (Z <= cyl.z_bottom_mm)
     )
-    picked = err.reshape(len(alpha), *inside.shape)[:, inside].astype(np.float64)
-    assert picked.size and np.isfinite(picked).all() and picked.max() <= 0.5
+    pts = np.column_stack([X[inside], Y[inside], Z[inside]])
+    # the error counted: the larger of the first-order one and forward kinematics' at the box's corners
+    picked = []
+    for a in from_degrees(angles):
+        r = evaluate_poses(robot, np.column_stack([pts, np.full(len(pts), a)]))  # stored as the sweep stores
+        picked.append(np.maximum(r["position_error_mm"], r["nonlinear_position_error_mm"]).astype(np.float64))
+    picked = np.concatenate(picked)
+    assert len(pts) > 10 and np.isfinite(picked).all() and picked.max() <= 0.5
     assert cyl.mean_position_error_mm == pytest.approx(picked.mean(), rel=1e-12)
     assert cyl.worst_position_error_mm == pytest.approx(picked.max(), rel=1e-12)
 
@@ -280,3 +284,18 @@ def test_log_replays_and_keys_on_task_step_and_design(tmp_path, task):
     longer = parse_task(task_doc(**{"search.generations": 9, "objectives.minimize": ["link_length_mm"]}))
     assert EvaluationLog(tmp_path / "y", longer).key((370.0, 810.0), 80.0) == log.key((370.0, 810.0), 80.0)
     assert set(OBJECTIVES) == set(first[0].values)
+
+
+def test_a_rotation_range_has_one_answer_however_it_is_sampled():
+    # the range 0-90 deg is verified between its samples: four samples or nineteen give (nearly) the same
+    # usable set (test_usable shows the samples alone keep more)
+    docs = {n: task_doc(**{"task.alpha_deg": list(np.linspace(0.0, 90.0, n)), "task.step_mm": 60.0}) for n in (4, 19)}
+    evs = {n: evaluate_template(parse_task(d)) for n, d in docs.items()}
+    for ev in evs.values():
+        assert ev.feasible and 0 < ev.cylinder["alpha_verified_step_deg"] <= 2.0
+    coarse, fine = (evs[n].values["usable_volume_l"] for n in (4, 19))
+    assert coarse == pytest.approx(fine, rel=0.03)
+    # and the same set as the usable command's for that range
+    robot = Robot.paper()
+    sampled = usable_cylinder(robot, [0.0, 30.0, 60.0, 90.0], 60.0, 1.0, workers=1)
+    assert sampled.usable_volume_l == pytest.approx(coarse, rel=1e-12)

@@ -95,19 +95,17 @@ def test_the_usable_count_is_that_of_the_poses_one_by_one(bounds):
     # rotation bound is a filter like the position bound (a reversed comparison would keep the worst points)
     robot, alpha_deg = Robot.paper(), [0.0, 90.0]
     cyl = usable_cylinder(robot, alpha_deg, step=60.0, workers=1, **bounds)
+    # the range 0-90 deg is answered for every rotation the answer was verified at, not the two samples
+    assert 0 < cyl.alpha_verified_step_deg <= 2.0
+    every = np.linspace(0.0, 90.0, round(90.0 / cyl.alpha_verified_step_deg) + 1)
     pts = _grid_points(robot, 60.0, alpha_deg)
-    ok = usable_pose_by_pose(
-        robot, pts, alpha_deg, bounds.get("max_position_error_mm"), bounds.get("max_orientation_error_deg")
-    )
-    free = usable_pose_by_pose(robot, pts, alpha_deg, None)
+    limits = bounds.get("max_position_error_mm"), bounds.get("max_orientation_error_deg")
+    ok = usable_pose_by_pose(robot, pts, every, *limits)
+    free = usable_pose_by_pose(robot, pts, every, None)
     assert cyl.usable_points == int(ok.sum()) and 0 < ok.sum() < free.sum()
-    assert usable_pose_by_pose(
-        robot,
-        cylinder_points(cyl, robot),
-        alpha_deg,
-        bounds.get("max_position_error_mm"),
-        bounds.get("max_orientation_error_deg"),
-    ).all()
+    # the two samples alone would have kept more points: those fail between them
+    assert usable_pose_by_pose(robot, pts, alpha_deg, *limits).sum() > ok.sum()
+    assert usable_pose_by_pose(robot, cylinder_points(cyl, robot), every, *limits).all()
 
 
 def test_the_paper_robots_cylinder_holds_point_by_point(paper_cylinder):
@@ -199,18 +197,23 @@ def test_usable_command(capsys, tmp_path):
 
 
 def test_an_interrupted_search_resumes_from_its_chunks(tmp_path, monkeypatch):
+    from workspace import rotation_range as rr
     from workspace import sweep as sw
     from workspace.checkpoint import ChunkStore
 
     robot = Robot.paper()
     store = ChunkStore(tmp_path / "chunks")
     whole = usable_cylinder(robot, [0.0, 90.0], step=40.0, max_position_error_mm=0.5, workers=1, store=store)
-    saved = sorted(store.folder.glob("chunk-*.npz"))
-    assert len(saved) >= 2
-    saved[0].unlink()  # as a run killed before finishing its first chunk would leave it
-    calls = []
-    real = sw.evaluate_chunk
+    first = sorted(store.folder.glob("chunk-*.npz"))  # the first rotation, on the whole grid
+    folds = sorted(store.folder.glob("rotations-*/chunk-*.npz"))  # the others and those between, by points
+    assert len(first) >= 1 and len(folds) >= 2
+    # as a run killed in its first chunk would leave it, and a fold cut short by a full disk
+    first[0].unlink()
+    folds[-1].write_bytes(folds[-1].read_bytes()[:100])
+    calls, pieces = [], []
+    real, real_poses = sw.evaluate_chunk, rr.evaluate_poses
     monkeypatch.setattr(sw, "evaluate_chunk", lambda *a, **k: calls.append(a[2]) or real(*a, **k))
+    monkeypatch.setattr(rr, "evaluate_poses", lambda *a, **k: pieces.append(1) or real_poses(*a, **k))
     again = usable_cylinder(robot, [0.0, 90.0], step=40.0, max_position_error_mm=0.5, workers=1, store=store)
-    assert len(calls) == 1  # only the lost chunk was computed again
+    assert len(calls) == 1 and len(pieces) == 1  # only the lost chunk and the damaged piece were computed again
     assert again == whole
