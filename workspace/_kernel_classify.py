@@ -13,7 +13,7 @@ import numpy as np
 
 from sensitivity._jit import HAVE_NUMBA, jit  # noqa: F401  (callers test HAVE_NUMBA here)
 
-from ._kernel_collision import conveyor_dist, paper_hit, seg_dist
+from ._kernel_collision import capsule_enters_cylinder, conveyor_dist, paper_hit, seg_dist
 from ._kernel_ik import chain_geometry, chain_row, chain_trig, solve_chain
 
 #: The mask columns :func:`classify_kernel` writes, in order.
@@ -39,6 +39,8 @@ class BodyParams(NamedTuple):
     disc_thickness: float
     tool_radius: float
     tool_length: float
+    base_plate_radius: float  # 0: no base plate
+    base_plate_thickness: float
 
 
 class ConveyorParams(NamedTuple):
@@ -62,6 +64,8 @@ def kernel_params(robot) -> tuple[LimitParams, BodyParams, ConveyorParams]:
         float(Bd.platform_thickness),
         float(Bd.tool_radius),
         float(Bd.tool_length),
+        float(robot.base_plate),
+        float(Bd.base_plate_thickness),
     )
     con = ConveyorParams(
         bool(Cv.enabled), float(Cv.y_center - Cv.half_width), float(Cv.y_center + Cv.half_width), float(Cv.top_z)
@@ -94,6 +98,86 @@ def _links_collide(m, Ax, Ay, B, C, bod, paper, parallel_eps):
                     elif seg_dist(p1x, p1y, p1z, q1x, q1y, q1z, p2x, p2y, p2z, q2x, q2y, q2z, parallel_eps) < rsum:
                         return True
     return False
+
+
+@jit
+def _beyond(px, py, pz, qx, qy, qz, length):
+    """The start of segment pq's part from ``length`` past p on (q where the segment is shorter)."""
+    dx, dy, dz = qx - px, qy - py, qz - pz
+    n = np.sqrt(dx * dx + dy * dy + dz * dz)
+    if n <= length:
+        return qx, qy, qz
+    f = length / n
+    return px + dx * f, py + dy * f, pz + dz * f
+
+
+@jit
+def _rises_into(ax, ay, dx, dy, dz, radius, thickness):
+    """Whether the segment from (ax, ay, 0) along (dx, dy, dz) enters the plate (see workspace.plates.rises_into)."""
+    if not dz < 0.0:
+        return False
+    t1 = min(1.0, thickness / -dz)
+    dd = dx * dx + dy * dy
+    t = min(max(-(ax * dx + ay * dy) / dd, 0.0), t1) if dd > 0.0 else 0.0
+    px = ax + t * dx
+    py = ay + t * dy
+    return px * px + py * py < radius * radius
+
+
+@jit
+def _bodies_collide(m, x, y, z, Ax, Ay, B, C, bod, parallel_eps):
+    """Whether a link or the tool enters a plate, the tool touches a link, or the plates touch.
+
+    The tests of :func:`workspace.plates.body_collision`, in the same order.
+    """
+    gap = bod.clearance
+    half = 0.5 * bod.disc_thickness
+    tip = z + bod.tool_length - bod.tool_radius
+    Rb = bod.base_plate_radius
+    for i in range(m):
+        # the platform plate: the forearm beyond its joint, the arm whole
+        sx, sy, sz = _beyond(C[i, 0], C[i, 1], C[i, 2], B[i, 0], B[i, 1], B[i, 2], bod.forearm_radius)
+        reach = bod.forearm_radius + gap
+        if capsule_enters_cylinder(
+            sx, sy, sz, B[i, 0], B[i, 1], B[i, 2], reach, x, y, bod.disc_radius, z - half, z + half
+        ):
+            return True
+        reach = bod.arm_radius + gap
+        if capsule_enters_cylinder(
+            Ax[i], Ay[i], 0.0, B[i, 0], B[i, 1], B[i, 2], reach, x, y, bod.disc_radius, z - half, z + half
+        ):
+            return True
+        # the tool against the links
+        if (
+            seg_dist(x, y, z, x, y, tip, Ax[i], Ay[i], 0.0, B[i, 0], B[i, 1], B[i, 2], parallel_eps)
+            < bod.tool_radius + bod.arm_radius + gap
+        ):
+            return True
+        if (
+            seg_dist(x, y, z, x, y, tip, B[i, 0], B[i, 1], B[i, 2], C[i, 0], C[i, 1], C[i, 2], parallel_eps)
+            < bod.tool_radius + bod.forearm_radius + gap
+        ):
+            return True
+    if Rb <= 0.0:
+        return False
+    top = -bod.base_plate_thickness
+    for i in range(m):
+        # the base plate: the arm rising into it from its shoulder, the forearm whole
+        if _rises_into(Ax[i], Ay[i], B[i, 0] - Ax[i], B[i, 1] - Ay[i], B[i, 2], Rb, bod.base_plate_thickness):
+            return True
+        if capsule_enters_cylinder(
+            B[i, 0], B[i, 1], B[i, 2], C[i, 0], C[i, 1], C[i, 2], bod.forearm_radius + gap, 0.0, 0.0, Rb, top, 0.0
+        ):
+            return True
+    if capsule_enters_cylinder(x, y, z, x, y, tip, bod.tool_radius + gap, 0.0, 0.0, Rb, top, 0.0):
+        return True
+    apart_xy = np.sqrt(x * x + y * y) - Rb - bod.disc_radius
+    apart_z = max(z - half, top - (z + half))
+    if apart_xy < 0.0 and apart_z < 0.0:
+        return True
+    dr = max(apart_xy, 0.0)
+    dz = max(apart_z, 0.0)
+    return np.sqrt(dr * dr + dz * dz) < gap
 
 
 @jit
@@ -177,7 +261,9 @@ def classify_kernel(X, phi, psi, R, r, a, b, branch, serial_tol, lim, bod, con, 
             out[t, 4] = False
             continue
         out[t, 1] = limits
-        link = _links_collide(m, Ax, Ay, B, C, bod, paper, parallel_eps)
+        link = _links_collide(m, Ax, Ay, B, C, bod, paper, parallel_eps) or _bodies_collide(
+            m, x, y, z, Ax, Ay, B, C, bod, parallel_eps
+        )
         conv = con.enabled and _enters_conveyor(m, y, z, Ay, B, C, bod, con)
         out[t, 2] = link
         out[t, 3] = conv

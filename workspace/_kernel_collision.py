@@ -147,3 +147,52 @@ def segment_distance_kernel(P1, Q1, P2, Q2, parallel_eps, out):
             Q2[t, 2],
             parallel_eps,
         )
+
+
+@jit
+def cyl_dist(px, py, pz, cx, cy, radius, z_lo, z_hi):
+    """Distance of a point to a solid vertical cylinder (0 inside), scalar form."""
+    dr = max(np.sqrt((px - cx) * (px - cx) + (py - cy) * (py - cy)) - radius, 0.0)
+    dz = max(z_lo - pz, pz - z_hi, 0.0)
+    return np.sqrt(dr * dr + dz * dz)
+
+
+@jit
+def capsule_enters_cylinder(px, py, pz, qx, qy, qz, reach, cx, cy, radius, z_lo, z_hi):
+    """Whether segment pq comes closer than ``reach`` to a solid vertical cylinder.
+
+    Golden section on the distance along the segment (convex), stopped as soon
+    as the answer is sure: a point closer than ``reach`` (it enters), or a
+    lower bound of the minimum at least ``reach`` (the distance is 1-Lipschitz
+    in space, so over the bracket it falls at most |pq| times its width below
+    the best value seen).  See :func:`workspace.plates.segment_cylinder_distance`.
+    """
+    dx, dy, dz = qx - px, qy - py, qz - pz
+    length = np.sqrt(dx * dx + dy * dy + dz * dz)
+    fp = cyl_dist(px, py, pz, cx, cy, radius, z_lo, z_hi)
+    fq = cyl_dist(qx, qy, qz, cx, cy, radius, z_lo, z_hi)
+    if fp < reach or fq < reach:
+        return True
+    if min(fp, fq) - length >= reach:
+        return False
+    g = 0.6180339887498949
+    lo, hi = 0.0, 1.0
+    a, b = hi - g * (hi - lo), lo + g * (hi - lo)
+    fa = cyl_dist(px + dx * a, py + dy * a, pz + dz * a, cx, cy, radius, z_lo, z_hi)
+    fb = cyl_dist(px + dx * b, py + dy * b, pz + dz * b, cx, cy, radius, z_lo, z_hi)
+    for _ in range(200):
+        if fa < reach or fb < reach:
+            return True
+        if min(fa, fb) - length * (hi - lo) >= reach:
+            return False
+        if hi - lo < 1e-18:
+            break
+        if fa < fb:
+            hi, b, fb = b, a, fa
+            a = hi - g * (hi - lo)
+            fa = cyl_dist(px + dx * a, py + dy * a, pz + dz * a, cx, cy, radius, z_lo, z_hi)
+        else:
+            lo, a, fa = a, b, fb
+            b = lo + g * (hi - lo)
+            fb = cyl_dist(px + dx * b, py + dy * b, pz + dz * b, cx, cy, radius, z_lo, z_hi)
+    return min(fa, fb) < reach

@@ -6,8 +6,9 @@ other), by another route, fused per pose: the IK and K at the nominal pose,
 then for each of the 16 corners ``theta0 + e s`` the elbows are fixed at the
 corner's angles and Newton solves the closure equations ``|C_i - B_i| = b`` on
 J_x (no trigonometry but alpha's in the loop) from the first-order image
-``X0 + J0 e s``; the answer's IK must give the angles back (working mode) and
-det J_x keep its sign (assembly mode).
+``X0 + J0 e s``; the answer's elbows must be on the nominal pose's branches
+(the sign of every J_theta,ii: the working mode) and det J_x keep its sign
+(the assembly mode).
 For the 4-chain robot only (a redundant robot's corners are over-determined).
 """
 
@@ -139,8 +140,9 @@ def fk_corner_kernel(X, e, phi, psi, R, r, a, b, branch, tol, steps, lin_tol, ou
     first-order ones, solved (0/1), linear model valid (0/1); NaN errors where unreachable or failed.
 
     Each corner's pose solves the closure equations |C_i(X) - B_i(theta*_i)| = b with the elbows at the
-    corner's angles, by Newton on J_x (no IK inside the loop); the answer is kept when its IK gives those
-    angles back (the robot's working mode) and det J_x kept its sign (its assembly mode).
+    corner's angles, by Newton on J_x (no IK inside the loop); the answer is kept when every chain's
+    J_theta,ii has the nominal pose's sign (the robot's working mode) and det J_x kept its sign (its
+    assembly mode).
     """
     N = X.shape[0]
     cphi, sphi, cpsi, spsi = chain_trig(phi, psi)

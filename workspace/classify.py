@@ -11,6 +11,7 @@ from .errors import ParameterError
 from .geometry import PARALLEL_EPS, SERIAL_TOL, as_poses
 from .kinematics import inverse_jacobian_numpy, jacobians
 from .limits import within_limits
+from .plates import body_collision
 
 COLLISION_METHODS = ("exact", "paper")
 
@@ -39,7 +40,9 @@ def classify(robot, poses, collision_method: str = "exact", with_K: bool = False
     dict of bool ndarray, shape (...)
         ``reachable``: every chain reaches and none is serially singular;
         ``within_limits``: reachable and inside every joint limit;
-        ``link_collision``: reachable and two links of different chains touch;
+        ``link_collision``: reachable and the robot touches itself: two links
+        of different chains, a link or the tool and a plate, the tool and a
+        link, or the two plates (:mod:`workspace.plates`);
         ``conveyor_collision``: reachable and a link, the platform or the tool
         enters the conveyor; ``collision_free``: within limits, no collision.
         (Parallel singularities need K; :func:`workspace.evaluate.evaluate_chunk`
@@ -73,7 +76,7 @@ def classify_numpy(robot, poses, collision_method: str = "exact") -> dict:
     theta = np.where(reach[..., None], jac["theta"], 0.0)
     with np.errstate(over="ignore", invalid="ignore"):  # off-reach poses may be huge; they are masked
         limits = reach & within_limits(robot, theta, B, C)
-        link = reach & link_collision(robot, B, C, method=collision_method)
+        link = reach & (link_collision(robot, B, C, method=collision_method) | body_collision(robot, X, B, C))
         conv = reach & conveyor_collision(robot, X, B, C)
     return {
         "reachable": reach,

@@ -90,22 +90,30 @@ class Limits:
 class Bodies:
     """Link and platform bodies for the collision tests [mm].
 
-    Upper arms and forearms are capsules; the platform a horizontal disc centred
-    at P; the tool a vertical capsule hanging from P whose lowest point (the
-    tip) is ``tool_length`` below P.
+    Upper arms and forearms are capsules; the platform plate a horizontal disc
+    (a solid cylinder) centred at P; the tool a vertical capsule hanging from P
+    whose lowest point (the tip) is ``tool_length`` below P; the base plate a
+    disc of radius ``base_plate_radius`` from z = 0 up (None: R minus the arm
+    radius, :attr:`Robot.base_plate`; 0: no plate).  docs/model.md, filter 3,
+    lists every pair of bodies tested and the few that cannot touch.
     """
 
     arm_radius: float = 30.0
     forearm_radius: float = 15.0
     clearance: float = 0.0
-    platform_disc_radius: float = 190.0
+    # a hub inside the circle of the forearms' joints (150 mm): they cross over it when the platform turns
+    platform_disc_radius: float = 100.0
     platform_thickness: float = 30.0
     tool_radius: float = 20.0
     tool_length: float = 120.0
+    base_plate_radius: float | None = None
+    base_plate_thickness: float = 30.0
 
     def __post_init__(self):
         for name in self.__dataclass_fields__:
-            least, above = (0.0, None) if name == "clearance" else (None, 0.0)
+            if name == "base_plate_radius" and getattr(self, name) is None:
+                continue
+            least, above = (0.0, None) if name in ("clearance", "base_plate_radius") else (None, 0.0)
             object.__setattr__(self, name, _real("bodies.", name, getattr(self, name), least, above))
         if self.tool_length < self.tool_radius:
             raise RobotFileError(
@@ -238,6 +246,16 @@ class Robot:
     def m(self) -> int:
         """Number of chains (actuators)."""
         return len(self.base_angles)
+
+    @property
+    def base_plate(self) -> float:
+        """The base plate's radius [mm]: the robot file's, else R minus the arm radius (0: no plate).
+
+        The default leaves every arm's shoulder clear of the plate by its own
+        radius, as an arm mounted under the plate's rim is.
+        """
+        given = self.bodies.base_plate_radius
+        return float(given) if given is not None else max(self.base_radius - self.bodies.arm_radius, 0.0)
 
     # -- construction --------------------------------------------------------
     @classmethod

@@ -188,6 +188,8 @@ FIELDS = (
     _body("platform_thickness"),
     _body("tool_radius"),
     _body("tool_length"),
+    _body("base_plate_radius", _nonneg),
+    _body("base_plate_thickness"),
     Field("conveyor", "enabled", _flag, False, "conveyor.enabled"),
     Field("conveyor", "y_center_mm", _number, False, "conveyor.y_center"),
     Field("conveyor", "width_mm", _positive, False, "conveyor.half_width", lambda v: v / 2.0, lambda v: 2.0 * v),
@@ -285,6 +287,8 @@ def to_document(robot) -> dict:
         value = robot
         for attr in f.target.split("."):
             value = getattr(value, attr)
+        if value is None:  # a default derived from other values (the base plate's radius): not written
+            continue
         value = f.to_file(value)
         if f.section is None:
             doc[f.key] = value

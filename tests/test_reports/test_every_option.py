@@ -127,12 +127,24 @@ FIELDS = {
         f"limits.{k}": [f"{_FIELD}::test_joint_limits_pose_by_pose"]
         for k in ("theta_min_deg", "theta_max_deg", "elbow_min_deg", "forearm_tilt_max_deg")
     },
-    "bodies.arm_radius_mm": [f"{_FIELD}::test_link_collisions_against_fcl_capsules"],
-    "bodies.forearm_radius_mm": [f"{_FIELD}::test_link_collisions_against_fcl_capsules"],
-    "bodies.clearance_mm": [f"{_FIELD}::test_link_collisions_against_fcl_capsules"],
+    "bodies.arm_radius_mm": [f"{_FIELD}::test_self_collisions_against_fcl"],
+    "bodies.forearm_radius_mm": [f"{_FIELD}::test_self_collisions_against_fcl"],
+    "bodies.clearance_mm": [f"{_FIELD}::test_self_collisions_against_fcl"],
     **{
-        f"bodies.{k}": [f"{_FIELD}::test_the_conveyor_against_fcl_boxes", f"{HERE}::test_every_body_field_bites"]
+        f"bodies.{k}": [
+            f"{_FIELD}::test_the_conveyor_against_fcl_boxes",
+            f"{HERE}::test_every_body_field_bites",
+            f"{_FIELD}::test_self_collisions_against_fcl",
+            f"{_FIELD}::test_each_body_removes_poses_of_its_own",
+        ]
         for k in ("platform_disc_radius_mm", "platform_thickness_mm", "tool_radius_mm", "tool_length_mm")
+    },
+    **{
+        f"bodies.{k}": [
+            f"{_FIELD}::test_self_collisions_against_fcl",
+            f"{_FIELD}::test_each_body_removes_poses_of_its_own",
+        ]
+        for k in ("base_plate_radius_mm", "base_plate_thickness_mm")
     },
     **{
         f"conveyor.{k}": [f"{_FIELD}::test_the_conveyor_against_fcl_boxes"]

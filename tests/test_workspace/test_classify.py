@@ -6,6 +6,7 @@ from dataclasses import replace
 import fcl
 import numpy as np
 import pytest
+from fcl_bodies import self_collision_by_fcl
 from test_collision import _capsule
 
 from workspace import Robot
@@ -42,13 +43,8 @@ def _slow_masks(robot, pose):
         ok_limits &= abs(tilt) <= lim.tilt_max
         A.append(Ai), B.append(Bi), C.append(Ci)
     links = [[_capsule(A[i], B[i], bod.arm_radius), _capsule(B[i], C[i], bod.forearm_radius)] for i in range(len(A))]
-    link = False
-    for i in range(len(A)):
-        for j in range(i + 1, len(A)):
-            for o1 in links[i]:
-                for o2 in links[j]:
-                    gap = fcl.distance(o1, o2, fcl.DistanceRequest(), fcl.DistanceResult())
-                    link |= gap < bod.clearance
+    # the robot touching itself: links, plates and tool (tests/fcl_bodies.py, from docs/model.md's pairs)
+    link = self_collision_by_fcl(robot, pose, np.array(A), np.array(B), np.array(C))
     conv = False
     if con.enabled:
         big = 1e5

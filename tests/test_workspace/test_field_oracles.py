@@ -14,6 +14,9 @@ import dataclasses
 import fcl
 import numpy as np
 import pytest
+from fcl_bodies import capsule as _capsule
+from fcl_bodies import collide as _collide
+from fcl_bodies import self_collision_by_fcl as _self_collision_by_fcl
 from helpers import random_poses
 
 from workspace import Robot
@@ -21,26 +24,6 @@ from workspace.classify import classify, classify_numpy
 from workspace.geometry import chain_axes
 from workspace.kinematics import jacobians
 from workspace.robot import Bodies, Conveyor, Limits
-
-
-def _frame_along(p, q):
-    """A rotation taking local z onto q - p."""
-    d = q - p
-    z = d / np.linalg.norm(d)
-    helper = np.array([1.0, 0.0, 0.0]) if abs(z[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    x = np.cross(helper, z)
-    x /= np.linalg.norm(x)
-    return np.column_stack([x, np.cross(z, x), z])
-
-
-def _capsule(p, q, radius):
-    return fcl.CollisionObject(
-        fcl.Capsule(radius, np.linalg.norm(q - p)), fcl.Transform(_frame_along(p, q), (p + q) / 2)
-    )
-
-
-def _collide(a, b) -> bool:
-    return fcl.collide(a, b, fcl.CollisionRequest(), fcl.CollisionResult()) > 0
 
 
 def _points(robot, poses):
@@ -111,40 +94,57 @@ def test_an_off_centre_conveyor_is_not_its_mirror(rng):
     assert a[far].sum() > b[far].sum()
 
 
-@pytest.mark.parametrize(
-    "bodies",
-    [
-        Bodies(),
-        Bodies(arm_radius=55.0, forearm_radius=35.0),
-        Bodies(arm_radius=10.0, forearm_radius=8.0, clearance=40.0),
-    ],
-    ids=["paper", "thick", "clearance"],
-)
-def test_link_collisions_against_fcl_capsules(rng, bodies):
+#: Bodies other than the links too small to touch anything.
+LINKS_ONLY = dict(platform_disc_radius=1e-3, base_plate_radius=0.0, tool_length=1e-3, tool_radius=1e-3)
+
+SELF = {
+    "paper": Bodies(),
+    "thick": Bodies(arm_radius=55.0, forearm_radius=35.0),
+    "clearance": Bodies(arm_radius=10.0, forearm_radius=8.0, clearance=40.0),
+    # plates the arms and forearms meet: a wide base plate, a platform plate to the joints, a long tool
+    "plates": Bodies(platform_disc_radius=130.0, base_plate_radius=600.0, tool_length=420.0, tool_radius=30.0),
+    "no base plate": Bodies(base_plate_radius=0.0, platform_disc_radius=125.0, clearance=5.0),
+}
+
+
+@pytest.mark.parametrize("bodies", SELF.values(), ids=SELF.keys())
+def test_self_collisions_against_fcl(rng, bodies):
     robot = dataclasses.replace(Robot.paper(), bodies=bodies)
     poses = random_poses(rng, 300, robot)
+    poses[::3, 2] = rng.uniform(150.0, 450.0, len(poses[::3]))  # high, where arms rise towards the base
+    poses[1::3, 3] = rng.uniform(1.2, 1.7, len(poses[1::3]))  # turned, where forearms cross the platform
     jac, A = _points(robot, poses)
     ok = jac["reachable"] & ~jac["serial_singular"]
     fast = classify(robot, poses)["link_collision"]
-    radius = (bodies.arm_radius, bodies.forearm_radius)
-    expected = []
-    for B, C, k in zip(jac["B"], jac["C"], ok):
-        if not k:
-            expected.append(False)
-            continue
-        links = [[(A[i], B[i]), (B[i], C[i])] for i in range(robot.m)]
-        hit = False
-        for i in range(robot.m):
-            for j in range(i + 1, robot.m):
-                for u in (0, 1):
-                    for v in (0, 1):
-                        (p1, q1), (p2, q2) = links[i][u], links[j][v]
-                        # capsules grown by half the clearance each collide iff the links are closer than it
-                        g = bodies.clearance / 2
-                        hit |= _collide(_capsule(p1, q1, radius[u] + g), _capsule(p2, q2, radius[v] + g))
-        expected.append(hit)
-    np.testing.assert_array_equal(fast, np.array(expected))
-    assert np.array(expected).any() or bodies == Bodies()
+    numpy = classify_numpy(robot, poses)["link_collision"]
+    expected = np.array(
+        [bool(k) and _self_collision_by_fcl(robot, p, A, B, C) for p, B, C, k in zip(poses, jac["B"], jac["C"], ok)]
+    )
+    np.testing.assert_array_equal(fast, expected)
+    np.testing.assert_array_equal(numpy, expected)
+    assert 10 < expected.sum() < ok.sum() - 10, (expected.sum(), ok.sum())  # both outcomes, many times
+
+
+def test_each_body_removes_poses_of_its_own():
+    # every body test bites on its own: from bodies that touch nothing, each one grown removes poses
+    rng = np.random.default_rng(7)
+    poses = random_poses(rng, 3000, Robot.paper())
+    poses[::2, 2] = rng.uniform(150.0, 450.0, len(poses[::2]))  # high, where arms rise towards the base
+    poses[1::2, 3] = rng.uniform(1.2, 1.7, len(poses[1::2]))  # turned, where forearms cross the platform
+    none = Bodies(**LINKS_ONLY)
+
+    def hits(**grown):
+        robot = dataclasses.replace(Robot.paper(), bodies=dataclasses.replace(none, **grown))
+        return classify(robot, poses)["link_collision"].sum()
+
+    least = hits()
+    for grown in (
+        dict(platform_disc_radius=100.0),  # the paper robot's plate: forearms cross over it
+        dict(base_plate_radius=600.0),  # arms rise into it
+        dict(base_plate_radius=400.0, base_plate_thickness=400.0),  # ... and forearms too
+        dict(tool_radius=100.0, tool_length=600.0),  # the tool meets the forearms
+    ):
+        assert hits(**grown) > least + 10, grown
 
 
 def _paper_test(p1, q1, p2, q2, reach):
@@ -176,7 +176,10 @@ def _paper_test(p1, q1, p2, q2, reach):
 
 @pytest.mark.parametrize("radius", [(30.0, 15.0), (60.0, 40.0)])
 def test_the_papers_collision_test_against_its_words(rng, radius):
-    robot = dataclasses.replace(Robot.paper(), bodies=Bodies(arm_radius=radius[0], forearm_radius=radius[1]))
+    # the links alone: the plates and the tool made too small to touch anything (their tests are exact
+    # under either method)
+    bodies = Bodies(arm_radius=radius[0], forearm_radius=radius[1], **LINKS_ONLY)
+    robot = dataclasses.replace(Robot.paper(), bodies=bodies)
     poses = random_poses(rng, 300, robot)
     jac, A = _points(robot, poses)
     ok = jac["reachable"] & ~jac["serial_singular"]
@@ -233,3 +236,23 @@ def test_joint_limits_pose_by_pose(rng, limits):
     expected = np.array(expected)
     np.testing.assert_array_equal(fast, expected)
     assert 20 < expected.sum() < ok.sum() - 20 or limits == Limits()  # the limit bites
+
+
+def test_a_wide_base_plate_removes_the_poses_whose_arms_rise_into_it(rng):
+    # the issue's case: a 600 mm plate on the paper's robot removes the free poses with an arm above the
+    # base plane (theta < 0: the arm's axis rises from its shoulder into the plate), and no other but those
+    # whose forearms reach it; the default plate (R - arm radius) removes none of them
+    paper = Robot.paper()
+    poses = random_poses(rng, 4000, paper)
+    poses[::2, 2] = rng.uniform(150.0, 500.0, len(poses[::2]))
+    free = classify(paper, poses)["collision_free"]
+    wide = dataclasses.replace(paper, bodies=dataclasses.replace(paper.bodies, base_plate_radius=600.0))
+    removed = free & ~classify(wide, poses)["collision_free"]
+    jac = jacobians(paper, poses)
+    rising = (jac["theta"] < 0).any(-1)
+    forearm_high = (np.minimum(jac["B"][..., 2], jac["C"][..., 2]) < paper.bodies.forearm_radius).any(-1)
+    assert (free & rising).sum() > 50
+    assert not (free & rising & ~removed).any()  # every rising arm enters it
+    assert not (removed & ~rising & ~forearm_high).any()  # nothing else is removed
+    none = dataclasses.replace(paper, bodies=dataclasses.replace(paper.bodies, base_plate_radius=0.0))
+    np.testing.assert_array_equal(classify(none, poses)["collision_free"], free)

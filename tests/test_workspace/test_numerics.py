@@ -128,7 +128,9 @@ def _scaled(robot, s):
         upper_arm=robot.upper_arm * s,
         forearm=robot.forearm * s,
         characteristic_length=robot.characteristic_length * s,
-        bodies=dataclasses.replace(b, **{f.name: getattr(b, f.name) * s for f in dataclasses.fields(b)}),
+        bodies=dataclasses.replace(
+            b, **{f.name: getattr(b, f.name) * s for f in dataclasses.fields(b) if getattr(b, f.name) is not None}
+        ),
         conveyor=dataclasses.replace(c, y_center=c.y_center * s, half_width=c.half_width * s, top_z=c.top_z * s),
     )
 

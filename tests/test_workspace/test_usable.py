@@ -103,8 +103,9 @@ def test_the_usable_count_is_that_of_the_poses_one_by_one(bounds):
     ok = usable_pose_by_pose(robot, pts, every, *limits)
     free = usable_pose_by_pose(robot, pts, every, None)
     assert cyl.usable_points == int(ok.sum()) and 0 < ok.sum() < free.sum()
-    # the two samples alone would have kept more points: those fail between them
-    assert usable_pose_by_pose(robot, pts, alpha_deg, *limits).sum() > ok.sum()
+    # the two samples alone keep more points with the position bound: those fail between them
+    sampled = usable_pose_by_pose(robot, pts, alpha_deg, *limits).sum()
+    assert sampled > ok.sum() if "max_position_error_mm" in bounds else sampled >= ok.sum()
     assert usable_pose_by_pose(robot, cylinder_points(cyl, robot), every, *limits).all()
 
 
