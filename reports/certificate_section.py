@@ -40,12 +40,25 @@ def section_certificate(doc, cert, paper, method="closed", solver_counts=None):
         [[f"`{k}`", fmt(v, 3)] for k, v in cert["max_relative_difference"].items()],
     )
     doc.p(
-        "The paper's projection test against the exact segment distance, counting link collisions in the "
-        "joint-limited workspace. The paper's test never finds a collision that the exact test does not, "
-        "but it misses those whose closest points are at a segment's end."
+        "The paper's projection test against the exact segment distance, counting self-collisions in the "
+        "joint-limited workspace (the plates and the tool are tested exactly under every method, so the "
+        "differences are the links'). Read strictly, as the paper states it, the test meets two segments "
+        "only where the closest points of their lines lie on both: it never finds a collision the exact test "
+        "does not, but it misses those whose closest points are at a segment's end. Counting the links' "
+        "thickness at their ends (each segment longer by its radius: the method 'paper-ends') finds most of "
+        "those, but not all (two links end to end whose lines meet far beyond them), and it adds false alarms "
+        "(a segment's end is a capsule's round cap, not the corner of a longer cylinder)."
     )
     doc.table(
-        ["alpha [deg]", "exact", "paper's test", "missed by the paper's test", "false alarms"],
+        [
+            "alpha [deg]",
+            "exact",
+            "paper's test",
+            "missed by it",
+            "false alarms",
+            "missed, ends counted",
+            "false alarms, ends counted",
+        ],
         [
             [
                 fmt(r["alpha_deg"]),
@@ -53,6 +66,8 @@ def section_certificate(doc, cert, paper, method="closed", solver_counts=None):
                 fmt(r["paper_link_collisions"]),
                 fmt(r["missed_by_paper"]),
                 fmt(r["false_by_paper"]),
+                fmt(r["missed_by_paper_ends"]),
+                fmt(r["false_by_paper_ends"]),
             ]
             for r in paper
         ],

@@ -2,7 +2,7 @@
 
 :func:`build_report` checks everything first, then sweeps the grid (resumable
 chunk files), computes the slices, the shortcuts and the certificate, and lets
-:mod:`reports.sections` write the seven sections.  The folder is built under
+:mod:`reports.sections` and its neighbours write the ten sections.  The folder is built under
 a temporary name and renamed at the end.
 """
 
@@ -30,6 +30,7 @@ from workspace.sweep import check_arrays_fit, lazy_arrays, plan, resumable_store
 from workspace.units import display_degrees, from_degrees
 
 from . import sections
+from .assumptions_section import assumptions_part
 from .background import in_background
 from .certificate_section import section_certificate
 from .document import Document
@@ -122,6 +123,7 @@ class Study:
     quiet: bool = False
     pool: object = None  # local worker processes kept for the whole report (workspace.executor.local_pool)
     method: str = "closed"  # where the sensitivities come from: "closed" or "convex"
+    robot_fields: object = None  # the fields the user's robot file set (None: not read from a file)
 
 
 def _say(quiet, text):
@@ -147,6 +149,7 @@ def build_report(
     collision_method="exact",
     bounds=None,
     method="closed",
+    robot_fields=None,
 ) -> dict:
     """Run the study and write the report folder; returns the summary (what summary.json holds).
 
@@ -166,6 +169,9 @@ def build_report(
     collision_method : {"exact", "paper"}
     bounds : ((x0, x1), (y0, y1), (z0, z1)) [mm] of the 3-D grid (default: from the geometry)
     method : {"closed", "convex"}: where every sensitivity stored or drawn comes from
+    robot_fields : set of the robot-file fields the user's robot file set (``"limits.theta_min_deg"``;
+        :func:`workspace.assumptions.given_fields`), None when the robot was not read from a file: the
+        sources of section 10 and of summary.json's ``assumptions``
     """
     alpha = from_degrees(DEFAULT_ALPHA_DEG) if alpha is None else np.asarray(alpha, dtype=float)
     check_distinct(alpha, "alpha")
@@ -176,6 +182,10 @@ def build_report(
     check_distinct(zs, "zs")
     check_workers(workers)
     check_method(method)
+    if robot_fields is not None and not (
+        isinstance(robot_fields, (set, frozenset, list, tuple)) and all(isinstance(f, str) for f in robot_fields)
+    ):
+        raise ParameterError("robot_fields", f"expected a set of robot-file field names, got {robot_fields!r}")
     if not scheduler and workers != 1:
         warmup.start()  # the sensitivity kernels compile elsewhere while the bounds are scanned here
     grid = plan(robot, step, alpha, bounds)  # checks the step and the bounds first
@@ -194,12 +204,36 @@ def build_report(
         )
     with connected(scheduler) as client:  # closed at the end: a library caller keeps no stale client
         return _run_report(
-            robot, out, grid, alpha, zs, slice_step, certificate_poses, collision_method, method, client, workers, quiet
+            robot,
+            out,
+            grid,
+            alpha,
+            zs,
+            slice_step,
+            certificate_poses,
+            collision_method,
+            method,
+            client,
+            workers,
+            quiet,
+            robot_fields,
         )
 
 
 def _run_report(
-    robot, out, grid, alpha, zs, slice_step, certificate_poses, collision_method, method, client, workers, quiet
+    robot,
+    out,
+    grid,
+    alpha,
+    zs,
+    slice_step,
+    certificate_poses,
+    collision_method,
+    method,
+    client,
+    workers,
+    quiet,
+    robot_fields=None,
 ) -> dict:
     """The report's run, its arguments checked, into its folder (see :func:`build_report`)."""
     folder = open_report_folder(out, robot)
@@ -226,6 +260,7 @@ def _run_report(
                 quiet,
                 pool,
                 method,
+                robot_fields,
             )
             summary = _build(study)
         folder.install(stage, files_under(stage))
@@ -313,6 +348,8 @@ def _build(study: Study) -> dict:
     section_usable(doc, robot, levels, sections.actuator_words(robot), root)
     linear = linear_model_table(grid, study.store.load_one)
     section_linear_model(doc, linear, sections.actuator_words(robot))
+    _say(quiet, "what the assumptions decide")
+    assumed = assumptions_part(doc, study, alpha_deg)
 
     _say(quiet, "data")
     write_netcdf_from_store(robot, grid, study.store, study.collision_method, root / "workspace.nc", study.method)
@@ -338,6 +375,7 @@ def _build(study: Study) -> dict:
         "paper_collision_test": paper,
         "usable": [cyl.to_dict() for _, cyl in levels],
         "linear_model": linear,
+        **assumed,
     }
     write_file(root / SUMMARY, json_text(summary, indent=1))
     maps.wait()

@@ -203,15 +203,17 @@ def section_approximations(doc, robot, approx, sl, root):
     doc.p(
         "Most papers use the singular values of J in place of the sensitivities. This table shows how far "
         "each shortcut is from the exact value it stands in for, as the ratio approx/exact over the "
-        "collision-free workspace (up to 100,000 poses). A guaranteed bound never falls below 1. The others "
-        "can under-estimate the worst error, and the share of poses where they do is given. `svd_Jp` is "
-        "exactly sigma_p_2_2, so against the box-bounded (inf) sensitivities it always under-estimates."
+        "collision-free workspace (up to 100,000 poses). An upper bound never falls below 1, a lower bound "
+        "never rises above it (both are proven: sensitivity/approximations.py says why, and the tests check "
+        "them on random K); the share of poses below 1 is given for each. `svd_J` bounds sigma_p_2_2 from "
+        "above, in mixed units. `svd_Jp` is exactly sigma_p_2_2: it never exceeds sigma_p_inf_2 (the ball of "
+        "joint errors lies in their box), but against sigma_p_inf_inf it falls on either side."
     )
     doc.table(
         [
             "approximation",
             "exact",
-            "bound?",
+            "kind",
             "median",
             "95th pct",
             "max",
@@ -223,7 +225,7 @@ def section_approximations(doc, robot, approx, sl, root):
             [
                 f"`{r['approximation']}`",
                 f"`{r['exact']}`",
-                "yes" if r["guaranteed_bound"] else "no",
+                r["kind"],
                 fmt(r["median"]),
                 fmt(r["p95"]),
                 fmt(r["max"]),
@@ -239,7 +241,7 @@ def section_approximations(doc, robot, approx, sl, root):
     P = np.column_stack([sl["x"][ix], sl["y"][iy], np.full(len(ix), sl["z"]), np.full(len(ix), sl["alpha"])])
     K = robot.inverse_jacobian(P)
     a = svd_approximations(K, ROTATION, TRANSLATION)
-    pairs = [(n, t[0]) for n, (t, _) in APPROXIMATES.items()]
+    pairs = [(n, next(iter(kinds))) for n, kinds in APPROXIMATES.items()]
     fig, axes = plt.subplots(1, len(pairs), figsize=(3.3 * len(pairs) + 1, 3.6), squeeze=False, layout="constrained")
     from matplotlib.colors import LogNorm
 

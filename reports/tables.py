@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from sensitivity import APPROXIMATES, SIGMA_KEYS, kinematic_sensitivity, svd_approximations
+from sensitivity.approximations import UPPER
 from workspace.indices import ROTATION, TRANSLATION
 from workspace.units import from_degrees, to_degrees
 
@@ -60,11 +61,11 @@ def approximation_rows(robot, P) -> tuple[list[dict], dict]:
     approx = svd_approximations(K, ROTATION, TRANSLATION)
     ok = exact.ok
     rows, ratios = [], {}
-    for name, (targets, is_bound) in APPROXIMATES.items():
-        for target in targets:
+    for name, kinds in APPROXIMATES.items():
+        for target, kind in kinds.items():
             r = approx[name][ok] / exact[target][ok]
             if r.size == 0:  # no collision-free pose: nothing to compare
-                rows.append(_empty_approximation_row(name, target, is_bound))
+                rows.append(_empty_approximation_row(name, target, kind))
                 ratios[(name, target)] = r
                 continue
             worst = int(np.argmax(np.abs(np.log(r))))
@@ -73,7 +74,8 @@ def approximation_rows(robot, P) -> tuple[list[dict], dict]:
                 {
                     "approximation": name,
                     "exact": target,
-                    "guaranteed_bound": bool(is_bound),
+                    "kind": kind,
+                    "guaranteed_bound": kind == UPPER,
                     "median": float(np.median(r)),
                     "p95": float(np.percentile(r, 95)),
                     "max": float(r.max()),
@@ -88,12 +90,13 @@ def approximation_rows(robot, P) -> tuple[list[dict], dict]:
     return rows, ratios
 
 
-def _empty_approximation_row(name, target, is_bound) -> dict:
+def _empty_approximation_row(name, target, kind) -> dict:
     nan = float("nan")
     return {
         "approximation": name,
         "exact": target,
-        "guaranteed_bound": bool(is_bound),
+        "kind": kind,
+        "guaranteed_bound": kind == UPPER,
         **dict.fromkeys(("median", "p95", "max", "min", "under_estimates"), nan),
         "worst_pose": None,
         "worst_ratio": nan,
@@ -121,7 +124,7 @@ def certificate(robot, P) -> dict:
 
 
 def paper_test_rows(robot, ds, grid) -> list[dict]:
-    """Per alpha: link collisions in the joint-limited workspace, exact test against the paper's.
+    """Per alpha: self-collisions in the joint-limited workspace, the exact test against the paper's two readings.
 
     ``ds`` is the exact sweep of ``grid``; the paper's test is run on the same grid.
     """
@@ -129,11 +132,13 @@ def paper_test_rows(robot, ds, grid) -> list[dict]:
     for ia in range(len(grid.alpha)):
         lim = ds["within_limits"].isel(alpha=ia).values.astype(bool)
         exact = ds["link_collision"].isel(alpha=ia).values.astype(bool) & lim
-        paper = np.zeros_like(exact)
+        paper, ends = np.zeros_like(exact), np.zeros_like(exact)
         for chunk in [c for c in grid.chunks() if c[0] == ia]:
             _, z0, z1 = chunk
-            paper[z0:z1] = robot.classify(grid.poses(chunk), collision_method="paper")["link_collision"]
-        paper &= lim
+            inside = lim[z0:z1]  # the joint-limited poses only: the others are not counted
+            poses = grid.poses(chunk)[inside]
+            for out, method in ((paper, "paper"), (ends, "paper-ends")):
+                out[z0:z1][inside] = robot.classify(poses, collision_method=method)["link_collision"]
         rows.append(
             {
                 "alpha_deg": float(ds["alpha"].values[ia]),
@@ -141,6 +146,8 @@ def paper_test_rows(robot, ds, grid) -> list[dict]:
                 "paper_link_collisions": int(paper.sum()),
                 "missed_by_paper": int((exact & ~paper).sum()),
                 "false_by_paper": int((paper & ~exact).sum()),
+                "missed_by_paper_ends": int((exact & ~ends).sum()),
+                "false_by_paper_ends": int((ends & ~exact).sum()),
             }
         )
     return rows

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from workspace.cylinder_errors import checked_errors
 from workspace.rotation_range import verify_rotations
 from workspace.usable import cylinder_of
 from workspace.usable_set import UsableSet, rotation_words
@@ -27,8 +28,18 @@ def usable_levels(robot, grid, store, alpha_deg, workers=1, client=None, pool=No
         res = {name: store.load_one(i, name) for name in UsableSet.NEEDED}
         for acc in accs:
             acc.add(chunk, res)
-    verified, _ = verify_rotations(accs, robot, alpha_deg, workers=workers, client=client, pool=pool)
-    return [(acc, cylinder_of(acc, robot, alpha_deg, verified=verified)) for acc in accs]
+    # the new rotations need forward kinematics only where a bound can still hold; the no-bound
+    # level's cylinder has its errors checked at its own points afterwards
+    loosest = max(level for level in LEVELS_MM if level is not None)
+    where = dict(workers=workers, client=client, pool=pool)
+    verified, angles = verify_rotations(accs, robot, alpha_deg, nonlinear=(loosest, None), **where)
+    levels = []
+    for acc in accs:
+        cyl = cylinder_of(acc, robot, alpha_deg, verified=verified)
+        if acc.max_pos is None and cyl.found and robot.m == 4:
+            cyl = checked_errors(cyl, robot, angles, **where)
+        levels.append((acc, cyl))
+    return levels
 
 
 def _size(c) -> str:

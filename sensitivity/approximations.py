@@ -1,18 +1,32 @@
-"""The SVD shortcuts most papers use instead of the exact sensitivities.
+r"""The SVD shortcuts most papers use instead of the exact sensitivities.
 
 ``J`` is ``K^-1`` for square K and the least-squares inverse ``K^+`` otherwise
 (``K^+ K = I``, so ``x = K^+ theta`` for every theta compatible with the
 chains).  ``J_p``, ``J_r`` are its translational / rotational rows.
 
-==================  ===========================  =====================  =========
+==================  ===========================  =====================  ===========
 name                formula                      held against           kind
-==================  ===========================  =====================  =========
-``svd_J``           sigma_max(J), units mixed    sigma_p_2_2            none
-``svd_Jp``          sigma_max(J_p)               sigma_p_inf_2, _inf    can under
-``norm2_Jr``        ||J_r||_2 (sigma_max(J_r))   sigma_r_inf_2, _inf    can under
+==================  ===========================  =====================  ===========
+``svd_J``           sigma_max(J), units mixed    sigma_p_2_2            upper bound
+``svd_Jp``          sigma_max(J_p)               sigma_p_inf_2          lower bound
+\                                               sigma_p_inf_inf        neither
+``norm2_Jr``        ||J_r||_2 (sigma_max(J_r))   sigma_r_inf_2, _inf    lower bound
 ``sqrt_m_svd_Jp``   sqrt(m) sigma_max(J_p)       sigma_p_inf_2          upper bound
 ``abs_Jp_sum``      || |J_p| 1 ||_2              sigma_p_inf_2          upper bound
-==================  ===========================  =====================  =========
+==================  ===========================  =====================  ===========
+
+Why.  sigma_p_2_2 = sigma_max(J_p), and J_p is rows of J, so sigma_max(J) is at
+least it (a bound of mixed units, mm and rad).  The unit 2-ball of joint
+errors lies in the unit box, so a sensitivity posed on the ball is at most the
+one posed on the box with the same objective norm: svd_Jp = sigma_p_2_2 <=
+sigma_p_inf_2, and norm2_Jr = sigma_r_2_2 <= sigma_r_inf_2 = sigma_r_inf_inf
+(one rotation: both objective norms are |.|).  Against sigma_p_inf_inf (the
+box, the largest single coordinate) svd_Jp falls on either side: J_p rows
+(1, .1, 0, 0), (1, 0, .1, 0), (1, 0, 0, .1) with J_r = e4 give svd_Jp = 1.735
+against 1.1, and J_p rows (1, 1, 0, 0), (1, -1, 0, 0), (0, 0, 1, 0) give
+sqrt(2) against 2.  The box lies in the ball of radius sqrt(m), so sqrt(m)
+svd_Jp >= sigma_p_inf_2; and || |J_p| 1 ||_2 takes each row's worst case on its
+own, at least the joint one.
 """
 
 from __future__ import annotations
@@ -21,14 +35,16 @@ import numpy as np
 
 from ._validate import as_jacobians, index_sets, nan_and_rank
 
-#: For each approximation: the exact sensitivities it stands in for, and
-#: whether it is a guaranteed upper bound on them (True) or may under-estimate.
+#: Kinds of approximation: what holds between it and the exact value at every pose.
+UPPER, LOWER, NEITHER = "upper bound", "lower bound", "neither"
+
+#: For each approximation: the exact sensitivities it stands in for, and the kind it is of each.
 APPROXIMATES = {
-    "svd_J": (("sigma_p_2_2",), False),
-    "svd_Jp": (("sigma_p_inf_2", "sigma_p_inf_inf"), False),
-    "norm2_Jr": (("sigma_r_inf_2", "sigma_r_inf_inf"), False),
-    "sqrt_m_svd_Jp": (("sigma_p_inf_2",), True),
-    "abs_Jp_sum": (("sigma_p_inf_2",), True),
+    "svd_J": {"sigma_p_2_2": UPPER},
+    "svd_Jp": {"sigma_p_inf_2": LOWER, "sigma_p_inf_inf": NEITHER},
+    "norm2_Jr": {"sigma_r_inf_2": LOWER, "sigma_r_inf_inf": LOWER},
+    "sqrt_m_svd_Jp": {"sigma_p_inf_2": UPPER},
+    "abs_Jp_sum": {"sigma_p_inf_2": UPPER},
 }
 
 

@@ -93,7 +93,11 @@ def _links_collide(m, Ax, Ay, B, C, bod, paper, parallel_eps):
                     p2x, p2y, p2z, q2x, q2y, q2z = _link_ends(n, j, Ax, Ay, B, C)
                     rsum = r1 + (bod.arm_radius if n == 0 else bod.forearm_radius) + bod.clearance
                     if paper:
-                        if paper_hit(p1x, p1y, p1z, q1x, q1y, q1z, p2x, p2y, p2z, q2x, q2y, q2z, rsum, parallel_eps):
+                        # mode 2: each segment longer by its own radius at both ends
+                        e1 = r1 if paper == 2 else 0.0
+                        e2 = (bod.arm_radius if n == 0 else bod.forearm_radius) if paper == 2 else 0.0
+                        args = (rsum, parallel_eps, e1, e2)
+                        if paper_hit(p1x, p1y, p1z, q1x, q1y, q1z, p2x, p2y, p2z, q2x, q2y, q2z, *args):
                             return True
                     elif seg_dist(p1x, p1y, p1z, q1x, q1y, q1z, p2x, p2y, p2z, q2x, q2y, q2z, parallel_eps) < rsum:
                         return True
@@ -278,7 +282,7 @@ class ClassifyResult(NamedTuple):
 
 
 def run_classify(
-    robot, X, serial_tol: float, parallel_eps: float, paper: bool = False, want_K: bool = False
+    robot, X, serial_tol: float, parallel_eps: float, paper: int = 0, want_K: bool = False
 ) -> ClassifyResult:
     """Run :func:`classify_kernel` on validated poses (..., 4)."""
     batch = X.shape[:-1]
@@ -287,6 +291,6 @@ def run_classify(
     out = np.empty((N, 5), dtype=np.bool_)
     K = np.empty((N if want_K else 0, robot.m, 4))
     lim, bod, con = kernel_params(robot)
-    args = (serial_tol, lim, bod, con, bool(paper), parallel_eps, out, bool(want_K), K)
+    args = (serial_tol, lim, bod, con, int(paper), parallel_eps, out, bool(want_K), K)
     classify_kernel(Xf, *chain_geometry(robot), *args)
     return ClassifyResult(out.reshape(batch + (5,)), K.reshape(batch + (robot.m, 4)) if want_K else None)

@@ -50,8 +50,12 @@ def seg_dist(p1x, p1y, p1z, q1x, q1y, q1z, p2x, p2y, p2z, q2x, q2y, q2z, paralle
 
 
 @jit
-def paper_hit(p1x, p1y, p1z, q1x, q1y, q1z, p2x, p2y, p2z, q2x, q2y, q2z, reach, parallel_eps):
-    """The paper's projection test (see :func:`workspace.collision.paper_collides`)."""
+def paper_hit(p1x, p1y, p1z, q1x, q1y, q1z, p2x, p2y, p2z, q2x, q2y, q2z, reach, parallel_eps, ext1, ext2):
+    """The paper's projection test (see :func:`workspace.collision.paper_collides`).
+
+    ``ext1``, ``ext2``: lengths [mm] each segment is taken longer by at both ends
+    (0: the paper's strict reading; the radii: its thickness counted at the ends).
+    """
     d1x, d1y, d1z = q1x - p1x, q1y - p1y, q1z - p1z
     d2x, d2y, d2z = q2x - p2x, q2y - p2y, q2z - p2z
     rx, ry, rz = p1x - p2x, p1y - p2y, p1z - p2z
@@ -61,16 +65,19 @@ def paper_hit(p1x, p1y, p1z, q1x, q1y, q1z, p2x, p2y, p2z, q2x, q2y, q2z, reach,
     bb = d1x * d2x + d1y * d2y + d1z * d2z
     c = d1x * rx + d1y * ry + d1z * rz
     denom = a * e - bb * bb
+    u1 = ext1 / np.sqrt(a)  # the extensions as parameters of each segment
+    u2 = ext2 / np.sqrt(e)
     if not (denom > parallel_eps * a * e):
         t0 = f / e
         t1 = (f + bb) / e
-        if max(t0, t1) < 0.0 or min(t0, t1) > 1.0:
+        w = ext1 / np.sqrt(e)  # segment 1 longer by ext1, along segment 2's line
+        if max(t0, t1) + w < -u2 or min(t0, t1) - w > 1.0 + u2:
             return False
         gx, gy, gz = rx - d2x * t0, ry - d2y * t0, rz - d2z * t0
         return np.sqrt(gx * gx + gy * gy + gz * gz) < reach
     s = (bb * f - c * e) / denom
     t = (a * f - bb * c) / denom
-    if s < 0.0 or s > 1.0 or t < 0.0 or t > 1.0:
+    if s < -u1 or s > 1.0 + u1 or t < -u2 or t > 1.0 + u2:
         return False
     nx = d1y * d2z - d1z * d2y
     ny = d1z * d2x - d1x * d2z

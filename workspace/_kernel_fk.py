@@ -24,6 +24,9 @@ from sensitivity._kernel_linalg import inverse4
 
 from ._kernel_ik import chain_geometry, chain_row, chain_trig, solve_chain
 
+#: Chord steps (on the nominal pose's J_x) before Newton's own (each with its J_x inverted).
+CHORD_STEPS = 4
+
 
 @jit(inline=True)
 def _chain(x, y, z, ca, sa, cphi, sphi, cpsi, spsi, i, R, r, a, b, branch):
@@ -65,10 +68,30 @@ def _mul(J, v0, v1, v2, v3):
 
 
 @jit(inline=True)
-def _elbow(th, cphi, sphi, R, a):
-    """The elbow B_i of a chain at the angle th (x, y, z)."""
-    c = a * math.cos(th)
-    return (R + c) * cphi, (R + c) * sphi, a * math.sin(th)
+def _elbow(ct, st, cphi, sphi, R, a):
+    """The elbow B_i of a chain at the angle whose cosine and sine are ct, st (x, y, z)."""
+    c = a * ct
+    return (R + c) * cphi, (R + c) * sphi, a * st
+
+
+@jit(inline=True)
+def _turned(c, s, cd, sd):
+    """cos and sin of an angle plus another, from both's cosines and sines."""
+    return c * cd - s * sd, s * cd + c * sd
+
+
+@jit(inline=True)
+def _cos_sin_near(c0, s0, d):
+    """cos and sin of al0 + d from those of al0: a Taylor series of d where it is small (exact to 1e-20
+    below 0.01 rad, and no trigonometry in Newton's loop), else the library's."""
+    if abs(d) < 0.01:
+        d2 = d * d
+        cd = 1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0 * (1.0 - d2 / 56.0)))
+        sd = d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0 * (1.0 - d2 / 72.0))))
+    else:
+        cd = math.cos(d)
+        sd = math.sin(d)
+    return _turned(c0, s0, cd, sd)
 
 
 @jit(inline=True)
@@ -83,10 +106,9 @@ def _closure_row(x, y, z, ca, sa, cpsi, spsi, r, Bx, By, Bz, b):
 
 
 @jit(inline=True)
-def _closure(x, y, z, al, E, cpsi, spsi, r, b):
-    """g (4-tuple) and J_x (row-major 16-tuple) of the closure |C_i(X) - B_i| = b with the elbows E fixed."""
-    ca = math.cos(al)
-    sa = math.sin(al)
+def _closure(x, y, z, ca, sa, E, cpsi, spsi, r, b):
+    """g (4-tuple) and J_x (row-major 16-tuple) of the closure |C_i(X) - B_i| = b with the elbows E fixed
+    (the platform turned by the angle whose cosine and sine are ca, sa)."""
     g0, a0, a1, a2, a3 = _closure_row(x, y, z, ca, sa, cpsi[0], spsi[0], r, E[0], E[1], E[2], b)
     g1, b0, b1, b2, b3 = _closure_row(x, y, z, ca, sa, cpsi[1], spsi[1], r, E[3], E[4], E[5], b)
     g2, c0, c1, c2, c3 = _closure_row(x, y, z, ca, sa, cpsi[2], spsi[2], r, E[6], E[7], E[8], b)
@@ -95,43 +117,39 @@ def _closure(x, y, z, al, E, cpsi, spsi, r, b):
 
 
 @jit(inline=True)
-def _elbows(t0, t1, t2, t3, cphi, sphi, R, a):
-    """The four elbows at the angles t0..t3, as a 12-tuple (x, y, z each)."""
-    e0 = _elbow(t0, cphi[0], sphi[0], R, a)
-    e1 = _elbow(t1, cphi[1], sphi[1], R, a)
-    e2 = _elbow(t2, cphi[2], sphi[2], R, a)
-    e3 = _elbow(t3, cphi[3], sphi[3], R, a)
+def _elbows(c, s, cphi, sphi, R, a):
+    """The four elbows at the angles whose cosines and sines are c, s (4-tuples), as a 12-tuple (x, y, z each)."""
+    e0 = _elbow(c[0], s[0], cphi[0], sphi[0], R, a)
+    e1 = _elbow(c[1], s[1], cphi[1], sphi[1], R, a)
+    e2 = _elbow(c[2], s[2], cphi[2], sphi[2], R, a)
+    e3 = _elbow(c[3], s[3], cphi[3], sphi[3], R, a)
     return (e0[0], e0[1], e0[2], e1[0], e1[1], e1[2], e2[0], e2[1], e2[2], e3[0], e3[1], e3[2])
 
 
 @jit(inline=True)
-def _jtheta(x, y, z, ca, sa, cpsi, spsi, r, Bx, By, Bz, th, cphi, sphi, a):
+def _jtheta(x, y, z, ca, sa, cpsi, spsi, r, Bx, By, Bz, ct, st, cphi, sphi, a):
     """J_theta,ii = b_i . dB_i/dtheta of one chain (its sign is the IK branch it is on)."""
     bx = x + r * (cpsi * ca - spsi * sa) - Bx
     by = y + r * (spsi * ca + cpsi * sa) - By
     bz = z - Bz
-    s = math.sin(th)
-    c = math.cos(th)
-    return a * (-s * (bx * cphi + by * sphi) + c * bz)
+    return a * (-st * (bx * cphi + by * sphi) + ct * bz)
 
 
 @jit(inline=True)
-def _jtheta_signs(x, y, z, al, E, t0, t1, t2, t3, cphi, sphi, cpsi, spsi, r, a):
-    """The signs of the four J_theta,ii at a pose whose elbows are E at the angles t0..t3, as a 4-tuple."""
-    ca = math.cos(al)
-    sa = math.sin(al)
-    j0 = _jtheta(x, y, z, ca, sa, cpsi[0], spsi[0], r, E[0], E[1], E[2], t0, cphi[0], sphi[0], a)
-    j1 = _jtheta(x, y, z, ca, sa, cpsi[1], spsi[1], r, E[3], E[4], E[5], t1, cphi[1], sphi[1], a)
-    j2 = _jtheta(x, y, z, ca, sa, cpsi[2], spsi[2], r, E[6], E[7], E[8], t2, cphi[2], sphi[2], a)
-    j3 = _jtheta(x, y, z, ca, sa, cpsi[3], spsi[3], r, E[9], E[10], E[11], t3, cphi[3], sphi[3], a)
+def _jtheta_signs(x, y, z, ca, sa, E, c, s, cphi, sphi, cpsi, spsi, r, a):
+    """The signs of the four J_theta,ii at a pose whose elbows are E at the angles of cosines and sines c, s."""
+    j0 = _jtheta(x, y, z, ca, sa, cpsi[0], spsi[0], r, E[0], E[1], E[2], c[0], s[0], cphi[0], sphi[0], a)
+    j1 = _jtheta(x, y, z, ca, sa, cpsi[1], spsi[1], r, E[3], E[4], E[5], c[1], s[1], cphi[1], sphi[1], a)
+    j2 = _jtheta(x, y, z, ca, sa, cpsi[2], spsi[2], r, E[6], E[7], E[8], c[2], s[2], cphi[2], sphi[2], a)
+    j3 = _jtheta(x, y, z, ca, sa, cpsi[3], spsi[3], r, E[9], E[10], E[11], c[3], s[3], cphi[3], sphi[3], a)
     return (j0 > 0.0, j1 > 0.0, j2 > 0.0, j3 > 0.0)
 
 
 @jit(inline=True)
-def _same_branches(x, y, z, al, E, t0, t1, t2, t3, sg, cphi, sphi, cpsi, spsi, r, a):
+def _same_branches(x, y, z, ca, sa, E, c, s, sg, cphi, sphi, cpsi, spsi, r, a):
     """Whether every chain of the pose is on the IK branch of the nominal pose (signs ``sg``)."""
-    s = _jtheta_signs(x, y, z, al, E, t0, t1, t2, t3, cphi, sphi, cpsi, spsi, r, a)
-    return s[0] == sg[0] and s[1] == sg[1] and s[2] == sg[2] and s[3] == sg[3]
+    g = _jtheta_signs(x, y, z, ca, sa, E, c, s, cphi, sphi, cpsi, spsi, r, a)
+    return g[0] == sg[0] and g[1] == sg[1] and g[2] == sg[2] and g[3] == sg[3]
 
 
 @jit
@@ -147,6 +165,8 @@ def fk_corner_kernel(X, e, phi, psi, R, r, a, b, branch, tol, steps, lin_tol, ou
     N = X.shape[0]
     cphi, sphi, cpsi, spsi = chain_trig(phi, psi)
     scale = a + b
+    ce = (math.cos(e[0]), math.cos(e[1]), math.cos(e[2]), math.cos(e[3]))
+    se = (math.sin(e[0]), math.sin(e[1]), math.sin(e[2]), math.sin(e[3]))
     for t in range(N):
         x0, y0, z0, al0 = X[t, 0], X[t, 1], X[t, 2], X[t, 3]
         ok, th, K0 = _ik4(x0, y0, z0, al0, cphi, sphi, cpsi, spsi, R, r, a, b, branch)
@@ -160,9 +180,13 @@ def fk_corner_kernel(X, e, phi, psi, R, r, a, b, branch, tol, steps, lin_tol, ou
             out[t, 4] = 0.0
             out[t, 5] = 0.0
             continue
-        E0 = _elbows(th[0], th[1], th[2], th[3], cphi, sphi, R, a)
-        detx0 = inverse4(_closure(x0, y0, z0, al0, E0, cpsi, spsi, r, b)[1])[0]
-        sg = _jtheta_signs(x0, y0, z0, al0, E0, th[0], th[1], th[2], th[3], cphi, sphi, cpsi, spsi, r, a)
+        ct = (math.cos(th[0]), math.cos(th[1]), math.cos(th[2]), math.cos(th[3]))
+        st = (math.sin(th[0]), math.sin(th[1]), math.sin(th[2]), math.sin(th[3]))
+        ca0 = math.cos(al0)
+        sa0 = math.sin(al0)
+        E0 = _elbows(ct, st, cphi, sphi, R, a)
+        detx0, Jx0inv = inverse4(_closure(x0, y0, z0, ca0, sa0, E0, cpsi, spsi, r, b)[1])
+        sg = _jtheta_signs(x0, y0, z0, ca0, sa0, E0, ct, st, cphi, sphi, cpsi, spsi, r, a)
         pos = 0.0
         ori = 0.0
         lpos = 0.0
@@ -178,15 +202,27 @@ def fk_corner_kernel(X, e, phi, psi, R, r, a, b, branch, tol, steps, lin_tol, ou
             lori = max(lori, abs(f3))
             if not solved:
                 continue
-            E = _elbows(th[0] + s0, th[1] + s1, th[2] + s2, th[3] + s3, cphi, sphi, R, a)
+            # the corner's angles th + e s, as cosines and sines (no trigonometry per corner)
+            c0, n0 = _turned(ct[0], st[0], ce[0], s0 / e[0] * se[0])
+            c1, n1 = _turned(ct[1], st[1], ce[1], s1 / e[1] * se[1])
+            c2, n2 = _turned(ct[2], st[2], ce[2], s2 / e[2] * se[2])
+            c3, n3 = _turned(ct[3], st[3], ce[3], s3 / e[3] * se[3])
+            cc = (c0, c1, c2, c3)
+            sc = (n0, n1, n2, n3)
+            E = _elbows(cc, sc, cphi, sphi, R, a)
             x, y, z, al = x0 + f0, y0 + f1, z0 + f2, al0 + f3
             done = False
             detk = detx0
-            for _ in range(steps):
-                g, Jx = _closure(x, y, z, al, E, cpsi, spsi, r, b)
-                detk, Jinv = inverse4(Jx)
-                if not (detk != 0.0) or not math.isfinite(detk):
-                    break
+            # chord steps first, on the nominal pose's J_x (the corner is micrometres away: each step gains
+            # about the ratio of that to the distance from a singularity), then Newton where they stall
+            for k in range(steps + CHORD_STEPS):
+                ca, sa = _cos_sin_near(ca0, sa0, al - al0)
+                g, Jx = _closure(x, y, z, ca, sa, E, cpsi, spsi, r, b)
+                Jinv = Jx0inv
+                if k >= CHORD_STEPS:
+                    detk, Jinv = inverse4(Jx)
+                    if not (detk != 0.0) or not math.isfinite(detk):
+                        break
                 d0, d1, d2, d3 = _mul(Jinv, g[0], g[1], g[2], g[3])
                 x -= d0
                 y -= d1
@@ -195,10 +231,11 @@ def fk_corner_kernel(X, e, phi, psi, R, r, a, b, branch, tol, steps, lin_tol, ou
                 if max(max(abs(d0), abs(d1)), abs(d2)) / scale + abs(d3) < tol:
                     done = True
                     break
+            ca, sa = _cos_sin_near(ca0, sa0, al - al0)
+            if done and k < CHORD_STEPS:  # the assembly mode where the chord steps ended
+                detk = inverse4(_closure(x, y, z, ca, sa, E, cpsi, spsi, r, b)[1])[0]
             if done:  # the same working mode: no J_theta,ii changed sign (the elbows did not flip)
-                done = _same_branches(
-                    x, y, z, al, E, th[0] + s0, th[1] + s1, th[2] + s2, th[3] + s3, sg, cphi, sphi, cpsi, spsi, r, a
-                )
+                done = _same_branches(x, y, z, ca, sa, E, cc, sc, sg, cphi, sphi, cpsi, spsi, r, a)
             if not done or (detk > 0.0) != (detx0 > 0.0):  # no pose here, or another assembly mode
                 solved = False
                 continue

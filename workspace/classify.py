@@ -13,7 +13,9 @@ from .kinematics import inverse_jacobian_numpy, jacobians
 from .limits import within_limits
 from .plates import body_collision
 
-COLLISION_METHODS = ("exact", "paper")
+COLLISION_METHODS = ("exact", "paper", "paper-ends")
+#: The kernel's mode of each (0: exact distance; 1, 2: the paper's test, strict or with the ends' thickness).
+_MODES = {"exact": 0, "paper": 1, "paper-ends": 2}
 
 
 def _check_method(collision_method):
@@ -29,8 +31,10 @@ def classify(robot, poses, collision_method: str = "exact", with_K: bool = False
     robot : Robot
     poses : array_like, shape (..., 4)
         x, y, z [mm] (z down), alpha [rad].
-    collision_method : {"exact", "paper"}
-        Exact segment-segment distance (default) or the paper's projection test.
+    collision_method : {"exact", "paper", "paper-ends"}
+        Exact segment-segment distance (default), the paper's projection test,
+        or that test with each segment longer by its radius at both ends (its
+        thickness counted at the ends).
     with_K : bool
         Also return ``K``, the inverse Jacobian (..., m, 4) of the reachable
         poses (NaN elsewhere), from the same IK as the masks.
@@ -57,8 +61,8 @@ def classify(robot, poses, collision_method: str = "exact", with_K: bool = False
         if with_K:
             out["K"] = np.where(out["reachable"][..., None, None], inverse_jacobian_numpy(robot, X), np.nan)
         return out
-    paper = collision_method == "paper"
-    res = _kernel_classify.run_classify(robot, X, SERIAL_TOL, PARALLEL_EPS, paper=paper, want_K=with_K)
+    mode = _MODES[collision_method]
+    res = _kernel_classify.run_classify(robot, X, SERIAL_TOL, PARALLEL_EPS, paper=mode, want_K=with_K)
     out = {name: res.masks[..., k] for k, name in enumerate(MASK_COLUMNS)}
     if with_K:
         out["K"] = res.K

@@ -52,7 +52,7 @@ def segment_distance(p1, q1, p2, q2) -> np.ndarray:
     return np.linalg.norm(c1 - c2, axis=-1)
 
 
-def paper_collides(p1, q1, p2, q2, reach) -> np.ndarray:
+def paper_collides(p1, q1, p2, q2, reach, ext1=0.0, ext2=0.0) -> np.ndarray:
     """The paper's projection test, as docs/model.md states it.
 
     Project segment 1 onto the plane through segment 2 with normal n = d1 x d2.
@@ -68,6 +68,8 @@ def paper_collides(p1, q1, p2, q2, reach) -> np.ndarray:
     ----------
     p1, q1, p2, q2 : array_like, shape (..., 3) [mm]
     reach : float or array_like (...) [mm], r1 + r2 + clearance
+    ext1, ext2 : float [mm], each segment taken longer by this at both ends (0: the paper's strict
+        reading; the capsules' radii: their thickness counted at the ends, collision method "paper-ends")
 
     Returns
     -------
@@ -84,10 +86,12 @@ def paper_collides(p1, q1, p2, q2, reach) -> np.ndarray:
         t = (a * f - b * c) / denom
         n = np.cross(d1, d2)
         perp = np.abs(_dot(r, n)) / np.sqrt(_dot(n, n))
-        meets = (s >= 0) & (s <= 1) & (t >= 0) & (t <= 1)
-        # parallel: segment 1's ends on the line of segment 2, as parameters of it
+        u1, u2 = ext1 / np.sqrt(a), ext2 / np.sqrt(e)  # the extensions as parameters of each segment
+        meets = (s >= -u1) & (s <= 1 + u1) & (t >= -u2) & (t <= 1 + u2)
+        # parallel: segment 1's ends on the line of segment 2, as parameters of it (segment 1 longer by ext1)
         t0, t1 = f / e, (f + b) / e
-        overlap = (np.maximum(t0, t1) >= 0) & (np.minimum(t0, t1) <= 1)
+        w = ext1 / np.sqrt(e)
+        overlap = (np.maximum(t0, t1) + w >= -u2) & (np.minimum(t0, t1) - w <= 1 + u2)
         line_gap = np.linalg.norm(r - d2 * (f / e)[..., None], axis=-1)
     return np.where(parallel, overlap & (line_gap < reach), meets & (perp < reach))
 
@@ -107,7 +111,7 @@ def link_collision(robot, B, C, method: str = "exact") -> np.ndarray:
     ----------
     robot : Robot
     B, C : ndarray, shape (..., m, 3) [mm]
-    method : {"exact", "paper"}
+    method : {"exact", "paper", "paper-ends"}
     """
     _, _, A = chain_axes(robot)
     A = np.broadcast_to(A, B.shape)
@@ -120,6 +124,8 @@ def link_collision(robot, B, C, method: str = "exact") -> np.ndarray:
         p2, q2 = ends[n][0][..., j, :], ends[n][1][..., j, :]
         if method == "paper":
             hit |= paper_collides(p1, q1, p2, q2, reach)
+        elif method == "paper-ends":
+            hit |= paper_collides(p1, q1, p2, q2, reach, radius[k], radius[n])
         else:
             hit |= segment_distance(p1, q1, p2, q2) < reach
     return hit

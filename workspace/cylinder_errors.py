@@ -66,9 +66,18 @@ def checked_errors(cyl, robot, angles_deg, workers=1, client=None, pool=None):
         err = np.where(nl.solved, np.maximum(nl.linear_position_error_mm, nl.position_error_mm), np.inf)
         worst[0] = max(worst[0], float(err.max()))
         total[0] += float(err.sum())
+        if worst[0] == np.inf:
+            raise _Beyond  # the worst and the mean are beyond the linear model: no need to look further
 
-    run(functools.partial(nonlinear_errors, robot), pieces, sink, workers=workers, client=client, pool=pool)
+    try:
+        run(functools.partial(nonlinear_errors, robot), pieces, sink, workers=workers, client=client, pool=pool)
+    except _Beyond:
+        return dataclasses.replace(cyl, worst_position_error_mm=np.inf, mean_position_error_mm=np.inf)
     return dataclasses.replace(cyl, worst_position_error_mm=worst[0], mean_position_error_mm=total[0] / len(poses))
+
+
+class _Beyond(Exception):
+    """Raised by a sink to stop a run: some point's error box folds, and the answer is known."""
 
 
 def _grid_of(cyl):

@@ -24,6 +24,15 @@ def _robot(path):
     return Robot.paper() if path is None else Robot.from_toml(path)
 
 
+def _fields(path):
+    """The fields the user's robot file sets (None: the paper's robot, no file)."""
+    from workspace.assumptions import given_fields
+    from workspace.errors import RobotFileError
+    from workspace.toml_file import read_toml
+
+    return None if path is None else given_fields(read_toml(path, "robot file", RobotFileError))
+
+
 def _optimize(args) -> None:
     from workspace.task_file import load_task
 
@@ -61,6 +70,7 @@ def _run(args, robot) -> None:
             certificate_poses=args.certificate_poses,
             bounds=bounds,
             method=args.method,
+            robot_fields=_fields(args.robot),
             **executor,
         )
     elif args.command == "usable":

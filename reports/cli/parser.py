@@ -122,9 +122,10 @@ def build_parser() -> argparse.ArgumentParser:
     _add_grid(ws, "platform angles [deg]: 0,30,60 or 0,15,...,90 (default)")
     ws.add_argument(
         "--collision",
-        choices=("exact", "paper"),
+        choices=("exact", "paper", "paper-ends"),
         default="exact",
-        help="segment test: exact distance (default) or the paper's projection test",
+        help="segment test: exact distance (default), the paper's projection test, or that test with each "
+        "link longer by its radius at both ends",
     )
     _add_method(ws)
     _add_executor(ws)

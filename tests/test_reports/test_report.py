@@ -199,6 +199,23 @@ def test_slice_colour_bar_spans_the_data(robot):
     np.testing.assert_array_equal(shown, ~sl["theoretical"])
 
 
+def test_assumptions_section(report):
+    out, summary = report
+    rows = summary["assumptions"]
+    by = {r["field"]: r for r in rows}
+    assert by["geometry.base_radius_mm"]["source"] == "paper"
+    assert by["limits.theta_min_deg"]["source"] == "assumed" and by["limits.theta_min_deg"]["reason"]
+    what = summary["what_if"]
+    assert what["step_mm"] == 2 * SMALL["step"] and what["alpha_verified"] is False
+    assert [r["assumption"] for r in what["rows"]][:2] == ["as assumed", "theta_min"]
+    base, act = what["rows"][0], next(r for r in what["rows"] if r["assumption"] == "actuator error x2")
+    assert act["free_volume_l"] == base["free_volume_l"]  # an actuator error moves no body
+    md = (out / "report.md").read_text()
+    section = md[md.index("## 10. Assumptions") :]
+    assert "| limits.theta_min_deg | -50 | assumed |" in section and "-50 -> -70 deg" in section
+    assert "checked at those only" in section  # the table's rotations are not a verified range, and it says so
+
+
 @pytest.mark.slow
 def test_usable_section(report):
     out, summary = report

@@ -576,6 +576,11 @@ def test_a_one_layer_cylinder_says_it_has_no_height():
     mask[1, 2:7, 2:7] = True
     cyl = cylinder_of(_set(mask), Robot.paper(), [0.0], min_diameter_mm=20.0)
     assert cyl.height_mm == 0 and "(a single grid layer: no height)" in cyl.datasheet()
+    point = np.zeros((3, 9, 9), dtype=bool)
+    point[1, 4, 4] = True
+    one = cylinder_of(_set(point), Robot.paper(), [0.0])
+    assert (one.diameter_mm, one.height_mm) == (0, 0)
+    assert "(a single grid point)" in one.datasheet() and "layer" not in one.datasheet()
 
 
 def test_every_command_refuses_a_folder_deltasens_never_wrote(tmp_path, capsys, monkeypatch):

@@ -13,6 +13,7 @@ from sensitivity import (
     manipulability,
     svd_approximations,
 )
+from sensitivity.approximations import LOWER, UPPER
 from sensitivity.closed import closed_numpy
 from sensitivity.indices import kappa_numpy, manipulability_numpy
 
@@ -73,15 +74,55 @@ def test_approximation_bounds_and_underestimates(robot, rng):
     a = svd_approximations(K, [3], [0, 1, 2])
     assert set(a) == set(APPROXIMATES)
     tiny = 1 + 1e-12
-    for name, (targets, is_bound) in APPROXIMATES.items():
-        if is_bound:
-            for t in targets:
+    for name, kinds in APPROXIMATES.items():
+        for t, kind in kinds.items():
+            if kind == UPPER:
                 assert (a[name] * tiny >= s[t]).all(), (name, t)
+            elif kind == LOWER:
+                assert (a[name] <= s[t] * tiny).all(), (name, t)
     # the plain SVD shortcut under-estimates the box-bounded sensitivity everywhere:
     # sigma_max(J_p) = sigma_p_2_2 <= sigma_p_inf_2, strictly here
     assert (a["svd_Jp"] < s["sigma_p_inf_2"]).all()
     np.testing.assert_allclose(a["svd_Jp"], s["sigma_p_2_2"], rtol=1e-10)
     np.testing.assert_allclose(a["norm2_Jr"], s["sigma_r_2_2"], rtol=1e-10)
+
+
+def test_approximation_kinds_on_random_K(rng):
+    # every kind claimed holds on random K, square and redundant, well and badly conditioned; a kind said to be
+    # "neither" is: it falls on both sides
+    for m in (4, 6):
+        K = rng.normal(size=(4000, m, 4)) * np.exp(rng.uniform(-3, 3, size=(4000, m, 1)))
+        s = kinematic_sensitivity(K, [3], [0, 1, 2])
+        a = svd_approximations(K, [3], [0, 1, 2])
+        ok = s.ok
+        for name, kinds in APPROXIMATES.items():
+            for t, kind in kinds.items():
+                r = a[name][ok] / s[t][ok]
+                if kind == UPPER:
+                    assert r.min() >= 1 - 1e-10, (m, name, t)
+                elif kind == LOWER:
+                    assert r.max() <= 1 + 1e-10, (m, name, t)
+                else:
+                    assert r.min() < 1 - 1e-3 and r.max() > 1 + 1e-3, (m, name, t)
+
+
+@pytest.mark.parametrize(
+    "Jp, svd, box",
+    [
+        ([[1, 0.1, 0, 0], [1, 0, 0.1, 0], [1, 0, 0, 0.1]], 1.7349, 1.1),  # svd_Jp above sigma_p_inf_inf
+        ([[1, 1, 0, 0], [1, -1, 0, 0], [0, 0, 1, 0]], np.sqrt(2), 2.0),  # ... and below it
+    ],
+)
+def test_svd_Jp_against_the_box_by_hand(Jp, svd, box):
+    # J = [J_p; e4]: svd_Jp = sigma_max(J_p); sigma_p_inf_inf = the largest row 1-norm of J_p (each joint at
+    # its bound, the signs of that row)
+    J = np.vstack([np.array(Jp, dtype=float), [0, 0, 0, 1.0]])
+    K = np.linalg.inv(J)
+    s = kinematic_sensitivity(K, [3], [0, 1, 2])
+    a = svd_approximations(K, [3], [0, 1, 2])
+    assert float(a["svd_Jp"]) == pytest.approx(svd, rel=1e-4)
+    assert float(s["sigma_p_inf_inf"]) == pytest.approx(box, rel=1e-12)
+    assert float(a["svd_J"]) >= float(s["sigma_p_2_2"]) * (1 - 1e-12)
 
 
 def test_approximations_hand_case():

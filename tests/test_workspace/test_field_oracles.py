@@ -147,8 +147,11 @@ def test_each_body_removes_poses_of_its_own():
         assert hits(**grown) > least + 10, grown
 
 
-def _paper_test(p1, q1, p2, q2, reach):
-    """The paper's projection test, from docs/model.md's words (not from workspace.collision)."""
+def _paper_test(p1, q1, p2, q2, reach, ext1=0.0, ext2=0.0):
+    """The paper's projection test, from docs/model.md's words (not from workspace.collision); with ``ext1``,
+    ``ext2`` on segments made longer by that much at both ends first (``--collision paper-ends``)."""
+    u1, u2 = (q1 - p1) / np.linalg.norm(q1 - p1), (q2 - p2) / np.linalg.norm(q2 - p2)
+    p1, q1, p2, q2 = p1 - ext1 * u1, q1 + ext1 * u1, p2 - ext2 * u2, q2 + ext2 * u2  # new arrays
     d1, d2 = q1 - p1, q2 - p2
     n = np.cross(d1, d2)
     if np.linalg.norm(n) ** 2 <= 1e-12 * np.dot(d1, d1) * np.dot(d2, d2):  # parallel
@@ -174,8 +177,9 @@ def _paper_test(p1, q1, p2, q2, reach):
     return abs(np.dot(p1 - p2, nh)) < reach
 
 
+@pytest.mark.parametrize("method", ["paper", "paper-ends"])
 @pytest.mark.parametrize("radius", [(30.0, 15.0), (60.0, 40.0)])
-def test_the_papers_collision_test_against_its_words(rng, radius):
+def test_the_papers_collision_test_against_its_words(rng, radius, method):
     # the links alone: the plates and the tool made too small to touch anything (their tests are exact
     # under either method)
     bodies = Bodies(arm_radius=radius[0], forearm_radius=radius[1], **LINKS_ONLY)
@@ -183,7 +187,9 @@ def test_the_papers_collision_test_against_its_words(rng, radius):
     poses = random_poses(rng, 300, robot)
     jac, A = _points(robot, poses)
     ok = jac["reachable"] & ~jac["serial_singular"]
-    fast = classify(robot, poses, collision_method="paper")["link_collision"]
+    fast = classify(robot, poses, collision_method=method)["link_collision"]
+    numpy = classify_numpy(robot, poses, collision_method=method)["link_collision"]
+    ends = method == "paper-ends"
     expected = []
     for B, C, k in zip(jac["B"], jac["C"], ok):
         links = [[(A[i], B[i]), (B[i], C[i])] for i in range(robot.m)]
@@ -193,13 +199,19 @@ def test_the_papers_collision_test_against_its_words(rng, radius):
                 for u in (0, 1):
                     for v in (0, 1):
                         (p1, q1), (p2, q2) = links[i][u], links[j][v]
-                        hit |= _paper_test(p1, q1, p2, q2, radius[u] + radius[v])
+                        ext = (radius[u], radius[v]) if ends else (0.0, 0.0)
+                        hit |= _paper_test(p1, q1, p2, q2, radius[u] + radius[v], *ext)
         expected.append(bool(k and hit))
     np.testing.assert_array_equal(fast, np.array(expected))
+    np.testing.assert_array_equal(numpy, np.array(expected))
     exact = classify(robot, poses)["link_collision"]
-    assert not (fast & ~exact).any()  # it never adds a collision ...
-    if radius == (60.0, 40.0):
-        assert (exact & ~fast).any()  # ... and it misses some
+    if not ends:
+        assert not (fast & ~exact).any()  # it never adds a collision ...
+        if radius == (60.0, 40.0):
+            assert (exact & ~fast).any()  # ... and it misses some
+    else:  # counting the ends finds at least what the strict reading finds
+        strict = classify(robot, poses, collision_method="paper")["link_collision"]
+        assert not (strict & ~fast).any()
 
 
 LIMITS = [

@@ -1,0 +1,132 @@
+"""Section 10 of the report: where each value of the robot comes from, and what the assumed ones decide."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from workspace.assumptions import ASSUMED, PAPER, USER, assumptions, what_if
+from workspace.usable_set import rotation_words
+
+#: The what-if table's grid, as a multiple of the report's step (twice as coarse keeps its eight robots
+#: at a few seconds), and its accuracy bound [mm].
+WHAT_IF_COARSER = 2.0
+WHAT_IF_BOUND_MM = 0.5
+
+
+def _value(v) -> str:
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if isinstance(v, (list, tuple)):
+        return ", ".join(f"{x:g}" for x in v)
+    return f"{v:g}" if isinstance(v, float) else str(v)
+
+
+def _cylinder(c) -> str:
+    if not c.found:
+        return "none"
+    if c.diameter_mm == 0 and c.height_mm == 0:
+        return "one grid point"
+    return f"Ø {c.diameter_mm:.0f} x {c.height_mm:.0f} mm"
+
+
+def section_assumptions(doc, table, rows, step, bound_mm, alpha_words) -> None:
+    """The sources of the robot's values and the what-if table.
+
+    Parameters
+    ----------
+    doc : Document
+    table : list of workspace.assumptions.Assumption
+    rows : list of workspace.assumptions.WhatIf, the robot as it is first
+    step : the what-if grid's step [mm]
+    bound_mm : the accuracy of its cylinders [mm]
+    alpha_words : the rotation range in words, as verified
+    """
+    doc.h2("10. Assumptions and what they decide")
+    assumed = [a for a in table if a.source == ASSUMED]
+    users = [a for a in table if a.source == USER]
+    doc.p(
+        "The paper gives the geometry, the working mode, the conveyor under the robot and the rotation range. "
+        f"{len(assumed)} values of this robot are this project's assumptions, {len(users)} were set by the "
+        "user's robot file, the rest are the paper's (summary.json, `assumptions`, lists each with its source "
+        "and reason). The assumed values decide the results as much as the geometry does:"
+    )
+    doc.table(
+        ["field", "value", "source", "why"],
+        [[a.field, _value(a.value), a.source, a.reason] for a in table if a.source != PAPER],
+    )
+    base = rows[0]
+    doc.p(
+        "What the assumptions decide: each row moves one assumed value by the stated amount and recomputes the "
+        f"volume that is collision-free, within the joint limits and regular at each rotation ({alpha_words}), "
+        f"and the usable cylinder at {bound_mm:g} mm. The table is computed on a coarser grid than the rest of "
+        f"the report ({step:g} mm) and at the report's rotations only, not between them, so its sizes are not "
+        "those of section 8 (which are verified over the range): compare the rows with each other."
+    )
+
+    def delta(v, v0) -> str:
+        if not (np.isfinite(v) and np.isfinite(v0)) or v0 == 0:
+            return ""
+        return f" ({100 * (v - v0) / v0:+.0f}%)"
+
+    doc.table(
+        [
+            "assumption",
+            "moved",
+            "collision-free at every rotation [L]",
+            f"usable cylinder at {bound_mm:g} mm",
+            "its worst position error [mm]",
+        ],
+        [
+            [
+                r.name,
+                r.change or "-",
+                f"{r.free_volume_l:,.1f}" + ("" if r is base else delta(r.free_volume_l, base.free_volume_l)),
+                _cylinder(r.cylinder),
+                f"{r.cylinder.worst_position_error_mm:.3g}"
+                if r.cylinder.found and np.isfinite(r.cylinder.worst_position_error_mm)
+                else "-",
+            ]
+            for r in rows
+        ],
+    )
+
+
+def assumptions_part(doc, study, alpha_deg) -> dict:
+    """Section 10 of ``study`` (a reports.report.Study) written into ``doc``; its entries of summary.json.
+
+    The what-if table runs on a grid WHAT_IF_COARSER times the report's step, within the report's bounds,
+    at the report's rotations (``alpha_deg``) only.
+    """
+    robot, grid = study.robot, study.grid
+    table = assumptions(robot, study.robot_fields)
+    step = WHAT_IF_COARSER * grid.step
+    rows = what_if(
+        robot,
+        alpha_deg,
+        step,
+        WHAT_IF_BOUND_MM,
+        verify=False,
+        workers=study.workers,
+        client=study.client,
+        pool=study.pool,
+        bounds=tuple((float(c[0]), float(c[-1])) for c in (grid.x, grid.y, grid.z)),
+    )
+    section_assumptions(doc, table, rows, step, WHAT_IF_BOUND_MM, rotation_words(alpha_deg))
+    return {
+        "assumptions": [a.to_dict() for a in table],
+        "what_if": {
+            "step_mm": step,
+            "max_position_error_mm": WHAT_IF_BOUND_MM,
+            "alpha_deg": [float(a) for a in alpha_deg],
+            "alpha_verified": False,
+            "rows": [
+                {
+                    "assumption": r.name,
+                    "moved": r.change,
+                    "free_volume_l": r.free_volume_l,
+                    "usable": r.cylinder.to_dict(),
+                }
+                for r in rows
+            ],
+        },
+    }
