@@ -6,7 +6,10 @@ import numpy as np
 
 from workspace.units import to_degrees
 
-from .style import CMAP, INDEX_INFO, colour_range, setup
+from .style import CMAP, ENDS, INDEX_INFO, colour_extend, colour_range, setup
+
+#: The white veil over the values outside the collision-free workspace (0: none, 1: blank).
+DIM = 0.6
 
 
 def plot_slice(sl: dict, name: str, ax=None, vmin=None, vmax=None, log=False, colorbar=True):
@@ -17,7 +20,7 @@ def plot_slice(sl: dict, name: str, ax=None, vmin=None, vmax=None, log=False, co
     sl : dict, one of :func:`reports.slices.compute_slices`
     name : index name (see INDEX_INFO)
     ax : matplotlib Axes or None
-    vmin, vmax, log : colour scale (default: this slice's 1st-99th percentile)
+    vmin, vmax, log : colour scale (default: :func:`reports.style.colour_range` of this slice)
 
     Returns
     -------
@@ -45,6 +48,12 @@ def plot_slice(sl: dict, name: str, ax=None, vmin=None, vmax=None, log=False, co
         interpolation="nearest",
         interpolation_stage="rgba",
     )
+    # outside the collision-free workspace the values are dimmed, not drawn like the usable inside
+    outside = sl["theoretical"] & ~sl["collision_free"]
+    if outside.any():
+        veil = np.zeros(outside.shape + (4,))
+        veil[outside] = (1.0, 1.0, 1.0, DIM)
+        ax.imshow(veil, origin="lower", extent=extent, interpolation="nearest")
     free = sl["collision_free"].astype(float)
     if 0 < free.sum() < free.size:
         ax.contour(x, y, free, levels=[0.5], colors="k", linewidths=1.0)
@@ -54,7 +63,8 @@ def plot_slice(sl: dict, name: str, ax=None, vmin=None, vmax=None, log=False, co
     ax.set_title(f"z = {sl['z']:g} mm, α = {to_degrees(sl['alpha']):g}°")
     if colorbar:
         label, unit = INDEX_INFO[name]
-        ax.figure.colorbar(im, ax=ax, label=f"{label} [{unit}]", extend="both" if name != "dexterity" else "max")
+        ends = f"\n({ENDS[name]})" if name in ENDS else ""
+        ax.figure.colorbar(im, ax=ax, label=f"{label} [{unit}]{ends}", extend=colour_extend(name))
     return ax, im
 
 
@@ -165,14 +175,15 @@ def plot_index_maps(slices: list[dict], name: str, zs, alphas, actuator_error=No
     top = m["bottom"] + nr * row_in + (nr - 1) * GAP_IN - m["title"]
     bar_left = m["left"] + nc * PANEL_IN + (nc - 1) * GAP_IN + 0.75
     cax = fig.add_axes((bar_left / width, 0.9 * m["bottom"] / height, 0.16 / width, (top - 0.9 * m["bottom"]) / height))
-    bar = fig.colorbar(sm, cax=cax, label=f"{label} [{unit}]", extend="both" if name != "dexterity" else "max")
+    bar = fig.colorbar(sm, cax=cax, label=f"{label} [{unit}]", extend=colour_extend(name))
     if actuator_error is not None and name in ERROR_AXES:
         words, factor = ERROR_AXES[name]
         k = actuator_error * factor
         second = bar.ax.secondary_yaxis("left", functions=(lambda v: v * k, lambda u: u / k))
         second.set_ylabel(f"tool error [{words}] at {actuator_words}")
+    ends = f" ({ENDS[name]})" if name in ENDS else ""
     fig.suptitle(
-        f"{label}: black line = boundary of the collision-free workspace; blank = unreachable",
+        f"{label}{ends}: black line = boundary of the collision-free workspace, dimmed outside it; blank = unreachable",
         y=1 - 0.25 / height,
     )
     return fig

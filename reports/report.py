@@ -34,6 +34,7 @@ from .assumptions_section import assumptions_part
 from .background import in_background
 from .certificate_section import section_certificate
 from .document import Document
+from .heights_section import section_working_heights, working_heights
 from .linear_section import section_linear_model
 from .slices import compute_slices
 from .tables import approximation_rows, certificate, free_poses, global_rows, paper_test_rows
@@ -336,7 +337,7 @@ def _build(study: Study) -> dict:
     _say(quiet, "figures")
     doc = Document(f"deltasens report: robot {robot.name!r}")
     sections.section_robot(doc, robot, root)
-    section_workspace(doc, ds, root, picks)
+    section_workspace(doc, ds, root, picks, alpha_deg)
     sections.section_cfw(doc, cfw, root)
     sections.section_maps(doc, study, slices)
     # the approximation maps are drawn on the last z asked for, at the first alpha
@@ -346,6 +347,8 @@ def _build(study: Study) -> dict:
     sections.section_global(doc, glob, root)
     levels = usable_levels(robot, grid, study.store, alpha_deg, study.workers, study.client, study.pool)
     section_usable(doc, robot, levels, sections.actuator_words(robot), root)
+    heights = working_heights(robot, levels)
+    section_working_heights(doc, study, heights, picks, sections.actuator_words(robot))
     linear = linear_model_table(grid, study.store.load_one)
     section_linear_model(doc, linear, sections.actuator_words(robot))
     _say(quiet, "what the assumptions decide")
@@ -376,6 +379,7 @@ def _build(study: Study) -> dict:
         "usable": [cyl.to_dict() for _, cyl in levels],
         "linear_model": linear,
         **assumed,
+        "working_heights_mm": {h.words: h.z_mm for h in heights},
     }
     write_file(root / SUMMARY, json_text(summary, indent=1))
     maps.wait()

@@ -171,10 +171,13 @@ def section_maps(doc, study, slices):
     doc.p(
         "Each slice is computed at exactly the z asked for, on its own x-y grid, which is finer than the 3-D "
         "grid. The values cover the theoretical workspace; the black line bounds the collision-free part, "
-        "and unreachable points are blank. Each index has one colour scale for all its slices, spanning "
-        "its 1st to 99th percentile, so the slices compare at a glance. The scale is logarithmic where the "
-        "index spans decades. Near the parallel singularities (the bright curves) the sensitivities and the "
-        "manipulability grow without bound. sigma_p is in mm of platform error per rad of actuator error, "
+        "dimmed outside it, and unreachable points are blank. Each index has one colour scale for all its "
+        "slices, so the slices compare at a glance: from its best value (never saturated) to its 99th "
+        "percentile at the singular end, dexterity from 0 (singular) to its largest value, manipulability "
+        "between its 1st and 99th percentiles (low near a serial singularity, high near a parallel one). "
+        "The scale is logarithmic where the index spans decades. Near the parallel singularities (the "
+        "bright curves) the sensitivities and the manipulability grow without bound. sigma_p is in mm of "
+        "platform error per rad of actuator error, "
         "and sigma_r in rad/rad. "
         + (
             "The maps of sigma_p_inf_2 and sigma_r_inf_inf have a second scale on their colour bar: the tool's "

@@ -90,17 +90,50 @@ def setup():
     return plt
 
 
-def colour_range(values, name):
-    """(vmin, vmax, log) shared by all panels of one index: 1st-99th percentile.
+#: Which end of each index is the good one: "high", "low", or None where both ends are singular
+#: (manipulability: 0 at a serial singularity, infinite at a parallel one).
+BETTER = {
+    **dict.fromkeys(SIGMA_KEYS, "low"),
+    "dexterity": "high",
+    "manipulability": None,
+    "kappa": "low",
+    "kappa_unscaled": "low",
+    "position_error_mm": "low",
+    "orientation_error_deg": "low",
+}
 
-    A logarithmic scale where the index spans more than a decade and a half.
+#: What the ends of an index's colour bar mean where the label alone does not say it.
+ENDS = {"manipulability": "low: near a serial singularity; high: near a parallel singularity"}
+
+
+def colour_range(values, name):
+    """(vmin, vmax, log) shared by all panels of one index.
+
+    The good end is the data's own extreme, so the best region is never
+    saturated (dexterity runs from 0, singular, to its largest value); the bad
+    end, which runs off to infinity near singularities, is the 99th (or 1st)
+    percentile.  A logarithmic scale where the index spans more than a decade
+    and a half.
     """
     v = np.asarray(values, dtype=float)
     v = v[np.isfinite(v) & (v > 0)] if name != "dexterity" else v[np.isfinite(v)]
     if v.size == 0:
         return 0.0, 1.0, False
-    lo, hi = np.percentile(v, [1, 99])
     if name == "dexterity":
-        return 0.0, max(hi, 1e-6), False
+        return 0.0, max(float(v.max()), 1e-6), False
+    lo, hi = np.percentile(v, [1, 99])
+    better = BETTER.get(name)
+    if better == "low":
+        lo = v.min()
+    elif better == "high":
+        hi = v.max()
     log = lo > 0 and hi / lo > 30
     return float(lo), float(hi), bool(log)
+
+
+def colour_extend(name) -> str:
+    """The colour bar's arrows: at the end cut short by a percentile only."""
+    better = BETTER.get(name)
+    if name == "dexterity":
+        return "neither"
+    return {"low": "max", "high": "min"}.get(better, "both")

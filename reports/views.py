@@ -90,10 +90,12 @@ def surface_cloud(coords, mask: np.ndarray, max_points: int = 25000) -> Cloud:
     return Cloud(x[ix], y[iy], z[iz], int(mask.sum()))
 
 
-def plot_workspace_3d(kept: Cloud, removed: Cloud, zlim, title: str, ax=None):
+def plot_workspace_3d(kept: Cloud, removed: Cloud, zlim, title: str, ax=None, xlim=None, ylim=None):
     """The surface of a workspace (light) and the points a filter removed from it (red), 3-D.
 
-    ``kept`` and ``removed`` come from :func:`surface_cloud`; ``zlim`` is (top, bottom) [mm] (z drawn down).
+    ``kept`` and ``removed`` come from :func:`surface_cloud`; ``zlim`` is (top, bottom) [mm] (z drawn down);
+    ``xlim``, ``ylim`` [mm] fix the other axes (the panels of one figure share them, so that a workspace
+    that shrinks as the platform turns is seen to shrink; default: from the points).
     """
     plt = setup()
     if ax is None:
@@ -113,6 +115,10 @@ def plot_workspace_3d(kept: Cloud, removed: Cloud, zlim, title: str, ax=None):
             rasterized=True,
         )
     ax.set_zlim(*zlim)
+    if xlim is not None:
+        ax.set_xlim(*xlim)
+    if ylim is not None:
+        ax.set_ylim(*ylim)
     ax.set_xlabel("x [mm]")
     ax.set_ylabel("y [mm]")
     ax.set_zlabel("z [mm]")

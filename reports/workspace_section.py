@@ -39,6 +39,8 @@ class ViewJob(NamedTuple):
     words: str
     panels: list  # [(title, kept, removed)], the points as views.Cloud
     zlim: tuple  # (bottom, top) [mm]: z drawn down
+    xlim: tuple = None  # [mm], shared by the panels (the grid's extent)
+    ylim: tuple = None
 
 
 def render_view_job(job: ViewJob) -> dict:
@@ -47,7 +49,7 @@ def render_view_job(job: ViewJob) -> dict:
     fig = plt.figure(figsize=(5.0 * len(job.panels), 4.8))
     for k, (title, kept, removed) in enumerate(job.panels):
         ax = fig.add_subplot(1, len(job.panels), k + 1, projection="3d")
-        plot_workspace_3d(kept, removed, job.zlim, title, ax=ax)
+        plot_workspace_3d(kept, removed, job.zlim, title, ax=ax, xlim=job.xlim, ylim=job.ylim)
     fig.suptitle(f"Removed by {job.words} (red) from the workspace that was left before (blue surface)")
     return render(fig)
 
@@ -65,14 +67,24 @@ def start_views(study, ds, picks, alpha_deg) -> Pending:
             kept, removed = masks(sub)
             title = f"alpha = {alpha_deg[ia]:g}°"
             panels[stem].append((title, surface_cloud(coords, kept), surface_cloud(coords, removed)))
-    jobs = [ViewJob(words, panels[stem], zlim) for stem, words, _ in VIEWS]
+    # every panel on the grid's own extent: the axes do not follow a workspace that shrinks as it turns
+    xlim, ylim = ((float(c.min()), float(c.max())) for c in coords[:2])
+    jobs = [ViewJob(words, panels[stem], zlim, xlim, ylim) for stem, words, _ in VIEWS]
     stems = [stem for stem, _, _ in VIEWS]
     return in_background(
         study, render_view_job, jobs, lambda i, images: write_figure(images, study.root, f"workspace_{stems[i]}")
     )
 
 
-def section_workspace(doc, ds, root, picks):
+def shown_words(alpha_deg, picks) -> str:
+    """Which of the report's rotations a figure shows, in words."""
+    shown = ", ".join(f"{alpha_deg[i]:g}" for i in picks)
+    if len(picks) == len(alpha_deg):
+        return f"at alpha = {shown} deg (every rotation of the report)"
+    return f"at alpha = {shown} deg ({len(picks)} of the report's {len(alpha_deg)} rotations: first, middle, last)"
+
+
+def section_workspace(doc, ds, root, picks, alpha_deg):
     """Section 2's text, its y = 0 sections, and the 3-D views (drawn by :func:`start_views`)."""
     plt = setup()
     doc.h2("2. Workspace (the paper's Figs. 4-6)")
@@ -85,10 +97,17 @@ def section_workspace(doc, ds, root, picks):
         "The sections cut the workspace at y = 0 and colour each point by the filter that removed it."
     )
     for stem, words, _ in VIEWS:
-        doc.figure(f"workspace_{stem}", f"Poses removed by {words}, for several alpha.")
+        doc.figure(
+            f"workspace_{stem}",
+            f"Poses removed by {words}, {shown_words(alpha_deg, picks)}; the panels share their axes.",
+        )
     fig, axes = plt.subplots(1, len(picks), figsize=(5.2 * len(picks), 4.4), squeeze=False)
     for k, ia in enumerate(picks):
         plot_section(ds, ia, ax=axes[0, k])
     fig.tight_layout()
     save(fig, root, "sections")
-    doc.figure("sections", "Sections at y = 0: collision-free (blue), and where each filter removed poses.")
+    doc.figure(
+        "sections",
+        "Sections at y = 0: collision-free (blue), and where each filter removed poses, "
+        f"{shown_words(alpha_deg, picks)}.",
+    )

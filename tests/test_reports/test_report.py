@@ -182,21 +182,34 @@ def test_slice_command(capsys, tmp_path, ext):
 
 
 def test_slice_colour_bar_spans_the_data(robot):
-    # the colour bar runs from the 1st to the 99th percentile of the values on the theoretical workspace
-    from reports.maps import plot_slice
+    # a sensitivity's colour bar runs from its smallest value (the best region is never saturated) to the
+    # 99th percentile of the values on the theoretical workspace (its singular end runs off to infinity)
+    from reports.maps import DIM, plot_slice
     from reports.slices import compute_slices
 
-    (sl,) = compute_slices(robot, [850.0], [np.radians(30.0)], 25.0, ((-700, 700), (-700, 700)), workers=1)
+    (sl,) = compute_slices(robot, [850.0], [np.radians(0.0)], 25.0, ((-700, 700), (-700, 700)), workers=1)
     ax, im = plot_slice(sl, "sigma_p_inf_2")
     v = sl["sigma_p_inf_2"][sl["theoretical"]]
     assert np.isfinite(v).all() and v.size > 1000
-    lo, hi = np.percentile(v, [1, 99])
+    lo, hi = v.min(), np.percentile(v, 99)
     assert im.norm.vmin == pytest.approx(lo) and im.norm.vmax == pytest.approx(hi)
     bar = ax.figure.axes[-1]  # the colour bar's own axes
     assert bar.get_ylim() == pytest.approx((lo, hi))
     # off the theoretical workspace the map is blank (masked)
     shown = np.ma.getmaskarray(im.get_array())
     np.testing.assert_array_equal(shown, ~sl["theoretical"])
+    # outside the collision-free boundary the values are veiled, inside they are not
+    outside = sl["theoretical"] & ~sl["collision_free"]
+    assert outside.any() and (sl["collision_free"]).any()
+    veil = ax.images[1].get_array()
+    np.testing.assert_array_equal(veil[..., 3] == DIM, outside)
+    # dexterity: its best value (the centre of z = 850 at alpha = 0) is inside the bar, not above it
+    ax, im = plot_slice(sl, "dexterity")
+    best = np.nanmax(np.where(sl["theoretical"], sl["dexterity"], np.nan))
+    assert im.norm.vmin == 0 and im.norm.vmax == pytest.approx(best)
+    # manipulability: both ends are singular, and the bar says which is which
+    ax, im = plot_slice(sl, "manipulability")
+    assert "serial" in ax.figure.axes[-1].get_ylabel() and "parallel" in ax.figure.axes[-1].get_ylabel()
 
 
 def test_assumptions_section(report):
@@ -276,3 +289,19 @@ def test_an_interrupted_rerun_keeps_the_users_files_and_resumes_to_identical_fil
         assert after[rel] == data, rel
     for sibling in (f".{out.name}.old", f".{out.name}.partial"):
         assert (out.parent / sibling / "keep").read_text() == "x"
+
+
+def test_the_3d_views_share_their_axes_and_say_which_rotations(report):
+    from reports.views import Cloud, plot_workspace_3d
+    from reports.workspace_section import shown_words
+
+    small = Cloud(np.array([0.0, 10.0]), np.array([0.0, 10.0]), np.array([500.0, 600.0]), 2)
+    ax = plot_workspace_3d(small, small, (1000.0, 300.0), "t", xlim=(-800.0, 800.0), ylim=(-700.0, 700.0))
+    assert ax.get_xlim() == pytest.approx((-800.0, 800.0)) and ax.get_ylim() == pytest.approx((-700.0, 700.0))
+    assert shown_words([0.0, 45.0, 90.0], [0, 2]) == (
+        "at alpha = 0, 90 deg (2 of the report's 3 rotations: first, middle, last)"
+    )
+    assert "every rotation of the report" in shown_words([0.0, 90.0], [0, 1])
+    out, _ = report
+    md = (out / "report.md").read_text()
+    assert "Poses removed by joint limits, at alpha = 0, 90 deg (every rotation of the report)" in md
