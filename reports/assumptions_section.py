@@ -91,26 +91,26 @@ def section_assumptions(doc, table, rows, step, bound_mm, alpha_words) -> None:
     )
 
 
-def assumptions_part(doc, study, alpha_deg) -> dict:
+def what_if_job(job) -> list:
+    """The report's what-if table of ``(robot, grid, alpha_deg)`` in one process (a worker's job).
+
+    On a grid WHAT_IF_COARSER times the report's step, within the report's bounds, at the report's
+    rotations only.
+    """
+    robot, grid, alpha_deg = job
+    bounds = tuple((float(c[0]), float(c[-1])) for c in (grid.x, grid.y, grid.z))
+    step = WHAT_IF_COARSER * grid.step
+    return what_if(robot, alpha_deg, step, WHAT_IF_BOUND_MM, verify=False, workers=1, bounds=bounds)
+
+
+def assumptions_part(doc, study, alpha_deg, rows) -> dict:
     """Section 10 of ``study`` (a reports.report.Study) written into ``doc``; its entries of summary.json.
 
-    The what-if table runs on a grid WHAT_IF_COARSER times the report's step, within the report's bounds,
-    at the report's rotations (``alpha_deg``) only.
+    ``rows``: :func:`what_if_job` of the study.
     """
     robot, grid = study.robot, study.grid
     table = assumptions(robot, study.robot_fields)
     step = WHAT_IF_COARSER * grid.step
-    rows = what_if(
-        robot,
-        alpha_deg,
-        step,
-        WHAT_IF_BOUND_MM,
-        verify=False,
-        workers=study.workers,
-        client=study.client,
-        pool=study.pool,
-        bounds=tuple((float(c[0]), float(c[-1])) for c in (grid.x, grid.y, grid.z)),
-    )
     section_assumptions(doc, table, rows, step, WHAT_IF_BOUND_MM, rotation_words(alpha_deg))
     return {
         "assumptions": [a.to_dict() for a in table],

@@ -40,6 +40,35 @@ def in_background(study, fn, items, sink) -> Pending:
 
     def work():
         workers = min(study.workers or os.cpu_count() or 1, len(items))
-        run(fn, items, sink, workers=workers, client=study.client, quiet=True, label="figures", pool=study.pool)
+        # never in this process: the report's own thread draws its figures meanwhile (matplotlib is not
+        # thread-safe), so even one figure goes to the pool
+        run(
+            fn,
+            items,
+            sink,
+            workers=workers,
+            client=study.client,
+            quiet=True,
+            label="figures",
+            pool=study.pool,
+            elsewhere=True,
+        )
 
     return Pending(work, background=study.pool is not None or study.client is not None)
+
+
+class Later:
+    """A value computed on the report's local worker processes while the report goes on (:meth:`get` waits)."""
+
+    def __init__(self, study, fn, argument):
+        self._box = {}
+        if study.pool is None:  # one process, or a cluster that cannot see this machine's files: here and now
+            self._box[0] = fn(argument)
+            self._pending = None
+            return
+        self._pending = in_background(study, fn, [argument], lambda i, value: self._box.update({0: value}))
+
+    def get(self):
+        if self._pending is not None:
+            self._pending.wait()
+        return self._box[0]

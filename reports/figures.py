@@ -31,6 +31,13 @@ def render(fig, fixed_layout: bool = False) -> dict[str, bytes]:
     return out
 
 
+def render_job(job) -> dict[str, bytes]:
+    """``(build, argument)`` -> the bytes of the figure ``build(argument)`` returns: a figure any executor
+    draws (``build`` is a module-level function, so that a worker process can receive it)."""
+    build, argument = job
+    return render(build(argument))
+
+
 def write_figure(images: dict[str, bytes], root: Path, stem: str, folder: str = "figures") -> None:
     """Write rendered figure bytes as ``root/<folder>/<stem>.<ext>`` (folder "": in root itself)."""
     for ext, data in images.items():

@@ -13,12 +13,15 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .figures import save
-from .maps import plot_index_maps
+from .background import Pending, in_background
+from .figures import write_figure
+from .sections import MapJob, index_slice, render_map_job
 from .slices import compute_slices
 
 #: The indices drawn at the working heights: how well-conditioned, and how accurate.
 HEIGHT_INDICES = ("dexterity", "sigma_p_inf_2")
+#: Their x-y step, as a multiple of the report's slice step (a quarter of the poses to compute and draw).
+HEIGHTS_COARSER = 2.0
 
 
 class Height(NamedTuple):
@@ -58,20 +61,24 @@ def working_heights(robot, levels) -> list:
     return list(unique.values())
 
 
-def section_working_heights(doc, study, heights, alpha_idx, words) -> None:
-    """The maps at ``heights`` (list of Height), at the rotations ``study.alpha[alpha_idx]``, into ``doc``."""
+def section_working_heights(doc, study, heights, alpha_idx, words) -> Pending:
+    """The maps at ``heights`` (list of Height), at the rotations ``study.alpha[alpha_idx]``, into ``doc``.
+
+    Returns the Pending drawing of the figures (wait for it before the folder is complete).
+    """
     if not heights:
         doc.p("No working height to draw: no usable cylinder and no conveyor.")
-        return
+        return Pending(lambda: None, background=False)  # nothing to draw
     alphas = np.asarray(study.alpha)[list(alpha_idx)]
     g = study.grid
     bounds_xy = ((float(g.x[0]), float(g.x[-1])), (float(g.y[0]), float(g.y[-1])))
     zs = [h.z_mm for h in heights]
+    step = HEIGHTS_COARSER * study.slice_step
     slices = compute_slices(
         study.robot,
         zs,
         alphas,
-        study.slice_step,
+        step,
         bounds_xy,
         study.workers,
         study.client,
@@ -79,15 +86,21 @@ def section_working_heights(doc, study, heights, alpha_idx, words) -> None:
         study.pool,
         study.method,
         "slice_step",
+        "none",  # the maps draw the first-order indices; section 9 checks them by forward kinematics
     )
     e = np.asarray(study.robot.actuator_error)
     uniform = float(e[0]) if np.all(e == e[0]) else None
     said = "; ".join(f"z = {h.z_mm:g} mm: {h.words}" for h in heights)
     doc.p(
-        f"The maps where the robot works ({said}), at the rotations of the 3-D views, on the colour scales of "
-        "these maps alone."
+        f"The maps where the robot works ({said}), at the rotations of the 3-D views, on a {step:g} mm x-y "
+        "grid and on the colour scales of these maps alone."
     )
     for name in HEIGHT_INDICES:
-        fig = plot_index_maps(slices, name, zs, alphas, uniform, words)
-        save(fig, study.root, f"heights_{name}")
         doc.figure(f"heights_{name}", f"`{name}` at the working heights: {said}.")
+    # drawn by the workers, like section 4's maps, while the rest of the report is computed here
+    jobs = [
+        MapJob(name, [index_slice(sl, name) for sl in slices], zs, alphas, uniform, words) for name in HEIGHT_INDICES
+    ]
+    return in_background(
+        study, render_map_job, jobs, lambda i, images: write_figure(images, study.root, f"heights_{jobs[i].name}")
+    )

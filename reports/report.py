@@ -30,15 +30,15 @@ from workspace.sweep import check_arrays_fit, lazy_arrays, plan, resumable_store
 from workspace.units import display_degrees, from_degrees
 
 from . import sections
-from .assumptions_section import assumptions_part
-from .background import in_background
+from .assumptions_section import assumptions_part, what_if_job
+from .background import Later, in_background
 from .certificate_section import section_certificate
 from .document import Document
 from .heights_section import section_working_heights, working_heights
 from .linear_section import section_linear_model
 from .slices import compute_slices
 from .tables import approximation_rows, certificate, free_poses, global_rows, paper_test_rows
-from .usable_section import section_usable, usable_levels
+from .usable_section import section_usable, usable_levels_job
 from .workspace_section import section_workspace, start_views
 
 SUMMARY = "summary.json"
@@ -304,6 +304,10 @@ def _build(study: Study) -> dict:
         pool=study.pool,
         method=study.method,
     )
+    # the usable cylinders and the what-if table need only the chunk files and the robot: the workers
+    # compute them while this process draws (each in one worker: they are many small grids)
+    later_levels = Later(study, usable_levels_job, (robot, grid, study.store, alpha_deg))
+    later_what_if = Later(study, what_if_job, (robot, grid, alpha_deg))
     _say(quiet, f"slices at z = {', '.join(f'{z:g}' for z in study.zs)} mm ({study.slice_step:g} mm x-y grid)")
     # the slices span the 3-D grid's x-y extent (already the robot's default bounds)
     bounds_xy = ((float(grid.x[0]), float(grid.x[-1])), (float(grid.y[0]), float(grid.y[-1])))
@@ -319,6 +323,7 @@ def _build(study: Study) -> dict:
         study.pool,
         study.method,
         "slice_step",
+        "none",  # the maps draw the first-order indices; section 9 checks them by forward kinematics
     )
     maps = sections.start_maps(study, slices)  # drawn by the workers while the rest is computed here
     ds = to_dataset(robot, grid, lazy_arrays(grid, study.store), study.collision_method, study.method)
@@ -336,23 +341,23 @@ def _build(study: Study) -> dict:
     )
     _say(quiet, "figures")
     doc = Document(f"deltasens report: robot {robot.name!r}")
-    sections.section_robot(doc, robot, root)
+    drawn = [sections.section_robot(doc, study)]  # figures drawn by the workers, waited for at the end
     section_workspace(doc, ds, root, picks, alpha_deg)
     sections.section_cfw(doc, cfw, root)
     sections.section_maps(doc, study, slices)
     # the approximation maps are drawn on the last z asked for, at the first alpha
-    sections.section_approximations(doc, robot, approx, slices[(len(study.zs) - 1) * len(study.alpha)], root)
+    drawn.append(sections.section_approximations(doc, study, approx, slices[(len(study.zs) - 1) * len(study.alpha)]))
     checking.wait()
     section_certificate(doc, cert, paper, study.method, solver_counts)
-    sections.section_global(doc, glob, root)
-    levels = usable_levels(robot, grid, study.store, alpha_deg, study.workers, study.client, study.pool)
-    section_usable(doc, robot, levels, sections.actuator_words(robot), root)
+    drawn.append(sections.section_global(doc, study, glob))
+    levels = later_levels.get()
+    drawn.append(section_usable(doc, study, levels, sections.actuator_words(robot)))
     heights = working_heights(robot, levels)
-    section_working_heights(doc, study, heights, picks, sections.actuator_words(robot))
+    drawn.append(section_working_heights(doc, study, heights, picks, sections.actuator_words(robot)))
     linear = linear_model_table(grid, study.store.load_one)
     section_linear_model(doc, linear, sections.actuator_words(robot))
     _say(quiet, "what the assumptions decide")
-    assumed = assumptions_part(doc, study, alpha_deg)
+    assumed = assumptions_part(doc, study, alpha_deg, later_what_if.get())
 
     _say(quiet, "data")
     write_netcdf_from_store(robot, grid, study.store, study.collision_method, root / "workspace.nc", study.method)
@@ -382,8 +387,8 @@ def _build(study: Study) -> dict:
         "working_heights_mm": {h.words: h.z_mm for h in heights},
     }
     write_file(root / SUMMARY, json_text(summary, indent=1))
-    maps.wait()
-    views.wait()
+    for pending in (maps, views, *drawn):
+        pending.wait()
     write_file(root / "report.md", doc.markdown())
     write_file(root / "report.html", doc.html(root))
     return summary

@@ -12,7 +12,7 @@ from workspace.indices import ROTATION, TRANSLATION
 from workspace.units import arcsec_words, to_degrees
 
 from .background import Pending, in_background
-from .figures import render, save, write_figure
+from .figures import render, render_job, save, write_figure
 from .maps import plot_index_maps
 from .style import INDEX_INFO, MAP_INDICES, setup
 from .views import draw_robot
@@ -61,8 +61,13 @@ def render_map_job(job: MapJob) -> dict:
     return render(fig, fixed_layout=True)
 
 
-def section_robot(doc, robot, root):
-    """Section 1: the robot's parameters and a drawing of it."""
+def _robot_figure(robot):
+    return draw_robot(robot, [0.0, 0.0, 850.0, 0.0]).figure
+
+
+def section_robot(doc, study):
+    """Section 1: the robot's parameters and a drawing of it (drawn on the study's executor: a Pending)."""
+    robot, root = study.robot, study.root
     doc.h2("1. The robot")
     g = robot.to_dict()
     doc.p(
@@ -77,13 +82,12 @@ def section_robot(doc, robot, root):
         for k, v in g[sec].items()
     ]
     doc.table(["field", "value"], rows)
-    ax = draw_robot(robot, [0.0, 0.0, 850.0, 0.0])
-    save(ax.figure, root, "robot")
     doc.figure(
         "robot",
         "The robot at the central pose z = 850 mm, alpha = 0: upper arms (red), forearms (blue), "
         "platform disc, tool and the top of the conveyor.",
     )
+    return in_background(study, render_job, [(_robot_figure, robot)], lambda i, im: write_figure(im, root, "robot"))
 
 
 def section_cfw(doc, cfw, root):
@@ -199,9 +203,12 @@ def section_maps(doc, study, slices):
         doc.figure(f"map_{name}", f"`{name}` [{UNITS[name]}] at z = {', '.join(f'{z:g}' for z in study.zs)} mm.")
 
 
-def section_approximations(doc, robot, approx, sl, root):
-    """Section 5: the SVD shortcuts against the exact values, as a table and maps on one slice."""
-    plt = setup()
+def section_approximations(doc, study, approx, sl):
+    """Section 5: the SVD shortcuts against the exact values, as a table and maps on one slice.
+
+    The maps are drawn on the study's executor; returns the Pending drawing.
+    """
+    robot, root = study.robot, study.root
     doc.h2("5. Exact sensitivities against the SVD shortcuts")
     doc.p(
         "Most papers use the singular values of J in place of the sensitivities. This table shows how far "
@@ -245,15 +252,28 @@ def section_approximations(doc, robot, approx, sl, root):
     K = robot.inverse_jacobian(P)
     a = svd_approximations(K, ROTATION, TRANSLATION)
     pairs = [(n, next(iter(kinds))) for n, kinds in APPROXIMATES.items()]
+    images = []
+    for name, target in pairs:
+        img = np.full(theo.shape, np.nan)
+        img[iy, ix] = a[name] / sl[target][iy, ix]
+        images.append(img)
+    keep = {k: sl[k] for k in ("x", "y", "z", "alpha", "collision_free")}
+    doc.figure("approximations", "Where each shortcut errs: the ratio approx/exact on one slice.")
+    job = (_approximation_figure, (pairs, images, keep))
+    return in_background(study, render_job, [job], lambda i, im: write_figure(im, root, "approximations"))
+
+
+def _approximation_figure(data):
+    """The maps of approx/exact of each shortcut on one slice: ``data`` = (pairs, ratio images, slice)."""
+    pairs, images, sl = data
+    plt = setup()
     fig, axes = plt.subplots(1, len(pairs), figsize=(3.3 * len(pairs) + 1, 3.6), squeeze=False, layout="constrained")
     from matplotlib.colors import LogNorm
 
     norm = LogNorm(0.25, 4.0)
     x, y = sl["x"], sl["y"]
     step = x[1] - x[0]
-    for k, (name, target) in enumerate(pairs):
-        img = np.full(theo.shape, np.nan)
-        img[iy, ix] = a[name] / sl[target][iy, ix]
+    for k, ((name, target), img) in enumerate(zip(pairs, images)):
         ax = axes[0, k]
         im = ax.imshow(
             np.ma.masked_invalid(img),
@@ -274,13 +294,12 @@ def section_approximations(doc, robot, approx, sl, root):
     label = "approx / exact (log scale)\nred over-, blue under-estimates"
     fig.colorbar(im, ax=axes, label=label, shrink=0.9)
     fig.suptitle(f"SVD shortcuts over their exact values at z = {sl['z']:g} mm, alpha = {to_degrees(sl['alpha']):g}°")
-    save(fig, root, "approximations")
-    doc.figure("approximations", "Where each shortcut errs: the ratio approx/exact on one slice.")
+    return fig
 
 
-def section_global(doc, glob, root):
-    """Section 7: GCI and the spread of the sensitivities per alpha."""
-    plt = setup()
+def section_global(doc, study, glob):
+    """Section 7: GCI and the spread of the sensitivities per alpha (the figure drawn on the study's
+    executor: returns its Pending)."""
     doc.h2("7. Global figures")
     doc.p(
         "Over the collision-free workspace of each alpha: the global conditioning index (the mean of 1/kappa), "
@@ -297,6 +316,18 @@ def section_global(doc, glob, root):
             for r in glob
         ],
     )
+    doc.figure(
+        "global",
+        "Global conditioning index, and the median and 95th percentile of three translation "
+        "sensitivities, against alpha (collision-free workspace).",
+    )
+    root = study.root
+    return in_background(study, render_job, [(_global_figure, glob)], lambda i, im: write_figure(im, root, "global"))
+
+
+def _global_figure(glob):
+    """GCI and three translation sensitivities' median and 95th percentile against alpha."""
+    plt = setup()
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 3.8))
     al = [r["alpha_deg"] for r in glob]
     a1.plot(al, [r["gci"] for r in glob], "o-")
@@ -311,9 +342,4 @@ def section_global(doc, glob, root):
     a2.grid(alpha=0.3, which="both")
     a2.legend(fontsize=7, ncol=3, loc="upper left")
     fig.tight_layout()
-    save(fig, root, "global")
-    doc.figure(
-        "global",
-        "Global conditioning index, and the median and 95th percentile of three translation "
-        "sensitivities, against alpha (collision-free workspace).",
-    )
+    return fig

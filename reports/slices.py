@@ -26,6 +26,7 @@ def compute_slices(
     pool=None,
     method="closed",
     step_name="step",
+    nonlinear="all",
 ) -> list[dict]:
     """Masks and indices at every height of ``zs`` [mm] and rotation of ``alphas`` [rad].
 
@@ -39,6 +40,8 @@ def compute_slices(
     workers, client, quiet, pool : as for :func:`workspace.executor.run`
     method : {"closed", "convex"}: where the sensitivities come from
     step_name : the parameter named when the step makes the grid too large (checked before any work)
+    nonlinear : "all" or "none": whether the exact errors by forward kinematics are computed (the
+        report's maps draw the first-order indices only, and pass "none": those entries are then NaN)
 
     Returns
     -------
@@ -59,6 +62,7 @@ def compute_slices(
         pool=pool,
         method=method,
         step_name=step_name,
+        nonlinear=nonlinear,
     )
     out = []
     for iz, z in enumerate(grid.z):

@@ -9,7 +9,8 @@ from workspace.rotation_range import verify_rotations
 from workspace.usable import cylinder_of
 from workspace.usable_set import UsableSet, rotation_words
 
-from .figures import save
+from .background import Pending, in_background
+from .figures import render_job, save, write_figure
 from .style import setup
 
 #: The accuracies the report's table compares: no bound, then position errors [mm].
@@ -42,6 +43,12 @@ def usable_levels(robot, grid, store, alpha_deg, workers=1, client=None, pool=No
     return levels
 
 
+def usable_levels_job(job) -> list:
+    """:func:`usable_levels` of ``(robot, grid, store, alpha_deg)`` in one process (a worker's job)."""
+    robot, grid, store, alpha_deg = job
+    return usable_levels(robot, grid, store, alpha_deg, workers=1)
+
+
 def _size(c) -> str:
     if c.diameter_mm == 0 and c.height_mm == 0:
         return "one grid point"
@@ -56,8 +63,12 @@ def _level(m) -> str:
     return "no bound" if m is None else f"{m:g} mm"
 
 
-def section_usable(doc, robot, levels, words, root) -> None:
-    """The datasheet table, the fronts, and each cylinder drawn in a section and a top view."""
+def section_usable(doc, study, levels, words):
+    """The datasheet table, the fronts, and each cylinder drawn in a section and a top view.
+
+    The drawing of the cylinders goes to the study's executor: returns its Pending.
+    """
+    root = study.root
     doc.h2("8. The usable workspace")
     cyl0 = levels[0][1]
     rot = rotation_words(cyl0.alpha_deg, cyl0.alpha_verified_step_deg)
@@ -119,47 +130,68 @@ def section_usable(doc, robot, levels, words, root) -> None:
     doc.figure("usable_front", "Usable cylinders: for each height, the largest diameter, per accuracy.")
     drawn = [(acc, c) for acc, c in levels if c.found and c.diameter_mm > 0 and c.height_mm > 0]
     if drawn:
-        _views(drawn, root)
+        pending = in_background(
+            study,
+            render_job,
+            [(_views_figure, [_view_data(acc, c) for acc, c in drawn])],
+            lambda i, im: write_figure(im, root, "usable_views"),
+        )
         doc.figure(
             "usable_views",
             "Each cylinder (red) in the section through its axis (top) and seen from above over the usable "
             "points of its layers (bottom); grey: usable at every rotation.",
         )
+        return pending
+    return Pending(lambda: None, background=False)
 
 
-def _views(drawn, root) -> None:
+def _view_data(acc, c) -> dict:
+    """What the drawing of one cylinder needs: its section through the axis and its layers from above."""
+    g, s = acc.grid, acc.grid.step
+    iy = int(np.argmin(np.abs(g.y - c.center_mm[1])))
+    top = np.searchsorted(g.z, c.z_top_mm)
+    bottom = np.searchsorted(g.z, c.z_bottom_mm)
+    return {
+        "level": _level(acc.max_pos),
+        "cylinder": c,
+        "section": acc.usable[:, iy, :].copy(),
+        "layers": acc.usable[top : bottom + 1].all(axis=0),
+        "y_section": float(g.y[iy]),
+        "x_extent": (g.x[0] - s / 2, g.x[-1] + s / 2),
+        "z_extent": (g.z[-1] + s / 2, g.z[0] - s / 2),
+        "y_extent": (g.y[0] - s / 2, g.y[-1] + s / 2),
+    }
+
+
+def _views_figure(drawn):
+    """Each cylinder of ``drawn`` (list of :func:`_view_data`) in its section and from above."""
     plt = setup()
     fig, axes = plt.subplots(2, len(drawn), figsize=(3.6 * len(drawn) + 0.6, 7.0), squeeze=False)
-    for k, (acc, c) in enumerate(drawn):
-        g, s = acc.grid, acc.grid.step
-        iy = int(np.argmin(np.abs(g.y - c.center_mm[1])))
-        ext = (g.x[0] - s / 2, g.x[-1] + s / 2)
+    for k, d in enumerate(drawn):
+        c, ext = d["cylinder"], d["x_extent"]
         ax = axes[0, k]
         ax.imshow(
-            acc.usable[:, iy, :],
+            d["section"],
             origin="upper",
             cmap="Greys",
             vmin=0,
             vmax=1.6,
-            extent=(*ext, g.z[-1] + s / 2, g.z[0] - s / 2),
+            extent=(*ext, *d["z_extent"]),
             interpolation="nearest",
         )
         r = c.diameter_mm / 2
         ax.add_patch(plt.Rectangle((c.center_mm[0] - r, c.z_top_mm), 2 * r, c.height_mm, fill=False, ec="r", lw=1.5))
-        ax.set_title(f"{_level(acc.max_pos)}: Ø {c.diameter_mm:.0f} x {c.height_mm:.0f} mm", fontsize=9)
+        ax.set_title(f"{d['level']}: Ø {c.diameter_mm:.0f} x {c.height_mm:.0f} mm", fontsize=9)
         ax.set_xlabel("x [mm]")
-        ax.set_ylabel(f"z [mm] (down), section y = {g.y[iy]:g}")
-        top = np.searchsorted(g.z, c.z_top_mm)
-        bottom = np.searchsorted(g.z, c.z_bottom_mm)
-        layers = acc.usable[top : bottom + 1].all(axis=0)
+        ax.set_ylabel(f"z [mm] (down), section y = {d['y_section']:g}")
         ax = axes[1, k]
         ax.imshow(
-            layers,
+            d["layers"],
             origin="lower",
             cmap="Greys",
             vmin=0,
             vmax=1.6,
-            extent=(*ext, g.y[0] - s / 2, g.y[-1] + s / 2),
+            extent=(*ext, *d["y_extent"]),
             interpolation="nearest",
         )
         ax.add_patch(plt.Circle(c.center_mm, r, fill=False, ec="r", lw=1.5))
@@ -168,4 +200,4 @@ def _views(drawn, root) -> None:
         ax.set_ylabel("y [mm]")
         ax.set_title(f"top view, z {c.z_top_mm:.0f}-{c.z_bottom_mm:.0f} mm", fontsize=9)
     fig.tight_layout()
-    save(fig, root, "usable_views")
+    return fig

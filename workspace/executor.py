@@ -12,6 +12,7 @@ import multiprocessing
 import os
 import signal
 import sys
+import threading
 from concurrent.futures import ProcessPoolExecutor
 
 from . import interrupts
@@ -123,9 +124,14 @@ class SharedPool:
     def __init__(self, workers: int):
         self.workers = workers
         self._executor = None
+        self._starting = threading.Lock()  # a report's figures thread and its own may both be first
 
     @property
     def executor(self) -> ProcessPoolExecutor:
+        with self._starting:
+            return self._start()
+
+    def _start(self) -> ProcessPoolExecutor:
         if self._executor is None:
             from .warmup import start
 
@@ -191,7 +197,18 @@ def _map(pool, fn, chunks, sink, bar) -> None:
         bar.update()
 
 
-def run(fn, chunks, sink, workers: int | None = None, client=None, quiet=False, label="grid", pool=None, unit="chunk"):
+def run(
+    fn,
+    chunks,
+    sink,
+    workers: int | None = None,
+    client=None,
+    quiet=False,
+    label="grid",
+    pool=None,
+    unit="chunk",
+    elsewhere=False,
+):
     """Call ``sink(i, fn(chunks[i]))`` for every chunk, in order.
 
     Parameters
@@ -206,6 +223,8 @@ def run(fn, chunks, sink, workers: int | None = None, client=None, quiet=False, 
     label : the progress bar's name
     pool : a pool of :func:`local_pool` to run on (instead of starting one for this call)
     unit : what a chunk is, for the progress bar
+    elsewhere : with a ``pool``, even a single chunk runs on it (work started from a background thread that
+        must not run in this process: matplotlib, say, is not thread-safe)
     """
     check_workers(workers)
     bar = _progress(len(chunks), quiet, label, unit)
@@ -223,6 +242,7 @@ def run(fn, chunks, sink, workers: int | None = None, client=None, quiet=False, 
                 _map(own and own.executor, fn, chunks, sink, bar)
             return
         # one chunk is done here: starting processes for it would cost more than it
-        _map(pool.executor if pool is not None and len(chunks) > 1 else None, fn, chunks, sink, bar)
+        on_pool = pool is not None and (len(chunks) > 1 or elsewhere)
+        _map(pool.executor if on_pool else None, fn, chunks, sink, bar)
     finally:
         bar.close()

@@ -180,6 +180,7 @@ def sweep_arrays(
     pool=None,
     method="closed",
     step_name="step",
+    nonlinear="all",
 ) -> dict:
     """Evaluate every chunk of ``grid`` into arrays in memory, shape (alpha, z, y, x).
 
@@ -197,7 +198,7 @@ def sweep_arrays(
         for name, value in res.items():
             arrays[name][ia, z0:z1] = value
 
-    options = dict(pool=pool, indices_on=indices_on, dtype=dtype, method=method)
+    options = dict(pool=pool, indices_on=indices_on, dtype=dtype, method=method, nonlinear=nonlinear)
     _run(robot, grid, collision_method, workers, client, quiet, None, place, **options)
     return arrays
 
