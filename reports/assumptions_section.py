@@ -57,8 +57,8 @@ def section_assumptions(doc, table, rows, step, bound_mm, alpha_words) -> None:
     base = rows[0]
     doc.p(
         "What the assumptions decide: each row moves one assumed value by the stated amount and recomputes the "
-        f"volume that is collision-free, within the joint limits and regular at each rotation ({alpha_words}), "
-        f"and the usable cylinder at {bound_mm:g} mm. The table is computed on a coarser grid than the rest of "
+        f"volume that is collision-free, within the joint limits and regular at each rotation, and the usable "
+        f"cylinder at {bound_mm:g} mm, over {alpha_words}. The table is computed on a coarser grid than the rest of "
         f"the report ({step:g} mm) and at the report's rotations only, not between them, so its sizes are not "
         "those of section 8 (which are verified over the range): compare the rows with each other."
     )

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import base64
 import html
+import re
 from pathlib import Path
 
 
@@ -70,7 +71,7 @@ class Document:
             elif kind == "table":
                 out.append("<table><tr>" + "".join(f"<th>{_inline(h)}</th>" for h in block[1]) + "</tr>")
                 for r in block[2]:
-                    out.append("<tr>" + "".join(f"<td>{_inline(str(c))}</td>" for c in r) + "</tr>")
+                    out.append("<tr>" + "".join(_td(str(c)) for c in r) + "</tr>")
                 out.append("</table>")
             elif kind == "fig":
                 data = base64.b64encode((root / f"{block[1]}.png").read_bytes()).decode()
@@ -80,6 +81,12 @@ class Document:
                 )
         out.append("</body></html>")
         return "\n".join(out)
+
+
+def _td(text: str) -> str:
+    """A table cell: words read from the left, figures (numbers with their units) line up on the right."""
+    words = re.search(r"[A-Za-z_]{3,}", text) is not None
+    return f'<td style="text-align:left">{_inline(text)}</td>' if words else f"<td>{_inline(text)}</td>"
 
 
 def _cell(value):

@@ -305,3 +305,13 @@ def test_the_3d_views_share_their_axes_and_say_which_rotations(report):
     out, _ = report
     md = (out / "report.md").read_text()
     assert "Poses removed by joint limits, at alpha = 0, 90 deg (every rotation of the report)" in md
+
+
+def test_html_tables_put_words_left_and_figures_right(tmp_path):
+    from reports.document import Document
+
+    doc = Document("t")
+    doc.table(["a", "b"], [["limits.theta_min_deg", "-50"], ["the paper gives none", "Ø 226 x 120 mm"]])
+    html = doc.html(tmp_path)
+    assert '<td style="text-align:left">limits.theta_min_deg</td><td>-50</td>' in html
+    assert '<td style="text-align:left">the paper gives none</td><td>Ø 226 x 120 mm</td>' in html
