@@ -203,66 +203,37 @@ def build_report(
         raise ParameterError(
             slice_name, f"{slice_step:g} mm leaves fewer than 2 points across the workspace; use a finer step"
         )
+    checked = dict(
+        robot=robot,
+        grid=grid,
+        alpha=alpha,
+        zs=zs,
+        slice_step=slice_step,
+        certificate_poses=certificate_poses,
+        collision_method=collision_method,
+        method=method,
+        workers=workers,
+        quiet=quiet,
+        robot_fields=robot_fields,
+    )
     with connected(scheduler) as client:  # closed at the end: a library caller keeps no stale client
-        return _run_report(
-            robot,
-            out,
-            grid,
-            alpha,
-            zs,
-            slice_step,
-            certificate_poses,
-            collision_method,
-            method,
-            client,
-            workers,
-            quiet,
-            robot_fields,
-        )
+        return _run_report(out, client, checked)
 
 
-def _run_report(
-    robot,
-    out,
-    grid,
-    alpha,
-    zs,
-    slice_step,
-    certificate_poses,
-    collision_method,
-    method,
-    client,
-    workers,
-    quiet,
-    robot_fields=None,
-) -> dict:
-    """The report's run, its arguments checked, into its folder (see :func:`build_report`)."""
+def _run_report(out, client, checked: dict) -> dict:
+    """The report's run into its folder; ``checked``: the :class:`Study` fields :func:`build_report` checked."""
+    robot, grid, quiet = checked["robot"], checked["grid"], checked["quiet"]
     folder = open_report_folder(out, robot)
     try:
         folder.say_followed(quiet)
         # the finished chunks live in the folder until the report is complete, so an
         # interrupted report started again with the same arguments resumes from them
-        store = resumable_store(folder.path, robot, grid, collision_method, method)
+        store = resumable_store(folder.path, robot, grid, checked["collision_method"], checked["method"])
         stage = folder.staging()
         (stage / "figures").mkdir()
-        with local_pool(workers, client) as pool:  # one set of processes for every grid and the maps
-            study = Study(
-                robot,
-                stage,
-                grid,
-                alpha,
-                zs,
-                slice_step,
-                certificate_poses,
-                collision_method,
-                store,
-                client,
-                workers,
-                quiet,
-                pool,
-                method,
-                robot_fields,
-            )
+        # one set of processes for every grid and the maps
+        with local_pool(checked["workers"], client) as pool:
+            study = Study(root=stage, store=store, client=client, pool=pool, **checked)
             summary = _build(study)
         folder.install(stage, files_under(stage))
         folder.remove_saved_runs(store.folder, quiet)

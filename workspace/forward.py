@@ -176,18 +176,8 @@ def nonlinear_errors(robot, poses) -> NonlinearErrors:
 
 
 def nonlinear_errors_numpy(robot, poses) -> NonlinearErrors:
-    """:func:`nonlinear_errors` in numpy, Newton on the reference IK (the readable reference).
-
-    Parameters
-    ----------
-    robot : Robot with 4 chains (its ``actuator_error`` [rad])
-    poses : array_like, shape (..., 4): x, y, z [mm] (z down), alpha [rad]
-
-    Returns
-    -------
-    NonlinearErrors
-        NaN (and not valid) where the pose is unreachable or singular.
-    """
+    """:func:`nonlinear_errors` in numpy, Newton on the reference IK (the readable reference); the same
+    parameters (robot, poses (..., 4) [mm, rad]) and the same NonlinearErrors."""
     X0 = as_poses(poses)
     batch = X0.shape[:-1]
     X0 = X0.reshape(-1, 4)
