@@ -35,10 +35,17 @@ MODULES = {
         "tests/test_workspace/test_usable.py",
         "tests/test_workspace/test_convex_grids.py",
     ],
+    "workspace/usable_set.py": [
+        "tests/test_workspace/test_design_oracles.py",
+        "tests/test_workspace/test_usable.py",
+        "tests/test_workspace/test_linear_model.py",
+    ],
+    "workspace/rotation_range.py": ["tests/test_workspace/test_usable.py", "tests/test_workspace/test_design_oracles.py"],
     "workspace/design.py": ["tests/test_workspace/test_synthesis.py", "tests/test_workspace/test_design_oracles.py"],
     "workspace/synthesis.py": ["tests/test_workspace/test_synthesis.py", "tests/test_workspace/test_design_oracles.py"],
     "reports/optimize.py": ["tests/test_reports/test_optimize.py", "tests/test_workspace/test_design_oracles.py"],
-    "workspace/folder.py": ["tests/test_reports/test_folders.py", "tests/test_reports/test_trust.py"],
+    # (test_trust.py's commands reach the folder too, but at a minute per mutant they would take hours)
+    "workspace/folder.py": ["tests/test_workspace/test_folder_rules.py", "tests/test_reports/test_folders.py"],
     # the numpy twins of the compiled kernels
     "sensitivity/closed.py": ["tests/test_sensitivity"],
     "sensitivity/vertices.py": ["tests/test_sensitivity"],
@@ -47,6 +54,8 @@ MODULES = {
     "workspace/collision.py": ["tests/test_workspace/test_collision.py", "tests/test_workspace/test_classify.py"],
     "workspace/classify.py": ["tests/test_workspace/test_classify.py", "tests/test_workspace/test_properties.py"],
     "workspace/limits.py": ["tests/test_workspace/test_classify.py", "tests/test_workspace/test_properties.py"],
+    "workspace/plates.py": ["tests/test_workspace/test_field_oracles.py", "tests/test_workspace/test_classify.py"],
+    "workspace/forward.py": ["tests/test_workspace/test_forward.py"],
 }
 
 CONFIG = """
@@ -57,7 +66,11 @@ also_copy = ["docs/", "README.md", "examples/", "bench/", ".ci/"]
 pytest_add_cli_args = ["-m", "not slow", "-q", "-p", "no:cacheprovider", "--ignore=tests/test_house"]
 pytest_add_cli_args_test_selection = {tests!r}
 use_git_change_detection = false
+process_isolation = "forkserver"
 """
+# forkserver, not mutmut's default fork: with fork its main process reaps its children with os.wait(), and a
+# child process some test left behind (a worker pool being shut down) ends the run with a KeyError, which is
+# why the folder module once reported 0 mutants; the fork server hands results back through a pipe
 
 
 def _copy_tree(target: Path) -> None:
