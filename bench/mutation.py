@@ -36,6 +36,7 @@ MODULES = {
         "tests/test_workspace/test_convex_grids.py",
     ],
     "workspace/usable_set.py": [
+        "tests/test_workspace/test_usable_set.py",
         "tests/test_workspace/test_design_oracles.py",
         "tests/test_workspace/test_usable.py",
         "tests/test_workspace/test_linear_model.py",

@@ -102,3 +102,96 @@ def test_a_lock_is_released_and_its_file_removed(tmp_path):
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         os.close(fd)
     assert not (out / LOCK).exists()
+
+
+def _install(folder, files: dict):
+    stage = folder.staging()
+    for name, text in files.items():
+        (stage / name).parent.mkdir(parents=True, exist_ok=True)
+        (stage / name).write_text(text)
+    folder.install(stage, list(files))
+
+
+def test_install_checks_every_name_first(tmp_path):
+    out = tmp_path / "out"
+    with OutputFolder(out, "workspace", {"robot": 1}) as folder:
+        stage = folder.staging()
+        (stage / "a.csv").write_text("a")
+        with pytest.raises(RuntimeError, match=r"not staged: \['b.csv'\]"):
+            folder.install(stage, ["a.csv", "b.csv"])
+        with pytest.raises(RuntimeError, match=r"names repeated or not staged: \['a.csv', 'a.csv'\]"):
+            folder.install(stage, ["a.csv", "a.csv"])
+        assert not (out / "a.csv").exists()  # a caller's mistake moves nothing
+
+
+def test_install_moves_nested_files_drops_the_last_runs_and_cleans_up(tmp_path):
+    out = tmp_path / "out"
+    with OutputFolder(out, "report", {"robot": 1}) as folder:
+        _install(folder, {"figures/deep/map.png": "1", "old.csv": "2"})
+        assert (out / "figures" / "deep" / "map.png").read_text() == "1"
+        assert not (out / ".deltasens-partial").exists()  # the staging folder is gone
+        _install(folder, {"figures/deep/map.png": "3"})
+        assert not (out / "old.csv").exists() and (out / "figures" / "deep" / "map.png").read_text() == "3"
+        _install(folder, {"new.csv": "4"})  # a file of ours already gone is no fault
+        (out / "new.csv").unlink()
+        _install(folder, {"other.csv": "5"})
+        assert sorted(p.name for p in out.iterdir() if not p.name.startswith(".")) == ["figures", "other.csv"]
+
+
+def test_install_refuses_at_the_end_what_the_user_changed_meanwhile(tmp_path):
+    out = tmp_path / "out"
+    with OutputFolder(out, "workspace", {"robot": 1}) as folder:
+        _install(folder, {"b.csv": "ours", "c.csv": "ours"})
+        (out / "c.csv").write_text("the user's now")  # of the last run, not written again, changed
+        (out / "b.csv").write_text("the user's too")
+        (out / "a.csv").write_text("the user's own")  # appeared meanwhile, where this run writes
+        stage = folder.staging()
+        (stage / "a.csv").write_text("new")
+        with pytest.raises(ParameterError, match=r"holds 'a.csv', which deltasens did not write"):
+            folder.install(stage, ["a.csv"])  # the first of the three by name
+        stage = folder.staging()
+        (stage / "d.csv").write_text("new")
+        with pytest.raises(ParameterError, match=r"holds 'b.csv', which was changed since deltasens wrote it"):
+            folder.install(stage, ["d.csv"])
+        assert (out / "c.csv").read_text() == "the user's now" and not (out / "d.csv").exists()
+
+
+def test_a_symlinked_folder_is_announced_unless_quiet(tmp_path, capsys):
+    target = tmp_path / "real"
+    target.mkdir()
+    link = tmp_path / "link"
+    link.symlink_to(target)
+    with OutputFolder(link, "workspace", {"robot": 1}) as folder:
+        folder.say_followed(quiet=True)
+        assert capsys.readouterr().err == ""
+        folder.say_followed()
+        assert capsys.readouterr().err == f"deltasens: {str(link)!r} is a symlink: writing into {str(target)!r}\n"
+    with OutputFolder(tmp_path / "plain", "workspace", {"robot": 1}) as folder:
+        folder.say_followed()
+        assert capsys.readouterr().err == ""
+
+
+def test_a_failed_write_names_the_file(tmp_path):
+    from workspace.folder import write_file
+
+    path = tmp_path / "missing" / "x.csv"
+    for data in ("text", b"bytes"):
+        with pytest.raises(OSError) as info:
+            write_file(path, data)
+        assert info.value.errno == 2 and info.value.filename == str(path)
+        assert info.value.strerror == "No such file or directory"
+    write_file(tmp_path / "y.bin", b"\x00\x01")
+    assert (tmp_path / "y.bin").read_bytes() == b"\x00\x01"
+
+
+def test_a_stamp_tells_files_of_one_size_apart(tmp_path):
+    import hashlib
+
+    from workspace.folder import _stamp
+
+    a, b = tmp_path / "a", tmp_path / "b"
+    big = os.urandom(3 * 2**20 + 5)  # over several blocks
+    a.write_bytes(big)
+    b.write_bytes(big[:-1] + bytes([big[-1] ^ 1]))
+    assert _stamp(a) == [len(big), hashlib.sha256(big).hexdigest()]
+    assert _stamp(a) != _stamp(b)

@@ -1,0 +1,126 @@
+"""workspace.usable_set by hand: the words of a rotation range, the errors a point is judged by, and the
+folding of results into the usable mask (the cylinders built on it are checked in test_design_oracles.py)."""
+
+import numpy as np
+import pytest
+
+from workspace.evaluate import LINEAR_CODES, LINEAR_MODEL, SOLVER_CODES, SOLVER_STATUS
+from workspace.grid import Grid
+from workspace.usable_set import UsableSet, rotation_words, true_errors
+
+
+@pytest.mark.parametrize(
+    "alpha, verified, words",
+    [
+        ([45.0], None, "rotation 45 deg"),
+        ([45.0], 2.0, "rotation 45 deg"),  # one angle is one angle, verified or not
+        ([90.0, 0.0], 1.875, "rotation 0 to 90 deg (verified every 1.88 deg)"),
+        ([90.0, 0.0], None, "rotations 0, 90 deg (checked at those only)"),
+        (list(range(0, 91, 15)), None, "rotations 0, 15, ..., 90 deg (7 angles, checked at those only)"),
+        ([0, 18, 36, 54, 72, 90], None, "rotations 0, 18, 36, 54, 72, 90 deg (checked at those only)"),
+        ([0, 1, 2, 4, 8, 16, 90], None, "7 rotations from 0 to 90 deg (checked at those only)"),
+    ],
+)
+def test_rotation_words(alpha, verified, words):
+    assert rotation_words(alpha, verified) == words
+
+
+V, OFF, NONE, UNCHECKED = (
+    LINEAR_CODES[k] for k in ("valid", "off by more than 10%", "no pose at a corner", "not checked")
+)
+
+
+def _res(**kw):
+    n = len(next(iter(kw.values())))
+    res = {
+        "collision_free": np.ones(n, bool),
+        "singular": np.zeros(n, bool),
+        "position_error_mm": np.zeros(n, np.float32),
+        "orientation_error_deg": np.zeros(n, np.float32),
+        "nonlinear_position_error_mm": np.zeros(n, np.float32),
+        "nonlinear_orientation_error_deg": np.zeros(n, np.float32),
+        SOLVER_STATUS: np.full(n, SOLVER_CODES["ok"], np.int8),
+        LINEAR_MODEL: np.full(n, V, np.int8),
+    }
+    res.update({k: np.asarray(v) for k, v in kw.items()})
+    return res
+
+
+def test_true_errors_by_hand():
+    res = _res(
+        position_error_mm=np.array([1.0, 1.0, 1.0, 1.0, np.nan], np.float32),
+        nonlinear_position_error_mm=np.array([1.5, 0.5, 9.0, 9.0, 2.0], np.float32),
+        orientation_error_deg=np.array([0.1, 0.2, 0.3, 0.4, 0.5], np.float32),
+        nonlinear_orientation_error_deg=np.array([0.2, 0.1, 0.3, 5.0, 0.1], np.float32),
+        **{LINEAR_MODEL: np.array([V, OFF, NONE, UNCHECKED, V], np.int8)},
+    )
+    pos, ori = true_errors(res)
+    assert pos.dtype == np.float64 and ori.dtype == np.float64
+    # valid or off: the larger; no pose at a corner: unbounded; not checked: the first-order one;
+    # an uncertified first-order error (NaN) stays NaN
+    np.testing.assert_allclose(pos[:4], [1.5, 1.0, np.inf, 1.0])
+    assert np.isnan(pos[4])
+    np.testing.assert_allclose(ori, np.array([0.2, 0.2, np.inf, 0.4, 0.5], np.float32), rtol=1e-7)
+
+
+def _set(max_pos=None, max_ori=None, n=5):
+    grid = Grid(20.0, np.arange(n) * 20.0, np.zeros(1), np.full(1, 500.0), np.zeros(1))
+    return UsableSet(grid, max_pos, max_ori)
+
+
+def _fold(acc, res):
+    n = len(res["collision_free"])
+    acc.add_points((np.zeros(n, int), np.zeros(n, int), np.arange(n)), res)
+
+
+def test_a_bound_is_inclusive_and_every_condition_counts():
+    acc = _set(max_pos=0.5, max_ori=0.125)  # bounds a float32 error can equal exactly
+    res = _res(
+        position_error_mm=np.array([0.5, 0.5001, 0.2, 0.2, 0.2], np.float32),
+        orientation_error_deg=np.array([0.125, 0.0, 0.1251, 0.05, 0.05], np.float32),
+        collision_free=np.array([True, True, True, False, True]),
+        singular=np.array([False, False, False, False, True]),
+    )
+    res["nonlinear_position_error_mm"] = res["position_error_mm"]
+    res["nonlinear_orientation_error_deg"] = res["orientation_error_deg"]
+    _fold(acc, res)
+    np.testing.assert_array_equal(acc.usable[0, 0], [True, False, False, False, False])
+    # the worst error counts usable poses only (the others keep 0: they are out of the set anyway)
+    np.testing.assert_array_equal(acc.worst[0, 0], [0.5, 0, 0, 0, 0])
+    np.testing.assert_allclose(acc.total[0, 0], [0.5, 0, 0, 0, 0], rtol=1e-6)
+    np.testing.assert_array_equal(acc.count[0, 0], [1, 1, 1, 1, 1])
+
+
+def test_folding_rotations_keeps_the_worst_sums_the_errors_and_counts_them():
+    acc = _set(max_pos=1.0, n=2)
+    for errors in ([0.2, 0.9], [0.6, 0.1], [0.4, 1.5]):
+        e = np.array(errors, np.float32)
+        _fold(acc, _res(position_error_mm=e, nonlinear_position_error_mm=e))
+    np.testing.assert_array_equal(acc.usable[0, 0], [True, False])  # the second failed at the last rotation
+    np.testing.assert_allclose(acc.worst[0, 0], [0.6, 0.9], rtol=1e-6)  # the worst while still usable
+    np.testing.assert_allclose(acc.total[0, 0], [1.2, 1.0], rtol=1e-6)
+    np.testing.assert_array_equal(acc.count[0, 0], [3, 3])
+
+
+def test_uncertified_poses_are_never_usable_and_are_counted():
+    acc = _set(max_pos=1.0, n=3)
+    res = _res(
+        position_error_mm=np.array([np.nan, 0.2, np.nan], np.float32),
+        nonlinear_position_error_mm=np.array([np.nan, 0.2, np.nan], np.float32),
+        collision_free=np.array([True, True, False]),
+        **{SOLVER_STATUS: np.array([SOLVER_CODES["not certified"], SOLVER_CODES["ok"], SOLVER_CODES["not certified"]])},
+    )
+    _fold(acc, res)
+    np.testing.assert_array_equal(acc.usable[0, 0], [False, True, False])
+    # passing: what would have been usable had the uncertified passed (the collision one would not)
+    np.testing.assert_array_equal(acc.passing[0, 0], [True, True, False])
+    assert acc.uncertified == 1
+
+
+def test_no_bound_only_the_filters_decide():
+    acc = _set(n=3)
+    e = np.array([1e3, np.inf, 0.1], np.float32)
+    res = _res(position_error_mm=e, nonlinear_position_error_mm=e, singular=np.array([False, False, True]))
+    _fold(acc, res)
+    np.testing.assert_array_equal(acc.usable[0, 0], [True, True, False])
+    assert acc.worst[0, 0, 1] == np.inf
