@@ -7,17 +7,21 @@ docs/model.md, section 13.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 from scipy import ndimage
 
 
-def _sums_of_two_squares(limit: int) -> np.ndarray:
-    """Sorted distinct i^2 + j^2 <= limit (the squared distances between grid points, in steps^2)."""
-    r = np.arange(int(np.sqrt(limit)) + 1)
-    s = np.unique((r[:, None] ** 2 + r[None, :] ** 2).ravel())
-    return s[s <= limit]
+def largest_square_sum_below(d2: int) -> int:
+    """The largest i^2 + j^2 < d2 over whole i, j >= 0 (a squared distance between grid points, in steps^2):
+    the squared radius of the largest disc of grid points that stays below the squared distance d2 (>= 1)."""
+    best = 0
+    for i in range(math.isqrt(d2 - 1) + 1):  # i^2 <= d2 - 1
+        j = math.isqrt(d2 - 1 - i * i)  # the largest j with i^2 + j^2 <= d2 - 1
+        best = max(best, i * i + j * j)
+    return best
 
 
 @dataclass(frozen=True)
@@ -42,21 +46,18 @@ def largest_cylinders(usable: np.ndarray):
     -------
     list of Candidate, one per (top, bottom) with a non-empty set
     """
-    nz, ny, nx = usable.shape
-    squares = _sums_of_two_squares((ny + 2) ** 2 + (nx + 2) ** 2)
+    nz = usable.shape[0]
     out = []
     for top in range(nz):
-        layer = usable[top].copy()
+        layer = np.ones(usable.shape[1:], dtype=bool)
         for bottom in range(top, nz):
-            if bottom > top:
-                layer &= usable[bottom]
+            layer &= usable[bottom]
             if not layer.any():
                 break
             d = ndimage.distance_transform_edt(np.pad(layer, 1))[1:-1, 1:-1]
             k = int(np.argmax(d))
-            d2 = int(round(d.flat[k] ** 2))
-            r2 = int(squares[np.searchsorted(squares, d2, side="left") - 1])
-            out.append(Candidate(top, bottom, r2, *np.unravel_index(k, d.shape)))
+            d2 = int(round(d.flat[k] ** 2))  # a sum of two squares itself: the nearest point outside
+            out.append(Candidate(top, bottom, largest_square_sum_below(d2), *np.unravel_index(k, d.shape)))
     return out
 
 

@@ -101,11 +101,10 @@ class UsableSet:
         # a pose whose programs were not certified (method "convex") has NaN errors: not usable
         unknown = free & (res[SOLVER_STATUS] > 0)
         ok = free & ~np.isnan(pos)
-        with np.errstate(invalid="ignore"):
-            if self.max_pos is not None:
-                ok &= pos <= self.max_pos
-            if self.max_ori is not None:
-                ok &= ori <= self.max_ori
+        if self.max_pos is not None:
+            ok &= pos <= self.max_pos  # NaN compares False, quietly
+        if self.max_ori is not None:
+            ok &= ori <= self.max_ori
         return ok, pos, unknown
 
     def add(self, chunk, res: dict) -> None:

@@ -379,3 +379,22 @@ def test_the_usable_set_counts_the_larger_error_and_no_corner_without_a_pose():
 
     pos, _ = true_errors(res)
     assert pos.ravel().tolist() == pytest.approx([0.4, 0.6, 0.4, np.inf, 0.4])
+
+
+def test_the_largest_sum_of_two_squares_below_against_brute_force():
+    from workspace.cylinders import largest_square_sum_below
+
+    sums = sorted({i * i + j * j for i in range(50) for j in range(50)})
+    for d2 in range(1, 2000):
+        assert largest_square_sum_below(d2) == max(s for s in sums if s < d2), d2
+
+
+def test_a_size_equal_to_the_one_asked_for_fits():
+    # the candidate is exactly as wide (and as tall) as asked: it fits, whatever the rounding of the slack
+    from workspace.cylinders import Candidate, fits
+
+    for r2, layers, step in ((25, 4, 20.0), (2, 1, 10.0), (13, 7, 12.5)):
+        c = Candidate(0, layers, r2, 0, 0)
+        d, h = 2 * math.sqrt(r2) * step, layers * step
+        assert fits(c, step, d, h) and fits(c, step, d / (1 - 1e-12), h / (1 - 1e-12))
+        assert not fits(c, step, d * (1 + 1e-9), None) and not fits(c, step, None, h * (1 + 1e-9))

@@ -124,3 +124,39 @@ def test_no_bound_only_the_filters_decide():
     _fold(acc, res)
     np.testing.assert_array_equal(acc.usable[0, 0], [True, True, False])
     assert acc.worst[0, 0, 1] == np.inf
+
+
+def test_a_verified_range_is_said_by_its_ends():
+    assert rotation_words([45.0, 0.0, 90.0], 1.875) == "rotation 0 to 90 deg (verified every 1.88 deg)"
+
+
+def test_a_chunk_folds_into_its_own_layers_only():
+    grid = Grid(20.0, np.arange(2) * 20.0, np.zeros(1), np.array([400.0, 420.0, 440.0, 460.0]), np.zeros(1))
+    acc = UsableSet(grid, 0.5)
+    e = np.full((2, 1, 2), 0.9, np.float32)  # layers 1 and 2 fail the bound
+    res = _res(position_error_mm=e.ravel(), nonlinear_position_error_mm=e.ravel())
+    res = {k: v.reshape(2, 1, 2) for k, v in res.items()}
+    acc.add((0, 1, 3), res)  # (alpha, z0, z1): layers 1..2
+    np.testing.assert_array_equal(acc.usable[:, 0, 0], [True, False, False, True])
+    np.testing.assert_array_equal(acc.count[:, 0, 0], [0, 1, 1, 0])
+    assert acc.count.dtype == np.int64
+
+
+def test_what_was_uncertified_adds_up_over_rotations():
+    acc = _set(max_pos=1.0, n=2)
+    nan = np.array([np.nan, np.nan], np.float32)
+    uncertified = {SOLVER_STATUS: np.array([SOLVER_CODES["not certified"], SOLVER_CODES["ok"]])}
+    _fold(acc, _res(position_error_mm=nan, nonlinear_position_error_mm=nan, **uncertified))
+    # the second rotation: the first point certified but in a collision, the second uncertified
+    _fold(
+        acc,
+        _res(
+            position_error_mm=np.array([0.1, np.nan], np.float32),
+            nonlinear_position_error_mm=np.array([0.1, np.nan], np.float32),
+            collision_free=np.array([False, True]),
+            **{SOLVER_STATUS: np.array([SOLVER_CODES["ok"], SOLVER_CODES["not certified"]])},
+        ),
+    )
+    assert acc.uncertified == 2
+    # the first point would not have passed (its collision), whatever its first rotation said
+    np.testing.assert_array_equal(acc.passing[0, 0], [False, False])
