@@ -31,6 +31,7 @@ MODULES = {
     # the design layer
     "workspace/cylinders.py": ["tests/test_workspace/test_design_oracles.py", "tests/test_workspace/test_usable.py"],
     "workspace/usable.py": [
+        "tests/test_workspace/test_usable_records.py",
         "tests/test_workspace/test_design_oracles.py",
         "tests/test_workspace/test_usable.py",
         "tests/test_workspace/test_convex_grids.py",
