@@ -1,0 +1,90 @@
+"""workspace.rotation_range.fold_rotations on small grids: each point folded at each new rotation as a
+direct evaluation of that pose says, in pieces, with or without forward kinematics, and resumed from its
+saved pieces (a piece that does not read back whole is recomputed)."""
+
+import numpy as np
+import pytest
+
+import workspace.rotation_range as rr
+from workspace import Robot
+from workspace.checkpoint import ChunkStore
+from workspace.evaluate import evaluate_poses
+from workspace.grid import Grid
+from workspace.units import from_degrees
+from workspace.usable_set import UsableSet
+
+
+def _grid():
+    return Grid(
+        100.0, np.array([-200.0, -100.0, 0.0, 100.0]), np.array([-100.0, 0.0, 100.0]), np.array([700.0, 850.0]), [0.0]
+    )
+
+
+def _direct(robot, grid, alpha_deg, bound, nonlinear="all"):
+    """The usable mask by evaluating every grid pose at every rotation of ``alpha_deg`` directly."""
+    acc = UsableSet(grid, bound)
+    iz, iy, ix = (a.ravel() for a in np.meshgrid(*(np.arange(len(c)) for c in (grid.z, grid.y, grid.x)), indexing="ij"))
+    for a in alpha_deg:
+        poses = np.column_stack([grid.x[ix], grid.y[iy], grid.z[iz], np.full(len(ix), float(from_degrees(a)))])
+        acc.add_points((iz, iy, ix), evaluate_poses(Robot.paper(), poses, nonlinear=nonlinear))
+    return acc
+
+
+def test_a_fold_is_each_pose_evaluated_where_it_stands():
+    robot, grid = Robot.paper(), _grid()
+    acc = UsableSet(grid, 0.2)
+    rr.fold_rotations([acc], robot, [30.0, 75.0])  # the defaults: closed forms, forward kinematics, here
+    ref = _direct(robot, grid, [30.0, 75.0], 0.2)
+    np.testing.assert_array_equal(acc.usable, ref.usable)
+    np.testing.assert_allclose(acc.worst, ref.worst)
+    np.testing.assert_array_equal(acc.count, ref.count)
+    assert acc.usable.any() and not acc.usable.all()  # the case decides something
+
+
+def test_pieces_cover_every_point_once(monkeypatch):
+    monkeypatch.setattr(rr, "CHUNK_POINTS", 5)  # 24 points in pieces of 5 (the last one short)
+    robot, grid = Robot.paper(), _grid()
+    acc = UsableSet(grid, 0.2)
+    rr.fold_rotations([acc], robot, [30.0, 75.0])
+    ref = _direct(robot, grid, [30.0, 75.0], 0.2)
+    np.testing.assert_array_equal(acc.usable, ref.usable)
+    np.testing.assert_array_equal(acc.count, ref.count)
+
+
+def test_the_fold_uses_forward_kinematics_as_asked():
+    # at (0, 0, 850) and 90 deg the error box folds over a singularity: within no bound by forward
+    # kinematics, within 5 mm to first order (3.59 mm)
+    robot = Robot.paper()
+    grid = Grid(100.0, np.array([0.0]), np.array([0.0]), np.array([850.0]), [0.0])
+    exact, first = UsableSet(grid, 5.0), UsableSet(grid, 5.0)
+    rr.fold_rotations([exact], robot, [90.0])
+    rr.fold_rotations([first], robot, [90.0], nonlinear="none")
+    assert not exact.usable.any() and first.usable.all()
+
+
+def test_a_piece_that_does_not_read_back_whole_is_recomputed(tmp_path, monkeypatch):
+    monkeypatch.setattr(rr, "CHUNK_POINTS", 7)
+    robot, grid = Robot.paper(), _grid()
+    store = ChunkStore(tmp_path / "run")
+    first = UsableSet(grid, 0.2)
+    rr.fold_rotations([first], robot, [30.0, 75.0], store=store)
+    saved = rr._saved_pieces(store, [30.0, 75.0], np.nonzero(np.ones(first.usable.shape, bool)))
+    assert len(saved.done()) == 8  # 24 points in 4 pieces, at 2 rotations
+    good = saved.load(1)
+    saved.save(1, {k: v[:-1] for k, v in good.items()})  # one pose short
+    saved.save(2, {})  # empty
+    again = UsableSet(grid, 0.2)
+    rr.fold_rotations([again], robot, [30.0, 75.0], store=store)
+    np.testing.assert_array_equal(again.usable, first.usable)
+    np.testing.assert_array_equal(again.count, first.count)
+    for k in (1, 2):  # rewritten whole
+        assert len(saved.load(k)["collision_free"]) == 7
+
+
+@pytest.mark.parametrize("bad", [None, "shape"])
+def test_read_piece_refuses_what_is_not_whole(tmp_path, bad):
+    store = ChunkStore(tmp_path / "p")
+    store.save(0, {"a": np.zeros(3), "b": np.zeros(3 if bad is None else 2)})
+    got = rr._read_piece(store, 0, 3)
+    assert (got is not None) is (bad is None)
+    assert (0 in store.done()) is (bad is None)  # a refused piece is discarded
