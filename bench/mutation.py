@@ -43,6 +43,7 @@ MODULES = {
         "tests/test_workspace/test_linear_model.py",
     ],
     "workspace/rotation_range.py": [
+        "tests/test_workspace/test_rotation_folds.py",
         "tests/test_workspace/test_usable.py",
         "tests/test_workspace/test_design_oracles.py",
     ],
