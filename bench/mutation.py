@@ -42,11 +42,8 @@ MODULES = {
         "tests/test_workspace/test_usable.py",
         "tests/test_workspace/test_linear_model.py",
     ],
-    "workspace/rotation_range.py": [
-        "tests/test_workspace/test_rotation_folds.py",
-        "tests/test_workspace/test_usable.py",
-        "tests/test_workspace/test_design_oracles.py",
-    ],
+    # (test_usable.py reaches it too, with whole commands: seconds per mutant, a run of half an hour)
+    "workspace/rotation_range.py": ["tests/test_workspace/test_rotation_folds.py"],
     "workspace/design.py": ["tests/test_workspace/test_synthesis.py", "tests/test_workspace/test_design_oracles.py"],
     "workspace/synthesis.py": ["tests/test_workspace/test_synthesis.py", "tests/test_workspace/test_design_oracles.py"],
     "reports/optimize.py": ["tests/test_reports/test_optimize.py", "tests/test_workspace/test_design_oracles.py"],

@@ -138,7 +138,8 @@ def verify_rotations(
     Returns
     -------
     spacing : float or None
-        The spacing [deg] the answer was verified at (at most ROTATION_STEP_MAX), None for a single angle.
+        The spacing [deg] the answer was verified at (at most ROTATION_STEP_MAX); None for a single angle,
+        and when MAX_HALVINGS halvings still removed points (the answer is then not verified, and says so).
     angles : ndarray [deg], every rotation the sets were folded at (the samples and the new ones)
     """
     angles = np.unique(np.asarray(alpha_deg, dtype=float))
@@ -153,5 +154,6 @@ def verify_rotations(
         spacing = float(np.diff(angles).max())
         removed = sum(b - int(s.usable.sum()) for b, s in zip(before, sets))
         if spacing <= ROTATION_STEP_MAX and removed == 0:
-            break
-    return spacing, angles
+            return spacing, angles
+    # still removing points after MAX_HALVINGS: not verified, and said so (None: checked at the samples)
+    return None, angles

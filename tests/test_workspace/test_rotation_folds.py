@@ -88,3 +88,37 @@ def test_read_piece_refuses_what_is_not_whole(tmp_path, bad):
     got = rr._read_piece(store, 0, 3)
     assert (got is not None) is (bad is None)
     assert (0 in store.done()) is (bad is None)  # a refused piece is discarded
+
+
+def test_a_single_angle_needs_no_verification():
+    acc = UsableSet(_grid(), 0.2)
+    spacing, angles = rr.verify_rotations([acc], Robot.paper(), [30.0])
+    assert spacing is None and angles.tolist() == [30.0] and acc.count.sum() == 0
+
+
+def test_a_verified_range_holds_at_every_angle_it_was_folded_at_and_at_their_midpoints():
+    # 70-110 deg passes a parallel singularity (near 89 deg at the centre): usable at both ends, not between
+    robot, grid = Robot.paper(), _grid()
+    acc, other = UsableSet(grid, 1.0), UsableSet(grid, None)
+    rr.fold_rotations([acc, other], robot, [70.0, 110.0])
+    assert acc.usable.all()
+    spacing, angles = rr.verify_rotations([acc, other], robot, [110.0, 70.0])
+    assert angles[0] == 70 and angles[-1] == 110 and np.all(np.diff(angles) > 0)
+    assert spacing == pytest.approx(np.diff(angles).max()) and spacing <= rr.ROTATION_STEP_MAX
+    np.testing.assert_array_equal(acc.usable, _direct(robot, grid, angles, 1.0).usable)
+    free = _direct(robot, grid, angles, None).usable
+    np.testing.assert_array_equal(other.usable, free)
+    assert not acc.usable.any() and free.any()
+    # one more halving would remove nothing
+    mid = (angles[:-1] + angles[1:]) / 2
+    np.testing.assert_array_equal(_direct(robot, grid, np.concatenate([angles, mid]), None).usable, free)
+
+
+def test_a_range_still_shrinking_after_the_last_halving_is_not_said_verified(monkeypatch):
+    monkeypatch.setattr(rr, "MAX_HALVINGS", 1)
+    robot, grid = Robot.paper(), _grid()
+    acc = UsableSet(grid, 1.0)
+    rr.fold_rotations([acc], robot, [70.0, 110.0])
+    spacing, angles = rr.verify_rotations([acc], robot, [70.0, 110.0])
+    assert 0 < acc.usable.sum() < acc.usable.size  # the one halving (90 deg) removed points
+    assert spacing is None and angles.tolist() == [70.0, 90.0, 110.0]
