@@ -122,3 +122,15 @@ def test_a_range_still_shrinking_after_the_last_halving_is_not_said_verified(mon
     spacing, angles = rr.verify_rotations([acc], robot, [70.0, 110.0])
     assert 0 < acc.usable.sum() < acc.usable.size  # the one halving (90 deg) removed points
     assert spacing is None and angles.tolist() == [70.0, 90.0, 110.0]
+
+
+def test_a_spacing_of_exactly_two_degrees_is_enough(tmp_path):
+    robot = Robot.paper()
+    grid = Grid(100.0, np.array([0.0]), np.array([0.0]), np.array([850.0]), [0.0])
+    acc = UsableSet(grid, None)
+    rr.fold_rotations([acc], robot, [0.0, 16.0])
+    store = ChunkStore(tmp_path / "run")
+    spacing, angles = rr.verify_rotations([acc], robot, [0.0, 16.0], store=store)
+    assert spacing == 2.0 and len(angles) == 9 and acc.usable.all()  # 8, 4, 2 deg: stops at 2
+    # the verification's folds are saved beside the run, for a rerun after a kill
+    assert len(list((tmp_path / "run").glob("rotations-*"))) == 3
