@@ -98,9 +98,8 @@ def what_if_job(job) -> list:
     rotations only.
     """
     robot, grid, alpha_deg = job
-    bounds = tuple((float(c[0]), float(c[-1])) for c in (grid.x, grid.y, grid.z))
     step = WHAT_IF_COARSER * grid.step
-    return what_if(robot, alpha_deg, step, WHAT_IF_BOUND_MM, verify=False, workers=1, bounds=bounds)
+    return what_if(robot, alpha_deg, step, WHAT_IF_BOUND_MM, verify=False, workers=1, bounds=grid.extent)
 
 
 def assumptions_part(doc, study, alpha_deg, rows) -> dict:

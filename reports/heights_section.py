@@ -15,7 +15,7 @@ import numpy as np
 
 from .background import Pending, in_background
 from .figures import write_figure
-from .sections import MapJob, index_slice, render_map_job
+from .sections import MapJob, index_slice, render_map_job, uniform_actuator_error
 from .slices import compute_slices
 
 #: The indices drawn at the working heights: how well-conditioned, and how accurate.
@@ -70,8 +70,6 @@ def section_working_heights(doc, study, heights, alpha_idx, words) -> Pending:
         doc.p("No working height to draw: no usable cylinder and no conveyor.")
         return Pending(lambda: None, background=False)  # nothing to draw
     alphas = np.asarray(study.alpha)[list(alpha_idx)]
-    g = study.grid
-    bounds_xy = ((float(g.x[0]), float(g.x[-1])), (float(g.y[0]), float(g.y[-1])))
     zs = [h.z_mm for h in heights]
     step = HEIGHTS_COARSER * study.slice_step
     slices = compute_slices(
@@ -79,7 +77,7 @@ def section_working_heights(doc, study, heights, alpha_idx, words) -> Pending:
         zs,
         alphas,
         step,
-        bounds_xy,
+        study.grid.extent[:2],
         study.workers,
         study.client,
         True,
@@ -88,8 +86,6 @@ def section_working_heights(doc, study, heights, alpha_idx, words) -> Pending:
         "slice_step",
         "none",  # the maps draw the first-order indices; section 9 checks them by forward kinematics
     )
-    e = np.asarray(study.robot.actuator_error)
-    uniform = float(e[0]) if np.all(e == e[0]) else None
     said = "; ".join(f"z = {h.z_mm:g} mm: {h.words}" for h in heights)
     doc.p(
         f"The maps where the robot works ({said}), at the rotations of the 3-D views, on a {step:g} mm x-y "
@@ -98,6 +94,7 @@ def section_working_heights(doc, study, heights, alpha_idx, words) -> Pending:
     for name in HEIGHT_INDICES:
         doc.figure(f"heights_{name}", f"`{name}` at the working heights: {said}.")
     # drawn by the workers, like section 4's maps, while the rest of the report is computed here
+    uniform = uniform_actuator_error(study.robot)
     jobs = [
         MapJob(name, [index_slice(sl, name) for sl in slices], zs, alphas, uniform, words) for name in HEIGHT_INDICES
     ]

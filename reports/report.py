@@ -281,7 +281,7 @@ def _build(study: Study) -> dict:
     later_what_if = Later(study, what_if_job, (robot, grid, alpha_deg))
     _say(quiet, f"slices at z = {', '.join(f'{z:g}' for z in study.zs)} mm ({study.slice_step:g} mm x-y grid)")
     # the slices span the 3-D grid's x-y extent (already the robot's default bounds)
-    bounds_xy = ((float(grid.x[0]), float(grid.x[-1])), (float(grid.y[0]), float(grid.y[-1])))
+    bounds_xy = grid.extent[:2]
     slices = compute_slices(
         robot,
         study.zs,

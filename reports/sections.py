@@ -149,14 +149,20 @@ def section_cfw(doc, cfw, root):
     doc.figure("eta", "The CFW index against the platform rotation alpha.")
 
 
+def uniform_actuator_error(robot) -> float | None:
+    """The one bound every joint shares [rad], which turns a sensitivity into a tool error on a colour bar's
+    second scale; None when the joints' bounds differ (no single factor)."""
+    e = np.asarray(robot.actuator_error)
+    return float(e[0]) if np.all(e == e[0]) else None
+
+
 def start_maps(study, slices) -> Pending:
     """Draw the z-slice maps of section 4 on the executor, in the background when it has processes of its own.
 
     matplotlib is the slow part of the report: one job per index, each sent only
     its own values; the report's other work goes on meanwhile.
     """
-    e = np.asarray(study.robot.actuator_error)
-    uniform = float(e[0]) if np.all(e == e[0]) else None
+    uniform = uniform_actuator_error(study.robot)
     jobs = [
         MapJob(
             name, [index_slice(sl, name) for sl in slices], study.zs, study.alpha, uniform, actuator_words(study.robot)

@@ -287,8 +287,7 @@ def what_if(
                 moved, alpha_deg, step, max_position_error_mm, None, None if own else bounds, None, None, "closed"
             )
             if bounds is None:
-                g = bounded.grid
-                bounds = tuple((float(c[0]), float(c[-1])) for c in (g.x, g.y, g.z))
+                bounds = bounded.grid.extent
             free = UsableSet(bounded.grid)
             sets = [free, bounded]
 

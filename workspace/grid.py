@@ -52,6 +52,11 @@ class Grid:
     z: np.ndarray
     alpha: np.ndarray
 
+    @property
+    def extent(self) -> tuple:
+        """((x0, x1), (y0, y1), (z0, z1)) [mm]: the first and last grid coordinates, as bounds are given."""
+        return tuple((float(c[0]), float(c[-1])) for c in (self.x, self.y, self.z))
+
     @classmethod
     def from_bounds(cls, step, x, y, z, alpha, step_name: str = "step", heights: int | None = None) -> Grid:
         """Grid of the multiples of ``step`` within the (min, max) bounds [mm]; alpha [rad].

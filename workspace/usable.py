@@ -118,22 +118,22 @@ class UsableCylinder:
         if not self.found:
             return f"usable cylinder: none ({self.reason}; {rot}, {act})"
         cx, cy = self.center_mm
-        flat, thin = self.height_mm == 0, self.diameter_mm == 0
-        shape = (
-            " (a single grid point)"
-            if flat and thin
-            else " (a single grid layer: no height)"
-            if flat
-            else " (a single column of grid points)"
-            if thin
-            else ""
-        )
+        shape = _DEGENERATE[(self.height_mm == 0, self.diameter_mm == 0)]
         return (
             f"usable cylinder: Ø {self.diameter_mm:.0f} x {self.height_mm:.0f} mm{shape}, "
             f"z {self.z_top_mm:.0f}-{self.z_bottom_mm:.0f} mm, centre ({cx:.0f}, {cy:.0f}), {rot}, "
             f"worst position error {_error_words(self.worst_position_error_mm)} ({act}"
             + (", convex programs)" if self.method == "convex" else ")")
         )
+
+
+#: What a datasheet adds to a cylinder with no height or no width: (no height, no width) -> words.
+_DEGENERATE = {
+    (True, True): " (a single grid point)",
+    (True, False): " (a single grid layer: no height)",
+    (False, True): " (a single column of grid points)",
+    (False, False): "",
+}
 
 
 def _error_words(mm) -> str:
