@@ -92,14 +92,15 @@ def section_assumptions(doc, table, rows, step, bound_mm, alpha_words) -> None:
 
 
 def what_if_job(job) -> list:
-    """The report's what-if table of ``(robot, grid, alpha_deg)`` in one process (a worker's job).
+    """The report's what-if table of ``(robot, grid, alpha_deg, bounds)`` in one process (a worker's job).
 
-    On a grid WHAT_IF_COARSER times the report's step, within the report's bounds, at the report's
-    rotations only.
+    On a grid WHAT_IF_COARSER times the report's step, at the report's rotations only, within the bounds
+    the user gave the report (None: each robot's own reach, scanned once and again only for a variant
+    that moves a joint limit).
     """
-    robot, grid, alpha_deg = job
+    robot, grid, alpha_deg, bounds = job
     step = WHAT_IF_COARSER * grid.step
-    return what_if(robot, alpha_deg, step, WHAT_IF_BOUND_MM, verify=False, workers=1, bounds=grid.extent)
+    return what_if(robot, alpha_deg, step, WHAT_IF_BOUND_MM, verify=False, workers=1, bounds=bounds)
 
 
 def assumptions_part(doc, study, alpha_deg, rows) -> dict:

@@ -125,6 +125,7 @@ class Study:
     pool: object = None  # local worker processes kept for the whole report (workspace.executor.local_pool)
     method: str = "closed"  # where the sensitivities come from: "closed" or "convex"
     robot_fields: object = None  # the fields the user's robot file set (None: not read from a file)
+    bounds: tuple | None = None  # the 3-D grid's bounds as the user gave them (None: the robot's reach)
 
 
 def _say(quiet, text):
@@ -215,6 +216,7 @@ def build_report(
         workers=workers,
         quiet=quiet,
         robot_fields=robot_fields,
+        bounds=bounds,
     )
     with connected(scheduler) as client:  # closed at the end: a library caller keeps no stale client
         return _run_report(out, client, checked)
@@ -278,7 +280,7 @@ def _build(study: Study) -> dict:
     # the usable cylinders and the what-if table need only the chunk files and the robot: the workers
     # compute them while this process draws (each in one worker: they are many small grids)
     later_levels = Later(study, usable_levels_job, (robot, grid, study.store, alpha_deg))
-    later_what_if = Later(study, what_if_job, (robot, grid, alpha_deg))
+    later_what_if = Later(study, what_if_job, (robot, grid, alpha_deg, study.bounds))
     _say(quiet, f"slices at z = {', '.join(f'{z:g}' for z in study.zs)} mm ({study.slice_step:g} mm x-y grid)")
     # the slices span the 3-D grid's x-y extent (already the robot's default bounds)
     bounds_xy = grid.extent[:2]

@@ -265,8 +265,8 @@ def what_if(
     verify : bool, verify the range between the samples as every range is (False: at the samples only,
         which the cylinders' ``alpha_verified_step_deg`` = None then says)
     workers, client, pool : where the poses are evaluated
-    bounds : ((x0, x1), (y0, y1), (z0, z1)) [mm] of the robot's grid (default: from its reach); the
-        variants that move a joint limit scan their own reach
+    bounds : ((x0, x1), (y0, y1), (z0, z1)) [mm]: the caller's grid bounds, for every row (default: the
+        robot's reach, scanned once, and again for a variant that moves a joint limit: it may reach further)
 
     Returns
     -------
@@ -278,16 +278,18 @@ def what_if(
         )
     rows = []
     cases = [("as assumed", "", None, robot)] + [(v.name, v.change(robot), v, v.apply(robot)) for v in variants]
+    reach = bounds  # the caller's bounds hold for every row; else the robot's reach, scanned once
     with contextlib.nullcontext(pool) if pool is not None else local_pool(workers, client) as pool:
         for name, change, variant, moved in cases:
-            # the robot's reach bounds every variant's grid but those that move a joint limit (which may
-            # reach further): the scan of the reach is as costly as the sweep of a coarse grid
-            own = bounds is None or (variant is not None and any(f.startswith("limits.") for f in variant.fields))
+            # a variant that moves a joint limit may reach further than the robot: it scans its own reach
+            # (the scan is as costly as the sweep of a coarse grid, so the others share the robot's)
+            moves_limit = variant is not None and any(f.startswith("limits.") for f in variant.fields)
+            own = reach is None or (bounds is None and moves_limit)
             alpha, bounded = _prepare(
-                moved, alpha_deg, step, max_position_error_mm, None, None if own else bounds, None, None, "closed"
+                moved, alpha_deg, step, max_position_error_mm, None, None if own else reach, None, None, "closed"
             )
-            if bounds is None:
-                bounds = bounded.grid.extent
+            if reach is None:
+                reach = bounded.grid.extent
             free = UsableSet(bounded.grid)
             sets = [free, bounded]
 

@@ -155,3 +155,26 @@ def _paper_file():
     from importlib import resources
 
     return resources.files("workspace") / "robots" / "paper.toml"
+
+
+def test_every_row_keeps_to_the_callers_bounds_and_a_moved_limit_scans_its_own_reach_only_without(monkeypatch):
+    import workspace.assumptions as wa
+
+    seen = []
+    real = wa._prepare
+
+    def spy(robot, alpha, step, pos, ori, bounds, *rest):
+        seen.append(bounds)
+        return real(robot, alpha, step, pos, ori, bounds, *rest)
+
+    monkeypatch.setattr(wa, "_prepare", spy)
+    limits = [i + 1 for i, v in enumerate(VARIANTS) if any(f.startswith("limits.") for f in v.fields)]
+    assert limits  # the table moves some joint limit
+    what_if(Robot.paper(), [0.0], 120.0, 0.5, workers=1, bounds=BOUNDS)
+    assert seen == [BOUNDS] * (len(VARIANTS) + 1)  # the user's bounds hold for every row
+    seen.clear()
+    what_if(Robot.paper(), [0.0], 120.0, 0.5, workers=1)
+    reach = seen[1 if 1 not in limits else next(i for i in range(1, len(seen)) if i not in limits)]
+    assert seen[0] is None and reach is not None
+    assert all((b is None) == (i == 0 or i in limits) for i, b in enumerate(seen))
+    assert all(b == reach for i, b in enumerate(seen) if b is not None)
