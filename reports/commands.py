@@ -168,10 +168,23 @@ def usable(robot, out, as_json, **options):
             picks = [*picks, cyl.front[-1]]
         for h, d in picks:
             emit(f"  {h:>11.0f} {d:>13.0f}")
+    if cyl.pick_words():
+        emit(cyl.pick_words())
     emit(
         f"usable points: {cyl.usable_points:,d} ({cyl.usable_volume_l:.1f} L) on a {cyl.step_mm:g} mm grid; "
         f"wrote {Path(out) / 'usable.json'} and {Path(out) / 'front.csv'}"
     )
+
+
+def fit(robot, out, as_json, **options):
+    from workspace.fit import write_fit
+
+    answer = write_fit(robot, out, **options)
+    if as_json:
+        emit(json_text(answer.to_dict(), indent=2))
+        return
+    emit(answer.words())
+    emit(f"wrote {Path(out) / 'fit.json'}")
 
 
 def optimize(task, out, seed, workers, scheduler, quiet, check):

@@ -13,6 +13,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from workspace.belt import pick_height
+
 from .background import Pending, in_background
 from .figures import write_figure
 from .sections import MapJob, index_slice, render_map_job, uniform_actuator_error
@@ -29,13 +31,6 @@ class Height(NamedTuple):
 
     z_mm: float
     words: str
-
-
-def pick_height(robot) -> float | None:
-    """The platform's z [mm] when the tool tip touches the conveyor's top (None: no conveyor)."""
-    if not robot.conveyor.enabled:
-        return None
-    return float(robot.conveyor.top_z - robot.bodies.tool_length)
 
 
 def working_heights(robot, levels) -> list:

@@ -8,6 +8,7 @@ import math
 import numpy as np
 
 from sensitivity import SIGMA_KEYS, worst_case
+from workspace.belt import pick_height
 from workspace.forward import nonlinear_errors
 from workspace.indices import ROTATION, TRANSLATION
 from workspace.units import angle_from_degrees, arcsec_words, from_arcsec, reduced_degrees, to_arcsec, to_degrees
@@ -64,6 +65,7 @@ def pose_report(robot, x: float, y: float, z: float, alpha_deg: float, method: s
     if worst:
         res["worst_case"] = _worst_cases(robot, K, method) if ok else None
     res["characteristic_length_mm"] = robot.characteristic_length
+    res["pick_height_mm"] = pick_height(robot)  # the platform's z with the tool tip on the belt (None: no conveyor)
     res["reachable"] = bool(out["reachable"])
     res["singular"] = bool(out["singular"])
     res["serial_singular"] = bool(out["serial_singular"])
@@ -157,6 +159,8 @@ def format_text(res: dict) -> str:
         f"reachable: {'yes' if res['reachable'] else 'no'}    "
         f"singular: {_singular_words(res)}    status: {res['status']}",
     ]
+    if res.get("pick_height_mm") is not None:
+        lines.append(_pick_words(res["pick_height_mm"], p["z_mm"]))
     if res["theta_deg"] is not None:
         lines.append("theta [deg]: " + "  ".join(f"{t:.6f}" for t in res["theta_deg"]))
     if res["K"] is None:
@@ -214,6 +218,13 @@ def format_text(res: dict) -> str:
             d = ", ".join("-" if c is None else f"{c:+.3f}" for c in w["direction"])
             lines.append(f"  {key:<16} {shown:>14}  {w['pattern']:<{width}}  direction ({d})")
     return "\n".join(lines)
+
+
+def _pick_words(pick: float, z: float) -> str:
+    """The pick height, and where the pose stands against it."""
+    gap = pick - z
+    where = "at it" if gap == 0 else f"{gap:g} mm above it" if gap > 0 else f"{-gap:g} mm below it"
+    return f"pick height (tool tip on the belt): z = {pick:g} mm; this pose is {where}"
 
 
 def _big(value) -> str:

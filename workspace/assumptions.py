@@ -286,7 +286,16 @@ def what_if(
             moves_limit = variant is not None and any(f.startswith("limits.") for f in variant.fields)
             own = reach is None or (bounds is None and moves_limit)
             alpha, bounded = _prepare(
-                moved, alpha_deg, step, max_position_error_mm, None, None if own else reach, None, None, "closed"
+                moved,
+                alpha_deg,
+                step,
+                max_position_error_mm,
+                None,
+                None if own else reach,
+                None,
+                None,
+                "closed",
+                "none",
             )
             if reach is None:
                 reach = bounded.grid.extent

@@ -11,134 +11,18 @@ for how the grid's cylinder relates to the continuous one.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-
 import numpy as np
 
+from .belt import anchor_layer, belt_pick_height, check_anchor, pick_height
 from .cylinder_errors import checked_errors
 from .cylinders import fits, largest_cylinders
+from .datasheet import UsableCylinder
 from .errors import ParameterError
 from .evaluate import check_method
 from .grid import Grid, check_distinct
 from .sweep import plan, resumable_store, sweep_reduce
-from .units import arcsec_words, from_arcsec, from_degrees, to_arcsec
-from .usable_set import UsableSet, rotation_words
-
-
-@dataclass(frozen=True)
-class UsableCylinder:
-    """The datasheet answer: a cylinder "Ø D x H mm" and the rotation range it holds for.
-
-    Lengths in mm (z down: ``z_top_mm`` < ``z_bottom_mm``), volume in litres.
-    With no cylinder (no usable point, or none as large as asked) every size is
-    NaN (null in JSON; a real single column has diameter 0) and ``reason`` says why.
-    """
-
-    diameter_mm: float
-    height_mm: float
-    center_mm: tuple  # (x, y) of the axis
-    z_top_mm: float
-    z_bottom_mm: float
-    volume_l: float
-    worst_position_error_mm: float  # the largest inside the cylinder, over every rotation
-    mean_position_error_mm: float  # the mean inside the cylinder, over its grid points and every rotation
-    front: list = field(default_factory=list)  # [(height_mm, diameter_mm)], heights increasing
-    alpha_deg: tuple = ()
-    max_position_error_mm: float | None = None
-    max_orientation_error_deg: float | None = None
-    min_diameter_mm: float | None = None  # the cylinder was chosen among those at least this wide
-    min_height_mm: float | None = None  # ... and at least this tall
-    actuator_error_arcsec: tuple = ()
-    step_mm: float = float("nan")
-    usable_points: int = 0  # grid points usable over every rotation
-    usable_volume_l: float = 0.0  # their count times step^3
-    method: str = "closed"  # where the tool errors came from: closed forms or convex programs
-    reason: str = ""  # why there is no cylinder ("" when there is one)
-    alpha_verified_step_deg: float | None = None  # the rotation range was verified at this spacing (None: one angle)
-    not_certified_poses: int = 0  # method "convex": collision-free poses whose programs were not certified
-    points_removed_by_uncertified: int = 0  # grid points that passed every other test, hence not usable
-
-    @property
-    def found(self) -> bool:
-        """Whether there is a cylinder (else every size is NaN and :attr:`reason` says why)."""
-        return bool(np.isfinite(self.height_mm))
-
-    def to_dict(self) -> dict:
-        """The cylinder as a JSON-ready dict (NaN as None)."""
-
-        def num(v):
-            return float(v) if v is not None and np.isfinite(v) else None
-
-        doc = {k: getattr(self, k) for k in self.__dataclass_fields__}
-        for k, v in doc.items():
-            if isinstance(v, float):
-                doc[k] = num(v)
-        doc["center_mm"] = [num(v) for v in self.center_mm]
-        doc["front"] = [[num(h), num(d)] for h, d in self.front]
-        doc["alpha_deg"] = list(self.alpha_deg)
-        doc["actuator_error_arcsec"] = [round(v, 9) for v in self.actuator_error_arcsec]
-        # a worst error beyond the linear model (some point's error box reaches no pose) is no number
-        doc["beyond_linear_model"] = bool(self.found and np.isinf(self.worst_position_error_mm))
-        return doc
-
-    @classmethod
-    def from_dict(cls, doc: dict) -> UsableCylinder:
-        """The cylinder of :meth:`to_dict` (None read back as NaN where a number is due)."""
-
-        def num(v):
-            return float("nan") if v is None else float(v)
-
-        kw = dict(doc)
-        beyond = kw.pop("beyond_linear_model", False)
-        for k in (
-            "diameter_mm",
-            "height_mm",
-            "z_top_mm",
-            "z_bottom_mm",
-            "volume_l",
-            "worst_position_error_mm",
-            "mean_position_error_mm",
-            "step_mm",
-            "usable_volume_l",
-        ):
-            kw[k] = num(kw[k])
-        kw["center_mm"] = tuple(num(v) for v in kw["center_mm"])
-        kw["front"] = [(num(h), num(d)) for h, d in kw["front"]]
-        kw["alpha_deg"] = tuple(kw["alpha_deg"])
-        kw["actuator_error_arcsec"] = tuple(kw["actuator_error_arcsec"])
-        if beyond:
-            kw["worst_position_error_mm"] = kw["mean_position_error_mm"] = float("inf")
-        return cls(**kw)
-
-    def datasheet(self) -> str:
-        """One line, as a robot's datasheet prints it."""
-        rot = rotation_words(self.alpha_deg, self.alpha_verified_step_deg)
-        words = arcsec_words(from_arcsec(np.asarray(self.actuator_error_arcsec)))
-        act = f"actuator error{'s' if 'joints' in words else ''} {words}"
-        if not self.found:
-            return f"usable cylinder: none ({self.reason}; {rot}, {act})"
-        cx, cy = self.center_mm
-        shape = _DEGENERATE[(self.height_mm == 0, self.diameter_mm == 0)]
-        return (
-            f"usable cylinder: Ø {self.diameter_mm:.0f} x {self.height_mm:.0f} mm{shape}, "
-            f"z {self.z_top_mm:.0f}-{self.z_bottom_mm:.0f} mm, centre ({cx:.0f}, {cy:.0f}), {rot}, "
-            f"worst position error {_error_words(self.worst_position_error_mm)} ({act}"
-            + (", convex programs)" if self.method == "convex" else ")")
-        )
-
-
-#: What a datasheet adds to a cylinder with no height or no width: (no height, no width) -> words.
-_DEGENERATE = {
-    (True, True): " (a single grid point)",
-    (True, False): " (a single grid layer: no height)",
-    (False, True): " (a single column of grid points)",
-    (False, False): "",
-}
-
-
-def _error_words(mm) -> str:
-    """A worst error for the datasheet: a number where the linear model holds, else what it is."""
-    return f"{mm:.3g} mm" if np.isfinite(mm) else "beyond the linear model"
+from .units import from_degrees, to_arcsec
+from .usable_set import UsableSet
 
 
 def cylinder_of(
@@ -150,6 +34,7 @@ def cylinder_of(
     method="closed",
     cands=None,
     verified=None,
+    anchor="none",
 ) -> UsableCylinder:
     """The largest-volume usable cylinder and the front of an accumulated usable set.
 
@@ -159,10 +44,16 @@ def cylinder_of(
     errors came from; ``cands``: :func:`largest_cylinders` of the set, if the
     caller has them already; ``verified``: the spacing [deg] the rotation range
     was verified at (:func:`~workspace.rotation_range.verify_rotations`), None
-    for a single angle or a set folded at its samples only.
+    for a single angle or a set folded at its samples only; ``anchor``: "belt"
+    for the cylinders standing on the grid layer at the pick height
+    (:func:`~workspace.belt.anchor_layer`; the front is theirs), "none" for all.
     """
     g, s = accumulated.grid, accumulated.grid.step
     usable = accumulated.usable
+    pick = pick_height(robot)
+    layer = None
+    if check_anchor(anchor) == "belt":
+        layer = anchor_layer(g.z, belt_pick_height(robot), s)
     common = dict(
         alpha_deg=tuple(float(a) for a in alpha_deg),
         max_position_error_mm=accumulated.max_pos,
@@ -177,8 +68,19 @@ def cylinder_of(
         usable_volume_l=float(usable.sum() * s**3 / 1e6),
         not_certified_poses=accumulated.uncertified,
         points_removed_by_uncertified=int((accumulated.passing & ~usable).sum()),
+        anchor=anchor,
+        pick_height_mm=pick,
     )
-    cands = largest_cylinders(usable) if cands is None else cands
+    nan = float("nan")
+    if anchor == "belt" and layer is None:
+        reason = (
+            f"the grid (z {g.z[0]:g}-{g.z[-1]:g} mm) has no layer within a step above the pick height ({pick:g} mm)"
+        )
+        return UsableCylinder(nan, nan, (nan, nan), nan, nan, nan, nan, nan, [], reason=reason, **common)
+    if cands is None:
+        cands = largest_cylinders(usable, bottom=layer)
+    elif layer is not None:
+        cands = [c for c in cands if c.bottom == layer]
     front = {}
     for c in cands:
         h = c.bottom - c.top
@@ -186,9 +88,11 @@ def cylinder_of(
     front = [(float(h * s), float(2 * np.sqrt(r2) * s)) for h, r2 in sorted(front.items())]
     cands = [c for c in cands if fits(c, s, min_diameter_mm, min_height_mm)]
     if not cands:
-        nan = float("nan")
         least = [f"{w} >= {v:g} mm" for w, v in (("Ø", min_diameter_mm), ("H", min_height_mm)) if v]
-        reason = "no usable point" if not usable.any() else "none as large as " + " and ".join(least)
+        if layer is not None and not usable[layer].any():
+            reason = f"no usable point on the grid layer at the pick height (z {g.z[layer]:g} mm)"
+        else:
+            reason = "no usable point" if not usable.any() else "none as large as " + " and ".join(least)
         return UsableCylinder(nan, nan, (nan, nan), nan, nan, nan, nan, nan, front, reason=reason, **common)
 
     def volume(c):  # ties: the larger diameter, then the taller (columns of diameter 0), then the first found
@@ -242,6 +146,7 @@ def usable_cylinder(
     min_diameter_mm=None,
     min_height_mm=None,
     method="closed",
+    anchor="none",
 ) -> UsableCylinder:
     """The largest usable cylinder of the robot over the rotations ``alpha_deg``.
 
@@ -259,6 +164,8 @@ def usable_cylinder(
         least this wide and tall [mm] (None: any)
     method : {"closed", "convex"}: where the tool errors come from; a pose whose
         programs are not certified has NaN errors and is not usable
+    anchor : {"none", "belt"}: the free search, or the largest cylinder whose deepest layer is the grid
+        layer at the pick height (:mod:`workspace.belt`; the robot needs a conveyor)
 
     Returns
     -------
@@ -274,8 +181,11 @@ def usable_cylinder(
         min_diameter_mm,
         min_height_mm,
         method,
+        anchor,
     )
-    return _answer(robot, acc, alpha_deg, min_diameter_mm, min_height_mm, method, workers, client, quiet, store)
+    return _answer(
+        robot, acc, alpha_deg, (min_diameter_mm, min_height_mm, method, anchor), workers, client, quiet, store
+    )
 
 
 def first_rotation(grid):
@@ -293,8 +203,12 @@ def nonlinear_for(acc: UsableSet):
     return (acc.max_pos, acc.max_ori) if (acc.max_pos is not None or acc.max_ori is not None) else "none"
 
 
-def _answer(robot, acc, alpha_deg, min_diameter_mm, min_height_mm, method, workers, client, quiet, store):
-    """The grid at the samples, the rotations between them, the cylinder and its errors (one pool of processes)."""
+def _answer(robot, acc, alpha_deg, question, workers, client, quiet, store):
+    """The grid at the samples, the rotations between them, the cylinder and its errors (one pool of processes).
+
+    ``question``: (min_diameter_mm, min_height_mm, method, anchor) of :func:`cylinder_of`.
+    """
+    min_diameter_mm, min_height_mm, method, anchor = question
     from .executor import local_pool
     from .rotation_range import fold_rotations, verify_rotations
 
@@ -305,7 +219,9 @@ def _answer(robot, acc, alpha_deg, min_diameter_mm, min_height_mm, method, worke
         sweep_reduce(robot, first_rotation(acc.grid), acc.add, store=store, **options)
         fold_rotations([acc], robot, alpha_deg[1:], store=store, **options)
         verified, angles = verify_rotations([acc], robot, alpha_deg, store=store, **options)
-        cyl = cylinder_of(acc, robot, alpha_deg, min_diameter_mm, min_height_mm, method, verified=verified)
+        cyl = cylinder_of(
+            acc, robot, alpha_deg, min_diameter_mm, min_height_mm, method, verified=verified, anchor=anchor
+        )
         if nonlinear == "none" and cyl.found and robot.m == 4:
             cyl = checked_errors(cyl, robot, angles, workers, client, pool)
     return cyl
@@ -321,6 +237,7 @@ def _prepare(
     min_diameter_mm,
     min_height_mm,
     method,
+    anchor,
 ):
     """Every argument checked, then the grid planned: (alpha_deg as an array, an empty UsableSet on the grid)."""
     alpha_deg = np.atleast_1d(np.asarray(alpha_deg, dtype=float))
@@ -332,6 +249,8 @@ def _prepare(
     _check_bound(min_diameter_mm, "min_diameter_mm")
     _check_bound(min_height_mm, "min_height_mm")
     check_method(method)
+    if check_anchor(anchor) == "belt":
+        belt_pick_height(robot)  # a robot without a conveyor has no belt to stand on
     grid = plan(robot, step, from_degrees(alpha_deg), bounds)
     return alpha_deg, UsableSet(grid, pos, ori)
 
@@ -350,6 +269,7 @@ def write_usable(
     min_diameter_mm=None,
     min_height_mm=None,
     method="closed",
+    anchor="none",
 ) -> UsableCylinder:
     """:func:`usable_cylinder` into the folder ``out``: ``usable.json`` and ``front.csv``, resumable.
 
@@ -373,13 +293,15 @@ def write_usable(
         min_diameter_mm,
         min_height_mm,
         method,
+        anchor,
     )
     with connected(scheduler) as client, OutputFolder(out, "usable", identity=robot.to_dict()) as folder:
         folder.refuse_overwriting(names)
         folder.say_followed(quiet)
         grid = first_rotation(acc.grid)
         store = resumable_store(folder.path, robot, grid, method=method, nonlinear=nonlinear_for(acc))
-        cyl = _answer(robot, acc, alpha_deg, min_diameter_mm, min_height_mm, method, workers, client, quiet, store)
+        question = (min_diameter_mm, min_height_mm, method, anchor)
+        cyl = _answer(robot, acc, alpha_deg, question, workers, client, quiet, store)
         stage = folder.staging()
         write_file(stage / "usable.json", json_text(cyl.to_dict(), indent=1))
         front = [[number(h), number(d)] for h, d in cyl.front]  # exact: the shortest text that reads back

@@ -15,7 +15,17 @@ from workspace import Robot, interrupts
 from workspace.errors import ParameterError
 
 from .parser import UsageError, build_parser
-from .values import COMMAND_FLAGS, FLAGS, floats, grid_bounds, parse_alphas, to_degrees_list, usable_command
+from .values import (
+    COMMAND_FLAGS,
+    FLAGS,
+    center,
+    fit_size,
+    floats,
+    grid_bounds,
+    parse_alphas,
+    to_degrees_list,
+    usable_command,
+)
 
 __all__ = ["FLAGS", "UsageError", "build_parser", "main", "parse_alphas", "usable_command"]
 
@@ -73,7 +83,12 @@ def _run(args, robot) -> None:
             robot_fields=_fields(args.robot),
             **executor,
         )
+    elif args.command == "usable" and args.fit is not None:
+        _fit(args, robot, alpha, executor)
     elif args.command == "usable":
+        for flag, given in (("--center", args.center), ("--z-top", args.z_top)):
+            if given is not None:
+                raise UsageError(f"{flag}: places a cylinder of --fit; give --fit DxH, or leave {flag} out")
         bounds = grid_bounds(robot, alpha, [args.x, args.y, args.z], ("--x", "--y", "--z"))
         commands.usable(
             robot,
@@ -87,8 +102,45 @@ def _run(args, robot) -> None:
             min_height_mm=args.min_height,
             bounds=bounds,
             method=args.method,
+            anchor=args.anchor or "none",
             **executor,
         )
+
+
+def _fit(args, robot, alpha, executor) -> None:
+    """``usable --fit DxH``: the check of one cylinder (no grid bounds, no minimum sizes: it is given)."""
+    from workspace.task_cylinder import TaskCylinder
+
+    from .. import commands
+
+    for flag, given in (
+        ("--min-diameter", args.min_diameter),
+        ("--min-height", args.min_height),
+        ("--x", args.x),
+        ("--y", args.y),
+        ("--z", args.z),
+    ):
+        if given is not None:
+            raise UsageError(f"{flag}: has no meaning with --fit (the cylinder is given); leave it out")
+    diameter, height = fit_size(args.fit)
+    anchor = args.anchor or ("none" if args.z_top is not None else "belt")
+    if anchor == "belt" and args.z_top is not None:
+        raise UsageError("--z-top: a cylinder on the belt (--anchor belt) stands on the pick height; give one of them")
+    if anchor == "none" and args.z_top is None:
+        raise UsageError("--anchor: none needs --z-top Z (the z of the cylinder's top), or use --anchor belt")
+    cylinder = TaskCylinder(diameter, height, center(args.center), args.z_top, anchor)
+    commands.fit(
+        robot,
+        args.out,
+        args.json,
+        cylinder=cylinder,
+        alpha_deg=to_degrees_list(alpha),
+        step=args.step,
+        max_position_error_mm=args.max_error,
+        max_orientation_error_deg=args.max_rotation_error,
+        method=args.method,
+        **executor,
+    )
 
 
 #: What an interrupted command keeps for its rerun (the one line of exit status 130).

@@ -108,9 +108,26 @@ def build_parser() -> argparse.ArgumentParser:
     us.add_argument(
         "--min-height", type=_number("--min-height"), metavar="MM", help="the cylinder must be at least this tall"
     )
+    us.add_argument(
+        "--anchor",
+        choices=("none", "belt"),
+        help="belt: the cylinder stands on the pick height (its deepest layer the grid's layer there); none: "
+        "anywhere (the default of the search); with --fit, belt unless --z-top is given",
+    )
+    us.add_argument(
+        "--fit",
+        metavar="DxH",
+        help="check this cylinder instead of searching for one: diameter x height [mm], e.g. 800x200",
+    )
+    us.add_argument(
+        "--center", metavar="X,Y", help="with --fit: its axis [mm] (default: 0 over the belt's centre line)"
+    )
+    us.add_argument("--z-top", type=_number("--z-top"), metavar="Z", help="with --fit: the z of its top [mm] (z down)")
     _add_method(us)
     _add_executor(us)
-    us.add_argument("--out", default="usable-out", metavar="DIR", help="output folder (usable.json, front.csv)")
+    us.add_argument(
+        "--out", default="usable-out", metavar="DIR", help="output folder (usable.json, front.csv; fit.json)"
+    )
     us.add_argument("--json", action="store_true", help="print one JSON object")
     us.add_argument("--quiet", action="store_true", help=QUIET_HELP)
     ws = sub.add_parser(

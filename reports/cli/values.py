@@ -18,6 +18,11 @@ from .parser import UsageError
 #: The flag of each library parameter, to name in an error message.
 FLAGS = {
     "alpha": "--alpha",
+    "anchor": "--anchor",
+    "center_mm": "--center",
+    "diameter_mm": "--fit",
+    "height_mm": "--fit",
+    "z_top_mm": "--z-top",
     "certificate_poses": "--certificate-poses",
     "collision_method": "--collision",
     "method": "--method",
@@ -101,6 +106,31 @@ def floats(text, flag):
     if not values:
         raise UsageError(f"{flag}: expected at least one number")
     return values
+
+
+def fit_size(text: str) -> tuple:
+    """``--fit DxH``: (diameter, height) [mm] from ``"800x200"``."""
+    parts = text.lower().replace("×", "x").split("x")
+    try:
+        d, h = (float(p) for p in parts)
+    except ValueError:
+        raise UsageError(f"--fit: expected DIAMETERxHEIGHT in mm (e.g. 800x200), got {text!r}") from None
+    if not (math.isfinite(d) and d > 0 and math.isfinite(h) and h >= 0):
+        raise UsageError(f"--fit: expected a positive diameter and a height >= 0 in mm, got {text!r}")
+    return d, h
+
+
+def center(text):
+    """``--center X,Y`` [mm] (None: not given)."""
+    if text is None:
+        return None
+    try:
+        x, y = (float(p) for p in text.split(","))
+    except ValueError:
+        raise UsageError(f"--center: expected X,Y in mm, got {text!r}") from None
+    if not (math.isfinite(x) and math.isfinite(y)):
+        raise UsageError(f"--center: expected finite numbers, got {text!r}")
+    return (x + 0.0, y + 0.0)
 
 
 def bounds(text, flag):

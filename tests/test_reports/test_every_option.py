@@ -58,6 +58,16 @@ FLAGS = {
     ],
     ("usable", "--out"): ["tests/test_workspace/test_usable.py::test_usable_command"],
     ("usable", "--json"): ["tests/test_workspace/test_usable.py::test_usable_command"],
+    ("usable", "--anchor"): [
+        "tests/test_reports/test_cli_belt.py::test_anchor_belt_stands_the_cylinder_on_the_pick_layer"
+    ],
+    **{
+        ("usable", flag): [
+            "tests/test_reports/test_cli_belt.py::"
+            "test_fit_center_and_z_top_place_the_cylinder_and_its_verdict_holds_pose_by_pose"
+        ]
+        for flag in ("--fit", "--center", "--z-top")
+    },
     ("usable", "--quiet"): ["tests/test_reports/test_trust.py::test_quiet_keeps_the_results_and_says_nothing_else"],
     **{
         ("workspace", flag): [f"{HERE}::test_workspace_flags_against_the_poses_one_by_one"]
