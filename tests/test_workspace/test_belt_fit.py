@@ -21,7 +21,7 @@ from workspace.belt import anchor_layer, belt_pick_height, pick_height
 from workspace.errors import ParameterError
 from workspace.fit import REASONS, fit_cylinder
 from workspace.forward import nonlinear_errors
-from workspace.robot import Bodies, Conveyor
+from workspace.robot import Bodies
 from workspace.task_cylinder import Placed, TaskCylinder, cylinder_points
 from workspace.usable import cylinder_of, usable_cylinder
 
