@@ -13,7 +13,7 @@ from .style import setup
 
 def _label(name: str) -> str:
     o = OBJECTIVES[name]
-    words = name.rsplit("_", 1)[0] if name.endswith(("_mm", "_l")) else name
+    words = name.rsplit("_", 1)[0] if name.endswith(("_mm", "_l", "_deg")) else name
     return f"{words.replace('_', ' ')} [{o.unit}] ({'higher' if o.sense == 'max' else 'lower'} is better)"
 
 

@@ -10,12 +10,21 @@ from __future__ import annotations
 import sys
 
 from workspace.csv_text import csv_text, number
-from workspace.design import OBJECTIVES, robot_document, template_design
+from workspace.design import robot_document, template_design
 from workspace.executor import connected, local_pool
 from workspace.folder import OutputFolder, write_file
 from workspace.json_text import json_text
 from workspace.robot_file import to_toml
-from workspace.synthesis import TEMPLATE, EvaluationLog, Runner, check_search, objective_matrix, rank_front, search
+from workspace.synthesis import (
+    TEMPLATE,
+    EvaluationLog,
+    Runner,
+    at_bounds,
+    check_search,
+    objective_matrix,
+    rank_front,
+    search,
+)
 
 #: The evaluations of a folder's runs, kept after the run (a rerun or another seed replays them).
 LOG = ".deltasens-evaluations.jsonl"
@@ -30,16 +39,24 @@ def _num(v) -> str:
 
 
 def check_call(task, robot_file: str, step: float) -> str:
-    """The Python call that re-measures a design file at ``step`` (its numbers: front.csv's).
+    """The Python call that re-measures a design file at ``step`` (its numbers: front.csv's): the fit of
+    the task cylinder when the task has one, else the grown cylinder's search.
 
     The command line passes its own ``check`` to :func:`run_optimization`,
     which says the same as a ``deltasens usable`` command.
     """
-    args = [f"Robot.from_toml({robot_file!r})", f"alpha_deg={list(task.alpha_deg)}", f"step={float(step)!r}"]
-    for name in ("max_position_error_mm", "max_orientation_error_deg", "min_diameter_mm", "min_height_mm"):
+    args = [f"Robot.from_toml({robot_file!r})"]
+    if task.cylinder is not None:
+        args.append(f"TaskCylinder(**{task.cylinder.to_dict()!r})")
+    args += [f"alpha_deg={list(task.alpha_deg)}", f"step={float(step)!r}"]
+    names = ["max_position_error_mm", "max_orientation_error_deg"]
+    if task.cylinder is None:
+        names += ["min_diameter_mm", "min_height_mm"]
+    for name in names:
         if getattr(task, name) is not None:
             args.append(f"{name}={float(getattr(task, name))!r}")
-    return f"workspace.usable_cylinder({', '.join(args)})"
+    what = "workspace.usable_cylinder" if task.cylinder is None else "workspace.fit.fit_cylinder"
+    return f"{what}({', '.join(args)})"
 
 
 def run_optimization(
@@ -112,21 +129,21 @@ def _front_csv(task, front, fine_step) -> str:
     steps = (task.step_mm, fine_step)
     header = ["rank", *task.names]
     header += [f"feasible@{s:g}mm" for s in steps]
-    header += [f"{name}@{s:g}mm" for name in OBJECTIVES for s in steps]
+    header += [f"{name}@{s:g}mm" for name in task.reported() for s in steps]
     header += [f"reason@{s:g}mm" for s in steps]
     rows = []
     for rank, c, f in front:
         row = [rank, *(_num(v) for v in c.design), int(c.feasible), int(f.feasible)]
-        row += [_num(ev.values[name]) for name in OBJECTIVES for ev in (c, f)]
+        row += [_num(ev.values[name]) for name in task.reported() for ev in (c, f)]
         rows.append(row + [c.reason, f.reason])
     return csv_text(header, rows)
 
 
 def _history_csv(task, history) -> str:
-    header = ["evaluation", "generation", *task.names, "feasible", "violation", *OBJECTIVES, "reason"]
+    header = ["evaluation", "generation", *task.names, "feasible", "violation", *task.reported(), "reason"]
     rows = [
         [k + 1, gen, *(_num(v) for v in ev.design), int(ev.feasible), _num(ev.violation)]
-        + [_num(ev.values[n]) for n in OBJECTIVES]
+        + [_num(ev.values[n]) for n in task.reported()]
         + [ev.reason]
         for k, (gen, ev) in enumerate(history)
     ]
@@ -136,7 +153,7 @@ def _history_csv(task, history) -> str:
 def _values(ev) -> dict:
     """What summary.json keeps of an evaluation (its JSON form, NaN as None)."""
     doc = ev.to_dict()
-    return {k: doc[k] for k in ("feasible", "reason", "values", "cylinder")}
+    return {k: doc[k] for k in ("feasible", "reason", "values", "cylinder", "fit")}
 
 
 def dominates(task, a, b) -> bool:
@@ -170,6 +187,7 @@ def _summary(task, seed, history, front, template, fine_step) -> dict:
                 "rank": rank,
                 "design": dict(zip(task.names, c.design)),
                 "file": f"designs/{rank}.toml",
+                "at_bounds": at_bounds(task, c.design),
                 "search": _values(c),
                 "fine": _values(f),
             }

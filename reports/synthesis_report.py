@@ -21,9 +21,41 @@ def _v(x, digits=4) -> str:
 
 
 def _cylinder_line(ev) -> str:
-    if ev.cylinder is None:
-        return f"none ({ev.reason})"
-    return UsableCylinder.from_dict(ev.cylinder).datasheet()
+    """The design's answer in words: its task cylinder's fit, and its grown usable cylinder, if measured."""
+    parts = []
+    if ev.fit is not None:
+        parts.append(_fit_line(ev.fit))
+    if ev.cylinder is not None:
+        parts.append(UsableCylinder.from_dict(ev.cylinder).datasheet())
+    return "; ".join(parts) if parts else f"none ({ev.reason})"
+
+
+def _fit_line(fit: dict) -> str:
+    worst = fit["worst_position_error_mm"]
+    words = "fits" if fit["fits"] else f"does not fit ({fit['limiting']})"
+    err = "" if worst is None else f", worst position error {worst:.3g} mm"
+    size = f"Ø {fit['diameter_mm']:g} x {fit['height_mm']:g} mm"
+    return f"task cylinder {size} at z {fit['z_top_mm']:g}-{fit['z_bottom_mm']:g} mm: {words}{err}"
+
+
+def _pressing(task, summary) -> str:
+    """The sentence on the variables the front presses against ("" when none)."""
+    ends = {}
+    for row in summary["front"]:
+        for name, end in row["at_bounds"].items():
+            ends.setdefault((name, end), []).append(row["rank"])
+    if not ends:
+        return ""
+    bounds = {name: (lo, hi) for name, lo, hi in task.vary}
+    words = []
+    for (name, end), ranks in ends.items():
+        lo, hi = bounds[name]
+        limit = f"{name} >= {lo:g}" if end == "lower" else f"{name} <= {hi:g}"
+        words.append(f"{limit} {VARIABLES[name].unit} ({len(ranks)} of {len(summary['front'])} designs)")
+    return (
+        "The front presses against " + "; ".join(words) + ": within 2% of the range's end, a wider range may hold "
+        "better designs (`at_bounds` in `summary.json`). Widen the range where the robot allows it."
+    )
 
 
 def write_report(stage, task, summary, history, front, template, fine_step) -> list[str]:
@@ -61,6 +93,9 @@ def write_report(stage, task, summary, history, front, template, fine_step) -> l
             f"Ranked by the values on the {fine_step:g} mm grid: designs still feasible there first, then by "
             "non-dominated layers, then by the first objective. Each is a complete robot file in `designs/`."
         )
+        pressing = _pressing(task, summary)
+        if pressing:
+            doc.p(pressing)
     _template(doc, task, summary, front, template, fine_step)
     names += _best(doc, stage, task, summary, front, fine_step)
     doc.h2("5. Check a design")
@@ -88,6 +123,19 @@ def _task(doc, task, summary) -> None:
     need.append(f"tool position error at most {acc:g} mm" if acc else "no bound on the position error")
     if rot:
         need.append(f"rotation error at most {rot:g} deg")
+    if task.cylinder is not None:
+        c = task.cylinder
+        where = (
+            "standing on the belt (its bottom at the pick height)"
+            if c.anchor == "belt"
+            else f"its top at z {c.z_top_mm:g} mm"
+        )
+        centre = (
+            "on the belt's centre line"
+            if c.center_mm is None
+            else f"centred at ({c.center_mm[0]:g}, {c.center_mm[1]:g}) mm"
+        )
+        need.append(f"the task cylinder Ø {c.diameter_mm:g} x {c.height_mm:g} mm, {where}, {centre}, at every point")
     if task.min_diameter_mm or task.min_height_mm:
         need.append(
             "a usable cylinder at least "
@@ -147,23 +195,27 @@ def _best(doc, stage, task, summary, front, fine_step) -> list[str]:
         c, f = by_rank[rank]
         design = ", ".join(f"{n} = {v:g}" for n, v in zip(task.names, c.design))
         doc.p(f"Design {rank} (`designs/{rank}.toml`), best in {', '.join(objectives)}: {design}. {_cylinder_line(f)}.")
-        cyl = UsableCylinder.from_dict(f.cylinder)
+        # the task cylinder where there is one (what the design is for), else the grown usable cylinder
+        shape = f.fit if f.fit is not None else UsableCylinder.from_dict(f.cylinder).to_dict()
+        what = "task cylinder" if f.fit is not None else "usable cylinder"
         robot = Robot.from_dict(robot_document(task, c.design))
-        z = (cyl.z_top_mm + cyl.z_bottom_mm) / 2
-        ax = draw_robot(robot, np.array([*cyl.center_mm, z, float(from_degrees(task.alpha_deg[0]))]))
-        ax.set_title(f"design {rank} at the centre of its usable cylinder", fontsize=9)
-        _draw_cylinder(ax, cyl)
+        z = (shape["z_top_mm"] + shape["z_bottom_mm"]) / 2
+        ax = draw_robot(robot, np.array([*shape["center_mm"], z, float(from_degrees(task.alpha_deg[0]))]))
+        ax.set_title(f"design {rank} at the centre of its {what}", fontsize=9)
+        _draw_cylinder(ax, shape)
         save(ax.figure, stage, f"design-{rank}")
         names += [f"figures/design-{rank}.png", f"figures/design-{rank}.svg"]
-        doc.figure(f"design-{rank}", f"Design {rank} at the centre of its usable cylinder (red).")
+        doc.figure(f"design-{rank}", f"Design {rank} at the centre of its {what} (red).")
     return names
 
 
-def _draw_cylinder(ax, cyl) -> None:
+def _draw_cylinder(ax, shape: dict) -> None:
+    """A cylinder (``diameter_mm``, ``center_mm``, ``z_top_mm``, ``z_bottom_mm`` of a dict) in red."""
     t = np.linspace(0, 2 * np.pi, 60)
-    r = cyl.diameter_mm / 2
-    x, y = cyl.center_mm[0] + r * np.cos(t), cyl.center_mm[1] + r * np.sin(t)
-    for z in (cyl.z_top_mm, cyl.z_bottom_mm):
+    r = shape["diameter_mm"] / 2
+    x, y = shape["center_mm"][0] + r * np.cos(t), shape["center_mm"][1] + r * np.sin(t)
+    top, bottom = shape["z_top_mm"], shape["z_bottom_mm"]
+    for z in (top, bottom):
         ax.plot(x, y, np.full_like(t, z), color="r", lw=1)
     for k in range(0, 60, 15):
-        ax.plot([x[k]] * 2, [y[k]] * 2, [cyl.z_top_mm, cyl.z_bottom_mm], color="r", lw=1)
+        ax.plot([x[k]] * 2, [y[k]] * 2, [top, bottom], color="r", lw=1)

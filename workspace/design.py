@@ -19,6 +19,7 @@ like every other grid.
 from __future__ import annotations
 
 import copy
+import dataclasses
 import functools
 import math
 from dataclasses import dataclass
@@ -32,6 +33,7 @@ from .cylinders import fits, largest_cylinders
 from .errors import ParameterError
 from .evaluate import evaluate_chunk
 from .executor import run
+from .fit import fit_cylinder
 from .grid import Grid
 from .rotation_range import fold_rotations, verify_rotations
 from .units import from_degrees
@@ -80,14 +82,40 @@ OBJECTIVES = {
     "cylinder_volume_l": Objective("max", "L", "volume of the usable cylinder"),
     "diameter_mm": Objective("max", "mm", "diameter of the usable cylinder"),
     "height_mm": Objective("max", "mm", "height of the usable cylinder"),
-    "worst_position_error_mm": Objective("min", "mm", "largest tool position error in the cylinder, every rotation"),
+    "worst_position_error_mm": Objective(
+        "min",
+        "mm",
+        "largest tool position error in the grown cylinder, every rotation (with an accuracy bound the cylinder "
+        "grows until its edge meets the bound, so this tracks the bound: minimise task_position_error_mm of a "
+        "fixed task cylinder instead)",
+    ),
     "mean_position_error_mm": Objective("min", "mm", "mean tool position error in the cylinder, every rotation"),
     "footprint_mm": Objective("min", "mm", "diameter of the circle the upper arms sweep, 2 (R + a)"),
     "link_length_mm": Objective("min", "mm", "upper arm plus forearm, a + b"),
+    "task_position_error_mm": Objective(
+        "min", "mm", "largest tool position error in the task cylinder, every rotation"
+    ),
+    "task_orientation_error_deg": Objective(
+        "min", "deg", "largest tool rotation error in the task cylinder, every rotation"
+    ),
+    "task_margin_mm": Objective("max", "mm", "the accuracy bound minus task_position_error_mm"),
 }
+#: The values of the grown usable cylinder (computed when the task asks for one of them, or has no task cylinder).
+GROWN = (
+    "usable_volume_l",
+    "cylinder_volume_l",
+    "diameter_mm",
+    "height_mm",
+    "worst_position_error_mm",
+    "mean_position_error_mm",
+)
+#: The values of a fixed task cylinder (``[task] cylinder``).
+TASK_OBJECTIVES = ("task_position_error_mm", "task_orientation_error_deg", "task_margin_mm")
 
 #: Constraint violations of infeasible designs, worst last (a search prefers the smaller).
 VIOLATION_SHORT = 1.0  # plus up to 1: the cylinder is smaller than the task's minimum
+VIOLATION_FIT_ACCURACY = 1.0  # plus the share of its poses failing: the task cylinder fails by accuracy alone
+VIOLATION_FIT = 2.0  # plus the share of its poses failing: it fails by reach, singularity, limits or collision
 VIOLATION_INACCURATE = 2.0  # plus up to 1: collision-free points exist but none is accurate enough
 VIOLATION_UNREACHABLE = 4.0  # no collision-free, non-singular point at the first rotation
 VIOLATION_INVALID = 5.0  # the robot cannot be built (e.g. a platform that cannot be assembled)
@@ -105,7 +133,9 @@ class Evaluation:
     reason : why not, in words ("" when feasible)
     violation : 0 when feasible, else how far from it (see VIOLATION_*)
     values : every objective of OBJECTIVES (NaN where undefined, e.g. no cylinder)
-    cylinder : the UsableCylinder as a dict (None when the sweep stopped early or never ran)
+    cylinder : the UsableCylinder as a dict (None when the sweep stopped early or never ran, or the task
+        needs no grown cylinder)
+    fit : the CylinderFit of the task cylinder as a dict (None: the task has none, or the robot cannot be built)
     """
 
     design: tuple
@@ -115,6 +145,7 @@ class Evaluation:
     violation: float
     values: dict
     cylinder: dict | None
+    fit: dict | None = None
 
     def to_dict(self) -> dict:
         """JSON-ready (NaN as None); :meth:`from_dict` gives back the same floats."""
@@ -127,6 +158,7 @@ class Evaluation:
             # an error beyond the linear model is "inf" (float("inf") reads it back); undefined is None
             "values": {k: _json_value(v) for k, v in self.values.items()},
             "cylinder": self.cylinder,
+            "fit": self.fit,
         }
 
     @classmethod
@@ -140,6 +172,7 @@ class Evaluation:
             doc["violation"],
             values,
             doc["cylinder"],
+            doc.get("fit"),
         )
 
 
@@ -176,10 +209,10 @@ def _sizes(geometry: dict) -> dict:
     }
 
 
-def _infeasible(design, step, reason, violation, sizes, cylinder=None) -> Evaluation:
+def _infeasible(design, step, reason, violation, sizes, cylinder=None, fit=None) -> Evaluation:
     values = {name: float("nan") for name in OBJECTIVES}
     values.update(sizes)
-    return Evaluation(design, step, False, reason, float(violation), values, cylinder)
+    return Evaluation(design, step, False, reason, float(violation), values, cylinder, fit)
 
 
 def _box(robot, step, alpha) -> Grid:
@@ -229,7 +262,11 @@ def _step(task, step_mm) -> float:
 
 
 def _evaluate(task, doc, x, step) -> Evaluation:
-    """The evaluation of the robot document ``doc`` (whose variables are ``x``) on the grid of ``step``."""
+    """The evaluation of the robot document ``doc`` (whose variables are ``x``) on the grid of ``step``.
+
+    With a task cylinder: its fit first (a design it does not fit is infeasible, and no more is measured),
+    then the grown cylinder if the task asks for one of its values.
+    """
     from .robot import Robot
 
     sizes = _sizes(doc["geometry"])
@@ -237,6 +274,37 @@ def _evaluate(task, doc, x, step) -> Evaluation:
         robot = Robot.from_dict(doc)
     except InputError as exc:
         return _infeasible(x, step, f"invalid robot: {exc}", VIOLATION_INVALID, sizes)
+    if task.cylinder is None:
+        return _grown(task, robot, x, step, sizes)
+    fit = fit_cylinder(
+        robot,
+        task.cylinder,
+        task.alpha_deg,
+        step,
+        task.max_position_error_mm,
+        task.max_orientation_error_deg,
+        workers=1,
+        stop_at_failure=True,
+    )
+    if not fit.fits:
+        share = sum(fit.failures.values()) / fit.poses
+        base = VIOLATION_FIT_ACCURACY if set(fit.failures) == {"accuracy"} else VIOLATION_FIT
+        reason = f"the task cylinder does not fit: {fit.limiting}"
+        return _infeasible(x, step, reason, base + share, sizes, fit=fit.to_dict())
+    task_values = {
+        "task_position_error_mm": fit.worst_position_error_mm,
+        "task_orientation_error_deg": fit.worst_orientation_error_deg,
+        "task_margin_mm": fit.margin_mm,
+    }
+    if task.grows_cylinder():
+        ev = _grown(task, robot, x, step, sizes)
+        return dataclasses.replace(ev, values={**ev.values, **task_values}, fit=fit.to_dict())
+    values = {name: float("nan") for name in OBJECTIVES} | sizes | task_values
+    return Evaluation(x, step, True, "", 0.0, values, None, fit.to_dict())
+
+
+def _grown(task, robot, x, step, sizes) -> Evaluation:
+    """The evaluation by the grown usable cylinder (``task``'s minimum sizes, accuracy and rotations)."""
     alpha_deg = np.asarray(task.alpha_deg, dtype=float)
     grid = _box(robot, step, from_degrees(alpha_deg))
     acc = UsableSet(grid, task.max_position_error_mm, task.max_orientation_error_deg)
@@ -275,7 +343,7 @@ def _evaluate(task, doc, x, step) -> Evaluation:
     if not cyl.found and task.constraints():
         shortfall = VIOLATION_SHORT + _short(cands, step, task)
         return _infeasible(x, step, "no usable cylinder as large as the task asks", shortfall, sizes, cyl.to_dict())
-    values = {
+    values = {name: float("nan") for name in OBJECTIVES} | {
         "usable_volume_l": cyl.usable_volume_l,
         "cylinder_volume_l": cyl.volume_l,
         "diameter_mm": cyl.diameter_mm,

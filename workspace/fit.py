@@ -276,7 +276,10 @@ def _evaluate(robot, method, pts, got, where, angles_deg, quiet) -> None:
     """Evaluate every point at the rotations ``angles_deg`` [deg] and gather the results."""
     poses = np.concatenate([np.column_stack([pts, np.full(len(pts), a)]) for a in from_degrees(angles_deg)])
     pieces = [poses[i : i + CHUNK_POINTS] for i in range(0, len(poses), CHUNK_POINTS)]
-    fn = functools.partial(evaluate_poses, robot, indices_on="theoretical", method=method, nonlinear="all")
+    # float64: the worst errors are the answer itself (a dataset keeps float32)
+    fn = functools.partial(
+        evaluate_poses, robot, indices_on="theoretical", dtype=np.float64, method=method, nonlinear="all"
+    )
 
     def sink(k, res):
         code, pos, ori = _codes(res, *got.bounds)

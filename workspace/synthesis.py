@@ -253,6 +253,22 @@ def rank_front(task, coarse: list, fine: list) -> list[int]:
     return sorted(range(n), key=lambda i: (bool(G[i, 0] > 0), layer[i], first[i], coarse[i].design))
 
 
+#: A design variable within this share of its range from an end presses against that end.
+AT_BOUND = 0.02
+
+
+def at_bounds(task, design) -> dict:
+    """{variable: "lower" | "upper"} for the variables of ``design`` within AT_BOUND of their range's ends: the
+    front presses against the range there, and a wider one may hold better designs."""
+    out = {}
+    for (name, lo, hi), v in zip(task.vary, design):
+        if v <= lo + AT_BOUND * (hi - lo):
+            out[name] = "lower"
+        elif v >= hi - AT_BOUND * (hi - lo):
+            out[name] = "upper"
+    return out
+
+
 def check_search(workers, seed) -> None:
     """The executor's and the seed's values (before any work)."""
     check_workers(workers)

@@ -13,10 +13,11 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-from .design import OBJECTIVES, VARIABLES
+from .design import GROWN, OBJECTIVES, TASK_OBJECTIVES, VARIABLES
 from .errors import ParameterError, TaskFileError
 from .robot import Robot
 from .sizes import MAX_EVALUATIONS, MAX_POPULATION, MAX_POSES, axis_count, check_count, check_memory
+from .task_cylinder import TaskCylinder
 from .toml_file import read_toml, unknown_key
 
 #: The keys of each table, and whether they are required.
@@ -30,6 +31,7 @@ LAYOUT = {
         "step_mm": False,
         "min_diameter_mm": False,
         "min_height_mm": False,
+        "cylinder": False,
     },
     "objectives": {"maximize": False, "minimize": False},
     "search": {"population": False, "generations": False},
@@ -54,6 +56,8 @@ class Task:
     min_diameter_mm, min_height_mm : constraints on the usable cylinder (None: none)
     objectives : ((name, "max" | "min"), ...)
     population, generations : NSGA-II's sizes
+    cylinder : the fixed task cylinder the designs are measured on (None: none; the objectives are then
+        those of the grown usable cylinder)
     """
 
     template: dict
@@ -68,6 +72,7 @@ class Task:
     objectives: tuple
     population: int
     generations: int
+    cylinder: TaskCylinder | None = None
 
     @property
     def names(self) -> list[str]:
@@ -91,6 +96,20 @@ class Task:
             out.append(("height_mm", self.min_height_mm))
         return out
 
+    def grows_cylinder(self) -> bool:
+        """Whether an evaluation needs the grown usable cylinder: always without a task cylinder; with one,
+        only when an objective or a minimum size is the grown cylinder's."""
+        if self.cylinder is None:
+            return True
+        return bool(self.constraints()) or any(n in GROWN for n, _ in self.objectives)
+
+    def reported(self) -> list[str]:
+        """The values of OBJECTIVES that the task's evaluations measure (the others are always NaN), in order."""
+        sizes = [n for n in OBJECTIVES if n not in GROWN and n not in TASK_OBJECTIVES]
+        grown = list(GROWN) if self.grows_cylinder() else []
+        task = list(TASK_OBJECTIVES) if self.cylinder is not None else []
+        return [n for n in OBJECTIVES if n in grown + sizes + task]
+
     def evaluation_identity(self) -> dict:
         """What an evaluation depends on besides the design and the step: the template, the variables'
         order and the task's needs.  Not the ranges, the objectives or the search's sizes, so a longer
@@ -103,6 +122,7 @@ class Task:
             "max_orientation_error_deg": self.max_orientation_error_deg,
             "min_diameter_mm": self.min_diameter_mm,
             "min_height_mm": self.min_height_mm,
+            **({} if self.cylinder is None else {"cylinder": self.cylinder.to_dict(), "grown": self.grows_cylinder()}),
         }
 
     def to_dict(self) -> dict:
@@ -120,6 +140,7 @@ class Task:
             "objectives": [list(o) for o in self.objectives],
             "population": self.population,
             "generations": self.generations,
+            "cylinder": None if self.cylinder is None else self.cylinder.to_dict(),
         }
 
 
@@ -213,6 +234,44 @@ def _alphas(value) -> tuple:
     return alphas
 
 
+#: The keys of ``[task] cylinder``.
+CYLINDER_KEYS = ("diameter_mm", "height_mm", "anchor", "z_top_mm", "center_mm")
+
+
+def _cylinder(value) -> TaskCylinder | None:
+    if value is None:
+        return None
+    where = "task.cylinder"
+    if not isinstance(value, dict):
+        _fail(where, '{ diameter_mm = ..., height_mm = ..., anchor = "belt" } (or z_top_mm = ...)', value)
+    for key in value:
+        if key not in CYLINDER_KEYS:
+            _unknown(f"{where}.", key, CYLINDER_KEYS)
+    for key in ("diameter_mm", "height_mm"):
+        if key not in value:
+            raise TaskFileError(f"task file: missing key `{where}.{key}`")
+    anchor = value.get("anchor", "none" if "z_top_mm" in value else "belt")
+    if anchor not in ("belt", "none"):
+        _fail(f"{where}.anchor", '"belt" or "none"', anchor)
+    if anchor == "belt" and "z_top_mm" in value:
+        _fail(f"{where}.z_top_mm", 'no z_top_mm for a cylinder on the belt (anchor = "belt")', value["z_top_mm"])
+    if anchor == "none" and "z_top_mm" not in value:
+        raise TaskFileError(f'task file: `{where}`: anchor = "none" needs z_top_mm (the z of its top, mm)')
+    center = value.get("center_mm")
+    if center is not None and (not isinstance(center, list) or len(center) != 2):
+        _fail(f"{where}.center_mm", "[x, y] in mm", center)
+    try:
+        return TaskCylinder(
+            _positive(f"{where}.diameter_mm", value["diameter_mm"]),
+            _number(f"{where}.height_mm", value["height_mm"]),
+            None if center is None else tuple(_number(f"{where}.center_mm", v) for v in center),
+            None if "z_top_mm" not in value else _positive(f"{where}.z_top_mm", value["z_top_mm"]),
+            anchor,
+        )
+    except ParameterError as exc:
+        raise TaskFileError(f"task file: `{where}.{exc.parameter}`: {exc.detail}") from None
+
+
 def _objectives(table: dict) -> tuple:
     out = []
     for sense, key in (("max", "maximize"), ("min", "minimize")):
@@ -294,7 +353,22 @@ def parse_task(doc: dict, base: Path = Path(".")) -> Task:
         objectives=_objectives(doc.get("objectives", {})),
         population=_whole("search.population", search.get("population", DEFAULT_POPULATION), 4),
         generations=_whole("search.generations", search.get("generations", DEFAULT_GENERATIONS), 1),
+        cylinder=_cylinder(task.get("cylinder")),
     )
+    if checked.cylinder is None:
+        for name, sense in checked.objectives:
+            if name in TASK_OBJECTIVES:
+                _fail(
+                    f"objectives.{sense}imize",
+                    "an objective of the grown cylinder: a task cylinder's needs [task] cylinder = { diameter_mm = "
+                    '..., height_mm = ..., anchor = "belt" }',
+                    name,
+                )
+    if checked.cylinder is not None:
+        try:  # the designs share the template's belt and tool, hence its pick height
+            checked.cylinder.placed(Robot.from_dict(template))
+        except ParameterError as exc:
+            raise TaskFileError(f"task file: `task.cylinder`: {exc.detail}") from None
     _check_sizes(checked)
     return checked
 

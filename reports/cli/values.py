@@ -166,12 +166,24 @@ def exact(value) -> str:
 
 
 def usable_command(task, robot_file: str, step: float) -> str:
-    """The ``deltasens usable`` command that re-measures a design file of a synthesis at ``step``."""
+    """The ``deltasens usable`` command that re-measures a design file of a synthesis at ``step``: the fit of
+    the task cylinder when the task has one (its ``task_*`` values), else the grown cylinder's search."""
     parts = ["deltasens usable --robot", robot_file, FLAGS["step"], exact(step)]
     parts += [FLAGS["alpha_deg"], ",".join(exact(a) for a in task.alpha_deg)]
-    for name in ("max_position_error_mm", "max_orientation_error_deg", "min_diameter_mm", "min_height_mm"):
+    names = ["max_position_error_mm", "max_orientation_error_deg"]
+    if task.cylinder is None:
+        names += ["min_diameter_mm", "min_height_mm"]
+    for name in names:
         if getattr(task, name) is not None:
             parts += [FLAGS[name], exact(getattr(task, name))]
+    c = task.cylinder
+    if c is not None:
+        parts += [FLAGS["diameter_mm"], f"{exact(c.diameter_mm)}x{exact(c.height_mm)}"]
+        parts += [FLAGS["anchor"], c.anchor]
+        if c.z_top_mm is not None:
+            parts += [FLAGS["z_top_mm"], exact(c.z_top_mm)]
+        if c.center_mm is not None:
+            parts += [FLAGS["center_mm"], ",".join(exact(v) for v in c.center_mm)]
     return " ".join(parts)
 
 
