@@ -202,4 +202,24 @@ def optimize(task, out, seed, workers, scheduler, quiet, check):
         emit(f"  best {name}: design {rank} ({entry['file']}), {value:.4g} on the {summary['steps_mm'][1]:g} mm grid")
     by = summary["template"]["dominated_by"]
     emit(f"the template is dominated by {len(by)} of them" if by else "no design of the front dominates the template")
+    if front:
+        _front_table(task, summary)
     emit(f"wrote {Path(out) / 'report.html'}, front.csv, designs/, history.csv and summary.json")
+
+
+def _front_table(task, summary) -> None:
+    """The front at the fine step: rank, variables, objectives (at most 8 rows; front.csv has them all)."""
+    front = summary["front"]
+    names = [n for n, _ in task.objectives]
+    emit(f"the front on the {summary['steps_mm'][1]:g} mm grid (front.csv has every row and both grids):")
+    emit("  " + " ".join(f"{h:>12}" for h in ["rank", *task.names, *names]))
+    for entry in front[:8]:
+        fine = entry["fine"]
+        values = [
+            "-" if not fine["feasible"] or fine["values"][n] is None else f"{fine['values'][n]:.4g}" for n in names
+        ]
+        design = [f"{entry['design'][n]:g}" for n in task.names]
+        ends = " (at a bound)" if entry["at_bounds"] else ""
+        emit("  " + " ".join(f"{v:>12}" for v in [str(entry["rank"]), *design, *values]) + ends)
+    if len(front) > 8:
+        emit(f"  ... {len(front) - 8} more")

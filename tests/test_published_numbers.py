@@ -98,3 +98,8 @@ def test_the_usable_cylinders_the_readme_quotes():
     assert f"at 0.5 mm it is Ø {mid.diameter_mm:.0f} x {mid.height_mm:.0f} mm off the axis" in README
     assert (fine.diameter_mm, fine.height_mm) == (0, 0) and "at 0.1 mm a single grid point" in README
     assert re.search(r"verified every 1\.88 deg", README) and fine.alpha_verified_step_deg == pytest.approx(1.875)
+    # the belt: the free cylinder's height range against the pick height (conveyor top minus tool)
+    pick = robot.conveyor.top_z - robot.bodies.tool_length
+    assert f"(z {mid.z_top_mm:.0f}-{mid.z_bottom_mm:.0f} mm on the paper's robot" in README
+    above = f"{pick - mid.z_bottom_mm:.0f}-{pick - mid.z_top_mm:.0f} mm above the belt"
+    assert f"bodies.tool_length_mm`: {pick:.0f} mm here" in README and above in README

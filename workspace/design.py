@@ -132,7 +132,8 @@ class Evaluation:
     feasible : the task is met (usable points, cylinder as large as asked)
     reason : why not, in words ("" when feasible)
     violation : 0 when feasible, else how far from it (see VIOLATION_*)
-    values : every objective of OBJECTIVES (NaN where undefined, e.g. no cylinder)
+    values : every value of OBJECTIVES the task reports (:meth:`Task.reported`; NaN where undefined, e.g. no
+        cylinder)
     cylinder : the UsableCylinder as a dict (None when the sweep stopped early or never ran, or the task
         needs no grown cylinder)
     fit : the CylinderFit of the task cylinder as a dict (None: the task has none, or the robot cannot be built)
@@ -210,8 +211,8 @@ def _sizes(geometry: dict) -> dict:
 
 
 def _infeasible(design, step, reason, violation, sizes, cylinder=None, fit=None) -> Evaluation:
-    values = {name: float("nan") for name in OBJECTIVES}
-    values.update(sizes)
+    """An infeasible evaluation: ``sizes`` holds every value the task reports (NaN where undefined)."""
+    values = dict(sizes)
     return Evaluation(design, step, False, reason, float(violation), values, cylinder, fit)
 
 
@@ -269,7 +270,8 @@ def _evaluate(task, doc, x, step) -> Evaluation:
     """
     from .robot import Robot
 
-    sizes = _sizes(doc["geometry"])
+    # every value the task reports, NaN until measured (the robot's sizes at once)
+    sizes = {name: float("nan") for name in task.reported()} | _sizes(doc["geometry"])
     try:
         robot = Robot.from_dict(doc)
     except InputError as exc:
@@ -299,7 +301,7 @@ def _evaluate(task, doc, x, step) -> Evaluation:
     if task.grows_cylinder():
         ev = _grown(task, robot, x, step, sizes)
         return dataclasses.replace(ev, values={**ev.values, **task_values}, fit=fit.to_dict())
-    values = {name: float("nan") for name in OBJECTIVES} | sizes | task_values
+    values = sizes | task_values
     return Evaluation(x, step, True, "", 0.0, values, None, fit.to_dict())
 
 
@@ -343,14 +345,13 @@ def _grown(task, robot, x, step, sizes) -> Evaluation:
     if not cyl.found and task.constraints():
         shortfall = VIOLATION_SHORT + _short(cands, step, task)
         return _infeasible(x, step, "no usable cylinder as large as the task asks", shortfall, sizes, cyl.to_dict())
-    values = {name: float("nan") for name in OBJECTIVES} | {
+    values = sizes | {
         "usable_volume_l": cyl.usable_volume_l,
         "cylinder_volume_l": cyl.volume_l,
         "diameter_mm": cyl.diameter_mm,
         "height_mm": cyl.height_mm,
         "worst_position_error_mm": cyl.worst_position_error_mm,
         "mean_position_error_mm": cyl.mean_position_error_mm,
-        **sizes,
     }
     return Evaluation(x, step, True, "", 0.0, values, cyl.to_dict())
 

@@ -1,4 +1,4 @@
-"""Does a given cylinder fit?  The check of a fixed task volume over a rotation range (``usable --fit``).
+"""Does a given cylinder fit?  The check of a fixed task volume over a rotation range.
 
 Every point of :func:`~workspace.task_cylinder.cylinder_points` is evaluated at
 every rotation of the task, then at the rotations between them, halving every
@@ -104,7 +104,7 @@ class CylinderFit:
         return doc
 
     def words(self) -> str:
-        """The answer in a few lines, as ``deltasens usable --fit`` prints it."""
+        """The answer in a few lines, as the command line prints it."""
         cx, cy = self.center_mm
         where = f"z {self.z_top_mm:g}-{self.z_bottom_mm:g} mm" + (" (on the belt)" if self.anchor == "belt" else "")
         rot = rotation_words(self.alpha_deg, self.alpha_verified_step_deg)

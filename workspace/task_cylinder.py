@@ -1,6 +1,6 @@
 """A fixed task volume: the cylinder a designer asks for ("Ø 800 x 200 mm at the belt"), placed and sampled.
 
-:class:`TaskCylinder` is the question of ``deltasens usable --fit`` and of a task
+:class:`TaskCylinder` is the question of a fit check (:mod:`workspace.fit`) and of a task
 file's ``[task] cylinder``; :meth:`TaskCylinder.placed` puts it over the robot's
 belt, and :func:`cylinder_points` gives the points it is checked at: the grid of
 the step inside the disc, its rim, every layer from the top to the bottom, all

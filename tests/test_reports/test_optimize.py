@@ -11,7 +11,7 @@ import pytest
 from reports.cli import main
 from reports.optimize import dominates
 from workspace import Robot, usable_cylinder
-from workspace.design import OBJECTIVES, Evaluation
+from workspace.design import Evaluation
 from workspace.task_file import load_task
 
 TASK = """
@@ -74,9 +74,9 @@ def test_outputs_and_their_agreement(whole, task_file):
     assert {h["generation"] for h in history} == {"1", "2", "3"}
     # the front is non-dominated at the search step, and the template's verdict follows from the values
     task = load_task(task_file)
-    evs = [_evaluation(r, "80") for r in rows]
+    evs = [_evaluation(r, "80", task) for r in rows]
     assert not any(dominates(task, a, b) for a in evs for b in evs)
-    fine = [_evaluation(r, "40") for r in rows]
+    fine = [_evaluation(r, "40", task) for r in rows]
     t_fine = Evaluation.from_dict(
         {"design": [], "step_mm": 40.0, "violation": 0.0, "cylinder": None, **summary["template"]["fine"]}
     )
@@ -86,8 +86,8 @@ def test_outputs_and_their_agreement(whole, task_file):
     assert "<img" in html and 'src="http' not in html and "template" in html
 
 
-def _evaluation(row, step):
-    values = {n: float(row[f"{n}@{step}mm"]) for n in OBJECTIVES}
+def _evaluation(row, step, task):
+    values = {n: float(row[f"{n}@{step}mm"]) for n in task.reported()}
     return Evaluation((), float(step), row[f"feasible@{step}mm"] == "1", "", 0.0, values, None)
 
 
