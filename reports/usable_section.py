@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from workspace.cylinder_errors import checked_errors
+from workspace.cylinders import answer_mask
 from workspace.rotation_range import verify_rotations
 from workspace.usable import cylinder_of
 from workspace.usable_set import UsableSet, rotation_words
@@ -33,7 +34,9 @@ def usable_levels(robot, grid, store, alpha_deg, workers=1, client=None, pool=No
     # level's cylinder has its errors checked at its own points afterwards
     loosest = max(level for level in LEVELS_MM if level is not None)
     where = dict(workers=workers, client=client, pool=pool)
-    verified, angles = verify_rotations(accs, robot, alpha_deg, nonlinear=(loosest, None), **where)
+    verified, angles = verify_rotations(
+        accs, robot, alpha_deg, nonlinear=(loosest, None), answers=lambda s: answer_mask(s.usable, s.grid.step), **where
+    )
     levels = []
     for acc in accs:
         cyl = cylinder_of(acc, robot, alpha_deg, verified=verified)

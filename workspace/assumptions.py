@@ -16,6 +16,7 @@ import dataclasses
 from collections.abc import Callable
 from typing import NamedTuple
 
+from .cylinders import answer_mask
 from .errors import ParameterError
 from .executor import local_pool
 from .robot_file import FIELDS, to_document
@@ -309,7 +310,12 @@ def what_if(
             where = dict(workers=workers, client=client, pool=pool, quiet=True, nonlinear=(max_position_error_mm, None))
             sweep_reduce(moved, first_rotation(bounded.grid), both, **where)
             fold_rotations(sets, moved, alpha[1:], **where)
-            verified = verify_rotations(sets, moved, alpha, **where)[0] if verify else None
+
+            # what must survive the last halving: the free set's volume (its answer) and the bounded cylinder
+            def answers(s, free=free):
+                return s.usable.copy() if s is free else answer_mask(s.usable, s.grid.step)
+
+            verified = verify_rotations(sets, moved, alpha, answers=answers, **where)[0] if verify else None
             cyl = cylinder_of(bounded, moved, alpha, verified=verified)
             volume = float(free.usable.sum()) * bounded.grid.step**3 / 1e6
             rows.append(WhatIf(name, change, volume, cyl))

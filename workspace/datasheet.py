@@ -48,6 +48,8 @@ class UsableCylinder:
     points_removed_by_uncertified: int = 0  # grid points that passed every other test, hence not usable
     anchor: str = "none"  # "belt": the cylinder's deepest layer is the grid layer at the pick height
     pick_height_mm: float | None = None  # the platform's z with the tool tip on the conveyor (None: no conveyor)
+    whole_set: bool = True  # False: the set was measured only where the answer needed (a synthesis's design):
+    # the cylinder and its errors are the whole set's, but no usable points, volume or front are given
 
     @property
     def found(self) -> bool:

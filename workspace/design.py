@@ -29,13 +29,14 @@ import numpy as np
 from sensitivity.errors import InputError
 
 from .cylinder_errors import checked_errors
-from .cylinders import fits, largest_cylinders
+from .cylinders import answer_mask, fits, largest_cylinders
 from .errors import ParameterError
 from .evaluate import evaluate_chunk
 from .executor import run
 from .fit import fit_cylinder
 from .grid import Grid
 from .rotation_range import fold_rotations, verify_rotations
+from .seeded import seeded_cylinder
 from .units import from_degrees
 from .usable import cylinder_of, nonlinear_for
 from .usable_set import UsableSet
@@ -306,9 +307,57 @@ def _evaluate(task, doc, x, step) -> Evaluation:
 
 
 def _grown(task, robot, x, step, sizes) -> Evaluation:
-    """The evaluation by the grown usable cylinder (``task``'s minimum sizes, accuracy and rotations)."""
+    """The evaluation by the grown usable cylinder (``task``'s minimum sizes, accuracy and rotations).
+
+    By the seeded search where it is sure to give the full sweep's cylinder (:mod:`workspace.seeded`) and
+    the task needs no whole-set value (``usable_volume_l``), else by the full sweep.
+    """
     alpha_deg = np.asarray(task.alpha_deg, dtype=float)
     grid = _box(robot, step, from_degrees(alpha_deg))
+    measured = None
+    if not task.needs_whole_set():
+        bounds = (task.max_position_error_mm, task.max_orientation_error_deg)
+        measured = seeded_cylinder(robot, grid, alpha_deg, *bounds, task.min_diameter_mm, task.min_height_mm)
+    if measured is None:
+        return _swept(task, robot, x, step, sizes, grid)
+    if not measured.any_free:
+        return _infeasible(x, step, "no collision-free, non-singular point", VIOLATION_UNREACHABLE, sizes)
+    question = (task.min_diameter_mm, task.min_height_mm)
+    cyl = cylinder_of(measured.acc, robot, alpha_deg, *question, verified=measured.verified, answer=(measured.best,))
+    if not cyl.found:
+        # how far from feasible, by what the seeded parts of the set hold (the search's guide, not a datasheet
+        # number: the full sweep may grade it otherwise, never find it feasible)
+        if not measured.candidates:
+            grade = _grade(measured.least_error, task.max_position_error_mm)
+            return _infeasible(x, step, "no point is usable at every rotation", VIOLATION_INACCURATE + grade, sizes)
+        shortfall = VIOLATION_SHORT + _short(measured.candidates, step, task)
+        return _infeasible(x, step, "no usable cylinder as large as the task asks", shortfall, sizes, cyl.to_dict())
+    return _feasible(x, step, sizes, cyl)
+
+
+def _grade(least_error, bound) -> float:
+    """How far the smallest error at the first rotation is from the bound, in [0, 1] (decades)."""
+    if bound is None or not np.isfinite(least_error):
+        return 0.0
+    return float(np.clip(np.log10(least_error / bound), 0.0, 1.0))
+
+
+def _feasible(x, step, sizes, cyl) -> Evaluation:
+    values = sizes | {
+        "cylinder_volume_l": cyl.volume_l,
+        "diameter_mm": cyl.diameter_mm,
+        "height_mm": cyl.height_mm,
+        "worst_position_error_mm": cyl.worst_position_error_mm,
+        "mean_position_error_mm": cyl.mean_position_error_mm,
+    }
+    if "usable_volume_l" in sizes:
+        values["usable_volume_l"] = cyl.usable_volume_l
+    return Evaluation(x, step, True, "", 0.0, values, cyl.to_dict())
+
+
+def _swept(task, robot, x, step, sizes, grid) -> Evaluation:
+    """The evaluation by the full sweep of the box (as ``usable`` does it), with the early stops it allows."""
+    alpha_deg = np.asarray(task.alpha_deg, dtype=float)
     acc = UsableSet(grid, task.max_position_error_mm, task.max_orientation_error_deg)
     least = {"errors": [], "free": False}
 
@@ -328,15 +377,16 @@ def _grown(task, robot, x, step, sizes) -> Evaluation:
     def open_question():  # the set only shrinks: one empty, or whose cylinders are too small, stays so
         return acc.usable.any() and not (task.constraints() and _short(largest_cylinders(acc.usable), step, task) > 0)
 
+    def answer(s):  # the cylinder the task asks for: the points the verification must keep
+        return answer_mask(s.usable, step, task.min_diameter_mm, task.min_height_mm)
+
     verified, angles = None, alpha_deg
     if open_question():
         fold_rotations([acc], robot, alpha_deg[1:], workers=1, nonlinear=nonlinear)
         if open_question():
-            verified, angles = verify_rotations([acc], robot, alpha_deg, workers=1, nonlinear=nonlinear)
+            verified, angles = verify_rotations([acc], robot, alpha_deg, workers=1, nonlinear=nonlinear, answers=answer)
     if not acc.usable.any():
-        bound = task.max_position_error_mm
-        e = min(least["errors"])
-        grade = 0.0 if bound is None or not np.isfinite(e) else float(np.clip(np.log10(e / bound), 0.0, 1.0))
+        grade = _grade(min(least["errors"]), task.max_position_error_mm)
         return _infeasible(x, step, "no point is usable at every rotation", VIOLATION_INACCURATE + grade, sizes)
     cands = largest_cylinders(acc.usable)  # once, for the cylinder and for its shortfall
     cyl = cylinder_of(acc, robot, alpha_deg, task.min_diameter_mm, task.min_height_mm, cands=cands, verified=verified)
@@ -345,15 +395,7 @@ def _grown(task, robot, x, step, sizes) -> Evaluation:
     if not cyl.found and task.constraints():
         shortfall = VIOLATION_SHORT + _short(cands, step, task)
         return _infeasible(x, step, "no usable cylinder as large as the task asks", shortfall, sizes, cyl.to_dict())
-    values = sizes | {
-        "usable_volume_l": cyl.usable_volume_l,
-        "cylinder_volume_l": cyl.volume_l,
-        "diameter_mm": cyl.diameter_mm,
-        "height_mm": cyl.height_mm,
-        "worst_position_error_mm": cyl.worst_position_error_mm,
-        "mean_position_error_mm": cyl.mean_position_error_mm,
-    }
-    return Evaluation(x, step, True, "", 0.0, values, cyl.to_dict())
+    return _feasible(x, step, sizes, cyl)
 
 
 def _chunks_per_alpha(grid: Grid) -> int:

@@ -12,8 +12,9 @@ pass through the interior of the set between two samples, not only at its
 edge, so every usable point is checked, not only those near the edge).
 :func:`verify_rotations` halves every interval of the samples, evaluates the
 usable points at the new rotations, and goes on until the spacing is at most
-ROTATION_STEP_MAX and one more halving removed no point: the answer is then
-stable under refinement, and the spacing is the one it was verified at.
+ROTATION_STEP_MAX and one more halving removed no point of the answer (the
+cylinder: the points of the set outside it may still be shrinking): the answer
+is then stable under refinement, and the spacing is the one it was verified at.
 """
 
 from __future__ import annotations
@@ -123,7 +124,17 @@ def _read_piece(saved, k, n):
 
 
 def verify_rotations(
-    sets, robot, alpha_deg, workers=1, client=None, pool=None, quiet=True, method="closed", nonlinear="all", store=None
+    sets,
+    robot,
+    alpha_deg,
+    workers=1,
+    client=None,
+    pool=None,
+    quiet=True,
+    method="closed",
+    nonlinear="all",
+    store=None,
+    answers=None,
 ) -> tuple:
     """Refine the rotations of the usable sets ``sets`` (one grid) between the samples ``alpha_deg``.
 
@@ -134,6 +145,9 @@ def verify_rotations(
     robot : Robot
     alpha_deg : the samples [deg]; two or more ask for the range [min, max]
     workers, client, pool, quiet, method, nonlinear, store : as for :func:`fold_rotations`
+    answers : callable(UsableSet) -> bool mask of the grid points of its answer (its cylinder: see
+        :func:`~workspace.cylinders.answer_mask`): a halving that removes none of them ends the refinement.
+        None: every usable point is the answer.
 
     Returns
     -------
@@ -148,12 +162,15 @@ def verify_rotations(
     spacing = float(np.diff(angles).max())
     for _ in range(MAX_HALVINGS):
         new = (angles[:-1] + angles[1:]) / 2
-        before = [int(s.usable.sum()) for s in sets]
+        finer = np.sort(np.concatenate([angles, new]))
+        spacing = float(np.diff(finer).max())
+        # the answer before the halving: only its own points need survive it (the whole set, without answers;
+        # nothing to keep while the spacing is still too wide to end on)
+        closing = spacing <= ROTATION_STEP_MAX
+        before = [s.usable.copy() if answers is None else answers(s) for s in sets] if closing else []
         fold_rotations(sets, robot, new, workers, client, pool, quiet, method, nonlinear, store)
-        angles = np.sort(np.concatenate([angles, new]))
-        spacing = float(np.diff(angles).max())
-        removed = sum(b - int(s.usable.sum()) for b, s in zip(before, sets))
-        if spacing <= ROTATION_STEP_MAX and removed == 0:
+        angles = finer
+        if closing and not any((b & ~s.usable).any() for b, s in zip(before, sets)):
             return spacing, angles
     # still removing points after MAX_HALVINGS: not verified, and said so (None: checked at the samples)
     return None, angles

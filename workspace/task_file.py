@@ -103,10 +103,14 @@ class Task:
             return True
         return bool(self.constraints()) or any(n in GROWN for n, _ in self.objectives)
 
+    def needs_whole_set(self) -> bool:
+        """Whether an evaluation needs the whole usable set (its volume is an objective), not only its cylinder."""
+        return any(n == "usable_volume_l" for n, _ in self.objectives)
+
     def reported(self) -> list[str]:
         """The values of OBJECTIVES that the task's evaluations measure (the others are always NaN), in order."""
         sizes = [n for n in OBJECTIVES if n not in GROWN and n not in TASK_OBJECTIVES]
-        grown = list(GROWN) if self.grows_cylinder() else []
+        grown = [n for n in GROWN if n != "usable_volume_l" or self.needs_whole_set()] if self.grows_cylinder() else []
         task = list(TASK_OBJECTIVES) if self.cylinder is not None else []
         return [n for n in OBJECTIVES if n in grown + sizes + task]
 
@@ -123,6 +127,7 @@ class Task:
             "min_diameter_mm": self.min_diameter_mm,
             "min_height_mm": self.min_height_mm,
             **({} if self.cylinder is None else {"cylinder": self.cylinder.to_dict(), "grown": self.grows_cylinder()}),
+            "whole_set": self.needs_whole_set(),
         }
 
     def to_dict(self) -> dict:

@@ -15,7 +15,7 @@ import numpy as np
 
 from .belt import anchor_layer, belt_pick_height, check_anchor, pick_height
 from .cylinder_errors import checked_errors
-from .cylinders import fits, largest_cylinders
+from .cylinders import answer_mask, best_candidate, largest_cylinders
 from .datasheet import UsableCylinder
 from .errors import ParameterError
 from .evaluate import check_method
@@ -35,6 +35,7 @@ def cylinder_of(
     cands=None,
     verified=None,
     anchor="none",
+    answer=None,
 ) -> UsableCylinder:
     """The largest-volume usable cylinder and the front of an accumulated usable set.
 
@@ -46,8 +47,12 @@ def cylinder_of(
     was verified at (:func:`~workspace.rotation_range.verify_rotations`), None
     for a single angle or a set folded at its samples only; ``anchor``: "belt"
     for the cylinders standing on the grid layer at the pick height
-    (:func:`~workspace.belt.anchor_layer`; the front is theirs), "none" for all.
+    (:func:`~workspace.belt.anchor_layer`; the front is theirs), "none" for all;
+    ``answer``: ``(the cylinder,)`` (a Candidate, or None for none) when the set is known only where the answer
+    needed (:mod:`workspace.seeded`): its errors come from ``accumulated``, and the usable points, their
+    volume and the front are not given.
     """
+    whole = answer is None
     g, s = accumulated.grid, accumulated.grid.step
     usable = accumulated.usable
     pick = pick_height(robot)
@@ -64,12 +69,13 @@ def cylinder_of(
         actuator_error_arcsec=tuple(float(v) for v in to_arcsec(robot.actuator_error)),
         step_mm=s,
         alpha_verified_step_deg=verified,
-        usable_points=int(usable.sum()),
-        usable_volume_l=float(usable.sum() * s**3 / 1e6),
+        usable_points=int(usable.sum()) if whole else None,
+        usable_volume_l=float(usable.sum() * s**3 / 1e6) if whole else float("nan"),
         not_certified_poses=accumulated.uncertified,
-        points_removed_by_uncertified=int((accumulated.passing & ~usable).sum()),
+        points_removed_by_uncertified=int((accumulated.passing & ~usable).sum()) if whole else None,
         anchor=anchor,
         pick_height_mm=pick,
+        whole_set=whole,
     )
     nan = float("nan")
     if anchor == "belt" and layer is None:
@@ -77,7 +83,9 @@ def cylinder_of(
             f"the grid (z {g.z[0]:g}-{g.z[-1]:g} mm) has no layer within a step above the pick height ({pick:g} mm)"
         )
         return UsableCylinder(nan, nan, (nan, nan), nan, nan, nan, nan, nan, [], reason=reason, **common)
-    if cands is None:
+    if not whole:
+        cands = [c for c in answer if c is not None]
+    elif cands is None:
         cands = largest_cylinders(usable, bottom=layer)
     elif layer is not None:
         cands = [c for c in cands if c.bottom == layer]
@@ -85,20 +93,18 @@ def cylinder_of(
     for c in cands:
         h = c.bottom - c.top
         front[h] = max(front.get(h, 0), c.radius2)
-    front = [(float(h * s), float(2 * np.sqrt(r2) * s)) for h, r2 in sorted(front.items())]
-    cands = [c for c in cands if fits(c, s, min_diameter_mm, min_height_mm)]
-    if not cands:
+    front = [(float(h * s), float(2 * np.sqrt(r2) * s)) for h, r2 in sorted(front.items())] if whole else []
+    best = best_candidate(cands, s, min_diameter_mm, min_height_mm)
+    if best is None:
         least = [f"{w} >= {v:g} mm" for w, v in (("Ø", min_diameter_mm), ("H", min_height_mm)) if v]
-        if layer is not None and not usable[layer].any():
+        if not whole:
+            reason = "none as large as " + " and ".join(least)
+        elif layer is not None and not usable[layer].any():
             reason = f"no usable point on the grid layer at the pick height (z {g.z[layer]:g} mm)"
         else:
             reason = "no usable point" if not usable.any() else "none as large as " + " and ".join(least)
         return UsableCylinder(nan, nan, (nan, nan), nan, nan, nan, nan, nan, front, reason=reason, **common)
 
-    def volume(c):  # ties: the larger diameter, then the taller (columns of diameter 0), then the first found
-        return (c.radius2 * (c.bottom - c.top), c.radius2, c.bottom - c.top)
-
-    best = max(cands, key=volume)
     R = np.sqrt(best.radius2) * s
     H = (best.bottom - best.top) * s
     iz, iy, ix = np.meshgrid(
@@ -218,7 +224,14 @@ def _answer(robot, acc, alpha_deg, question, workers, client, quiet, store):
         # the first rotation on the whole grid (resumable), every other only where points are still usable
         sweep_reduce(robot, first_rotation(acc.grid), acc.add, store=store, **options)
         fold_rotations([acc], robot, alpha_deg[1:], store=store, **options)
-        verified, angles = verify_rotations([acc], robot, alpha_deg, store=store, **options)
+        bottom = anchor_layer(acc.grid.z, belt_pick_height(robot), acc.grid.step) if anchor == "belt" else None
+
+        def answer(s):  # the cylinder asked for: the points the verification must keep
+            if anchor == "belt" and bottom is None:
+                return np.zeros(s.usable.shape, dtype=bool)
+            return answer_mask(s.usable, s.grid.step, min_diameter_mm, min_height_mm, bottom)
+
+        verified, angles = verify_rotations([acc], robot, alpha_deg, store=store, answers=answer, **options)
         cyl = cylinder_of(
             acc, robot, alpha_deg, min_diameter_mm, min_height_mm, method, verified=verified, anchor=anchor
         )
