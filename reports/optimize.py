@@ -55,6 +55,8 @@ def check_call(task, robot_file: str, step: float) -> str:
     for name in names:
         if getattr(task, name) is not None:
             args.append(f"{name}={float(getattr(task, name))!r}")
+    if task.cylinder is None and task.anchor == "belt":
+        args.append('anchor="belt"')
     what = "workspace.usable_cylinder" if task.cylinder is None else "workspace.fit.fit_cylinder"
     return f"{what}({', '.join(args)})"
 
@@ -96,8 +98,9 @@ def _run(task, out, seed, workers, client, quiet, check) -> dict:
             runner = Runner(task, log, workers, client, pool, quiet)
             result = search(task, seed, runner, progress)
             progress(f"re-checking the {len(result.front)} designs of the front and the template at {fine_step:g} mm")
-            (t_coarse,) = runner.evaluate([TEMPLATE], task.step_mm)
-            fine = runner.evaluate([ev.design for ev in result.front] + [TEMPLATE], fine_step)
+            # one batch: the front and the template at the finer step, and the template at the search's
+            pairs = [(TEMPLATE, task.step_mm)] + [(ev.design, fine_step) for ev in result.front]
+            t_coarse, *fine = runner.evaluate_at(pairs + [(TEMPLATE, fine_step)])
         t_fine = fine.pop()
         order = rank_front(task, result.front, fine)
         front = [(k + 1, result.front[i], fine[i]) for k, i in enumerate(order)]

@@ -206,14 +206,15 @@ class _Candidates:
     one can, and no centre before it in raster order can hold one as large (the sets only shrink).
     """
 
-    def __init__(self, search, question):
+    def __init__(self, search, question, bottom=None):
         self.search = search
+        self.bottom = bottom
         step = search.grid.step
         known = self._known()
         self.box = bounding_box(known)  # the set only shrinks: its box holds it from now on
         # only the ranges tall enough, with discs wide enough: the others never will be
         least = math.ceil(question[1] / step * (1 - 1e-12) - 1e-9)
-        found = largest_cylinders(known, least_height=least)
+        found = largest_cylinders(known, bottom=bottom, least_height=least)
         self.by_range = {(c.top, c.bottom): c for c in found if fits(c, step, *question)}
         self.question = question
 
@@ -243,7 +244,7 @@ class _Candidates:
 
     def shortfall(self) -> list:
         """Every layer range's largest disc of what is left (for how far from the task's minimum it falls)."""
-        return largest_cylinders(self._known())
+        return largest_cylinders(self._known(), bottom=self.bottom)
 
 
 def _best_verified(search, cands, levels, level, question):
@@ -265,7 +266,9 @@ def _best_verified(search, cands, levels, level, question):
             return best
 
 
-def seeded_cylinder(robot, grid, alpha_deg, max_pos, max_ori, min_diameter_mm, min_height_mm) -> Measured | None:
+def seeded_cylinder(
+    robot, grid, alpha_deg, max_pos, max_ori, min_diameter_mm, min_height_mm, bottom=None
+) -> Measured | None:
     """The task's grown cylinder by the seeded search (None: the task is not one it is sure for; the caller
     then sweeps the whole grid).
 
@@ -276,6 +279,7 @@ def seeded_cylinder(robot, grid, alpha_deg, max_pos, max_ori, min_diameter_mm, m
     alpha_deg : the task's rotations [deg]
     max_pos, max_ori : the error bounds (at least one)
     min_diameter_mm, min_height_mm : the task's minimum cylinder (both, for a lattice)
+    bottom : the layer index the cylinder must stand on (at the belt), or None: anywhere
     """
     spacing = lattice(grid.step, min_diameter_mm, min_height_mm)
     if spacing is None or robot.m != 4 or (max_pos is None and max_ori is None):
@@ -290,7 +294,7 @@ def seeded_cylinder(robot, grid, alpha_deg, max_pos, max_ori, min_diameter_mm, m
     search.flood()
     levels = _levels(alpha_deg)
     question = (min_diameter_mm, min_height_mm)
-    cands = _Candidates(search, question)
+    cands = _Candidates(search, question, bottom)
     if len(levels[0]) < 2:
         best = _best_verified(search, cands, levels, 0, question)
         return Measured(

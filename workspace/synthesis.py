@@ -98,23 +98,29 @@ class Runner:
         Saved ones are replayed; the rest are computed once each, on the
         executor, and saved as each one comes back.
         """
-        items = [TEMPLATE if isinstance(d, str) and d == TEMPLATE else rounded(self.task, d) for d in items]
-        keys = [self.log.key(d, step_mm) if self.log else repr((d, step_mm)) for d in items]
+        return self.evaluate_at([(d, step_mm) for d in items])
+
+    def evaluate_at(self, pairs) -> list[Evaluation]:
+        """Evaluations of ``(item, step_mm)`` pairs, in order: :meth:`evaluate` with a step per item (one batch
+        on the executor for steps that differ, such as the template's at both steps beside the front's)."""
+        pairs = [
+            (TEMPLATE if isinstance(d, str) and d == TEMPLATE else rounded(self.task, d), step) for d, step in pairs
+        ]
+        keys = [self.log.key(d, step) if self.log else repr((d, step)) for d, step in pairs]
         todo, seen = [], set()
-        for k, d in zip(keys, items):
+        for k, pair in zip(keys, pairs):
             if k not in self._memory and k not in seen:
                 seen.add(k)
-                todo.append((k, d))
+                todo.append((k, pair))
 
         def sink(i, ev):
             if self.log is not None:
                 self.log.put(todo[i][0], ev)
             self._memory[todo[i][0]] = ev
 
-        fn = functools.partial(_evaluate_item, self.task, step_mm)
         run(
-            fn,
-            [d for _, d in todo],
+            functools.partial(_evaluate_pair, self.task),
+            [pair for _, pair in todo],
             sink,
             workers=self.workers,
             client=self.client,
@@ -125,6 +131,11 @@ class Runner:
         )
         self.new += len(todo)
         return [self._memory[k] for k in keys]
+
+
+def _evaluate_pair(task, pair) -> Evaluation:
+    item, step_mm = pair
+    return _evaluate_item(task, step_mm, item)
 
 
 def _evaluate_item(task, step_mm, item) -> Evaluation:

@@ -145,3 +145,42 @@ def cylinder_points(placed: Placed, diameter_mm: float, step: float) -> np.ndarr
     zs = placed.z_top_mm + height * np.arange(layers + 1) / max(layers, 1)
     zs[-1] = placed.z_bottom_mm  # exactly: the bottom may be the pick height itself
     return np.column_stack([np.tile(xy, (len(zs), 1)), np.repeat(zs, len(xy))])
+
+
+#: The keys of a task file's ``[task] cylinder``.
+CYLINDER_KEYS = ("diameter_mm", "height_mm", "anchor", "z_top_mm", "center_mm")
+
+
+def task_cylinder(value) -> TaskCylinder | None:
+    """A task file's ``[task] cylinder`` table, checked (None: none); every error names the key."""
+    from .errors import TaskFileError
+    from .toml_file import unknown_key
+
+    def fail(where, expected, got):
+        raise TaskFileError(f"task file: `{where}`: expected {expected}, got {got!r}")
+
+    if value is None:
+        return None
+    where = "task.cylinder"
+    if not isinstance(value, dict):
+        fail(where, '{ diameter_mm = ..., height_mm = ..., anchor = "belt" } (or z_top_mm = ...)', value)
+    for key in value:
+        if key not in CYLINDER_KEYS:
+            unknown_key("task file", TaskFileError, f"{where}.", key, CYLINDER_KEYS)
+    for key in ("diameter_mm", "height_mm"):
+        if key not in value:
+            raise TaskFileError(f"task file: missing key `{where}.{key}`")
+    anchor = value.get("anchor", "none" if "z_top_mm" in value else "belt")
+    if anchor not in ("belt", "none"):
+        fail(f"{where}.anchor", '"belt" or "none"', anchor)
+    if anchor == "belt" and "z_top_mm" in value:
+        fail(f"{where}.z_top_mm", 'no z_top_mm for a cylinder on the belt (anchor = "belt")', value["z_top_mm"])
+    if anchor == "none" and "z_top_mm" not in value:
+        raise TaskFileError(f'task file: `{where}`: anchor = "none" needs z_top_mm (the z of its top, mm)')
+    center = value.get("center_mm")
+    if center is not None and (not isinstance(center, list) or len(center) != 2):
+        fail(f"{where}.center_mm", "[x, y] in mm", center)
+    try:
+        return TaskCylinder(value["diameter_mm"], value["height_mm"], center, value.get("z_top_mm"), anchor)
+    except ParameterError as exc:
+        raise TaskFileError(f"task file: `{where}.{exc.parameter}`: {exc.detail}") from None

@@ -13,11 +13,12 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
+from .belt import belt_pick_height
 from .design import GROWN, OBJECTIVES, TASK_OBJECTIVES, VARIABLES
 from .errors import ParameterError, TaskFileError
 from .robot import Robot
 from .sizes import MAX_EVALUATIONS, MAX_POPULATION, MAX_POSES, axis_count, check_count, check_memory
-from .task_cylinder import TaskCylinder
+from .task_cylinder import TaskCylinder, task_cylinder
 from .toml_file import read_toml, unknown_key
 
 #: The keys of each table, and whether they are required.
@@ -31,6 +32,7 @@ LAYOUT = {
         "step_mm": False,
         "min_diameter_mm": False,
         "min_height_mm": False,
+        "anchor": False,
         "cylinder": False,
     },
     "objectives": {"maximize": False, "minimize": False},
@@ -58,6 +60,8 @@ class Task:
     population, generations : NSGA-II's sizes
     cylinder : the fixed task cylinder the designs are measured on (None: none; the objectives are then
         those of the grown usable cylinder)
+    anchor : where the grown cylinder stands: "none" (anywhere) or "belt" (its deepest layer the grid layer at
+        the pick height)
     """
 
     template: dict
@@ -73,6 +77,7 @@ class Task:
     population: int
     generations: int
     cylinder: TaskCylinder | None = None
+    anchor: str = "none"
 
     @property
     def names(self) -> list[str]:
@@ -126,6 +131,7 @@ class Task:
             "max_orientation_error_deg": self.max_orientation_error_deg,
             "min_diameter_mm": self.min_diameter_mm,
             "min_height_mm": self.min_height_mm,
+            "anchor": self.anchor,
             **({} if self.cylinder is None else {"cylinder": self.cylinder.to_dict(), "grown": self.grows_cylinder()}),
             "whole_set": self.needs_whole_set(),
         }
@@ -146,6 +152,7 @@ class Task:
             "population": self.population,
             "generations": self.generations,
             "cylinder": None if self.cylinder is None else self.cylinder.to_dict(),
+            "anchor": self.anchor,
         }
 
 
@@ -239,42 +246,10 @@ def _alphas(value) -> tuple:
     return alphas
 
 
-#: The keys of ``[task] cylinder``.
-CYLINDER_KEYS = ("diameter_mm", "height_mm", "anchor", "z_top_mm", "center_mm")
-
-
-def _cylinder(value) -> TaskCylinder | None:
-    if value is None:
-        return None
-    where = "task.cylinder"
-    if not isinstance(value, dict):
-        _fail(where, '{ diameter_mm = ..., height_mm = ..., anchor = "belt" } (or z_top_mm = ...)', value)
-    for key in value:
-        if key not in CYLINDER_KEYS:
-            _unknown(f"{where}.", key, CYLINDER_KEYS)
-    for key in ("diameter_mm", "height_mm"):
-        if key not in value:
-            raise TaskFileError(f"task file: missing key `{where}.{key}`")
-    anchor = value.get("anchor", "none" if "z_top_mm" in value else "belt")
-    if anchor not in ("belt", "none"):
-        _fail(f"{where}.anchor", '"belt" or "none"', anchor)
-    if anchor == "belt" and "z_top_mm" in value:
-        _fail(f"{where}.z_top_mm", 'no z_top_mm for a cylinder on the belt (anchor = "belt")', value["z_top_mm"])
-    if anchor == "none" and "z_top_mm" not in value:
-        raise TaskFileError(f'task file: `{where}`: anchor = "none" needs z_top_mm (the z of its top, mm)')
-    center = value.get("center_mm")
-    if center is not None and (not isinstance(center, list) or len(center) != 2):
-        _fail(f"{where}.center_mm", "[x, y] in mm", center)
-    try:
-        return TaskCylinder(
-            _positive(f"{where}.diameter_mm", value["diameter_mm"]),
-            _number(f"{where}.height_mm", value["height_mm"]),
-            None if center is None else tuple(_number(f"{where}.center_mm", v) for v in center),
-            None if "z_top_mm" not in value else _positive(f"{where}.z_top_mm", value["z_top_mm"]),
-            anchor,
-        )
-    except ParameterError as exc:
-        raise TaskFileError(f"task file: `{where}.{exc.parameter}`: {exc.detail}") from None
+def _anchor(value) -> str:
+    if value not in ("none", "belt"):
+        _fail("task.anchor", '"none" or "belt"', value)
+    return value
 
 
 def _objectives(table: dict) -> tuple:
@@ -358,7 +333,8 @@ def parse_task(doc: dict, base: Path = Path(".")) -> Task:
         objectives=_objectives(doc.get("objectives", {})),
         population=_whole("search.population", search.get("population", DEFAULT_POPULATION), 4),
         generations=_whole("search.generations", search.get("generations", DEFAULT_GENERATIONS), 1),
-        cylinder=_cylinder(task.get("cylinder")),
+        cylinder=task_cylinder(task.get("cylinder")),
+        anchor=_anchor(task.get("anchor", "none")),
     )
     if checked.cylinder is None:
         for name, sense in checked.objectives:
@@ -369,6 +345,11 @@ def parse_task(doc: dict, base: Path = Path(".")) -> Task:
                     '..., height_mm = ..., anchor = "belt" }',
                     name,
                 )
+    if checked.anchor == "belt":
+        try:  # the designs share the template's belt and tool, hence its pick height
+            belt_pick_height(Robot.from_dict(template))
+        except ParameterError as exc:
+            raise TaskFileError(f"task file: `task.anchor`: {exc.detail}") from None
     if checked.cylinder is not None:
         try:  # the designs share the template's belt and tool, hence its pick height
             checked.cylinder.placed(Robot.from_dict(template))

@@ -177,6 +177,8 @@ def usable_command(task, robot_file: str, step: float) -> str:
         if getattr(task, name) is not None:
             parts += [FLAGS[name], exact(getattr(task, name))]
     c = task.cylinder
+    if c is None and task.anchor == "belt":
+        parts += [FLAGS["anchor"], "belt"]
     if c is not None:
         parts += [FLAGS["diameter_mm"], f"{exact(c.diameter_mm)}x{exact(c.height_mm)}"]
         parts += [FLAGS["anchor"], c.anchor]

@@ -1,7 +1,7 @@
 """The seeded search of a synthesis gives the full sweep's answer, bit for bit (docs/model.md, section 14).
 
 * on many designs, the cylinder, its errors, its verified spacing and the feasibility equal those of the
-  full sweep of the whole box (``_swept``, the path ``usable`` takes);
+  full sweep of the whole box (``workspace.grown.swept``, the path ``usable`` takes);
 * the choice among equal cylinders is kept by subsets (what lets a superset's best stand for the set's);
 * the lattice is hit by every cylinder as large as asked, checked by brute force on small grids.
 """
@@ -15,7 +15,8 @@ from hypothesis import strategies as st
 from test_design_oracles import usable_masks
 
 from workspace.cylinders import best_candidate, candidate_mask, fits, largest_cylinders
-from workspace.design import _box, _grown, _sizes, _swept, robot_document, rounded
+from workspace.design import _sizes, robot_document, rounded
+from workspace.grown import box, grown, swept
 from workspace.robot import Robot
 from workspace.seeded import lattice
 from workspace.task_file import parse_task
@@ -25,7 +26,7 @@ from workspace.units import from_degrees
 WHOLE_SET = {"usable_points", "usable_volume_l", "front", "points_removed_by_uncertified", "whole_set"}
 
 
-def _task(step, alpha=(0.0, 30.0, 60.0, 90.0), d_min=200.0, h_min=80.0):
+def _task(step, alpha=(0.0, 30.0, 60.0, 90.0), d_min=200.0, h_min=80.0, anchor="none"):
     return parse_task(
         {
             "robot": "paper",
@@ -41,6 +42,7 @@ def _task(step, alpha=(0.0, 30.0, 60.0, 90.0), d_min=200.0, h_min=80.0):
                 "step_mm": step,
                 "min_diameter_mm": d_min,
                 "min_height_mm": h_min,
+                "anchor": anchor,
             },
             "objectives": {"maximize": ["cylinder_volume_l"], "minimize": ["worst_position_error_mm"]},
         }
@@ -52,22 +54,23 @@ def _both(task, design, step):
     doc = robot_document(task, x)
     robot = Robot.from_dict(doc)
     sizes = {n: float("nan") for n in task.reported()} | _sizes(doc["geometry"])
-    seeded = _grown(task, robot, x, step, sizes)
-    full = _swept(task, robot, x, step, sizes, _box(robot, step, from_degrees(task.alpha_deg)))
+    seeded = grown(task, robot, x, step, sizes)
+    full = swept(task, robot, x, step, sizes, box(robot, step, from_degrees(task.alpha_deg)))
     return seeded, full
 
 
 @pytest.mark.parametrize(
-    "step, alpha, d_min, h_min, n, seed",
+    "step, alpha, d_min, h_min, n, seed, anchor",
     [
-        (40.0, (0.0, 30.0, 60.0, 90.0), 200.0, 80.0, 16, 0),  # the example task
-        (40.0, (0.0, 45.0), 120.0, 40.0, 12, 1),  # a sparser lattice: smaller minimum
-        (40.0, (-30.0, 0.0, 30.0), 300.0, 120.0, 12, 2),
-        (60.0, (0.0,), 180.0, 60.0, 16, 3),  # one angle: no range to verify
+        (40.0, (0.0, 30.0, 60.0, 90.0), 200.0, 80.0, 16, 0, "none"),  # the example task
+        (40.0, (0.0, 45.0), 120.0, 40.0, 12, 1, "none"),  # a sparser lattice: smaller minimum
+        (40.0, (-30.0, 0.0, 30.0), 300.0, 120.0, 12, 2, "none"),
+        (60.0, (0.0,), 180.0, 60.0, 16, 3, "none"),  # one angle: no range to verify
+        (40.0, (-30.0, 0.0, 30.0), 160.0, 80.0, 12, 4, "belt"),  # standing on the belt
     ],
 )
-def test_the_seeded_search_gives_the_full_sweeps_answer(step, alpha, d_min, h_min, n, seed):
-    task = _task(step, alpha, d_min, h_min)
+def test_the_seeded_search_gives_the_full_sweeps_answer(step, alpha, d_min, h_min, n, seed, anchor):
+    task = _task(step, alpha, d_min, h_min, anchor)
     rng = np.random.default_rng(seed)
     feasible = 0
     for _ in range(n):
@@ -81,6 +84,8 @@ def test_the_seeded_search_gives_the_full_sweeps_answer(step, alpha, d_min, h_mi
         b = {k: v for k, v in full.cylinder.items() if k not in WHOLE_SET}
         assert a == b
         assert seeded.cylinder["whole_set"] is False and seeded.cylinder["usable_points"] is None
+        if anchor == "belt":
+            assert seeded.cylinder["anchor"] == "belt" and seeded.cylinder["z_bottom_mm"] == 920.0
     assert feasible >= 3  # the comparison met real cylinders
 
 
@@ -134,3 +139,33 @@ def test_every_cylinder_as_large_as_asked_holds_a_lattice_point(step, d_min, h_m
                 assert _holds_lattice_point(moved, lxy, lz), (r2, h, oy, ox, oz)
     assert lattice(step, None, h_min) is None and lattice(step, d_min, None) is None
     assert math.isclose(lattice(40.0, 200.0, 80.0)[0], 5)  # r2 >= 6.25 steps^2: discs of r2 8, the 5 x 5 block
+
+
+def test_the_check_command_gives_back_a_belt_anchored_design_exactly():
+    from reports.cli import usable_command
+    from workspace import usable_cylinder
+    from workspace.design import evaluate_design
+    from workspace.errors import TaskFileError
+
+    task = _task(40.0, (-30.0, 0.0, 30.0), 160.0, 80.0, "belt")
+    words = usable_command(task, "designs/1.toml", 40.0)
+    assert "--anchor belt" in words and "--min-diameter 160" in words
+    rng = np.random.default_rng(4)
+    checked = 0
+    while checked < 2:
+        x = rounded(task, tuple(rng.uniform(task.lower, task.upper)))
+        ev = evaluate_design(task, x)
+        if not ev.feasible:
+            continue
+        robot = Robot.from_dict(robot_document(task, x))
+        cyl = usable_cylinder(
+            robot, task.alpha_deg, 40.0, 0.5, min_diameter_mm=160.0, min_height_mm=80.0, anchor="belt"
+        )
+        assert (cyl.volume_l, cyl.worst_position_error_mm, cyl.mean_position_error_mm) == (
+            ev.values["cylinder_volume_l"],
+            ev.values["worst_position_error_mm"],
+            ev.values["mean_position_error_mm"],
+        )
+        checked += 1
+    with pytest.raises(TaskFileError, match='`task.anchor`: expected "none" or "belt"'):
+        _task(40.0, anchor="floor")

@@ -68,11 +68,11 @@ def test_what_an_evaluation_measures_follows_the_objectives():
     assert not only_task.grows_cylinder() and both.grows_cylinder()
     assert only_task.evaluation_identity() != both.evaluation_identity()  # a log of one is not the other's
     assert set(only_task.reported()) == set(TASK_OBJECTIVES) | {"footprint_mm", "link_length_mm"}
-    assert set(both.reported()) >= set(GROWN) | set(TASK_OBJECTIVES)
+    assert set(both.reported()) >= (set(GROWN) - {"usable_volume_l"}) | set(TASK_OBJECTIVES)
     x = (370.0, 810.0)
     a, b = evaluate_design(only_task, x), evaluate_design(both, x)
     assert a.feasible and b.feasible and a.cylinder is None and b.cylinder is not None
-    assert all(math.isnan(a.values[n]) for n in GROWN) and b.values["cylinder_volume_l"] > 0
+    assert not set(GROWN) & set(a.values) and b.values["cylinder_volume_l"] > 0  # a measures no grown value
     assert {n: a.values[n] for n in TASK_OBJECTIVES} == {n: b.values[n] for n in TASK_OBJECTIVES}
 
 

@@ -1,0 +1,125 @@
+"""The synthesis's speed against an older main, in one run: the example task end to end, and its evaluations.
+
+Run by hand:  .venv/bin/python bench/bench_synthesis.py --base /path/to/worktree [--dask]
+
+``--base`` is a git worktree of the main to compare with (the belt issue was filed against b3ae3ec:
+``git worktree add /tmp/base b3ae3ec``).  What the issue asks:
+
+- ``deltasens optimize examples/task.toml`` (16 x 8 designs on the 40 mm grid, 4 rotations, the front re-checked
+  at 20 mm) as a new process on each side, its own example file each, twice after a warm-up (numba's cache);
+  the fastest run of each is kept, and the ratio printed (target: 4x faster than b3ae3ec; this main verifies
+  every design's rotation range between the samples, which the older one did not);
+- the evaluations per second per core of this main (the example's designs, one process), the speed-up of
+  2 local workers over 1, and a 10,000-evaluation study's wall time on this machine;
+- with ``--dask``: the same designs on a local Dask cluster of 1 and of 2 workers (one thread each), and the
+  study's time on N workers from that measured scaling.
+"""
+
+import argparse
+import csv
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def optimize_wall(tree: Path) -> float:
+    """Wall time [s] of ``deltasens optimize examples/task.toml`` of the tree ``tree``, in a fresh folder."""
+    env = {**os.environ, "PYTHONPATH": str(tree)}
+    with tempfile.TemporaryDirectory() as tmp:
+        t = time.perf_counter()
+        done = subprocess.run(
+            [sys.executable, "-m", "reports.cli", "optimize", str(tree / "examples" / "task.toml")]
+            + ["--out", f"{tmp}/out", "--quiet", "--workers", "2"],
+            cwd=tmp,
+            env=env,
+            capture_output=True,
+        )
+        wall = time.perf_counter() - t
+        if done.returncode:
+            raise SystemExit(f"{tree}: optimize failed:\n{done.stderr.decode()[-2000:]}")
+        if tree == ROOT:
+            with open(Path(tmp) / "out" / "history.csv") as f:
+                rows = list(csv.DictReader(f))
+            optimize_wall.designs = rows
+    return wall
+
+
+def _designs(task, rows):
+    return [tuple(float(r[n]) for n in task.names) for r in rows]
+
+
+def evaluations(rows, dask: bool) -> None:
+    from workspace.design import evaluate_design
+    from workspace.executor import local_pool
+    from workspace.synthesis import Runner
+    from workspace.task_file import load_task
+
+    task = load_task(ROOT / "examples" / "task.toml")
+    designs = _designs(task, rows)
+    evaluate_design(task, designs[0])  # numba's cache, imports
+    t = time.perf_counter()
+    for d in designs:
+        evaluate_design(task, d)
+    one = (time.perf_counter() - t) / len(designs)
+    print(f"  one process: {one * 1e3:.0f} ms per evaluation = {1 / one:.1f} evaluations/s per core")
+    times = {}
+    for workers in (1, 2):
+        with local_pool(workers) as pool:
+            Runner(task, workers=workers, pool=pool).evaluate(designs[:2], task.step_mm)  # start the workers
+            runner = Runner(task, workers=workers, pool=pool)
+            t = time.perf_counter()
+            runner.evaluate(designs, task.step_mm)
+            times[workers] = time.perf_counter() - t
+    rate = len(designs) / times[2]
+    print(
+        f"  Runner, 1 local worker: {len(designs) / times[1]:.1f} evaluations/s; 2: {rate:.1f} evaluations/s "
+        f"(speed-up {times[1] / times[2]:.2f}x)"
+    )
+    print(f"  a 10,000-evaluation study on this machine (2 cores): {10_000 / rate / 60:.1f} min of evaluations")
+    if not dask:
+        return
+    from dask.distributed import Client, LocalCluster
+
+    got = {}
+    for n in (1, 2):
+        with LocalCluster(n_workers=n, threads_per_worker=1, processes=True) as cluster, Client(cluster) as client:
+            Runner(task, client=client).evaluate(designs[:n], task.step_mm)  # the workers' imports and caches
+            runner = Runner(task, client=client)
+            t = time.perf_counter()
+            runner.evaluate(designs, task.step_mm)
+            got[n] = time.perf_counter() - t
+    per_worker = len(designs) / got[1]
+    scaling = got[1] / got[2]
+    print(
+        f"  Dask, 1 worker: {per_worker:.1f} evaluations/s; 2 workers: {len(designs) / got[2]:.1f} evaluations/s "
+        f"(speed-up {scaling:.2f}x of 2)"
+    )
+    print(
+        f"  a 10,000-evaluation study on N Dask workers: about {10_000 / per_worker / 60:.1f} min / N "
+        f"(at the measured {scaling / 2:.0%} efficiency of 2 workers)"
+    )
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--base", type=Path, required=True, help="a git worktree of the older main")
+    ap.add_argument("--dask", action="store_true", help="also a local Dask cluster of 1 and 2 workers")
+    ap.add_argument("--runs", type=int, default=2)
+    args = ap.parse_args()
+    for tree in (args.base, ROOT):
+        optimize_wall(tree)  # warm-up: numba's cache of each tree
+    walls = {tree: min(optimize_wall(tree) for _ in range(args.runs)) for tree in (args.base, ROOT)}
+    ratio = walls[args.base] / walls[ROOT]
+    print("deltasens optimize examples/task.toml (2 workers, fastest of", args.runs, "runs):")
+    print(f"  {args.base}: {walls[args.base]:.1f} s;  this main: {walls[ROOT]:.1f} s;  {ratio:.2f}x faster")
+    print("the example's evaluations (this main, the designs of its own run):")
+    evaluations(optimize_wall.designs, args.dask)
+
+
+if __name__ == "__main__":
+    main()
