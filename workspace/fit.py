@@ -23,12 +23,12 @@ from .belt import pick_height
 from .errors import ParameterError
 from .evaluate import check_method, evaluate_poses
 from .executor import check_workers, run
-from .grid import CHUNK_POINTS, check_distinct
+from .grid import CHUNK_POINTS
 from .rotation_range import MAX_HALVINGS, ROTATION_STEP_MAX
 from .sizes import MAX_POSES, check_count
 from .task_cylinder import TaskCylinder, cylinder_points
 from .units import from_degrees, to_arcsec
-from .usable_set import rotation_words, true_errors
+from .usable_set import check_alphas, check_bound, rotation_words, true_errors
 
 #: Why a pose fails, in the order of the filters (the first that applies is its reason); code 0 passes.
 REASONS = (
@@ -132,24 +132,6 @@ class CylinderFit:
         return "\n".join(lines)
 
 
-def _check_alpha(alpha_deg) -> np.ndarray:
-    a = np.atleast_1d(np.asarray(alpha_deg, dtype=float))
-    if a.ndim != 1 or not a.size or not (np.isfinite(a) & (np.abs(a) <= 180)).all():
-        raise ParameterError("alpha_deg", f"expected angles in [-180, 180] degrees, got {a.tolist()}")
-    check_distinct(a, "alpha_deg")
-    return np.sort(a)
-
-
-def _check_bound(value, name):
-    if value is None:
-        return None
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise ParameterError(name, f"expected a positive number or None, got {value!r}")
-    if not (np.isfinite(value) and value > 0):
-        raise ParameterError(name, f"expected a positive number, got {value!r}")
-    return float(value)
-
-
 def _codes(res: dict, max_pos, max_ori) -> tuple:
     """(reason code per pose: 0 passes, k fails by REASONS[k - 1]; position error [mm]; rotation error [deg])."""
     pos, ori = true_errors(res)
@@ -202,9 +184,9 @@ def _question(robot, cylinder, alpha_deg, step, max_position_error_mm, max_orien
     check_method(method)
     if not isinstance(cylinder, TaskCylinder):
         raise ParameterError("cylinder", f"expected a TaskCylinder, got {type(cylinder).__name__}")
-    alpha = _check_alpha(alpha_deg)
-    max_pos = _check_bound(max_position_error_mm, "max_position_error_mm")
-    max_ori = _check_bound(max_orientation_error_deg, "max_orientation_error_deg")
+    alpha = np.sort(check_alphas(alpha_deg))
+    max_pos = check_bound(max_position_error_mm, "max_position_error_mm")
+    max_ori = check_bound(max_orientation_error_deg, "max_orientation_error_deg")
     placed = cylinder.placed(robot)
     pts = cylinder_points(placed, cylinder.diameter_mm, step)
     check_count("step", f"a {step:g} mm spacing gives {len(pts):,d} points", len(pts) * len(alpha), MAX_POSES)

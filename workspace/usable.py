@@ -17,12 +17,11 @@ from .belt import anchor_layer, belt_pick_height, check_anchor, pick_height
 from .cylinder_errors import checked_errors
 from .cylinders import answer_mask, best_candidate, largest_cylinders
 from .datasheet import UsableCylinder
-from .errors import ParameterError
 from .evaluate import check_method
-from .grid import Grid, check_distinct
+from .grid import Grid
 from .sweep import plan, resumable_store, sweep_reduce
 from .units import from_degrees, to_arcsec
-from .usable_set import UsableSet
+from .usable_set import UsableSet, check_alphas, check_bound
 
 
 def cylinder_of(
@@ -63,8 +62,8 @@ def cylinder_of(
         alpha_deg=tuple(float(a) for a in alpha_deg),
         max_position_error_mm=accumulated.max_pos,
         max_orientation_error_deg=accumulated.max_ori,
-        min_diameter_mm=_check_bound(min_diameter_mm, "min_diameter_mm"),
-        min_height_mm=_check_bound(min_height_mm, "min_height_mm"),
+        min_diameter_mm=check_bound(min_diameter_mm, "min_diameter_mm"),
+        min_height_mm=check_bound(min_height_mm, "min_height_mm"),
         method=method,
         actuator_error_arcsec=tuple(float(v) for v in to_arcsec(robot.actuator_error)),
         step_mm=s,
@@ -126,16 +125,6 @@ def cylinder_of(
         front=front,
         **common,
     )
-
-
-def _check_bound(value, name):
-    if value is None:
-        return None
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise ParameterError(name, f"expected a positive number or None, got {value!r}")
-    if not (np.isfinite(value) and value > 0):
-        raise ParameterError(name, f"expected a positive number, got {value!r}")
-    return float(value)
 
 
 def usable_cylinder(
@@ -253,14 +242,11 @@ def _prepare(
     anchor,
 ):
     """Every argument checked, then the grid planned: (alpha_deg as an array, an empty UsableSet on the grid)."""
-    alpha_deg = np.atleast_1d(np.asarray(alpha_deg, dtype=float))
-    if alpha_deg.ndim != 1 or not alpha_deg.size or not (np.isfinite(alpha_deg) & (np.abs(alpha_deg) <= 180)).all():
-        raise ParameterError("alpha_deg", f"expected angles in [-180, 180] degrees, got {alpha_deg.tolist()}")
-    check_distinct(alpha_deg, "alpha_deg")
-    pos = _check_bound(max_position_error_mm, "max_position_error_mm")
-    ori = _check_bound(max_orientation_error_deg, "max_orientation_error_deg")
-    _check_bound(min_diameter_mm, "min_diameter_mm")
-    _check_bound(min_height_mm, "min_height_mm")
+    alpha_deg = check_alphas(alpha_deg)
+    pos = check_bound(max_position_error_mm, "max_position_error_mm")
+    ori = check_bound(max_orientation_error_deg, "max_orientation_error_deg")
+    check_bound(min_diameter_mm, "min_diameter_mm")
+    check_bound(min_height_mm, "min_height_mm")
     check_method(method)
     if check_anchor(anchor) == "belt":
         belt_pick_height(robot)  # a robot without a conveyor has no belt to stand on

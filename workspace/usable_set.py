@@ -13,8 +13,29 @@ from __future__ import annotations
 
 import numpy as np
 
+from .errors import ParameterError
 from .evaluate import LINEAR_CODES, LINEAR_MODEL, SOLVER_STATUS
-from .grid import Grid
+from .grid import Grid, check_distinct
+
+
+def check_bound(value, name):
+    """An error bound or a minimum size: None, or a positive finite number (ParameterError naming ``name``)."""
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise ParameterError(name, f"expected a positive number or None, got {value!r}")
+    if not (np.isfinite(value) and value > 0):
+        raise ParameterError(name, f"expected a positive number, got {value!r}")
+    return float(value)
+
+
+def check_alphas(alpha_deg) -> np.ndarray:
+    """The rotations of a task [deg]: distinct angles in [-180, 180], as a 1-D float array in the given order."""
+    alpha = np.atleast_1d(np.asarray(alpha_deg, dtype=float))
+    if alpha.ndim != 1 or not alpha.size or not (np.isfinite(alpha) & (np.abs(alpha) <= 180)).all():
+        raise ParameterError("alpha_deg", f"expected angles in [-180, 180] degrees, got {alpha.tolist()}")
+    check_distinct(alpha, "alpha_deg")
+    return alpha
 
 
 def rotation_words(alpha_deg, verified=None) -> str:
