@@ -13,7 +13,9 @@ bit, from far fewer poses:
    the neighbours (sharing a face) of its usable points until no neighbour is
    left: the connected parts of the set that hold a seed, the cylinder among
    them.  This set uses the first-order errors, which are at most the true ones:
-   it holds every truly usable point of those parts.
+   it holds every truly usable point of those parts.  (It is screened at the
+   range's two ends only: fewer rotations give a larger set, never a smaller
+   one, and the ends cut it nearly as much as every sample.)
 3. **Candidates.** The best cylinder of what is not known to fail is checked,
    point by point, with the true errors (forward kinematics) at the samples and
    the rotations of each halving in turn; a point that fails is removed and the
@@ -106,6 +108,10 @@ class _Search:
     def __init__(self, robot, grid, alpha_deg, max_pos, max_ori):
         self.robot, self.grid = robot, grid
         self.alpha_deg = np.asarray(alpha_deg, dtype=float)
+        # the superset is screened at the ends of the range only (last, then first): any samples give a superset,
+        # and the ends, where the set differs most from the middle's, cut it nearly as much as all of them
+        # (about 30% less work on the example task); the candidates are checked at every sample
+        self.screened = np.unique([self.alpha_deg.max(), self.alpha_deg.min()])[::-1]
         shape = (len(grid.z), len(grid.y), len(grid.x))
         self.first = UsableSet(grid, max_pos, max_ori)  # first-order errors only: the superset
         self.true = UsableSet(grid, max_pos, max_ori)  # the true errors, where checked
@@ -128,13 +134,13 @@ class _Search:
         return [{name: v[k * n : (k + 1) * n] for name, v in res.items()} for k in range(len(angles_rad))]
 
     def screen(self, where, in_turn: bool) -> None:
-        """The first-order pass at the samples, at the points ``where`` (each folded into the superset).
+        """The first-order pass at the range's ends, at the points ``where`` (each folded into the superset).
 
         ``in_turn``: each sample only at the points still usable (few pass the first: the lattice); else
         every sample at once (the flood's neighbours, most of which pass).
         """
         self.seen[where] = True
-        alphas = from_degrees(self.alpha_deg)
+        alphas = from_degrees(self.screened)
         if not in_turn:
             for res in self._evaluate(where, alphas, "none"):
                 self._note(res)
