@@ -44,7 +44,19 @@ MODULES = {
     ],
     # (test_usable.py reaches it too, with whole commands: seconds per mutant, a run of half an hour)
     "workspace/rotation_range.py": ["tests/test_workspace/test_rotation_folds.py"],
-    "workspace/design.py": ["tests/test_workspace/test_synthesis.py", "tests/test_workspace/test_design_oracles.py"],
+    "workspace/design.py": [
+        "tests/test_workspace/test_task_synthesis.py",
+        "tests/test_workspace/test_synthesis.py",
+        "tests/test_workspace/test_design_oracles.py",
+    ],
+    "workspace/grown.py": ["tests/test_workspace/test_seeded.py", "tests/test_workspace/test_synthesis.py"],
+    "workspace/seeded.py": ["tests/test_workspace/test_seeded.py"],
+    "workspace/belt.py": ["tests/test_workspace/test_belt_fit.py"],
+    "workspace/task_cylinder.py": [
+        "tests/test_workspace/test_belt_fit.py",
+        "tests/test_workspace/test_task_synthesis.py",
+    ],
+    "workspace/fit.py": ["tests/test_workspace/test_belt_fit.py"],
     "workspace/synthesis.py": ["tests/test_workspace/test_synthesis.py", "tests/test_workspace/test_design_oracles.py"],
     "reports/optimize.py": ["tests/test_reports/test_optimize.py", "tests/test_workspace/test_design_oracles.py"],
     # (test_trust.py's commands reach the folder too, but at a minute per mutant they would take hours)
