@@ -46,6 +46,41 @@ def test_the_pick_height_is_the_belt_top_minus_the_tool():
 
 
 @pytest.mark.parametrize(
+    "robot, words",
+    [
+        (_with(Robot.paper(), enabled=False), '"belt" needs a conveyor, and the robot has none'),
+        # the tip on the belt with the platform at z = 0 (the base plane): no pose is there
+        (dataclasses.replace(_with(Robot.paper(), top_z=120.0), bodies=Bodies()), "is 0 mm, at or above the base"),
+    ],
+)
+def test_a_belt_no_pose_reaches_is_refused_naming_the_anchor(robot, words):
+    with pytest.raises(ParameterError) as exc:
+        belt_pick_height(robot)
+    assert exc.value.parameter == "anchor" and words in exc.value.detail
+    # a pick height of 0.5 mm is one (the tip 0.5 mm below the base plane's level is a pose)
+    near = dataclasses.replace(_with(Robot.paper(), top_z=120.5), bodies=Bodies())
+    assert belt_pick_height(near) == 0.5
+
+
+def test_a_wrong_anchor_is_refused_naming_it():
+    from workspace.belt import check_anchor
+
+    for bad in ("conveyor", None, 1, "Belt"):
+        with pytest.raises(ParameterError) as exc:
+            check_anchor(bad)
+        assert exc.value.parameter == "anchor" and f"got {bad!r}" in exc.value.detail and "'belt'" in exc.value.detail
+    assert check_anchor("belt") == "belt" and check_anchor("none") == "none"
+
+
+def test_a_layer_at_the_pick_height_to_rounding_is_the_pick_layer():
+    z = 40.0 * np.arange(1, 25)
+    z[22] = 920.0 + 5e-7  # 920 in mm, off by rounding (within the 1e-9 relative tolerance)
+    assert anchor_layer(z, 920.0, 40.0) == 22
+    z[22] = 920.0
+    assert anchor_layer(z, 920.0 - 1e-4, 40.0) == 21  # a pick height 0.1 um above the layer: the one above it
+
+
+@pytest.mark.parametrize(
     "pick, expected",
     [
         (930.0, 22),  # z = 40 .. 960 by 40: 920 is the deepest layer at or above 930
