@@ -29,7 +29,11 @@ ROOT = Path(__file__).resolve().parents[1]
 #: module -> the test files whose fast tests may kill its mutants
 MODULES = {
     # the design layer
-    "workspace/cylinders.py": ["tests/test_workspace/test_design_oracles.py", "tests/test_workspace/test_usable.py"],
+    "workspace/cylinders.py": [
+        "tests/test_workspace/test_design_oracles.py",
+        "tests/test_workspace/test_belt_fit.py",
+        "tests/test_workspace/test_usable.py",
+    ],
     "workspace/usable.py": [
         "tests/test_workspace/test_usable_records.py",
         "tests/test_workspace/test_design_oracles.py",
