@@ -117,11 +117,11 @@ def section_usable(doc, study, levels, words):
         rows,
     )
     if cyl0.pick_height_mm is not None:
-        gaps = [f"{_level(acc.max_pos)}: {c.pick_height_mm - c.z_bottom_mm:.0f} mm" for acc, c in levels if c.found]
+        gaps = [f"{c.pick_height_mm - c.z_bottom_mm:.0f} mm ({_level(acc.max_pos)})" for acc, c in levels if c.found]
         doc.p(
             f"The pick height (the platform's z with the tool tip on the conveyor's top) is z = "
-            f"{cyl0.pick_height_mm:.0f} mm. The cylinders stand above it by "
-            + ("; ".join(gaps) if gaps else "- (there is none)")
+            f"{cyl0.pick_height_mm:.0f} mm. The cylinders' deepest layers lie above it by "
+            + (", ".join(gaps) if gaps else "- (there is none)")
             + ": a free search puts them where the robot is best, not where the picks happen "
             "(`deltasens usable` can stand one on the belt, or check a cylinder the task gives)."
         )
