@@ -64,3 +64,8 @@ def anchor_layer(z, pick: float, step: float) -> int | None:
         return None
     k = int(at_or_above[-1])
     return k if pick - z[k] < step * (1 - 1e-12) else None
+
+
+def belt_layer(robot, grid) -> int | None:
+    """:func:`anchor_layer` of a grid for a robot's belt (the robot must have one: :func:`belt_pick_height`)."""
+    return anchor_layer(grid.z, belt_pick_height(robot), grid.step)

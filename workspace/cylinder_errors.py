@@ -14,7 +14,7 @@ import numpy as np
 
 from .executor import run
 from .forward import nonlinear_errors
-from .grid import CHUNK_POINTS, Grid
+from .grid import Grid, pose_pieces
 from .units import from_degrees
 
 
@@ -58,8 +58,7 @@ def checked_errors(cyl, robot, angles_deg, workers=1, client=None, pool=None):
     UsableCylinder with ``worst_position_error_mm`` and ``mean_position_error_mm`` [mm] checked
     """
     pts = cylinder_cells(cyl, _grid_of(cyl))
-    poses = np.concatenate([np.column_stack([pts, np.full(len(pts), a)]) for a in from_degrees(angles_deg)])
-    pieces = [poses[i : i + CHUNK_POINTS] for i in range(0, len(poses), CHUNK_POINTS)]
+    pieces = pose_pieces(pts, from_degrees(angles_deg))
     worst, total = [0.0], [0.0]
 
     def sink(k, nl):
@@ -73,7 +72,9 @@ def checked_errors(cyl, robot, angles_deg, workers=1, client=None, pool=None):
         run(functools.partial(nonlinear_errors, robot), pieces, sink, workers=workers, client=client, pool=pool)
     except _Beyond:
         return dataclasses.replace(cyl, worst_position_error_mm=np.inf, mean_position_error_mm=np.inf)
-    return dataclasses.replace(cyl, worst_position_error_mm=worst[0], mean_position_error_mm=total[0] / len(poses))
+    return dataclasses.replace(
+        cyl, worst_position_error_mm=worst[0], mean_position_error_mm=total[0] / sum(len(p) for p in pieces)
+    )
 
 
 class _Beyond(Exception):

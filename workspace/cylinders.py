@@ -65,10 +65,6 @@ def largest_cylinders(usable: np.ndarray, bottom: int | None = None, least_heigh
         return []
     box = usable[:, y0:y1, x0:x1]
 
-    def found(layer, top, bot):
-        c = disc(layer, top, bot)
-        return Candidate(c.top, c.bottom, c.radius2, c.iy + y0, c.ix + x0)
-
     out = []
     if bottom is not None:
         layer = np.ones(box.shape[1:], dtype=bool)
@@ -77,7 +73,7 @@ def largest_cylinders(usable: np.ndarray, bottom: int | None = None, least_heigh
             if not layer.any():
                 break
             if bottom - top >= least_height:
-                out.append(found(layer, top, bottom))
+                out.append(disc(layer, top, bottom, y0, x0))
         return out[::-1]
     for top in range(nz):
         layer = np.ones(box.shape[1:], dtype=bool)
@@ -86,7 +82,7 @@ def largest_cylinders(usable: np.ndarray, bottom: int | None = None, least_heigh
             if not layer.any():
                 break
             if bot - top >= least_height:
-                out.append(found(layer, top, bot))
+                out.append(disc(layer, top, bot, y0, x0))
     return out
 
 
@@ -109,9 +105,9 @@ def _below_table(n: int) -> np.ndarray:
     return table
 
 
-def disc(layer: np.ndarray, top: int, bottom: int) -> Candidate:
+def disc(layer: np.ndarray, top: int, bottom: int, y0: int = 0, x0: int = 0) -> Candidate:
     """The largest disc of grid points inside the 2-D set ``layer``, centred at the first grid point (in raster
-    order) that holds a disc that large.
+    order) that holds a disc that large; ``layer`` is the box of a grid from (y0, x0) on (the axis is the grid's).
 
     The first centre of the largest disc, not the centre farthest from the set's edge: a subset that keeps
     this disc keeps this choice (the answer of a set known in part is that of the whole, docs/model.md 13).
@@ -120,7 +116,8 @@ def disc(layer: np.ndarray, top: int, bottom: int) -> Candidate:
     d2 = np.rint(d * d).astype(np.int64)  # each a sum of two squares itself: the nearest point outside
     r2 = _below_table(int(d2.max()))[d2]
     k = int(np.argmax(r2))  # the first of the largest
-    return Candidate(top, bottom, int(r2.flat[k]), *np.unravel_index(k, d.shape))
+    iy, ix = np.unravel_index(k, d.shape)
+    return Candidate(top, bottom, int(r2.flat[k]), int(iy) + y0, int(ix) + x0)
 
 
 def volume_key(c: Candidate) -> tuple:

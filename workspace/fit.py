@@ -23,7 +23,7 @@ from .belt import pick_height
 from .errors import ParameterError
 from .evaluate import check_method, evaluate_poses
 from .executor import check_workers, run
-from .grid import CHUNK_POINTS
+from .grid import pose_pieces
 from .rotation_range import MAX_HALVINGS, ROTATION_STEP_MAX
 from .sizes import MAX_POSES, check_count
 from .task_cylinder import TaskCylinder, cylinder_points
@@ -239,8 +239,8 @@ def _check(robot, cylinder, q, method, where, quiet, stop_at_failure) -> Cylinde
     evaluate(q.alpha, quiet)
     verified, angles = None, q.alpha
     if len(angles) > 1 and not (stop_at_failure and np.concatenate(got.code).any()):
+        failing = _failing_points(got, len(pts))
         for _ in range(MAX_HALVINGS):
-            failing = _failing_points(got, len(pts))
             new = (angles[:-1] + angles[1:]) / 2
             evaluate(new, True)
             angles = np.sort(np.concatenate([angles, new]))
@@ -251,13 +251,13 @@ def _check(robot, cylinder, q, method, where, quiet, stop_at_failure) -> Cylinde
             if spacing <= ROTATION_STEP_MAX and (now == failing).all():
                 verified = spacing
                 break
+            failing = now
     return _answer(robot, cylinder, q, verified, got)
 
 
 def _evaluate(robot, method, pts, got, where, angles_deg, quiet) -> None:
     """Evaluate every point at the rotations ``angles_deg`` [deg] and gather the results."""
-    poses = np.concatenate([np.column_stack([pts, np.full(len(pts), a)]) for a in from_degrees(angles_deg)])
-    pieces = [poses[i : i + CHUNK_POINTS] for i in range(0, len(poses), CHUNK_POINTS)]
+    pieces = pose_pieces(pts, from_degrees(angles_deg))
     # float64: the worst errors are the answer itself (a dataset keeps float32)
     fn = functools.partial(
         evaluate_poses, robot, indices_on="theoretical", dtype=np.float64, method=method, nonlinear="all"

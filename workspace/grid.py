@@ -135,6 +135,24 @@ class Grid:
         return np.stack([X, Y, Z, np.full_like(X, self.alpha[ia])], axis=-1)
 
 
+def pose_pieces(points, angles_rad, size: int = CHUNK_POINTS) -> list:
+    """The poses of every point at each angle, angle by angle, in pieces of at most ``size`` poses.
+
+    Parameters
+    ----------
+    points : ndarray (n, 3) [mm]
+    angles_rad : sequence of alpha [rad]
+
+    Returns
+    -------
+    list of ndarray (<= size, 4): x, y, z [mm], alpha [rad]; concatenated, the n poses of the first angle, then
+    the n of the next, ...
+    """
+    points = np.asarray(points, dtype=float)
+    poses = np.concatenate([np.column_stack([points, np.full(len(points), a)]) for a in angles_rad])
+    return [poses[i : i + size] for i in range(0, len(poses), size)]
+
+
 def default_bounds(robot, alpha) -> tuple:
     """Bounds (x, y, z) [mm] that hold every reachable pose of the robot at these alpha.
 

@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from .belt import anchor_layer, belt_pick_height
+from .belt import belt_layer
 from .cylinder_errors import checked_errors
 from .cylinders import answer_mask, fits, largest_cylinders
 from .evaluate import evaluate_chunk
@@ -48,25 +48,25 @@ def grown(task, robot, x, step, sizes) -> Evaluation:
     """
     alpha_deg = np.asarray(task.alpha_deg, dtype=float)
     grid = box(robot, step, from_degrees(alpha_deg))
+    bottom = _bottom(task, robot, grid)
+    question = (task.min_diameter_mm, task.min_height_mm)
     measured = None
-    if task.anchor == "belt" and _bottom(task, robot, grid) is None:  # the box stops short of the belt
-        return swept(task, robot, x, step, sizes, grid)
-    if not task.needs_whole_set():
+    # (a box that stops short of the belt has nothing to stand on it: the sweep says so before any work)
+    if not task.needs_whole_set() and not (task.anchor == "belt" and bottom is None):
         bounds = (task.max_position_error_mm, task.max_orientation_error_deg)
-        question = (task.min_diameter_mm, task.min_height_mm)
-        measured = seeded_cylinder(robot, grid, alpha_deg, *bounds, *question, bottom=_bottom(task, robot, grid))
+        measured = seeded_cylinder(robot, grid, alpha_deg, *bounds, *question, bottom=bottom)
     if measured is None:
         return swept(task, robot, x, step, sizes, grid)
     if not measured.any_free:
         return infeasible(x, step, "no collision-free, non-singular point", VIOLATION_UNREACHABLE, sizes)
-    question = (task.min_diameter_mm, task.min_height_mm)
     cyl = cylinder_of(
         measured.acc,
         robot,
         alpha_deg,
         *question,
         verified=measured.verified,
-        answer=(measured.best,),
+        cands=[] if measured.best is None else [measured.best],
+        whole_set=False,
         anchor=task.anchor,
     )
     if not cyl.found:
@@ -84,7 +84,7 @@ def _bottom(task, robot, grid):
     """The layer index a belt-anchored cylinder stands on (None: not anchored, or no layer at the belt)."""
     if task.anchor != "belt":
         return None
-    return anchor_layer(grid.z, belt_pick_height(robot), grid.step)
+    return belt_layer(robot, grid)
 
 
 def _grade(least_error, bound) -> float:

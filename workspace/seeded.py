@@ -41,10 +41,10 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .cylinders import Candidate, best_candidate, bounding_box, candidate_mask, disc, fits, largest_cylinders
+from .cylinders import best_candidate, bounding_box, candidate_mask, disc, fits, largest_cylinders
 from .evaluate import evaluate_poses
 from .executor import run
-from .grid import CHUNK_POINTS
+from .grid import pose_pieces
 from .rotation_range import MAX_HALVINGS, ROTATION_STEP_MAX
 from .units import from_degrees
 from .usable_set import UsableSet
@@ -125,8 +125,7 @@ class _Search:
         """evaluate_poses of the points ``where`` (iz, iy, ix) at each angle: [result per angle]."""
         g = self.grid
         pts = np.column_stack([g.x[where[2]], g.y[where[1]], g.z[where[0]]])
-        poses = np.concatenate([np.column_stack([pts, np.full(len(pts), a)]) for a in angles_rad])
-        pieces = [poses[i : i + CHUNK_POINTS] for i in range(0, len(poses), CHUNK_POINTS)]
+        pieces = pose_pieces(pts, angles_rad)
         out = []
         run(functools.partial(evaluate_poses, self.robot, nonlinear=nonlinear), pieces, lambda k, r: out.append(r))
         res = {name: np.concatenate([r[name] for r in out]) for name in out[0]} if len(out) > 1 else out[0]
@@ -238,27 +237,28 @@ class _Candidates:
             if hit.any():
                 y0, y1, x0, x1 = self.box
                 layer = known[c.top : c.bottom + 1, y0:y1, x0:x1].all(axis=0)
-                d = disc(layer, c.top, c.bottom) if layer.any() else None
+                d = disc(layer, c.top, c.bottom, y0, x0) if layer.any() else None
                 if d is not None and fits(d, self.search.grid.step, *self.question):
-                    self.by_range[key] = Candidate(d.top, d.bottom, d.radius2, d.iy + y0, d.ix + x0)
+                    self.by_range[key] = d
                 else:
                     del self.by_range[key]
         return True
 
-    def best(self, step, question):
-        return best_candidate([self.by_range[k] for k in sorted(self.by_range)], step, *question)
+    def best(self):
+        """The best cylinder as large as asked of the set not known to fail (None: none)."""
+        step = self.search.grid.step
+        return best_candidate([self.by_range[k] for k in sorted(self.by_range)], step, *self.question)
 
     def shortfall(self) -> list:
         """Every layer range's largest disc of what is left (for how far from the task's minimum it falls)."""
         return largest_cylinders(self._known(), bottom=self.bottom)
 
 
-def _best_verified(search, cands, levels, level, question):
+def _best_verified(search, cands, levels, level):
     """The best cylinder of the set at ``level`` (every point of it checked up to it), found lazily."""
-    step = search.grid.step
     shape = search.seen.shape
     while True:
-        best = cands.best(step, question)
+        best = cands.best()
         if best is None:
             return None
         inside = candidate_mask(shape, best)
@@ -302,16 +302,7 @@ def seeded_cylinder(
     question = (min_diameter_mm, min_height_mm)
     cands = _Candidates(search, question, bottom)
     if len(levels[0]) < 2:
-        best = _best_verified(search, cands, levels, 0, question)
-        return Measured(
-            search.true,
-            best,
-            None,
-            levels[0],
-            search.any_free,
-            search.least_error,
-            cands.shortfall() if best is None else [],
-        )
+        return _measured(search, cands, _best_verified(search, cands, levels, 0), None, levels[0])
     # the first halving fine enough to end on, and the cylinder of the level before it
     angles, k0 = levels[0], None
     for k in range(1, MAX_HALVINGS + 1):
@@ -319,7 +310,7 @@ def seeded_cylinder(
         if float(np.diff(angles).max()) <= ROTATION_STEP_MAX:
             k0 = k
             break
-    best = _best_verified(search, cands, levels, k0 - 1, question)
+    best = _best_verified(search, cands, levels, k0 - 1)
     verified = None
     for k in range(k0, MAX_HALVINGS + 1):
         if k > k0:
@@ -335,13 +326,10 @@ def seeded_cylinder(
         if not failed:
             verified = float(np.diff(angles).max())
             break
-        best = _best_verified(search, cands, levels, k, question)
-    return Measured(
-        search.true,
-        best,
-        verified,
-        angles,
-        search.any_free,
-        search.least_error,
-        cands.shortfall() if best is None else [],
-    )
+        best = _best_verified(search, cands, levels, k)
+    return _measured(search, cands, best, verified, angles)
+
+
+def _measured(search, cands, best, verified, angles) -> Measured:
+    shortfall = cands.shortfall() if best is None else []
+    return Measured(search.true, best, verified, angles, search.any_free, search.least_error, shortfall)

@@ -121,8 +121,10 @@ class Task:
 
     def evaluation_identity(self) -> dict:
         """What an evaluation depends on besides the design and the step: the template, the variables'
-        order and the task's needs.  Not the ranges, the objectives or the search's sizes, so a longer
-        search, or another choice of objectives, in the same folder reuses every saved evaluation."""
+        order and the task's needs.  Not the ranges, the search's sizes or the objectives beyond what they
+        decide is measured (the grown cylinder beside a task cylinder, the whole usable set for
+        ``usable_volume_l``), so a longer search, or another choice of objectives that measures the same, in
+        the same folder reuses every saved evaluation."""
         return {
             "template": self.template,
             "variables": self.names,

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .belt import anchor_layer, belt_pick_height, check_anchor, pick_height
+from .belt import belt_layer, belt_pick_height, check_anchor, pick_height
 from .cylinder_errors import checked_errors
 from .cylinders import answer_mask, best_candidate, largest_cylinders
 from .datasheet import UsableCylinder
@@ -34,7 +34,7 @@ def cylinder_of(
     cands=None,
     verified=None,
     anchor="none",
-    answer=None,
+    whole_set=True,
 ) -> UsableCylinder:
     """The largest-volume usable cylinder and the front of an accumulated usable set.
 
@@ -47,17 +47,17 @@ def cylinder_of(
     for a single angle or a set folded at its samples only; ``anchor``: "belt"
     for the cylinders standing on the grid layer at the pick height
     (:func:`~workspace.belt.anchor_layer`; the front is theirs), "none" for all;
-    ``answer``: ``(the cylinder,)`` (a Candidate, or None for none) when the set is known only where the answer
-    needed (:mod:`workspace.seeded`): its errors come from ``accumulated``, and the usable points, their
-    volume and the front are not given.
+    ``whole_set``: False when the set is known only where the answer needed (:mod:`workspace.seeded`):
+    ``cands`` are then the answer alone (none for no cylinder), its errors come from ``accumulated``, and the
+    usable points, their volume and the front are not given.
     """
-    whole = answer is None
+    whole = whole_set
     g, s = accumulated.grid, accumulated.grid.step
     usable = accumulated.usable
     pick = pick_height(robot)
     layer = None
     if check_anchor(anchor) == "belt":
-        layer = anchor_layer(g.z, belt_pick_height(robot), s)
+        layer = belt_layer(robot, g)
     common = dict(
         alpha_deg=tuple(float(a) for a in alpha_deg),
         max_position_error_mm=accumulated.max_pos,
@@ -82,9 +82,7 @@ def cylinder_of(
             f"the grid (z {g.z[0]:g}-{g.z[-1]:g} mm) has no layer within a step above the pick height ({pick:g} mm)"
         )
         return UsableCylinder(nan, nan, (nan, nan), nan, nan, nan, nan, nan, [], reason=reason, **common)
-    if not whole:
-        cands = [c for c in answer if c is not None]
-    elif cands is None:
+    if cands is None:
         cands = largest_cylinders(usable, bottom=layer)
     elif layer is not None:
         cands = [c for c in cands if c.bottom == layer]
@@ -213,7 +211,7 @@ def _answer(robot, acc, alpha_deg, question, workers, client, quiet, store):
         # the first rotation on the whole grid (resumable), every other only where points are still usable
         sweep_reduce(robot, first_rotation(acc.grid), acc.add, store=store, **options)
         fold_rotations([acc], robot, alpha_deg[1:], store=store, **options)
-        bottom = anchor_layer(acc.grid.z, belt_pick_height(robot), acc.grid.step) if anchor == "belt" else None
+        bottom = belt_layer(robot, acc.grid) if anchor == "belt" else None
 
         def answer(s):  # the cylinder asked for: the points the verification must keep
             if anchor == "belt" and bottom is None:
