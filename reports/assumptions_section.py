@@ -6,6 +6,7 @@ import numpy as np
 
 from workspace.design.assumptions import ASSUMED, PAPER, USER, assumptions, what_if
 from workspace.design.usable_set import rotation_words
+from workspace.robots.architecture import DEFAULT as DEFAULT_ARCHITECTURE
 
 #: The what-if table's grid, as a multiple of the report's step (twice as coarse keeps its eight robots
 #: at a few seconds), and its accuracy bound [mm].
@@ -29,7 +30,7 @@ def _cylinder(c) -> str:
     return f"Ø {c.diameter_mm:.0f} x {c.height_mm:.0f} mm"
 
 
-def section_assumptions(doc, table, rows, step, bound_mm, alpha_words) -> None:
+def section_assumptions(doc, table, rows, step, bound_mm, alpha_words, paper_kind=True) -> None:
     """The sources of the robot's values and the what-if table.
 
     Parameters
@@ -39,15 +40,25 @@ def section_assumptions(doc, table, rows, step, bound_mm, alpha_words) -> None:
     rows : list of workspace.design.assumptions.WhatIf, the robot as it is first
     step : the what-if grid's step [mm]
     bound_mm : the accuracy of its cylinders [mm]
-    alpha_words : the rotation range in words, as verified
+    alpha_words : the rotation range in words, as verified; None for a platform that does not turn
+    paper_kind : the robot is of the paper's architecture (the paper gives some of its values)
     """
     doc.h2("10. Assumptions and what they decide")
     assumed = [a for a in table if a.source == ASSUMED]
     users = [a for a in table if a.source == USER]
+    if paper_kind:
+        sources = (
+            "The paper gives the geometry, the working mode, the conveyor under the robot and the rotation range. "
+            f"{len(assumed)} values of this robot are this project's assumptions, {len(users)} were set by the "
+            "user's robot file, the rest are the paper's"
+        )
+    else:
+        sources = (
+            "The paper describes another kind of robot, so it gives none of this one's values: "
+            f"{len(users)} were set by the user's robot file, {len(assumed)} are this project's assumptions"
+        )
     doc.p(
-        "The paper gives the geometry, the working mode, the conveyor under the robot and the rotation range. "
-        f"{len(assumed)} values of this robot are this project's assumptions, {len(users)} were set by the "
-        "user's robot file, the rest are the paper's (summary.json, `assumptions`, lists each with its source "
+        sources + " (summary.json, `assumptions`, lists each with its source "
         "and reason). The assumed values decide the results as much as the geometry does:"
     )
     doc.table(
@@ -55,12 +66,21 @@ def section_assumptions(doc, table, rows, step, bound_mm, alpha_words) -> None:
         [[a.field, _value(a.value), a.source, a.reason] for a in table if a.source != PAPER],
     )
     base = rows[0]
+    if alpha_words is None:
+        where = (
+            "volume that is collision-free, within the joint limits and regular, and the usable "
+            f"cylinder at {bound_mm:g} mm. The table is computed on a coarser grid than the rest of the report "
+            f"({step:g} mm), so its sizes are not those of section 8: compare the rows with each other."
+        )
+    else:
+        where = (
+            "volume that is collision-free, within the joint limits and regular at each rotation, and the usable "
+            f"cylinder at {bound_mm:g} mm, over {alpha_words}. The table is computed on a coarser grid than the "
+            f"rest of the report ({step:g} mm) and at the report's rotations only, not between them, so its sizes "
+            "are not those of section 8 (which are verified over the range): compare the rows with each other."
+        )
     doc.p(
-        "What the assumptions decide: each row moves one assumed value by the stated amount and recomputes the "
-        f"volume that is collision-free, within the joint limits and regular at each rotation, and the usable "
-        f"cylinder at {bound_mm:g} mm, over {alpha_words}. The table is computed on a coarser grid than the rest of "
-        f"the report ({step:g} mm) and at the report's rotations only, not between them, so its sizes are not "
-        "those of section 8 (which are verified over the range): compare the rows with each other."
+        "What the assumptions decide: each row moves one assumed value by the stated amount and recomputes the " + where
     )
 
     def delta(v, v0) -> str:
@@ -72,7 +92,7 @@ def section_assumptions(doc, table, rows, step, bound_mm, alpha_words) -> None:
         [
             "assumption",
             "moved",
-            "collision-free at every rotation [L]",
+            "collision-free at every rotation [L]" if alpha_words is not None else "collision-free [L]",
             f"usable cylinder at {bound_mm:g} mm",
             "its worst position error [mm]",
         ],
@@ -111,7 +131,9 @@ def assumptions_part(doc, study, alpha_deg, rows) -> dict:
     robot, grid = study.robot, study.grid
     table = assumptions(robot, study.robot_fields)
     step = WHAT_IF_COARSER * grid.step
-    section_assumptions(doc, table, rows, step, WHAT_IF_BOUND_MM, rotation_words(alpha_deg))
+    words = rotation_words(alpha_deg) if robot.turns else None
+    paper_kind = robot.architecture == DEFAULT_ARCHITECTURE
+    section_assumptions(doc, table, rows, step, WHAT_IF_BOUND_MM, words, paper_kind)
     return {
         "assumptions": [a.to_dict() for a in table],
         "what_if": {

@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
-from .sections import fmt
+from .sections import NUMBERS, fmt
 
 
-def section_certificate(doc, cert, paper, method="closed", solver_counts=None):
+def section_certificate(doc, cert, paper, method="closed", solver_counts=None, turns=True):
     """Section 6: one method's numbers checked by the other; the paper's collision test against the exact one.
 
-    ``solver_counts``: with method "convex", {outcome: poses} over the whole grid.
+    ``solver_counts``: with method "convex", {outcome: poses} over the whole grid; ``turns``: the platform
+    turns (else the collision table has no alpha column: one row).
     """
     doc.h2("6. Certificate")
     if method == "convex":
@@ -28,9 +29,11 @@ def section_certificate(doc, cert, paper, method="closed", solver_counts=None):
             "SDP, solved with Clarabel, each block checked on its own for feasibility and duality gap) were run "
             f"again on {cert['poses']:,d} collision-free poses."
         )
+    count = len(cert["max_relative_difference"])
     doc.p(
         f"{cert['certified']:,d} of them were certified optimal. The largest relative disagreement over all "
-        f"eight sensitivities is {fmt(cert['overall_max_relative_difference'], 3)}, and the project's "
+        f"{NUMBERS.get(count, count)} sensitivities is {fmt(cert['overall_max_relative_difference'], 3)}, "
+        "and the project's "
         "tolerance is 1e-7. Convex solver statuses: "
         + ", ".join(f"{k}: {v:,d}" for k, v in cert["convex_statuses"].items())
         + "."
@@ -49,26 +52,10 @@ def section_certificate(doc, cert, paper, method="closed", solver_counts=None):
         "those, but not all (two links end to end whose lines meet far beyond them), and it adds false alarms "
         "(a segment's end is a capsule's round cap, not the corner of a longer cylinder)."
     )
+    head = ["exact", "paper's test", "missed by it", "false alarms", "missed, ends counted"]
+    keys = ["exact_link_collisions", "paper_link_collisions", "missed_by_paper", "false_by_paper"]
+    keys += ["missed_by_paper_ends", "false_by_paper_ends"]
     doc.table(
-        [
-            "alpha [deg]",
-            "exact",
-            "paper's test",
-            "missed by it",
-            "false alarms",
-            "missed, ends counted",
-            "false alarms, ends counted",
-        ],
-        [
-            [
-                fmt(r["alpha_deg"]),
-                fmt(r["exact_link_collisions"]),
-                fmt(r["paper_link_collisions"]),
-                fmt(r["missed_by_paper"]),
-                fmt(r["false_by_paper"]),
-                fmt(r["missed_by_paper_ends"]),
-                fmt(r["false_by_paper_ends"]),
-            ]
-            for r in paper
-        ],
+        (["alpha [deg]"] if turns else []) + head + ["false alarms, ends counted"],
+        [([fmt(r["alpha_deg"])] if turns else []) + [fmt(r[k]) for k in keys] for r in paper],
     )

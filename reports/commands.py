@@ -80,7 +80,8 @@ def report(robot, out, **options):
         return
     agree = summary["certificate"]["overall_max_relative_difference"]
     emit(
-        f"largest collision-free workspace: {best['collision_free_l']:.1f} L at alpha = {best['alpha_deg']:g} deg; "
+        f"largest collision-free workspace: {best['collision_free_l']:.1f} L"
+        + (f" at alpha = {best['alpha_deg']:g} deg; " if robot.turns else "; ")
         + (f"closed vs convex agree to {agree:.1e}" if agree is not None else "no pose was certified")
     )
 

@@ -83,7 +83,9 @@ def section_working_heights(doc, study, heights, alpha_idx, words) -> Pending:
     )
     said = "; ".join(f"z = {h.z_mm:g} mm: {h.words}" for h in heights)
     doc.p(
-        f"The maps where the robot works ({said}), at the rotations of the 3-D views, on a {step:g} mm x-y "
+        f"The maps where the robot works ({said})"
+        + (", at the rotations of the 3-D views" if study.robot.turns else "")
+        + f", on a {step:g} mm x-y "
         "grid and on the colour scales of these maps alone."
     )
     for name in HEIGHT_INDICES:

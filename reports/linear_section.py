@@ -12,10 +12,11 @@ def _share(v) -> str:
     return "0" if v == 0 else f"{100 * v:.2g}%" if v < 1 else f"{100 * v:,.0f}%"
 
 
-def section_linear_model(doc, rows, words) -> None:
+def section_linear_model(doc, rows, words, turns=True) -> None:
     """The shares of the collision-free, regular poses where the first-order errors are off, per rotation.
 
-    ``rows``: :func:`workspace.runs.linear_model.linear_model_table`; ``words``: the actuator errors in words.
+    ``rows``: :func:`workspace.runs.linear_model.linear_model_table`; ``words``: the actuator errors in words;
+    ``turns``: the platform turns (else one row, without its alpha).
     """
     doc.h2("9. Where the first-order errors hold")
     doc.p(
@@ -29,23 +30,12 @@ def section_linear_model(doc, rows, words) -> None:
         "of section 4 draw the first-order ones."
     )
     doc.table(
+        (["alpha [deg]"] if turns else [])
+        + ["poses checked", "off by > 1%", "off by > 10%", "no pose at a corner", "largest difference"],
         [
-            "alpha [deg]",
-            "poses checked",
-            "off by > 1%",
-            "off by > 10%",
-            "no pose at a corner",
-            "largest difference",
-        ],
-        [
-            [
-                f"{r['alpha_deg']:g}",
-                f"{r['checked']:,d}",
-                _share(r["off_1pct"]),
-                _share(r["off_10pct"]),
-                _share(r["no_pose"]),
-                _share(r["largest_difference"]),
-            ]
+            ([f"{r['alpha_deg']:g}"] if turns else [])
+            + [f"{r['checked']:,d}"]
+            + [_share(r[k]) for k in ("off_1pct", "off_10pct", "no_pose", "largest_difference")]
             for r in rows
         ],
     )

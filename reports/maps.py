@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import textwrap
+
 import numpy as np
 
 from workspace.units import to_degrees
@@ -132,7 +134,10 @@ def _ticks(coords) -> list:
 #: The fixed layout of the map grids, in inches: one panel, the gaps, the margins.
 PANEL_IN = 2.35
 GAP_IN = 0.12
-MARGIN_IN = {"left": 0.75, "right": 1.55, "bottom": 0.55, "top": 0.6, "title": 0.28}
+MARGIN_IN = {"left": 0.75, "right": 1.9, "bottom": 0.55, "top": 0.6, "title": 0.28}
+#: The figure title's characters per inch of width, and the height of each further line of it [in].
+TITLE_CHARS_PER_IN = 11.0
+TITLE_LINE_IN = 0.25
 
 
 def plot_index_maps(slices: list[dict], name: str, zs, alphas, actuator_error=None, actuator_words=""):
@@ -154,7 +159,14 @@ def plot_index_maps(slices: list[dict], name: str, zs, alphas, actuator_error=No
     m = MARGIN_IN
     row_in = PANEL_IN + m["title"]
     width = m["left"] + nc * PANEL_IN + (nc - 1) * GAP_IN + m["right"]
-    height = m["bottom"] + nr * row_in + (nr - 1) * GAP_IN + m["top"]
+    label, unit = INDEX_INFO[name]
+    ends = f" ({ENDS[name]})" if name in ENDS else ""
+    title = (
+        f"{label}{ends}: black line = boundary of the collision-free workspace, dimmed outside it; blank = unreachable"
+    )
+    # a figure of one or two columns (a platform that does not turn) is narrower than the title's one line
+    lines = textwrap.wrap(title, max(40, int(width * TITLE_CHARS_PER_IN)))
+    height = m["bottom"] + nr * row_in + (nr - 1) * GAP_IN + m["top"] + (len(lines) - 1) * TITLE_LINE_IN
     fig = plt.figure(figsize=(width, height))
     by_key = {(s["z"], s["alpha"]): s for s in slices}
     ticks = [_ticks(slices[0][c]) for c in ("x", "y")]
@@ -170,7 +182,6 @@ def plot_index_maps(slices: list[dict], name: str, zs, alphas, actuator_error=No
             ax.tick_params(labelsize=8, labelbottom=i == nr - 1, labelleft=j == 0)
             ax.set_xlabel("x [mm]" if i == nr - 1 else "", fontsize=9)
             ax.set_ylabel("y [mm]" if j == 0 else "", fontsize=9)
-    label, unit = INDEX_INFO[name]
     norm = LogNorm(vmin, vmax) if log else Normalize(vmin, vmax)
     sm = plt.cm.ScalarMappable(norm=norm, cmap=CMAP)
     top = m["bottom"] + nr * row_in + (nr - 1) * GAP_IN - m["title"]
@@ -182,9 +193,5 @@ def plot_index_maps(slices: list[dict], name: str, zs, alphas, actuator_error=No
         k = actuator_error * factor
         second = bar.ax.secondary_yaxis("left", functions=(lambda v: v * k, lambda u: u / k))
         second.set_ylabel(f"tool error [{words}] at {actuator_words}")
-    ends = f" ({ENDS[name]})" if name in ENDS else ""
-    fig.suptitle(
-        f"{label}{ends}: black line = boundary of the collision-free workspace, dimmed outside it; blank = unreachable",
-        y=1 - 0.25 / height,
-    )
+    fig.suptitle("\n".join(lines), y=1 - 0.25 / height, va="top" if len(lines) > 1 else "center")
     return fig

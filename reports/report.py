@@ -17,14 +17,16 @@ import numpy as np
 
 from workspace.csv_text import dict_rows_text
 from workspace.errors import ParameterError
-from workspace.filters.evaluate import SOLVER_CODES, SOLVER_STATUS, check_method
+from workspace.filters.evaluate import SOLVER_CODES, SOLVER_STATUS, check_method, own_names
 from workspace.json_text import json_text
+from workspace.robots.architecture import DEFAULT as DEFAULT_ARCHITECTURE
 from workspace.runs import warmup
 from workspace.runs.checkpoint import ChunkStore
 from workspace.runs.dataset import cfw_table_from_store, to_dataset, write_csv, write_netcdf_from_store
 from workspace.runs.executor import check_workers, connected, local_pool
 from workspace.runs.folder import OutputFolder, files_under, write_file
 from workspace.runs.grid import Grid, check_distinct
+from workspace.runs.linear_model import NEEDED as LINEAR_NEEDED
 from workspace.runs.linear_model import linear_model_table
 from workspace.runs.sweep import check_arrays_fit, lazy_arrays, plan, resumable_store, sweep_to_store
 from workspace.units import display_degrees, from_degrees
@@ -34,6 +36,7 @@ from .assumptions_section import assumptions_part, what_if_job
 from .background import Later, in_background
 from .certificate_section import section_certificate
 from .document import Document
+from .global_section import section_global
 from .heights_section import section_working_heights, working_heights
 from .linear_section import section_linear_model
 from .slices import compute_slices
@@ -137,12 +140,25 @@ def _write_rows(rows, path):
     write_file(path, dict_rows_text(rows, cell=lambda v: json.dumps(v) if isinstance(v, list) else v))
 
 
+#: The paper's slice heights (its Figs. 7-9) [mm].
+PAPER_HEIGHTS = (450.0, 850.0)
+
+
+def slice_heights(robot, grid) -> list:
+    """The default heights of the slice maps [mm]: the paper's for its kind of robot, else half-way and three
+    quarters down ``grid``'s z range (to 10 mm): a delta's collision-free workspace is in its lower half."""
+    if robot.architecture == DEFAULT_ARCHITECTURE:
+        return list(PAPER_HEIGHTS)
+    z0, z1 = float(grid.z[0]), float(grid.z[-1])
+    return [float(np.round((z0 + k * (z1 - z0)) / 10) * 10) for k in (0.5, 0.75)]
+
+
 def build_report(
     robot,
     out,
     step=20.0,
     alpha=None,
-    zs=(450.0, 850.0),
+    zs=None,
     slice_step=None,
     scheduler=None,
     workers=None,
@@ -163,7 +179,8 @@ def build_report(
         replaces the files deltasens wrote there and nothing else)
     step : 3-D grid step [mm]
     alpha : rotations [rad], distinct (default 0, 15, ..., 90 deg)
-    zs : heights of the slice maps [mm], distinct
+    zs : heights of the slice maps [mm], distinct (default: the paper's 450 and 850 mm for its kind of robot;
+        for another, half-way and three quarters down the grid's z range, to 10 mm: :func:`slice_heights`)
     slice_step : x-y step of the slices [mm] (default step / 4)
     scheduler : address of a Dask scheduler to run the grids on (default: local processes)
     workers : local processes (default: all cores)
@@ -177,11 +194,12 @@ def build_report(
     """
     alpha = from_degrees(DEFAULT_ALPHA_DEG) if alpha is None else np.asarray(alpha, dtype=float)
     check_distinct(alpha, "alpha")
-    zs = [float(z) for z in zs]
-    for z in zs:
+    zs = None if zs is None else [float(z) for z in zs]
+    for z in zs or ():
         if not (np.isfinite(z) and z > 0):
             raise ParameterError("zs", f"every slice height must be a positive number of mm (z down); got {z:g}")
-    check_distinct(zs, "zs")
+    if zs is not None:
+        check_distinct(zs, "zs")
     check_workers(workers)
     check_method(method)
     if robot_fields is not None and not (
@@ -191,6 +209,7 @@ def build_report(
     if not scheduler and workers != 1:
         warmup.start()  # the sensitivity kernels compile elsewhere while the bounds are scanned here
     grid = plan(robot, step, alpha, bounds)  # checks the step and the bounds first
+    zs = slice_heights(robot, grid) if zs is None else zs
     slice_name = "step" if slice_step is None else "slice_step"  # a default follows the step: blame that
     slice_step = grid.step / 4 if slice_step is None else slice_step
     number = not isinstance(slice_step, bool) and isinstance(slice_step, (int, float))
@@ -315,20 +334,20 @@ def _build(study: Study) -> dict:
     _say(quiet, "figures")
     doc = Document(f"deltasens report: robot {robot.name!r}")
     drawn = [sections.section_robot(doc, study)]  # figures drawn by the workers, waited for at the end
-    section_workspace(doc, ds, root, picks, alpha_deg)
-    sections.section_cfw(doc, cfw, root)
+    section_workspace(doc, ds, root, picks, alpha_deg, robot)
+    sections.section_cfw(doc, cfw, root, robot.turns)
     sections.section_maps(doc, study, slices)
     # the approximation maps are drawn on the last z asked for, at the first alpha
     drawn.append(sections.section_approximations(doc, study, approx, slices[(len(study.zs) - 1) * len(study.alpha)]))
     checking.wait()
-    section_certificate(doc, cert, paper, study.method, solver_counts)
-    drawn.append(sections.section_global(doc, study, glob))
+    section_certificate(doc, cert, paper, study.method, solver_counts, robot.turns)
+    drawn.append(section_global(doc, study, glob))
     levels = later_levels.get()
     drawn.append(section_usable(doc, study, levels, sections.actuator_words(robot)))
     heights = working_heights(robot, levels)
     drawn.append(section_working_heights(doc, study, heights, picks, sections.actuator_words(robot)))
-    linear = linear_model_table(grid, study.store.load_one)
-    section_linear_model(doc, linear, sections.actuator_words(robot))
+    linear = linear_model_table(grid, study.store.load_one, own_names(robot, LINEAR_NEEDED))
+    section_linear_model(doc, linear, sections.actuator_words(robot), robot.turns)
     _say(quiet, "what the assumptions decide")
     assumed = assumptions_part(doc, study, alpha_deg, later_what_if.get())
 

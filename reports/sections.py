@@ -1,4 +1,4 @@
-"""The seven sections of the report: each adds its text, tables and figures to a Document."""
+"""The sections of the report (1, 3, 4, 5): each adds its text, tables and figures to a Document."""
 
 from __future__ import annotations
 
@@ -7,20 +7,26 @@ from typing import NamedTuple
 import numpy as np
 
 from sensitivity import APPROXIMATES, SIGMA_KEYS, svd_approximations
-from workspace.robots.indices import ROTATION, TRANSLATION
+from workspace.filters.evaluate import own_names
+from workspace.robots.architecture import DEFAULT as DEFAULT_ARCHITECTURE
+from workspace.robots.indices import columns
 from workspace.runs.dataset import UNITS
 from workspace.units import arcsec_words, to_degrees
 
 from .background import Pending, in_background
 from .figures import render, render_job, save, write_figure
 from .maps import plot_index_maps
-from .style import INDEX_INFO, MAP_INDICES, setup
+from .style import MAP_INDICES, setup
 from .views import draw_robot
 
 
 def actuator_words(robot) -> str:
     """The robot's actuator error bounds in words: "7 arcsec" or "5, 7, 9, 7 arcsec (joints 1 to 4)"."""
     return arcsec_words(robot.actuator_error)
+
+
+#: Counts in words, as the sections say them.
+NUMBERS = {4: "four", 8: "eight"}
 
 
 def fmt(v, digits=4):
@@ -51,8 +57,8 @@ class MapJob(NamedTuple):
 
 def index_slice(sl: dict, name: str) -> dict:
     """The part of a slice that the maps of index ``name`` draw."""
-    keep = ("x", "y", "z", "alpha", "theoretical", "collision_free", name)
-    return {k: sl[k] for k in keep}
+    keep = ("x", "y", "z", "alpha", "turns", "theoretical", "collision_free", name)
+    return {k: sl[k] for k in keep if k in sl}
 
 
 def render_map_job(job: MapJob) -> dict:
@@ -61,8 +67,33 @@ def render_map_job(job: MapJob) -> dict:
     return render(fig, fixed_layout=True)
 
 
-def _robot_figure(robot):
-    return draw_robot(robot, [0.0, 0.0, 850.0, 0.0]).figure
+def _robot_figure(job):
+    robot, z = job
+    return draw_robot(robot, [0.0, 0.0, z, 0.0]).figure
+
+
+def drawn_height(study) -> float:
+    """The z [mm] of the robot's drawing: the paper's central pose (850 mm) for its architecture, else the middle
+    of the grid's z range (to 10 mm), where another robot's workspace is."""
+    if study.robot.architecture == DEFAULT_ARCHITECTURE:
+        return 850.0
+    z = study.grid.z
+    return float(np.round((z[0] + z[-1]) / 20) * 10)
+
+
+def robot_words(robot) -> str:
+    """What the robot is, in a sentence or two."""
+    if robot.turns:
+        return (
+            f"A 4-DOF (3T1R) delta robot: {robot.m} RUU chains drive a platform that translates and turns about the "
+            "vertical axis z, which points down, towards the conveyor."
+        )
+    return (
+        "A 3-DOF (3T) Clavel delta robot: three arms on the base drive three parallelogram forearms, which keep "
+        "the platform level and unturned, so it only translates; z points down, towards the conveyor. With no "
+        "rotation, this report has none of the rotation's sensitivities and errors (absent, not zero), and its "
+        "sections have one rotation, alpha = 0, where the paper's robot has a sweep."
+    )
 
 
 def section_robot(doc, study):
@@ -71,10 +102,10 @@ def section_robot(doc, study):
     doc.h2("1. The robot")
     g = robot.to_dict()
     doc.p(
-        "A 4-DOF (3T1R) delta robot: four RUU chains drive a platform that translates and turns about the "
-        "vertical axis z, which points down, towards the conveyor. Lengths are in mm and angles in degrees "
+        robot_words(robot) + " Lengths are in mm and angles in degrees "
         "here. Every number of this report follows the project's model, `docs/model.md` in the deltasens "
-        "repository. The joint limits and bodies are those of the robot file; the paper gives no numbers for them."
+        "repository. The joint limits and bodies are those of the robot file"
+        + ("; the paper gives no numbers for them." if robot.architecture == DEFAULT_ARCHITECTURE else ".")
     )
     rows = [
         [f"`{sec}.{k}`", v if not isinstance(v, list) else ", ".join(f"{x:g}" for x in v)]
@@ -82,16 +113,22 @@ def section_robot(doc, study):
         for k, v in g[sec].items()
     ]
     doc.table(["field", "value"], rows)
+    z = drawn_height(study)
+    where = "the central pose" if robot.architecture == DEFAULT_ARCHITECTURE else "the middle of its grid's z range,"
     doc.figure(
         "robot",
-        "The robot at the central pose z = 850 mm, alpha = 0: upper arms (red), forearms (blue), "
-        "platform disc, tool and the top of the conveyor.",
+        f"The robot at {where} z = {z:g} mm"
+        + (", alpha = 0" if robot.turns else "")
+        + ": upper arms (red), "
+        + ("forearms (blue)" if robot.turns else "the parallelograms' rods (blue)")
+        + ", platform disc, tool and the top of the conveyor.",
     )
-    return in_background(study, render_job, [(_robot_figure, robot)], lambda i, im: write_figure(im, root, "robot"))
+    job = (_robot_figure, (robot, z))
+    return in_background(study, render_job, [job], lambda i, im: write_figure(im, root, "robot"))
 
 
-def section_cfw(doc, cfw, root):
-    """Section 3: the CFW table and eta against alpha."""
+def section_cfw(doc, cfw, root, turns=True):
+    """Section 3: the CFW table and eta against alpha (a platform that does not turn: one row, no figure)."""
     plt = setup()
     if not any(r["collision_free"] for r in cfw):
         doc.p(
@@ -101,40 +138,22 @@ def section_cfw(doc, cfw, root):
         )
     doc.h2("3. The CFW table (the paper's Table 1)")
     doc.p(
-        "The CFW index of the paper (eq. 14) is eta = N(collision-free) / N(joint-limited), per alpha. It is "
+        "The CFW index of the paper (eq. 14) is eta = N(collision-free) / N(joint-limited)"
+        + (", per alpha" if turns else " (one row: the platform does not turn)")
+        + ". It is "
         "given for link collisions only (`eta_links`) and for links plus the conveyor (`eta_all`). Volumes are "
         "the counts times the cell volume (step cubed), in litres. GCI is the global conditioning index, the "
         "mean of 1/kappa over the collision-free workspace."
     )
+    head = ["theoretical", "joint-limited", "link-free", "collision-free", "V limited [L]", "V free [L]"]
+    keys = ["theoretical", "joint_limited", "link_free", "collision_free", "joint_limited_l", "collision_free_l"]
+    keys += ["eta_links", "eta_links_conveyor"]
     doc.table(
-        [
-            "alpha [deg]",
-            "theoretical",
-            "joint-limited",
-            "link-free",
-            "collision-free",
-            "V limited [L]",
-            "V free [L]",
-            "eta_links",
-            "eta_all",
-            "GCI",
-        ],
-        [
-            [
-                fmt(r["alpha_deg"]),
-                fmt(r["theoretical"]),
-                fmt(r["joint_limited"]),
-                fmt(r["link_free"]),
-                fmt(r["collision_free"]),
-                fmt(r["joint_limited_l"]),
-                fmt(r["collision_free_l"]),
-                fmt(r["eta_links"]),
-                fmt(r["eta_links_conveyor"]),
-                fmt(r["gci"], 3),
-            ]
-            for r in cfw
-        ],
+        (["alpha [deg]"] if turns else []) + head + ["eta_links", "eta_all", "GCI"],
+        [([fmt(r["alpha_deg"])] if turns else []) + [fmt(r[k]) for k in keys] + [fmt(r["gci"], 3)] for r in cfw],
     )
+    if not turns:
+        return
     fig, ax = plt.subplots(figsize=(5.6, 3.6))
     a = [r["alpha_deg"] for r in cfw]
     ax.plot(a, [r["eta_links"] for r in cfw], "o-", label="links only")
@@ -167,7 +186,7 @@ def start_maps(study, slices) -> Pending:
         MapJob(
             name, [index_slice(sl, name) for sl in slices], study.zs, study.alpha, uniform, actuator_words(study.robot)
         )
-        for name in MAP_INDICES
+        for name in own_names(study.robot, MAP_INDICES)
     ]
 
     return in_background(
@@ -177,7 +196,9 @@ def start_maps(study, slices) -> Pending:
 
 def section_maps(doc, study, slices):
     """Section 4: the z-slice maps (their figures are drawn by :func:`start_maps`)."""
-    doc.h2("4. z-slice maps (the paper's Figs. 7-9, and all eight sensitivities)")
+    robot = study.robot
+    keys = own_names(robot, SIGMA_KEYS)
+    doc.h2(f"4. z-slice maps (the paper's Figs. 7-9, and all {NUMBERS[len(keys)]} sensitivities)")
     doc.p(
         "Each slice is computed at exactly the z asked for, on its own x-y grid, which is finer than the 3-D "
         "grid. The values cover the theoretical workspace; the black line bounds the collision-free part, "
@@ -187,16 +208,27 @@ def section_maps(doc, study, slices):
         "between its 1st and 99th percentiles (low near a serial singularity, high near a parallel one). "
         "The scale is logarithmic where the index spans decades. Near the parallel singularities (the "
         "bright curves) the sensitivities and the manipulability grow without bound. sigma_p is in mm of "
-        "platform error per rad of actuator error, "
-        "and sigma_r in rad/rad. "
+        "platform error per rad of actuator error"
+        + (", and sigma_r in rad/rad. " if robot.turns else ". ")
         + (
-            "The maps of sigma_p_inf_2 and sigma_r_inf_inf have a second scale on their colour bar: the tool's "
-            "worst position error in micrometres and its rotation error in arc-minutes, with every joint off by "
-            f"up to {actuator_words(study.robot)}."
-            if len(set(np.asarray(study.robot.actuator_error).tolist())) == 1
-            else "The maps of sigma_p_inf_2 and sigma_r_inf_inf carry no second scale here: the joints' error "
-            f"bounds differ ({actuator_words(study.robot)}), so the tool's error is not one multiple of the "
-            "per-radian sensitivity (it is in the dataset, as position_error_mm and orientation_error_deg)."
+            (
+                "The maps of sigma_p_inf_2 and sigma_r_inf_inf have a second scale on their colour bar: the tool's "
+                "worst position error in micrometres and its rotation error in arc-minutes"
+                if robot.turns
+                else "The map of sigma_p_inf_2 has a second scale on its colour bar: the tool's worst position "
+                "error in micrometres"
+            )
+            + f", with every joint off by up to {actuator_words(robot)}."
+            if len(set(np.asarray(robot.actuator_error).tolist())) == 1
+            else (
+                "The maps of sigma_p_inf_2 and sigma_r_inf_inf carry"
+                if robot.turns
+                else "The map of sigma_p_inf_2 carries"
+            )
+            + " no second scale here: the joints' error "
+            f"bounds differ ({actuator_words(robot)}), so the tool's error is not one multiple of the "
+            "per-radian sensitivity (it is in the dataset, as position_error_mm"
+            + (" and orientation_error_deg)." if robot.turns else ").")
         )
     )
     empty = sorted({sl["z"] for sl in slices} - {sl["z"] for sl in slices if sl["theoretical"].any()})
@@ -205,7 +237,7 @@ def section_maps(doc, study, slices):
             f"No pose is reachable at z = {', '.join(f'{z:g}' for z in empty)} mm, at any rotation asked for: "
             "those rows of the maps are blank."
         )
-    for name in MAP_INDICES:
+    for name in own_names(study.robot, MAP_INDICES):
         doc.figure(f"map_{name}", f"`{name}` [{UNITS[name]}] at z = {', '.join(f'{z:g}' for z in study.zs)} mm.")
 
 
@@ -221,8 +253,14 @@ def section_approximations(doc, study, approx, sl):
         "each shortcut is from the exact value it stands in for, as the ratio approx/exact over the "
         "collision-free workspace (up to 100,000 poses). An upper bound never falls below 1, a lower bound "
         "never rises above it (both are proven: sensitivity/approximations.py says why, and the tests check "
-        "them on random K); the share of poses below 1 is given for each. `svd_J` bounds sigma_p_2_2 from "
-        "above, in mixed units. `svd_Jp` is exactly sigma_p_2_2: it never exceeds sigma_p_inf_2 (the ball of "
+        "them on random K); the share of poses below 1 is given for each. "
+        + (
+            "`svd_J` bounds sigma_p_2_2 from above, in mixed units. "
+            if robot.turns
+            else "`svd_J` is sigma_p_2_2 itself here (J has no rotation row: it is J_p; the share below 1 is "
+            "rounding at poses near a singularity). "
+        )
+        + "`svd_Jp` is exactly sigma_p_2_2: it never exceeds sigma_p_inf_2 (the ball of "
         "joint errors lies in their box), but against sigma_p_inf_inf it falls on either side."
     )
     doc.table(
@@ -235,7 +273,7 @@ def section_approximations(doc, study, approx, sl):
             "max",
             "min",
             "share below 1",
-            "worst at (x, y, z, alpha)",
+            "worst at (x, y, z, alpha)" if robot.turns else "worst at (x, y, z)",
         ],
         [
             [
@@ -256,14 +294,15 @@ def section_approximations(doc, study, approx, sl):
     iy, ix = np.nonzero(theo)
     P = np.column_stack([sl["x"][ix], sl["y"][iy], np.full(len(ix), sl["z"]), np.full(len(ix), sl["alpha"])])
     K = robot.inverse_jacobian(P)
-    a = svd_approximations(K, ROTATION, TRANSLATION)
-    pairs = [(n, next(iter(kinds))) for n, kinds in APPROXIMATES.items()]
+    a = svd_approximations(K, *columns(robot))
+    own = own_names(robot, SIGMA_KEYS)
+    pairs = [(n, next(iter(kinds))) for n, kinds in APPROXIMATES.items() if next(iter(kinds)) in own]
     images = []
     for name, target in pairs:
         img = np.full(theo.shape, np.nan)
         img[iy, ix] = a[name] / sl[target][iy, ix]
         images.append(img)
-    keep = {k: sl[k] for k in ("x", "y", "z", "alpha", "collision_free")}
+    keep = {k: sl[k] for k in ("x", "y", "z", "alpha", "turns", "collision_free") if k in sl}
     doc.figure("approximations", "Where each shortcut errs: the ratio approx/exact on one slice.")
     job = (_approximation_figure, (pairs, images, keep))
     return in_background(study, render_job, [job], lambda i, im: write_figure(im, root, "approximations"))
@@ -299,53 +338,6 @@ def _approximation_figure(data):
     # in two lines: on one it is longer than the figure is tall, and both ends were cut off
     label = "approx / exact (log scale)\nred over-, blue under-estimates"
     fig.colorbar(im, ax=axes, label=label, shrink=0.9)
-    fig.suptitle(f"SVD shortcuts over their exact values at z = {sl['z']:g} mm, alpha = {to_degrees(sl['alpha']):g}°")
-    return fig
-
-
-def section_global(doc, study, glob):
-    """Section 7: GCI and the spread of the sensitivities per alpha (the figure drawn on the study's
-    executor: returns its Pending)."""
-    doc.h2("7. Global figures")
-    doc.p(
-        "Over the collision-free workspace of each alpha: the global conditioning index (the mean of 1/kappa), "
-        "and for each sensitivity its median, 95th percentile and worst (largest) value. The collision-free "
-        "workspace can come close to parallel singularities, where the sensitivities grow without bound. "
-        "Their worst values and means are then dominated by a few poses, and the median and 95th percentile "
-        "describe the bulk of the workspace."
-    )
-    doc.table(
-        ["alpha [deg]", "poses", "GCI", "min 1/kappa"] + [f"`{k}` median / 95% / max" for k in SIGMA_KEYS],
-        [
-            [fmt(r["alpha_deg"]), fmt(r["poses"]), fmt(r["gci"], 3), fmt(r["dexterity_min"], 3)]
-            + [f"{fmt(r[k + '_median'])} / {fmt(r[k + '_p95'])} / {fmt(r[k + '_max'])}" for k in SIGMA_KEYS]
-            for r in glob
-        ],
-    )
-    doc.figure(
-        "global",
-        "Global conditioning index, and the median and 95th percentile of three translation "
-        "sensitivities, against alpha (collision-free workspace).",
-    )
-    root = study.root
-    return in_background(study, render_job, [(_global_figure, glob)], lambda i, im: write_figure(im, root, "global"))
-
-
-def _global_figure(glob):
-    """GCI and three translation sensitivities' median and 95th percentile against alpha."""
-    plt = setup()
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 3.8))
-    al = [r["alpha_deg"] for r in glob]
-    a1.plot(al, [r["gci"] for r in glob], "o-")
-    a1.set_xlabel(r"$\alpha$ [deg]")
-    a1.set_ylabel(r"GCI (mean $1/\kappa$)")
-    a1.grid(alpha=0.3)
-    for k, colour in (("sigma_p_inf_2", "C0"), ("sigma_p_2_2", "C1"), ("sigma_p_inf_inf", "C2")):
-        a2.semilogy(al, [r[k + "_median"] for r in glob], "o-", color=colour, label=f"{INDEX_INFO[k][0]} median")
-        a2.semilogy(al, [r[k + "_p95"] for r in glob], "s:", color=colour, label="95th percentile")
-    a2.set_xlabel(r"$\alpha$ [deg]")
-    a2.set_ylabel("translation sensitivity [mm/rad]")
-    a2.grid(alpha=0.3, which="both")
-    a2.legend(fontsize=7, ncol=3, loc="upper left")
-    fig.tight_layout()
+    turned = f", alpha = {to_degrees(sl['alpha']):g}°" if sl.get("turns", True) else ""
+    fig.suptitle(f"SVD shortcuts over their exact values at z = {sl['z']:g} mm" + turned)
     return fig

@@ -109,6 +109,12 @@ def write_report(stage, task, summary, history, front, template, fine_step) -> l
     return names
 
 
+def _meaning(task, name) -> str:
+    """An objective's meaning, for the task's robot (a platform that does not turn has no rotations to go over)."""
+    words = OBJECTIVES[name].meaning
+    return words if task.turns else words.replace(", every rotation", "")
+
+
 def _task(doc, task, summary) -> None:
     doc.h2("1. The task")
     acc = task.max_position_error_mm
@@ -119,6 +125,8 @@ def _task(doc, task, summary) -> None:
         f"{', '.join(f'{v:g}' for v in a)} deg, verified between the samples at 2 deg or finer)"
         if len(a) > 1
         else f"rotation {a[0]:g} deg at every point"
+        if task.turns
+        else "a platform that does not turn (a delta3)"
     ]
     need.append(f"tool position error at most {acc:g} mm" if acc else "no bound on the position error")
     if rot:
@@ -153,7 +161,7 @@ def _task(doc, task, summary) -> None:
     )
     doc.table(
         ["objective", "sense", "meaning"],
-        [[n, f"{s}imise", f"{OBJECTIVES[n].meaning} [{OBJECTIVES[n].unit}]"] for n, s in task.objectives],
+        [[n, f"{s}imise", f"{_meaning(task, n)} [{OBJECTIVES[n].unit}]"] for n, s in task.objectives],
     )
 
 

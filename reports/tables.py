@@ -11,7 +11,8 @@ import numpy as np
 from sensitivity import APPROXIMATES, SIGMA_KEYS, kinematic_sensitivity, svd_approximations
 from sensitivity.approximations import UPPER
 from workspace.filters.classify import classify
-from workspace.robots.indices import ROTATION, TRANSLATION
+from workspace.filters.evaluate import own_names
+from workspace.robots.indices import columns
 from workspace.units import from_degrees, to_degrees
 
 
@@ -31,7 +32,8 @@ def free_poses(ds, ia=None, limit=None):
 
 
 def global_rows(ds) -> list[dict]:
-    """Per alpha: global conditioning index and the mean / worst of every sensitivity (collision-free)."""
+    """Per alpha: global conditioning index and the mean / worst of every sensitivity (collision-free; those
+    the dataset has: a delta3's has no rotation ones)."""
     rows = []
     for ia, alpha in enumerate(ds["alpha"].values):
         sub = ds.isel(alpha=ia)
@@ -42,7 +44,7 @@ def global_rows(ds) -> list[dict]:
         row["dexterity_min"] = float(dex.min()) if free.any() else float("nan")
         man = sub["manipulability"].values[free].astype(float)
         row["manipulability_mean"] = float(man.mean()) if free.any() else float("nan")
-        for key in SIGMA_KEYS:
+        for key in (k for k in SIGMA_KEYS if k in ds):
             v = sub[key].values[free].astype(float)
             stats = (v.mean(), np.median(v), np.percentile(v, 95), v.max()) if free.any() else [np.nan] * 4
             for label, value in zip(("mean", "median", "p95", "max"), stats):
@@ -58,12 +60,13 @@ def approximation_rows(robot, P) -> tuple[list[dict], dict]:
     and the arrays {name: ratio (N,)} of each row for the maps.
     """
     K = robot.inverse_jacobian(P)
-    exact = kinematic_sensitivity(K, ROTATION, TRANSLATION, on_singular="inf")
-    approx = svd_approximations(K, ROTATION, TRANSLATION)
+    rotation, translation = columns(robot)
+    exact = kinematic_sensitivity(K, rotation, translation, on_singular="inf")
+    approx = svd_approximations(K, rotation, translation)
     ok = exact.ok
     rows, ratios = [], {}
     for name, kinds in APPROXIMATES.items():
-        for target, kind in kinds.items():
+        for target, kind in ((t, k) for t, k in kinds.items() if t in own_names(robot, SIGMA_KEYS)):
             r = approx[name][ok] / exact[target][ok]
             if r.size == 0:  # no collision-free pose: nothing to compare
                 rows.append(_empty_approximation_row(name, target, kind))
@@ -83,7 +86,8 @@ def approximation_rows(robot, P) -> tuple[list[dict], dict]:
                     "min": float(r.min()),
                     # below 1 by more than rounding (the bounds are tight at some poses)
                     "under_estimates": float(np.mean(r < 1 - 1e-9)),
-                    "worst_pose": [float(Pw[0]), float(Pw[1]), float(Pw[2]), float(to_degrees(Pw[3]))],
+                    "worst_pose": [float(Pw[0]), float(Pw[1]), float(Pw[2])]
+                    + ([float(to_degrees(Pw[3]))] if robot.turns else []),
                     "worst_ratio": float(r[worst]),
                 }
             )
@@ -107,12 +111,13 @@ def _empty_approximation_row(name, target, kind) -> dict:
 def certificate(robot, P) -> dict:
     """Closed forms against the convex programs on the poses P: disagreement and solver statuses."""
     K = robot.inverse_jacobian(P)
-    closed = kinematic_sensitivity(K, ROTATION, TRANSLATION, method="closed", on_singular="inf")
-    convex = kinematic_sensitivity(K, ROTATION, TRANSLATION, method="convex", on_singular="inf")
+    rotation, translation = columns(robot)
+    closed = kinematic_sensitivity(K, rotation, translation, method="closed", on_singular="inf")
+    convex = kinematic_sensitivity(K, rotation, translation, method="convex", on_singular="inf")
     both = closed.ok & convex.ok
     worst = {
         key: float(np.max(np.abs(convex[key][both] - closed[key][both]) / closed[key][both])) if both.any() else None
-        for key in SIGMA_KEYS
+        for key in own_names(robot, SIGMA_KEYS)
     }
     statuses = {str(s): int(n) for s, n in zip(*np.unique(convex.status.astype(str), return_counts=True))}
     return {

@@ -8,7 +8,7 @@ from workspace.design.cylinder_errors import checked_errors
 from workspace.design.cylinders import answer_mask
 from workspace.design.rotation_range import verify_rotations
 from workspace.design.usable import cylinder_of
-from workspace.design.usable_set import UsableSet, rotation_words
+from workspace.design.usable_set import UsableSet, needed, rotation_words
 
 from .background import Pending, in_background
 from .figures import render_job, save, write_figure
@@ -27,7 +27,7 @@ def usable_levels(robot, grid, store, alpha_deg, workers=1, client=None, pool=No
     """
     accs = [UsableSet(grid, level) for level in LEVELS_MM]
     for i, chunk in enumerate(grid.chunks()):
-        res = {name: store.load_one(i, name) for name in UsableSet.NEEDED}
+        res = {name: store.load_one(i, name) for name in needed(robot)}
         for acc in accs:
             acc.add(chunk, res)
     # the new rotations need forward kinematics only where a bound can still hold; the no-bound
@@ -40,7 +40,7 @@ def usable_levels(robot, grid, store, alpha_deg, workers=1, client=None, pool=No
     levels = []
     for acc in accs:
         cyl = cylinder_of(acc, robot, alpha_deg, verified=verified)
-        if acc.max_pos is None and cyl.found and robot.m == 4:
+        if acc.max_pos is None and cyl.found and not robot.redundant:
             cyl = checked_errors(cyl, robot, angles, **where)
         levels.append((acc, cyl))
     return levels
@@ -75,17 +75,30 @@ def section_usable(doc, study, levels, words):
     doc.h2("8. The usable workspace")
     cyl0 = levels[0][1]
     rot = rotation_words(cyl0.alpha_deg, cyl0.alpha_verified_step_deg)
+    turns = study.robot.turns
+    if not turns:
+        where = "Where the robot can work (its platform does not turn). A grid point is usable when its pose is "
+    elif cyl0.alpha_verified_step_deg is not None:
+        where = (
+            f"Where the robot can work at every rotation of this report: {rot}. The rotations between the "
+            "report's samples were added, halving their spacing, until one more halving removed no point. A grid "
+            "point is usable when, at each of them, its pose is "
+        )
+    else:
+        where = f"Where the robot can work at {rot}. A grid point is usable when, at each, its pose is "
     doc.p(
-        f"Where the robot can work at every rotation of this report: {rot}. The rotations between the "
-        "report's samples were added, halving their spacing, until one more halving removed no point. A grid "
-        "point is usable when, at each of them, its pose is collision-free, not singular, and the tool's worst "
+        where + "collision-free, not singular, and the tool's worst "
         f"position error, with every joint off by up to {words}, is within the bound (the larger of the "
         "first-order error and the exact one by forward kinematics; a point where the error box reaches "
         "beyond the robot's assembly mode is within no bound). The cylinder is the largest "
         "vertical one all of whose grid points are usable, as a datasheet prints it (diameter x height); it is "
         "exact on the grid, and one step wider or taller would hold a point that is not usable. The usable "
         "volume counts every usable point; without a bound it is the volume that is collision-free and "
-        "non-singular at every rotation at once (section 3 gives each rotation's own)."
+        + (
+            "non-singular at every rotation at once (section 3 gives each rotation's own)."
+            if turns
+            else "non-singular (section 3's)."
+        )
     )
     rows = []
     free_everywhere = levels[0][1].usable_volume_l  # no bound: collision-free and regular at every rotation
@@ -112,7 +125,7 @@ def section_usable(doc, study, levels, words):
             "volume [L]",
             "worst error inside [mm]",
             "usable volume [L]",
-            "collision-free at every rotation [L]",
+            "collision-free at every rotation [L]" if turns else "collision-free [L]",
         ],
         rows,
     )
@@ -136,7 +149,8 @@ def section_usable(doc, study, levels, words):
     ax.grid(alpha=0.3)
     if ax.lines:
         ax.legend(title="position error bound", fontsize=8)
-    ax.set_title(f"The front: the largest usable diameter for each height\n({rot})", fontsize=10)
+    title = "The front: the largest usable diameter for each height"
+    ax.set_title(title + (f"\n({rot})" if turns else ""), fontsize=10)
     fig.tight_layout()
     save(fig, root, "usable_front")
     doc.figure("usable_front", "Usable cylinders: for each height, the largest diameter, per accuracy.")
@@ -151,7 +165,7 @@ def section_usable(doc, study, levels, words):
         doc.figure(
             "usable_views",
             "Each cylinder (red) in the section through its axis (top) and seen from above over the usable "
-            "points of its layers (bottom); grey: usable at every rotation.",
+            "points of its layers (bottom); grey: usable" + (" at every rotation." if turns else "."),
         )
         return pending
     return Pending(lambda: None, background=False)

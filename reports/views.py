@@ -6,6 +6,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from workspace.robots.architecture import full_poses
 from workspace.robots.geometry import chain_axes
 from workspace.robots.kinematics import jacobians
 from workspace.units import to_degrees
@@ -27,8 +28,8 @@ def draw_robot(robot, pose, ax=None):
     if ax is None:
         fig = plt.figure(figsize=(6.4, 5.6))
         ax = fig.add_subplot(projection="3d")
-    jac = jacobians(robot, np.asarray(pose, dtype=float))
-    _, _, A = chain_axes(robot)
+    jac = jacobians(robot, full_poses(robot, np.asarray(pose, dtype=float)))
+    _, w, A = chain_axes(robot)
     B, C = jac["B"], jac["C"]
     P = np.asarray(pose[:3], dtype=float)
     t = np.linspace(0, 2 * np.pi, 80)
@@ -36,7 +37,11 @@ def draw_robot(robot, pose, ax=None):
     ax.plot(*base.T, color="k", lw=1.5, label="base")
     for i in range(robot.m):
         ax.plot(*np.stack([A[i], B[i]]).T, color="#c44e52", lw=4, label="upper arms" if i == 0 else None)
-        ax.plot(*np.stack([B[i], C[i]]).T, color="#4c72b0", lw=2, label="forearms" if i == 0 else None)
+        # a parallelogram's two rods lie half its width either side of its centre line, along w_i
+        h = 0.5 * robot.forearm_width
+        for k, d in enumerate((h, -h) if h else (0.0,)):
+            rod = np.stack([B[i], C[i]]) + d * w[i]
+            ax.plot(*rod.T, color="#4c72b0", lw=2, label="forearms" if i == k == 0 else None)
         ax.scatter(*A[i], color="k", s=12)
     disc = P + robot.bodies.platform_disc_radius * np.stack([np.cos(t), np.sin(t), 0 * t], -1)
     ax.plot(*disc.T, color="#55a868", lw=2, label="platform")
@@ -52,11 +57,8 @@ def draw_robot(robot, pose, ax=None):
     ax.set_zlim(max(1200, con.top_z + 50), -100)  # z points down: draw it downwards
     ax.set_box_aspect((1, 1, 0.8))
     ax.legend(loc="upper left", fontsize=8)
-    ax.set_title(
-        f"{robot.name}: pose x={pose[0]:g}, y={pose[1]:g}, z={pose[2]:g} mm, "
-        + r"$\alpha$"
-        + f"={to_degrees(pose[3]):g}°"
-    )
+    rotation = r", $\alpha$" + f"={to_degrees(pose[3]):g}°" if robot.turns else ""
+    ax.set_title(f"{robot.name}: pose x={pose[0]:g}, y={pose[1]:g}, z={pose[2]:g} mm" + rotation)
     return ax
 
 
@@ -142,8 +144,8 @@ def section_categories(sub) -> np.ndarray:
     return cat
 
 
-def plot_section(ds, ia: int, y0: float = 0.0, ax=None):
-    """The x-z section at y = y0 (nearest grid plane): what each filter removes."""
+def plot_section(ds, ia: int, y0: float = 0.0, ax=None, turns=True):
+    """The x-z section at y = y0 (nearest grid plane): what each filter removes (``turns``: title its alpha)."""
     plt = setup()
     from matplotlib.colors import ListedColormap
 
@@ -168,7 +170,8 @@ def plot_section(ds, ia: int, y0: float = 0.0, ax=None):
     ax.set_aspect("equal")
     ax.set_xlabel("x [mm]")
     ax.set_ylabel("z [mm] (down)")
-    ax.set_title(f"section y = {ds['y'].values[iy]:g} mm, " + r"$\alpha$" + f" = {float(ds['alpha'][ia]):g}°")
+    rotation = ", " + r"$\alpha$" + f" = {float(ds['alpha'][ia]):g}°" if turns else ""
+    ax.set_title(f"section y = {ds['y'].values[iy]:g} mm" + rotation)
     from matplotlib.patches import Patch
 
     ax.legend(handles=[Patch(color=c, label=n) for n, c in CATEGORIES], loc="lower left", fontsize=7, framealpha=0.9)

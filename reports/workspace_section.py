@@ -65,7 +65,7 @@ def start_views(study, ds, picks, alpha_deg) -> Pending:
         sub = {n: ds[n].isel(alpha=ia).values.astype(bool) for n in MASKS}
         for stem, _, masks in VIEWS:
             kept, removed = masks(sub)
-            title = f"alpha = {alpha_deg[ia]:g}°"
+            title = f"alpha = {alpha_deg[ia]:g}°" if study.robot.turns else ""
             panels[stem].append((title, surface_cloud(coords, kept), surface_cloud(coords, removed)))
     # every panel on the grid's own extent: the axes do not follow a workspace that shrinks as it turns
     xlim, ylim = ((float(c.min()), float(c.max())) for c in coords[:2])
@@ -76,22 +76,28 @@ def start_views(study, ds, picks, alpha_deg) -> Pending:
     )
 
 
-def shown_words(alpha_deg, picks) -> str:
-    """Which of the report's rotations a figure shows, in words."""
+def shown_words(alpha_deg, picks, turns=True) -> str:
+    """Which of the report's rotations a figure shows, in words ("" for a platform that does not turn)."""
+    if not turns:
+        return ""
     shown = ", ".join(f"{alpha_deg[i]:g}" for i in picks)
     if len(picks) == len(alpha_deg):
         return f"at alpha = {shown} deg (every rotation of the report)"
     return f"at alpha = {shown} deg ({len(picks)} of the report's {len(alpha_deg)} rotations: first, middle, last)"
 
 
-def section_workspace(doc, ds, root, picks, alpha_deg):
+def section_workspace(doc, ds, root, picks, alpha_deg, robot):
     """Section 2's text, its y = 0 sections, and the 3-D views (drawn by :func:`start_views`)."""
     plt = setup()
+    turns = robot.turns
     doc.h2("2. Workspace (the paper's Figs. 4-6)")
     doc.p(
         "Each pose of the grid passes four filters in turn. It must be reachable and not singular (the "
         "theoretical workspace). It must be inside every joint limit: actuated angle, elbow fold and "
-        "U-joint tilt. No two links of different chains may touch; the test is the exact segment-segment "
+        + ("U-joint tilt" if turns else "the tilt of the parallelogram's ball joints in their cones")
+        + ". No two links of different chains may touch"
+        + ("" if turns else " (the upper arms and each parallelogram's two rods)")
+        + "; the test is the exact segment-segment "
         "distance between capsules. And no link, neither the platform nor the tool, may enter the conveyor. "
         "The 3-D views show the surface of what remains, with the poses that each filter removed in red. "
         "The sections cut the workspace at y = 0 and colour each point by the filter that removed it."
@@ -99,15 +105,16 @@ def section_workspace(doc, ds, root, picks, alpha_deg):
     for stem, words, _ in VIEWS:
         doc.figure(
             f"workspace_{stem}",
-            f"Poses removed by {words}, {shown_words(alpha_deg, picks)}; the panels share their axes.",
+            f"Poses removed by {words}"
+            + (f", {shown_words(alpha_deg, picks)}; the panels share their axes." if turns else "."),
         )
     fig, axes = plt.subplots(1, len(picks), figsize=(5.2 * len(picks), 4.4), squeeze=False)
     for k, ia in enumerate(picks):
-        plot_section(ds, ia, ax=axes[0, k])
+        plot_section(ds, ia, ax=axes[0, k], turns=turns)
     fig.tight_layout()
     save(fig, root, "sections")
     doc.figure(
         "sections",
-        "Sections at y = 0: collision-free (blue), and where each filter removed poses, "
-        f"{shown_words(alpha_deg, picks)}.",
+        "Sections at y = 0: collision-free (blue), and where each filter removed poses"
+        + (f", {shown_words(alpha_deg, picks)}." if turns else "."),
     )

@@ -18,7 +18,7 @@ import numpy as np
 
 from . import _kernel_block
 from ._jit import HAVE_NUMBA, jit  # noqa: F401  (callers test HAVE_NUMBA here)
-from ._kernel_eigen import gram_extremes, sym_eig_max
+from ._kernel_eigen import eig_max_3, gram_extremes, sym_eig_max
 from ._kernel_linalg import (
     ADJUGATE_RCOND,
     MINORS_DET_MIN,
@@ -125,6 +125,22 @@ def _kappa(G, Ji, colscale, n, d, e, v):
 
 
 @jit
+def _kappa3(G, Ji, colscale, h):
+    """kappa of a 3x3 K from the largest eigenvalues alone (Smith's closed form, accurate for the largest):
+    lambda_max of the scaled K^T K (``G``) and of its inverse, the scaled J J^T (1 / lambda_min, built in the
+    scratch ``h``)."""
+    lmax = eig_max_3(G[0, 0], G[1, 1], G[2, 2], G[0, 1], G[0, 2], G[1, 2])
+    for i in range(3):
+        for j in range(i, 3):
+            acc = 0.0
+            for r in range(3):
+                acc += Ji[i, r] * Ji[j, r]
+            h[i, j] = acc / (colscale[i] * colscale[j])
+    inv_lmin = eig_max_3(h[0, 0], h[1, 1], h[2, 2], h[0, 1], h[0, 2], h[1, 2])
+    return np.sqrt(lmax * inv_lmin) if lmax > 0.0 else np.inf
+
+
+@jit
 def square_kernel(K, rot, trans, colscale, colscale2, do_sigma, do_kappa, do_kappa2, sig, manip, kappa, kappa2, status):
     """All closed-form indices of a stack of square ``K``.
 
@@ -216,13 +232,13 @@ def square_kernel(K, rot, trans, colscale, colscale2, do_sigma, do_kappa, do_kap
             else:
                 sig[t, 4:] = np.nan
         if do_kappa:
-            kappa[t] = _kappa(G, Ji, colscale, n, d, e, v)
+            kappa[t] = _kappa3(G, Ji, colscale, W) if n == 3 else _kappa(G, Ji, colscale, n, d, e, v)
         if do_kappa2:
             for i in range(n):
                 for j in range(i, n):
                     G[i, j] = G2[i, j]
                     G[j, i] = G2[i, j]
-            kappa2[t] = _kappa(G, Ji, colscale2, n, d, e, v)
+            kappa2[t] = _kappa3(G, Ji, colscale2, W) if n == 3 else _kappa(G, Ji, colscale2, n, d, e, v)
         if p != 0:
             # K = 2^p K': J = 2^-p J', so every sigma scales by 2^-p and 1/|det K| by 2^(-n p)
             for c in range(8):
@@ -264,7 +280,9 @@ def run_square(K, rot, trans, colscale, do_sigma=True, do_kappa=True, colscale2=
     trans = np.ascontiguousarray(trans, dtype=np.int64)
     colscale = np.ascontiguousarray(colscale, dtype=np.float64)
     colscale2 = colscale if colscale2 is None else np.ascontiguousarray(colscale2, dtype=np.float64)
-    do_kappa2 = colscale2 is not colscale
+    # a second kappa of the same column factors (a K with no rotation column) is the first: copied, below
+    same = colscale2 is colscale or np.array_equal(colscale2, colscale)
+    do_kappa2 = not same
     outs = (sig, manip, kappa, kappa2, status)
     if n == 4 and len(rot) == 1 and len(trans) == 3 and do_sigma:
         # the 3T1R case: block by block, for the core's throughput
@@ -272,6 +290,8 @@ def run_square(K, rot, trans, colscale, do_sigma=True, do_kappa=True, colscale2=
         _kernel_block.block_kernel(Kf, perm, colscale, colscale2, do_kappa, do_kappa2, *outs)
     else:
         square_kernel(Kf, rot, trans, colscale, colscale2, do_sigma, do_kappa, do_kappa2, *outs)
+    if same and colscale2 is not colscale and do_kappa:
+        kappa2 = kappa.copy()
     return SquareResult(
         sig.reshape(batch + (8,)),
         manip.reshape(batch),

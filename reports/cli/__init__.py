@@ -31,18 +31,8 @@ from .values import (
 __all__ = ["FLAGS", "UsageError", "build_parser", "main", "parse_alphas", "usable_command"]
 
 
-#: The commands that analyse a delta3 so far (the others refuse its robot file before any work).
-DELTA3_COMMANDS = ("pose", "workspace", "slice")
-
-
-def _robot(path, command=None):
-    robot = Robot.paper() if path is None else Robot.from_toml(path)
-    if robot.architecture != "4ruu-3t1r" and command not in DELTA3_COMMANDS:
-        raise UsageError(
-            f"--robot: {path}: `deltasens {command}` analyses 4ruu-3t1r robots; for a {robot.architecture} robot "
-            f"only {', '.join(DELTA3_COMMANDS)} is built yet"
-        )
-    return robot
+def _robot(path):
+    return Robot.paper() if path is None else Robot.from_toml(path)
 
 
 #: The rotations of a sweep when --alpha is left out (a platform that turns).
@@ -106,7 +96,7 @@ def _run(args, robot) -> None:
             args.out,
             step=args.step,
             alpha=alpha,
-            zs=floats(args.z, "--z"),
+            zs=None if args.z is None else floats(args.z, "--z"),
             slice_step=args.slice_step,
             certificate_poses=args.certificate_poses,
             bounds=bounds,
@@ -195,7 +185,7 @@ def main(argv=None) -> int:
         if args.command == "optimize":
             _optimize(args)
         else:
-            _run(args, _robot(args.robot, args.command))
+            _run(args, _robot(args.robot))
         _flush_stdout()  # a closed pipe or a full disk under stdout shows here, inside the handlers below
     except BrokenPipeError:
         return _pipe_closed()

@@ -162,7 +162,12 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--out", default="reports-out", metavar="DIR", help="report folder (default reports-out/)")
     rep.add_argument("--step", type=_number("--step"), default=20.0, metavar="MM", help="3-D grid step [mm]")
     rep.add_argument("--alpha", metavar="LIST", help="platform angles [deg] (default 0,15,...,90)")
-    rep.add_argument("--z", default="450,850", metavar="LIST", help="heights of the slice maps [mm]")
+    rep.add_argument(
+        "--z",
+        metavar="LIST",
+        help="heights of the slice maps [mm] (default: the paper's 450,850 for a 4ruu-3t1r robot; for a delta3, "
+        "half-way and three quarters down its reach)",
+    )
     rep.add_argument(
         "--slice-step",
         type=_number("--slice-step"),

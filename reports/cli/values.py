@@ -169,7 +169,8 @@ def usable_command(task, robot_file: str, step: float) -> str:
     """The ``deltasens usable`` command that re-measures a design file of a synthesis at ``step``: the fit of
     the task cylinder when the task has one (its ``task_*`` values), else the grown cylinder's search."""
     parts = ["deltasens usable --robot", robot_file, FLAGS["step"], exact(step)]
-    parts += [FLAGS["alpha_deg"], ",".join(exact(a) for a in task.alpha_deg)]
+    if task.turns:  # a delta3's one rotation is the command's default
+        parts += [FLAGS["alpha_deg"], ",".join(exact(a) for a in task.alpha_deg)]
     names = ["max_position_error_mm", "max_orientation_error_deg"]
     if task.cylinder is None:
         names += ["min_diameter_mm", "min_height_mm"]

@@ -1,5 +1,6 @@
-"""``deltasens pose`` of a delta3 robot file: no rotation anywhere (alpha left out or 0), translation-only
-numbers that are the library's; the other commands refuse the file in one line, before any work."""
+"""The commands on a delta3 robot file: no rotation anywhere (alpha left out or 0), translation-only numbers
+that are the library's; a rotation asked of it is refused in one line, before any work; the report's sections
+adapt (one rotation, no rotation indices) and say so."""
 
 import json
 import subprocess
@@ -47,8 +48,10 @@ def test_pose_of_a_delta3(delta_file):
     "args, words",
     [
         (["pose", "0", "0", "1000", "30"], "ALPHA_DEG: a delta3 platform does not turn"),
-        (["usable", "--step", "100"], "`deltasens usable` analyses 4ruu-3t1r robots"),
-        (["report", "--step", "100"], "`deltasens report` analyses 4ruu-3t1r robots"),
+        (["usable", "--step", "100", "--alpha", "0,30"], "--alpha: a delta3 platform does not turn"),
+        (["usable", "--step", "100", "--max-rotation-error", "0.1"], "--max-rotation-error: a delta3 platform does"),
+        (["usable", "--fit", "800x200", "--alpha", "15"], "--alpha: a delta3 platform does not turn"),
+        (["report", "--step", "100", "--alpha", "0,45"], "--alpha: a delta3 platform does not turn"),
         (
             ["slice", "--z", "900", "--index", "sigma_r_inf_inf", "--out", "x.png"],
             "--index: expected one of sigma_p_2_2",
@@ -56,7 +59,7 @@ def test_pose_of_a_delta3(delta_file):
         (["slice", "--z", "900", "--alpha", "30", "--index", "dexterity"], "--alpha: a delta3 platform does not turn"),
     ],
 )
-def test_what_a_delta3_cannot_do_yet_is_refused(delta_file, args, words):
+def test_a_rotation_asked_of_a_delta3_is_refused(delta_file, args, words):
     done = _run(*args, "--robot", delta_file)
     assert done.returncode == 2 and len(done.stderr.strip().splitlines()) == 1 and words in done.stderr
 
@@ -137,3 +140,48 @@ def test_a_slice_of_a_delta3(delta_file, tmp_path):
     P = np.stack(np.meshgrid(sl["x"], sl["y"]), axis=-1)[free]
     pts = np.column_stack([P, np.full(len(P), 1100.0)])
     np.testing.assert_allclose(sl["sigma_p_inf_2"][free], Robot.delta3().indices(pts)["sigma_p_inf_2"], rtol=1e-9)
+
+
+def test_usable_of_a_delta3(delta_file, tmp_path):
+    from workspace.design.usable import usable_cylinder
+
+    out = tmp_path / "u"
+    args = ["--step", "100", "--max-error", "0.06", "--robot", delta_file, "--workers", "1"]
+    done = _run("usable", *args, "--out", str(out), "--json")
+    assert done.returncode == 0, done.stderr
+    doc = json.loads(done.stdout)
+    assert not [k for k in doc if "alpha" in k or "orientation" in k]
+    ref = usable_cylinder(Robot.delta3(), alpha_deg=(0,), step=100.0, max_position_error_mm=0.06, workers=1)
+    assert doc == json.loads(json.dumps(ref.to_dict())) and doc == json.loads((out / "usable.json").read_text())
+    text = _run("usable", *args, "--out", str(tmp_path / "t")).stdout
+    assert text.startswith(f"usable cylinder: Ø {ref.diameter_mm:.0f} x {ref.height_mm:.0f} mm")
+    assert "rotation" not in text and "alpha" not in text
+    fit = json.loads(_run("usable", "--fit", "800x200", *args, "--out", str(tmp_path / "f"), "--json").stdout)
+    assert "worst_orientation_error_deg" not in fit and fit["worst_position_error_mm"] > 0
+
+
+def test_the_report_of_a_delta3(delta_file, tmp_path):
+    out = tmp_path / "r"
+    done = _run("report", "--robot", delta_file, "--step", "100", "--out", str(out), "--quiet", "--workers", "1",
+                "--certificate-poses", "200")  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    assert "at alpha" not in done.stdout
+    md = (out / "report.md").read_text()
+    assert md.count("## ") == 10 and "A 3-DOF (3T) Clavel delta robot" in md and "4-DOF" not in md
+    assert "sigma_r" not in md and "alpha [deg]" not in md and "all four sensitivities" in md
+    assert "A delta3 platform does not turn: one row, and no figure against a rotation." in md
+    figures = {p.stem for p in (out / "figures").glob("*.png")}
+    assert {"eta", "global"}.isdisjoint(figures) and not [f for f in figures if "sigma_r" in f]
+    assert {"map_sigma_p_inf_2", "robot", "sections", "usable_front"} <= figures
+    summary = json.loads((out / "summary.json").read_text())
+    # the slice heights of a delta3: half-way and three quarters down the grid's z range, to 10 mm
+    z0, z1 = summary["grid"]["bounds_mm"]["z"]
+    assert summary["slices"]["z_mm"] == [round((z0 + k * (z1 - z0)) / 10) * 10 for k in (0.5, 0.75)]
+    (row,) = summary["global"]
+    assert not [k for k in row if k.startswith("sigma_r")] and row["poses"] == summary["cfw"][0]["collision_free"]
+    assert set(summary["certificate"]["max_relative_difference"]) == {
+        "sigma_p_2_2", "sigma_p_2_inf", "sigma_p_inf_2", "sigma_p_inf_inf"
+    }  # fmt: skip
+    assert all("alpha_deg" not in u for u in summary["usable"])
+    sources = {a["field"]: a["source"] for a in summary["assumptions"]}
+    assert "paper" not in sources.values() and "indices.characteristic_length_mm" not in sources

@@ -3,15 +3,12 @@ chain model against the independent implementation of workspace.robots.delta3, i
 against hand formulas, and a refusal, before any work, wherever it is not analysed yet."""
 
 import itertools
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 
 from workspace import Robot
 from workspace.design.task_file import TaskFileError, load_task
-from workspace.design.usable import usable_cylinder
 from workspace.errors import ParameterError, PoseError, RobotFileError
 from workspace.robots import delta3
 from workspace.robots.kinematics import inverse_kinematics
@@ -143,23 +140,19 @@ def test_poses_of_the_wrong_shape_or_turning_are_refused():
     np.testing.assert_array_equal(robot.ik([0.0, 0.0, 900.0, 0.0]), robot.ik([0.0, 0.0, 900.0]))
 
 
-def test_what_is_not_analysed_yet_refuses_before_work(tmp_path):
-    robot = Robot.delta3()
+def test_the_3t1r_newton_refuses_a_delta3_before_work(tmp_path):
+    # the 4-RUU's forward kinematics by Newton is its own; a delta3 has its closed form (delta3.forward_kinematics)
+    from workspace.robots.forward import forward_kinematics
+
     with pytest.raises(ParameterError, match="`robot`: a delta3 robot is not analysed here yet"):
-        usable_cylinder(robot, (0,), 80.0)
+        forward_kinematics(Robot.delta3(), np.zeros(4), [0.0, 0.0, 1000.0, 0.0])
+    # and a task file names the variables of its template's architecture
     path = tmp_path / "d.toml"
-    path.write_text(to_toml(robot.to_dict()))
-    done = subprocess.run(
-        [sys.executable, "-m", "reports.cli", "usable", "--robot", str(path)],
-        capture_output=True,
-        text=True,
-    )
-    assert done.returncode == 2 and len(done.stderr.strip().splitlines()) == 1
-    assert "--robot" in done.stderr and "delta3" in done.stderr
+    path.write_text(to_toml(Robot.delta3().to_dict()))
     task = tmp_path / "t.toml"
     task.write_text(
-        f'robot = "{path}"\n\n[vary]\nupper_arm_mm = [400.0, 600.0]\n\n[task]\nalpha_deg = [0.0]\n'
+        f'robot = "{path}"\n\n[vary]\nplatform_offset_deg = [0.0, 20.0]\n\n[task]\n'
         '\n[objectives]\nmaximize = ["cylinder_volume_l"]\n'
     )
-    with pytest.raises(TaskFileError, match="`robot`: expected a 4ruu-3t1r robot file"):
+    with pytest.raises(TaskFileError, match="`vary.platform_offset_deg`: expected a variable of a delta3 robot"):
         load_task(task)

@@ -74,7 +74,7 @@ def task():
         ({"objectives.maximize": "usable_volume_l"}, "a list of objective names"),
         ({"search.population": 2}, "`search.population`: expected a whole number >= 4"),
         ({"search.generations": 1.5}, "`search.generations`: expected a whole number >= 1"),
-        ({"robot": 3}, '`robot`: expected "paper" or the path of a robot file'),
+        ({"robot": 3}, '`robot`: expected "paper", "delta3" or the path of a robot file'),
         ({"seed": 3}, "unknown key `seed`"),
     ],
 )

@@ -111,19 +111,24 @@ def assumptions(robot, given=None) -> list:
     from ..robots.robot import Robot
 
     mine, paper = _values(robot), _values(Robot.paper())
+    foreign = robot.architecture != Robot.paper().architecture  # the paper gives no value of another kind
     rows = []
     for f in FIELDS:
         if f.key == "architecture" or (f.only is not None and f.only != robot.architecture):
             continue  # the robot's kind is no assumption, and another kind's keys are not its values
+        if f.where == "indices.characteristic_length_mm" and not robot.turns:
+            continue  # it scales K's rotation column: a platform that does not turn has none, it decides nothing
         where = f.where
         source, reason = PAPER_SOURCES.get(where, (PAPER, "the paper's geometry"))
         if given is not None:
             if where in given:
                 source, reason = USER, ""
+            elif foreign:
+                source, reason = ASSUMED, "the program's default"
             elif source == PAPER or mine[where] != paper[where]:
                 # a default of the program's that the paper's robot does not share, or a derived one
                 source, reason = ASSUMED, reason if mine[where] == paper[where] else "the program's default"
-        elif mine[where] != paper[where]:
+        elif foreign or mine[where] != paper[where]:
             source, reason = USER, ""
         rows.append(Assumption(where, mine[where], source, reason))
     return rows

@@ -21,6 +21,7 @@ from sensitivity.errors import InputError
 from ..errors import ParameterError
 from .evaluation import GROWN as GROWN  # the synthesis's vocabulary, where a task file and a search find it
 from .evaluation import OBJECTIVES as OBJECTIVES
+from .evaluation import ROTATION_OBJECTIVES as ROTATION_OBJECTIVES
 from .evaluation import TASK_OBJECTIVES as TASK_OBJECTIVES
 from .evaluation import VIOLATION_FIT, VIOLATION_FIT_ACCURACY, VIOLATION_INVALID, Evaluation, infeasible
 from .evaluation import VIOLATION_INACCURATE as VIOLATION_INACCURATE
@@ -38,6 +39,7 @@ class Variable:
     least: float
     most: float
     digits: int  # the design is rounded to this many decimals: what a drawing can specify
+    only: str | None = None  # the one architecture whose robots have it (None: every one)
 
     def place(self, doc: dict, name: str, value: float) -> None:
         geometry = doc["geometry"]
@@ -54,7 +56,8 @@ VARIABLES = {
     "platform_radius_mm": Variable("mm", 1e-3, 1e6, 3),
     "upper_arm_mm": Variable("mm", 1e-3, 1e6, 3),
     "forearm_mm": Variable("mm", 1e-3, 1e6, 3),
-    "platform_offset_deg": Variable("deg", -90.0, 90.0, 4),
+    "platform_offset_deg": Variable("deg", -90.0, 90.0, 4, only="4ruu-3t1r"),
+    "forearm_width_mm": Variable("mm", 0.0, 1e6, 3, only="delta3"),
 }
 
 
@@ -163,6 +166,7 @@ def _evaluate(task, doc, x, step) -> Evaluation:
         "task_orientation_error_deg": fit.worst_orientation_error_deg,
         "task_margin_mm": fit.margin_mm,
     }
+    task_values = {k: v for k, v in task_values.items() if k in task.reported()}
     if task.grows_cylinder():
         ev = grown(task, robot, x, step, sizes)
         return dataclasses.replace(ev, values={**ev.values, **task_values}, fit=fit.to_dict())

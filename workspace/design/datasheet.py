@@ -13,6 +13,9 @@ import numpy as np
 from ..units import arcsec_words, from_arcsec
 from .usable_set import rotation_words
 
+#: The keys of a usable cylinder's document that only a platform that turns has.
+ROTATION_KEYS = ("alpha_deg", "alpha_verified_step_deg", "max_orientation_error_deg")
+
 
 @dataclass(frozen=True)
 class UsableCylinder:
@@ -50,6 +53,7 @@ class UsableCylinder:
     pick_height_mm: float | None = None  # the platform's z with the tool tip on the conveyor (None: no conveyor)
     whole_set: bool = True  # False: the set was measured only where the answer needed (a synthesis's design):
     # the cylinder and its errors are the whole set's, but no usable points, volume or front are given
+    turns: bool = True  # the platform turns; a delta3's does not, and its answer has no rotation keys
 
     @property
     def found(self) -> bool:
@@ -62,7 +66,7 @@ class UsableCylinder:
         def num(v):
             return float(v) if v is not None and np.isfinite(v) else None
 
-        doc = {k: getattr(self, k) for k in self.__dataclass_fields__}
+        doc = {k: getattr(self, k) for k in self.__dataclass_fields__ if k != "turns"}
         for k, v in doc.items():
             if isinstance(v, float):
                 doc[k] = num(v)
@@ -72,6 +76,9 @@ class UsableCylinder:
         doc["actuator_error_arcsec"] = [round(v, 9) for v in self.actuator_error_arcsec]
         # a worst error beyond the linear model (some point's error box reaches no pose) is no number
         doc["beyond_linear_model"] = bool(self.found and np.isinf(self.worst_position_error_mm))
+        if not self.turns:  # absent, not null: a platform that does not turn has no rotation to state
+            for k in ROTATION_KEYS:
+                del doc[k]
         return doc
 
     @classmethod
@@ -97,6 +104,8 @@ class UsableCylinder:
             kw[k] = num(kw[k])
         kw["center_mm"] = tuple(num(v) for v in kw["center_mm"])
         kw["front"] = [(num(h), num(d)) for h, d in kw["front"]]
+        if "alpha_deg" not in kw:  # a platform that does not turn: its one rotation, no bound on one
+            kw.update(alpha_deg=(0.0,), alpha_verified_step_deg=None, max_orientation_error_deg=None, turns=False)
         kw["alpha_deg"] = tuple(kw["alpha_deg"])
         kw["actuator_error_arcsec"] = tuple(kw["actuator_error_arcsec"])
         if beyond:
@@ -125,14 +134,15 @@ class UsableCylinder:
         words = arcsec_words(from_arcsec(np.asarray(self.actuator_error_arcsec)))
         act = f"actuator error{'s' if 'joints' in words else ''} {words}"
         if not self.found:
-            return f"usable cylinder: none ({self.reason}; {rot}, {act})"
+            return f"usable cylinder: none ({self.reason}; {rot + ', ' if self.turns else ''}{act})"
         cx, cy = self.center_mm
         shape = _DEGENERATE[(self.height_mm == 0, self.diameter_mm == 0)]
         belt = " (on the belt)" if self.anchor == "belt" else ""
         return (
             f"usable cylinder: Ø {self.diameter_mm:.0f} x {self.height_mm:.0f} mm{shape}, "
-            f"z {self.z_top_mm:.0f}-{self.z_bottom_mm:.0f} mm{belt}, centre ({cx:.0f}, {cy:.0f}), {rot}, "
-            f"worst position error {_error_words(self.worst_position_error_mm)} ({act}"
+            f"z {self.z_top_mm:.0f}-{self.z_bottom_mm:.0f} mm{belt}, centre ({cx:.0f}, {cy:.0f}), "
+            + (f"{rot}, " if self.turns else "")
+            + f"worst position error {_error_words(self.worst_position_error_mm)} ({act}"
             + (", convex programs)" if self.method == "convex" else ")")
         )
 

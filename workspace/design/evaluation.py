@@ -52,6 +52,8 @@ GROWN = (
 )
 #: The values of a fixed task cylinder (``[task] cylinder``).
 TASK_OBJECTIVES = ("task_position_error_mm", "task_orientation_error_deg", "task_margin_mm")
+#: The objectives of the platform's rotation (a platform that does not turn has none).
+ROTATION_OBJECTIVES = ("task_orientation_error_deg",)
 
 #: Constraint violations of infeasible designs, worst last (a search prefers the smaller).
 VIOLATION_SHORT = 1.0  # plus up to 1: the cylinder is smaller than the task's minimum

@@ -21,6 +21,7 @@ import numpy as np
 
 from ..errors import ParameterError
 from ..filters.evaluate import check_method, evaluate_poses
+from ..robots.architecture import ARCHITECTURES
 from ..runs.executor import check_workers, run
 from ..runs.grid import pose_pieces
 from ..sizes import MAX_POSES, check_count
@@ -28,7 +29,7 @@ from ..units import from_degrees, to_arcsec
 from .belt import pick_height
 from .rotation_range import MAX_HALVINGS, ROTATION_STEP_MAX
 from .task_cylinder import TaskCylinder, cylinder_points
-from .usable_set import check_alphas, check_bound, rotation_words, true_errors
+from .usable_set import check_alphas, check_bound, check_turning, rotation_words, true_errors
 
 #: Why a pose fails, in the order of the filters (the first that applies is its reason); code 0 passes.
 REASONS = (
@@ -66,6 +67,7 @@ class CylinderFit:
         one angle, or a check stopped at its first failure)
     step_mm, points, poses : the spacing of the points [mm]; how many points and poses were checked
     max_position_error_mm, max_orientation_error_deg, actuator_error_arcsec : the bounds and the errors
+    turns : whether the platform turns; a delta3's does not, and its answer has no orientation keys
     """
 
     fits: bool
@@ -89,10 +91,11 @@ class CylinderFit:
     max_position_error_mm: float | None
     max_orientation_error_deg: float | None
     actuator_error_arcsec: tuple
+    turns: bool = True
 
     def to_dict(self) -> dict:
-        """JSON-ready (NaN as None)."""
-        doc = {k: getattr(self, k) for k in self.__dataclass_fields__}
+        """JSON-ready (NaN as None); a platform that does not turn has no orientation keys (absent, not null)."""
+        doc = {k: getattr(self, k) for k in self.__dataclass_fields__ if k != "turns"}
         for k in ("worst_position_error_mm", "worst_orientation_error_deg", "margin_mm"):
             doc[k] = _number(doc[k])
         doc["center_mm"] = list(self.center_mm)
@@ -101,20 +104,29 @@ class CylinderFit:
         doc["failures"] = dict(self.failures)
         # a worst error beyond the linear model (some corner of the error box has no pose) is no number
         doc["beyond_linear_model"] = bool(np.isinf(self.worst_position_error_mm))
+        if not self.turns:
+            for k in (
+                "worst_orientation_error_deg",
+                "max_orientation_error_deg",
+                "alpha_deg",
+                "alpha_verified_step_deg",
+            ):
+                del doc[k]
         return doc
 
     def words(self) -> str:
         """The answer in a few lines, as the command line prints it."""
         cx, cy = self.center_mm
         where = f"z {self.z_top_mm:g}-{self.z_bottom_mm:g} mm" + (" (on the belt)" if self.anchor == "belt" else "")
-        rot = rotation_words(self.alpha_deg, self.alpha_verified_step_deg)
+        rot = ", " + rotation_words(self.alpha_deg, self.alpha_verified_step_deg) if self.turns else ""
         lines = [
-            f"task cylinder Ø {self.diameter_mm:g} x {self.height_mm:g} mm, {where}, centre ({cx:g}, {cy:g}), {rot}: "
+            f"task cylinder Ø {self.diameter_mm:g} x {self.height_mm:g} mm, {where}, centre ({cx:g}, {cy:g}){rot}: "
             + ("fits" if self.fits else "does not fit"),
         ]
         if np.isfinite(self.worst_position_error_mm):
-            err = f"worst position error {self.worst_position_error_mm:.3g} mm, rotation error "
-            err += f"{self.worst_orientation_error_deg:.3g} deg"
+            err = f"worst position error {self.worst_position_error_mm:.3g} mm"
+            if self.turns:
+                err += f", rotation error {self.worst_orientation_error_deg:.3g} deg"
             if np.isfinite(self.margin_mm):
                 err += f" (margin {self.margin_mm:+.3g} mm to {self.max_position_error_mm:g} mm)"
             lines.append(err)
@@ -135,6 +147,8 @@ class CylinderFit:
 def _codes(res: dict, max_pos, max_ori) -> tuple:
     """(reason code per pose: 0 passes, k fails by REASONS[k - 1]; position error [mm]; rotation error [deg])."""
     pos, ori = true_errors(res)
+    if ori is None:  # a platform that does not turn: no orientation error (and no bound on one)
+        ori = np.full(pos.shape, np.nan)
     bad = np.zeros(pos.shape, dtype=bool)
     with np.errstate(invalid="ignore"):
         if max_pos is not None:
@@ -180,13 +194,14 @@ class _Question(NamedTuple):
 def _question(robot, cylinder, alpha_deg, step, max_position_error_mm, max_orientation_error_deg, method):
     from ..robots.robot import Robot
 
-    Robot.check(robot)
+    Robot.check(robot, supported=ARCHITECTURES)
     check_method(method)
     if not isinstance(cylinder, TaskCylinder):
         raise ParameterError("cylinder", f"expected a TaskCylinder, got {type(cylinder).__name__}")
     alpha = np.sort(check_alphas(alpha_deg))
     max_pos = check_bound(max_position_error_mm, "max_position_error_mm")
     max_ori = check_bound(max_orientation_error_deg, "max_orientation_error_deg")
+    check_turning(robot, alpha, max_ori)
     placed = cylinder.placed(robot)
     pts = cylinder_points(placed, cylinder.diameter_mm, step)
     check_count("step", f"a {step:g} mm spacing gives {len(pts):,d} points", len(pts) * len(alpha), MAX_POSES)
@@ -284,7 +299,7 @@ def _answer(robot, cylinder, q, verified, got) -> CylinderFit:
     poses, code, pos, ori = got.arrays()
     exists = bool(code.size) and not np.isin(code, (1, 2)).any()  # every pose has errors: reachable, not singular
     worst_pos = float(np.max(pos)) if exists else float("nan")
-    worst_ori = float(np.max(ori)) if exists else float("nan")
+    worst_ori = float(np.max(ori)) if exists and robot.turns else float("nan")
     margin = max_pos - worst_pos if max_pos is not None and np.isfinite(worst_pos) else float("nan")
     failures = {REASONS[k - 1]: int((code == k).sum()) for k in range(1, len(REASONS) + 1) if (code == k).any()}
     mid = np.array([*placed.center_mm, (placed.z_top_mm + placed.z_bottom_mm) / 2])
@@ -293,9 +308,9 @@ def _answer(robot, cylinder, q, verified, got) -> CylinderFit:
         at = np.flatnonzero(code == first)
         k = at[np.argmin(np.linalg.norm(poses[at, :3] - mid, axis=1))]
         share = f"{len(at):,d} of {len(code):,d} poses"
-        limiting = f"{REASONS[first - 1]} at {_pose_words(poses[k])} ({share})"
+        limiting = f"{REASONS[first - 1]} at {_pose_words(poses[k], robot.turns)} ({share})"
     else:
-        limiting = _nearest_bound(poses, pos, ori, max_pos, max_ori)
+        limiting = _nearest_bound(poses, pos, ori, max_pos, max_ori, robot.turns)
     return CylinderFit(
         fits=not failures,
         worst_position_error_mm=worst_pos,
@@ -318,17 +333,18 @@ def _answer(robot, cylinder, q, verified, got) -> CylinderFit:
         max_position_error_mm=max_pos,
         max_orientation_error_deg=max_ori,
         actuator_error_arcsec=tuple(float(v) for v in to_arcsec(robot.actuator_error)),
+        turns=robot.turns,
     )
 
 
-def _pose_words(pose) -> str:
+def _pose_words(pose, turns=True) -> str:
     from ..units import to_degrees
 
     x, y, z, a = pose
-    return f"({x:.0f}, {y:.0f}, {z:.0f} mm, {float(to_degrees(a)):.3g} deg)"
+    return f"({x:.0f}, {y:.0f}, {z:.0f} mm" + (f", {float(to_degrees(a)):.3g} deg)" if turns else ")")
 
 
-def _nearest_bound(poses, pos, ori, max_pos, max_ori) -> str:
+def _nearest_bound(poses, pos, ori, max_pos, max_ori, turns=True) -> str:
     """The pose nearest to an error bound, in words ("" without bounds)."""
     shares = []
     if max_pos is not None:
@@ -339,7 +355,7 @@ def _nearest_bound(poses, pos, ori, max_pos, max_ori) -> str:
         return ""
     share, what, err, bound, unit = max(shares, key=lambda s: float(np.max(s[0])))
     k = int(np.argmax(share))
-    return f"accuracy: {what} {err[k]:.3g} of {bound:g} {unit} at {_pose_words(poses[k])}"
+    return f"accuracy: {what} {err[k]:.3g} of {bound:g} {unit} at {_pose_words(poses[k], turns)}"
 
 
 def write_fit(

@@ -157,7 +157,7 @@ def swept(task, robot, x, step, sizes, grid) -> Evaluation:
         verified=verified,
         anchor=task.anchor,
     )
-    if nonlinear == "none" and cyl.found and robot.m == 4:
+    if nonlinear == "none" and cyl.found and not robot.redundant:
         cyl = checked_errors(cyl, robot, angles, workers=1)  # the errors no bound needed, checked
     if not cyl.found and task.constraints():
         shortfall = VIOLATION_SHORT + _short(cands, step, task)

@@ -288,7 +288,7 @@ def seeded_cylinder(
     bottom : the layer index the cylinder must stand on (at the belt), or None: anywhere
     """
     spacing = lattice(grid.step, min_diameter_mm, min_height_mm)
-    if spacing is None or robot.m != 4 or (max_pos is None and max_ori is None):
+    if spacing is None or robot.redundant or (max_pos is None and max_ori is None):
         return None
     lxy, lz = spacing
     search = _Search(robot, grid, alpha_deg, max_pos, max_ori)

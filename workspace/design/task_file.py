@@ -14,19 +14,21 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import ParameterError, TaskFileError
+from ..robots.architecture import DEFAULT as DEFAULT_ARCHITECTURE
+from ..robots.architecture import architecture
 from ..robots.robot import Robot
-from ..sizes import MAX_EVALUATIONS, MAX_POPULATION, MAX_POSES, axis_count, check_count, check_memory
 from ..toml_file import read_toml, unknown_key
 from .belt import belt_pick_height
-from .candidate import GROWN, OBJECTIVES, TASK_OBJECTIVES, VARIABLES
+from .candidate import GROWN, OBJECTIVES, ROTATION_OBJECTIVES, TASK_OBJECTIVES, VARIABLES
 from .task_cylinder import TaskCylinder, task_cylinder
+from .task_sizes import check_sizes
 
 #: The keys of each table, and whether they are required.
 LAYOUT = {
     None: {"robot": False},
     "vary": {name: False for name in VARIABLES},
     "task": {
-        "alpha_deg": True,
+        "alpha_deg": False,  # required of a robot whose platform turns (checked with the template)
         "max_position_error_mm": False,
         "max_orientation_error_deg": False,
         "step_mm": False,
@@ -117,7 +119,14 @@ class Task:
         sizes = [n for n in OBJECTIVES if n not in GROWN and n not in TASK_OBJECTIVES]
         grown = [n for n in GROWN if n != "usable_volume_l" or self.needs_whole_set()] if self.grows_cylinder() else []
         task = list(TASK_OBJECTIVES) if self.cylinder is not None else []
+        if not self.turns:  # a platform that does not turn has no rotation error to report (absent, not NaN)
+            task = [n for n in task if n not in ROTATION_OBJECTIVES]
         return [n for n in OBJECTIVES if n in grown + sizes + task]
+
+    @property
+    def turns(self) -> bool:
+        """Whether the template's platform turns (a delta3's does not: its task has the one rotation 0)."""
+        return architecture(self.template.get("architecture", DEFAULT_ARCHITECTURE)).turns
 
     def evaluation_identity(self) -> dict:
         """What an evaluation depends on besides the design and the step: the template, the variables'
@@ -204,11 +213,16 @@ def _unknown(where: str, key: str, known) -> None:
     unknown_key("task file", TaskFileError, where, key, known)
 
 
+#: The robots a task file may name instead of a file.
+BUILT_IN = {"paper": Robot.paper, "delta3": Robot.delta3}
+
+
 def _template(value, base: Path) -> tuple[dict, str]:
-    if value is None or value == "paper":
-        return Robot.paper().to_dict(), "paper"
+    if value is None or value in BUILT_IN:
+        name = value or "paper"
+        return BUILT_IN[name]().to_dict(), name
     if not isinstance(value, str) or not value.strip():
-        _fail("robot", '"paper" or the path of a robot file', value)
+        _fail("robot", '"paper", "delta3" or the path of a robot file', value)
     path = Path(value) if Path(value).is_absolute() else base / value
     try:
         robot = Robot.from_toml(path)
@@ -216,12 +230,10 @@ def _template(value, base: Path) -> tuple[dict, str]:
         raise
     except Exception as exc:  # the robot file's own one-line message
         raise TaskFileError(f"task file: `robot`: {exc}") from None
-    if robot.architecture != "4ruu-3t1r":
-        _fail("robot", "a 4ruu-3t1r robot file (the synthesis of other architectures is not available yet)", value)
     return robot.to_dict(), value
 
 
-def _vary(table: dict) -> tuple:
+def _vary(table: dict, architecture: str) -> tuple:
     if not table:
         raise TaskFileError(f"task file: `vary`: expected at least one design variable, one of {list(VARIABLES)}")
     out = []
@@ -233,13 +245,22 @@ def _vary(table: dict) -> tuple:
         if not lo < hi:
             _fail(where, "[min, max] with min < max (a fixed value belongs in the robot file)", value)
         spec = VARIABLES[name]
+        if spec.only is not None and spec.only != architecture:
+            others = [n for n, v in VARIABLES.items() if v.only in (None, architecture)]
+            _fail(where, f"a variable of a {architecture} robot, one of {others} (a {spec.only} robot's only)", value)
         if not (spec.least <= lo and hi <= spec.most):
             _fail(where, f"values in [{spec.least:g}, {spec.most:g}] {spec.unit}", value)
         out.append((name, lo, hi))
     return tuple(out)
 
 
-def _alphas(value) -> tuple:
+def _alphas(value, turns: bool) -> tuple:
+    if not turns:  # a platform that does not turn has the one rotation 0
+        if value is not None and value not in ([0], [0.0]):
+            _fail("task.alpha_deg", "[0] or nothing (the platform of a delta3 does not turn)", value)
+        return (0.0,)
+    if value is None:
+        raise TaskFileError("task file: missing key `task.alpha_deg` (the rotations the tool needs at every point)")
     if not isinstance(value, list) or not value:
         _fail("task.alpha_deg", "a list of angles in degrees", value)
     alphas = tuple(_number(f"task.alpha_deg[{i}]", v) + 0.0 for i, v in enumerate(value))  # -0 is 0
@@ -278,57 +299,19 @@ def _objectives(table: dict) -> tuple:
     return tuple(out)
 
 
-#: Bytes an evaluation holds per grid point of its box: the usable mask and the worst and summed errors.
-BYTES_PER_BOX_POINT = 17
-
-
-def _check_sizes(task: Task) -> None:
-    """The search's sizes and the largest design's grid, before any work (one line each, naming the field)."""
-    if task.population > MAX_POPULATION:
-        _fail("search.population", f"at most {MAX_POPULATION:,}", task.population)
-    if task.population * task.generations > MAX_EVALUATIONS:
-        _fail(
-            "search.generations",
-            f"population x generations at most {MAX_EVALUATIONS:,} evaluations "
-            f"({task.population:,} x {task.generations:,} = {task.population * task.generations:,})",
-            task.generations,
-        )
-    geometry = task.template["geometry"]
-    lower = {name: lo for name, lo, _ in task.vary}
-    shortest = sum(lower.get(k, geometry[k]) for k in ("upper_arm_mm", "forearm_mm"))
-    if task.step_mm > shortest / 2:  # a grid of one or two layers: every design "reaches nothing"
-        _fail("task.step_mm", f"a step of at most half the shortest reach a + b ({shortest:g} mm)", task.step_mm)
-    # the largest box a design of the ranges can have (section 14 of docs/model.md)
-    upper = {name: hi for name, _, hi in task.vary}
-    size = {
-        k: upper.get(k, geometry[k]) for k in ("base_radius_mm", "platform_radius_mm", "upper_arm_mm", "forearm_mm")
-    }
-    big = sum(size.values())
-    reach = size["upper_arm_mm"] + size["forearm_mm"]
-    side = axis_count(-big, big, task.step_mm)
-    points = side * side * axis_count(task.step_mm, max(reach, task.step_mm), task.step_mm)
-    what = f"the largest design of the ranges (R + a + b + r up to {big:g} mm) on a {task.step_mm:g} mm grid"
-    try:
-        check_count("step_mm", f"{what}, in poses", points * len(task.alpha_deg), MAX_POSES)
-        check_memory("step_mm", f"one evaluation of {what}", points * BYTES_PER_BOX_POINT)
-    except ParameterError as exc:
-        raise TaskFileError(
-            f"task file: `task.step_mm`: {exc.detail}; use a coarser step or narrower [vary] ranges"
-        ) from None
-
-
 def parse_task(doc: dict, base: Path = Path(".")) -> Task:
     """Check a parsed task document; ``base`` is where a relative robot path starts."""
     _check_keys(doc)
     template, name = _template(doc.get("robot"), base)
     task = doc["task"]
+    robot = Robot.from_dict(template)
     step = _positive("task.step_mm", task.get("step_mm", DEFAULT_STEP_MM))
     search = doc.get("search", {})
     checked = Task(
         template=template,
         template_name=name,
-        vary=_vary(doc.get("vary", {})),
-        alpha_deg=_alphas(task["alpha_deg"]),
+        vary=_vary(doc.get("vary", {}), robot.architecture),
+        alpha_deg=_alphas(task.get("alpha_deg"), robot.turns),
         max_position_error_mm=_positive("task.max_position_error_mm", task.get("max_position_error_mm")),
         max_orientation_error_deg=_positive("task.max_orientation_error_deg", task.get("max_orientation_error_deg")),
         step_mm=step,
@@ -340,6 +323,16 @@ def parse_task(doc: dict, base: Path = Path(".")) -> Task:
         cylinder=task_cylinder(task.get("cylinder")),
         anchor=_anchor(task.get("anchor", "none")),
     )
+    if not robot.turns:
+        if checked.max_orientation_error_deg is not None:
+            _fail(
+                "task.max_orientation_error_deg",
+                "nothing: a delta3 platform does not turn",
+                task["max_orientation_error_deg"],
+            )
+        for name, sense in checked.objectives:
+            if name in ROTATION_OBJECTIVES:
+                _fail(f"objectives.{sense}imize", "an objective of a platform that turns (a delta3's does not)", name)
     if checked.cylinder is None:
         for name, sense in checked.objectives:
             if name in TASK_OBJECTIVES:
@@ -351,15 +344,15 @@ def parse_task(doc: dict, base: Path = Path(".")) -> Task:
                 )
     if checked.anchor == "belt":
         try:  # the designs share the template's belt and tool, hence its pick height
-            belt_pick_height(Robot.from_dict(template))
+            belt_pick_height(robot)
         except ParameterError as exc:
             raise TaskFileError(f"task file: `task.anchor`: {exc.detail}") from None
     if checked.cylinder is not None:
         try:  # the designs share the template's belt and tool, hence its pick height
-            checked.cylinder.placed(Robot.from_dict(template))
+            checked.cylinder.placed(robot)
         except ParameterError as exc:
             raise TaskFileError(f"task file: `task.cylinder`: {exc.detail}") from None
-    _check_sizes(checked)
+    check_sizes(checked, _fail)
     return checked
 
 

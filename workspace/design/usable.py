@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..filters.evaluate import check_method
+from ..robots.architecture import ARCHITECTURES
 from ..robots.robot import Robot
 from ..runs.grid import Grid
 from ..runs.sweep import plan, resumable_store, sweep_reduce
@@ -22,7 +23,7 @@ from .belt import belt_layer, belt_pick_height, check_anchor, pick_height
 from .cylinder_errors import checked_errors
 from .cylinders import answer_mask, best_candidate, largest_cylinders
 from .datasheet import UsableCylinder
-from .usable_set import UsableSet, check_alphas, check_bound
+from .usable_set import UsableSet, check_alphas, check_bound, check_turning
 
 
 def cylinder_of(
@@ -76,6 +77,7 @@ def cylinder_of(
         anchor=anchor,
         pick_height_mm=pick,
         whole_set=whole,
+        turns=robot.turns,
     )
     nan = float("nan")
     if anchor == "belt" and layer is None:
@@ -223,7 +225,7 @@ def _answer(robot, acc, alpha_deg, question, workers, client, quiet, store):
         cyl = cylinder_of(
             acc, robot, alpha_deg, min_diameter_mm, min_height_mm, method, verified=verified, anchor=anchor
         )
-        if nonlinear == "none" and cyl.found and robot.m == 4:
+        if nonlinear == "none" and cyl.found and not robot.redundant:
             cyl = checked_errors(cyl, robot, angles, workers, client, pool)
     return cyl
 
@@ -241,10 +243,11 @@ def _prepare(
     anchor,
 ):
     """Every argument checked, then the grid planned: (alpha_deg as an array, an empty UsableSet on the grid)."""
-    Robot.check(robot)
+    Robot.check(robot, supported=ARCHITECTURES)
     alpha_deg = check_alphas(alpha_deg)
     pos = check_bound(max_position_error_mm, "max_position_error_mm")
     ori = check_bound(max_orientation_error_deg, "max_orientation_error_deg")
+    check_turning(robot, alpha_deg, ori)
     check_bound(min_diameter_mm, "min_diameter_mm")
     check_bound(min_height_mm, "min_height_mm")
     check_method(method)

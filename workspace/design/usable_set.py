@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import ParameterError
-from ..filters.evaluate import LINEAR_CODES, LINEAR_MODEL, SOLVER_STATUS
+from ..filters.evaluate import LINEAR_CODES, LINEAR_MODEL, SOLVER_STATUS, variables
 from ..runs.grid import Grid, check_distinct
 
 
@@ -43,6 +43,19 @@ def check_alphas(alpha_deg) -> np.ndarray:
     return alpha
 
 
+def check_turning(robot, alpha_deg, max_orientation_error_deg) -> None:
+    """A platform that does not turn (a delta3) has the one rotation 0 and no orientation error to bound."""
+    if robot.turns:
+        return
+    what = f"a {robot.architecture} platform does not turn"
+    if [float(a) for a in alpha_deg] != [0.0]:
+        raise ParameterError("alpha_deg", f"{what}: expected the one rotation 0, got {[float(a) for a in alpha_deg]}")
+    if max_orientation_error_deg is not None:
+        raise ParameterError(
+            "max_orientation_error_deg", f"{what}: it has no orientation error to bound (leave it out)"
+        )
+
+
 def rotation_words(alpha_deg, verified=None) -> str:
     """The rotations an answer holds for: one angle; a range and the spacing it was verified at; or, if it
     was not verified between them, the samples it was checked at (never a range it was not checked over)."""
@@ -66,7 +79,8 @@ def true_errors(res: dict):
     corners of the actuator-error box; inf where some corner has no pose in the
     robot's assembly mode (the linear model does not hold and no bound can);
     the first-order error alone where forward kinematics was not run (a
-    redundant robot). float64, shape of the results.
+    redundant robot). float64, shape of the results; the orientation error is None for a platform that does
+    not turn (its results have none).
     """
     code = res[LINEAR_MODEL]
     out = []
@@ -74,11 +88,20 @@ def true_errors(res: dict):
         ("position_error_mm", "nonlinear_position_error_mm"),
         ("orientation_error_deg", "nonlinear_orientation_error_deg"),
     ):
+        if first not in res:
+            out.append(None)
+            continue
         lin, nl = res[first].astype(np.float64), res[exact].astype(np.float64)
         # np.maximum, not fmax: an uncertified first-order error (NaN) stays NaN, whatever the corners say
         err = np.where(code >= LINEAR_CODES["off by more than 10%"], np.maximum(lin, nl), lin)
         out.append(np.where(code == LINEAR_CODES["no pose at a corner"], np.inf, err))
     return out
+
+
+def needed(robot) -> tuple:
+    """The variables of ``robot``'s results that :meth:`UsableSet.add` reads (no rotation ones for a delta3)."""
+    names = variables(robot)
+    return tuple(n for n in UsableSet.NEEDED if n in names)
 
 
 class UsableSet:
@@ -96,7 +119,7 @@ class UsableSet:
         ``usable``, what the uncertified poses removed (they are never usable themselves)
     """
 
-    #: The variables of a chunk's results that :meth:`add` reads.
+    #: The variables of a chunk's results that :meth:`add` reads (those of a robot: :func:`needed`).
     NEEDED = (
         "collision_free",
         "singular",

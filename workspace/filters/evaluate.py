@@ -62,6 +62,11 @@ def variables(robot) -> tuple:
     return VARIABLES if robot.turns else tuple(n for n in VARIABLES if n not in ROTATION_NAMES)
 
 
+def own_names(robot, names) -> tuple:
+    """The names among ``names`` that ``robot``'s results have (a delta3's have no rotation ones), in order."""
+    return tuple(n for n in names if not (n in ROTATION_NAMES and not robot.turns))
+
+
 def check_method(method) -> None:
     """``method`` must be one of METHODS (before any work)."""
     if method not in METHODS:
@@ -206,7 +211,7 @@ def evaluate_poses(
                 if bound is not None and name in ind:
                     check &= ind[name] <= bound
     # a redundant robot's corners are over-determined: its first-order errors stay unchecked
-    if robot.m == len(robot.dofs) and nonlinear != "none" and check.any():
+    if not robot.redundant and nonlinear != "none" and check.any():
         # the first-order errors checked by forward kinematics, where the indices are kept
         nl = nonlinear_errors(robot, np.asarray(poses, dtype=float)[reach][check])
         ind["nonlinear_position_error_mm"][check] = nl.position_error_mm

@@ -21,8 +21,8 @@ ROTATION = (3,)
 TRANSLATION = (0, 1, 2)
 
 
-def _split(robot):
-    """K's rotational and translational columns for the robot's architecture."""
+def columns(robot) -> tuple:
+    """K's (rotational, translational) column indices for the robot's architecture (a delta3: (), (0, 1, 2))."""
     arch = architecture(robot.architecture)
     return arch.rotation, arch.translation
 
@@ -49,7 +49,7 @@ def _errors(robot, K, out, method) -> dict:
     otherwise the sigma of diag(1/e) K are computed.
     """
     e = np.asarray(robot.actuator_error)
-    rotation, translation = _split(robot)
+    rotation, translation = columns(robot)
     if np.all(e == e[0]):
         res = {k: e[0] * out[k] for k in ("sigma_p_inf_2", "sigma_r_inf_inf") if k in out}
     else:
@@ -100,7 +100,7 @@ def _parallel(robot, K, dex) -> np.ndarray:
     (there are few).
     """
     length = robot.platform_radius
-    rotation, translation = _split(robot)
+    rotation, translation = columns(robot)
     if robot.characteristic_length != length and rotation:
         dex = kinetostatic_indices(K, rotation, translation, length, unscaled=False)["dexterity"]
     flagged = np.asarray(dex < PARALLEL_TOL)
@@ -143,7 +143,7 @@ def indices_of_K(robot, K, method: str = "closed", unscaled: bool = True) -> dic
         ``status`` (``"ok"``, ``"singular"`` or a convex solver's flag).
     """
     _check_options(method, unscaled)
-    rotation, translation = _split(robot)
+    rotation, translation = columns(robot)
     out = kinetostatic_indices(K, rotation, translation, robot.characteristic_length, unscaled)
     status = out.pop("status")
     if method == "convex":

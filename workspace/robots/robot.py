@@ -338,6 +338,11 @@ class Robot:
         """Whether the platform turns (has an alpha): the 4-RUU robot's does, a delta3's does not."""
         return _architecture(self.architecture).turns
 
+    @property
+    def redundant(self) -> bool:
+        """More chains than the platform has DOFs: forward kinematics is over-determined (first order only)."""
+        return self.m > len(self.dofs)
+
     def ik(self, poses):
         """Actuated angles theta (..., m) [rad] of poses (..., n) (its ``dofs``); NaN where unreachable."""
         return _kinematics.inverse_kinematics(self, full_poses(self, poses))

@@ -45,19 +45,23 @@ def relative_difference(res: dict) -> np.ndarray:
             ("position_error_mm", "nonlinear_position_error_mm"),
             ("orientation_error_deg", "nonlinear_orientation_error_deg"),
         ):
+            if first not in res:  # a platform that does not turn has no orientation error
+                continue
             lin = np.asarray(res[first], dtype=np.float64)
             nl = np.asarray(res[exact], dtype=np.float64)
             out = np.fmax(out, np.abs(nl - lin) / lin)
     return np.where(res[LINEAR_MODEL] >= LINEAR_CODES["off by more than 10%"], out, np.nan)
 
 
-def linear_model_table(grid, load) -> list[dict]:
+def linear_model_table(grid, load, names=NEEDED) -> list[dict]:
     """Per rotation of ``grid``: how far the first-order errors are from forward kinematics' on its poses.
 
     Parameters
     ----------
     grid : Grid of a sweep run with forward kinematics everywhere (``nonlinear="all"``)
     load : callable(chunk index, name) -> the chunk's variable (e.g. ``ChunkStore.load_one``)
+    names : the variables of NEEDED the sweep's robot has (``own_names(robot, NEEDED)``: a delta3 has no
+        orientation errors)
 
     Returns
     -------
@@ -70,7 +74,7 @@ def linear_model_table(grid, load) -> list[dict]:
     counts = np.zeros((len(grid.alpha), 4))
     largest = np.full(len(grid.alpha), np.nan)
     for i, (ia, _, _) in enumerate(grid.chunks()):
-        res = {name: load(i, name) for name in NEEDED}
+        res = {name: load(i, name) for name in names}
         code = res[LINEAR_MODEL]
         rel = relative_difference(res)
         checked = code >= LINEAR_CODES["no pose at a corner"]
