@@ -7,7 +7,9 @@ Run by hand:  .venv/bin/python bench/bench_architectures.py --base /path/to/work
 the 3-DOF path at least as fast per pose.  Each measurement is a new process (``PYTHONPATH`` set to its tree,
 one thread), timing ``evaluate_poses`` (the filters, K, every index, the exact errors at the corners) on the
 same 300,000 poses of a box around the robot's workspace, best of 5 after a warm-up; the poses a robot reaches
-are counted too, since an unreachable pose costs little.
+and those that are collision-free are counted too, since an unreachable pose costs little and a pose in a
+collision stops at its first one: the ratios per reachable and per collision-free pose compare the
+throughputs of those poses (poses per second times their share).
 """
 
 import argparse
@@ -46,8 +48,9 @@ for _ in range(5):
     evaluate_poses(robot, P)
     times.append(time.perf_counter() - t0)
 best = min(times)
-free = evaluate_poses(robot, P[:50_000])["reachable"].mean()
-print(json.dumps({"poses_per_s": n / best, "reachable_share": float(free)}))
+res = evaluate_poses(robot, P[:50_000])
+print(json.dumps({"poses_per_s": n / best, "reachable_share": float(res["reachable"].mean()),
+                  "free_share": float(res["collision_free"].mean())}))
 """
 
 
@@ -98,16 +101,21 @@ def main():
         ("delta3, this main, exact errors too", delta_x),
     )
     for label, r in rows:
-        print(f"  {label:<44} {r['poses_per_s'] / 1e6:6.2f} million poses/s ({r['reachable_share']:.0%} reachable)")
+        print(
+            f"  {label:<44} {r['poses_per_s'] / 1e6:6.2f} million poses/s ({r['reachable_share']:.0%} reachable, "
+            f"{r['free_share']:.0%} collision-free)"
+        )
     print(
         f"  4-RUU, first-order errors (what the older main computes): this main / the older = "
         f"{this['poses_per_s'] / base['poses_per_s']:.2f}"
     )
     for label, a, b in (("first-order", delta, this), ("with the exact errors", delta_x, this_x)):
-        per_reach = (a["poses_per_s"] / a["reachable_share"]) / (b["poses_per_s"] / b["reachable_share"])
+        # throughputs of the poses of each kind: poses per second times their share
+        per_reach = (a["poses_per_s"] * a["reachable_share"]) / (b["poses_per_s"] * b["reachable_share"])
+        per_free = (a["poses_per_s"] * a["free_share"]) / (b["poses_per_s"] * b["free_share"])
         print(
             f"  delta3 / 4-RUU, {label}: {a['poses_per_s'] / b['poses_per_s']:.2f} per pose, "
-            f"{per_reach:.2f} per reachable pose"
+            f"{per_reach:.2f} per reachable pose, {per_free:.2f} per collision-free pose"
         )
 
 

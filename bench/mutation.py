@@ -49,6 +49,7 @@ MODULES = {
         "tests/test_workspace/test_design_oracles.py",
         "tests/test_workspace/test_usable.py",
         "tests/test_workspace/test_convex_grids.py",
+        "tests/test_workspace/test_delta3_design.py",
     ],
     "workspace/design/candidate.py": [
         "tests/test_workspace/test_candidate_checks.py",
@@ -93,7 +94,7 @@ MODULES = {
         "tests/test_workspace/test_belt_fit.py",
         "tests/test_workspace/test_task_synthesis.py",
     ],
-    "workspace/design/fit.py": ["tests/test_workspace/test_belt_fit.py"],
+    "workspace/design/fit.py": ["tests/test_workspace/test_belt_fit.py", "tests/test_workspace/test_delta3_design.py"],
     # (test_usable.py reaches it too, with whole commands: seconds per mutant, a run of half an hour)
     "workspace/design/rotation_range.py": ["tests/test_workspace/test_rotation_folds.py"],
 }

@@ -128,8 +128,13 @@ def _ticks(coords) -> list:
     from matplotlib.ticker import MaxNLocator
 
     lo, hi = float(coords[0]), float(coords[-1])
-    return [t for t in MaxNLocator(4).tick_values(lo, hi) if lo <= t <= hi]
+    # none at the panel's very edge, where its label would run into the next panel's first one ("800-800")
+    edge = TICK_EDGE * (hi - lo)
+    return [t for t in MaxNLocator(4).tick_values(lo, hi) if lo + edge <= t <= hi - edge]
 
+
+#: The share of a panel's width at either end that has no tick.
+TICK_EDGE = 0.08
 
 #: The fixed layout of the map grids, in inches: one panel, the gaps, the margins.
 PANEL_IN = 2.35

@@ -85,7 +85,8 @@ def robot_words(robot) -> str:
     """What the robot is, in a sentence or two."""
     if robot.turns:
         return (
-            f"A 4-DOF (3T1R) delta robot: {robot.m} RUU chains drive a platform that translates and turns about the "
+            f"A 4-DOF (3T1R) delta robot: {NUMBERS.get(robot.m, robot.m)} RUU chains drive a platform that "
+            "translates and turns about the "
             "vertical axis z, which points down, towards the conveyor."
         )
     return (

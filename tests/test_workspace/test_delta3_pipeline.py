@@ -54,7 +54,8 @@ def test_nonlinear_errors_of_a_delta3():
     robot, P = Robot.delta3(), _points(50)
     nl = nonlinear_errors(robot, P)
     exact = delta3.corner_errors(_geometry(robot), P, robot.actuator_error)
-    np.testing.assert_array_equal(nl.position_error_mm, exact.position_error_mm)
+    # the pipeline's compiled corners (workspace.robots._kernel_fk3), to rounding of the numpy reference
+    np.testing.assert_allclose(nl.position_error_mm, exact.position_error_mm, rtol=1e-9)
     assert np.isnan(nl.orientation_error_deg).all()  # no rotation: nothing to state
     assert nl.linear_model_valid[exact.solved].all()
 
@@ -80,3 +81,25 @@ def test_evaluate_poses_gives_the_robots_own_variables(method):
 
 def test_a_4ruu_keeps_every_variable():
     assert variables(Robot.paper()) == VARIABLES
+
+
+def test_the_compiled_corners_are_the_closed_forms():
+    # the pipeline's compiled twin against delta3.corner_errors (numpy), over reachable, unreachable and
+    # near-singular points (the box reaches past the workspace on every side), with unequal joint errors
+    from workspace.robots import _kernel_fk3
+    from workspace.robots.geometry import SERIAL_TOL
+
+    if not _kernel_fk3.HAVE_NUMBA:
+        pytest.skip("the compiled kernels need numba")
+    robot = Robot.delta3()
+    rng = np.random.default_rng(11)
+    P = np.column_stack([rng.uniform(-1300, 1300, (20_000, 2)), rng.uniform(-50, 1850, 20_000)])
+    for e in (robot.actuator_error, from_arcsec(np.array([3.0, 40.0, 7.0]))):
+        got = _kernel_fk3.run_corners(robot, P, e, SERIAL_TOL)
+        ref = delta3.corner_errors(_geometry(robot), P, e)
+        assert 0.2 < ref.solved.mean() < 0.8  # both kinds of point are there
+        np.testing.assert_array_equal(got.solved, ref.solved)
+        np.testing.assert_allclose(got.position_error_mm, ref.position_error_mm, rtol=1e-8)
+        np.testing.assert_allclose(got.linear_position_error_mm, ref.linear_position_error_mm, rtol=1e-8)
+        # the batch shape is kept
+        assert _kernel_fk3.run_corners(robot, P[:12].reshape(3, 4, 3), e, SERIAL_TOL).solved.shape == (3, 4)

@@ -32,7 +32,7 @@ from ..errors import ParameterError
 from ..units import to_degrees
 from . import _kernel_fk
 from .architecture import ARCHITECTURES, full_poses
-from .geometry import as_poses
+from .geometry import SERIAL_TOL, as_poses
 from .kinematics import inverse_jacobian_numpy, inverse_kinematics
 
 #: Newton stops when the step is below this (relative to the size of the robot's reach, in mm and rad).
@@ -179,14 +179,19 @@ def nonlinear_errors(robot, poses) -> NonlinearErrors:
 
 
 def _delta3_errors(robot, X) -> NonlinearErrors:
-    """A delta3's corners by its closed-form forward kinematics (:func:`workspace.robots.delta3.corner_errors`); its
-    platform does not turn, so the orientation errors are NaN (the callers leave them out)."""
-    from . import delta3
+    """A delta3's corners by its closed-form forward kinematics (compiled, :mod:`workspace.robots._kernel_fk3`;
+    without numba :func:`workspace.robots.delta3.corner_errors`, the reference); its platform does not turn, so
+    the orientation errors are NaN (the callers leave them out)."""
+    from . import _kernel_fk3, delta3
 
-    g = delta3.Delta3Geometry(
-        robot.base_radius, robot.platform_radius, robot.upper_arm, robot.forearm, robot.base_angles, elbow=robot.elbow
-    )
-    c = delta3.corner_errors(g, X[..., :3], robot.actuator_error)
+    if _kernel_fk3.HAVE_NUMBA:
+        c = _kernel_fk3.run_corners(robot, np.asarray(X[..., :3], dtype=float), robot.actuator_error, SERIAL_TOL)
+    else:
+        g = delta3.Delta3Geometry(
+            robot.base_radius, robot.platform_radius, robot.upper_arm, robot.forearm, robot.base_angles,
+            elbow=robot.elbow,
+        )  # fmt: skip
+        c = delta3.corner_errors(g, X[..., :3], robot.actuator_error)
     with np.errstate(invalid="ignore"):
         valid = c.solved & (
             np.abs(c.position_error_mm - c.linear_position_error_mm) <= LINEAR_TOL * c.linear_position_error_mm
