@@ -135,3 +135,17 @@ def test_the_classification_takes_points_or_alpha_zero():
         np.testing.assert_array_equal(a[key], b[key])
     assert a["K"].shape == (2, 3, 3) and a["collision_free"].all()
     np.testing.assert_allclose(a["K"], robot.inverse_jacobian(P), rtol=1e-13)
+
+
+@pytest.mark.parametrize("width", [40.0, 100.0, 160.0, 240.0])
+def test_the_compiled_rods_skip_no_collision(rng, width):
+    # the compiled test skips a link's rods when it is farther than its reach plus half the width from their
+    # centre line: on many poses of narrow to wide parallelograms, the same masks as the numpy path, which
+    # measures every pair
+    robot = dataclasses.replace(Robot.delta3(), forearm_width=width)
+    P = _poses(rng, 4000, lo=300.0, hi=1700.0, xy=1100.0)
+    fast, numpy = classify(robot, P), classify_numpy(robot, P)
+    for name in ("link_collision", "collision_free"):
+        np.testing.assert_array_equal(fast[name], numpy[name], err_msg=name)
+    if width >= 160.0:
+        assert fast["link_collision"].sum() > 50  # the wide ones collide, near the platform

@@ -49,11 +49,58 @@ def _apart(p1x, p1y, p1z, q1x, q1y, q1z, p2x, p2y, p2z, q2x, q2y, q2z, reach):
 
 
 @jit
+def _near(p1x, p1y, p1z, q1x, q1y, q1z, p2x, p2y, p2z, q2x, q2y, q2z, reach, parallel_eps):
+    """Whether two segments come closer than ``reach``: their bounding spheres first, then the distance."""
+    if _apart(p1x, p1y, p1z, q1x, q1y, q1z, p2x, p2y, p2z, q2x, q2y, q2z, reach):
+        return False
+    return seg_dist(p1x, p1y, p1z, q1x, q1y, q1z, p2x, p2y, p2z, q2x, q2y, q2z, parallel_eps) < reach
+
+
+@jit
 def rods_collide(m, Ax, Ay, B, C, cphi, sphi, bod, paper, parallel_eps):
     """Whether any two links of different chains (arms and rods) come closer than their radii plus the clearance.
 
-    In the exact test, two links whose bounding spheres are that far apart are not measured (:func:`_apart`).
+    In the exact test, two links whose bounding spheres are that far apart are not measured (:func:`_apart`),
+    and a link farther than its reach plus h from a parallelogram's centre line B_j C_j is apart from both its
+    rods (each lies within h of that line: moving a segment by h moves its distance to anything by h at most).
     """
+    if paper:
+        return _rods_collide_paper(m, Ax, Ay, B, C, cphi, sphi, bod, paper, parallel_eps)
+    h = bod.rod_offset
+    gap = bod.clearance
+    ra, rf = bod.arm_radius, bod.forearm_radius
+    for i in range(m):
+        for j in range(i + 1, m):
+            if _near(Ax[i], Ay[i], 0.0, B[i, 0], B[i, 1], B[i, 2], Ax[j], Ay[j], 0.0, B[j, 0], B[j, 1], B[j, 2],
+                     2.0 * ra + gap, parallel_eps):  # fmt: skip
+                return True
+            for p, q in ((i, j), (j, i)):  # the arm of one against the other's rods
+                reach = ra + rf + gap
+                if not _near(Ax[p], Ay[p], 0.0, B[p, 0], B[p, 1], B[p, 2], B[q, 0], B[q, 1], B[q, 2],
+                             C[q, 0], C[q, 1], C[q, 2], reach + h, parallel_eps):  # fmt: skip
+                    continue
+                for k in (1, 2):
+                    p2x, p2y, p2z, q2x, q2y, q2z = rod_link_ends(k, q, Ax, Ay, B, C, cphi, sphi, h)
+                    if seg_dist(Ax[p], Ay[p], 0.0, B[p, 0], B[p, 1], B[p, 2], p2x, p2y, p2z, q2x, q2y, q2z,
+                                parallel_eps) < reach:  # fmt: skip
+                        return True
+            reach = 2.0 * rf + gap
+            for n in (1, 2):  # rod against rod: each rod of j against chain i's centre line first
+                p2x, p2y, p2z, q2x, q2y, q2z = rod_link_ends(n, j, Ax, Ay, B, C, cphi, sphi, h)
+                if not _near(B[i, 0], B[i, 1], B[i, 2], C[i, 0], C[i, 1], C[i, 2], p2x, p2y, p2z, q2x, q2y, q2z,
+                             reach + h, parallel_eps):  # fmt: skip
+                    continue
+                for k in (1, 2):
+                    p1x, p1y, p1z, q1x, q1y, q1z = rod_link_ends(k, i, Ax, Ay, B, C, cphi, sphi, h)
+                    if seg_dist(p1x, p1y, p1z, q1x, q1y, q1z, p2x, p2y, p2z, q2x, q2y, q2z, parallel_eps) < reach:
+                        return True
+    return False
+
+
+@jit
+def _rods_collide_paper(m, Ax, Ay, B, C, cphi, sphi, bod, paper, parallel_eps):
+    """:func:`rods_collide` by the paper's projection test (``paper`` 1: strict, 2: each segment longer by its
+    radius at both ends), pair by pair: it measures no distance, so no pair can be skipped by one."""
     h = bod.rod_offset
     for i in range(m):
         for j in range(i + 1, m):
@@ -64,16 +111,11 @@ def rods_collide(m, Ax, Ay, B, C, cphi, sphi, bod, paper, parallel_eps):
                     p2x, p2y, p2z, q2x, q2y, q2z = rod_link_ends(n, j, Ax, Ay, B, C, cphi, sphi, h)
                     r2 = bod.arm_radius if n == 0 else bod.forearm_radius
                     rsum = r1 + r2 + bod.clearance
-                    if paper:
-                        # mode 2: each segment longer by its own radius at both ends
-                        e1 = r1 if paper == 2 else 0.0
-                        e2 = r2 if paper == 2 else 0.0
-                        args = (rsum, parallel_eps, e1, e2)
-                        if paper_hit(p1x, p1y, p1z, q1x, q1y, q1z, p2x, p2y, p2z, q2x, q2y, q2z, *args):
-                            return True
-                    elif not _apart(p1x, p1y, p1z, q1x, q1y, q1z, p2x, p2y, p2z, q2x, q2y, q2z, rsum):
-                        if seg_dist(p1x, p1y, p1z, q1x, q1y, q1z, p2x, p2y, p2z, q2x, q2y, q2z, parallel_eps) < rsum:
-                            return True
+                    e1 = r1 if paper == 2 else 0.0
+                    e2 = r2 if paper == 2 else 0.0
+                    args = (rsum, parallel_eps, e1, e2)
+                    if paper_hit(p1x, p1y, p1z, q1x, q1y, q1z, p2x, p2y, p2z, q2x, q2y, q2z, *args):
+                        return True
     return False
 
 
