@@ -132,6 +132,29 @@ def invert4(K, Ji):
     return det
 
 
+@jit
+def invert3(K, Ji):
+    """The inverse of a 3x3 array ``K`` into ``Ji`` by its adjugate; returns det(K) (Ji untouched when it is 0).
+
+    Like :func:`invert4`, the callers redo it by elimination where the minors lose digits (ADJUGATE_RCOND).
+    """
+    c00 = K[1, 1] * K[2, 2] - K[1, 2] * K[2, 1]
+    c01 = K[1, 2] * K[2, 0] - K[1, 0] * K[2, 2]
+    c02 = K[1, 0] * K[2, 1] - K[1, 1] * K[2, 0]
+    det = K[0, 0] * c00 + K[0, 1] * c01 + K[0, 2] * c02
+    if det == 0.0 or not (abs(det) < np.inf):
+        return 0.0
+    inv = 1.0 / det
+    Ji[0, 0], Ji[1, 0], Ji[2, 0] = c00 * inv, c01 * inv, c02 * inv
+    Ji[0, 1] = (K[0, 2] * K[2, 1] - K[0, 1] * K[2, 2]) * inv
+    Ji[1, 1] = (K[0, 0] * K[2, 2] - K[0, 2] * K[2, 0]) * inv
+    Ji[2, 1] = (K[0, 1] * K[2, 0] - K[0, 0] * K[2, 1]) * inv
+    Ji[0, 2] = (K[0, 1] * K[1, 2] - K[0, 2] * K[1, 1]) * inv
+    Ji[1, 2] = (K[0, 2] * K[1, 0] - K[0, 0] * K[1, 2]) * inv
+    Ji[2, 2] = (K[0, 0] * K[1, 1] - K[0, 1] * K[1, 0]) * inv
+    return det
+
+
 @jit(inline=True)
 def ldexp_or_inf(x, p):
     """x * 2^p, inf where that leaves the range of doubles (math.ldexp raises instead)."""

@@ -26,6 +26,7 @@ from ._kernel_linalg import (
     equilibrate,
     equilibrated_det,
     invert,
+    invert3,
     invert4,
     ldexp_or_inf,
     rcond,
@@ -203,8 +204,8 @@ def square_kernel(K, rot, trans, colscale, colscale2, do_sigma, do_kappa, do_kap
                 for j in range(i, n):
                     G2[i, j] = S[i, j] * colscale2[i] * colscale2[j]
         equilibrate(Kt, ri, cn)
-        if n == 4:
-            det = invert4(Kt, Ji)
+        if n == 4 or n == 3:
+            det = invert4(Kt, Ji) if n == 4 else invert3(Kt, Ji)
             rc = rcond(Kt, Ji, ri, cn) if det != 0.0 else 0.0
             # the minors lose digits, or are all rounding noise (rank n - 2 or less): redo by elimination
             if rc < ADJUGATE_RCOND or equilibrated_det(det, ri, cn, n) < MINORS_DET_MIN:

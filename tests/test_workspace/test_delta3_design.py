@@ -6,6 +6,7 @@ import itertools
 
 import numpy as np
 import pytest
+from helpers import cylinder_points as grid_points
 
 from workspace import Robot
 from workspace.design.fit import fit_cylinder
@@ -50,17 +51,6 @@ def usable_by_closed_forms(robot, pts, bound):
     return masks["collision_free"] & ~np.isnan(err) & within, err  # NaN: out of reach or singular
 
 
-def _grid_points(cyl, robot, grow_r=0.0, grow_h=0.0):
-    s = cyl.step_mm
-    cx, cy = cyl.center_mm
-    r = cyl.diameter_mm / 2 + grow_r
-    z = np.arange(cyl.z_top_mm, cyl.z_bottom_mm + grow_h + s / 2, s)
-    k = int(np.ceil(r / s)) + 1
-    Z, Y, X = np.meshgrid(z, cx + s * np.arange(-k, k + 1), cy + s * np.arange(-k, k + 1), indexing="ij")
-    inside = (Y - cx) ** 2 + (X - cy) ** 2 <= r**2 + 1e-6
-    return np.column_stack([Y[inside], X[inside], Z[inside]])
-
-
 @pytest.fixture(scope="module")
 def answer():
     return usable_cylinder(Robot.delta3(), alpha_deg=(0,), step=STEP, max_position_error_mm=BOUND_MM, workers=1)
@@ -75,13 +65,13 @@ def test_the_usable_cylinder_of_a_delta3_against_the_closed_forms(answer):
     ok, err = usable_by_closed_forms(robot, np.column_stack([X.ravel(), Y.ravel(), Z.ravel()]), BOUND_MM)
     assert cyl.usable_points == int(ok.sum()) > 100
     # the cylinder: all of its points usable, its worst error theirs; one step wider or taller is not usable
-    pts = _grid_points(cyl, robot)
+    pts = grid_points(cyl, robot)
     inside, inside_err = usable_by_closed_forms(robot, pts, BOUND_MM)
     assert inside.all()
     # the sweep keeps its errors in float32, as its datasets do: equal to that rounding
     assert cyl.worst_position_error_mm == pytest.approx(float(inside_err.max()), rel=1e-6)
     for grow in (dict(grow_r=STEP), dict(grow_h=STEP)):
-        bigger = _grid_points(cyl, robot, **grow)
+        bigger = grid_points(cyl, robot, **grow)
         on_grid = (bigger[:, 2] <= g.z[-1]) & (np.abs(bigger[:, :2]) <= [g.x[-1], g.y[-1]]).all(axis=1)
         assert not (on_grid.all() and usable_by_closed_forms(robot, bigger, BOUND_MM)[0].all())
 
