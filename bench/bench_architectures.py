@@ -4,12 +4,14 @@ Run by hand:  .venv/bin/python bench/bench_architectures.py --base /path/to/work
 
 ``--base`` is a git worktree of the main to compare with (the family issue was filed against b3ae3ec:
 ``git worktree add /tmp/base b3ae3ec``).  What the issue asks: the 4-RUU path no slower than the older main's,
-the 3-DOF path at least as fast per pose.  Each measurement is a new process (``PYTHONPATH`` set to its tree,
-one thread), timing ``evaluate_poses`` (the filters, K, every index, the exact errors at the corners) on the
-same 300,000 poses of a box around the robot's workspace, best of 5 after a warm-up; the poses a robot reaches
-and those that are collision-free are counted too, since an unreachable pose costs little and a pose in a
-collision stops at its first one: the ratios per reachable and per collision-free pose compare the
-throughputs of those poses (poses per second times their share).
+the 3-DOF path at least as fast per pose.  Each measurement is a new process (``PYTHONPATH`` set to its
+tree, one thread), timing ``evaluate_poses`` (the filters, K, every index, the exact errors at the corners)
+on the same 300,000 poses of a box around the robot's workspace, and on each robot's own 40 mm grid (the
+default bounds of ``deltasens workspace``, the 4-RUU robot at 0, 15, ..., 90 deg: the poses a user sweeps),
+best of 5 after a warm-up.  The poses a robot reaches and those that are collision-free are counted too,
+since an unreachable pose costs little and a pose in a collision stops at its first one: the ratios per
+reachable and per collision-free pose compare the throughputs of those poses (poses per second times their
+share).
 """
 
 import argparse
@@ -29,7 +31,7 @@ try:
 except ImportError:  # the older layout
     from workspace.evaluate import evaluate_poses
 from workspace import Robot
-which, exact = sys.argv[1], sys.argv[2] == "exact"
+which, exact, box = sys.argv[1], sys.argv[2] == "exact", sys.argv[3]
 robot = Robot.paper() if which == "paper" else Robot.delta3()
 import inspect
 if "nonlinear" in inspect.signature(evaluate_poses).parameters:  # the older main has no exact errors
@@ -37,7 +39,16 @@ if "nonlinear" in inspect.signature(evaluate_poses).parameters:  # the older mai
     evaluate_poses = functools.partial(evaluate_poses, nonlinear="all" if exact else "none")
 rng = np.random.default_rng(0)
 n = 300_000
-if which == "paper":
+if box == "grid":  # the robot's own 40 mm grid, as `deltasens workspace` sweeps it (the 4-RUU at 0, 15, ..., 90 deg)
+    try:
+        from workspace.runs.grid import Grid, default_bounds
+    except ImportError:  # the older layout
+        from workspace.grid import Grid, default_bounds
+    alphas = np.radians(np.arange(0.0, 91.0, 15.0)) if which == "paper" else np.zeros(1)
+    g = Grid.from_bounds(40.0, *default_bounds(robot, alphas), alphas)
+    P = np.concatenate([g.poses(c).reshape(-1, 4) for c in g.chunks()])
+    n = len(P)
+elif which == "paper":
     P = np.column_stack([rng.uniform(-800, 800, (n, 2)), rng.uniform(300, 1200, n), rng.uniform(0, 1.57, n)])
 else:
     P = np.column_stack([rng.uniform(-900, 900, (n, 2)), rng.uniform(500, 1600, n), np.zeros(n)])
@@ -48,20 +59,20 @@ for _ in range(5):
     evaluate_poses(robot, P)
     times.append(time.perf_counter() - t0)
 best = min(times)
-res = evaluate_poses(robot, P[:50_000])
+res = evaluate_poses(robot, P[:: max(1, n // 50_000)])  # spread over the poses (a grid's come by layers)
 print(json.dumps({"poses_per_s": n / best, "reachable_share": float(res["reachable"].mean()),
                   "free_share": float(res["collision_free"].mean())}))
 """
 
 
-def measure(tree: Path, which: str, exact: bool = False) -> dict:
+def measure(tree: Path, which: str, exact: bool = False, box: str = "box") -> dict:
     env = {
         **os.environ,
         "PYTHONPATH": str(tree),
         **{v: "1" for v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS")},
     }
     done = subprocess.run(
-        [sys.executable, "-c", CHILD, which, "exact" if exact else "first"],
+        [sys.executable, "-c", CHILD, which, "exact" if exact else "first", box],
         env=env,
         capture_output=True,
         text=True,
@@ -83,6 +94,8 @@ def main():
         "delta": (ROOT, "delta3", False),
         "this_x": (ROOT, "paper", True),
         "delta_x": (ROOT, "delta3", True),
+        "this_g": (ROOT, "paper", False, "grid"),
+        "delta_g": (ROOT, "delta3", False, "grid"),
     }
     # interleaved rounds, the fastest of each kept: a machine's load drifts over a run
     got = {k: None for k in configs}
@@ -91,14 +104,19 @@ def main():
             r = measure(*c)
             if got[k] is None or r["poses_per_s"] > got[k]["poses_per_s"]:
                 got[k] = r
-    base, this, delta, this_x, delta_x = (got[k] for k in configs)
-    print("evaluate_poses, one core, 300,000 poses of a box around each robot's workspace (best of 5):")
+    base, this, delta, this_x, delta_x, this_g, delta_g = (got[k] for k in configs)
+    print(
+        "evaluate_poses, one core, best of 5: 300,000 poses of a box around each robot's workspace, and each robot's "
+        "own 40 mm grid (the default bounds of `deltasens workspace`):"
+    )
     rows = (
         (f"4-RUU, {args.base}", base),
         ("4-RUU, this main", this),
         ("delta3, this main", delta),
         ("4-RUU, this main, exact errors too", this_x),
         ("delta3, this main, exact errors too", delta_x),
+        ("4-RUU, this main, its own 40 mm grid", this_g),
+        ("delta3, this main, its own 40 mm grid", delta_g),
     )
     for label, r in rows:
         print(
@@ -109,7 +127,12 @@ def main():
         f"  4-RUU, first-order errors (what the older main computes): this main / the older = "
         f"{this['poses_per_s'] / base['poses_per_s']:.2f}"
     )
-    for label, a, b in (("first-order", delta, this), ("with the exact errors", delta_x, this_x)):
+    pairs = (
+        ("first-order", delta, this),
+        ("with the exact errors", delta_x, this_x),
+        ("each on its own 40 mm grid, first-order", delta_g, this_g),
+    )
+    for label, a, b in pairs:
         # throughputs of the poses of each kind: poses per second times their share
         per_reach = (a["poses_per_s"] * a["reachable_share"]) / (b["poses_per_s"] * b["reachable_share"])
         per_free = (a["poses_per_s"] * a["free_share"]) / (b["poses_per_s"] * b["free_share"])

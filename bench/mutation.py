@@ -94,7 +94,11 @@ MODULES = {
         "tests/test_workspace/test_belt_fit.py",
         "tests/test_workspace/test_task_synthesis.py",
     ],
-    "workspace/design/fit.py": ["tests/test_workspace/test_belt_fit.py", "tests/test_workspace/test_delta3_design.py"],
+    "workspace/design/fit.py": [
+        "tests/test_workspace/test_belt_fit.py",
+        "tests/test_workspace/test_fit_reasons.py",
+        "tests/test_workspace/test_delta3_design.py",
+    ],
     # (test_usable.py reaches it too, with whole commands: seconds per mutant, a run of half an hour)
     "workspace/design/rotation_range.py": ["tests/test_workspace/test_rotation_folds.py"],
 }

@@ -22,6 +22,18 @@ def _value(v) -> str:
     return f"{v:g}" if isinstance(v, float) else str(v)
 
 
+def _noun(items, noun) -> str:
+    return noun if len(items) == 1 else noun + "s"
+
+
+def _count(items, noun) -> str:
+    return f"{len(items)} {_noun(items, noun)}"
+
+
+def _be(items) -> str:
+    return "is" if len(items) == 1 else "are"
+
+
 def _cylinder(c) -> str:
     if not c.found:
         return "none"
@@ -49,13 +61,15 @@ def section_assumptions(doc, table, rows, step, bound_mm, alpha_words, paper_kin
     if paper_kind:
         sources = (
             "The paper gives the geometry, the working mode, the conveyor under the robot and the rotation range. "
-            f"{len(assumed)} values of this robot are this project's assumptions, {len(users)} were set by the "
-            "user's robot file, the rest are the paper's"
+            f"{_count(assumed, 'value')} of this robot {_be(assumed)} this project's {_noun(assumed, 'assumption')}, "
+            f"{len(users)} {'was' if len(users) == 1 else 'were'} set by the user's robot file, "
+            "the rest are the paper's"
         )
     else:
         sources = (
             "The paper describes another kind of robot, so it gives none of this one's values: "
-            f"{len(users)} were set by the user's robot file, {len(assumed)} are this project's assumptions"
+            f"{len(users)} {'was' if len(users) == 1 else 'were'} set by the user's robot file, "
+            f"{len(assumed)} {_be(assumed)} this project's {_noun(assumed, 'assumption')}"
         )
     doc.p(
         sources + " (summary.json, `assumptions`, lists each with its source "
@@ -79,9 +93,13 @@ def section_assumptions(doc, table, rows, step, bound_mm, alpha_words, paper_kin
             f"rest of the report ({step:g} mm) and at the report's rotations only, not between them, so its sizes "
             "are not those of section 8 (which are verified over the range): compare the rows with each other."
         )
-    doc.p(
-        "What the assumptions decide: each row moves one assumed value by the stated amount and recomputes the " + where
+    moved = (
+        "one assumed value"
+        if paper_kind
+        else "one of the values the paper leaves open for its own robot (joint limits, bodies, conveyor, actuator "
+        "errors; here the robot file's)"
     )
+    doc.p(f"What the assumptions decide: each row moves {moved} by the stated amount and recomputes the " + where)
 
     def delta(v, v0) -> str:
         if not (np.isfinite(v) and np.isfinite(v0)) or v0 == 0:

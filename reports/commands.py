@@ -133,10 +133,11 @@ def slice_map(robot, z, alpha_deg, index, step, out, method="closed"):
         raise ParameterError("step", f"{step:g} mm leaves fewer than 2 points across the workspace; use a finer step")
     (sl,) = compute_slices(robot, [z], [alpha], step, bounds[:2], workers=1, method=method)
     save_slice(sl, index, out)
+    where = f"z = {z:g} mm" + (f", alpha = {alpha_deg:g} deg" if robot.turns else "")
     if not sl["reachable"].any():
-        note(f"no pose is reachable at z = {z:g} mm, alpha = {alpha_deg:g} deg: the map is blank")
+        note(f"no pose is reachable at {where}: the map is blank")
     elif not sl["theoretical"].any():
-        note(f"every reachable pose at z = {z:g} mm, alpha = {alpha_deg:g} deg is singular: the map is blank")
+        note(f"every reachable pose at {where} is singular: the map is blank")
     if method == "convex":
         missed = int((sl[SOLVER_STATUS] > 0).sum())
         emit(

@@ -32,7 +32,7 @@ from workspace.runs.sweep import check_arrays_fit, lazy_arrays, plan, resumable_
 from workspace.units import display_degrees, from_degrees
 
 from . import sections
-from .assumptions_section import assumptions_part, what_if_job
+from .assumptions_section import WHAT_IF_COARSER, assumptions_part, what_if_job
 from .background import Later, in_background
 from .certificate_section import section_certificate
 from .document import Document
@@ -131,6 +131,15 @@ class Study:
     bounds: tuple | None = None  # the 3-D grid's bounds as the user gave them (None: the robot's reach)
 
 
+def without_rotation(doc):
+    """``doc`` (dicts and lists) without its keys of the platform's rotation (``alpha_*``), at every depth."""
+    if isinstance(doc, dict):
+        return {k: without_rotation(v) for k, v in doc.items() if not k.startswith("alpha")}
+    if isinstance(doc, list):
+        return [without_rotation(v) for v in doc]
+    return doc
+
+
 def _say(quiet, text):
     if not quiet:
         print(f"deltasens report: {text}", file=sys.stderr, flush=True)
@@ -150,7 +159,8 @@ def slice_heights(robot, grid) -> list:
     if robot.architecture == DEFAULT_ARCHITECTURE:
         return list(PAPER_HEIGHTS)
     z0, z1 = float(grid.z[0]), float(grid.z[-1])
-    return [float(np.round((z0 + k * (z1 - z0)) / 10) * 10) for k in (0.5, 0.75)]
+    heights = [float(np.round((z0 + k * (z1 - z0)) / 10) * 10) for k in (0.5, 0.75)]
+    return sorted(set(heights))  # one height for a grid of one layer, or of two within 10 mm
 
 
 def build_report(
@@ -209,6 +219,15 @@ def build_report(
     if not scheduler and workers != 1:
         warmup.start()  # the sensitivity kernels compile elsewhere while the bounds are scanned here
     grid = plan(robot, step, alpha, bounds)  # checks the step and the bounds first
+    coarse = WHAT_IF_COARSER * grid.step
+    try:  # section 10's grid, before any work: a small robot may have room for the report's grid only
+        plan(robot, coarse, alpha, bounds)
+    except ParameterError as exc:
+        raise ParameterError(
+            "step",
+            f"section 10's what-if table is computed at {WHAT_IF_COARSER:g} x the step, and "
+            f"{exc.detail.split(': ', 1)[-1]}",
+        ) from None
     zs = slice_heights(robot, grid) if zs is None else zs
     slice_name = "step" if slice_step is None else "slice_step"  # a default follows the step: blame that
     slice_step = grid.step / 4 if slice_step is None else slice_step
@@ -378,6 +397,8 @@ def _build(study: Study) -> dict:
         **assumed,
         "working_heights_mm": {h.words: h.z_mm for h in heights},
     }
+    if not robot.turns:  # absent, not zero: the rotation of a platform that does not turn is no number of it
+        summary = without_rotation(summary)
     write_file(root / SUMMARY, json_text(summary, indent=1))
     for pending in (maps, views, *drawn):
         pending.wait()

@@ -29,6 +29,8 @@ INDEX_INFO = {
     "kappa_unscaled": (r"$\kappa$ (unscaled)", "-"),
     "position_error_mm": ("tool position error", "mm"),
     "orientation_error_deg": ("tool rotation error", "deg"),
+    "nonlinear_position_error_mm": ("tool position error by forward kinematics", "mm"),
+    "nonlinear_orientation_error_deg": ("tool rotation error by forward kinematics", "deg"),
 }
 
 #: indices drawn as z-slice maps (the paper's Figs. 7-9, and all eight sensitivities)
@@ -100,6 +102,8 @@ BETTER = {
     "kappa_unscaled": "low",
     "position_error_mm": "low",
     "orientation_error_deg": "low",
+    "nonlinear_position_error_mm": "low",
+    "nonlinear_orientation_error_deg": "low",
 }
 
 #: What the ends of an index's colour bar mean where the label alone does not say it.

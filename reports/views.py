@@ -54,7 +54,8 @@ def draw_robot(robot, pose, ax=None):
     ax.set_xlabel("x [mm]")
     ax.set_ylabel("y [mm]")
     ax.set_zlabel("z [mm] (down)")
-    ax.set_zlim(max(1200, con.top_z + 50), -100)  # z points down: draw it downwards
+    # z points down: draw it downwards, from above the highest elbow (an arm may rise above the base)
+    ax.set_zlim(max(1200, con.top_z + 50), min(-100.0, float(np.min(B[:, 2])) - 50.0))
     ax.set_box_aspect((1, 1, 0.8))
     ax.legend(loc="upper left", fontsize=8)
     rotation = r", $\alpha$" + f"={to_degrees(pose[3]):g}°" if robot.turns else ""

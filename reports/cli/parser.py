@@ -76,11 +76,15 @@ def _add_grid(parser, alpha_help: str) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="deltasens", description="Exact kinetostatic analysis of the 4-DOF delta robot.")
+    parser = _Parser(
+        prog="deltasens",
+        description="Exact kinetostatic analysis of delta robots: the paper's 4-DOF (3T1R) 4-RUU robot "
+        "and the 3-DOF Clavel delta.",
+    )
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     pose = sub.add_parser(
         "pose",
-        help="theta, K, J, the eight sensitivities, manipulability and dexterity at one pose",
+        help="theta, K, J, the sensitivities (eight; a delta3's four), manipulability and dexterity at one pose",
         description="Everything about one pose. Coordinates in mm (z points down, towards the "
         "conveyor), alpha in degrees.",
     )
@@ -166,7 +170,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--z",
         metavar="LIST",
         help="heights of the slice maps [mm] (default: the paper's 450,850 for a 4ruu-3t1r robot; for a delta3, "
-        "half-way and three quarters down its reach)",
+        "half-way and three quarters down its grid's z range)",
     )
     rep.add_argument(
         "--slice-step",

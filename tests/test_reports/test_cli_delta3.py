@@ -183,5 +183,24 @@ def test_the_report_of_a_delta3(delta_file, tmp_path):
         "sigma_p_2_2", "sigma_p_2_inf", "sigma_p_inf_2", "sigma_p_inf_inf"
     }  # fmt: skip
     assert all("alpha_deg" not in u for u in summary["usable"])
+
+    def keys(doc):
+        if isinstance(doc, dict):
+            return set(doc) | {k for v in doc.values() for k in keys(v)}
+        return {k for v in doc for k in keys(v)} if isinstance(doc, list) else set()
+
+    assert not [k for k in keys(summary) if k.startswith("alpha") or "orientation" in k or k.startswith("sigma_r")]
     sources = {a["field"]: a["source"] for a in summary["assumptions"]}
     assert "paper" not in sources.values() and "indices.characteristic_length_mm" not in sources
+
+
+def test_a_report_whose_what_if_grid_has_no_room_is_refused_before_work(tmp_path):
+    # a small robot: the report's 100 mm grid has 3 points across, section 10's (2 x the step) would have 1
+    doc = Robot.delta3().to_dict()
+    doc["geometry"]["forearm_mm"] = 100.0
+    path = tmp_path / "small.toml"
+    path.write_text(to_toml(doc))
+    done = _run("report", "--robot", str(path), "--step", "100", "--out", str(tmp_path / "r"), "--workers", "1")
+    assert done.returncode == 2 and len(done.stderr.strip().splitlines()) == 1
+    assert "--step: section 10's what-if table is computed at 2 x the step" in done.stderr
+    assert "sweeping" not in done.stderr and not (tmp_path / "r").exists()  # refused before the sweep

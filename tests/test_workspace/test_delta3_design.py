@@ -160,6 +160,8 @@ def _task(text):
         ('"footprint_mm"]', '"task_orientation_error_deg"]', "`objectives.minimize`: expected an objective of a "
          "platform that turns"),
         ('robot = "delta3"', 'robot = "paper"', "`vary.forearm_width_mm`: expected a variable of a 4ruu-3t1r robot"),
+        ('robot = "delta3"', 'robot = "delta4"', '`robot`: expected "paper", "delta3" or the path of a robot file'),
+        ('"footprint_mm"]', '"worst_orientation_error_deg"]', "did you mean 'worst_position_error_mm'"),
     ],
 )  # fmt: skip
 def test_a_delta3_task_names_its_own_variables(old, new, words):
@@ -168,10 +170,18 @@ def test_a_delta3_task_names_its_own_variables(old, new, words):
         _task(TASK.replace(old, new))
 
 
+def test_an_empty_vary_of_a_delta3_lists_its_own_variables():
+    text = TASK.split("[vary]")[0] + "[vary]\n\n[task]" + TASK.split("[task]")[1]
+    with pytest.raises(TaskFileError, match="one of .*forearm_width_mm") as err:
+        _task(text)
+    assert "platform_offset_deg" not in str(err.value)
+
+
 def test_a_delta3_task_has_one_rotation_and_no_rotation_values():
     task = _task(TASK)
     assert task.alpha_deg == (0.0,) and not task.turns
     assert "task_orientation_error_deg" not in task.reported()
+    assert not [k for k in task.to_dict() if "alpha" in k or "orientation" in k]  # summary.json's task
     assert _task(TASK.replace("step_mm = 100.0", "step_mm = 100.0\nalpha_deg = [0]")).alpha_deg == (0.0,)
     text = TASK.replace('robot = "delta3"', 'robot = "paper"').replace("forearm_width_mm", "platform_offset_deg")
     paper = _task(

@@ -118,6 +118,14 @@ def test_bad_delta3_files_are_named(changes, match):
         Robot.from_dict(_doc(**changes))
 
 
+def test_a_delta3_file_states_its_parallelograms_width():
+    # without it every rod would be its centre line, into the platform plate at every pose: no silent default
+    doc = _doc()
+    del doc["geometry"]["forearm_width_mm"]
+    with pytest.raises(RobotFileError, match="forearm_width_mm"):
+        Robot.from_dict(doc)
+
+
 def test_a_4ruu_file_has_no_parallelogram():
     doc = Robot.paper().to_dict()
     doc["geometry"]["forearm_width_mm"] = 50.0

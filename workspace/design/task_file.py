@@ -148,8 +148,8 @@ class Task:
         }
 
     def to_dict(self) -> dict:
-        """The task as a JSON-ready dict (summary.json)."""
-        return {
+        """The task as a JSON-ready dict (summary.json); a platform that does not turn has no rotation keys."""
+        doc = {
             "template": self.template,
             "template_name": self.template_name,
             "vary": [list(v) for v in self.vary],
@@ -165,6 +165,9 @@ class Task:
             "cylinder": None if self.cylinder is None else self.cylinder.to_dict(),
             "anchor": self.anchor,
         }
+        if not self.turns:
+            del doc["alpha_deg"], doc["max_orientation_error_deg"]
+        return doc
 
 
 def _fail(where: str, expected: str, got) -> None:
@@ -224,6 +227,9 @@ def _template(value, base: Path) -> tuple[dict, str]:
     if not isinstance(value, str) or not value.strip():
         _fail("robot", '"paper", "delta3" or the path of a robot file', value)
     path = Path(value) if Path(value).is_absolute() else base / value
+    if not path.exists() and Path(value).suffix != ".toml" and len(Path(value).parts) == 1:
+        names = ", ".join(f'"{n}"' for n in BUILT_IN)
+        _fail("robot", f"{names} or the path of a robot file (there is no file {str(path)!r})", value)
     try:
         robot = Robot.from_toml(path)
     except TaskFileError:
@@ -235,7 +241,8 @@ def _template(value, base: Path) -> tuple[dict, str]:
 
 def _vary(table: dict, architecture: str) -> tuple:
     if not table:
-        raise TaskFileError(f"task file: `vary`: expected at least one design variable, one of {list(VARIABLES)}")
+        own = [n for n, v in VARIABLES.items() if v.only in (None, architecture)]
+        raise TaskFileError(f"task file: `vary`: expected at least one design variable, one of {own}")
     out = []
     for name, value in table.items():
         where = f"vary.{name}"
@@ -277,7 +284,8 @@ def _anchor(value) -> str:
     return value
 
 
-def _objectives(table: dict) -> tuple:
+def _objectives(table: dict, turns: bool = True) -> tuple:
+    own = [n for n in OBJECTIVES if turns or n not in ROTATION_OBJECTIVES]  # the names a suggestion comes from
     out = []
     for sense, key in (("max", "maximize"), ("min", "minimize")):
         names = table.get(key, [])
@@ -285,9 +293,9 @@ def _objectives(table: dict) -> tuple:
             _fail(f"objectives.{key}", "a list of objective names", names)
         for name in names:
             if name not in OBJECTIVES:
-                close = difflib.get_close_matches(name, list(OBJECTIVES), n=1)
+                close = difflib.get_close_matches(name, own, n=1)
                 hint = f" (did you mean {close[0]!r}?)" if close else ""
-                _fail(f"objectives.{key}", f"names of {list(OBJECTIVES)}{hint}", name)
+                _fail(f"objectives.{key}", f"names of {own}{hint}", name)
             if OBJECTIVES[name].sense != sense:
                 other = OBJECTIVES[name].sense
                 _fail(f"objectives.{key}", f"objectives to {key} ({name!r} is to be {other}imised)", name)
@@ -317,7 +325,7 @@ def parse_task(doc: dict, base: Path = Path(".")) -> Task:
         step_mm=step,
         min_diameter_mm=_positive("task.min_diameter_mm", task.get("min_diameter_mm")),
         min_height_mm=_positive("task.min_height_mm", task.get("min_height_mm")),
-        objectives=_objectives(doc.get("objectives", {})),
+        objectives=_objectives(doc.get("objectives", {}), robot.turns),
         population=_whole("search.population", search.get("population", DEFAULT_POPULATION), 4),
         generations=_whole("search.generations", search.get("generations", DEFAULT_GENERATIONS), 1),
         cylinder=task_cylinder(task.get("cylinder")),

@@ -186,7 +186,7 @@ FIELDS = (
     Field("geometry", "forearm_mm", _positive, True, "forearm"),
     Field("geometry", "base_angles_deg", _angles, True, "base_angles", _angles_in, _angles_out),
     Field("geometry", "platform_offsets_deg", _angles, True, "platform_offsets", _angles_in, _angles_out, DEFAULT),
-    Field("geometry", "forearm_width_mm", _nonneg, False, "forearm_width", only="delta3"),
+    Field("geometry", "forearm_width_mm", _nonneg, True, "forearm_width", only="delta3"),
     Field("geometry", "elbow", _elbow, False, "elbow"),
     Field("indices", "characteristic_length_mm", _positive, False, "characteristic_length"),
     Field("limits", "theta_min_deg", _number, False, "limits.theta_min", _angle_in, _angle_out),

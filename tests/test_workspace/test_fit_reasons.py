@@ -1,0 +1,149 @@
+"""The fit check against its conditions pose by pose, reason by reason: every pose of the cylinder at every
+rotation checked gets the first reason it fails by (out of reach, singular, a joint limit, a link collision,
+the conveyor, accuracy), from the per-pose API (classify, the indices, forward kinematics at the corners);
+the fit's counts, verdict, worst errors, margin and limiting pose must be those, with bounds met exactly
+(a bound equal to the worst error fits) and the orientation bound deciding alone."""
+
+import math
+
+import numpy as np
+import pytest
+
+from workspace import Robot
+from workspace.design.fit import REASONS, fit_cylinder
+from workspace.design.rotation_range import ROTATION_STEP_MAX
+from workspace.design.task_cylinder import TaskCylinder, cylinder_points
+from workspace.filters.classify import classify
+from workspace.robots.forward import nonlinear_errors
+
+
+def reasons_pose_by_pose(robot, pts, angles_deg, max_pos=None, max_ori=None):
+    """(reason index per pose, 0 passes, k fails by REASONS[k - 1]; poses (n, 4); position and rotation errors).
+
+    The poses in the order point-major within each angle, angle by angle; the errors are the larger of the
+    first-order and the exact ones, inf where a corner of the error box has no pose.
+    """
+    out_code, out_poses, out_pos, out_ori = [], [], [], []
+    for a in np.radians(angles_deg):
+        P = np.column_stack([pts, np.full(len(pts), a)])
+        masks = classify(robot, P)
+        ind = robot.indices(P)
+        nl = nonlinear_errors(robot, P)
+        pos = np.maximum(ind["position_error_mm"], np.where(nl.solved, nl.position_error_mm, np.inf))
+        if robot.turns:
+            ori = np.maximum(ind["orientation_error_deg"], np.where(nl.solved, nl.orientation_error_deg, np.inf))
+        else:
+            ori = np.zeros(len(P))
+        with np.errstate(invalid="ignore"):
+            bad = np.zeros(len(P), dtype=bool)
+            if max_pos is not None:
+                bad |= ~(pos <= max_pos)
+            if max_ori is not None:
+                bad |= ~(ori <= max_ori)
+        tests = [
+            ~masks["reachable"],
+            ind["singular"] & masks["reachable"],
+            ~masks["within_limits"],
+            masks["link_collision"],
+            masks["conveyor_collision"],
+            bad,
+        ]
+        code = np.zeros(len(P), dtype=int)
+        for k, t in enumerate(tests):
+            code = np.where((code == 0) & t, k + 1, code)
+        out_code.append(code)
+        out_poses.append(P)
+        out_pos.append(pos)
+        out_ori.append(ori)
+    return tuple(np.concatenate(v) for v in (out_code, out_poses, out_pos, out_ori))
+
+
+def _angles(fit):
+    """The rotations the fit checked: its samples, and every halving down to the spacing it verified at."""
+    a = np.asarray(fit.alpha_deg)
+    if len(a) == 1:
+        return a
+    step = fit.alpha_verified_step_deg
+    assert step is not None and step <= ROTATION_STEP_MAX
+    return np.concatenate([np.arange(lo, hi, step) for lo, hi in zip(a[:-1], a[1:])] + [a[-1:]])
+
+
+def _check(robot, task, alpha, max_pos=None, max_ori=None, step=40.0):
+    fit = fit_cylinder(robot, task, alpha, step, max_pos, max_ori)
+    pts = cylinder_points(task.placed(robot), task.diameter_mm, step)
+    angles = _angles(fit)
+    code, poses, pos, ori = reasons_pose_by_pose(robot, pts, angles, max_pos, max_ori)
+    assert fit.points == len(pts) and fit.poses == len(code)
+    expected = {REASONS[k - 1]: int((code == k).sum()) for k in range(1, len(REASONS) + 1) if (code == k).any()}
+    assert fit.failures == expected
+    assert fit.fits == (not expected)
+    return fit, code, poses, pos, ori
+
+
+@pytest.fixture(scope="module")
+def paper():
+    return Robot.paper()
+
+
+MIDDLE = TaskCylinder(200.0, 80.0, z_top_mm=560.0, anchor="none")
+
+
+def test_every_reason_counted_where_a_cylinder_reaches_past_the_workspace(paper):
+    # wide and low, over the belt: beyond reach at its rim, into joint limits, link collisions and the belt
+    task = TaskCylinder(1100.0, 200.0, z_top_mm=800.0, anchor="none")
+    fit, code, poses, pos, _ = _check(paper, task, (0.0, 90.0), max_pos=0.5)
+    assert {"out of reach", "joint limit", "collision with the conveyor"} <= set(fit.failures), fit.failures
+    # the limiting pose: the first reason any pose has, at the failing pose of it nearest the centre
+    first = int(code[code > 0].min())
+    assert fit.limiting.startswith(f"{REASONS[first - 1]} at (")
+    centre = np.array([*task.placed(paper).center_mm, (fit.z_top_mm + fit.z_bottom_mm) / 2])
+    nearest = np.linalg.norm(poses[code == first, :3] - centre, axis=1).min()
+    x, y, z = (float(v) for v in fit.limiting.split(" at (")[1].split(" mm")[0].split(", "))
+    assert math.dist((x, y, z), centre) == pytest.approx(nearest, abs=1.0)  # printed to the millimetre
+    # some pose has no error: no worst error is stated
+    assert math.isnan(fit.worst_position_error_mm) and math.isnan(fit.margin_mm)
+
+
+def test_the_orientation_bound_decides_alone(paper):
+    free = _check(paper, MIDDLE, (0.0, 90.0))[0]
+    assert free.fits and math.isfinite(free.worst_orientation_error_deg)
+    tight = free.worst_orientation_error_deg * 0.7
+    fit, code, _, pos, ori = _check(paper, MIDDLE, (0.0, 90.0), max_pos=10.0, max_ori=tight)
+    assert not fit.fits and fit.failures == {"accuracy": int((ori > tight).sum())} and (pos <= 10.0).all()
+    assert fit.limiting.startswith("accuracy at (")
+    assert fit.worst_orientation_error_deg == pytest.approx(float(ori.max()), rel=1e-9)
+    assert fit.worst_position_error_mm == pytest.approx(float(pos.max()), rel=1e-9)
+    assert fit.margin_mm == pytest.approx(10.0 - float(pos.max()), rel=1e-9)
+
+
+def test_a_bound_equal_to_the_worst_error_fits(paper):
+    free = _check(paper, MIDDLE, (0.0, 45.0))[0]
+    worst_pos, worst_ori = free.worst_position_error_mm, free.worst_orientation_error_deg
+    at = _check(paper, MIDDLE, (0.0, 45.0), max_pos=worst_pos, max_ori=worst_ori)[0]
+    assert at.fits and at.margin_mm == 0.0
+    # the pose nearest a bound is named, with its share of it: both errors meet theirs here; one of them is named
+    assert at.limiting.startswith("accuracy: ") and (
+        f"{worst_pos:.3g} of {worst_pos:g} mm" in at.limiting or f"{worst_ori:.3g} of {worst_ori:g} deg" in at.limiting
+    )
+    below = _check(paper, MIDDLE, (0.0, 45.0), max_pos=worst_pos * (1 - 1e-9))[0]
+    assert not below.fits and below.failures["accuracy"] >= 1
+
+
+def test_the_nearest_bound_is_the_larger_share(paper):
+    free = _check(paper, MIDDLE, (0.0,))[0]
+    p, o = free.worst_position_error_mm, free.worst_orientation_error_deg
+    # the rotation bound loose, the position bound near: the position error is named, and the other way round
+    near_pos = _check(paper, MIDDLE, (0.0,), max_pos=1.25 * p, max_ori=10 * o)[0]
+    assert near_pos.limiting.startswith(f"accuracy: position error {p:.3g} of {1.25 * p:g} mm at (")
+    near_ori = _check(paper, MIDDLE, (0.0,), max_pos=10 * p, max_ori=1.25 * o)[0]
+    assert near_ori.limiting.startswith(f"accuracy: rotation error {o:.3g} of {1.25 * o:g} deg at (")
+    assert near_pos.limiting.endswith(" deg)")  # the pose with its rotation
+    assert _check(paper, MIDDLE, (0.0,))[0].limiting == ""  # no bound: nothing to be near
+
+
+def test_a_delta3_fit_reason_by_reason():
+    robot = Robot.delta3()
+    task = TaskCylinder(2700.0, 300.0, z_top_mm=1200.0, anchor="none")  # past its reach and into its belt
+    fit, code, _, _, _ = _check(robot, task, (0.0,), max_pos=0.06, step=100.0)
+    assert {"out of reach", "joint limit", "collision with the conveyor", "accuracy"} <= set(fit.failures)
+    assert " deg" not in fit.limiting  # its poses are points
