@@ -19,7 +19,6 @@ from workspace.csv_text import dict_rows_text
 from workspace.errors import ParameterError
 from workspace.filters.evaluate import SOLVER_CODES, SOLVER_STATUS, check_method, own_names
 from workspace.json_text import json_text
-from workspace.robots.architecture import DEFAULT as DEFAULT_ARCHITECTURE
 from workspace.runs import warmup
 from workspace.runs.checkpoint import ChunkStore
 from workspace.runs.dataset import cfw_table_from_store, to_dataset, write_csv, write_netcdf_from_store
@@ -39,6 +38,7 @@ from .document import Document
 from .global_section import section_global
 from .heights_section import section_working_heights, working_heights
 from .linear_section import section_linear_model
+from .one_rotation import slice_heights, without_rotation
 from .slices import compute_slices
 from .tables import approximation_rows, certificate, free_poses, global_rows, paper_test_rows
 from .usable_section import section_usable, usable_levels_job
@@ -131,15 +131,6 @@ class Study:
     bounds: tuple | None = None  # the 3-D grid's bounds as the user gave them (None: the robot's reach)
 
 
-def without_rotation(doc):
-    """``doc`` (dicts and lists) without its keys of the platform's rotation (``alpha_*``), at every depth."""
-    if isinstance(doc, dict):
-        return {k: without_rotation(v) for k, v in doc.items() if not k.startswith("alpha")}
-    if isinstance(doc, list):
-        return [without_rotation(v) for v in doc]
-    return doc
-
-
 def _say(quiet, text):
     if not quiet:
         print(f"deltasens report: {text}", file=sys.stderr, flush=True)
@@ -147,20 +138,6 @@ def _say(quiet, text):
 
 def _write_rows(rows, path):
     write_file(path, dict_rows_text(rows, cell=lambda v: json.dumps(v) if isinstance(v, list) else v))
-
-
-#: The paper's slice heights (its Figs. 7-9) [mm].
-PAPER_HEIGHTS = (450.0, 850.0)
-
-
-def slice_heights(robot, grid) -> list:
-    """The default heights of the slice maps [mm]: the paper's for its kind of robot, else half-way and three
-    quarters down ``grid``'s z range (to 10 mm): a delta's collision-free workspace is in its lower half."""
-    if robot.architecture == DEFAULT_ARCHITECTURE:
-        return list(PAPER_HEIGHTS)
-    z0, z1 = float(grid.z[0]), float(grid.z[-1])
-    heights = [float(np.round((z0 + k * (z1 - z0)) / 10) * 10) for k in (0.5, 0.75)]
-    return sorted(set(heights))  # one height for a grid of one layer, or of two within 10 mm
 
 
 def build_report(

@@ -147,3 +147,51 @@ def test_a_delta3_fit_reason_by_reason():
     fit, code, _, _, _ = _check(robot, task, (0.0,), max_pos=0.06, step=100.0)
     assert {"out of reach", "joint limit", "collision with the conveyor", "accuracy"} <= set(fit.failures)
     assert " deg" not in fit.limiting  # its poses are points
+
+
+def test_the_record_states_its_question(paper):
+    fit = _check(paper, MIDDLE, (0.0, 30.0), max_pos=0.7, max_ori=0.05)[0]
+    assert (fit.diameter_mm, fit.height_mm, fit.anchor, fit.step_mm) == (200.0, 80.0, "none", 40.0)
+    assert (fit.max_position_error_mm, fit.max_orientation_error_deg, fit.turns) == (0.7, 0.05, True)
+    assert fit.pick_height_mm == paper.conveyor.top_z - paper.bodies.tool_length
+    assert (fit.z_top_mm, fit.z_bottom_mm) == (560.0, 640.0) and fit.alpha_deg == (0.0, 30.0)
+
+
+def test_the_range_is_verified_at_the_first_spacing_within_two_degrees(paper):
+    # a cylinder that fits: the halvings stop at the first spacing of at most 2 deg (2 itself included)
+    for alpha, spacing in (((0.0, 90.0), 90 / 64), ((0.0, 64.0), 2.0), ((-10.0, 10.0, 20.0), 1.25)):
+        fit = fit_cylinder(paper, MIDDLE, alpha, 40.0)
+        assert fit.fits and fit.alpha_verified_step_deg == spacing
+
+
+def test_a_tight_position_bound_with_a_loose_rotation_bound_fails_by_position(paper):
+    free = _check(paper, MIDDLE, (0.0,))[0]
+    p, o = free.worst_position_error_mm, free.worst_orientation_error_deg
+    fit, code, _, pos, ori = _check(paper, MIDDLE, (0.0,), max_pos=0.8 * p, max_ori=10 * o)
+    assert fit.failures == {"accuracy": int((pos > 0.8 * p).sum())} and (ori <= 10 * o).all()
+
+
+def test_a_cylinder_every_pose_of_which_is_reached_has_its_worst_errors_where_it_fails(paper):
+    # into the belt over its centre: the conveyor fails some poses, every pose is reached and regular, so the
+    # worst errors are stated over all of them (the failing ones too), and the limiting pose names its rotation
+    task = TaskCylinder(120.0, 80.0, z_top_mm=890.0, anchor="none")
+    fit, code, poses, pos, ori = _check(paper, task, (0.0, 20.0))
+    assert "collision with the conveyor" in fit.failures and not {"out of reach", "singular"} & set(fit.failures)
+    assert fit.worst_position_error_mm == pytest.approx(float(pos.max()), rel=1e-9)
+    assert fit.worst_orientation_error_deg == pytest.approx(float(ori.max()), rel=1e-9)
+    first = int(code[code > 0].min())
+    assert fit.limiting.endswith(f" deg) ({int((code == first).sum()):,d} of {len(code):,d} poses)")
+
+
+def test_the_questions_errors_name_their_parameter(paper):
+    from workspace.errors import ParameterError
+
+    for kwargs, name in (
+        (dict(cylinder=(200.0, 80.0)), "`cylinder`: expected a TaskCylinder, got tuple"),
+        (dict(max_orientation_error_deg=-1.0), "`max_orientation_error_deg`"),
+    ):
+        args = dict(cylinder=MIDDLE, alpha_deg=(0.0, 90.0), step=40.0) | kwargs
+        with pytest.raises(ParameterError, match=name):
+            fit_cylinder(paper, **args)
+    with pytest.raises(ParameterError, match="`max_orientation_error_deg`: a delta3 platform does not turn"):
+        fit_cylinder(Robot.delta3(), TaskCylinder(400.0, 100.0), (0.0,), 80.0, 0.1, 0.05)
