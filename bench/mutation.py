@@ -123,6 +123,29 @@ EQUIVALENT = {
         "x__below_table__mutmut_23": "table[0] is read only outside the set, never as a non-empty layer's largest",
         "x__below_table__mutmut_32": 'side="left" is the default of searchsorted',
     },
+    "fit": {
+        "x__codes__mutmut_6": "only a platform that turns has its ori bounded or maxed; this one does not",
+        "x__codes__mutmut_14": "errstate(invalid=None) changes warnings only",
+        "x__codes__mutmut_18": "bad is all False before: = and |= give the same",
+        "x__codes__mutmut_42": "the codes' dtype: the same comparisons and counts (the array is not returned)",
+        "x__codes__mutmut_44": "the same as _42",
+        "x__check__mutmut_21": "quiet=None is falsy: the progress bar only",
+        "x__check__mutmut_45": "the same as _21",
+        "x__check__mutmut_48": "quiet=False: the progress bar only",
+        "x__evaluate__mutmut_11": "dtype=None is float64",
+        "x__evaluate__mutmut_19": 'nonlinear="all" is the default',
+        **{
+            f"x__evaluate__mutmut_{k}": "the progress bar's words only"
+            for k in (35, 36, 37, 41, 42, 43, 45, 46, 47, 48)
+        },
+        "x__evaluate__mutmut_44": "where holds workers, client and pool: their defaults evaluate the same poses here",
+        "x__answer__mutmut_20": 'float("NAN") is NaN',
+        "x__answer__mutmut_29": 'float("NAN") is NaN',
+        "x__answer__mutmut_39": 'float("NAN") is NaN',
+        "x__answer__mutmut_51": "no pose has code 7: the extra k adds no entry",
+        "x__pose_words__mutmut_1": "every caller passes turns",
+        "x__nearest_bound__mutmut_1": "every caller passes turns",
+    },
     "belt": {
         "x_anchor_layer__mutmut_3": "the layers are floats already (a grid's), and ints would compare the same",
         "x_anchor_layer__mutmut_5": "the same as _3",
