@@ -195,3 +195,37 @@ def test_the_questions_errors_name_their_parameter(paper):
             fit_cylinder(paper, **args)
     with pytest.raises(ParameterError, match="`max_orientation_error_deg`: a delta3 platform does not turn"):
         fit_cylinder(Robot.delta3(), TaskCylinder(400.0, 100.0), (0.0,), 80.0, 0.1, 0.05)
+
+
+def test_write_fit_is_the_check_into_its_folder(tmp_path, paper):
+    import json
+
+    from workspace.design.fit import write_fit
+    from workspace.errors import ParameterError
+
+    out = tmp_path / "fit-out"
+    args = (paper, out, MIDDLE, (0.0, 30.0), 40.0, 0.7, 0.05)
+    fit = write_fit(*args, workers=1, quiet=True)
+    assert fit == fit_cylinder(paper, MIDDLE, (0.0, 30.0), 40.0, 0.7, 0.05)  # the same check, computed again
+    assert json.loads((out / "fit.json").read_text()) == json.loads(json.dumps(fit.to_dict()))
+    assert fit.max_orientation_error_deg == 0.05 and fit.step_mm == 40.0
+    # a rerun replaces its own file; a file of the user's by that name is never overwritten
+    again = write_fit(paper, out, MIDDLE, (0.0,), 40.0, 0.7, workers=1, quiet=True)
+    assert json.loads((out / "fit.json").read_text())["alpha_deg"] == [0.0] and again.alpha_deg == (0.0,)
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "fit.json").write_text("{}")
+    with pytest.raises(ParameterError, match="fit.json"):
+        write_fit(paper, mine, MIDDLE, (0.0,), 40.0, workers=1, quiet=True)
+    assert (mine / "fit.json").read_text() == "{}"
+    # its arguments are checked before any work, the folder left alone
+    for kwargs, name in ((dict(workers=0), "workers"), (dict(method="exact"), "method")):
+        with pytest.raises(ParameterError, match=f"`{name}`"):
+            write_fit(paper, tmp_path / "never", MIDDLE, (0.0,), 40.0, quiet=True, **kwargs)
+        assert not (tmp_path / "never").exists()
+    # a delta3's file has no rotation keys
+    d3 = write_fit(
+        Robot.delta3(), tmp_path / "d3", TaskCylinder(400.0, 100.0), (0.0,), 80.0, 0.1, workers=1, quiet=True
+    )
+    doc = json.loads((tmp_path / "d3" / "fit.json").read_text())
+    assert doc == json.loads(json.dumps(d3.to_dict())) and not [k for k in doc if "alpha" in k or "orient" in k]
