@@ -218,7 +218,19 @@ def test_write_fit_is_the_check_into_its_folder(tmp_path, paper):
     with pytest.raises(ParameterError, match="fit.json"):
         write_fit(paper, mine, MIDDLE, (0.0,), 40.0, workers=1, quiet=True)
     assert (mine / "fit.json").read_text() == "{}"
-    # its arguments are checked before any work, the folder left alone
+    # a folder holds one robot's runs of one command: another robot's fit, or a workspace, is refused there
+    import dataclasses
+
+    other = dataclasses.replace(paper, name="other")
+    with pytest.raises(ParameterError, match="different robot"):
+        write_fit(other, out, MIDDLE, (0.0,), 40.0, workers=1, quiet=True)
+    from workspace.runs.study import write_workspace
+
+    ws = tmp_path / "ws"
+    write_workspace(paper, ws, step=200.0, alpha=[0.0], workers=1, quiet=True)
+    with pytest.raises(ParameterError, match="workspace"):
+        write_fit(paper, ws, MIDDLE, (0.0,), 40.0, workers=1, quiet=True)
+        # its arguments are checked before any work, the folder left alone
     for kwargs, name in ((dict(workers=0), "workers"), (dict(method="exact"), "method")):
         with pytest.raises(ParameterError, match=f"`{name}`"):
             write_fit(paper, tmp_path / "never", MIDDLE, (0.0,), 40.0, quiet=True, **kwargs)
