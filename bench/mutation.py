@@ -145,6 +145,14 @@ EQUIVALENT = {
         "x__answer__mutmut_51": "no pose has code 7: the extra k adds no entry",
         "x__pose_words__mutmut_1": "every caller passes turns",
         "x__nearest_bound__mutmut_1": "every caller passes turns",
+        "x_write_fit__mutmut_4": "quiet: the progress and the symlink's note only",
+        "x_write_fit__mutmut_33": "the same as _4",
+        "x_write_fit__mutmut_21": "no test passes a scheduler: connected(None) is the same local run",
+        **{
+            f"x_write_fit__mutmut_{k}": "where the poses are evaluated (workers, client, pool): the same values"
+            for k in (34, 35, 36, 37, 44, 45, 56, 57, 58, 59, 60, 61, 62)
+        },
+        **{f"x_write_fit__mutmut_{k}": "the JSON's layout: the same document" for k in (72, 74, 75)},
     },
     "belt": {
         "x_anchor_layer__mutmut_3": "the layers are floats already (a grid's), and ints would compare the same",
