@@ -123,6 +123,17 @@ EQUIVALENT = {
         "x__below_table__mutmut_23": "table[0] is read only outside the set, never as a non-empty layer's largest",
         "x__below_table__mutmut_32": 'side="left" is the default of searchsorted',
     },
+    "rotation_range": {
+        "x_fold_rotations__mutmut_36": "the angles are numbers: from_degrees gives the same floats from any dtype",
+        "x_fold_rotations__mutmut_38": "the same as _36",
+        "x__saved_pieces__mutmut_10": "the point indices are int64 already: the same bytes",
+        "x__saved_pieces__mutmut_12": "the same as _10",
+        "x__saved_pieces__mutmut_15": "a folder name one hex digit longer: as unique, as found again",
+        "x_verify_rotations__mutmut_1": "every caller passes workers",
+        "x_verify_rotations__mutmut_2": "quiet: the progress bar only",
+        "x_verify_rotations__mutmut_10": "the same as fold_rotations _36",
+        "x_verify_rotations__mutmut_12": "the same as fold_rotations _36",
+    },
     "fit": {
         "x__codes__mutmut_6": "only a platform that turns has its ori bounded or maxed; this one does not",
         "x__codes__mutmut_14": "errstate(invalid=None) changes warnings only",
