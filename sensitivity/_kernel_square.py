@@ -280,10 +280,11 @@ def run_square(K, rot, trans, colscale, do_sigma=True, do_kappa=True, colscale2=
     rot = np.ascontiguousarray(rot, dtype=np.int64)
     trans = np.ascontiguousarray(trans, dtype=np.int64)
     colscale = np.ascontiguousarray(colscale, dtype=np.float64)
-    colscale2 = colscale if colscale2 is None else np.ascontiguousarray(colscale2, dtype=np.float64)
+    asked2 = colscale2 is not None
+    colscale2 = np.ascontiguousarray(colscale2, dtype=np.float64) if asked2 else colscale
     # a second kappa of the same column factors (a K with no rotation column) is the first: copied, below
-    same = colscale2 is colscale or np.array_equal(colscale2, colscale)
-    do_kappa2 = not same
+    same = asked2 and np.array_equal(colscale2, colscale)
+    do_kappa2 = asked2 and not same
     outs = (sig, manip, kappa, kappa2, status)
     if n == 4 and len(rot) == 1 and len(trans) == 3 and do_sigma:
         # the 3T1R case: block by block, for the core's throughput
@@ -291,7 +292,7 @@ def run_square(K, rot, trans, colscale, do_sigma=True, do_kappa=True, colscale2=
         _kernel_block.block_kernel(Kf, perm, colscale, colscale2, do_kappa, do_kappa2, *outs)
     else:
         square_kernel(Kf, rot, trans, colscale, colscale2, do_sigma, do_kappa, do_kappa2, *outs)
-    if same and colscale2 is not colscale and do_kappa:
+    if same and do_kappa:
         kappa2 = kappa.copy()
     return SquareResult(
         sig.reshape(batch + (8,)),

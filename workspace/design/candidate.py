@@ -61,6 +61,11 @@ VARIABLES = {
 }
 
 
+def own_variables(architecture: str) -> list:
+    """The names of :data:`VARIABLES` a robot of ``architecture`` has, in order."""
+    return [n for n, v in VARIABLES.items() if v.only in (None, architecture)]
+
+
 def rounded(task, design) -> tuple:
     """The design vector checked against the task's ranges and rounded to each variable's resolution."""
     x = np.asarray(design, dtype=float)

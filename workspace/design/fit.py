@@ -27,6 +27,7 @@ from ..runs.grid import pose_pieces
 from ..sizes import MAX_POSES, check_count
 from ..units import from_degrees, to_arcsec
 from .belt import pick_height
+from .datasheet import ROTATION_KEYS
 from .rotation_range import MAX_HALVINGS, ROTATION_STEP_MAX
 from .task_cylinder import TaskCylinder, cylinder_points
 from .usable_set import check_alphas, check_bound, check_turning, rotation_words, true_errors
@@ -104,13 +105,8 @@ class CylinderFit:
         doc["failures"] = dict(self.failures)
         # a worst error beyond the linear model (some corner of the error box has no pose) is no number
         doc["beyond_linear_model"] = bool(np.isinf(self.worst_position_error_mm))
-        if not self.turns:
-            for k in (
-                "worst_orientation_error_deg",
-                "max_orientation_error_deg",
-                "alpha_deg",
-                "alpha_verified_step_deg",
-            ):
+        if not self.turns:  # absent, not null: a platform that does not turn has no rotation to state
+            for k in ("worst_orientation_error_deg", *ROTATION_KEYS):
                 del doc[k]
         return doc
 

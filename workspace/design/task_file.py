@@ -19,7 +19,7 @@ from ..robots.architecture import architecture
 from ..robots.robot import Robot
 from ..toml_file import read_toml, unknown_key
 from .belt import belt_pick_height
-from .candidate import GROWN, OBJECTIVES, ROTATION_OBJECTIVES, TASK_OBJECTIVES, VARIABLES
+from .candidate import GROWN, OBJECTIVES, ROTATION_OBJECTIVES, TASK_OBJECTIVES, VARIABLES, own_variables
 from .task_cylinder import TaskCylinder, task_cylinder
 from .task_sizes import check_sizes
 
@@ -241,7 +241,7 @@ def _template(value, base: Path) -> tuple[dict, str]:
 
 def _vary(table: dict, architecture: str) -> tuple:
     if not table:
-        own = [n for n, v in VARIABLES.items() if v.only in (None, architecture)]
+        own = own_variables(architecture)
         raise TaskFileError(f"task file: `vary`: expected at least one design variable, one of {own}")
     out = []
     for name, value in table.items():
@@ -253,8 +253,8 @@ def _vary(table: dict, architecture: str) -> tuple:
             _fail(where, "[min, max] with min < max (a fixed value belongs in the robot file)", value)
         spec = VARIABLES[name]
         if spec.only is not None and spec.only != architecture:
-            others = [n for n, v in VARIABLES.items() if v.only in (None, architecture)]
-            _fail(where, f"a variable of a {architecture} robot, one of {others} (a {spec.only} robot's only)", value)
+            own = own_variables(architecture)
+            _fail(where, f"a variable of a {architecture} robot, one of {own} (a {spec.only} robot's only)", value)
         if not (spec.least <= lo and hi <= spec.most):
             _fail(where, f"values in [{spec.least:g}, {spec.most:g}] {spec.unit}", value)
         out.append((name, lo, hi))

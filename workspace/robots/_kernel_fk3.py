@@ -1,7 +1,8 @@
 """A delta3's exact errors at the corners of its actuator-error box, compiled (numba).
 
 The twin of :func:`workspace.robots.delta3.corner_errors` (numpy, the readable reference the tests hold this
-to): per point, the closed-form inverse kinematics, K = J_theta^-1 J_x and its inverse, then at each of the
+to): per point, the inverse kinematics and K = J_theta^-1 J_x of the general chain's compiled kernel
+(:mod:`workspace.robots._kernel_ik`, at alpha 0 with every offset 0) and K's inverse, then at each of the
 8 corners theta0 + e s (s in {-1, 1}^3) the closed-form forward kinematics (the intersection of three spheres
 of radius b, the point below their centres' plane) and the first-order image J (e s) beside it.  Without
 numba the numpy reference is used.
@@ -15,26 +16,12 @@ from typing import NamedTuple
 import numpy as np
 
 from sensitivity._jit import HAVE_NUMBA, jit  # noqa: F401  (callers test HAVE_NUMBA here)
+from sensitivity._kernel_linalg import invert3
+
+from ._kernel_ik import chain_row, solve_chain
 
 #: A point's own angles must give back the point to this share of R + a + b (the working assembly).
 SELF_TOL = 1e-9
-
-
-@jit
-def _chain_angle(px, py, pz, c, s, R, r, a, b, branch):
-    """(reached, theta) of one chain: d_x cos theta + d_z sin theta = k (docs/model.md 17)."""
-    dx3 = px + r * c - R * c
-    dy3 = py + r * s - R * s
-    dz = pz
-    dx = dx3 * c + dy3 * s
-    k = (dx3 * dx3 + dy3 * dy3 + dz * dz + a * a - b * b) / (2.0 * a)
-    rho = math.hypot(dx, dz)
-    if not (rho > 0.0) or not (pz > 0.0):
-        return False, 0.0
-    ratio = k / rho
-    if not (abs(ratio) <= 1.0):
-        return False, 0.0
-    return True, math.atan2(dz, dx) - branch * math.acos(ratio)
 
 
 @jit
@@ -86,37 +73,26 @@ def corners_kernel(P, phi, R, r, a, b, branch, e, serial_tol, pos, lin, solved):
         px, py, pz = P[t, 0], P[t, 1], P[t, 2]
         ok = True
         for i in range(3):
-            reached, th = _chain_angle(px, py, pz, cphi[i], sphi[i], R, r, a, b, branch)
+            # the general chain's compiled IK and K row (alpha 0, every offset 0: psi_i = phi_i)
+            reached, ct, st, Dx, Dy, Dz, cx, cy = solve_chain(
+                px, py, pz, 1.0, 0.0, cphi[i], sphi[i], cphi[i], sphi[i], R, r, a, b, branch
+            )
             if not reached:
                 ok = False
                 break
-            theta[i] = th
-            ct, st = math.cos(th), math.sin(th)
-            bx = px + r * cphi[i] - (R + a * ct) * cphi[i]
-            by = py + r * sphi[i] - (R + a * ct) * sphi[i]
-            bz = pz - a * st
-            jt = a * (-st * (bx * cphi[i] + by * sphi[i]) + ct * bz)
+            jt, K[i, 0], K[i, 1], K[i, 2], _ = chain_row(Dx, Dy, Dz, ct, st, cx, cy, cphi[i], sphi[i], a)
             if abs(jt) < serial_tol * a * b:
                 ok = False
                 break
-            K[i, 0], K[i, 1], K[i, 2] = bx / jt, by / jt, bz / jt
+            theta[i] = math.atan2(st, ct)
         if not ok:
             pos[t] = np.nan
             lin[t] = np.nan
             solved[t] = False
             continue
-        # J = K^-1 by the adjugate (np.linalg.inv's answer to rounding; a singular K gives inf, as inv does)
-        c00 = K[1, 1] * K[2, 2] - K[1, 2] * K[2, 1]
-        c01 = K[1, 2] * K[2, 0] - K[1, 0] * K[2, 2]
-        c02 = K[1, 0] * K[2, 1] - K[1, 1] * K[2, 0]
-        det = K[0, 0] * c00 + K[0, 1] * c01 + K[0, 2] * c02
-        J[0, 0], J[1, 0], J[2, 0] = c00 / det, c01 / det, c02 / det
-        J[0, 1] = (K[0, 2] * K[2, 1] - K[0, 1] * K[2, 2]) / det
-        J[1, 1] = (K[0, 0] * K[2, 2] - K[0, 2] * K[2, 0]) / det
-        J[2, 1] = (K[0, 1] * K[2, 0] - K[0, 0] * K[2, 1]) / det
-        J[0, 2] = (K[0, 1] * K[1, 2] - K[0, 2] * K[1, 1]) / det
-        J[1, 2] = (K[0, 2] * K[1, 0] - K[0, 0] * K[1, 2]) / det
-        J[2, 2] = (K[0, 0] * K[1, 1] - K[0, 1] * K[1, 0]) / det
+        # J = K^-1 by the adjugate (np.linalg.inv's answer to rounding); a singular K has no finite J
+        if invert3(K, J) == 0.0:
+            J[:, :] = np.inf
         found, x, y, z = _forward(theta[0], theta[1], theta[2], cphi, sphi, R, r, a, b, scale)
         good = found and math.sqrt((x - px) ** 2 + (y - py) ** 2 + (z - pz) ** 2) <= SELF_TOL * scale
         worst = -np.inf
