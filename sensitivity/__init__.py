@@ -9,7 +9,7 @@ from ._validate import RCOND_MIN, SIGMA_KEYS
 from .approximations import APPROXIMATES, svd_approximations
 from .convex import support_lower_bound
 from .errors import InputError, RankDeficientError, SensitivityError
-from .indices import condition_number, dexterity, manipulability
+from .indices import condition_number, dexterity, manipulability, surely_regular
 from .kinematic import kinematic_sensitivity, kinetostatic_indices
 from .result import SensitivityResult
 from .vertices import polytope_vertices
@@ -31,6 +31,7 @@ __all__ = [
     "manipulability",
     "polytope_vertices",
     "support_lower_bound",
+    "surely_regular",
     "svd_approximations",
     "worst_case",
 ]

@@ -16,7 +16,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from . import _kernel_block
+from . import _kernel_block, _kernel_tri
 from ._jit import HAVE_NUMBA, jit  # noqa: F401  (callers test HAVE_NUMBA here)
 from ._kernel_eigen import eig_max_3, gram_extremes, sym_eig_max
 from ._kernel_linalg import (
@@ -290,6 +290,9 @@ def run_square(K, rot, trans, colscale, do_sigma=True, do_kappa=True, colscale2=
         # the 3T1R case: block by block, for the core's throughput
         perm = np.concatenate([trans, rot])
         _kernel_block.block_kernel(Kf, perm, colscale, colscale2, do_kappa, do_kappa2, *outs)
+    elif n == 3 and len(trans) == 3 and do_sigma and not do_kappa2 and np.all(colscale == 1.0):
+        # the 3T case (no rotation column, so no column factors): straight-line code per pose
+        _kernel_tri.tri_kernel(Kf, do_kappa, sig, manip, kappa, status)
     else:
         square_kernel(Kf, rot, trans, colscale, colscale2, do_sigma, do_kappa, do_kappa2, *outs)
     if same and do_kappa:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import _kernel_square
+from . import _kernel_regular, _kernel_square
 from ._validate import as_jacobians, column_list, nan_and_rank, positive_number
 from .closed import use_kernel
 
@@ -83,3 +83,41 @@ def dexterity(K, rotation, length: float) -> np.ndarray:
     See :func:`condition_number`; 0 at a singularity, NaN where K has NaN.
     """
     return 1.0 / condition_number(K, rotation, length)
+
+
+#: The certificate's margins: the engine's rank test is RCOND_MIN = 1e-10 and the pipeline's parallel
+#: singularity 1/kappa < 1e-8 (workspace.robots.indices.PARALLEL_TOL); a K certified by these is four and one
+#: decades inside both, far beyond what rounding in K^-1 could move (about kappa^2 eps relative: 1e-2 at most).
+REGULAR_RCOND = 1e-6
+REGULAR_KAPPA = 1e7
+
+
+def surely_regular(K, rotation, length: float) -> np.ndarray:
+    """Where the square ``K`` is certainly regular: of full rank by the engine's test, with kappa of the homogenised
+    ``K_L`` (rotation columns divided by ``length``) at most REGULAR_KAPPA, known without its eigenvalues.
+
+    A cheap test for the poses whose other indices are not wanted (about 0.05 us a 4x4 K): what it certifies, the
+    closed forms would find regular, and ``condition_number(K, rotation, length)`` at most REGULAR_KAPPA.  False
+    means "not known" (near a singularity, NaN, entries beyond 2^+-60, a K that is not square, no numba): ask the
+    closed forms.
+
+    Parameters
+    ----------
+    K : array_like, shape (..., m, n)
+    rotation : list of the rotational column indices
+    length : float, the characteristic length L [mm]
+
+    Returns
+    -------
+    bool ndarray, shape (...)
+    """
+    K = as_jacobians(K)
+    n = K.shape[-1]
+    scale = _colscale(n, rotation, length)
+    out = np.zeros(K.shape[:-2], dtype=bool)
+    if not (_kernel_regular.HAVE_NUMBA and K.shape[-1] == K.shape[-2]) or out.size == 0:
+        return out
+    Kf = np.ascontiguousarray(K.reshape((-1, n, n)))
+    flat = out.reshape(-1)
+    _kernel_regular.regular_kernel(Kf, scale, REGULAR_RCOND, REGULAR_KAPPA, flat)
+    return flat.reshape(out.shape)

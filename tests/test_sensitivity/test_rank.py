@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from helpers import random_K
 
-from sensitivity import kinematic_sensitivity, kinetostatic_indices
+from sensitivity import SensitivityError, kinematic_sensitivity, kinetostatic_indices
 from sensitivity.closed import closed_numpy
 from sensitivity.result import SINGULAR
 
@@ -117,3 +117,31 @@ def test_the_robot_with_coinciding_chains_is_singular(robot):
     out = robot_indices(same, pose)
     assert out["status"] == SINGULAR and out["parallel_singular"] and out["singular"]
     assert np.isinf(out["position_error_mm"]) and out["dexterity"] == 0.0
+
+
+@pytest.mark.parametrize("n", [3, 4, 5])
+def test_what_is_surely_regular_is_regular(rng, n):
+    """The certificate of a regular K (no eigenvalues) never certifies a K the closed forms find singular, or one
+    whose kappa (numpy's SVD, homogenised by L) is above its bound; it certifies the well-conditioned ones, and is
+    silent on NaN, on K beyond 2^+-60 and on a K that is not square."""
+    from sensitivity import surely_regular
+    from sensitivity.indices import REGULAR_KAPPA, kappa_numpy
+
+    U, _, Vt = np.linalg.svd(rng.normal(size=(3000, n, n)))
+    s = np.sort(10.0 ** rng.uniform(-13, 0, (3000, n)), axis=-1)[:, ::-1]
+    s[:1000, 1:] = s[:1000, :1] * 10.0 ** rng.uniform(-3, 0, (1000, n - 1))  # a third well conditioned
+    K = (U * s[:, None, :]) @ Vt
+    K[5] = np.nan
+    K[6] *= 1e80
+    rot, length = [n - 1], 50.0
+    cert = surely_regular(K, rot, length)
+    kappa = kappa_numpy(K, np.r_[np.ones(n - 1), 1.0 / length])
+    status = kinetostatic_indices(K, rot, list(range(n - 1)), length)["status"]
+    assert cert.dtype == bool and cert.shape == (3000,)
+    assert not cert[5] and not cert[6]
+    assert (status[cert] == "ok").all(), np.flatnonzero(cert & (status != "ok"))
+    assert (kappa[cert] <= REGULAR_KAPPA * (1 + 1e-6)).all()
+    assert cert[kappa < 1e4].mean() > 0.99 and 0.2 < cert.mean() < 0.8
+    assert not surely_regular(rng.normal(size=(4, 5, 4)), [3], 1.0).any()  # a redundant K: not known
+    with pytest.raises(SensitivityError):
+        surely_regular(K, rot, -1.0)

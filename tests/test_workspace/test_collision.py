@@ -116,3 +116,94 @@ def test_conveyor_distance_against_search(rng):
     # the same in the compiled kernel
     dk = [_kernel_collision.conveyor_dist(p[1], p[2], q[1], q[2], -250.0, 250.0, 1050.0) for p, q in zip(P, Q)]
     np.testing.assert_allclose(dk, d, atol=1e-9)
+
+
+def test_capsule_and_conveyor_answers_equal_the_distances(rng):
+    """The compiled plate and conveyor tests answer "closer than reach" as the numpy distances do, on segments
+    placed about their closed-form shortcuts' thresholds: the z gap and the 2-D gap to a plate, the height above
+    the belt (a shortcut that rejected a segment within reach, or let one through, would disagree here)."""
+    from workspace.filters.plates import segment_cylinder_distance
+
+    n = 3000
+    centre, radius, z_lo, z_hi, reach = np.array([15.0, -20.0]), 60.0, 900.0, 930.0, 10.0
+    P = np.column_stack([rng.uniform(-200, 200, (n, 2)), rng.uniform(700, 1100, n)])
+    Q = P + rng.normal(scale=150, size=P.shape)
+    k = n // 3
+    # whole segments over the plate at a z gap of about reach above or below it (to 1e-7 mm or to 1 mm)
+    dz = reach + rng.uniform(-1.0, 1.0, k) * np.array([1e-7, 1.0])[rng.integers(0, 2, k)]
+    sign = rng.choice([-1.0, 1.0], k)
+    P[:k, :2] = centre + rng.uniform(-0.3, 0.3, (k, 2)) * radius
+    Q[:k, :2] = centre + rng.uniform(-0.3, 0.3, (k, 2)) * radius
+    top = np.where(sign > 0, z_hi + dz, z_lo - dz)
+    P[:k, 2] = top + sign * rng.uniform(0, 100, k)
+    Q[:k, 2] = top + sign * rng.uniform(0, 100, k)
+    P[:k, 2] = np.where(rng.uniform(size=k) < 0.5, top, P[:k, 2])  # one end exactly at the gap
+    # segments whose 2-D closest point lies about reach outside the disc, at the plate's height
+    ang = rng.uniform(0, 2 * np.pi, k)
+    u = np.column_stack([np.cos(ang), np.sin(ang)])
+    off = rng.uniform(-1.0, 1.0, (k, 1)) * np.array([1e-7, 0.5])[rng.integers(0, 2, (k, 1))]
+    foot = centre + u * (radius + reach + off)
+    along = np.column_stack([-u[:, 1], u[:, 0]]) * rng.uniform(50, 200, (k, 1))
+    P[k : 2 * k, :2], Q[k : 2 * k, :2] = foot - along, foot + along
+    P[k : 2 * k, 2], Q[k : 2 * k, 2] = rng.uniform(z_lo, z_hi, k), rng.uniform(z_lo, z_hi, k)
+    d = segment_cylinder_distance(P, Q, centre, radius, z_lo, z_hi)
+    got = np.array(
+        [_kernel_collision.capsule_enters_cylinder(*p, *q, reach, *centre, radius, z_lo, z_hi) for p, q in zip(P, Q)]
+    )
+    sure = np.abs(d - reach) > 1e-8  # rounding decides the rest
+    assert (got[sure] == (d[sure] < reach)).all()
+    assert got.sum() > 100 and (~got).sum() > 100 and (np.abs(d[: 2 * k] - reach) < 1e-6).sum() > 500
+
+    # the conveyor: segments ending about reach above the belt's top
+    con = Conveyor(y_center=40.0)
+    params = _kernel_collision_params(con)
+    Y = rng.uniform(-400, 400, (n, 2))
+    near = rng.uniform(-1.0, 1.0, n) * np.array([1e-7, 1.0])[rng.integers(0, 2, n)]
+    Z = np.column_stack([rng.uniform(700, 1200, n), con.top_z - reach + near])
+    Z[: n // 2] = Z[: n // 2, ::-1]
+    d = segment_conveyor_distance(
+        np.column_stack([np.zeros(n), Y[:, 0], Z[:, 0]]), np.column_stack([np.zeros(n), Y[:, 1], Z[:, 1]]), con
+    )
+    got = np.array([_kernel_collision.near_conveyor(y[0], z[0], y[1], z[1], params, reach) for y, z in zip(Y, Z)])
+    sure = np.abs(d - reach) > 1e-8
+    assert (got[sure] == (d[sure] < reach)).all() and got.sum() > 100 and (~got).sum() > 100
+
+
+def _kernel_collision_params(con):
+    """The conveyor as the compiled kernels take it."""
+    from workspace.filters._kernel_classify import ConveyorParams
+
+    return ConveyorParams(True, con.y_center - con.half_width, con.y_center + con.half_width, con.top_z)
+
+
+def test_offset_pairs_equal_their_segment_distances(rng):
+    """The parallelogram rods' shared-setup test against seg_dist of each moved pair (and so, through seg_dist,
+    against python-fcl): skew, parallel and crossing pairs, one or two offsets on the first segment, a point
+    segment, and reaches about each pair's own distance."""
+    from workspace.filters._kernel_rods import offsets_near
+
+    n = 4000
+    P1, Q1, P2, Q2 = (rng.uniform(-1, 1, (n, 3)) for _ in range(4))
+    k = n // 4
+    Q2[:k] = P2[:k] + (Q1[:k] - P1[:k]) * rng.uniform(-2, 2, (k, 1))  # parallel
+    Q1[k : k + 50] = P1[k : k + 50]  # a point
+    O1, O2 = rng.normal(scale=0.3, size=(n, 3)), rng.normal(scale=0.3, size=(n, 3))
+    two = rng.uniform(size=n) < 0.5
+    O1[~two & (rng.uniform(size=n) < 0.5)] = 0.0
+    D1, D2 = Q1 - P1, Q2 - P2
+    pairs = [(s1, s2) for s1 in (1.0, -1.0) for s2 in (1.0, -1.0)]
+    dist = np.full(n, np.inf)
+    for t in range(n):
+        for s1, s2 in pairs if two[t] else pairs[:2]:
+            a, b = P1[t] + s1 * O1[t], P2[t] + s2 * O2[t]
+            d = _kernel_collision.seg_dist(*a, *(a + D1[t]), *b, *(b + D2[t]), PARALLEL_EPS)
+            dist[t] = min(dist[t], d)
+    reach = dist * np.where(rng.uniform(size=n) < 0.5, 1 + 1e-9, 1 - 1e-9)  # just above or just below
+    got = np.array(
+        [
+            offsets_near(*P1[t], *D1[t], *O1[t], *P2[t], *D2[t], *O2[t], bool(two[t]), reach[t], PARALLEL_EPS)
+            for t in range(n)
+        ]
+    )
+    np.testing.assert_array_equal(got, dist < reach)
+    assert 0.3 < got.mean() < 0.7

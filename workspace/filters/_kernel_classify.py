@@ -18,7 +18,7 @@ from ._kernel_collision import (
     arm_meets_plate_or_tool,
     beyond_point,
     capsule_enters_cylinder,
-    conveyor_dist,
+    near_conveyor,
     paper_hit,
     platform_enters_conveyor,
     rises_into,
@@ -161,9 +161,9 @@ def _bodies_collide(m, x, y, z, Ax, Ay, B, C, bod, parallel_eps):
 def _enters_conveyor(m, y, z, Ay, B, C, bod, con):
     """Whether an arm, a forearm, the platform disc or the tool enters the conveyor box."""
     for i in range(m):
-        if conveyor_dist(Ay[i], 0.0, B[i, 1], B[i, 2], con.y_lo, con.y_hi, con.z_top) < bod.arm_radius:
+        if near_conveyor(Ay[i], 0.0, B[i, 1], B[i, 2], con, bod.arm_radius):
             return True
-        if conveyor_dist(B[i, 1], B[i, 2], C[i, 1], C[i, 2], con.y_lo, con.y_hi, con.z_top) < bod.forearm_radius:
+        if near_conveyor(B[i, 1], B[i, 2], C[i, 1], C[i, 2], con, bod.forearm_radius):
             return True
     return platform_enters_conveyor(y, z, bod, con)
 

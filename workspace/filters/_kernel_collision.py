@@ -136,6 +136,15 @@ def conveyor_dist(py, pz, qy, qz, y_lo, y_hi, z_top):
 
 
 @jit
+def near_conveyor(py, pz, qy, qz, con, reach):
+    """Whether the y-z segment pq comes closer than ``reach`` to the conveyor box of ``con``: a segment wholly
+    at least ``reach`` above its top is not measured (its distance is at least that height)."""
+    if con.z_top - max(pz, qz) >= reach + 1e-9 * (1.0 + reach):
+        return False
+    return conveyor_dist(py, pz, qy, qz, con.y_lo, con.y_hi, con.z_top) < reach
+
+
+@jit
 def segment_distance_kernel(P1, Q1, P2, Q2, parallel_eps, out):
     """:func:`_seg_dist` over stacks of segments (N, 3), for the tests."""
     for t in range(P1.shape[0]):
@@ -175,6 +184,17 @@ def capsule_enters_cylinder(px, py, pz, qx, qy, qz, reach, cx, cy, radius, z_lo,
     the best value seen).  See :func:`workspace.filters.plates.segment_cylinder_distance`.
     """
     dx, dy, dz = qx - px, qy - py, qz - pz
+    # two lower bounds of the distance first, in closed form: the gap between the segment's z range and the
+    # cylinder's, and the 2-D gap between the segment seen from above and the disc
+    slack = 1e-9 * (1.0 + reach)  # so that rounding cannot turn a touching capsule into a miss
+    if max(z_lo - max(pz, qz), min(pz, qz) - z_hi) >= reach + slack:
+        return False
+    ux, uy = px - cx, py - cy
+    dd = dx * dx + dy * dy
+    t = min(1.0, max(0.0, -(ux * dx + uy * dy) / dd)) if dd > 0.0 else 0.0
+    ex, ey = ux + t * dx, uy + t * dy
+    if np.sqrt(ex * ex + ey * ey) - radius >= reach + slack:
+        return False
     length = np.sqrt(dx * dx + dy * dy + dz * dz)
     fp = cyl_dist(px, py, pz, cx, cy, radius, z_lo, z_hi)
     fq = cyl_dist(qx, qy, qz, cx, cy, radius, z_lo, z_hi)
@@ -252,7 +272,7 @@ def platform_enters_conveyor(y, z, bod, con):
     if max(con.y_lo - y, y - con.y_hi) < bod.disc_radius and z + 0.5 * bod.disc_thickness > con.z_top:
         return True
     tip_centre = z + bod.tool_length - bod.tool_radius
-    return conveyor_dist(y, z, y, tip_centre, con.y_lo, con.y_hi, con.z_top) < bod.tool_radius
+    return near_conveyor(y, z, y, tip_centre, con, bod.tool_radius)
 
 
 @jit

@@ -7,15 +7,13 @@ from them so that the 4-RUU robot's kernels stay as they were (their loops over 
 
 from __future__ import annotations
 
-import numpy as np
-
 from sensitivity._jit import jit
 
 from ._kernel_collision import (
     arm_meets_plate_or_tool,
     beyond_point,
     capsule_enters_cylinder,
-    conveyor_dist,
+    near_conveyor,
     paper_hit,
     platform_enters_conveyor,
     rises_into,
@@ -36,33 +34,77 @@ def rod_link_ends(link, i, Ax, Ay, B, C, cphi, sphi, h):
 
 
 @jit
-def _apart(p1x, p1y, p1z, q1x, q1y, q1z, p2x, p2y, p2z, q2x, q2y, q2z, reach):
-    """Whether two segments' bounding spheres (about their midpoints, of half their lengths) are at least
-    ``reach`` apart: then the segments are too (their distance is at least that of the spheres)."""
-    gx = 0.5 * (p1x + q1x - p2x - q2x)
-    gy = 0.5 * (p1y + q1y - p2y - q2y)
-    gz = 0.5 * (p1z + q1z - p2z - q2z)
-    h1 = 0.5 * np.sqrt((q1x - p1x) ** 2 + (q1y - p1y) ** 2 + (q1z - p1z) ** 2)
-    h2 = 0.5 * np.sqrt((q2x - p2x) ** 2 + (q2y - p2y) ** 2 + (q2z - p2z) ** 2)
-    r = reach + h1 + h2
-    return gx * gx + gy * gy + gz * gz >= r * r
+def _clamp01(v):
+    return min(1.0, max(0.0, v))
 
 
 @jit
-def _near(p1x, p1y, p1z, q1x, q1y, q1z, p2x, p2y, p2z, q2x, q2y, q2z, reach, parallel_eps):
-    """Whether two segments come closer than ``reach``: their bounding spheres first, then the distance."""
-    if _apart(p1x, p1y, p1z, q1x, q1y, q1z, p2x, p2y, p2z, q2x, q2y, q2z, reach):
+def offsets_near(p1x, p1y, p1z, d1x, d1y, d1z, o1x, o1y, o1z, p2x, p2y, p2z, d2x, d2y, d2z, o2x, o2y, o2z, two1, reach,
+                 parallel_eps):  # fmt: skip
+    """Whether a segment p1 + s d1 moved by +o1 or (``two1``) by -o1 comes closer than ``reach`` to p2 + t d2 moved by
+    +o2 or -o2 (s, t in [0, 1]): the parallel rods of parallelograms, an arm against a parallelogram's two rods.
+
+    :func:`seg_dist` (Ericson, RTCD 5.1.9) of each pair, on what the pairs share: the directions, so the Gram
+    entries and the denominator are computed once, and the products with r are those of the unmoved pair plus
+    the offsets' (r = p1 - p2 + k o1 - n o2).  A segment that is a point (a tool no longer than its radius) takes
+    :func:`seg_dist`'s own cases.
+    """
+    a = d1x * d1x + d1y * d1y + d1z * d1z
+    e = d2x * d2x + d2y * d2y + d2z * d2z
+    tiny = 2.2250738585072014e-308
+    if a <= tiny or e <= tiny:
+        for k in (1.0, -1.0):
+            if k < 0.0 and not two1:
+                break
+            for n in (1.0, -1.0):
+                q1x, q1y, q1z = p1x + k * o1x, p1y + k * o1y, p1z + k * o1z
+                q2x, q2y, q2z = p2x + n * o2x, p2y + n * o2y, p2z + n * o2z
+                if seg_dist(q1x, q1y, q1z, q1x + d1x, q1y + d1y, q1z + d1z, q2x, q2y, q2z, q2x + d2x, q2y + d2y,
+                            q2z + d2z, parallel_eps) < reach:  # fmt: skip
+                    return True
         return False
-    return seg_dist(p1x, p1y, p1z, q1x, q1y, q1z, p2x, p2y, p2z, q2x, q2y, q2z, parallel_eps) < reach
+    bb = d1x * d2x + d1y * d2y + d1z * d2z
+    denom = a * e - bb * bb
+    skew = denom > parallel_eps * a * e
+    rx0, ry0, rz0 = p1x - p2x, p1y - p2y, p1z - p2z
+    c0 = d1x * rx0 + d1y * ry0 + d1z * rz0
+    f0 = d2x * rx0 + d2y * ry0 + d2z * rz0
+    c1 = d1x * o1x + d1y * o1y + d1z * o1z
+    c2 = d1x * o2x + d1y * o2y + d1z * o2z
+    f1 = d2x * o1x + d2y * o1y + d2z * o1z
+    f2 = d2x * o2x + d2y * o2y + d2z * o2z
+    reach2 = reach * reach
+    for k in (1.0, -1.0):
+        if k < 0.0 and not two1:
+            break
+        for n in (1.0, -1.0):
+            rx = rx0 + k * o1x - n * o2x
+            ry = ry0 + k * o1y - n * o2y
+            rz = rz0 + k * o1z - n * o2z
+            c = c0 + k * c1 - n * c2
+            f = f0 + k * f1 - n * f2
+            s = _clamp01((bb * f - c * e) / denom) if skew else 0.0
+            t = (bb * s + f) / e
+            if t < 0.0:
+                t = 0.0
+                s = _clamp01(-c / a)
+            elif t > 1.0:
+                t = 1.0
+                s = _clamp01((bb - c) / a)
+            ex = rx + d1x * s - d2x * t
+            ey = ry + d1y * s - d2y * t
+            ez = rz + d1z * s - d2z * t
+            if ex * ex + ey * ey + ez * ez < reach2:
+                return True
+    return False
 
 
 @jit
 def rods_collide(m, Ax, Ay, B, C, cphi, sphi, bod, paper, parallel_eps):
     """Whether any two links of different chains (arms and rods) come closer than their radii plus the clearance.
 
-    In the exact test, two links whose bounding spheres are that far apart are not measured (:func:`_apart`),
-    and a link farther than its reach plus h from a parallelogram's centre line B_j C_j is apart from both its
-    rods (each lies within h of that line: moving a segment by h moves its distance to anything by h at most).
+    In the exact test, an arm against the other chain's two rods, and the four pairs of two parallelograms' rods,
+    are measured on what they share (:func:`offsets_near`).
     """
     if paper:
         return _rods_collide_paper(m, Ax, Ay, B, C, cphi, sphi, bod, paper, parallel_eps)
@@ -70,30 +112,25 @@ def rods_collide(m, Ax, Ay, B, C, cphi, sphi, bod, paper, parallel_eps):
     gap = bod.clearance
     ra, rf = bod.arm_radius, bod.forearm_radius
     for i in range(m):
+        oix, oiy = -sphi[i] * h, cphi[i] * h
+        dix, diy, diz = C[i, 0] - B[i, 0], C[i, 1] - B[i, 1], C[i, 2] - B[i, 2]
         for j in range(i + 1, m):
-            if _near(Ax[i], Ay[i], 0.0, B[i, 0], B[i, 1], B[i, 2], Ax[j], Ay[j], 0.0, B[j, 0], B[j, 1], B[j, 2],
-                     2.0 * ra + gap, parallel_eps):  # fmt: skip
+            if seg_dist(Ax[i], Ay[i], 0.0, B[i, 0], B[i, 1], B[i, 2], Ax[j], Ay[j], 0.0, B[j, 0], B[j, 1], B[j, 2],
+                        parallel_eps) < 2.0 * ra + gap:  # fmt: skip
                 return True
+            ojx, ojy = -sphi[j] * h, cphi[j] * h
+            djx, djy, djz = C[j, 0] - B[j, 0], C[j, 1] - B[j, 1], C[j, 2] - B[j, 2]
             for p, q in ((i, j), (j, i)):  # the arm of one against the other's rods
-                reach = ra + rf + gap
-                if not _near(Ax[p], Ay[p], 0.0, B[p, 0], B[p, 1], B[p, 2], B[q, 0], B[q, 1], B[q, 2],
-                             C[q, 0], C[q, 1], C[q, 2], reach + h, parallel_eps):  # fmt: skip
-                    continue
-                for k in (1, 2):
-                    p2x, p2y, p2z, q2x, q2y, q2z = rod_link_ends(k, q, Ax, Ay, B, C, cphi, sphi, h)
-                    if seg_dist(Ax[p], Ay[p], 0.0, B[p, 0], B[p, 1], B[p, 2], p2x, p2y, p2z, q2x, q2y, q2z,
-                                parallel_eps) < reach:  # fmt: skip
-                        return True
-            reach = 2.0 * rf + gap
-            for n in (1, 2):  # rod against rod: each rod of j against chain i's centre line first
-                p2x, p2y, p2z, q2x, q2y, q2z = rod_link_ends(n, j, Ax, Ay, B, C, cphi, sphi, h)
-                if not _near(B[i, 0], B[i, 1], B[i, 2], C[i, 0], C[i, 1], C[i, 2], p2x, p2y, p2z, q2x, q2y, q2z,
-                             reach + h, parallel_eps):  # fmt: skip
-                    continue
-                for k in (1, 2):
-                    p1x, p1y, p1z, q1x, q1y, q1z = rod_link_ends(k, i, Ax, Ay, B, C, cphi, sphi, h)
-                    if seg_dist(p1x, p1y, p1z, q1x, q1y, q1z, p2x, p2y, p2z, q2x, q2y, q2z, parallel_eps) < reach:
-                        return True
+                oqx, oqy = (ojx, ojy) if q == j else (oix, oiy)
+                dqx, dqy, dqz = (djx, djy, djz) if q == j else (dix, diy, diz)
+                if offsets_near(Ax[p], Ay[p], 0.0, B[p, 0] - Ax[p], B[p, 1] - Ay[p], B[p, 2], 0.0, 0.0, 0.0,
+                                B[q, 0], B[q, 1], B[q, 2], dqx, dqy, dqz, oqx, oqy, 0.0, False, ra + rf + gap,
+                                parallel_eps):  # fmt: skip
+                    return True
+            if offsets_near(B[i, 0], B[i, 1], B[i, 2], dix, diy, diz, oix, oiy, 0.0,
+                            B[j, 0], B[j, 1], B[j, 2], djx, djy, djz, ojx, ojy, 0.0, True, 2.0 * rf + gap,
+                            parallel_eps):  # fmt: skip
+                return True
     return False
 
 
@@ -141,14 +178,13 @@ def rod_bodies_collide(m, x, y, z, Ax, Ay, B, C, cphi, sphi, bod, parallel_eps):
         # the platform plate: the arm whole
         if arm_meets_plate_or_tool(Ax[i], Ay[i], B[i, 0], B[i, 1], B[i, 2], x, y, z, tip, half, bod, parallel_eps):
             return True
-        # the tool against the forearm
-        for k in (1, 2):
-            bx, by, bz, cx, cy, cz = rod_link_ends(k, i, Ax, Ay, B, C, cphi, sphi, bod.rod_offset)
-            reach = bod.tool_radius + bod.forearm_radius + gap
-            if _apart(x, y, z, x, y, tip, bx, by, bz, cx, cy, cz, reach):
-                continue  # bounding spheres apart: no need of the distance
-            if seg_dist(x, y, z, x, y, tip, bx, by, bz, cx, cy, cz, parallel_eps) < reach:
-                return True
+        # the tool against the forearm's two rods
+        h = bod.rod_offset
+        reach = bod.tool_radius + bod.forearm_radius + gap
+        dx, dy, dz = C[i, 0] - B[i, 0], C[i, 1] - B[i, 1], C[i, 2] - B[i, 2]
+        if offsets_near(x, y, z, 0.0, 0.0, tip - z, 0.0, 0.0, 0.0, B[i, 0], B[i, 1], B[i, 2], dx, dy, dz,
+                        -sphi[i] * h, cphi[i] * h, 0.0, False, reach, parallel_eps):  # fmt: skip
+            return True
     if Rb <= 0.0:
         return False
     top = -bod.base_plate_thickness
@@ -169,10 +205,10 @@ def rod_bodies_collide(m, x, y, z, Ax, Ay, B, C, cphi, sphi, bod, parallel_eps):
 def rods_enter_conveyor(m, y, z, Ax, Ay, B, C, cphi, sphi, bod, con):
     """Whether an arm, a forearm (each rod of a parallelogram), the platform disc or the tool enters the conveyor."""
     for i in range(m):
-        if conveyor_dist(Ay[i], 0.0, B[i, 1], B[i, 2], con.y_lo, con.y_hi, con.z_top) < bod.arm_radius:
+        if near_conveyor(Ay[i], 0.0, B[i, 1], B[i, 2], con, bod.arm_radius):
             return True
         for k in (1, 2):
             _, by, bz, _, cy, cz = rod_link_ends(k, i, Ax, Ay, B, C, cphi, sphi, bod.rod_offset)
-            if conveyor_dist(by, bz, cy, cz, con.y_lo, con.y_hi, con.z_top) < bod.forearm_radius:
+            if near_conveyor(by, bz, cy, cz, con, bod.forearm_radius):
                 return True
     return platform_enters_conveyor(y, z, bod, con)

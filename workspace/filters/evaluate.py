@@ -17,7 +17,7 @@ from sensitivity import SIGMA_KEYS
 from ..errors import ParameterError
 from ..robots.architecture import ARCHITECTURES
 from ..robots.forward import nonlinear_errors
-from ..robots.indices import ERROR_NAMES, indices_of_K
+from ..robots.indices import ERROR_NAMES, indices_of_K, surely_not_singular
 from ..robots.robot import Robot
 from .classify import classify
 
@@ -176,11 +176,13 @@ def evaluate_poses(
     st = classify(robot, poses, collision_method=collision_method, with_K=True)
     reach = st["reachable"]
     K = st["K"][reach]
-    # every index where the chains reach; a parallel singularity (K loses rank)
-    # completes filter 1: it leaves the theoretical workspace
-    ind = indices_of_K(robot, K)
+    # a parallel singularity (K loses rank) completes filter 1: it leaves the theoretical workspace.  Every index
+    # where they may be kept; elsewhere (a collision) only whether K is singular, known at most poses without them
+    maybe_kept = st["collision_free"][reach] if indices_on == "collision_free" else np.ones(len(K), dtype=bool)
+    full = maybe_kept | ~surely_not_singular(robot, K)
+    ind = indices_of_K(robot, K[full])
     parallel = np.zeros_like(reach)
-    parallel[reach] = ind["parallel_singular"]
+    parallel.ravel()[np.flatnonzero(reach.ravel())[full]] = ind["parallel_singular"]
     theoretical = reach & ~parallel
     out = {
         "reachable": reach,
@@ -192,6 +194,7 @@ def evaluate_poses(
         "collision_free": st["collision_free"] & theoretical,
     }
     keep_in_reach = out[indices_on][reach]
+    kept = keep_in_reach[full]  # the same poses among those of ``ind`` (every kept pose is one of them)
     codes = np.zeros(int(keep_in_reach.sum()), dtype=np.int8)
     if method == "convex" and keep_in_reach.any():
         # the programs only where the indices are kept; the masks above need the closed forms
@@ -199,12 +202,12 @@ def evaluate_poses(
         for name in (*SIGMA_KEYS, *ERROR_NAMES):
             if name in ind:
                 ind[name] = ind[name].copy()
-                ind[name][keep_in_reach] = conv[name]
+                ind[name][kept] = conv[name]
         codes = _solver_codes(conv["status"])
     linear = np.full(int(keep_in_reach.sum()), LINEAR_CODES["not checked"], dtype=np.int8)
     for name in NONLINEAR_NAMES:
-        ind[name] = np.full(len(K), np.nan)
-    check = keep_in_reach.copy()
+        ind[name] = np.full(int(full.sum()), np.nan)
+    check = kept.copy()
     if isinstance(nonlinear, tuple):  # only where the first-order errors are within the bounds
         with np.errstate(invalid="ignore"):
             for bound, name in zip(nonlinear, ERROR_NAMES):
@@ -213,7 +216,7 @@ def evaluate_poses(
     # a redundant robot's corners are over-determined: its first-order errors stay unchecked
     if not robot.redundant and nonlinear != "none" and check.any():
         # the first-order errors checked by forward kinematics, where the indices are kept
-        nl = nonlinear_errors(robot, np.asarray(poses, dtype=float)[reach][check])
+        nl = nonlinear_errors(robot, np.asarray(poses, dtype=float)[reach][full][check])
         ind["nonlinear_position_error_mm"][check] = nl.position_error_mm
         ind["nonlinear_orientation_error_deg"][check] = nl.orientation_error_deg
         codes_checked = np.where(
@@ -221,13 +224,14 @@ def evaluate_poses(
             LINEAR_CODES["no pose at a corner"],
             np.where(nl.linear_model_valid, LINEAR_CODES["valid"], LINEAR_CODES["off by more than 10%"]),
         )
-        linear[check[keep_in_reach]] = codes_checked
+        linear[check[kept]] = codes_checked
     names = variables(robot)
+    # the kept poses' flat positions, once: each index is scattered there (NaN elsewhere)
+    where = np.flatnonzero(reach.ravel())[keep_in_reach]
     for name in (n for n in INDEX_NAMES if n in names):
         arr = np.full(reach.shape, np.nan, dtype=dtype)
-        arr[reach] = np.where(keep_in_reach, ind[name], np.nan)
+        arr.ravel()[where] = ind[name][kept]
         out[name] = arr
-    where = np.flatnonzero(reach.ravel())[keep_in_reach]
     for name, codes_kept in ((SOLVER_STATUS, codes), (LINEAR_MODEL, linear)):
         arr = np.full(reach.shape, -1, dtype=np.int8)
         arr.ravel()[where] = codes_kept

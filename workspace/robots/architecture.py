@@ -101,4 +101,8 @@ def full_poses(robot, poses, name: str = "poses") -> np.ndarray:
 def own_columns(robot, K):
     """The general K (..., m, 4) cut to the robot's own coordinates (..., m, n)."""
     cols = architecture(robot.architecture).columns
-    return K if len(cols) == 4 else K[..., list(cols)]
+    if len(cols) == 4:
+        return K
+    # a run of columns is a view (no copy: the caller picks the poses it needs from it)
+    run = cols == tuple(range(cols[0], cols[0] + len(cols)))
+    return K[..., cols[0] : cols[0] + len(cols)] if run else K[..., list(cols)]

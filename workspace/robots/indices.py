@@ -6,7 +6,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from sensitivity import kinematic_sensitivity, kinetostatic_indices
+from sensitivity import kinematic_sensitivity, kinetostatic_indices, surely_regular
 
 from ..errors import ParameterError
 from ..units import to_degrees
@@ -114,6 +114,13 @@ def _parallel(robot, K, dex) -> np.ndarray:
     again = kinetostatic_indices(Kf / rows, rotation, translation, length, unscaled=False)
     out[flagged] = again["dexterity"] < PARALLEL_TOL
     return out.reshape(np.shape(dex))
+
+
+def surely_not_singular(robot, K) -> np.ndarray:
+    """Where K (..., m, n) is certainly not a parallel singularity by :func:`indices_of_K`'s test, known cheaply
+    (:func:`sensitivity.surely_regular` with the platform's radius, the length of :func:`_parallel`): False means
+    "not known", never "singular".  For the poses whose other indices are not wanted."""
+    return surely_regular(K, columns(robot)[0], robot.platform_radius)
 
 
 def _check_options(method, unscaled) -> None:

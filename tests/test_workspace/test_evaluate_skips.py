@@ -1,0 +1,68 @@
+"""The pipeline keeps the indices only where they are kept, and asks of the other reachable poses only whether
+K is singular (a cheap certificate, the closed forms where it is silent): its masks and indices against those of
+every index at every reachable pose, built in the test from the filters and the indices of K, on robots with
+parallel singularities in and out of collisions."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from workspace import Robot
+from workspace.filters.classify import classify
+from workspace.filters.evaluate import INDEX_NAMES, MASK_NAMES, NONLINEAR_NAMES, evaluate_poses, variables
+from workspace.robots.indices import indices_of_K, surely_not_singular
+
+
+def _reference(robot, P, indices_on):
+    """Masks and first-order indices with every index computed at every reachable pose."""
+    st = classify(robot, P, with_K=True)
+    reach = st["reachable"]
+    ind = indices_of_K(robot, st["K"][reach])
+    parallel = np.zeros_like(reach)
+    parallel[reach] = ind["parallel_singular"]
+    theo = reach & ~parallel
+    out = {"reachable": reach, "singular": parallel, "theoretical": theo}
+    for name in ("within_limits", "link_collision", "conveyor_collision", "collision_free"):
+        out[name] = st[name] & theo
+    keep = out[indices_on]
+    for name in (n for n in INDEX_NAMES if n in variables(robot) and n not in NONLINEAR_NAMES):
+        arr = np.full(reach.shape, np.nan, dtype=np.float32)
+        arr[keep] = ind[name][keep[reach]]
+        out[name] = arr
+    return out
+
+
+def _robots():
+    delta3 = Robot.delta3()
+    return {
+        "coinciding chains (every pose singular, every pose in a collision)": Robot(base_angles=(0.0,) * 4),
+        "no platform offsets (the axis singular)": Robot(platform_offsets=(0.0,) * 4),
+        "the paper's": Robot.paper(),
+        "a delta3 of coinciding chains": dataclasses.replace(delta3, base_angles=(0.0,) * 3),
+        "the delta3": delta3,
+    }
+
+
+@pytest.mark.parametrize("name", list(_robots()))
+@pytest.mark.parametrize("indices_on", ["collision_free", "theoretical"])
+def test_the_skipped_indices_change_no_answer(rng, name, indices_on):
+    robot = _robots()[name]
+    n = 6000
+    P = np.column_stack([rng.uniform(-900, 900, (n, 2)), rng.uniform(100, 1500, n), rng.uniform(-3.2, 3.2, n)])
+    P[: n // 3, :2] = 0.0  # on the axis, where a robot without offsets is singular
+    P[: n // 3, 3] = 0.0
+    if not robot.turns:
+        P[:, 3] = 0.0
+    got = evaluate_poses(robot, P, indices_on=indices_on, nonlinear="none")
+    ref = _reference(robot, P, indices_on)
+    for key in ref:
+        np.testing.assert_array_equal(got[key], ref[key], err_msg=key)
+    # what the test is about: singular poses the indices are not kept at, and poses the certificate left open
+    st = classify(robot, P, with_K=True)
+    reach = st["reachable"]
+    silent = ~surely_not_singular(robot, st["K"][reach])
+    assert reach.sum() > 1000 and (silent.mean() < 0.01 or ref["singular"].any())
+    if "singular" in name:
+        assert (ref["singular"] & ~st["collision_free"]).sum() > 100
+        assert set(MASK_NAMES) <= set(got)
