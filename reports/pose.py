@@ -10,8 +10,16 @@ import numpy as np
 from sensitivity import SIGMA_KEYS, worst_case
 from workspace.design.belt import pick_height
 from workspace.robots.architecture import architecture
+from workspace.robots.capability import robot_capability
 from workspace.robots.forward import nonlinear_errors
-from workspace.units import angle_from_degrees, arcsec_words, from_arcsec, reduced_degrees, to_arcsec, to_degrees
+from workspace.units import (
+    angle_from_degrees,
+    arcsec_words,
+    from_arcsec,
+    reduced_degrees,
+    to_arcsec,
+    to_degrees,
+)
 
 #: Units and the plain-words meaning of each sensitivity, for the text output.
 SIGMA_UNITS = {"p": "mm/rad", "r": "rad/rad"}
@@ -65,6 +73,7 @@ def pose_report(robot, x: float, y: float, z: float, alpha_deg: float, method: s
     if turns:
         res["orientation_error_deg"] = _clean(out["orientation_error_deg"]) if ok else None
     res["nonlinear"] = _nonlinear(robot, pose) if exists else None
+    res["capability"] = _capability(robot, pose, method) if exists else None
     if worst:
         res["worst_case"] = _worst_cases(robot, K, method) if ok else None
     if turns:  # L homogenises the rotation column; a K without one has nothing for it to do
@@ -91,6 +100,18 @@ def _nonlinear(robot, pose) -> dict:
     if turns:
         out["orientation_error_deg"] = _clean(nl.orientation_error_deg)
     out.update(linear_model_valid=bool(nl.linear_model_valid), every_corner_solved=bool(nl.solved))
+    return out
+
+
+def _capability(robot, pose, method) -> dict:
+    """The tool's speeds and forces the drives guarantee here (docs/model.md, section 18), with their bounds."""
+    cap = robot_capability(robot, pose, method=method)
+    out = {
+        "max_speed_deg_s": _clean(to_degrees(robot.drives.max_speed)),
+        "max_torque_Nm": _clean(robot.drives.max_torque),
+    }
+    out.update({k: _clean(v) for k, v in cap.to_dict().items()})
+    out["certified"] = bool(cap.certified)
     return out
 
 
@@ -219,6 +240,8 @@ def format_text(res: dict) -> str:
             lines.append(
                 f"  by forward kinematics at the corners of the error box: {exact} (the first-order model holds here)"
             )
+    if res.get("capability"):
+        lines += _capability_lines(res["capability"], turns)
     if res.get("worst_case"):
         lines.append("worst cases (joint error pattern -> platform error direction):")
         width = max(len(w["pattern"]) for w in res["worst_case"].values())
@@ -231,6 +254,37 @@ def format_text(res: dict) -> str:
             d = ", ".join("-" if c is None else f"{c:+.3f}" for c in w["direction"])
             lines.append(f"  {key:<16} {shown:>14}  {w['pattern']:<{width}}  direction ({d})")
     return "\n".join(lines)
+
+
+def _capability_lines(cap: dict, turns: bool) -> list[str]:
+    """The drives' guarantees in words: every direction first, then along each axis."""
+
+    def each(values, unit, fmt):
+        return ", ".join(f"{a} {fmt.format(v)}" for a, v in zip("xyz", values)) + f" {unit}"
+
+    bounds = _joint_words(cap["max_speed_deg_s"], "deg/s") + " and " + _joint_words(cap["max_torque_Nm"], "N m")
+    held = "the rotation held still" if turns else "the platform translates only"
+    if not cap["certified"]:
+        return [f"capability at {bounds} per joint: the convex programs were not certified here (no figure given)"]
+    lines = [
+        f"capability at {bounds} per joint ({held}):",
+        f"  tool speed in every direction  {cap['tool_speed_m_s']:.3g} m/s"
+        f"  (along {each(cap['speed_axes_m_s'], 'm/s', '{:.3g}')})",
+        f"  tool force in every direction  {cap['tool_force_N']:.4g} N"
+        f"  (along {each(cap['force_axes_N'], 'N', '{:.4g}')})",
+    ]
+    if turns:
+        lines.append(
+            f"  about z: {cap['tool_rotation_speed_deg_s']:.4g} deg/s, {cap['tool_torque_Nm']:.4g} N m (the "
+            "translation held still)"
+        )
+    return lines
+
+
+def _joint_words(values, unit: str) -> str:
+    """One bound for every joint ("360 deg/s"), or each joint's ("360, 360, 300, 300 deg/s")."""
+    shown = [f"{v:g}" for v in values]
+    return f"{shown[0]} {unit}" if len(set(shown)) == 1 else ", ".join(shown) + f" {unit}"
 
 
 def _pick_words(pick: float, z: float) -> str:

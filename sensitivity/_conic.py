@@ -189,6 +189,32 @@ class Stack:
         self.cones.extend(clarabel.SecondOrderConeT(m + 1) for _ in range(N * P))
         return x, rows
 
+    def statics_lps(self, A, E):
+        """``max s  s.t.  A_b y = s E_b, -1 <= y <= 1`` for each block b: A (B, n, m), E (B, n).
+
+        Returns the variables s (B,), y (B, m) and the box's rows (B, 2m) (the equalities' rows come first).
+        """
+        import clarabel
+
+        nb, n, m = A.shape
+        self.signature.append(("statics", nb, n, m))
+        s = self._new_vars((nb,))
+        y = self._new_vars((nb, m))
+        eq = self._new_rows((nb, n))
+        box = self._new_rows((nb, 2 * m))
+        self._entries(eq[:, :, None], y[:, None, :], A)  # A y - s E + slack = 0, slack in {0}
+        self._entries(eq, s[:, None], -E)
+        sign = np.concatenate([np.ones(m), -np.ones(m)])
+        self._entries(box, np.concatenate([y, y], axis=1), np.broadcast_to(sign, (nb, 2 * m)))
+        self.b.append(np.zeros(eq.size))
+        self.b.append(np.ones(box.size))
+        q = np.zeros(nb * (1 + m))
+        q[:nb] = -1.0  # the s come first among this block's variables
+        self.q.append(q)
+        self.cones.append(clarabel.ZeroConeT(eq.size))
+        self.cones.append(clarabel.NonnegativeConeT(box.size))
+        return s, y, box
+
     def gram_sdps(self, A, B):
         """``min t  s.t.  t A - B >= 0`` for symmetric A (positive definite), B; shapes (N, n, n).
 

@@ -60,3 +60,23 @@ def arcsec_words(error_rad) -> str:
     if len(set(vals)) == 1:
         return f"{vals[0]:g} arcsec"
     return f"{', '.join(f'{v:g}' for v in vals)} arcsec (joints 1 to {len(vals)})"
+
+
+#: Millimetres in a metre: the tool's speeds are stated in m/s and torques in N m at the user's edge, the model
+#: computing in mm (mm/s, N mm).
+MM_PER_M = 1000.0
+
+
+def to_m_per_s(mm_per_s):
+    """mm/s (internal) to m/s (display)."""
+    return np.asarray(mm_per_s, dtype=float) / MM_PER_M
+
+
+def from_newton_metres(value):
+    """N m (user input) to N mm (internal: a force in N times a length in mm)."""
+    return np.asarray(value, dtype=float) * MM_PER_M
+
+
+def to_newton_metres(value):
+    """N mm (internal) to N m (display)."""
+    return np.asarray(value, dtype=float) / MM_PER_M

@@ -156,3 +156,35 @@ def test_pose_worst_case(capsys, robot):
     assert np.linalg.norm(w["platform_error"][:3]) == pytest.approx(w["value"], rel=1e-12)
     code, out, _ = run(capsys, "pose", 0, 0, 850, 90, "--worst-case")
     assert "with every joint off by up to 7 arcsec" in out and w["pattern"] in out
+
+
+def test_pose_states_what_the_drives_guarantee(capsys, tmp_path):
+    """`pose` gives the capability of the robot file's drives: in JSON (the 4-RUU's six figures, a delta3's four,
+    none where the pose is unreachable), equal to the library's, and in words with their units."""
+    from workspace.robots.capability import robot_capability
+
+    code, out, _ = run(capsys, "pose", 120, -40, 880, 25, "--json")
+    cap = json.loads(out)["capability"]
+    ref = robot_capability(Robot.paper(), [120.0, -40.0, 880.0, np.radians(25.0)])
+    assert code == 0 and cap["certified"] and cap["max_speed_deg_s"] == [360.0] * 4
+    for key, value in ref.to_dict().items():
+        np.testing.assert_allclose(cap[key], value, rtol=1e-12, err_msg=key)
+    path = tmp_path / "slow.toml"
+    body = Path(__file__).parents[2].joinpath("workspace", "robots", "paper.toml").read_text()
+    path.write_text(body.replace("max_speed_deg_s = 360.0", "max_speed_deg_s = 180.0"))
+    code, out, _ = run(capsys, "pose", 120, -40, 880, 25, "--json", "--robot", path)
+    slow = json.loads(out)["capability"]
+    assert slow["tool_speed_m_s"] == pytest.approx(cap["tool_speed_m_s"] / 2)
+    assert slow["tool_force_N"] == pytest.approx(cap["tool_force_N"])
+    code, out, _ = run(capsys, "pose", 120, -40, 880, 25)
+    assert "capability at 360 deg/s and 150 N m per joint" in out and "m/s" in out and " N " in out
+    code, out, _ = run(capsys, "pose", 0, 0, 3000, 0, "--json")
+    assert json.loads(out)["capability"] is None
+    delta3 = Path(__file__).parents[2].joinpath("workspace", "robots", "delta3.toml")
+    code, out, _ = run(capsys, "pose", 30, 60, 1000, "--json", "--robot", delta3)
+    cap3 = json.loads(out)["capability"]
+    assert set(cap3) == {"max_speed_deg_s", "max_torque_Nm", "tool_speed_m_s", "speed_axes_m_s", "tool_force_N",
+                         "force_axes_N", "certified"}  # fmt: skip
+    code, out, _ = run(capsys, "pose", 30, 60, 1000, "--json", "--robot", delta3, "--method", "convex")
+    convex = json.loads(out)["capability"]
+    assert convex["tool_force_N"] == pytest.approx(cap3["tool_force_N"], rel=1e-7)

@@ -164,6 +164,14 @@ FIELDS = {
     "actuators.error_arcsec": [
         "tests/test_sensitivity/test_actuator_errors.py::test_per_actuator_bounds_are_the_sigma_of_the_weighted_K"
     ],
+    "actuators.max_speed_deg_s": [
+        "tests/test_workspace/test_robot_capability.py::test_the_robot_file_keys",
+        "tests/test_workspace/test_robot_capability.py::test_the_tool_speed_by_the_joint_rates",
+    ],
+    "actuators.max_torque_Nm": [
+        "tests/test_workspace/test_robot_capability.py::test_the_robot_file_keys",
+        "tests/test_workspace/test_robot_capability.py::test_the_tool_force_by_virtual_work",
+    ],
     "architecture": [
         "tests/test_workspace/test_delta3_robot.py::test_the_chain_model_is_the_independent_delta3_kinematics",
         "tests/test_workspace/test_delta3_robot.py::test_bad_delta3_files_are_named",

@@ -56,6 +56,8 @@ PAPER_SOURCES = {
     "conveyor.width_mm": (ASSUMED, "the paper gives no conveyor sizes: a 500 mm belt"),
     "conveyor.top_z_mm": (ASSUMED, "the paper gives no conveyor sizes: 1050 mm below the base"),
     "actuators.error_arcsec": (ASSUMED, "a precision servo joint: an absolute encoder on a zero-backlash drive"),
+    "actuators.max_speed_deg_s": (ASSUMED, "a 3,000 rpm servo on a 1:50 gearbox: 360 deg/s at the joint"),
+    "actuators.max_torque_Nm": (ASSUMED, "that servo's 3.8 N m peak through the gearbox (171 N m), held to 150 N m"),
 }
 
 

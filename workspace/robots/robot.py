@@ -17,6 +17,7 @@ from . import kinematics as _kinematics
 from .architecture import DEFAULT as DEFAULT_ARCHITECTURE
 from .architecture import architecture as _architecture
 from .architecture import full_poses, own_columns
+from .drives import Drives
 from .robot_file import ELBOW_MODES, ERROR_ARCSEC_RANGE, LENGTH_RATIO, MAX_CHAINS, parse_document, to_document
 
 
@@ -167,6 +168,8 @@ class Robot:
         The bound on each actuated joint's error (encoder accuracy plus gearbox
         lost motion, referred to the joint); one number is taken for every joint.
         Defaults to DEFAULT_ACTUATOR_ERROR_ARCSEC.
+    drives : Drives
+        Each actuated joint's largest speed [rad/s] and torque [N m] (:mod:`workspace.robots.drives`).
     architecture : str
         ``"4ruu-3t1r"`` (the paper's, the default) or ``"delta3"`` (three parallelogram forearms, the
         platform translates only): see :mod:`workspace.robots.architecture`.
@@ -187,6 +190,7 @@ class Robot:
     bodies: Bodies = field(default_factory=Bodies)
     conveyor: Conveyor = field(default_factory=Conveyor)
     actuator_error: tuple | float | None = None
+    drives: Drives = field(default_factory=Drives)
     architecture: str = DEFAULT_ARCHITECTURE
     forearm_width: float = 0.0
 
@@ -195,7 +199,7 @@ class Robot:
             raise RobotFileError(f"robot: `name`: expected a printable, non-empty string, got {self.name!r}")
         for label in ("base_radius", "platform_radius", "upper_arm", "forearm"):
             object.__setattr__(self, label, _real("", label, getattr(self, label), above=0.0))
-        for label, kind in (("limits", Limits), ("bodies", Bodies), ("conveyor", Conveyor)):
+        for label, kind in (("limits", Limits), ("bodies", Bodies), ("conveyor", Conveyor), ("drives", Drives)):
             if not isinstance(getattr(self, label), kind):
                 raise RobotFileError(f"robot: `{label}`: expected a {kind.__name__}, got {getattr(self, label)!r}")
         arch = _architecture(self.architecture)
@@ -249,6 +253,7 @@ class Robot:
                 f"({len(phi)}), got {e!r}"
             )
         object.__setattr__(self, "actuator_error", e)
+        object.__setattr__(self, "drives", self.drives.for_chains(len(phi)))
 
     # -- the paper's symbols -------------------------------------------------
     @property
@@ -304,7 +309,7 @@ class Robot:
             raise RobotFileError(f"robot: expected a robot document (a dict of the TOML layout), got {doc!r}")
         kw = parse_document(doc)
         kw.setdefault("name", "robot")
-        for record, kind in (("limits", Limits), ("bodies", Bodies), ("conveyor", Conveyor)):
+        for record, kind in (("limits", Limits), ("bodies", Bodies), ("conveyor", Conveyor), ("drives", Drives)):
             kw[record] = kind(**kw.get(record, {}))
         return cls(**kw)
 

@@ -113,6 +113,38 @@ def _errors(where, value):
     return values
 
 
+def _positives(where, value, unit):
+    """One positive number of ``unit`` for every actuated joint, or a list with one per chain."""
+    values = value if isinstance(value, list) else [value]
+    if not values:
+        fail(where, f"a positive number of {unit} or a list of them, one per chain", value)
+    out = tuple(_number(f"{where}[{i}]" if isinstance(value, list) else where, v) for i, v in enumerate(values))
+    if not all(v > 0 for v in out):
+        fail(where, f"positive numbers of {unit}", value)
+    return out
+
+
+def _rates(where, value):
+    return _positives(where, value, "deg/s")
+
+
+def _torques(where, value):
+    return _positives(where, value, "N m")
+
+
+def _per_s_in(v):
+    return tuple(from_degrees(np.array(v, dtype=float)).tolist())
+
+
+def _per_s_out(v):
+    return _one_or_each([round(float(x), 9) for x in to_degrees(np.array(v))])
+
+
+def _one_or_each(v):
+    out = [float(x) for x in v]
+    return out[0] if len(set(out)) == 1 else out
+
+
 def _arcsec_in(v):
     return tuple(from_arcsec(np.array(v, dtype=float)).tolist())
 
@@ -207,6 +239,8 @@ FIELDS = (
     Field("conveyor", "width_mm", _positive, False, "conveyor.half_width", lambda v: v / 2.0, lambda v: 2.0 * v),
     Field("conveyor", "top_z_mm", _positive, False, "conveyor.top_z"),
     Field("actuators", "error_arcsec", _errors, False, "actuator_error", _arcsec_in, _arcsec_out),
+    Field("actuators", "max_speed_deg_s", _rates, False, "drives.max_speed", _per_s_in, _per_s_out),
+    Field("actuators", "max_torque_Nm", _torques, False, "drives.max_torque", _same, _one_or_each),
 )
 
 SECTIONS = tuple(dict.fromkeys(f.section for f in FIELDS if f.section))
@@ -256,7 +290,7 @@ def parse_document(doc: dict) -> dict:
             raise RobotFileError(f"robot file: missing key `{f.where}`")
     _check_chains(
         {f.key: v for f, v in parsed if f.section == "geometry"},
-        next((v for f, v in parsed if f.section == "actuators"), None),
+        {f.where: v for f, v in parsed if f.section == "actuators"},
         arch,
     )
     length = next((v for f, v in parsed if f.key == "characteristic_length_mm"), None)
@@ -277,16 +311,16 @@ def parse_document(doc: dict) -> dict:
     return out
 
 
-def _check_chains(geometry: dict, errors=None, arch: str = DEFAULT) -> None:
-    """The architecture's number of chains, one platform offset per chain and one actuator error bound or one per
-    chain."""
+def _check_chains(geometry: dict, actuators: dict | None = None, arch: str = DEFAULT) -> None:
+    """The architecture's number of chains, one platform offset per chain and each actuator bound (error, speed,
+    torque) one number or one per chain."""
     phi, delta = geometry["base_angles_deg"], geometry.get("platform_offsets_deg")
     kind = _architecture(arch)
-    if errors is not None and len(errors) not in (1, len(phi)):
-        raise RobotFileError(
-            f"robot file: `actuators.error_arcsec`: expected one number or one per chain ({len(phi)}), "
-            f"got {len(errors)}"
-        )
+    for where, values in (actuators or {}).items():
+        if len(values) not in (1, len(phi)):
+            raise RobotFileError(
+                f"robot file: `{where}`: expected one number or one per chain ({len(phi)}), got {len(values)}"
+            )
     least, most = kind.chains[0], min(kind.chains[1], MAX_CHAINS)
     if len(phi) < least or (least == most and len(phi) != least):
         need = "exactly 3 chains (a 3-DOF delta)" if least == most else f"at least {least} chains (3T1R needs 4)"

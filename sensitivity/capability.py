@@ -1,0 +1,229 @@
+"""Kinetostatic capability: the tool speeds and forces bounded joint speeds and torques guarantee (docs/model.md 18).
+
+The companions of the sensitivities.  With ``thetadot = K xdot`` and the statics of virtual work
+(``tau . thetadot = w . xdot`` for every motion, so ``K^T tau = w`` and, K square, ``tau = J^T w`` with
+``J = K^-1``), at a pose and with the other coordinates held still:
+
+* ``speed``: the largest tool speed reached **in every direction** of the translation with every joint rate
+  within its bound, ``min over unit u of max {s : |K_i . (s u)| <= omega_i for all i}``
+  ``= 1 / max_i |K_i,t|_2 / omega_i`` (K_i,t: row i of K on the translation columns);
+* ``speed_axes``: the largest along each translation axis j, ``1 / max_i |K_ij| / omega_i``;
+* ``rotation_speed``: the largest about each rotation axis, the same on its column;
+* ``force``: the largest tool force (no moment) held **in every direction** with every joint torque within its
+  bound, ``1 / max_i |J_t,i|_2 / tau_i`` (J_t,i: column i of J on the translation rows);
+* ``force_axes``, ``torque``: the largest along each translation axis and about each rotation axis.
+
+Closed forms (:func:`capability` with ``method="closed"``), and convex programs solved with Clarabel
+(``"convex"``, on the stacked path of :mod:`sensitivity.convex`): the speeds as the largest joint rate a unit
+tool motion needs (an SOCP per row of K for every direction, an LP per axis), the forces as LPs on the statics
+themselves, ``max s  s.t.  K^T tau = s e, |tau_i| <= tau_i,max`` (no inverse of K), and for every direction an
+SOCP per column of J.  Each block is certified on its own, as the sensitivities' are.  Units are K's: a K in
+rad/mm and rad/rad, joint rates in rad/s and torques in N mm give mm/s, rad/s, N and N mm.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from ._conic import Stack
+from ._validate import as_jacobians, index_sets, nan_and_rank, real_array
+from .convex import CERT_TOL, _rel
+from .errors import SensitivityError
+
+METHODS = ("closed", "convex")
+
+
+class Capability(NamedTuple):
+    """What the bounded joints guarantee at each pose, shapes (...) or (..., k) per axis, in K's units.
+
+    NaN where K has NaN (or a convex block was not certified); at a parallel singularity (K of lower rank, no J)
+    the forces are 0 (some direction is held by no torque) and the speeds are K's.
+    """
+
+    speed: np.ndarray  # (...) in every direction of the translation
+    speed_axes: np.ndarray  # (..., t) along each translation column
+    rotation_speed: np.ndarray  # (..., r) about each rotation column
+    force: np.ndarray  # (...) in every direction (no moment)
+    force_axes: np.ndarray  # (..., t)
+    torque: np.ndarray  # (..., r) about each rotation column (no force)
+    certified: np.ndarray  # bool (...): every convex block passed its certificate (True for the closed forms)
+
+
+def _bounds(value, m: int, name: str) -> np.ndarray:
+    """One positive bound per joint (one number is every joint's)."""
+    arr = real_array(value, name, error=SensitivityError)
+    arr = np.broadcast_to(arr, (m,)) if arr.ndim == 0 else arr
+    if arr.shape != (m,) or not (np.isfinite(arr).all() and (arr > 0).all()):
+        raise SensitivityError(f"`{name}` must be one positive number or one per row of K ({m}); got {value!r}")
+    return np.asarray(arr, dtype=float)
+
+
+def capability(K, rotation, translation, max_rate, max_effort, method: str = "closed") -> Capability:
+    """The tool speeds and forces guaranteed by joint rates within ``max_rate`` and torques within ``max_effort``.
+
+    Parameters
+    ----------
+    K : array_like, shape (..., m, n), ``thetadot = K xdot`` (square for the forces: m > n gives NaN forces)
+    rotation, translation : lists of K's rotational / translational column indices
+    max_rate : float or (m,): each joint's largest rate (rad/s)
+    max_effort : float or (m,): each joint's largest torque (in the units of the platform's effort times rad)
+    method : {"closed", "convex"}
+
+    Returns
+    -------
+    Capability
+    """
+    K = as_jacobians(K)
+    rot, trans = index_sets(K.shape[-1], rotation, translation)
+    if len(trans) == 0:
+        raise SensitivityError("`translation` must name at least one column of K (the tool's speed is along it)")
+    m, n = K.shape[-2:]
+    rate = _bounds(max_rate, m, "max_rate")
+    effort = _bounds(max_effort, m, "max_effort")
+    if method not in METHODS:
+        raise SensitivityError(f"`method` must be one of {METHODS}; got {method!r}")
+    batch = K.shape[:-2]
+    Kf = K.reshape((-1, m, n))
+    out = _closed(Kf, rot, trans, rate, effort) if method == "closed" else _convex(Kf, rot, trans, rate, effort)
+    return Capability(*(a.reshape(batch + a.shape[1:]) for a in out))
+
+
+def _inverse(Kf):
+    """J = K^-1 of square K (N, n, n) where K has full rank by the engine's test; NaN input and lost rank marked."""
+    nan, singular, Kc = nan_and_rank(Kf)
+    N, m, n = Kf.shape
+    J = np.full((N, n, m), np.nan)  # NaN for a redundant K (m > n): its statics have no single J
+    ok = ~nan & ~singular
+    if m == n and ok.any():
+        J[ok] = np.linalg.inv(Kc[ok])
+    return J, nan, singular & (m == n)
+
+
+def _closed(Kf, rot, trans, rate, effort) -> tuple:
+    Kd = Kf / rate[:, None]  # row i of K per joint i's rate bound
+    speed = 1.0 / np.linalg.norm(Kd[:, :, trans], axis=-1).max(-1)
+    speed_axes = 1.0 / np.abs(Kd[:, :, trans]).max(-2)
+    rotation_speed = 1.0 / np.abs(Kd[:, :, rot]).max(-2)
+    J, nan, singular = _inverse(Kf)
+    Jd = J / effort[None, None, :]  # column i of J per joint i's torque bound
+    with np.errstate(divide="ignore"):
+        force = 1.0 / np.linalg.norm(Jd[:, trans, :], axis=-2).max(-1)
+        force_axes = 1.0 / np.abs(Jd[:, trans, :]).max(-1)
+        torque = 1.0 / np.abs(Jd[:, rot, :]).max(-1)
+    forces = [force, force_axes, torque]
+    for k, f in enumerate(forces):
+        # no inverse at a parallel singularity: some direction is held by no torque at all
+        f = np.where(singular.reshape(singular.shape + (1,) * (f.ndim - 1)), 0.0, f)
+        forces[k] = np.where(nan.reshape(nan.shape + (1,) * (f.ndim - 1)), np.nan, f)
+    speeds = [
+        np.where(nan.reshape(nan.shape + (1,) * (s.ndim - 1)), np.nan, s) for s in (speed, speed_axes, rotation_speed)
+    ]
+    return (*speeds[:2], speeds[2], forces[0], forces[1], forces[2], ~nan)
+
+
+def _convex(Kf, rot, trans, rate, effort) -> tuple:
+    """The convex programs, stacked over the poses (NaN input skipped) and certified block by block."""
+    N, m, n = Kf.shape
+    J, nan, singular = _inverse(Kf)
+    good = ~nan
+    t, r = len(trans), len(rot)
+    speed, force = np.full(N, np.nan), np.full(N, np.nan)
+    speed_axes, force_axes = np.full((N, t), np.nan), np.full((N, t), np.nan)
+    rotation_speed, torque = np.full((N, r), np.nan), np.full((N, r), np.nan)
+    certified = np.zeros(N, dtype=bool)
+    idx = np.flatnonzero(good)
+    if len(idx):
+        Kd = Kf[idx] / rate[:, None]
+        passed = np.ones(len(idx), dtype=bool)
+        # the largest joint rate a unit tool speed needs: per row, max K_i,t . u over |u|_2 <= 1 (an SOCP)
+        need, ok = _ball_maxima(Kd[:, :, trans])
+        speed[idx], passed = 1.0 / need.max(-1), passed & ok
+        # along (about) each axis j: max s with |K_ij s| <= 1 (an LP)
+        cols = np.concatenate([trans, rot])
+        lp, ok = _axis_lps(np.swapaxes(Kd[:, :, cols], -1, -2))
+        speed_axes[idx], rotation_speed[idx], passed = lp[:, :t], lp[:, t:], passed & ok
+        if m == n:
+            # the statics without an inverse: max s with K^T tau = s e_j, |tau_i| <= tau_i,max (an LP per axis)
+            lp, ok = _statics_lps(Kf[idx], effort, cols)
+            force_axes[idx], torque[idx], passed = lp[:, :t], lp[:, t:], passed & ok
+            # every direction: per column i of J, max J_t,i . u / tau_i over |u|_2 <= 1 (an SOCP)
+            regular = ~singular[idx]
+            fneed = np.zeros((len(idx), m))
+            if regular.any():
+                Jd = J[idx][regular] / effort[None, None, :]
+                fneed[regular], ok = _ball_maxima(np.swapaxes(Jd[:, trans, :], -1, -2))
+                passed[regular] &= ok
+            with np.errstate(divide="ignore"):
+                force[idx] = np.where(regular, 1.0 / fneed.max(-1), 0.0)
+        certified[idx] = passed
+        bad = idx[~passed]  # a block that failed its certificate gives no number
+        for arr in (speed, force, speed_axes, force_axes, rotation_speed, torque):
+            arr[bad] = np.nan
+    return speed, speed_axes, rotation_speed, force, force_axes, torque, certified
+
+
+def _ball_maxima(C):
+    """max C_p . u over |u|_2 <= 1 for each pose and row p of C (N, P, d), by SOCPs stacked: (values (N, P), passed).
+
+    Each block is solved on C_p / c_p, c_p = sum |C_p| (its value then in [1/sqrt(d), 1]: the blocks of one
+    stack of one scale, as the sensitivities' are), and certified there.
+    """
+    N, P, d = C.shape
+    c = np.abs(C).sum(-1, keepdims=True)
+    c = np.where(c > 0, c, 1.0)
+    Cs = C / c
+    stack = Stack()
+    x, rows = stack.ball_socps(np.broadcast_to(np.eye(d), (N, d, d)), Cs)
+    status, sol, z = stack.solve()
+    u = sol[x]  # (N, P, d)
+    value = np.einsum("npd,npd->np", Cs, u)
+    infeas = np.linalg.norm(u, axis=-1) - 1.0
+    gap = z[rows][..., 0] - value  # the dual's objective minus the primal's
+    ok = (status == "Solved") & ((_rel(infeas, value) <= CERT_TOL) & (_rel(gap, value) <= CERT_TOL)).all(-1)
+    return value * c[..., 0], ok
+
+
+def _axis_lps(A):
+    """max s with -1 <= A_j s <= 1 for each pose and row j of A (N, k, m): (values (N, k), passed).
+
+    Solved as max s' with |(A_j / c_j) s'| <= 1, c_j = sum |A_j| (s' = c_j s in [1, m]), and certified there.
+    """
+    N, k, m = A.shape
+    c = np.abs(A).sum(-1, keepdims=True)
+    c = np.where(c > 0, c, 1.0)
+    As = (A / c).reshape(N * k, m)
+    stack = Stack()
+    x, rows = stack.polytope_lps(As[:, :, None], np.ones((N * k, 1, 1)))
+    status, sol, z = stack.solve()
+    s = sol[x][:, 0, 0]
+    infeas = np.abs(As * s[:, None]).max(-1) - 1.0
+    gap = z[rows][:, 0].sum(-1) - s
+    ok = (status == "Solved") & (_rel(infeas, s) <= CERT_TOL) & (_rel(gap, s) <= CERT_TOL)
+    return s.reshape(N, k) / c[..., 0], ok.reshape(N, k).all(-1)
+
+
+def _statics_lps(Kf, effort, cols):
+    """max s with K^T tau = s e_j and |tau_i| <= effort_i, for each pose and axis j of ``cols``: (values, passed).
+
+    tau = diag(effort) y with |y_i| <= 1, and s = c s' with c = sum_i |(K^T diag(effort))_ji| (s <= c: s' in
+    (0, 1]), so that every block is of order 1; certified there.
+    """
+    N, m, n = Kf.shape
+    k = len(cols)
+    A = np.repeat(np.swapaxes(Kf, -1, -2) * effort[None, None, :], k, axis=0)  # (N k, n, m)
+    axis = np.tile(cols, N)
+    c = np.abs(A[np.arange(N * k), axis, :]).sum(-1)
+    c = np.where(c > 0, c, 1.0)
+    E = np.zeros((N * k, n))
+    E[np.arange(N * k), axis] = c
+    stack = Stack()
+    s, y, rows = stack.statics_lps(A, E)
+    status, sol, z = stack.solve()
+    sv, yv = sol[s], sol[y]
+    residual = np.abs(np.einsum("bnm,bm->bn", A, yv) - sv[:, None] * E).max(-1) / c
+    infeas = np.maximum(np.abs(yv).max(-1) - 1.0, residual)
+    gap = z[rows].sum(-1) - sv  # the dual's objective (the box's multipliers) minus the primal's
+    ok = (status == "Solved") & (_rel(infeas, sv) <= CERT_TOL) & (_rel(gap, sv) <= CERT_TOL)
+    return (sv * c).reshape(N, k), ok.reshape(N, k).all(-1)

@@ -1,0 +1,114 @@
+"""The kinetostatic capability (docs/model.md, section 18): hand cases drawn on paper, the closed forms against
+the convex programs and against a brute-force search over directions, the definitions checked by the joint rates
+and torques at the answers, the singular and redundant cases."""
+
+import numpy as np
+import pytest
+from helpers import random_K
+
+from sensitivity import SensitivityError
+from sensitivity.capability import capability
+
+
+def _unit(rng, n, d):
+    u = rng.normal(size=(n, d))
+    return u / np.linalg.norm(u, axis=-1, keepdims=True)
+
+
+@pytest.mark.parametrize("method", ["closed", "convex"])
+def test_a_coupled_2x2_drawn_on_paper(method):
+    """thetadot = K v with K = [[1, 1], [0, 1]] and |thetadot_i| <= 1: the velocity set is the parallelogram
+    |vx + vy| <= 1, |vy| <= 1, whose inscribed circle has the radius 1/sqrt(2) (the line vx + vy = 1), whose
+    x axis it leaves at 1 and y axis at 1.  J = K^-1 = [[1, -1], [0, 1]]: a force f needs tau = J^T f =
+    (fx, fy - fx), so |tau_i| <= 1 holds f within the rhombus |fx| <= 1, |fy - fx| <= 1: radius 1/sqrt(2)
+    (the line fy - fx = 1), 1 along x, 1 along y."""
+    K = np.array([[1.0, 1.0], [0.0, 1.0]])
+    cap = capability(K, [], [0, 1], 1.0, 1.0, method=method)
+    assert cap.speed == pytest.approx(1 / np.sqrt(2), rel=1e-9)
+    np.testing.assert_allclose(cap.speed_axes, [1.0, 1.0], rtol=1e-9)
+    assert cap.force == pytest.approx(1 / np.sqrt(2), rel=1e-9)
+    np.testing.assert_allclose(cap.force_axes, [1.0, 1.0], rtol=1e-9)
+    assert cap.rotation_speed.shape == (0,) and cap.torque.shape == (0,) and bool(cap.certified)
+    # the bounds scale the answers: twice the rates, twice the speeds; three times the torques, three the forces
+    more = capability(K, [], [0, 1], [2.0, 2.0], 3.0, method=method)
+    assert more.speed == pytest.approx(2 * cap.speed) and more.force == pytest.approx(3 * cap.force)
+    # a slower second joint binds the y axis alone: row 2 = (0, 1) needs |vy| <= 0.5
+    np.testing.assert_allclose(capability(K, [], [0, 1], [1.0, 0.5], 1.0, method=method).speed_axes, [1.0, 0.5])
+
+
+def test_a_diagonal_3t1r_by_hand():
+    """K = diag(2, 4, 5, 0.5) (x, y, z in rad/mm, alpha in rad/rad), rates 10 rad/s, torques 100: along x
+    10/2 = 5, y 2.5, z 2 (every direction: the slowest, 2), about alpha 10/0.5 = 20; J = diag(1/2, ...): a force
+    along x needs tau_1 = f/2, so 200, y 400, z 500 (every direction: 200), torque 100/(1/0.5) = 50."""
+    K = np.diag([2.0, 4.0, 5.0, 0.5])
+    cap = capability(K, [3], [0, 1, 2], 10.0, 100.0)
+    assert cap.speed == pytest.approx(2.0) and cap.force == pytest.approx(200.0)
+    np.testing.assert_allclose(cap.speed_axes, [5.0, 2.5, 2.0])
+    np.testing.assert_allclose(cap.force_axes, [200.0, 400.0, 500.0])
+    np.testing.assert_allclose(cap.rotation_speed, [20.0])
+    np.testing.assert_allclose(cap.torque, [50.0])
+
+
+@pytest.mark.parametrize("n, nrot", [(3, 0), (4, 1), (5, 2)])
+def test_closed_forms_equal_the_convex_programs(rng, n, nrot):
+    K = random_K(rng, (40,), n, n, cond=50.0)
+    rot, trans = list(range(n - nrot, n)), list(range(n - nrot))
+    rate, effort = rng.uniform(1, 5, n), rng.uniform(50, 200, n)
+    a = capability(K, rot, trans, rate, effort)
+    b = capability(K, rot, trans, rate, effort, method="convex")
+    assert b.certified.all() and a.certified.all()
+    for name in ("speed", "speed_axes", "rotation_speed", "force", "force_axes", "torque"):
+        np.testing.assert_allclose(getattr(b, name), getattr(a, name), rtol=1e-7, err_msg=name)
+
+
+def test_every_direction_is_the_worst_of_the_directions(rng):
+    """The definitions themselves, by brute force: over 40,000 unit directions the smallest reachable speed
+    (force) is never below the closed form and comes within 0.5% of it; at the closed form's value along its
+    worst direction a joint is exactly at its bound, and none is beyond it in any direction."""
+    K = random_K(rng, (1,), 4, 4, cond=20.0)[0]
+    rate, effort = np.array([3.0, 2.0, 4.0, 3.5]), np.array([80.0, 120.0, 90.0, 100.0])
+    cap = capability(K, [3], [0, 1, 2], rate, effort)
+    U = _unit(rng, 40000, 3)
+    need = np.abs(U @ K[:, :3].T / rate).max(-1)  # the largest joint rate per unit speed, as a share of its bound
+    speeds = 1.0 / need
+    assert speeds.min() >= cap.speed * (1 - 1e-12) and speeds.min() <= cap.speed * 1.005
+    assert (np.abs(U * cap.speed @ K[:, :3].T) <= rate * (1 + 1e-12)).all()
+    J = np.linalg.inv(K)
+    torques = np.abs(U @ J[:3, :] / effort).max(-1)  # tau = J^T (f, 0) per unit force, as a share of its bound
+    forces = 1.0 / torques
+    assert forces.min() >= cap.force * (1 - 1e-12) and forces.min() <= cap.force * 1.005
+    # along an axis: at the value a joint binds, beyond it one is exceeded
+    for j in range(3):
+        rates = np.abs(K[:, j] * cap.speed_axes[j])
+        assert rates.max() / rate[np.argmax(rates / rate)] == pytest.approx(1.0)
+        taus = np.abs(J[j, :] * cap.force_axes[j] * 1.000001)
+        assert (taus > effort).any()
+
+
+def test_a_singular_K_holds_no_force_and_a_redundant_K_no_closed_force(rng):
+    K = np.array([[1.0, 2.0, 0.0], [2.0, 4.0, 0.0], [0.0, 0.0, 1.0]])  # rank 2: x + 2y is held by no torque
+    for method in ("closed", "convex"):
+        cap = capability(K, [], [0, 1, 2], 1.0, 1.0, method=method)
+        assert cap.force == 0.0 and np.isfinite(cap.speed) and cap.speed > 0
+    R = random_K(rng, (5,), 5, 4)
+    a, b = capability(R, [3], [0, 1, 2], 2.0, 9.0), capability(R, [3], [0, 1, 2], 2.0, 9.0, method="convex")
+    np.testing.assert_allclose(b.speed, a.speed, rtol=1e-7)
+    assert np.isnan(a.force).all() and np.isnan(b.force).all() and np.isfinite(a.speed).all()
+    nan = capability(np.full((2, 3, 3), np.nan), [], [0, 1, 2], 1.0, 1.0)
+    assert np.isnan(nan.speed).all() and np.isnan(nan.force).all() and not nan.certified.any()
+
+
+@pytest.mark.parametrize(
+    "kwargs, word",
+    [
+        ({"max_rate": -1.0}, "max_rate"),
+        ({"max_rate": [1.0, 2.0]}, "max_rate"),
+        ({"max_effort": np.inf}, "max_effort"),
+        ({"method": "lp"}, "method"),
+        ({"translation": [], "rotation": [0, 1, 2]}, "translation"),
+    ],
+)
+def test_bad_arguments_are_refused_by_name(kwargs, word):
+    args = {"K": np.eye(3), "rotation": [], "translation": [0, 1, 2], "max_rate": 1.0, "max_effort": 1.0}
+    with pytest.raises(SensitivityError, match=word):
+        capability(**(args | kwargs))

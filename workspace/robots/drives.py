@@ -1,0 +1,66 @@
+"""The actuators' speed and torque bounds of a robot (its ``[actuators]`` beside the error bound).
+
+At the joint, after the gearbox.  The paper gives none: the defaults are this project's assumptions, a servo and
+gearbox of the robots' size (docs/model.md, section 18): a 400 W servo of 3,000 rpm and 3.8 N m peak on a
+1:50 planetary gearbox of 90% efficiency is 360 deg/s and 171 N m at the joint; 150 N m is kept for the
+gearbox's own rating.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import RobotFileError
+from ..units import from_degrees
+
+DEFAULT_MAX_SPEED_DEG_S = 360.0
+DEFAULT_MAX_TORQUE_NM = 150.0
+
+
+def _bounds(name: str, value, unit: str) -> tuple:
+    """One positive finite bound or one per chain, as a tuple of floats."""
+    values = value if isinstance(value, (list, tuple, np.ndarray)) else [value]
+    out = []
+    for v in values:
+        if isinstance(v, (bool, np.bool_)) or not isinstance(v, numbers.Real) or not (math.isfinite(v) and v > 0):
+            raise RobotFileError(f"robot: `drives.{name}`: expected a positive number of {unit} or one per chain, "
+                                 f"got {value!r}")  # fmt: skip
+        out.append(float(v))
+    if not out:
+        raise RobotFileError(f"robot: `drives.{name}`: expected a positive number of {unit} or one per chain, got []")
+    return tuple(out)
+
+
+@dataclass(frozen=True)
+class Drives:
+    """Each actuated joint's largest speed and torque, at the joint (one number is every joint's).
+
+    Attributes
+    ----------
+    max_speed : float or tuple of float [rad/s]
+    max_torque : float or tuple of float [N m]
+    """
+
+    max_speed: tuple | float = float(from_degrees(DEFAULT_MAX_SPEED_DEG_S))
+    max_torque: tuple | float = DEFAULT_MAX_TORQUE_NM
+
+    def __post_init__(self):
+        object.__setattr__(self, "max_speed", _bounds("max_speed", self.max_speed, "rad/s"))
+        object.__setattr__(self, "max_torque", _bounds("max_torque", self.max_torque, "N m"))
+
+    def for_chains(self, m: int) -> Drives:
+        """The bounds with one per chain of a robot of ``m`` chains (one number, or one bound for every chain,
+        repeated: a robot copied with other chains keeps its uniform drives)."""
+        out = {}
+        for name in ("max_speed", "max_torque"):
+            v = getattr(self, name)
+            if len(set(v)) == 1:
+                v = v[:1]
+            if len(v) not in (1, m):
+                raise RobotFileError(f"robot: `drives.{name}`: expected one number or one per chain ({m}), got {v!r}")
+            out[name] = v * m if len(v) == 1 else v
+        return Drives(**out)
