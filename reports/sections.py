@@ -232,6 +232,12 @@ def section_maps(doc, study, slices):
             + (" and orientation_error_deg)." if robot.turns else ").")
         )
     )
+    doc.p(
+        "The last two maps are what the drives guarantee (docs/model.md, section 18): the largest tool speed "
+        "reached in every direction with no joint beyond its speed, and the largest force held in every "
+        f"direction with no joint beyond its torque ({drive_words(robot)} per joint; higher is better, and the "
+        "force falls to 0 at a parallel singularity)."
+    )
     empty = sorted({sl["z"] for sl in slices} - {sl["z"] for sl in slices if sl["theoretical"].any()})
     if empty:
         doc.p(
@@ -240,6 +246,13 @@ def section_maps(doc, study, slices):
         )
     for name in own_names(study.robot, MAP_INDICES):
         doc.figure(f"map_{name}", f"`{name}` [{UNITS[name]}] at z = {', '.join(f'{z:g}' for z in study.zs)} mm.")
+
+
+def drive_words(robot) -> str:
+    """The drives' bounds in words: "360 deg/s and 150 N m" (each joint's where they differ)."""
+    speeds = sorted({round(float(v), 6) for v in to_degrees(robot.drives.max_speed)})
+    torques = sorted({round(float(v), 6) for v in robot.drives.max_torque})
+    return ("/".join(f"{v:g}" for v in speeds) + " deg/s") + " and " + ("/".join(f"{v:g}" for v in torques) + " N m")
 
 
 def section_approximations(doc, study, approx, sl):

@@ -31,10 +31,14 @@ INDEX_INFO = {
     "orientation_error_deg": ("tool rotation error", "deg"),
     "nonlinear_position_error_mm": ("tool position error by forward kinematics", "mm"),
     "nonlinear_orientation_error_deg": ("tool rotation error by forward kinematics", "deg"),
+    "tool_speed_m_s": ("tool speed in every direction", "m/s"),
+    "tool_force_N": ("tool force in every direction", "N"),
+    "tool_rotation_speed_deg_s": ("tool rotation speed", "deg/s"),
+    "tool_torque_Nm": ("tool torque about z", "N m"),
 }
 
 #: indices drawn as z-slice maps (the paper's Figs. 7-9, and all eight sensitivities)
-MAP_INDICES = ("dexterity", "manipulability", *SIGMA_KEYS)
+MAP_INDICES = ("dexterity", "manipulability", *SIGMA_KEYS, "tool_speed_m_s", "tool_force_N")
 
 #: a perceptually uniform sequential map for magnitudes
 CMAP = "viridis"
@@ -104,6 +108,7 @@ BETTER = {
     "orientation_error_deg": "low",
     "nonlinear_position_error_mm": "low",
     "nonlinear_orientation_error_deg": "low",
+    **dict.fromkeys(("tool_speed_m_s", "tool_force_N", "tool_rotation_speed_deg_s", "tool_torque_Nm"), "high"),
 }
 
 #: What the ends of an index's colour bar mean where the label alone does not say it.

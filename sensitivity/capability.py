@@ -27,6 +27,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from . import _kernel_capability
 from ._conic import Stack
 from ._validate import as_jacobians, index_sets, nan_and_rank, real_array
 from .convex import CERT_TOL, _rel
@@ -86,8 +87,24 @@ def capability(K, rotation, translation, max_rate, max_effort, method: str = "cl
         raise SensitivityError(f"`method` must be one of {METHODS}; got {method!r}")
     batch = K.shape[:-2]
     Kf = K.reshape((-1, m, n))
-    out = _closed(Kf, rot, trans, rate, effort) if method == "closed" else _convex(Kf, rot, trans, rate, effort)
+    if method == "convex":
+        out = _convex(Kf, rot, trans, rate, effort)
+    elif _kernel_capability.HAVE_NUMBA and m == n:
+        out = _compiled(Kf, rot, trans, rate, effort)
+    else:
+        out = closed_numpy(Kf, rot, trans, rate, effort)
     return Capability(*(a.reshape(batch + a.shape[1:]) for a in out))
+
+
+def _compiled(Kf, rot, trans, rate, effort) -> tuple:
+    """The closed forms through the compiled kernel (square K)."""
+    N = len(Kf)
+    speed, force = np.empty(N), np.empty(N)
+    speed_axes, force_axes = np.empty((N, len(trans))), np.empty((N, len(trans)))
+    rotation_speed, torque = np.empty((N, len(rot))), np.empty((N, len(rot)))
+    outs = (speed, speed_axes, rotation_speed, force, force_axes, torque)
+    _kernel_capability.capability_kernel(np.ascontiguousarray(Kf), trans, rot, rate, effort, *outs)
+    return (*outs, ~np.isnan(speed))
 
 
 def _inverse(Kf):
@@ -101,7 +118,8 @@ def _inverse(Kf):
     return J, nan, singular & (m == n)
 
 
-def _closed(Kf, rot, trans, rate, effort) -> tuple:
+def closed_numpy(Kf, rot, trans, rate, effort) -> tuple:
+    """The closed forms in batched numpy (the reference; a redundant K's too): Kf (N, m, n), the bounds (m,)."""
     Kd = Kf / rate[:, None]  # row i of K per joint i's rate bound
     speed = 1.0 / np.linalg.norm(Kd[:, :, trans], axis=-1).max(-1)
     speed_axes = 1.0 / np.abs(Kd[:, :, trans]).max(-2)

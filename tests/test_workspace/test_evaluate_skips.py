@@ -11,6 +11,7 @@ import pytest
 from workspace import Robot
 from workspace.filters.classify import classify
 from workspace.filters.evaluate import INDEX_NAMES, MASK_NAMES, NONLINEAR_NAMES, evaluate_poses, variables
+from workspace.robots.capability import capability_of_K
 from workspace.robots.indices import indices_of_K, surely_not_singular
 
 
@@ -19,6 +20,7 @@ def _reference(robot, P, indices_on):
     st = classify(robot, P, with_K=True)
     reach = st["reachable"]
     ind = indices_of_K(robot, st["K"][reach])
+    ind.update(capability_of_K(robot, st["K"][reach]))  # the drives' figures, at every reachable pose too
     parallel = np.zeros_like(reach)
     parallel[reach] = ind["parallel_singular"]
     theo = reach & ~parallel

@@ -184,14 +184,14 @@ def test_the_folds_run_where_and_how_they_are_told(monkeypatch, tmp_path):
     acc = UsableSet(grid, 1.0)
     rr.fold_rotations([acc], robot, [70.0])
     assert calls[-1] == (
-        {"method": "closed", "nonlinear": "all"},
+        {"method": "closed", "nonlinear": "all", "capability": False},
         {"workers": 1, "client": None, "pool": None, "quiet": True, "label": "rotations"},
     )
     told = dict(workers=2, client=client, pool=pool, quiet=False, method="convex", nonlinear="none")
     store = ChunkStore(tmp_path / "run")
     rr.verify_rotations([acc], robot, [70.0, 78.0], store=store, **told)
     want = (
-        {"method": "convex", "nonlinear": "none"},
+        {"method": "convex", "nonlinear": "none", "capability": False},
         {"workers": 2, "client": client, "pool": pool, "quiet": False, "label": "rotations"},
     )
     assert len(calls) == 3 and all(c == want for c in calls[1:])  # 4 deg, then 2 deg

@@ -271,7 +271,13 @@ def _evaluate(robot, method, pts, got, where, angles_deg, quiet) -> None:
     pieces = pose_pieces(pts, from_degrees(angles_deg))
     # float64: the worst errors are the answer itself (a dataset keeps float32)
     fn = functools.partial(
-        evaluate_poses, robot, indices_on="theoretical", dtype=np.float64, method=method, nonlinear="all"
+        evaluate_poses,
+        robot,
+        indices_on="theoretical",
+        dtype=np.float64,
+        method=method,
+        nonlinear="all",
+        capability=False,
     )
 
     def sink(k, res):

@@ -127,7 +127,7 @@ def swept(task, robot, x, step, sizes, grid) -> Evaluation:
         least["free"] |= bool(free.any())
         least["errors"].append(np.nanmin(res["position_error_mm"][free], initial=np.inf))
 
-    run(functools.partial(evaluate_chunk, robot, grid, nonlinear=nonlinear), chunks, first, workers=1)
+    run(functools.partial(evaluate_chunk, robot, grid, nonlinear=nonlinear, capability=False), chunks, first, workers=1)
     if not least["free"]:
         return infeasible(x, step, "no collision-free, non-singular point", VIOLATION_UNREACHABLE, sizes)
 

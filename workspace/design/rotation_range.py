@@ -93,7 +93,7 @@ def fold_rotations(
             saved.save(todo[j], res)
         fold(todo[j], res)
 
-    fn = functools.partial(evaluate_poses, robot, method=method, nonlinear=nonlinear)
+    fn = functools.partial(evaluate_poses, robot, method=method, nonlinear=nonlinear, capability=False)
     run(fn, [poses[k] for k in todo], sink, workers=workers, client=client, pool=pool, quiet=quiet, label="rotations")
 
 

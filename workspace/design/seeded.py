@@ -127,7 +127,11 @@ class _Search:
         pts = np.column_stack([g.x[where[2]], g.y[where[1]], g.z[where[0]]])
         pieces = pose_pieces(pts, angles_rad)
         out = []
-        run(functools.partial(evaluate_poses, self.robot, nonlinear=nonlinear), pieces, lambda k, r: out.append(r))
+        run(
+            functools.partial(evaluate_poses, self.robot, nonlinear=nonlinear, capability=False),
+            pieces,
+            lambda k, r: out.append(r),
+        )
         res = {name: np.concatenate([r[name] for r in out]) for name in out[0]} if len(out) > 1 else out[0]
         n = len(pts)
         return [{name: v[k * n : (k + 1) * n] for name, v in res.items()} for k in range(len(angles_rad))]

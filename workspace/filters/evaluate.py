@@ -16,6 +16,9 @@ from sensitivity import SIGMA_KEYS
 
 from ..errors import ParameterError
 from ..robots.architecture import ARCHITECTURES
+from ..robots.capability import POSE_KEYS as CAPABILITY_NAMES
+from ..robots.capability import ROTATION_KEYS as CAPABILITY_ROTATION_NAMES
+from ..robots.capability import capability_of_K
 from ..robots.forward import nonlinear_errors
 from ..robots.indices import ERROR_NAMES, indices_of_K, surely_not_singular
 from ..robots.robot import Robot
@@ -24,8 +27,11 @@ from .classify import classify
 #: The tool's worst errors over the corners of the actuator-error box by forward kinematics (docs/model.md,
 #: section 12), beside the first-order ERROR_NAMES.
 NONLINEAR_NAMES = ("nonlinear_position_error_mm", "nonlinear_orientation_error_deg")
-#: Every index stored per pose; NaN off the poses they are kept on.
-INDEX_NAMES = (*SIGMA_KEYS, "manipulability", "dexterity", "kappa", "kappa_unscaled", *ERROR_NAMES, *NONLINEAR_NAMES)
+#: Every index stored per pose; NaN off the poses they are kept on.  The drives' capability last (docs/model.md 18).
+INDEX_NAMES = (
+    *SIGMA_KEYS, "manipulability", "dexterity", "kappa", "kappa_unscaled", *ERROR_NAMES, *NONLINEAR_NAMES,
+    *CAPABILITY_NAMES,
+)  # fmt: skip
 #: The masks stored per pose.
 MASK_NAMES = (
     "reachable",
@@ -53,7 +59,9 @@ CODE_NAMES = (SOLVER_STATUS, LINEAR_MODEL)
 #: Every variable of a chunk's results, in the order the datasets hold them.
 VARIABLES = MASK_NAMES + CODE_NAMES + INDEX_NAMES
 #: The variables of the platform's rotation: a robot whose platform does not turn (a delta3) has none of them.
-ROTATION_NAMES = tuple(n for n in INDEX_NAMES if n.startswith("sigma_r_") or "orientation" in n)
+ROTATION_NAMES = tuple(
+    n for n in INDEX_NAMES if n.startswith("sigma_r_") or "orientation" in n or n in CAPABILITY_ROTATION_NAMES
+)
 
 
 def variables(robot) -> tuple:
@@ -98,6 +106,7 @@ def evaluate_chunk(
     dtype=np.float32,
     method: str = "closed",
     nonlinear="all",
+    capability: bool = True,
 ) -> dict:
     """Masks and indices of one chunk of the grid: :func:`evaluate_poses` of ``grid.poses(chunk)``.
 
@@ -106,13 +115,13 @@ def evaluate_chunk(
     robot : Robot
     grid : workspace.runs.grid.Grid
     chunk : (alpha index, z start, z stop), one of ``grid.chunks()``
-    collision_method, indices_on, dtype, method, nonlinear : see :func:`evaluate_poses`
+    collision_method, indices_on, dtype, method, nonlinear, capability : see :func:`evaluate_poses`
 
     Returns
     -------
     dict name -> ndarray, shape (nz, ny, nx)
     """
-    return evaluate_poses(robot, grid.poses(chunk), collision_method, indices_on, dtype, method, nonlinear)
+    return evaluate_poses(robot, grid.poses(chunk), collision_method, indices_on, dtype, method, nonlinear, capability)
 
 
 def check_nonlinear(nonlinear):
@@ -132,6 +141,7 @@ def evaluate_poses(
     dtype=np.float32,
     method: str = "closed",
     nonlinear="all",
+    capability: bool = True,
 ) -> dict:
     """Masks and indices of any array of poses (a grid's chunk, or the points of a grid still in question).
 
@@ -155,6 +165,10 @@ def evaluate_poses(
         none, or only those within first-order bounds (either may be None): the
         usable set needs no more, since the larger of the two errors is at least
         the first-order one.  ``linear_model`` is "not checked" elsewhere.
+    capability : bool
+        Whether the drives' capability (tool speed and force, docs/model.md section 18) is computed where the
+        indices are kept (closed forms, or the convex programs with ``method="convex"``); NaN otherwise (the
+        design answers, which do not use it, ask for none).
 
     Returns
     -------
@@ -171,6 +185,8 @@ def evaluate_poses(
     if indices_on not in KEEP_ON:
         raise ParameterError("indices_on", f"expected one of {KEEP_ON}, got {indices_on!r}")
     check_method(method)
+    if not isinstance(capability, bool):
+        raise ParameterError("capability", f"expected True or False, got {capability!r}")
     # filters 1-4 of docs/model.md in one compiled pass: reach, joint limits, links, conveyor,
     # and K where the chains reach (one IK per pose)
     st = classify(robot, poses, collision_method=collision_method, with_K=True)
@@ -225,6 +241,12 @@ def evaluate_poses(
             np.where(nl.linear_model_valid, LINEAR_CODES["valid"], LINEAR_CODES["off by more than 10%"]),
         )
         linear[check[kept]] = codes_checked
+    own = [n for n in CAPABILITY_NAMES if n in variables(robot)]
+    for name in own:
+        ind[name] = np.full(int(full.sum()), np.nan)
+    if capability and kept.any():
+        for name, values in capability_of_K(robot, K[full][kept], method).items():
+            ind[name][kept] = values
     names = variables(robot)
     # the kept poses' flat positions, once: each index is scattered there (NaN elsewhere)
     where = np.flatnonzero(reach.ravel())[keep_in_reach]

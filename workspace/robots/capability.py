@@ -48,6 +48,28 @@ class ToolCapability(NamedTuple):
         return {k: getattr(self, k) for k in KEYS if getattr(self, k) is not None}
 
 
+#: The capability figures a sweep keeps per pose (every direction; the axes' are ``pose``'s), in KEYS' units.
+POSE_KEYS = ("tool_speed_m_s", "tool_force_N", "tool_rotation_speed_deg_s", "tool_torque_Nm")
+
+
+def capability_of_K(robot, K, method: str = "closed") -> dict:
+    """:data:`POSE_KEYS` (those the robot has: no rotation ones for a delta3) at poses whose K (N, m, n) is known.
+
+    The pipeline's form of :func:`robot_capability`, whose kernel already built K.
+    """
+    if method not in METHODS:
+        raise ParameterError("method", f"expected one of {METHODS}, got {method!r}")
+    arch = architecture(robot.architecture)
+    drives = robot.drives
+    max_torque = from_newton_metres(drives.max_torque)
+    cap = capability(K, arch.rotation, arch.translation, drives.max_speed, max_torque, method=method)
+    out = {"tool_speed_m_s": to_m_per_s(cap.speed), "tool_force_N": cap.force}
+    if arch.rotation:
+        out["tool_rotation_speed_deg_s"] = to_degrees(cap.rotation_speed[..., 0])
+        out["tool_torque_Nm"] = to_newton_metres(cap.torque[..., 0])
+    return out
+
+
 def robot_capability(robot, poses, method: str = "closed") -> ToolCapability:
     """The tool's speed and force capability at the poses (docs/model.md, section 18).
 

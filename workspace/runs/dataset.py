@@ -34,6 +34,10 @@ UNITS = {
     "orientation_error_deg": "deg",
     "nonlinear_position_error_mm": "mm",
     "nonlinear_orientation_error_deg": "deg",
+    "tool_speed_m_s": "m/s",
+    "tool_force_N": "N",
+    "tool_rotation_speed_deg_s": "deg/s",
+    "tool_torque_Nm": "N m",
 }
 
 CFW_COLUMNS = (
