@@ -112,3 +112,27 @@ def test_bad_arguments_are_refused_by_name(kwargs, word):
     args = {"K": np.eye(3), "rotation": [], "translation": [0, 1, 2], "max_rate": 1.0, "max_effort": 1.0}
     with pytest.raises(SensitivityError, match=word):
         capability(**(args | kwargs))
+
+
+@pytest.mark.parametrize("n, nrot", [(3, 0), (4, 1)])
+def test_the_compiled_closed_forms_equal_numpy(rng, n, nrot):
+    """The pipeline's kernel (minors where trusted, else pivoted elimination and the engine's rank test) against
+    the batched numpy reference, on K well and badly conditioned, of rank n - 1 and n - 2, scaled, and NaN."""
+    from sensitivity.capability import closed_numpy
+
+    K = random_K(rng, (3000,), n, n, cond=30.0)
+    K[:500] = random_K(rng, (500,), n, n, cond=1e8)
+    K[500:600, :, 0] = K[500:600, :, 1] * 2.0  # rank n - 1
+    K[600:650, :, :2] = K[600:650, :, 2:3]  # rank n - 2
+    K[650:700] *= 1e6
+    K[700:720, 1, 1] = np.nan
+    rot, trans = np.arange(n - nrot, n), np.arange(n - nrot)
+    rate, effort = rng.uniform(1, 5, n), rng.uniform(50, 200, n)
+    got = capability(K, rot, trans, rate, effort)
+    ref = closed_numpy(K, rot, trans, rate, effort)
+    for name, a, b in zip(got._fields, got, ref):
+        np.testing.assert_array_equal(np.isnan(a), np.isnan(b), err_msg=name)
+        ok = np.isfinite(b)
+        np.testing.assert_allclose(a[ok], b[ok], rtol=1e-6, err_msg=name)  # 1e-8 cond: inverses differ there
+        np.testing.assert_allclose(a[500:][ok[500:]], b[500:][ok[500:]], rtol=1e-12, atol=0, err_msg=name)
+    assert (got.force[500:650] == 0).all() and (got.speed[500:650] > 0).all()

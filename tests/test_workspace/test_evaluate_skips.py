@@ -68,3 +68,26 @@ def test_the_skipped_indices_change_no_answer(rng, name, indices_on):
     if "singular" in name:
         assert (ref["singular"] & ~st["collision_free"]).sum() > 100
         assert set(MASK_NAMES) <= set(got)
+
+
+def test_the_pipeline_keeps_the_drives_figures_where_it_keeps_the_indices(rng):
+    """evaluate_poses's capability is robot_capability's at the kept poses, NaN elsewhere and when not asked for;
+    a delta3's has no rotation figures; the flag is checked before work."""
+    from workspace.errors import ParameterError
+    from workspace.robots.capability import robot_capability
+
+    robot = Robot.paper()
+    P = np.column_stack([rng.uniform(-600, 600, (3000, 2)), rng.uniform(400, 1200, 3000), rng.uniform(-1, 1, 3000)])
+    got = evaluate_poses(robot, P, dtype=np.float64, nonlinear="none")
+    ref = robot_capability(robot, P)
+    keep = got["collision_free"]
+    assert 300 < keep.sum() < 2700
+    for name in ("tool_speed_m_s", "tool_force_N", "tool_rotation_speed_deg_s", "tool_torque_Nm"):
+        np.testing.assert_allclose(got[name][keep], getattr(ref, name)[keep], rtol=1e-12, err_msg=name)
+        assert np.isnan(got[name][~keep]).all()
+    none = evaluate_poses(robot, P, nonlinear="none", capability=False)
+    assert np.isnan(none["tool_speed_m_s"]).all() and (none["sigma_p_2_2"][keep] > 0).all()
+    three = evaluate_poses(Robot.delta3(), np.array([[0.0, 0.0, 1000.0, 0.0]]))
+    assert "tool_force_N" in three and "tool_torque_Nm" not in three and three["tool_force_N"][0] > 0
+    with pytest.raises(ParameterError, match="capability"):
+        evaluate_poses(robot, P, capability="yes")
