@@ -12,49 +12,31 @@ import math
 import numpy as np
 
 from ._jit import HAVE_NUMBA, jit  # noqa: F401  (callers test HAVE_NUMBA here)
-from ._kernel_block import _rcond4
-from ._kernel_linalg import ADJUGATE_RCOND, MINORS_DET_MIN, equilibrate, inverse4, invert, rcond
-from ._kernel_tri import _inverse3, _rcond3
+from ._kernel_linalg import equilibrate, invert, rcond
+from ._kernel_minors import minors3, minors4, to_array, trusted
 from ._validate import RCOND_MIN
 
 
 @jit(inline=True)
-def _trusted(rc, deq):
-    """Whether an inverse by minors is trusted, as the closed-form kernels trust it."""
-    return rc >= ADJUGATE_RCOND and deq >= MINORS_DET_MIN
+def _every_direction(M, idx, bound, by_row):
+    """1 / max over joints i of |M_i on the coordinates idx|_2 / bound_i: a joint a row of M (K, by_row) or a
+    column (J)."""
+    worst = 0.0
+    for i in range(bound.shape[0]):
+        acc = 0.0
+        for k in idx:
+            acc += ((M[i, k] if by_row else M[k, i]) / bound[i]) ** 2
+        worst = max(worst, acc)
+    return 1.0 / math.sqrt(worst)
 
 
-@jit
-def _minors3(Kt, Ji):
-    """J = K^-1 into Ji by the 3x3 adjugate where trusted; False (Ji meaningless) elsewhere."""
-    A = (Kt[0, 0], Kt[0, 1], Kt[0, 2], Kt[1, 0], Kt[1, 1], Kt[1, 2], Kt[2, 0], Kt[2, 1], Kt[2, 2])
-    det, J = _inverse3(A)
-    if det == 0.0:
-        return False
-    rc, deq = _rcond3(A, J, det)
-    if not _trusted(rc, deq):
-        return False
-    for k in range(9):
-        Ji[k // 3, k % 3] = J[k]
-    return True
-
-
-@jit
-def _minors4(Kt, Ji):
-    """J = K^-1 into Ji by the 4x4 adjugate where trusted; False (Ji meaningless) elsewhere."""
-    A = (
-        Kt[0, 0], Kt[0, 1], Kt[0, 2], Kt[0, 3], Kt[1, 0], Kt[1, 1], Kt[1, 2], Kt[1, 3],
-        Kt[2, 0], Kt[2, 1], Kt[2, 2], Kt[2, 3], Kt[3, 0], Kt[3, 1], Kt[3, 2], Kt[3, 3],
-    )  # fmt: skip
-    det, J = inverse4(A)
-    if det == 0.0:
-        return False
-    rc, deq = _rcond4(A, J, det)
-    if not _trusted(rc, deq):
-        return False
-    for k in range(16):
-        Ji[k // 4, k % 4] = J[k]
-    return True
+@jit(inline=True)
+def _along(M, j, bound, by_row):
+    """1 / max over joints i of |M_ij| / bound_i (joints as in :func:`_every_direction`)."""
+    most = 0.0
+    for i in range(bound.shape[0]):
+        most = max(most, abs(M[i, j] if by_row else M[j, i]) / bound[i])
+    return 1.0 / most
 
 
 @jit
@@ -75,26 +57,24 @@ def capability_kernel(K, trans, rot, rate, effort, speed, speed_axes, rotation_s
             speed[t] = force[t] = np.nan
             speed_axes[t, :] = rotation_speed[t, :] = force_axes[t, :] = torque[t, :] = np.nan
             continue
-        worst = 0.0
-        for i in range(m):
-            acc = 0.0
-            for j in trans:
-                acc += (Kt[i, j] / rate[i]) ** 2
-            worst = max(worst, acc)
-        speed[t] = 1.0 / math.sqrt(worst)
+        speed[t] = _every_direction(Kt, trans, rate, True)
         for a in range(trans.shape[0]):
-            most = 0.0
-            for i in range(m):
-                most = max(most, abs(Kt[i, trans[a]]) / rate[i])
-            speed_axes[t, a] = 1.0 / most
+            speed_axes[t, a] = _along(Kt, trans[a], rate, True)
         for a in range(rot.shape[0]):
-            most = 0.0
-            for i in range(m):
-                most = max(most, abs(Kt[i, rot[a]]) / rate[i])
-            rotation_speed[t, a] = 1.0 / most
+            rotation_speed[t, a] = _along(Kt, rot[a], rate, True)
         # by minors where they are trusted (their rcond is then far above RCOND_MIN), else by pivoted
         # elimination with the engine's rank test
-        regular = _minors4(Kt, Ji) if n == 4 else _minors3(Kt, Ji) if n == 3 else False
+        regular = False
+        if n == 3:
+            _, det, J, rc, deq = minors3(Kt)
+            regular = det != 0.0 and trusted(rc, deq)
+            if regular:
+                to_array(J, Ji, 3)
+        elif n == 4:
+            _, det, J, rc, deq = minors4(Kt)
+            regular = det != 0.0 and trusted(rc, deq)
+            if regular:
+                to_array(J, Ji, 4)
         if not regular:
             regular = invert(Kt, W, Ji) != 0.0
         if regular:
@@ -104,20 +84,8 @@ def capability_kernel(K, trans, rot, rate, effort, speed, speed_axes, rotation_s
             force[t] = 0.0
             force_axes[t, :] = torque[t, :] = 0.0
             continue
-        worst = 0.0
-        for i in range(n):
-            acc = 0.0
-            for k in trans:
-                acc += (Ji[k, i] / effort[i]) ** 2
-            worst = max(worst, acc)
-        force[t] = 1.0 / math.sqrt(worst)
+        force[t] = _every_direction(Ji, trans, effort, False)
         for a in range(trans.shape[0]):
-            most = 0.0
-            for i in range(n):
-                most = max(most, abs(Ji[trans[a], i]) / effort[i])
-            force_axes[t, a] = 1.0 / most
+            force_axes[t, a] = _along(Ji, trans[a], effort, False)
         for a in range(rot.shape[0]):
-            most = 0.0
-            for i in range(n):
-                most = max(most, abs(Ji[rot[a], i]) / effort[i])
-            torque[t, a] = 1.0 / most
+            torque[t, a] = _along(Ji, rot[a], effort, False)

@@ -13,9 +13,9 @@ from __future__ import annotations
 import numpy as np
 
 from ._jit import HAVE_NUMBA, jit  # noqa: F401  (callers test HAVE_NUMBA here)
-from ._kernel_block import LARGEST, SMALLEST, _rcond4
-from ._kernel_linalg import MINORS_DET_MIN, equilibrate, inverse4, invert, rcond
-from ._kernel_tri import _inverse3, _rcond3
+from ._kernel_block import LARGEST, SMALLEST
+from ._kernel_linalg import MINORS_DET_MIN, equilibrate, invert, rcond
+from ._kernel_minors import minors3, minors4
 
 
 @jit(inline=True)
@@ -33,8 +33,10 @@ def _frobenius_ok(A, J, colscale, n, kappa_max):
 
 @jit(inline=True)
 def _sure(rc, deq, rcond_min):
-    """Whether an inverse by minors is trusted (as the closed-form kernels trust it: at rank n - 2 or less every
-    minor is rounding noise, and so would be the rcond measured with it) and its rcond at least ``rcond_min``."""
+    """Whether an inverse by minors stands for the rank (its equilibrated |det| at least MINORS_DET_MIN: at rank
+    n - 2 or less every minor is rounding noise, and so would be the rcond measured with it) and its rcond is at
+    least ``rcond_min`` (below ADJUGATE_RCOND its digits are fewer, about cond^2 eps, still far more than a
+    certificate of four decades' margin needs)."""
     return deq >= MINORS_DET_MIN and rc >= rcond_min
 
 
@@ -78,17 +80,10 @@ def regular_kernel(K, colscale, rcond_min, kappa_max, out):
         if not (big < LARGEST and big >= SMALLEST):  # NaN, inf, zero or a K the kernels would scale
             continue
         if n == 3:  # straight-line code on scalars, as the closed-form kernels' own
-            A = (Kt[0, 0], Kt[0, 1], Kt[0, 2], Kt[1, 0], Kt[1, 1], Kt[1, 2], Kt[2, 0], Kt[2, 1], Kt[2, 2])
-            det, J = _inverse3(A)
-            rc, deq = _rcond3(A, J, det) if det != 0.0 else (0.0, 0.0)
+            A, det, J, rc, deq = minors3(Kt)
             out[t] = _sure(rc, deq, rcond_min) and _frobenius_ok(A, J, colscale, 3, kappa_max)
         elif n == 4:
-            A = (
-                Kt[0, 0], Kt[0, 1], Kt[0, 2], Kt[0, 3], Kt[1, 0], Kt[1, 1], Kt[1, 2], Kt[1, 3],
-                Kt[2, 0], Kt[2, 1], Kt[2, 2], Kt[2, 3], Kt[3, 0], Kt[3, 1], Kt[3, 2], Kt[3, 3],
-            )  # fmt: skip
-            det, J = inverse4(A)
-            rc, deq = _rcond4(A, J, det) if det != 0.0 else (0.0, 0.0)
+            A, det, J, rc, deq = minors4(Kt)
             out[t] = _sure(rc, deq, rcond_min) and _frobenius_ok(A, J, colscale, 4, kappa_max)
         else:
             out[t] = _general(Kt, colscale, rcond_min, kappa_max, W, Ji, ri, cn)

@@ -63,6 +63,19 @@ def _rcond3(A, J, det):
     return 1.0 / (nk * nj), deq
 
 
+@jit(inline=True)
+def _row_gram(M):
+    """The Gram matrix of the rows of the row-major 9-tuple M (M M^T): its entries 00, 11, 22, 01, 02, 12."""
+    return (
+        M[0] * M[0] + M[1] * M[1] + M[2] * M[2],
+        M[3] * M[3] + M[4] * M[4] + M[5] * M[5],
+        M[6] * M[6] + M[7] * M[7] + M[8] * M[8],
+        M[0] * M[3] + M[1] * M[4] + M[2] * M[5],
+        M[0] * M[6] + M[1] * M[7] + M[2] * M[8],
+        M[3] * M[6] + M[4] * M[7] + M[5] * M[8],
+    )
+
+
 @jit
 def _by_elimination(A, W, X, Ji):
     """:func:`_inverse3` by pivoted elimination (``invert``), for the ill-conditioned; W, X, Ji (3, 3) scratch."""
@@ -124,12 +137,7 @@ def tri_kernel(K, do_kappa, sig, manip, kappa, status):
         status[i] = CODE_OK
         manip[i] = ldexp_or_inf(1.0 / abs(det), -3 * p)
         # J J^T: its diagonal for the rows' 2-norms, all of it for sigma_p_2_2 and kappa
-        w00 = J[0] * J[0] + J[1] * J[1] + J[2] * J[2]
-        w11 = J[3] * J[3] + J[4] * J[4] + J[5] * J[5]
-        w22 = J[6] * J[6] + J[7] * J[7] + J[8] * J[8]
-        w01 = J[0] * J[3] + J[1] * J[4] + J[2] * J[5]
-        w02 = J[0] * J[6] + J[1] * J[7] + J[2] * J[8]
-        w12 = J[3] * J[6] + J[4] * J[7] + J[5] * J[8]
+        w00, w11, w22, w01, w02, w12 = _row_gram(J)
         lj = eig_max_3(w00, w11, w22, w01, w02, w12)
         s22 = math.sqrt(max(lj, 0.0))
         s2i = math.sqrt(max(max(w00, w11), w22))
@@ -149,11 +157,7 @@ def tri_kernel(K, do_kappa, sig, manip, kappa, status):
             s22, s2i, si2, q = math.ldexp(s22, -p), math.ldexp(s2i, -p), math.ldexp(si2, -p), math.ldexp(q, -p)
         sig[i, 0], sig[i, 1], sig[i, 2], sig[i, 3] = s22, s2i, si2, q
         if do_kappa:  # kappa is unit-free: from the scaled K and J alike
-            g00 = A[0] * A[0] + A[3] * A[3] + A[6] * A[6]
-            g11 = A[1] * A[1] + A[4] * A[4] + A[7] * A[7]
-            g22 = A[2] * A[2] + A[5] * A[5] + A[8] * A[8]
-            g01 = A[0] * A[1] + A[3] * A[4] + A[6] * A[7]
-            g02 = A[0] * A[2] + A[3] * A[5] + A[6] * A[8]
-            g12 = A[1] * A[2] + A[4] * A[5] + A[7] * A[8]
-            lk = eig_max_3(g00, g11, g22, g01, g02, g12)
+            # K^T K: the Gram matrix of K's columns, the rows of its transpose
+            At = (A[0], A[3], A[6], A[1], A[4], A[7], A[2], A[5], A[8])
+            lk = eig_max_3(*_row_gram(At))
             kappa[i] = math.sqrt(lk * lj) if lk > 0.0 else np.inf
