@@ -257,10 +257,11 @@ def format_text(res: dict) -> str:
 
 
 def _capability_lines(cap: dict, turns: bool) -> list[str]:
-    """The drives' guarantees in words: every direction first, then along each axis."""
+    """The drives' guarantees in words: every direction first, then along each axis (a redundant robot's forces
+    are not computed: said so)."""
 
-    def each(values, unit, fmt):
-        return ", ".join(f"{a} {fmt.format(v)}" for a, v in zip("xyz", values)) + f" {unit}"
+    def each(values, unit, digits):
+        return ", ".join(f"{a} {v:.{digits}g}" for a, v in zip("xyz", values)) + f" {unit}"
 
     bounds = _joint_words(cap["max_speed_deg_s"], "deg/s") + " and " + _joint_words(cap["max_torque_Nm"], "N m")
     held = "the rotation held still" if turns else "the platform translates only"
@@ -269,15 +270,19 @@ def _capability_lines(cap: dict, turns: bool) -> list[str]:
     lines = [
         f"capability at {bounds} per joint ({held}):",
         f"  tool speed in every direction  {cap['tool_speed_m_s']:.3g} m/s"
-        f"  (along {each(cap['speed_axes_m_s'], 'm/s', '{:.3g}')})",
-        f"  tool force in every direction  {cap['tool_force_N']:.4g} N"
-        f"  (along {each(cap['force_axes_N'], 'N', '{:.4g}')})",
+        f"  (along {each(cap['speed_axes_m_s'], 'm/s', 3)})",
     ]
-    if turns:
+    if cap["tool_force_N"] is None:  # more drives than the platform has DOFs: no single J
         lines.append(
-            f"  about z: {cap['tool_rotation_speed_deg_s']:.4g} deg/s, {cap['tool_torque_Nm']:.4g} N m (the "
-            "translation held still)"
+            "  tool force: not computed for a redundant robot (its torques share each force among more drives)"
         )
+    else:
+        lines.append(
+            f"  tool force in every direction  {cap['tool_force_N']:.4g} N  (along {each(cap['force_axes_N'], 'N', 4)})"
+        )
+    if turns:
+        torque = "torque not computed" if cap["tool_torque_Nm"] is None else f"{cap['tool_torque_Nm']:.4g} N m"
+        lines.append(f"  about z: {cap['tool_rotation_speed_deg_s']:.4g} deg/s, {torque} (the translation held still)")
     return lines
 
 

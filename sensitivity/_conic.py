@@ -192,7 +192,7 @@ class Stack:
     def statics_lps(self, A, E):
         """``max s  s.t.  A_b y = s E_b, -1 <= y <= 1`` for each block b: A (B, n, m), E (B, n).
 
-        Returns the variables s (B,), y (B, m) and the box's rows (B, 2m) (the equalities' rows come first).
+        Returns the variables s (B,), y (B, m), the equalities' rows (B, n) and the box's rows (B, 2m).
         """
         import clarabel
 
@@ -213,7 +213,7 @@ class Stack:
         self.q.append(q)
         self.cones.append(clarabel.ZeroConeT(eq.size))
         self.cones.append(clarabel.NonnegativeConeT(box.size))
-        return s, y, box
+        return s, y, eq, box
 
     def gram_sdps(self, A, B):
         """``min t  s.t.  t A - B >= 0`` for symmetric A (positive definite), B; shapes (N, n, n).

@@ -164,7 +164,7 @@ def _convex(Kf, rot, trans, rate, effort) -> tuple:
         speed_axes[idx], rotation_speed[idx], passed = lp[:, :t], lp[:, t:], passed & ok
         if m == n:
             # the statics without an inverse: max s with K^T tau = s e_j, |tau_i| <= tau_i,max (an LP per axis)
-            lp, ok = _statics_lps(Kf[idx], effort, cols)
+            lp, ok = _statics_lps(Kf[idx], effort, cols, J[idx])
             force_axes[idx], torque[idx], passed = lp[:, :t], lp[:, t:], passed & ok
             # every direction: per column i of J, max J_t,i . u / tau_i over |u|_2 <= 1 (an SOCP)
             regular = ~singular[idx]
@@ -206,7 +206,9 @@ def _ball_maxima(C):
 def _axis_lps(A):
     """max s with -1 <= A_j s <= 1 for each pose and row j of A (N, k, m): (values (N, k), passed).
 
-    Solved as max s' with |(A_j / c_j) s'| <= 1, c_j = sum |A_j| (s' = c_j s in [1, m]), and certified there.
+    Solved as max s' with |(A_j / c_j) s'| <= 1, c_j = sum |A_j| (s' = c_j s in [1, m]), and certified there by
+    weak duality, whatever the solver's status: for multipliers mu+, mu- >= 0 of the rows a_i s <= 1 and
+    -a_i s <= 1 with g = sum (mu+_i - mu-_i) a_i > 0, s = s g / g <= sum (mu+_i + mu-_i) / g for every feasible s.
     """
     N, k, m = A.shape
     c = np.abs(A).sum(-1, keepdims=True)
@@ -217,31 +219,50 @@ def _axis_lps(A):
     status, sol, z = stack.solve()
     s = sol[x][:, 0, 0]
     infeas = np.abs(As * s[:, None]).max(-1) - 1.0
-    gap = z[rows][:, 0].sum(-1) - s
-    ok = (status == "Solved") & (_rel(infeas, s) <= CERT_TOL) & (_rel(gap, s) <= CERT_TOL)
+    mu = np.maximum(z[rows][:, 0], 0.0)  # (N k, 2m): the rows +a_i, then -a_i
+    g = ((mu[:, :m] - mu[:, m:]) * As).sum(-1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        bound = np.where(g > 0, mu.sum(-1) / g, np.inf)
+    ok = np.isfinite(s) & (_rel(infeas, s) <= CERT_TOL) & (_rel(bound - s, s) <= CERT_TOL)
     return s.reshape(N, k) / c[..., 0], ok.reshape(N, k).all(-1)
 
 
-def _statics_lps(Kf, effort, cols):
+def _statics_lps(Kf, effort, cols, J=None):
     """max s with K^T tau = s e_j and |tau_i| <= effort_i, for each pose and axis j of ``cols``: (values, passed).
 
-    tau = diag(effort) y with |y_i| <= 1, and s = c s' with c = sum_i |(K^T diag(effort))_ji| (s <= c: s' in
-    (0, 1]), so that every block is of order 1; certified there.
+    tau = diag(effort) y with |y_i| <= 1, and s = c s' with c the closed form's value from ``J`` (N, n, m) where it
+    is finite, else sum_i |(K^T diag(effort))_ji| (an upper bound, loose near a singularity): every block is then
+    of order 1 (the scale only sets the solver's units: the answer and its certificate do not rest on J), and
+    certified there by weak duality, whatever the solver's status (a
+    pose where two joints bind at once is degenerate, and Clarabel may end it "AlmostSolved"): for any lambda with
+    lambda . E = 1, s' = lambda . (A y) = (A^T lambda) . y <= sum_i |(A^T lambda)_i|, taken from the equalities'
+    multipliers.
     """
     N, m, n = Kf.shape
     k = len(cols)
     A = np.repeat(np.swapaxes(Kf, -1, -2) * effort[None, None, :], k, axis=0)  # (N k, n, m)
     axis = np.tile(cols, N)
     c = np.abs(A[np.arange(N * k), axis, :]).sum(-1)
+    if J is not None:
+        with np.errstate(divide="ignore"):
+            guess = 1.0 / np.abs(J[:, cols, :] / effort).max(-1).reshape(-1)
+        c = np.where(np.isfinite(guess) & (guess > 0), guess, c)
     c = np.where(c > 0, c, 1.0)
     E = np.zeros((N * k, n))
     E[np.arange(N * k), axis] = c
+    # each equality divided by its row's size (rows of A y = s' E of one scale; the solution is the same)
+    rs = np.abs(A).sum(-1) + np.abs(E)
+    rs = np.where(rs > 0, rs, 1.0)
+    A, E = A / rs[..., None], E / rs
     stack = Stack()
-    s, y, rows = stack.statics_lps(A, E)
-    status, sol, z = stack.solve()
+    s, y, eq, _ = stack.statics_lps(A, E)
+    _, sol, z = stack.solve()
     sv, yv = sol[s], sol[y]
-    residual = np.abs(np.einsum("bnm,bm->bn", A, yv) - sv[:, None] * E).max(-1) / c
+    residual = np.abs(np.einsum("bnm,bm->bn", A, yv) - sv[:, None] * E).max(-1)
     infeas = np.maximum(np.abs(yv).max(-1) - 1.0, residual)
-    gap = z[rows].sum(-1) - sv  # the dual's objective (the box's multipliers) minus the primal's
-    ok = (status == "Solved") & (_rel(infeas, sv) <= CERT_TOL) & (_rel(gap, sv) <= CERT_TOL)
+    lam = z[eq]  # (N k, n)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        lam = lam / (lam * E).sum(-1, keepdims=True)
+        bound = np.abs(np.einsum("bnm,bn->bm", A, lam)).sum(-1)
+    ok = np.isfinite(sv) & np.isfinite(bound) & (_rel(infeas, sv) <= CERT_TOL) & (_rel(bound - sv, sv) <= CERT_TOL)
     return (sv * c).reshape(N, k), ok.reshape(N, k).all(-1)

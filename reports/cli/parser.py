@@ -214,7 +214,9 @@ def build_parser() -> argparse.ArgumentParser:
         "--index",
         required=True,
         metavar="NAME",
-        help="dexterity, manipulability, kappa, kappa_unscaled or sigma_{p|r}_{2|inf}_{2|inf}",
+        help="dexterity, manipulability, kappa, kappa_unscaled, sigma_{p|r}_{2|inf}_{2|inf}, the tool errors "
+        "(position_error_mm, ...) or the drives' capability (tool_speed_m_s, tool_force_N, "
+        "tool_rotation_speed_deg_s, tool_torque_Nm)",
     )
     sl.add_argument("--robot", metavar="FILE", help=ROBOT_HELP)
     sl.add_argument("--step", type=_number("--step"), default=5.0, metavar="MM", help="x-y step [mm]")

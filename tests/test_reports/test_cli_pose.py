@@ -185,6 +185,15 @@ def test_pose_states_what_the_drives_guarantee(capsys, tmp_path):
     cap3 = json.loads(out)["capability"]
     assert set(cap3) == {"max_speed_deg_s", "max_torque_Nm", "tool_speed_m_s", "speed_axes_m_s", "tool_force_N",
                          "force_axes_N", "certified"}  # fmt: skip
+    # a redundant robot: its speeds, and its forces said not computed (no single J shares a force among 5 drives)
+    five = tmp_path / "five.toml"
+    five.write_text(
+        body.replace("[0.0, 90.0, 180.0, 270.0]", "[0.0, 72.0, 144.0, 216.0, 288.0]").replace(
+            "[15.0, -15.0, 15.0, -15.0]", "[15.0, -15.0, 15.0, -15.0, 15.0]"
+        )
+    )
+    code, out, _ = run(capsys, "pose", 0, 0, 900, 0, "--robot", five)
+    assert code == 0 and "tool force: not computed for a redundant robot" in out and "m/s" in out
     code, out, _ = run(capsys, "pose", 30, 60, 1000, "--json", "--robot", delta3, "--method", "convex")
     convex = json.loads(out)["capability"]
     assert convex["tool_force_N"] == pytest.approx(cap3["tool_force_N"], rel=1e-7)

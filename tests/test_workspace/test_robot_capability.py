@@ -115,7 +115,16 @@ def test_the_robot_file_keys():
     assert base.tool_speed_m_s * 300 / 360 < got.tool_speed_m_s < base.tool_speed_m_s * 330 / 360
     again = robot.to_dict()["actuators"]
     assert again["max_speed_deg_s"] == [300.0, 310.0, 320.0, 330.0] and again["max_torque_Nm"] == 90.0
-    for bad, word in (([1, 2], "one per chain (4)"), (-5, "positive"), (True, "a number"), ([], "positive number")):
+    bad_values = (
+        ([1, 2], "one per chain (4)"),
+        (-5, "positive"),
+        (True, "a number"),
+        ([], "positive number"),
+        (1e300, "[0.001, 100000]"),  # beyond every drive: the figures would leave the float32 datasets
+        ([360, 360, 360, 1e-9], "[0.001, 100000]"),
+        (10**400, "a finite number"),  # TOML reads it as an integer no float holds
+    )
+    for bad, word in bad_values:
         d = Robot.paper().to_dict()
         d["actuators"]["max_speed_deg_s"] = bad
         with pytest.raises(RobotFileError, match=r"actuators\.max_speed_deg_s") as err:
@@ -123,3 +132,18 @@ def test_the_robot_file_keys():
         assert word in str(err.value) and "\n" not in str(err.value)
     with pytest.raises(ParameterError, match="method"):
         robot_capability(robot, POSES[0], method="lp")
+
+
+def test_the_convex_programs_are_certified_where_the_statics_are_degenerate(rng):
+    """Near the singularity at alpha = 89 deg two joints bind at once and the LPs are degenerate (Clarabel may
+    end them "AlmostSolved"): every pose is still certified by weak duality and equals the closed forms, one
+    pose at a time and 300 stacked."""
+    robot = Robot.paper()
+    P = np.array([[0.0, 0.0, 900.0, np.radians(a)] for a in (50, 60, 80, 85, 88, 89, 89.03)])
+    Q = np.column_stack([rng.uniform(-500, 500, (300, 2)), rng.uniform(600, 1100, 300), rng.uniform(-1.6, 1.6, 300)])
+    for poses in [*P[:, None, :], Q]:
+        closed, convex = robot_capability(robot, poses), robot_capability(robot, poses, method="convex")
+        ok = np.isfinite(closed.tool_speed_m_s)
+        assert ok.any() and convex.certified[ok].all()
+        for k in closed.to_dict():
+            np.testing.assert_allclose(convex.to_dict()[k][ok], closed.to_dict()[k][ok], rtol=1e-8, err_msg=k)

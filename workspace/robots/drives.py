@@ -8,7 +8,6 @@ gearbox's own rating.
 
 from __future__ import annotations
 
-import math
 import numbers
 from dataclasses import dataclass
 
@@ -19,16 +18,20 @@ from ..units import from_degrees
 
 DEFAULT_MAX_SPEED_DEG_S = 360.0
 DEFAULT_MAX_TORQUE_NM = 150.0
+#: The bounds a robot may state, at the joint: from a thousandth of a degree per second to 100,000 deg/s, from a
+#: micro-newton-metre to 10 MN m (beyond them no drive exists, and the figures would leave the float32 datasets).
+SPEED_RANGE_DEG_S = (1e-3, 1e5)
+TORQUE_RANGE_NM = (1e-6, 1e7)
 
 
-def _bounds(name: str, value, unit: str) -> tuple:
-    """One positive finite bound or one per chain, as a tuple of floats."""
+def _bounds(name: str, value, unit: str, least: float, most: float) -> tuple:
+    """One bound in [least, most] or one per chain, as a tuple of floats."""
     values = value if isinstance(value, (list, tuple, np.ndarray)) else [value]
     out = []
     for v in values:
-        if isinstance(v, (bool, np.bool_)) or not isinstance(v, numbers.Real) or not (math.isfinite(v) and v > 0):
-            raise RobotFileError(f"robot: `drives.{name}`: expected a positive number of {unit} or one per chain, "
-                                 f"got {value!r}")  # fmt: skip
+        if isinstance(v, (bool, np.bool_)) or not isinstance(v, numbers.Real) or not (least <= float(v) <= most):
+            raise RobotFileError(f"robot: `drives.{name}`: expected a number of {unit} in [{least:.3g}, {most:.3g}] "
+                                 f"or one per chain, got {value!r}")  # fmt: skip
         out.append(float(v))
     if not out:
         raise RobotFileError(f"robot: `drives.{name}`: expected a positive number of {unit} or one per chain, got []")
@@ -49,8 +52,9 @@ class Drives:
     max_torque: tuple | float = DEFAULT_MAX_TORQUE_NM
 
     def __post_init__(self):
-        object.__setattr__(self, "max_speed", _bounds("max_speed", self.max_speed, "rad/s"))
-        object.__setattr__(self, "max_torque", _bounds("max_torque", self.max_torque, "N m"))
+        speeds = (float(from_degrees(v)) for v in SPEED_RANGE_DEG_S)
+        object.__setattr__(self, "max_speed", _bounds("max_speed", self.max_speed, "rad/s", *speeds))
+        object.__setattr__(self, "max_torque", _bounds("max_torque", self.max_torque, "N m", *TORQUE_RANGE_NM))
 
     def for_chains(self, m: int) -> Drives:
         """The bounds with one per chain of a robot of ``m`` chains (one number, or one bound for every chain,

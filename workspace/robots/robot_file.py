@@ -21,6 +21,7 @@ from ..toml_file import unknown_key
 from ..units import angle_from_degrees, from_arcsec, from_degrees, to_arcsec, to_degrees
 from .architecture import ARCHITECTURES, DEFAULT
 from .architecture import architecture as _architecture
+from .drives import SPEED_RANGE_DEG_S, TORQUE_RANGE_NM
 
 ELBOW_MODES = ("out", "in")
 
@@ -46,8 +47,16 @@ def fail(where: str, expected: str, got) -> None:
 def _number(where, value):
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         fail(where, "a number", value)
-    if not math.isfinite(value):
-        fail(where, "a finite number", value)
+    try:
+        finite = math.isfinite(value)
+    except OverflowError:  # an integer of hundreds of digits is no float at all
+        finite = False
+    if not finite:
+        fail(
+            where,
+            "a finite number",
+            f"{value:.3g}" if isinstance(value, float) else f"an integer of {len(str(value))} digits",
+        )
     return float(value)
 
 
@@ -113,23 +122,23 @@ def _errors(where, value):
     return values
 
 
-def _positives(where, value, unit):
-    """One positive number of ``unit`` for every actuated joint, or a list with one per chain."""
+def _positives(where, value, unit, least, most):
+    """One number of ``unit`` in [least, most] for every actuated joint, or a list with one per chain."""
     values = value if isinstance(value, list) else [value]
     if not values:
         fail(where, f"a positive number of {unit} or a list of them, one per chain", value)
     out = tuple(_number(f"{where}[{i}]" if isinstance(value, list) else where, v) for i, v in enumerate(values))
-    if not all(v > 0 for v in out):
-        fail(where, f"positive numbers of {unit}", value)
+    if not all(least <= v <= most for v in out):
+        fail(where, f"positive numbers of {unit} in [{least:g}, {most:g}]", value)
     return out
 
 
 def _rates(where, value):
-    return _positives(where, value, "deg/s")
+    return _positives(where, value, "deg/s", *SPEED_RANGE_DEG_S)
 
 
 def _torques(where, value):
-    return _positives(where, value, "N m")
+    return _positives(where, value, "N m", *TORQUE_RANGE_NM)
 
 
 def _per_s_in(v):
