@@ -20,7 +20,9 @@ def _reference(robot, P, indices_on):
     st = classify(robot, P, with_K=True)
     reach = st["reachable"]
     ind = indices_of_K(robot, st["K"][reach])
-    ind.update(capability_of_K(robot, st["K"][reach]))  # the drives' figures, at every reachable pose too
+    cap = capability_of_K(robot, st["K"][reach])  # the drives' figures, at every reachable pose too
+    assert cap.pop("certified").all()
+    ind.update(cap)
     parallel = np.zeros_like(reach)
     parallel[reach] = ind["parallel_singular"]
     theo = reach & ~parallel
@@ -91,3 +93,21 @@ def test_the_pipeline_keeps_the_drives_figures_where_it_keeps_the_indices(rng):
     assert "tool_force_N" in three and "tool_torque_Nm" not in three and three["tool_force_N"][0] > 0
     with pytest.raises(ParameterError, match="capability"):
         evaluate_poses(robot, P, capability="yes")
+
+
+def test_an_uncertified_capability_is_counted_as_not_certified(rng, monkeypatch):
+    """With --method convex a pose whose capability programs fail their certificate has NaN figures and the
+    solver code "not certified", so that the sweeps' counts and messages cover the capability too."""
+    from sensitivity import capability as cap_module
+    from workspace.filters.evaluate import SOLVER_CODES, SOLVER_STATUS
+
+    robot = Robot.paper()
+    P = np.array([[0.0, 0.0, 900.0, 0.0], [0.0, 0.0, 850.0, 0.3]])
+    good = evaluate_poses(robot, P, method="convex", nonlinear="none")
+    assert (good[SOLVER_STATUS] == SOLVER_CODES["ok"]).all() and np.isfinite(good["tool_force_N"]).all()
+    real = cap_module._statics_lps
+    monkeypatch.setattr(cap_module, "_statics_lps", lambda *a: (real(*a)[0], np.zeros(len(a[0]), dtype=bool)))
+    bad = evaluate_poses(robot, P, method="convex", nonlinear="none")
+    assert (bad[SOLVER_STATUS] == SOLVER_CODES["not certified"]).all()
+    assert np.isnan(bad["tool_force_N"]).all() and np.isnan(bad["tool_speed_m_s"]).all()
+    np.testing.assert_array_equal(bad["sigma_p_2_2"], good["sigma_p_2_2"])  # the sensitivities are as they were

@@ -245,8 +245,11 @@ def evaluate_poses(
     for name in own:
         ind[name] = np.full(int(full.sum()), np.nan)
     if capability and kept.any():
-        for name, values in capability_of_K(robot, K[full][kept], method).items():
-            ind[name][kept] = values
+        cap = capability_of_K(robot, K[full][kept], method)
+        for name in own:
+            ind[name][kept] = cap[name]
+        # a pose whose capability programs were not certified counts as one whose sensitivities were not
+        codes[(codes == SOLVER_CODES["ok"]) & ~cap["certified"]] = SOLVER_CODES["not certified"]
     names = variables(robot)
     # the kept poses' flat positions, once: each index is scattered there (NaN elsewhere)
     where = np.flatnonzero(reach.ravel())[keep_in_reach]

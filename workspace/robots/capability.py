@@ -53,7 +53,8 @@ POSE_KEYS = ("tool_speed_m_s", "tool_force_N", "tool_rotation_speed_deg_s", "too
 
 
 def capability_of_K(robot, K, method: str = "closed") -> dict:
-    """:data:`POSE_KEYS` (those the robot has: no rotation ones for a delta3) at poses whose K (N, m, n) is known.
+    """:data:`POSE_KEYS` (those the robot has: no rotation ones for a delta3) at poses whose K (N, m, n) is known,
+    and ``certified`` (bool: every convex block passed; NaN figures where not).
 
     The pipeline's form of :func:`robot_capability`, whose kernel already built K.
     """
@@ -67,6 +68,7 @@ def capability_of_K(robot, K, method: str = "closed") -> dict:
     if arch.rotation:
         out["tool_rotation_speed_deg_s"] = to_degrees(cap.rotation_speed[..., 0])
         out["tool_torque_Nm"] = to_newton_metres(cap.torque[..., 0])
+    out["certified"] = cap.certified
     return out
 
 
