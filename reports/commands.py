@@ -97,6 +97,11 @@ def slice_map(robot, z, alpha_deg, index, step, out, method="closed"):
     own = [n for n in INDEX_NAMES if n in variables(robot)]  # a delta3 has no rotation index
     if index not in own:
         raise ParameterError("index", f"expected one of {', '.join(own)}; got {index!r}")
+    if robot.redundant and index in ("tool_force_N", "tool_torque_Nm"):  # the map would be empty
+        raise ParameterError(
+            "index", f"{index}: a redundant robot's forces are not computed (its torques share each force among "
+            f"{robot.m} drives); its speeds are"
+        )  # fmt: skip
     check_method(method)
     if not -180 <= alpha_deg <= 180:
         raise ParameterError("alpha", f"expected an angle in [-180, 180] degrees, got {alpha_deg:g}")

@@ -194,6 +194,11 @@ def test_pose_states_what_the_drives_guarantee(capsys, tmp_path):
     )
     code, out, _ = run(capsys, "pose", 0, 0, 900, 0, "--robot", five)
     assert code == 0 and "tool force: not computed for a redundant robot" in out and "m/s" in out
+    # and its force map would be empty: slice says why, before work
+    code, _, err = run(
+        capsys, "slice", "--z", 900, "--index", "tool_force_N", "--robot", five, "--out", tmp_path / "f.png"
+    )
+    assert code == 2 and "redundant robot's forces are not computed" in err and not (tmp_path / "f.png").exists()
     code, out, _ = run(capsys, "pose", 30, 60, 1000, "--json", "--robot", delta3, "--method", "convex")
     convex = json.loads(out)["capability"]
     assert convex["tool_force_N"] == pytest.approx(cap3["tool_force_N"], rel=1e-7)
