@@ -39,6 +39,17 @@ def _along(M, j, bound, by_row):
     return 1.0 / most
 
 
+@jit(inline=True)
+def _figures(M, trans, rot, bound, by_row, every, axes, about, t):
+    """Pose t's figures from M (K's rows, or J's columns): every direction, along each translation axis, about
+    each rotation axis."""
+    every[t] = _every_direction(M, trans, bound, by_row)
+    for a in range(trans.shape[0]):
+        axes[t, a] = _along(M, trans[a], bound, by_row)
+    for a in range(rot.shape[0]):
+        about[t, a] = _along(M, rot[a], bound, by_row)
+
+
 @jit
 def capability_kernel(K, trans, rot, rate, effort, speed, speed_axes, rotation_speed, force, force_axes, torque):
     """Every closed-form capability of K (N, n, n); outputs as :class:`sensitivity.capability.Capability`'s."""
@@ -57,11 +68,7 @@ def capability_kernel(K, trans, rot, rate, effort, speed, speed_axes, rotation_s
             speed[t] = force[t] = np.nan
             speed_axes[t, :] = rotation_speed[t, :] = force_axes[t, :] = torque[t, :] = np.nan
             continue
-        speed[t] = _every_direction(Kt, trans, rate, True)
-        for a in range(trans.shape[0]):
-            speed_axes[t, a] = _along(Kt, trans[a], rate, True)
-        for a in range(rot.shape[0]):
-            rotation_speed[t, a] = _along(Kt, rot[a], rate, True)
+        _figures(Kt, trans, rot, rate, True, speed, speed_axes, rotation_speed, t)
         # by minors where they are trusted (their rcond is then far above RCOND_MIN), else by pivoted
         # elimination with the engine's rank test
         regular = False
@@ -84,8 +91,4 @@ def capability_kernel(K, trans, rot, rate, effort, speed, speed_axes, rotation_s
             force[t] = 0.0
             force_axes[t, :] = torque[t, :] = 0.0
             continue
-        force[t] = _every_direction(Ji, trans, effort, False)
-        for a in range(trans.shape[0]):
-            force_axes[t, a] = _along(Ji, trans[a], effort, False)
-        for a in range(rot.shape[0]):
-            torque[t, a] = _along(Ji, rot[a], effort, False)
+        _figures(Ji, trans, rot, effort, False, force, force_axes, torque, t)
