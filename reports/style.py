@@ -11,6 +11,7 @@ import warnings
 import numpy as np
 
 from sensitivity import SIGMA_KEYS
+from workspace.robots.capability import POSE_KEYS as CAPABILITY_KEYS
 
 _NORM = {"2": "2", "inf": r"\infty"}
 
@@ -108,7 +109,7 @@ BETTER = {
     "orientation_error_deg": "low",
     "nonlinear_position_error_mm": "low",
     "nonlinear_orientation_error_deg": "low",
-    **dict.fromkeys(("tool_speed_m_s", "tool_force_N", "tool_rotation_speed_deg_s", "tool_torque_Nm"), "high"),
+    **dict.fromkeys(CAPABILITY_KEYS, "high"),
 }
 
 #: What the ends of an index's colour bar mean where the label alone does not say it.

@@ -2,8 +2,8 @@
 
 What the pipeline needs of a pose whose indices it will not keep (one in a collision) is only whether K is
 singular.  The closed-form kernels answer that with every index; this answers it for nearly every pose from
-``K^-1`` alone: the engine's unit-free rank test with a wide margin (:func:`rcond` at least ``rcond_min``, the
-inverse by minors trusted as the kernels trust it), and kappa of the homogenised ``K D`` bounded by its
+``K^-1`` alone: the engine's unit-free rank test with a wide margin (:func:`rcond` at least ``rcond_min``, an
+inverse by minors only where it stands for the rank), and kappa of the homogenised ``K D`` bounded by its
 Frobenius form ``|K D|_F |D^-1 K^-1|_F`` (at least kappa, at most n times it).  A pose it does not certify is
 left to the full kernels.
 """
@@ -20,7 +20,7 @@ from ._kernel_minors import minors3, minors4
 
 @jit(inline=True)
 def _frobenius_ok(A, J, colscale, n, kappa_max):
-    """|A D|_F |D^-1 J|_F <= kappa_max for the row-major n*n tuples A and J = A^-1 (D = diag(colscale))."""
+    """|A D|_F |D^-1 J|_F <= kappa_max for A and J = A^-1 row-major (n*n tuples or flat arrays; D = diag(colscale))."""
     fk = 0.0
     fj = 0.0
     for k in range(n * n):
@@ -49,15 +49,7 @@ def _general(Kt, colscale, rcond_min, kappa_max, W, Ji, ri, cn):
     equilibrate(Kt, ri, cn)
     if not (rcond(Kt, Ji, ri, cn) >= rcond_min):
         return False
-    fk = 0.0
-    fj = 0.0
-    for i in range(n):
-        for j in range(n):
-            a = Kt[i, j] * colscale[j]
-            b = Ji[i, j] / colscale[i]
-            fk += a * a
-            fj += b * b
-    return fk * fj <= kappa_max * kappa_max
+    return _frobenius_ok(Kt.ravel(), Ji.ravel(), colscale, n, kappa_max)  # both C-ordered: row-major as the tuples
 
 
 @jit

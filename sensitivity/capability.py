@@ -130,15 +130,15 @@ def closed_numpy(Kf, rot, trans, rate, effort) -> tuple:
         force = 1.0 / np.linalg.norm(Jd[:, trans, :], axis=-2).max(-1)
         force_axes = 1.0 / np.abs(Jd[:, trans, :]).max(-1)
         torque = 1.0 / np.abs(Jd[:, rot, :]).max(-1)
-    forces = [force, force_axes, torque]
-    for k, f in enumerate(forces):
-        # no inverse at a parallel singularity: some direction is held by no torque at all
-        f = np.where(singular.reshape(singular.shape + (1,) * (f.ndim - 1)), 0.0, f)
-        forces[k] = np.where(nan.reshape(nan.shape + (1,) * (f.ndim - 1)), np.nan, f)
-    speeds = [
-        np.where(nan.reshape(nan.shape + (1,) * (s.ndim - 1)), np.nan, s) for s in (speed, speed_axes, rotation_speed)
-    ]
-    return (*speeds[:2], speeds[2], forces[0], forces[1], forces[2], ~nan)
+    # no inverse at a parallel singularity: some direction is held by no torque at all
+    forces = [_where(nan, np.nan, _where(singular, 0.0, f)) for f in (force, force_axes, torque)]
+    speeds = [_where(nan, np.nan, v) for v in (speed, speed_axes, rotation_speed)]
+    return (*speeds, *forces, ~nan)
+
+
+def _where(mask, fill, values):
+    """``values`` (N, ...) with ``fill`` at the poses of ``mask`` (N,)."""
+    return np.where(mask.reshape(mask.shape + (1,) * (values.ndim - 1)), fill, values)
 
 
 def _convex(Kf, rot, trans, rate, effort) -> tuple:

@@ -135,11 +135,18 @@ def conveyor_dist(py, pz, qy, qz, y_lo, y_hi, z_top):
     return min(d, _corner_dist(y_hi, z_top, py, pz, qy, qz))
 
 
+@jit(inline=True)
+def clears(gap, reach):
+    """Whether a lower bound ``gap`` of a distance shows it at least ``reach``, with 1e-9 of it to spare (so that
+    rounding cannot turn a touching body into a miss): then the distance need not be measured."""
+    return gap >= reach + 1e-9 * (1.0 + reach)
+
+
 @jit
 def near_conveyor(py, pz, qy, qz, con, reach):
     """Whether the y-z segment pq comes closer than ``reach`` to the conveyor box of ``con``: a segment wholly
     at least ``reach`` above its top is not measured (its distance is at least that height)."""
-    if con.z_top - max(pz, qz) >= reach + 1e-9 * (1.0 + reach):
+    if clears(con.z_top - max(pz, qz), reach):
         return False
     return conveyor_dist(py, pz, qy, qz, con.y_lo, con.y_hi, con.z_top) < reach
 
@@ -186,14 +193,13 @@ def capsule_enters_cylinder(px, py, pz, qx, qy, qz, reach, cx, cy, radius, z_lo,
     dx, dy, dz = qx - px, qy - py, qz - pz
     # two lower bounds of the distance first, in closed form: the gap between the segment's z range and the
     # cylinder's, and the 2-D gap between the segment seen from above and the disc
-    slack = 1e-9 * (1.0 + reach)  # so that rounding cannot turn a touching capsule into a miss
-    if max(z_lo - max(pz, qz), min(pz, qz) - z_hi) >= reach + slack:
+    if clears(max(z_lo - max(pz, qz), min(pz, qz) - z_hi), reach):
         return False
     ux, uy = px - cx, py - cy
     dd = dx * dx + dy * dy
     t = min(1.0, max(0.0, -(ux * dx + uy * dy) / dd)) if dd > 0.0 else 0.0
     ex, ey = ux + t * dx, uy + t * dy
-    if np.sqrt(ex * ex + ey * ey) - radius >= reach + slack:
+    if clears(np.sqrt(ex * ex + ey * ey) - radius, reach):
         return False
     length = np.sqrt(dx * dx + dy * dy + dz * dz)
     fp = cyl_dist(px, py, pz, cx, cy, radius, z_lo, z_hi)

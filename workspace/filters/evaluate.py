@@ -241,7 +241,8 @@ def evaluate_poses(
             np.where(nl.linear_model_valid, LINEAR_CODES["valid"], LINEAR_CODES["off by more than 10%"]),
         )
         linear[check[kept]] = codes_checked
-    own = [n for n in CAPABILITY_NAMES if n in variables(robot)]
+    names = variables(robot)
+    own = [n for n in CAPABILITY_NAMES if n in names]
     for name in own:
         ind[name] = np.full(int(full.sum()), np.nan)
     if capability and kept.any():
@@ -250,7 +251,6 @@ def evaluate_poses(
             ind[name][kept] = cap[name]
         # a pose whose capability programs were not certified counts as one whose sensitivities were not
         codes[(codes == SOLVER_CODES["ok"]) & ~cap["certified"]] = SOLVER_CODES["not certified"]
-    names = variables(robot)
     # the kept poses' flat positions, once: each index is scattered there (NaN elsewhere)
     where = np.flatnonzero(reach.ravel())[keep_in_reach]
     for name in (n for n in INDEX_NAMES if n in names):

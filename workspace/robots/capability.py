@@ -58,16 +58,8 @@ def capability_of_K(robot, K, method: str = "closed") -> dict:
 
     The pipeline's form of :func:`robot_capability`, whose kernel already built K.
     """
-    if method not in METHODS:
-        raise ParameterError("method", f"expected one of {METHODS}, got {method!r}")
-    arch = architecture(robot.architecture)
-    drives = robot.drives
-    max_torque = from_newton_metres(drives.max_torque)
-    cap = capability(K, arch.rotation, arch.translation, drives.max_speed, max_torque, method=method)
-    out = {"tool_speed_m_s": to_m_per_s(cap.speed), "tool_force_N": cap.force}
-    if arch.rotation:
-        out["tool_rotation_speed_deg_s"] = to_degrees(cap.rotation_speed[..., 0])
-        out["tool_torque_Nm"] = to_newton_metres(cap.torque[..., 0])
+    cap = _of_K(robot, K, method)
+    out = {k: v for k, v in cap.to_dict().items() if k in POSE_KEYS}
     out["certified"] = cap.certified
     return out
 
@@ -88,16 +80,24 @@ def robot_capability(robot, poses, method: str = "closed") -> ToolCapability:
     from .robot import Robot  # (the robot module does not import this one)
 
     Robot.check(robot, supported=tuple(ARCHITECTURES))
+    _check_method(method)
+    X = full_poses(robot, poses)
+    return _of_K(robot, own_columns(robot, inverse_jacobian(robot, X)), method)
+
+
+def _check_method(method) -> None:
     if method not in METHODS:
         raise ParameterError("method", f"expected one of {METHODS}, got {method!r}")
-    X = full_poses(robot, poses)
-    K = own_columns(robot, inverse_jacobian(robot, X))
+
+
+def _of_K(robot, K, method) -> ToolCapability:
+    """The capability of K (..., m, n) with the robot's drives, in the user's units (the one conversion)."""
+    _check_method(method)
     arch = architecture(robot.architecture)
     drives = robot.drives
     cap = capability(
-        K, arch.rotation, arch.translation, drives.max_speed,
-        from_newton_metres(drives.max_torque), method=method,
-    )  # fmt: skip
+        K, arch.rotation, arch.translation, drives.max_speed, from_newton_metres(drives.max_torque), method=method
+    )
     turns = bool(arch.rotation)
     return ToolCapability(
         tool_speed_m_s=to_m_per_s(cap.speed),

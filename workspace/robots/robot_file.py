@@ -106,39 +106,41 @@ def _name(where, value):
     return value
 
 
-def _errors(where, value):
-    """One bound for every actuated joint, or a list with one per chain (checked against the chains later)."""
+def _per_joint(where, value, least, most, empty, outside):
+    """One number in [least, most] for every actuated joint, or a list with one per chain (checked against the
+    chains later); ``empty`` and ``outside`` say what was expected when the list is empty or a value beyond."""
     if isinstance(value, list):
         if not value:
-            fail(where, "a number of arcsec or a list of them, one per chain", value)
+            fail(where, empty, value)
         values = tuple(_number(f"{where}[{i}]", v) for i, v in enumerate(value))
     else:
         values = (_number(where, value),)
-    if not all(ERROR_ARCSEC_RANGE[0] <= v <= ERROR_ARCSEC_RANGE[1] for v in values):
-        least, most = ERROR_ARCSEC_RANGE
-        fail(
-            where, f"numbers of arcsec in [{least:g}, {most:g}] (beyond 1 deg a first-order error means nothing)", value
-        )
+    if not all(least <= v <= most for v in values):
+        fail(where, outside, value)
     return values
 
 
-def _positives(where, value, unit, least, most):
-    """One number of ``unit`` in [least, most] for every actuated joint, or a list with one per chain."""
-    values = value if isinstance(value, list) else [value]
-    if not values:
-        fail(where, f"a positive number of {unit} or a list of them, one per chain", value)
-    out = tuple(_number(f"{where}[{i}]" if isinstance(value, list) else where, v) for i, v in enumerate(values))
-    if not all(least <= v <= most for v in out):
-        fail(where, f"positive numbers of {unit} in [{least:g}, {most:g}]", value)
-    return out
+def _errors(where, value):
+    least, most = ERROR_ARCSEC_RANGE
+    return _per_joint(
+        where, value, least, most, "a number of arcsec or a list of them, one per chain",
+        f"numbers of arcsec in [{least:g}, {most:g}] (beyond 1 deg a first-order error means nothing)",
+    )  # fmt: skip
+
+
+def _drive(where, value, unit, least, most):
+    return _per_joint(
+        where, value, least, most, f"a positive number of {unit} or a list of them, one per chain",
+        f"positive numbers of {unit} in [{least:g}, {most:g}]",
+    )  # fmt: skip
 
 
 def _rates(where, value):
-    return _positives(where, value, "deg/s", *SPEED_RANGE_DEG_S)
+    return _drive(where, value, "deg/s", *SPEED_RANGE_DEG_S)
 
 
 def _torques(where, value):
-    return _positives(where, value, "N m", *TORQUE_RANGE_NM)
+    return _drive(where, value, "N m", *TORQUE_RANGE_NM)
 
 
 def _per_s_in(v):
@@ -159,8 +161,7 @@ def _arcsec_in(v):
 
 
 def _arcsec_out(v):
-    out = [round(float(x), 9) for x in to_arcsec(np.array(v))]
-    return out[0] if len(set(out)) == 1 else out
+    return _one_or_each([round(float(x), 9) for x in to_arcsec(np.array(v))])
 
 
 def _same(v):
