@@ -7,8 +7,6 @@ raise :class:`~workspace.errors.ParameterError` naming it.
 
 from __future__ import annotations
 
-import errno
-import os
 import sys
 from pathlib import Path
 
@@ -91,7 +89,8 @@ def slice_map(robot, z, alpha_deg, index, step, out, method="closed"):
     from workspace.runs.grid import default_bounds
     from workspace.sizes import axis_count
 
-    from .maps import is_slice_file, save_slice
+    from .figure_file import check_out
+    from .maps import SLICE_MARK, save_slice
     from .slices import compute_slices
 
     own = [n for n in INDEX_NAMES if n in variables(robot)]  # a delta3 has no rotation index
@@ -111,26 +110,7 @@ def slice_map(robot, z, alpha_deg, index, step, out, method="closed"):
         raise ParameterError("z", f"expected a positive height in mm (z down), got {z:g}")
     if step <= 0:
         raise ParameterError("step", f"expected a positive number of mm, got {step:g}")
-    if not str(out).strip():
-        raise ParameterError("out", "expected a file name (.png, .svg or .pdf), got an empty string")
-    out = Path(out)
-    if out.suffix.lower() not in (".png", ".svg", ".pdf"):
-        raise ParameterError("out", f"expected a .png, .svg or .pdf file name, got {str(out)!r}")
-    if out.is_dir():
-        raise ParameterError("out", f"{str(out)!r} is a folder; give a file name such as {str(out / 'slice.png')!r}")
-    folder = out.parent if str(out.parent) else Path(".")
-    if folder.exists() and not folder.is_dir():
-        raise ParameterError("out", f"{str(folder)!r} is a file, not a folder: {str(out)!r} cannot be written")
-    if not folder.is_dir():
-        raise ParameterError("out", f"the folder {str(folder)!r} does not exist")
-    if not os.access(folder, os.W_OK | os.X_OK):
-        raise OSError(errno.EACCES, f"cannot write to the folder {str(folder)!r}: permission denied")
-    if out.exists() and not is_slice_file(out):
-        raise ParameterError(
-            "out",
-            f"{str(out)!r} exists and was not written by deltasens slice; not overwriting it: "
-            "move it or name another file",
-        )
+    out = check_out(out, SLICE_MARK)
     alpha = float(from_degrees(alpha_deg))
     bounds = default_bounds(robot, [alpha])
     across = min(axis_count(lo, hi, step) for lo, hi in bounds[:2])
@@ -152,6 +132,34 @@ def slice_map(robot, z, alpha_deg, index, step, out, method="closed"):
             else "every pose of the map was certified by the convex programs"
         )
     emit(f"wrote {out}")
+
+
+def cycle(robot, at, height, payload_kg, dwell_s, turn_deg, blend_mm, as_json, plot=None):
+    from workspace.design.belt import pick_height
+    from workspace.motion.pick_place import standard_cycle
+
+    from .cycle import CYCLE_MARK, format_json, format_text, save_cycle_figure
+    from .figure_file import check_out
+
+    plot = None if plot is None else check_out(plot, CYCLE_MARK, "plot")
+    res = standard_cycle(robot, at, height, payload_kg, dwell_s, turn_deg, blend_mm)
+    if as_json:
+        emit(format_json(robot, res))
+    else:
+        pick = pick_height(robot)
+        z = res.pick_mm[2]
+        words = (
+            "no belt"
+            if pick is None
+            else "the tool tip on the belt"
+            if z == pick
+            else f"the belt's pick height is {pick:g} mm"
+        )
+        emit(format_text(robot, res, words))
+    if plot is not None:
+        save_cycle_figure(robot, res, plot)
+        if not as_json:
+            emit(f"wrote {plot}")
 
 
 def usable(robot, out, as_json, **options):

@@ -8,6 +8,7 @@ import numpy as np
 
 from workspace.units import to_degrees
 
+from .figure_file import is_marked, save_marked
 from .style import CMAP, ENDS, INDEX_INFO, colour_extend, colour_range, setup
 
 #: The white veil over the values outside the collision-free workspace (0: none, 1: blank).
@@ -74,48 +75,20 @@ def plot_slice(sl: dict, name: str, ax=None, vmin=None, vmax=None, log=False, co
 #: The mark a slice file carries in its metadata (PNG text, SVG creator, PDF creator), so that a
 #: rerun replaces its own file and never a file of the user's that happens to have the name.
 SLICE_MARK = "deltasens slice"
-#: The metadata of each format: the mark, and no timestamps (a rerun writes the same bytes).
-SLICE_META = {
-    ".png": {"Software": SLICE_MARK},
-    ".svg": {"Creator": SLICE_MARK, "Date": None},
-    ".pdf": {"Creator": SLICE_MARK, "Producer": None, "CreationDate": None},
-}
 
 
 def is_slice_file(path) -> bool:
     """Whether ``path`` is a map written by :func:`save_slice` (its metadata carries SLICE_MARK)."""
-    from pathlib import Path
-
-    path = Path(path)
-    try:
-        data = path.read_bytes() if path.stat().st_size < 1 << 26 else b""
-    except OSError:
-        return False
-    return SLICE_MARK.encode() in data
+    return is_marked(path, SLICE_MARK)
 
 
 def save_slice(sl: dict, name: str, path) -> None:
     """Draw one index on one slice into ``path`` (.png, .svg or .pdf), atomically, marked as ours."""
-    import os
-    import tempfile
-    from pathlib import Path
-
     plt = setup()
-    path = Path(path)
     ax, _ = plot_slice(sl, name)
-    tmp = None
     try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
-        os.close(fd)
-        tmp = Path(tmp)
-        meta = SLICE_META[path.suffix.lower()]
-        ax.figure.savefig(tmp, format=path.suffix.lower()[1:], bbox_inches="tight", metadata=meta)
-        tmp.replace(path)
-    except OSError as exc:  # name the file asked for, not the temporary one beside it
-        raise OSError(exc.errno, exc.strerror or str(exc), str(path)) from None
+        save_marked(ax.figure, path, SLICE_MARK)
     finally:
-        if tmp is not None:
-            tmp.unlink(missing_ok=True)
         plt.close(ax.figure)
 
 

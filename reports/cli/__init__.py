@@ -84,6 +84,15 @@ def _run(args, robot) -> None:
     if args.command == "slice":
         commands.slice_map(robot, args.z, args.alpha + 0.0, args.index, args.step, args.out, args.method)
         return
+    if args.command == "cycle":
+        from workspace.motion.pick_place import DEFAULT_PAYLOAD_KG
+
+        payload = DEFAULT_PAYLOAD_KG if args.payload is None else args.payload
+        commands.cycle(
+            robot, center(args.at, "--at"), args.height, payload, args.dwell, args.turn, args.blend, args.json,
+            args.plot,
+        )  # fmt: skip
+        return
     alpha = _alphas(args.alpha, robot)
     executor = dict(workers=args.workers, scheduler=getattr(args, "scheduler", None), quiet=args.quiet)
     if args.command == "workspace":

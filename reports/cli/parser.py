@@ -222,4 +222,47 @@ def build_parser() -> argparse.ArgumentParser:
     sl.add_argument("--step", type=_number("--step"), default=5.0, metavar="MM", help="x-y step [mm]")
     sl.add_argument("--out", default="slice.png", metavar="FILE", help="output file: .png, .svg or .pdf")
     _add_method(sl)
+
+    cy = sub.add_parser(
+        "cycle",
+        help="the time of the standard pick-and-place cycle (25/305/25 mm there and back), time-optimal under the "
+        "joints' speed and torque bounds",
+        description="From a pick point up 25 mm, 305 mm along x, down 25 mm to the place point and back, the "
+        "corners blended by arcs, a 4-RUU tool turning 90 deg each way; run as fast as the drives allow "
+        "(toppra, under each joint's max_speed_deg_s and max_torque_Nm, the torques from the inverse dynamics "
+        "with the robot file's [masses]).",
+    )
+    cy.add_argument("--robot", metavar="FILE", help=ROBOT_HELP)
+    cy.add_argument(
+        "--payload", type=_number("--payload"), metavar="KG", help="at the tool tip [kg] (default 0.1, the datasheets')"
+    )
+    cy.add_argument(
+        "--at", metavar="X,Y", help="the middle of the 305 mm way [mm] (default: the robot's axis over the belt)"
+    )
+    cy.add_argument(
+        "--height",
+        type=_number("--height"),
+        metavar="Z",
+        help="the platform's z at the pick and place points [mm] (default: the pick height, the tool tip on the belt)",
+    )
+    cy.add_argument(
+        "--dwell", type=_number("--dwell"), default=0.0, metavar="S", help="the gripper's time at each end [s]"
+    )
+    cy.add_argument(
+        "--turn",
+        type=_number("--turn"),
+        metavar="DEG",
+        help="the tool's turn on each way [deg] (default 90; a delta3: 0)",
+    )
+    cy.add_argument(
+        "--blend",
+        type=_number("--blend"),
+        default=12.5,
+        metavar="MM",
+        help="the corners' arc radius [mm] (default 12.5)",
+    )
+    cy.add_argument("--json", action="store_true", help="print one JSON object (with the time profile)")
+    cy.add_argument(
+        "--plot", metavar="FILE", help="also draw each joint's speed and torque along the cycle (.png, .svg, .pdf)"
+    )
     return parser

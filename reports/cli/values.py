@@ -44,7 +44,14 @@ FLAGS = {
     "zs": "--z",
 }
 #: Where a command names a parameter's flag otherwise.
-COMMAND_FLAGS = {"report": {"z": "--z-bounds"}, "slice": {"z": "--z"}}
+COMMAND_FLAGS = {
+    "report": {"z": "--z-bounds"},
+    "slice": {"z": "--z"},
+    "cycle": {
+        "at": "--at", "path": "--at", "height": "--height", "payload_kg": "--payload", "dwell_s": "--dwell",
+        "turn_deg": "--turn", "blend": "--blend", "plot": "--plot", "robot": "--robot",
+    },
+}  # fmt: skip
 
 
 def parse_alphas(text: str) -> np.ndarray:
@@ -120,16 +127,16 @@ def fit_size(text: str) -> tuple:
     return d, h
 
 
-def center(text):
-    """``--center X,Y`` [mm] (None: not given)."""
+def center(text, flag: str = "--center"):
+    """``--center X,Y`` [mm] (or another flag's X,Y; None: not given)."""
     if text is None:
         return None
     try:
         x, y = (float(p) for p in text.split(","))
     except ValueError:
-        raise UsageError(f"--center: expected X,Y in mm, got {text!r}") from None
+        raise UsageError(f"{flag}: expected X,Y in mm, got {text!r}") from None
     if not (math.isfinite(x) and math.isfinite(y)):
-        raise UsageError(f"--center: expected finite numbers, got {text!r}")
+        raise UsageError(f"{flag}: expected finite numbers, got {text!r}")
     return (x + 0.0, y + 0.0)
 
 

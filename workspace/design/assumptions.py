@@ -58,6 +58,10 @@ PAPER_SOURCES = {
     "actuators.error_arcsec": (ASSUMED, "a precision servo joint: an absolute encoder on a zero-backlash drive"),
     "actuators.max_speed_deg_s": (ASSUMED, "a 3,000 rpm servo on a 1:50 gearbox: 360 deg/s at the joint"),
     "actuators.max_torque_Nm": (ASSUMED, "that servo's 3.8 N m peak through the gearbox (171 N m), held to 150 N m"),
+    "actuators.rotor_inertia_kgm2": (ASSUMED, "that servo's rotor and gearbox times 50^2: 0.09 kg m^2 at the joint"),
+    "masses.upper_arm_kg": (ASSUMED, "the paper gives no masses: an aluminium arm of 370 mm with its joints"),
+    "masses.forearm_kg": (ASSUMED, "a carbon rod of 810 mm with its two U-joints"),
+    "masses.platform_kg": (ASSUMED, "a platform with its rotation drive and tool flange"),
 }
 
 

@@ -18,6 +18,7 @@ from .architecture import DEFAULT as DEFAULT_ARCHITECTURE
 from .architecture import architecture as _architecture
 from .architecture import full_poses, own_columns
 from .drives import Drives
+from .masses import Masses
 from .robot_file import ELBOW_MODES, ERROR_ARCSEC_RANGE, LENGTH_RATIO, MAX_CHAINS, parse_document, to_document
 
 
@@ -169,7 +170,10 @@ class Robot:
         lost motion, referred to the joint); one number is taken for every joint.
         Defaults to DEFAULT_ACTUATOR_ERROR_ARCSEC.
     drives : Drives
-        Each actuated joint's largest speed [rad/s] and torque [N m] (:mod:`workspace.robots.drives`).
+        Each actuated joint's largest speed [rad/s] and torque [N m], and its rotor inertia [kg m^2]
+        (:mod:`workspace.robots.drives`).
+    masses : Masses
+        The moving masses of the inverse dynamics (:mod:`workspace.robots.masses`).
     architecture : str
         ``"4ruu-3t1r"`` (the paper's, the default) or ``"delta3"`` (three parallelogram forearms, the
         platform translates only): see :mod:`workspace.robots.architecture`.
@@ -191,6 +195,7 @@ class Robot:
     conveyor: Conveyor = field(default_factory=Conveyor)
     actuator_error: tuple | float | None = None
     drives: Drives = field(default_factory=Drives)
+    masses: Masses = field(default_factory=Masses)
     architecture: str = DEFAULT_ARCHITECTURE
     forearm_width: float = 0.0
 
@@ -199,7 +204,8 @@ class Robot:
             raise RobotFileError(f"robot: `name`: expected a printable, non-empty string, got {self.name!r}")
         for label in ("base_radius", "platform_radius", "upper_arm", "forearm"):
             object.__setattr__(self, label, _real("", label, getattr(self, label), above=0.0))
-        for label, kind in (("limits", Limits), ("bodies", Bodies), ("conveyor", Conveyor), ("drives", Drives)):
+        for label, kind in (("limits", Limits), ("bodies", Bodies), ("conveyor", Conveyor), ("drives", Drives),
+                            ("masses", Masses)):  # fmt: skip
             if not isinstance(getattr(self, label), kind):
                 raise RobotFileError(f"robot: `{label}`: expected a {kind.__name__}, got {getattr(self, label)!r}")
         arch = _architecture(self.architecture)
@@ -254,6 +260,11 @@ class Robot:
             )
         object.__setattr__(self, "actuator_error", e)
         object.__setattr__(self, "drives", self.drives.for_chains(len(phi)))
+        self.masses.arm(self.upper_arm)  # an arm's inertia below its mass's at the centre is refused here
+        if not arch.turns and self.masses.platform_inertia is not None:
+            raise RobotFileError(
+                f"robot: `masses.platform_inertia`: a {arch.name} platform does not turn: it has no inertia to give"
+            )
 
     # -- the paper's symbols -------------------------------------------------
     @property
@@ -309,7 +320,9 @@ class Robot:
             raise RobotFileError(f"robot: expected a robot document (a dict of the TOML layout), got {doc!r}")
         kw = parse_document(doc)
         kw.setdefault("name", "robot")
-        for record, kind in (("limits", Limits), ("bodies", Bodies), ("conveyor", Conveyor), ("drives", Drives)):
+        records = (("limits", Limits), ("bodies", Bodies), ("conveyor", Conveyor), ("drives", Drives),
+                   ("masses", Masses))  # fmt: skip
+        for record, kind in records:
             kw[record] = kind(**kw.get(record, {}))
         return cls(**kw)
 

@@ -21,7 +21,8 @@ from ..toml_file import unknown_key
 from ..units import angle_from_degrees, from_arcsec, from_degrees, to_arcsec, to_degrees
 from .architecture import ARCHITECTURES, DEFAULT
 from .architecture import architecture as _architecture
-from .drives import SPEED_RANGE_DEG_S, TORQUE_RANGE_NM
+from .drives import ROTOR_INERTIA_RANGE_KGM2, SPEED_RANGE_DEG_S, TORQUE_RANGE_NM
+from .masses import INERTIA_RANGE_KGM2, MASS_RANGE_KG
 
 ELBOW_MODES = ("out", "in")
 
@@ -143,6 +144,29 @@ def _torques(where, value):
     return _drive(where, value, "N m", *TORQUE_RANGE_NM)
 
 
+def _rotor(where, value):
+    least, most = ROTOR_INERTIA_RANGE_KGM2
+    return _per_joint(
+        where, value, least, most, "a number of kg m^2 or a list of them, one per chain",
+        f"numbers of kg m^2 in [{least:g}, {most:g}]",
+    )  # fmt: skip
+
+
+def _in_range(unit, least, most):
+    def parse(where, value):
+        v = _number(where, value)
+        if not least <= v <= most:
+            fail(where, f"a number of {unit} in [{least:g}, {most:g}]", value)
+        return v
+
+    return parse
+
+
+_kg = _in_range("kg", *MASS_RANGE_KG)
+_kgm2 = _in_range("kg m^2", *INERTIA_RANGE_KGM2)
+_com = _in_range("mm from the arm's axis", -1e4, 1e4)
+
+
 def _per_s_in(v):
     return tuple(from_degrees(np.array(v, dtype=float)).tolist())
 
@@ -251,6 +275,13 @@ FIELDS = (
     Field("actuators", "error_arcsec", _errors, False, "actuator_error", _arcsec_in, _arcsec_out),
     Field("actuators", "max_speed_deg_s", _rates, False, "drives.max_speed", _per_s_in, _per_s_out),
     Field("actuators", "max_torque_Nm", _torques, False, "drives.max_torque", _same, _one_or_each),
+    Field("actuators", "rotor_inertia_kgm2", _rotor, False, "drives.rotor_inertia", _same, _one_or_each),
+    Field("masses", "upper_arm_kg", _kg, False, "masses.upper_arm"),
+    Field("masses", "upper_arm_com_mm", _com, False, "masses.upper_arm_com"),
+    Field("masses", "upper_arm_inertia_kgm2", _kgm2, False, "masses.upper_arm_inertia"),
+    Field("masses", "forearm_kg", _kg, False, "masses.forearm"),
+    Field("masses", "platform_kg", _kg, False, "masses.platform"),
+    Field("masses", "platform_inertia_kgm2", _kgm2, False, "masses.platform_inertia", only=DEFAULT),
 )
 
 SECTIONS = tuple(dict.fromkeys(f.section for f in FIELDS if f.section))
