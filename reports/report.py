@@ -34,6 +34,7 @@ from . import sections
 from .assumptions_section import WHAT_IF_COARSER, assumptions_part, what_if_job
 from .background import Later, in_background
 from .certificate_section import section_certificate
+from .cycle_section import CycleMapJob, section_cycle
 from .document import Document
 from .global_section import section_global
 from .heights_section import section_working_heights, working_heights
@@ -296,6 +297,7 @@ def _build(study: Study) -> dict:
     # compute them while this process draws (each in one worker: they are many small grids)
     later_levels = Later(study, usable_levels_job, (robot, grid, study.store, alpha_deg))
     later_what_if = Later(study, what_if_job, (robot, grid, alpha_deg, study.bounds))
+    cycles = CycleMapJob(study)  # section 11's map of whole cycles, on the workers too
     _say(quiet, f"slices at z = {', '.join(f'{z:g}' for z in study.zs)} mm ({study.slice_step:g} mm x-y grid)")
     # the slices span the 3-D grid's x-y extent (already the robot's default bounds)
     bounds_xy = grid.extent[:2]
@@ -346,6 +348,8 @@ def _build(study: Study) -> dict:
     section_linear_model(doc, linear, sections.actuator_words(robot), robot.turns)
     _say(quiet, "what the assumptions decide")
     assumed = assumptions_part(doc, study, alpha_deg, later_what_if.get())
+    _say(quiet, "the standard cycle")
+    cycle = section_cycle(doc, study, cycles)
 
     _say(quiet, "data")
     write_netcdf_from_store(robot, grid, study.store, study.collision_method, root / "workspace.nc", study.method)
@@ -373,6 +377,7 @@ def _build(study: Study) -> dict:
         "linear_model": linear,
         **assumed,
         "working_heights_mm": {h.words: h.z_mm for h in heights},
+        "cycle": cycle,
     }
     if not robot.turns:  # absent, not zero: the rotation of a platform that does not turn is no number of it
         summary = without_rotation(summary)

@@ -9,7 +9,7 @@ import pytest
 
 from workspace import Robot
 from workspace.errors import ParameterError
-from workspace.motion.cycle import CycleError
+from workspace.motion.cycle import CycleError, time_leg
 from workspace.motion.path import GatePath
 from workspace.motion.pick_place import standard_cycle
 from workspace.robots.drives import Drives
@@ -82,9 +82,14 @@ def test_slower_with_a_payload_and_with_a_dwell():
 
 
 def test_the_way_back_takes_the_way_theres_time(paper_cycle):
-    """The torques are even in the velocity: the way back run is the way there's motion reversed in time."""
+    """The torques are even in the velocity: the way back is the way there's motion reversed in time, and toppra
+    run on the way back itself finds the same time (to its grid's asymmetry: its passes run one way)."""
+    robot = Robot.paper()
     there, back = paper_cycle.ways
-    assert back.time_s == pytest.approx(there.time_s, rel=1e-4)
+    own = time_leg(robot, _way(robot, paper_cycle, backwards=True), 0.1)
+    assert own.time_s == pytest.approx(there.time_s, rel=1e-4)
+    assert back.time_s == there.time_s and np.allclose(back.X, own.X, atol=1e-9)
+    assert np.allclose(back.theta_dot, own.theta_dot, atol=2e-2 * robot.drives.max_speed[0])
 
 
 def test_the_bounds_hold_and_the_torques_are_the_inverse_dynamics(paper_cycle):

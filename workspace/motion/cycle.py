@@ -27,7 +27,7 @@ CHECKS_PER_STEP = 4
 #: A bound counts as binding where the motion uses at least this share of it.
 BINDING = 0.99
 #: Rounds of tightening the bounds until they hold between the grid points.
-ROUNDS = 6
+ROUNDS = 12
 
 
 class CycleError(ParameterError):
@@ -52,37 +52,43 @@ class Leg(NamedTuple):
     speed_only_s: float  # the time the speed bounds alone allow: the integral of max_i |dtheta_i/ds| / omega_i
 
 
-def _constraints(robot, path: GatePath, payload: float, speeds, torques, s_m):
-    """toppra's two constraints on its grid ``s_m`` [m]: the joints' speeds (a bound on sdot^2) and their
-    torques (both sides of each corner: 4 m rows)."""
+def _constraints(both, speeds, torques):
+    """toppra's two constraints from the path's coefficients ``both`` at its grid points (the two sides of each,
+    stacked: 2 m columns): the joints' speeds (a bound on sdot^2) and their torques (4 m rows)."""
     import toppra.constraint as tc
 
     class Speeds(tc.LinearConstraint):
         def compute_constraint_params(self, _path, gridpoints):
-            sides = [_at(robot, path, gridpoints, side, payload).theta_s for side in ("left", "right")]
-            th_s = np.concatenate(sides, axis=1)
             with np.errstate(divide="ignore"):
-                x_max = np.min((np.tile(speeds, 2) / np.abs(th_s)) ** 2, axis=1)
+                x_max = np.min((np.tile(speeds, 2) / np.abs(both.theta_s)) ** 2, axis=1)
             return None, None, None, None, None, None, np.stack([np.zeros_like(x_max), x_max], axis=1)
 
     class Torques(tc.LinearConstraint):
         def compute_constraint_params(self, _path, gridpoints):
-            L, R = (_at(robot, path, gridpoints, side, payload) for side in ("left", "right"))
-            a, b, c = (np.concatenate([getattr(L, k), getattr(R, k)], axis=1) for k in "abc")
-            m2 = a.shape[1]
+            m2 = both.a.shape[1]
             F = np.vstack([np.eye(m2), -np.eye(m2)])
             g = np.concatenate([np.tile(torques, 2)] * 2)
             # each step's acceleration held at both its ends (collocation holds it at the start only)
-            return tc.canlinear_colloc_to_interpolate(a, b, c, F, g, None, None, gridpoints, identical=True)
+            return tc.canlinear_colloc_to_interpolate(
+                both.a, both.b, both.c, F, g, None, None, gridpoints, identical=True
+            )
 
     limits = Torques()
     limits.identical = True
     return [Speeds(), limits]
 
 
-def _at(robot, path: GatePath, s_m, side: str, payload: float):
-    """The path's torques in toppra's form at arc lengths ``s_m`` [m] (per m and per m^2)."""
-    X, X_s, X_ss = path.at(np.asarray(s_m) * MM_PER_M, side)
+def _at(robot, path: GatePath, s_m, side, payload: float):
+    """The path's torques in toppra's form at arc lengths ``s_m`` [m] (per m and per m^2); ``side`` "right",
+    "left", or a bool array (True: that point from the left: the end of the piece before a corner)."""
+    s_m = np.asarray(s_m, dtype=float)
+    if isinstance(side, str):
+        X, X_s, X_ss = path.at(s_m * MM_PER_M, side)
+    else:
+        X, X_s, X_ss = path.at(s_m * MM_PER_M, "right")
+        if side.any():
+            for arr, left in zip((X, X_s, X_ss), path.at(s_m[side] * MM_PER_M, "left")):
+                arr[side] = left
     cols = list(range(len(robot.dofs)))
     return path_torques(robot, X[:, cols], X_s[:, cols] * MM_PER_M, X_ss[:, cols] * MM_PER_M**2, payload)
 
@@ -106,15 +112,33 @@ def _grid(path: GatePath) -> np.ndarray:
     return s[np.concatenate([[True], np.diff(s) > 1e-12])]
 
 
-def _solve(robot, path, payload, speeds, torques, grid):
+def _solve(both, speeds, torques, grid, m):
     import toppra.algorithm as ta
 
-    algo = ta.TOPPRA(_constraints(robot, path, payload, speeds, torques, grid), _Geometric(grid[-1], robot.m),
-                     gridpoints=grid, solver_wrapper="seidel")  # fmt: skip
+    algo = ta.TOPPRA(_constraints(both, speeds, torques), _Geometric(grid[-1], m), gridpoints=grid,
+                     solver_wrapper="seidel")  # fmt: skip
     sdd, sd, _ = algo.compute_parameterization(0.0, 0.0)
     if sd is None or not np.isfinite(sd).all():
         return None
     return np.asarray(sd, dtype=float), np.asarray(sdd, dtype=float)
+
+
+class _Checks(NamedTuple):
+    """The points between toppra's grid points where the bounds are checked, and the path's coefficients there."""
+
+    step: np.ndarray  # (K,) the step each point lies on
+    f: np.ndarray  # (K,) where in it, 0 (its start) to 1 (its end)
+    s_m: np.ndarray  # (K,) [m]
+    at: object  # PathTorques at the points, each on its own step's piece (a step's end from the left)
+
+
+def _check_points(robot, path, payload, grid) -> _Checks:
+    n = len(grid) - 1
+    frac = np.linspace(0.0, 1.0, CHECKS_PER_STEP + 2)  # each step's ends and the points between them
+    step = np.repeat(np.arange(n), len(frac))
+    f = np.tile(frac, n)
+    s = grid[step] + f * np.diff(grid)[step]
+    return _Checks(step, f, s, _at(robot, path, s, f == 1.0, payload))
 
 
 def time_leg(robot, path: GatePath, payload_kg: float = 0.0) -> Leg:
@@ -136,8 +160,13 @@ def time_leg(robot, path: GatePath, payload_kg: float = 0.0) -> Leg:
         raise ParameterError("path", f"expected a GatePath, got {path!r:.60}")
     speeds, torques = np.asarray(robot.drives.max_speed), np.asarray(robot.drives.max_torque)
     grid = _grid(path)
-    rest = _at(robot, path, grid, "right", payload).c
-    if not np.isfinite(rest).all():
+    # the coefficients once (the rounds below change the bounds only): each grid point from both sides
+    corner = np.isin(grid, path.corners() / MM_PER_M)
+    right = _at(robot, path, grid, "right", payload)
+    left = _at(robot, path, grid, corner, payload)
+    both = type(right)(*(np.concatenate([lv, rv], axis=1) for lv, rv in zip(left, right)))
+    rest = right.c
+    if not np.isfinite(rest).all() or not np.isfinite(both.a).all():
         raise CycleError("path", "the path passes a pose where the torques are not unique (out of reach, or singular)")
     held = np.abs(rest) / torques
     if held.max() >= 1.0:
@@ -147,37 +176,28 @@ def time_leg(robot, path: GatePath, payload_kg: float = 0.0) -> Leg:
             f"the drives cannot hold the platform at rest on the path: joint {i + 1} needs {abs(rest[k, i]):.4g} N m "
             f"against gravity, its bound is {torques[i]:g} N m",
         )
+    checks = _check_points(robot, path, payload, grid)
     scale = 1.0
     for _ in range(ROUNDS):
-        solved = _solve(robot, path, payload, speeds * scale, torques * scale, grid)
+        solved = _solve(both, speeds * scale, torques * scale, grid, robot.m)
         if solved is None:
             raise CycleError("path", "toppra found no motion along the path within the drives' bounds")
-        leg = _checked(robot, path, payload, speeds, torques, grid, *solved)
+        leg = _checked(robot, path, checks, speeds, torques, grid, *solved)
         use = max(leg.speed_use.max(), leg.torque_use.max())
         if use <= 1.0 + 1e-9:
             return leg
-        scale /= use * (1.0 + 1e-6)  # the bounds tightened by what they were passed between the grid points
-    raise CycleError("path", f"the drives' bounds still passed by {use - 1:.2%} after {ROUNDS} rounds")
+        # the bounds tightened by what they were passed between the grid points (and a hair more: toppra's own
+        # tolerances would otherwise leave a pass of 1e-7 round after round)
+        scale /= use * (1.0 + 1e-5)
+    raise CycleError("path", f"the drives' bounds still passed by {use - 1:.2g} of them after {ROUNDS} rounds")
 
 
-def _checked(robot, path, payload, speeds, torques, grid, sd, sdd) -> Leg:
+def _checked(robot, path, checks: _Checks, speeds, torques, grid, sd, sdd) -> Leg:
     """The motion between toppra's grid points: sdot^2 linear in s on each step (sddot constant), checked at
     CHECKS_PER_STEP points of each step and at each step's ends with its own acceleration."""
-    n = len(grid) - 1
-    frac = np.linspace(0.0, 1.0, CHECKS_PER_STEP + 2)  # each step's ends and the points between them
-    step = np.repeat(np.arange(n), len(frac))
-    f = np.tile(frac, n)
+    step, f, s, pt = checks.step, checks.f, checks.s_m, checks.at
     ds = np.diff(grid)[step]
-    s = grid[step] + f * ds
     x = np.maximum(sd[step] ** 2 + 2.0 * sdd[step] * f * ds, 0.0)
-    # each step's points on its own piece: its start point from the right, its end point from the left
-    side_left = f == 1.0
-    pt = _at(robot, path, s, "right", payload)
-    if side_left.any():
-        left = _at(robot, path, s[side_left], "left", payload)
-        pt = type(pt)(*(np.where(side_left[:, None], 0, v) for v in pt))
-        for name in pt._fields:
-            getattr(pt, name)[side_left] = getattr(left, name)
     tau = pt.a * sdd[step][:, None] + pt.b * x[:, None] + pt.c
     sdot = np.sqrt(x)
     theta_dot = pt.theta_s * sdot[:, None]

@@ -151,7 +151,8 @@ def standard_cycle(
     there = GatePath(start=start, blend=blend_mm, alpha=(-half, half))
     back = GatePath(start=start, blend=blend_mm, alpha=(-half, half), backwards=True)
     _check_poses(robot, there)
-    ways = (time_leg(robot, there, payload), time_leg(robot, back, payload))
+    first = time_leg(robot, there, payload)
+    ways = (first, reversed_leg(first, back))
     motion = sum(w.time_s for w in ways)
     peak_speed = np.max([np.abs(w.theta_dot).max(axis=0) for w in ways], axis=0)
     peak_torque = np.max([np.abs(w.tau).max(axis=0) for w in ways], axis=0)
@@ -162,6 +163,20 @@ def standard_cycle(
         peak_speed_deg_s=to_degrees(peak_speed), peak_torque_Nm=peak_torque,
         max_speed_deg_s=to_degrees(np.asarray(robot.drives.max_speed)),
         max_torque_Nm=np.asarray(robot.drives.max_torque),
+    )  # fmt: skip
+
+
+def reversed_leg(leg: Leg, back: GatePath) -> Leg:
+    """The way back as the way there run backwards in time: the same poses in reverse, every velocity negated.
+
+    The torques are even in the velocity (docs/model.md 19: linear in the acceleration, quadratic in the
+    velocity), so each pose's torques are the way there's and every bound holds as it did: the way back is a
+    motion within the bounds, and none is faster (reversed, it would beat the way there's optimum).
+    """
+    return Leg(
+        time_s=leg.time_s, t=leg.time_s - leg.t[::-1], s_mm=back.length - leg.s_mm[::-1], X=leg.X[::-1],
+        sdot=leg.sdot[::-1], theta_dot=-leg.theta_dot[::-1], tau=leg.tau[::-1], speed_use=leg.speed_use[::-1],
+        torque_use=leg.torque_use[::-1], speed_only_s=leg.speed_only_s,
     )  # fmt: skip
 
 
