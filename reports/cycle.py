@@ -58,7 +58,7 @@ def _binding(b) -> dict:
 
 
 def cycle_dict(robot, cycle) -> dict:
-    """The answer of ``deltasens cycle --json``."""
+    """The answer of ``deltasens cycle`` as JSON."""
     there, back = cycle.ways
     return finite_or_none(
         {

@@ -100,7 +100,7 @@ def section_cycle(doc, study, job: CycleMapJob) -> dict:
         f"dynamics with the robot's masses): **{cyc.cycle_time_s:.3f} s at {cyc.payload_kg:g} kg**, limited by "
         f"{cyc.limiting.words() if cyc.limiting else 'no bound'}. The joints' speed bounds alone would allow "
         f"{cyc.speed_only_s:.3f} s. {CHECKED[0].upper() + CHECKED[1:]}. The masses and drives are assumptions "
-        "for the paper's robot (section 10); `deltasens cycle --json` gives the whole time profile."
+        "for the paper's robot (section 10); `deltasens cycle` gives the whole time profile as JSON."
     )
     doc.table(["payload [kg]", "cycle time [s]", "speed bounds alone [s]", "limiting"], rows)
     fig = plot_cycle(robot, cyc)

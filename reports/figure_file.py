@@ -1,4 +1,4 @@
-"""A figure the user names on the command line (``slice --out``, ``cycle --plot``): checked before any work,
+"""A figure file the user names (a slice map, a cycle's plot): checked before any work,
 written atomically, and marked as ours in its metadata, so that a rerun replaces its own file and never a file of
 the user's that happens to have the name."""
 

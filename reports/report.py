@@ -2,7 +2,7 @@
 
 :func:`build_report` checks everything first, then sweeps the grid (resumable
 chunk files), computes the slices, the shortcuts and the certificate, and lets
-:mod:`reports.sections` and its neighbours write the ten sections.  The folder is built under
+:mod:`reports.sections` and its neighbours write the eleven sections.  The folder is built under
 a temporary name and renamed at the end.
 """
 

@@ -79,7 +79,14 @@ def test_layers_point_one_way(pkg):
 
 #: workspace's floors, lowest first: a module imports only from its own floor or the ones below (the top-level
 #: modules are the helpers every floor uses: errors, units, sizes, the file formats)
-FLOORS = ("workspace", "workspace.robots", "workspace.filters", "workspace.runs", "workspace.design")
+FLOORS = (
+    "workspace",
+    "workspace.robots",
+    "workspace.filters",
+    "workspace.runs",
+    "workspace.motion",
+    "workspace.design",
+)
 
 
 def _floor(name: str) -> int:

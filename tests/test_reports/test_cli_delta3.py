@@ -167,7 +167,7 @@ def test_the_report_of_a_delta3(delta_file, tmp_path):
     assert done.returncode == 0, done.stderr
     assert "at alpha" not in done.stdout
     md = (out / "report.md").read_text()
-    assert md.count("## ") == 10 and "A 3-DOF (3T) Clavel delta robot" in md and "4-DOF" not in md
+    assert md.count("## ") == 11 and "A 3-DOF (3T) Clavel delta robot" in md and "4-DOF" not in md
     assert "sigma_r" not in md and "alpha [deg]" not in md and "all four sensitivities" in md
     assert "A delta3 platform does not turn: one row, and no figure against a rotation." in md
     figures = {p.stem for p in (out / "figures").glob("*.png")}
@@ -183,6 +183,17 @@ def test_the_report_of_a_delta3(delta_file, tmp_path):
         "sigma_p_2_2", "sigma_p_2_inf", "sigma_p_inf_2", "sigma_p_inf_inf"
     }  # fmt: skip
     assert all("alpha_deg" not in u for u in summary["usable"])
+    # section 11: the standard cycle (no turn) as the library computes it, and its map over the belt
+    from workspace.motion.pick_place import standard_cycle
+
+    robot = Robot.from_toml(delta_file)
+    cycle = summary["cycle"]
+    assert cycle["cycle_time_s"] == pytest.approx(standard_cycle(robot).cycle_time_s, rel=1e-12)
+    heavy = next(p for p in cycle["payloads"] if p["payload_kg"] == 3.0)
+    assert heavy["cycle_time_s"] == pytest.approx(standard_cycle(robot, payload_kg=3.0).cycle_time_s, rel=1e-12)
+    assert cycle["map"]["positions"] == 100 and 0 < cycle["map"]["with_a_cycle"] <= 100
+    assert 0 < cycle["map"]["fastest_s"] <= cycle["map"]["slowest_s"]
+    assert {"cycle_joints", "cycle_map"} <= figures and "11. The standard pick-and-place cycle" in md
 
     def keys(doc):
         if isinstance(doc, dict):

@@ -115,6 +115,14 @@ FLAGS = {
         for flag in ("--z", "--alpha", "--index", "--robot", "--step", "--out")
     },
     ("slice", "--method"): ["tests/test_reports/test_trust.py::test_slice_counts_its_uncertified_poses"],
+    **{
+        ("cycle", flag): ["tests/test_reports/test_cli_cycle.py::test_each_flag_changes_the_answer_as_the_library_says"]
+        for flag in ("--robot", "--payload", "--at", "--height", "--dwell", "--turn", "--blend")
+    },
+    ("cycle", "--json"): ["tests/test_reports/test_cli_cycle.py::test_the_default_cycle_in_json_and_in_words"],
+    ("cycle", "--plot"): [
+        "tests/test_reports/test_cli_cycle.py::test_the_plot_is_written_marked_and_never_over_a_users_file"
+    ],
 }
 
 _FIELD = "tests/test_workspace/test_field_oracles.py"
@@ -167,11 +175,29 @@ FIELDS = {
     "actuators.max_speed_deg_s": [
         "tests/test_workspace/test_robot_capability.py::test_the_robot_file_keys",
         "tests/test_workspace/test_robot_capability.py::test_the_tool_speed_by_the_joint_rates",
+        "tests/test_workspace/test_cycle.py::test_never_faster_than_the_speed_bounds_and_near_them_with_huge_torques",
     ],
     "actuators.max_torque_Nm": [
         "tests/test_workspace/test_robot_capability.py::test_the_robot_file_keys",
         "tests/test_workspace/test_robot_capability.py::test_the_tool_force_by_virtual_work",
+        "tests/test_workspace/test_cycle.py::test_never_faster_than_the_speed_bounds_and_near_them_with_huge_torques",
     ],
+    **{
+        f"{k}": [
+            "tests/test_workspace/test_dynamics.py::test_the_torques_satisfy_lagranges_equations",
+            "tests/test_workspace/test_dynamics.py::test_each_field_changes_the_torques",
+            "tests/test_workspace/test_dynamics.py::test_the_robot_file_keys_and_their_errors",
+        ]
+        for k in (
+            "actuators.rotor_inertia_kgm2",
+            "masses.upper_arm_kg",
+            "masses.upper_arm_com_mm",
+            "masses.upper_arm_inertia_kgm2",
+            "masses.forearm_kg",
+            "masses.platform_kg",
+            "masses.platform_inertia_kgm2",
+        )
+    },
     "architecture": [
         "tests/test_workspace/test_delta3_robot.py::test_the_chain_model_is_the_independent_delta3_kinematics",
         "tests/test_workspace/test_delta3_robot.py::test_bad_delta3_files_are_named",

@@ -156,3 +156,27 @@ def test_where_no_cycle_exists_says_why():
     for kw, name in bad:
         with pytest.raises(ParameterError, match=name):
             standard_cycle(robot, **kw)
+
+
+def test_the_map_over_the_belt_is_each_positions_cycle():
+    """The map through the executor (two processes) holds each position's own cycle time, NaN with the reason
+    where the way leaves the workspace; one process gives the same map."""
+    from workspace.motion.cycle_map import belt_positions, cycle_map
+
+    robot = Robot.paper()
+    xs, ys = np.array([-2000.0, 0.0, 60.0]), np.array([-50.0, 40.0])
+    two = cycle_map(robot, xs, ys, workers=2)
+    one = cycle_map(robot, xs, ys, workers=1)
+    assert np.array_equal(two.cycle_time_s, one.cycle_time_s, equal_nan=True)
+    assert np.isnan(two.cycle_time_s[:, 0]).all() and all("out of reach" in r for r in two.reason[:, 0])
+    for i, y in enumerate(ys):
+        for j, x in enumerate(xs[1:], start=1):
+            want = standard_cycle(robot, at=(x, y))
+            assert two.cycle_time_s[i, j] == pytest.approx(want.cycle_time_s, rel=1e-12)
+            assert two.limiting[i, j] == f"joint {want.limiting.joint}'s {want.limiting.limit}"
+    bx, by = belt_positions(robot, 4)
+    assert len(bx) == len(by) == 4 and by[0] == -250 and by[-1] == 250  # across the 500 mm belt
+    reach = robot.ik(np.c_[bx - 152.5, np.zeros(4), np.full(4, 930.0), np.zeros(4)])
+    assert np.isfinite(reach).all()  # each way's start within reach at the pick height
+    with pytest.raises(ParameterError, match="xs"):
+        cycle_map(robot, [np.nan], [0.0])

@@ -11,6 +11,9 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import ParameterError
+from ..robots.pick import pick_height
+
+__all__ = ["ANCHORS", "anchor_layer", "belt_pick_height", "check_anchor", "pick_height"]
 
 #: Where a usable cylinder may stand: anywhere ("none", the free search) or on the belt ("belt").
 ANCHORS = ("none", "belt")
@@ -21,13 +24,6 @@ def check_anchor(anchor) -> str:
     if not isinstance(anchor, str) or anchor not in ANCHORS:
         raise ParameterError("anchor", f"expected one of {ANCHORS}, got {anchor!r}")
     return anchor
-
-
-def pick_height(robot) -> float | None:
-    """The platform's z [mm] when the tool tip touches the conveyor's top (None: the robot has no conveyor)."""
-    if not robot.conveyor.enabled:
-        return None
-    return float(robot.conveyor.top_z - robot.bodies.tool_length)
 
 
 def belt_pick_height(robot) -> float:

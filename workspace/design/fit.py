@@ -20,7 +20,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..errors import ParameterError
-from ..filters.evaluate import check_method, evaluate_poses
+from ..filters.evaluate import FILTER_REASONS, check_method, evaluate_poses, filter_failures
 from ..robots.architecture import ARCHITECTURES
 from ..runs.executor import check_workers, run
 from ..runs.grid import pose_pieces
@@ -33,14 +33,7 @@ from .task_cylinder import TaskCylinder, cylinder_points
 from .usable_set import check_alphas, check_bound, check_turning, rotation_words, true_errors
 
 #: Why a pose fails, in the order of the filters (the first that applies is its reason); code 0 passes.
-REASONS = (
-    "out of reach",
-    "singular",
-    "joint limit",
-    "link collision",
-    "collision with the conveyor",
-    "accuracy",
-)
+REASONS = (*FILTER_REASONS, "accuracy")
 
 
 def _number(v):
@@ -151,14 +144,7 @@ def _codes(res: dict, max_pos, max_ori) -> tuple:
             bad |= ~(pos <= max_pos)  # NaN or inf: no error within a bound
         if max_ori is not None:
             bad |= ~(ori <= max_ori)
-    tests = (
-        ~res["reachable"],
-        res["singular"],
-        ~res["within_limits"],
-        res["link_collision"],
-        res["conveyor_collision"],
-        bad,
-    )
+    tests = (*filter_failures(res), bad)
     code = np.zeros(pos.shape, dtype=np.int8)
     for k in range(len(tests) - 1, -1, -1):  # the first reason that applies wins
         code[tests[k]] = k + 1

@@ -42,6 +42,17 @@ MASK_NAMES = (
     "conveyor_collision",
     "collision_free",
 )
+#: Why a pose leaves the workspace, in the order of the filters (the first that applies is its reason).
+FILTER_REASONS = ("out of reach", "singular", "joint limit", "link collision", "collision with the conveyor")
+
+
+def filter_failures(res: dict) -> tuple:
+    """The masks of :data:`FILTER_REASONS` (each (...) bool) from :func:`evaluate_poses`' result, in order."""
+    return (
+        ~res["reachable"], res["singular"], ~res["within_limits"], res["link_collision"], res["conveyor_collision"],
+    )  # fmt: skip
+
+
 #: The masks the indices may be kept on.
 KEEP_ON = ("collision_free", "theoretical")
 #: How the sensitivities are computed (the other indices are closed forms either way).

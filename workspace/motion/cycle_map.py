@@ -112,7 +112,7 @@ def belt_positions(robot, count: int = 10, height=None) -> tuple:
     """``count`` x ``count`` centres over the belt (x, y) [mm]: x where the 305 mm way may stay within the reach
     at the pick height (the reachable poses of a 5 mm row there, at alpha 0), y across the belt (or the reach,
     without a belt)."""
-    from ..design.belt import pick_height
+    from ..robots.pick import pick_height
     from ..runs.grid import default_bounds
 
     (x0, x1), (y0, y1), _ = default_bounds(robot, [0.0])

@@ -13,11 +13,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..design.belt import pick_height
-from ..design.fit import REASONS
 from ..errors import ParameterError
-from ..filters.evaluate import evaluate_poses
+from ..filters.evaluate import FILTER_REASONS, evaluate_poses, filter_failures
 from ..robots.dynamics import check_dynamics_robot, check_payload
+from ..robots.pick import pick_height
 from ..units import from_degrees, to_degrees
 from .cycle import BINDING, CycleError, Leg, time_leg
 from .path import DEFAULT_BLEND_MM, LIFT_MM, WAY_MM, GatePath
@@ -189,10 +188,7 @@ def _check_poses(robot, path: GatePath) -> None:
     s = np.linspace(0.0, path.length, CHECKED_POINTS)
     X = path.at(s)[0]
     res = evaluate_poses(robot, X, capability=False, nonlinear="none", dtype=np.float64)
-    tests = (
-        ~res["reachable"], res["singular"], ~res["within_limits"], res["link_collision"], res["conveyor_collision"],
-    )  # fmt: skip
-    for reason, bad in zip(REASONS, tests):
+    for reason, bad in zip(FILTER_REASONS, filter_failures(res)):
         if bad.any():
             k = int(np.argmax(bad))
             xk, yk, zk, ak = X[k]

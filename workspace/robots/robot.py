@@ -18,8 +18,9 @@ from .architecture import DEFAULT as DEFAULT_ARCHITECTURE
 from .architecture import architecture as _architecture
 from .architecture import full_poses, own_columns
 from .drives import Drives
+from .file_values import ELBOW_MODES, ERROR_ARCSEC_RANGE
 from .masses import Masses
-from .robot_file import ELBOW_MODES, ERROR_ARCSEC_RANGE, LENGTH_RATIO, MAX_CHAINS, parse_document, to_document
+from .robot_file import LENGTH_RATIO, MAX_CHAINS, parse_document, to_document
 
 
 def _real(record: str, name: str, value, least=None, above=None) -> float:
