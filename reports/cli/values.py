@@ -174,7 +174,8 @@ def exact(value) -> str:
 
 def usable_command(task, robot_file: str, step: float) -> str:
     """The ``deltasens usable`` command that re-measures a design file of a synthesis at ``step``: the fit of
-    the task cylinder when the task has one (its ``task_*`` values), else the grown cylinder's search."""
+    the task cylinder when the task has one (its ``task_*`` values), else the grown cylinder's search; and
+    ``deltasens cycle`` when the task times the cycle (``cycle_time_s``)."""
     parts = ["deltasens usable --robot", robot_file, FLAGS["step"], exact(step)]
     if task.turns:  # a delta3's one rotation is the command's default
         parts += [FLAGS["alpha_deg"], ",".join(exact(a) for a in task.alpha_deg)]
@@ -194,6 +195,8 @@ def usable_command(task, robot_file: str, step: float) -> str:
             parts += [FLAGS["z_top_mm"], exact(c.z_top_mm)]
         if c.center_mm is not None:
             parts += [FLAGS["center_mm"], ",".join(exact(v) for v in c.center_mm)]
+    if task.measures_cycle():  # and the cycle's time, which no grid decides
+        parts += ["&& deltasens cycle --robot", robot_file, "--payload", exact(task.payload_kg)]
     return " ".join(parts)
 
 

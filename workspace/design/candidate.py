@@ -19,11 +19,20 @@ import numpy as np
 from sensitivity.errors import InputError
 
 from ..errors import ParameterError
+from ..motion.cycle import CycleError
+from ..motion.pick_place import standard_cycle
 from .evaluation import GROWN as GROWN  # the synthesis's vocabulary, where a task file and a search find it
 from .evaluation import OBJECTIVES as OBJECTIVES
 from .evaluation import ROTATION_OBJECTIVES as ROTATION_OBJECTIVES
 from .evaluation import TASK_OBJECTIVES as TASK_OBJECTIVES
-from .evaluation import VIOLATION_FIT, VIOLATION_FIT_ACCURACY, VIOLATION_INVALID, Evaluation, infeasible
+from .evaluation import (
+    VIOLATION_FIT,
+    VIOLATION_FIT_ACCURACY,
+    VIOLATION_INVALID,
+    VIOLATION_NO_CYCLE,
+    Evaluation,
+    infeasible,
+)
 from .evaluation import VIOLATION_INACCURATE as VIOLATION_INACCURATE
 from .evaluation import VIOLATION_SHORT as VIOLATION_SHORT
 from .evaluation import VIOLATION_UNREACHABLE as VIOLATION_UNREACHABLE
@@ -150,7 +159,7 @@ def _evaluate(task, doc, x, step) -> Evaluation:
     except InputError as exc:
         return infeasible(x, step, f"invalid robot: {exc}", VIOLATION_INVALID, sizes)
     if task.cylinder is None:
-        return grown(task, robot, x, step, sizes)
+        return _timed(task, robot, grown(task, robot, x, step, sizes))
     fit = fit_cylinder(
         robot,
         task.cylinder,
@@ -174,6 +183,20 @@ def _evaluate(task, doc, x, step) -> Evaluation:
     task_values = {k: v for k, v in task_values.items() if k in task.reported()}
     if task.grows_cylinder():
         ev = grown(task, robot, x, step, sizes)
-        return dataclasses.replace(ev, values={**ev.values, **task_values}, fit=fit.to_dict())
+        return _timed(task, robot, dataclasses.replace(ev, values={**ev.values, **task_values}, fit=fit.to_dict()))
     values = sizes | task_values
-    return Evaluation(x, step, True, "", 0.0, values, None, fit.to_dict())
+    return _timed(task, robot, Evaluation(x, step, True, "", 0.0, values, None, fit.to_dict()))
+
+
+def _timed(task, robot, ev: Evaluation) -> Evaluation:
+    """A feasible evaluation with its standard cycle timed, when the task asks (docs/model.md 19): a design whose
+    cycle leaves the workspace, or whose drives cannot run it, is infeasible."""
+    if not (ev.feasible and task.measures_cycle()):
+        return ev
+    try:
+        cycle = standard_cycle(robot, payload_kg=task.payload_kg)
+    except CycleError as exc:
+        return dataclasses.replace(
+            ev, feasible=False, reason=f"no standard cycle: {exc.detail}", violation=VIOLATION_NO_CYCLE
+        )
+    return dataclasses.replace(ev, values={**ev.values, "cycle_time_s": cycle.cycle_time_s})

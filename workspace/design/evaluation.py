@@ -40,6 +40,12 @@ OBJECTIVES = {
         "min", "deg", "largest tool rotation error in the task cylinder, every rotation"
     ),
     "task_margin_mm": Objective("max", "mm", "the accuracy bound minus task_position_error_mm"),
+    "cycle_time_s": Objective(
+        "min",
+        "s",
+        "the standard 25/305/25 mm cycle's time at the task's payload_kg (0.1 kg unless given), on the "
+        "robot's axis over the belt, time-optimal under the drives' bounds (docs/model.md 19)",
+    ),
 }
 #: The values of the grown usable cylinder (computed when the task asks for one of them, or has no task cylinder).
 GROWN = (
@@ -52,6 +58,8 @@ GROWN = (
 )
 #: The values of a fixed task cylinder (``[task] cylinder``).
 TASK_OBJECTIVES = ("task_position_error_mm", "task_orientation_error_deg", "task_margin_mm")
+#: The values of the standard cycle (measured only when the task asks for one: a cycle is about 50 ms).
+CYCLE_OBJECTIVES = ("cycle_time_s",)
 #: The objectives of the platform's rotation (a platform that does not turn has none).
 ROTATION_OBJECTIVES = ("task_orientation_error_deg",)
 
@@ -60,6 +68,7 @@ VIOLATION_SHORT = 1.0  # plus up to 1: the cylinder is smaller than the task's m
 VIOLATION_FIT_ACCURACY = 1.0  # plus the share of its poses failing: the task cylinder fails by accuracy alone
 VIOLATION_FIT = 2.0  # plus the share of its poses failing: it fails by reach, singularity, limits or collision
 VIOLATION_INACCURATE = 2.0  # plus up to 1: collision-free points exist but none is accurate enough
+VIOLATION_NO_CYCLE = 3.0  # the task is met, but the standard cycle leaves the workspace or the drives cannot run it
 VIOLATION_UNREACHABLE = 4.0  # no collision-free, non-singular point at the first rotation
 VIOLATION_INVALID = 5.0  # the robot cannot be built (e.g. a platform that cannot be assembled)
 

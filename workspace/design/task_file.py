@@ -14,12 +14,15 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import ParameterError, TaskFileError
+from ..motion.pick_place import DEFAULT_PAYLOAD_KG
 from ..robots.architecture import DEFAULT as DEFAULT_ARCHITECTURE
 from ..robots.architecture import architecture
+from ..robots.dynamics import PAYLOAD_RANGE_KG
 from ..robots.robot import Robot
 from ..toml_file import read_toml, unknown_key
 from .belt import belt_pick_height
 from .candidate import GROWN, OBJECTIVES, ROTATION_OBJECTIVES, TASK_OBJECTIVES, VARIABLES, own_variables
+from .evaluation import CYCLE_OBJECTIVES
 from .task_cylinder import TaskCylinder, task_cylinder
 from .task_sizes import check_sizes
 
@@ -36,6 +39,7 @@ LAYOUT = {
         "min_height_mm": False,
         "anchor": False,
         "cylinder": False,
+        "payload_kg": False,
     },
     "objectives": {"maximize": False, "minimize": False},
     "search": {"population": False, "generations": False},
@@ -64,6 +68,7 @@ class Task:
         those of the grown usable cylinder)
     anchor : where the grown cylinder stands: "none" (anywhere) or "belt" (its deepest layer the grid layer at
         the pick height)
+    payload_kg : the standard cycle's payload [kg] (``cycle_time_s``)
     """
 
     template: dict
@@ -80,6 +85,7 @@ class Task:
     generations: int
     cylinder: TaskCylinder | None = None
     anchor: str = "none"
+    payload_kg: float = DEFAULT_PAYLOAD_KG
 
     @property
     def names(self) -> list[str]:
@@ -110,13 +116,18 @@ class Task:
             return True
         return bool(self.constraints()) or any(n in GROWN for n, _ in self.objectives)
 
+    def measures_cycle(self) -> bool:
+        """Whether an evaluation times the standard cycle (an objective is one of CYCLE_OBJECTIVES)."""
+        return any(n in CYCLE_OBJECTIVES for n, _ in self.objectives)
+
     def needs_whole_set(self) -> bool:
         """Whether an evaluation needs the whole usable set (its volume is an objective), not only its cylinder."""
         return any(n == "usable_volume_l" for n, _ in self.objectives)
 
     def reported(self) -> list[str]:
         """The values of OBJECTIVES that the task's evaluations measure (the others are always NaN), in order."""
-        sizes = [n for n in OBJECTIVES if n not in GROWN and n not in TASK_OBJECTIVES]
+        sizes = [n for n in OBJECTIVES if n not in GROWN + TASK_OBJECTIVES + CYCLE_OBJECTIVES]
+        sizes += list(CYCLE_OBJECTIVES) if self.measures_cycle() else []
         grown = [n for n in GROWN if n != "usable_volume_l" or self.needs_whole_set()] if self.grows_cylinder() else []
         task = list(TASK_OBJECTIVES) if self.cylinder is not None else []
         if not self.turns:  # a platform that does not turn has no rotation error to report (absent, not NaN)
@@ -145,6 +156,8 @@ class Task:
             "anchor": self.anchor,
             **({} if self.cylinder is None else {"cylinder": self.cylinder.to_dict(), "grown": self.grows_cylinder()}),
             "whole_set": self.needs_whole_set(),
+            # a search that times the cycle measures more (a search that does not keeps the identity it had)
+            **({"cycle_payload_kg": self.payload_kg} if self.measures_cycle() else {}),
         }
 
     def to_dict(self) -> dict:
@@ -164,6 +177,7 @@ class Task:
             "generations": self.generations,
             "cylinder": None if self.cylinder is None else self.cylinder.to_dict(),
             "anchor": self.anchor,
+            **({"payload_kg": self.payload_kg} if self.measures_cycle() else {}),
         }
         if not self.turns:
             del doc["alpha_deg"], doc["max_orientation_error_deg"]
@@ -278,6 +292,13 @@ def _alphas(value, turns: bool) -> tuple:
     return alphas
 
 
+def _payload(value) -> float:
+    lo, hi = PAYLOAD_RANGE_KG
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not lo <= value <= hi:
+        _fail("task.payload_kg", f"a number of kg in [{lo:g}, {hi:g}]", value)
+    return float(value)
+
+
 def _anchor(value) -> str:
     if value not in ("none", "belt"):
         _fail("task.anchor", '"none" or "belt"', value)
@@ -330,7 +351,14 @@ def parse_task(doc: dict, base: Path = Path(".")) -> Task:
         generations=_whole("search.generations", search.get("generations", DEFAULT_GENERATIONS), 1),
         cylinder=task_cylinder(task.get("cylinder")),
         anchor=_anchor(task.get("anchor", "none")),
+        payload_kg=_payload(task.get("payload_kg", DEFAULT_PAYLOAD_KG)),
     )
+    if checked.measures_cycle() and robot.redundant:
+        _fail(
+            "objectives.minimize",
+            "no cycle objective for a redundant robot (its torques are not unique)",
+            "cycle_time_s",
+        )
     if not robot.turns:
         if checked.max_orientation_error_deg is not None:
             _fail(
