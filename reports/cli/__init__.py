@@ -133,6 +133,8 @@ def _run(args, robot) -> None:
             bounds=bounds,
             method=args.method,
             anchor=args.anchor or "none",
+            min_speed_m_s=args.min_speed,
+            min_force_N=args.min_force,
             **executor,
         )
 
@@ -169,6 +171,8 @@ def _fit(args, robot, alpha, executor) -> None:
         max_position_error_mm=args.max_error,
         max_orientation_error_deg=args.max_rotation_error,
         method=args.method,
+        min_speed_m_s=args.min_speed,
+        min_force_N=args.min_force,
         **executor,
     )
 

@@ -118,6 +118,19 @@ def build_parser() -> argparse.ArgumentParser:
         "--min-height", type=_number("--min-height"), metavar="MM", help="the cylinder must be at least this tall"
     )
     us.add_argument(
+        "--min-speed",
+        type=_number("--min-speed"),
+        metavar="M/S",
+        help="a usable pose's tool reaches at least this speed in every direction with every joint within its "
+        "max_speed_deg_s [m/s]",
+    )
+    us.add_argument(
+        "--min-force",
+        type=_number("--min-force"),
+        metavar="N",
+        help="... and holds at least this force in every direction with every joint within its max_torque_Nm [N]",
+    )
+    us.add_argument(
         "--anchor",
         choices=("none", "belt"),
         help="belt: the cylinder stands on the pick height (its deepest layer the grid's layer there); none: "

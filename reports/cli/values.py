@@ -32,6 +32,8 @@ FLAGS = {
     "max_orientation_error_deg": "--max-rotation-error",
     "min_diameter_mm": "--min-diameter",
     "min_height_mm": "--min-height",
+    "min_speed_m_s": "--min-speed",
+    "min_force_N": "--min-force",
     "seed": "--seed",
     "out": "--out",
     "scheduler": "--scheduler",

@@ -53,6 +53,13 @@ FLAGS = {
             "--workers",
         )
     },
+    **{
+        ("usable", flag): [
+            "tests/test_workspace/test_usable_drives.py::test_the_flags",
+            "tests/test_workspace/test_usable_drives.py::test_the_usable_set_is_the_pose_by_pose_one",
+        ]
+        for flag in ("--min-speed", "--min-force")
+    },
     ("usable", "--method"): ["tests/test_workspace/test_convex_grids.py::test_convex_usable_equals_the_closed_one"],
     ("usable", "--scheduler"): [
         "tests/test_workspace/test_convex_grids.py::test_report_and_usable_on_a_dask_cluster_equal_the_local_run"

@@ -54,6 +54,8 @@ class UsableCylinder:
     whole_set: bool = True  # False: the set was measured only where the answer needed (a synthesis's design):
     # the cylinder and its errors are the whole set's, but no usable points, volume or front are given
     turns: bool = True  # the platform turns; a delta3's does not, and its answer has no rotation keys
+    min_speed_m_s: float | None = None  # a usable pose reaches at least this tool speed in every direction
+    min_force_N: float | None = None  # ... and holds at least this force in every direction
 
     @property
     def found(self) -> bool:
@@ -133,11 +135,14 @@ class UsableCylinder:
         rot = rotation_words(self.alpha_deg, self.alpha_verified_step_deg)
         words = arcsec_words(from_arcsec(np.asarray(self.actuator_error_arcsec)))
         act = f"actuator error{'s' if 'joints' in words else ''} {words}"
+        drives = [f"{v:g} {u}" for v, u in ((self.min_speed_m_s, "m/s"), (self.min_force_N, "N")) if v is not None]
         if not self.found:
-            return f"usable cylinder: none ({self.reason}; {rot + ', ' if self.turns else ''}{act})"
+            need = f" at least {' and '.join(drives)} in every direction" if drives else ""
+            return f"usable cylinder: none ({self.reason}{need}; {rot + ', ' if self.turns else ''}{act})"
         cx, cy = self.center_mm
         shape = _DEGENERATE[(self.height_mm == 0, self.diameter_mm == 0)]
         belt = " (on the belt)" if self.anchor == "belt" else ""
+        belt += f", every point at least {' and '.join(drives)} in every direction" if drives else ""
         return (
             f"usable cylinder: Ø {self.diameter_mm:.0f} x {self.height_mm:.0f} mm{shape}, "
             f"z {self.z_top_mm:.0f}-{self.z_bottom_mm:.0f} mm{belt}, centre ({cx:.0f}, {cy:.0f}), "

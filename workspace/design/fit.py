@@ -14,7 +14,6 @@ sections 12 and 13).
 from __future__ import annotations
 
 import functools
-from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
@@ -27,113 +26,16 @@ from ..runs.grid import pose_pieces
 from ..sizes import MAX_POSES, check_count
 from ..units import from_degrees, to_arcsec
 from .belt import pick_height
-from .datasheet import ROTATION_KEYS
+from .fit_record import CylinderFit
 from .rotation_range import MAX_HALVINGS, ROTATION_STEP_MAX
 from .task_cylinder import TaskCylinder, cylinder_points
-from .usable_set import check_alphas, check_bound, check_turning, rotation_words, true_errors
+from .usable_set import check_alphas, check_bound, check_turning, true_errors
 
 #: Why a pose fails, in the order of the filters (the first that applies is its reason); code 0 passes.
-REASONS = (*FILTER_REASONS, "accuracy")
+REASONS = (*FILTER_REASONS, "accuracy", "the drives' speed or force")
 
 
-def _number(v):
-    return float(v) if v is not None and np.isfinite(v) else None
-
-
-@dataclass(frozen=True)
-class CylinderFit:
-    """The answer of a fit check.
-
-    Attributes
-    ----------
-    fits : every pose passes (every point, every rotation checked)
-    worst_position_error_mm, worst_orientation_error_deg : the largest tool errors over the cylinder and
-        every rotation checked (NaN where some pose has none: out of reach, or singular; inf beyond the
-        linear model: some corner of the actuator-error box has no pose in the robot's assembly mode)
-    margin_mm : the position bound minus the worst position error (NaN without a bound or a worst error)
-    limiting : what fails first and where (the first reason of REASONS that any pose has, at the failing
-        pose nearest the cylinder's centre); when it fits, the pose nearest to an error bound; "" when it fits
-        and no bound was given
-    failures : {reason: number of poses}, for the reasons some pose fails by
-    center_mm, z_top_mm, z_bottom_mm, diameter_mm, height_mm : the cylinder [mm] (z down)
-    anchor, pick_height_mm : "belt" or "none"; the pick height [mm] (None: no conveyor)
-    alpha_deg, alpha_verified_step_deg : the task's rotations; the spacing the range was verified at (None:
-        one angle, or a check stopped at its first failure)
-    step_mm, points, poses : the spacing of the points [mm]; how many points and poses were checked
-    max_position_error_mm, max_orientation_error_deg, actuator_error_arcsec : the bounds and the errors
-    turns : whether the platform turns; a delta3's does not, and its answer has no orientation keys
-    """
-
-    fits: bool
-    worst_position_error_mm: float
-    worst_orientation_error_deg: float
-    margin_mm: float
-    limiting: str
-    failures: dict
-    center_mm: tuple
-    z_top_mm: float
-    z_bottom_mm: float
-    diameter_mm: float
-    height_mm: float
-    anchor: str
-    pick_height_mm: float | None
-    alpha_deg: tuple
-    alpha_verified_step_deg: float | None
-    step_mm: float
-    points: int
-    poses: int
-    max_position_error_mm: float | None
-    max_orientation_error_deg: float | None
-    actuator_error_arcsec: tuple
-    turns: bool = True
-
-    def to_dict(self) -> dict:
-        """JSON-ready (NaN as None); a platform that does not turn has no orientation keys (absent, not null)."""
-        doc = {k: getattr(self, k) for k in self.__dataclass_fields__ if k != "turns"}
-        for k in ("worst_position_error_mm", "worst_orientation_error_deg", "margin_mm"):
-            doc[k] = _number(doc[k])
-        doc["center_mm"] = list(self.center_mm)
-        doc["alpha_deg"] = list(self.alpha_deg)
-        doc["actuator_error_arcsec"] = [round(v, 9) for v in self.actuator_error_arcsec]
-        doc["failures"] = dict(self.failures)
-        # a worst error beyond the linear model (some corner of the error box has no pose) is no number
-        doc["beyond_linear_model"] = bool(np.isinf(self.worst_position_error_mm))
-        if not self.turns:  # absent, not null: a platform that does not turn has no rotation to state
-            for k in ("worst_orientation_error_deg", *ROTATION_KEYS):
-                del doc[k]
-        return doc
-
-    def words(self) -> str:
-        """The answer in a few lines, as the command line prints it."""
-        cx, cy = self.center_mm
-        where = f"z {self.z_top_mm:g}-{self.z_bottom_mm:g} mm" + (" (on the belt)" if self.anchor == "belt" else "")
-        rot = ", " + rotation_words(self.alpha_deg, self.alpha_verified_step_deg) if self.turns else ""
-        lines = [
-            f"task cylinder Ø {self.diameter_mm:g} x {self.height_mm:g} mm, {where}, centre ({cx:g}, {cy:g}){rot}: "
-            + ("fits" if self.fits else "does not fit"),
-        ]
-        if np.isfinite(self.worst_position_error_mm):
-            err = f"worst position error {self.worst_position_error_mm:.3g} mm"
-            if self.turns:
-                err += f", rotation error {self.worst_orientation_error_deg:.3g} deg"
-            if np.isfinite(self.margin_mm):
-                err += f" (margin {self.margin_mm:+.3g} mm to {self.max_position_error_mm:g} mm)"
-            lines.append(err)
-        elif np.isinf(self.worst_position_error_mm):
-            lines.append("worst errors: beyond the linear model (some corner of the actuator-error box has no pose)")
-        else:
-            lines.append("worst errors: none (some pose of the cylinder is out of reach or singular)")
-        if self.limiting:
-            lines.append(("limiting: " if self.fits else "fails first: ") + self.limiting)
-        if self.failures:
-            lines.append("failing poses: " + ", ".join(f"{n:,d} {r}" for r, n in self.failures.items()))
-        if self.pick_height_mm is not None:
-            lines.append(f"pick height (tool tip on the belt): z {self.pick_height_mm:g} mm")
-        lines.append(f"checked at {self.points:,d} points ({self.step_mm:g} mm apart), {self.poses:,d} poses")
-        return "\n".join(lines)
-
-
-def _codes(res: dict, max_pos, max_ori) -> tuple:
+def _codes(res: dict, max_pos, max_ori, min_speed=None, min_force=None) -> tuple:
     """(reason code per pose: 0 passes, k fails by REASONS[k - 1]; position error [mm]; rotation error [deg])."""
     pos, ori = true_errors(res)
     if ori is None:  # a platform that does not turn: no orientation error (and no bound on one)
@@ -144,7 +46,11 @@ def _codes(res: dict, max_pos, max_ori) -> tuple:
             bad |= ~(pos <= max_pos)  # NaN or inf: no error within a bound
         if max_ori is not None:
             bad |= ~(ori <= max_ori)
-    tests = (*filter_failures(res), bad)
+    weak = np.zeros(pos.shape, dtype=bool)
+    for least, name in ((min_speed, "tool_speed_m_s"), (min_force, "tool_force_N")):
+        if least is not None:
+            weak |= ~(res[name] >= least)  # NaN: no figure, no condition met
+    tests = (*filter_failures(res), bad, weak)
     code = np.zeros(pos.shape, dtype=np.int8)
     for k in range(len(tests) - 1, -1, -1):  # the first reason that applies wins
         code[tests[k]] = k + 1
@@ -154,8 +60,8 @@ def _codes(res: dict, max_pos, max_ori) -> tuple:
 class _Poses:
     """The results gathered so far: the poses checked, their reason codes and their errors."""
 
-    def __init__(self, max_pos, max_ori):
-        self.bounds = (max_pos, max_ori)
+    def __init__(self, max_pos, max_ori, min_speed=None, min_force=None):
+        self.bounds = (max_pos, max_ori, min_speed, min_force)
         self.poses, self.code, self.pos, self.ori = [], [], [], []
 
     def arrays(self):
@@ -171,9 +77,12 @@ class _Question(NamedTuple):
     placed: object
     points: np.ndarray
     step: float
+    drives: tuple = (None, None)  # (min_speed_m_s, min_force_N): the capability each pose must have
 
 
-def _question(robot, cylinder, alpha_deg, step, max_position_error_mm, max_orientation_error_deg, method):
+def _question(
+    robot, cylinder, alpha_deg, step, max_position_error_mm, max_orientation_error_deg, method, drives=(None, None)
+):
     from ..robots.robot import Robot
 
     Robot.check(robot, supported=ARCHITECTURES)
@@ -187,7 +96,10 @@ def _question(robot, cylinder, alpha_deg, step, max_position_error_mm, max_orien
     placed = cylinder.placed(robot)
     pts = cylinder_points(placed, cylinder.diameter_mm, step)
     check_count("step", f"a {step:g} mm spacing gives {len(pts):,d} points", len(pts) * len(alpha), MAX_POSES)
-    return _Question(alpha, max_pos, max_ori, placed, pts, float(step))
+    speed, force = check_bound(drives[0], "min_speed_m_s"), check_bound(drives[1], "min_force_N")
+    if force is not None and robot.redundant:
+        raise ParameterError("min_force_N", "a redundant robot's forces are not computed; its speeds are")
+    return _Question(alpha, max_pos, max_ori, placed, pts, float(step), (speed, force))
 
 
 def fit_cylinder(
@@ -203,6 +115,8 @@ def fit_cylinder(
     quiet=True,
     stop_at_failure=False,
     method="closed",
+    min_speed_m_s=None,
+    min_force_N=None,
 ) -> CylinderFit:
     """Check a fixed cylinder: does the robot do the task at every point of it and every rotation?
 
@@ -219,19 +133,22 @@ def fit_cylinder(
         is not verified)
     method : {"closed", "convex"}: where the first-order errors come from (a pose whose programs are not
         certified has no error: it fails by accuracy)
+    min_speed_m_s, min_force_N : further conditions of each pose: the tool speed and force the drives guarantee
+        in every direction at least these (None: none; docs/model.md 18)
 
     Returns
     -------
     CylinderFit
     """
-    q = _question(robot, cylinder, alpha_deg, step, max_position_error_mm, max_orientation_error_deg, method)
+    q = _question(robot, cylinder, alpha_deg, step, max_position_error_mm, max_orientation_error_deg, method,
+                  (min_speed_m_s, min_force_N))  # fmt: skip
     check_workers(workers)
     return _check(robot, cylinder, q, method, dict(workers=workers, client=client, pool=pool), quiet, stop_at_failure)
 
 
 def _check(robot, cylinder, q, method, where, quiet, stop_at_failure) -> CylinderFit:
     pts = q.points
-    got = _Poses(q.max_pos, q.max_ori)
+    got = _Poses(q.max_pos, q.max_ori, *q.drives)
     evaluate = functools.partial(_evaluate, robot, method, pts, got, where)
     evaluate(q.alpha, quiet)
     verified, angles = None, q.alpha
@@ -263,7 +180,7 @@ def _evaluate(robot, method, pts, got, where, angles_deg, quiet) -> None:
         dtype=np.float64,
         method=method,
         nonlinear="all",
-        capability=False,
+        capability=any(b is not None for b in got.bounds[2:]),  # only where a pose must have a speed or force
     )
 
     def sink(k, res):
@@ -322,6 +239,8 @@ def _answer(robot, cylinder, q, verified, got) -> CylinderFit:
         max_orientation_error_deg=max_ori,
         actuator_error_arcsec=tuple(float(v) for v in to_arcsec(robot.actuator_error)),
         turns=robot.turns,
+        min_speed_m_s=q.drives[0],
+        min_force_N=q.drives[1],
     )
 
 
@@ -358,6 +277,8 @@ def write_fit(
     workers=None,
     scheduler=None,
     quiet=False,
+    min_speed_m_s=None,
+    min_force_N=None,
 ) -> CylinderFit:
     """:func:`fit_cylinder` into the folder ``out``: ``fit.json``, by the rules of
     :class:`~workspace.runs.folder.OutputFolder`."""
@@ -366,7 +287,8 @@ def write_fit(
     from ..runs.folder import OutputFolder, write_file
 
     check_workers(workers)
-    q = _question(robot, cylinder, alpha_deg, step, max_position_error_mm, max_orientation_error_deg, method)
+    q = _question(robot, cylinder, alpha_deg, step, max_position_error_mm, max_orientation_error_deg, method,
+                  (min_speed_m_s, min_force_N))  # fmt: skip
     with connected(scheduler) as client, OutputFolder(out, "usable", identity=robot.to_dict()) as folder:
         folder.refuse_overwriting(["fit.json"])
         folder.say_followed(quiet)

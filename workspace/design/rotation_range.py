@@ -93,7 +93,9 @@ def fold_rotations(
             saved.save(todo[j], res)
         fold(todo[j], res)
 
-    fn = functools.partial(evaluate_poses, robot, method=method, nonlinear=nonlinear, capability=False)
+    # the drives' capability only where a set's usable poses need it (a tool speed or force bound)
+    capability = any(s.needs_capability for s in sets)
+    fn = functools.partial(evaluate_poses, robot, method=method, nonlinear=nonlinear, capability=capability)
     run(fn, [poses[k] for k in todo], sink, workers=workers, client=client, pool=pool, quiet=quiet, label="rotations")
 
 

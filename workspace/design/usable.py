@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import ParameterError
 from ..filters.evaluate import check_method
 from ..robots.architecture import ARCHITECTURES
 from ..robots.robot import Robot
@@ -64,6 +65,8 @@ def cylinder_of(
         alpha_deg=tuple(float(a) for a in alpha_deg),
         max_position_error_mm=accumulated.max_pos,
         max_orientation_error_deg=accumulated.max_ori,
+        min_speed_m_s=accumulated.min_speed,
+        min_force_N=accumulated.min_force,
         min_diameter_mm=check_bound(min_diameter_mm, "min_diameter_mm"),
         min_height_mm=check_bound(min_height_mm, "min_height_mm"),
         method=method,
@@ -143,6 +146,8 @@ def usable_cylinder(
     min_height_mm=None,
     method="closed",
     anchor="none",
+    min_speed_m_s=None,
+    min_force_N=None,
 ) -> UsableCylinder:
     """The largest usable cylinder of the robot over the rotations ``alpha_deg``.
 
@@ -162,6 +167,8 @@ def usable_cylinder(
         programs are not certified has NaN errors and is not usable
     anchor : {"none", "belt"}: the free search, or the largest cylinder whose deepest layer is the grid
         layer at the pick height (:mod:`workspace.design.belt`; the robot needs a conveyor)
+    min_speed_m_s, min_force_N : further conditions of a usable pose: the drives reach at least this tool speed
+        [m/s] and hold at least this force [N] in every direction (docs/model.md 18; None: none)
 
     Returns
     -------
@@ -178,6 +185,7 @@ def usable_cylinder(
         min_height_mm,
         method,
         anchor,
+        (min_speed_m_s, min_force_N),
     )
     return _answer(
         robot, acc, alpha_deg, (min_diameter_mm, min_height_mm, method, anchor), workers, client, quiet, store
@@ -241,8 +249,11 @@ def _prepare(
     min_height_mm,
     method,
     anchor,
+    drives=(None, None),
 ):
-    """Every argument checked, then the grid planned: (alpha_deg as an array, an empty UsableSet on the grid)."""
+    """Every argument checked, then the grid planned: (alpha_deg as an array, an empty UsableSet on the grid).
+
+    ``drives``: (min_speed_m_s, min_force_N), the capability a usable pose must have (None: no condition)."""
     Robot.check(robot, supported=ARCHITECTURES)
     alpha_deg = check_alphas(alpha_deg)
     pos = check_bound(max_position_error_mm, "max_position_error_mm")
@@ -253,8 +264,15 @@ def _prepare(
     check_method(method)
     if check_anchor(anchor) == "belt":
         belt_pick_height(robot)  # a robot without a conveyor has no belt to stand on
+    speed = check_bound(drives[0], "min_speed_m_s")
+    force = check_bound(drives[1], "min_force_N")
+    if force is not None and robot.redundant:
+        raise ParameterError(
+            "min_force_N", f"a redundant robot's forces are not computed (its torques share each force among "
+            f"{robot.m} drives); its speeds are"
+        )  # fmt: skip
     grid = plan(robot, step, from_degrees(alpha_deg), bounds)
-    return alpha_deg, UsableSet(grid, pos, ori)
+    return alpha_deg, UsableSet(grid, pos, ori, speed, force)
 
 
 def write_usable(
@@ -272,6 +290,8 @@ def write_usable(
     min_height_mm=None,
     method="closed",
     anchor="none",
+    min_speed_m_s=None,
+    min_force_N=None,
 ) -> UsableCylinder:
     """:func:`usable_cylinder` into the folder ``out``: ``usable.json`` and ``front.csv``, resumable.
 
@@ -296,6 +316,7 @@ def write_usable(
         min_height_mm,
         method,
         anchor,
+        (min_speed_m_s, min_force_N),
     )
     with connected(scheduler) as client, OutputFolder(out, "usable", identity=robot.to_dict()) as folder:
         folder.refuse_overwriting(names)

@@ -109,6 +109,8 @@ class UsableSet:
 
     Attributes
     ----------
+    min_speed, min_force : the least tool speed [m/s] and force [N] in every direction of a usable pose (None:
+        no condition)
     usable : bool (nz, ny, nx), usable at every alpha seen
     worst : float (nz, ny, nx), the largest position error over the alphas [mm]
     total : float (nz, ny, nx), the sum of the position errors over the alphas [mm]
@@ -131,10 +133,17 @@ class UsableSet:
         LINEAR_MODEL,
     )
 
-    def __init__(self, grid: Grid, max_position_error_mm=None, max_orientation_error_deg=None):
+    def __init__(
+        self, grid: Grid, max_position_error_mm=None, max_orientation_error_deg=None, min_speed_m_s=None,
+        min_force_N=None,
+    ):  # fmt: skip
         self.grid = grid
         self.max_pos = max_position_error_mm
         self.max_ori = max_orientation_error_deg
+        # the drives' capability as further conditions (docs/model.md 18): the least tool speed and force in
+        # every direction a usable pose must have
+        self.min_speed = min_speed_m_s
+        self.min_force = min_force_N
         shape = (len(grid.z), len(grid.y), len(grid.x))
         self.usable = np.ones(shape, dtype=bool)
         self.passing = np.ones(shape, dtype=bool)
@@ -154,7 +163,15 @@ class UsableSet:
             ok &= pos <= self.max_pos  # NaN compares False, quietly
         if self.max_ori is not None:
             ok &= ori <= self.max_ori
+        for bound, name in ((self.min_speed, "tool_speed_m_s"), (self.min_force, "tool_force_N")):
+            if bound is not None:
+                ok &= res[name] >= bound  # NaN (no K, or not certified) compares False: not usable
         return ok, pos, unknown
+
+    @property
+    def needs_capability(self) -> bool:
+        """Whether the usable poses must have a tool speed or force (the evaluations then compute them)."""
+        return self.min_speed is not None or self.min_force is not None
 
     def add(self, chunk, res: dict) -> None:
         """Fold in one chunk's results (the masks and errors of :func:`evaluate_chunk`)."""
