@@ -146,15 +146,14 @@ def cycle(robot, at, height, payload_kg, dwell_s, turn_deg, blend_mm, as_json, p
     if as_json:
         emit(format_json(robot, res))
     else:
-        pick = pick_height(robot)
-        z = res.pick_mm[2]
+        pick, (_, y, z) = pick_height(robot), res.pick_mm
+        over = robot.conveyor.enabled and abs(y - robot.conveyor.y_center) <= robot.conveyor.half_width
         words = (
-            "no belt"
-            if pick is None
-            else "the tool tip on the belt"
-            if z == pick
-            else f"the belt's pick height is {pick:g} mm"
-        )
+            "no belt" if pick is None
+            else f"the belt's pick height is {pick:g} mm" if z != pick
+            else "the tool tip on the belt" if over
+            else "the tool tip at the belt's height, beside the belt"
+        )  # fmt: skip
         emit(format_text(robot, res, words))
     if plot is not None:
         save_cycle_figure(robot, res, plot)

@@ -20,7 +20,8 @@ CYCLE_MARK = "deltasens cycle"
 #: What the checked bounds mean, said beside every answer.
 CHECKED = (
     f"the bounds hold at toppra's grid points and at {CHECKS_PER_STEP} points between each two (the path velocity "
-    "toppra's: sdot^2 linear in s on each step), both sides of each blend's ends"
+    "toppra's: sdot^2 linear in s on each step), both sides of each blend's ends; its steps are halved where a "
+    "bound was passed between them"
 )
 
 
@@ -95,7 +96,8 @@ def format_json(robot, cycle) -> str:
 
 
 def _numbers(values, digits=0) -> str:
-    return "  ".join(f"{v:.{digits}f}" for v in values)
+    # whole numbers where they are large, three digits where they are not (0.01 deg/s is not 0)
+    return "  ".join(f"{v:.{digits}f}" if abs(v) >= 10 ** (3 - digits) else f"{v:.3g}" for v in values)
 
 
 def format_text(robot, cycle, pick_words: str) -> str:
@@ -105,7 +107,8 @@ def format_text(robot, cycle, pick_words: str) -> str:
     y, z = cycle.pick_mm[1], cycle.pick_mm[2]
     dwell = f", {cycle.dwell_s:g} s at each end" if cycle.dwell_s else ", no dwell"
     turn = (
-        f"the tool turns {cycle.turn_deg:g} deg on each way ({-cycle.turn_deg / 2:g} to {cycle.turn_deg / 2:g} deg)"
+        f"the tool turns {cycle.turn_deg:g} deg on each way "
+        f"({-cycle.turn_deg / 2 + 0.0:g} to {cycle.turn_deg / 2:g} deg)"
         if robot.turns
         else f"the tool does not turn (a {robot.architecture} platform translates only)"
     )

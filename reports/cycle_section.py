@@ -99,8 +99,9 @@ def section_cycle(doc, study, job: CycleMapJob) -> dict:
         f"{cyc.max_speed_deg_s[0]:g} deg/s and {cyc.max_torque_Nm[0]:g} N m; the torques from the inverse "
         f"dynamics with the robot's masses): **{cyc.cycle_time_s:.3f} s at {cyc.payload_kg:g} kg**, limited by "
         f"{cyc.limiting.words() if cyc.limiting else 'no bound'}. The joints' speed bounds alone would allow "
-        f"{cyc.speed_only_s:.3f} s. {CHECKED[0].upper() + CHECKED[1:]}. The masses and drives are assumptions "
-        "for the paper's robot (section 10); `deltasens cycle` gives the whole time profile as JSON."
+        f"{cyc.speed_only_s:.3f} s. {CHECKED[0].upper() + CHECKED[1:]}. The masses and drives are the robot "
+        "file's, and where section 10 lists them as assumed, the cycle time is only as good as they are; "
+        "`deltasens cycle` gives the whole time profile as JSON."
     )
     doc.table(["payload [kg]", "cycle time [s]", "speed bounds alone [s]", "limiting"], rows)
     fig = plot_cycle(robot, cyc)

@@ -50,7 +50,7 @@ COMMAND_FLAGS = {
     "report": {"z": "--z-bounds"},
     "slice": {"z": "--z"},
     "cycle": {
-        "at": "--at", "path": "--at", "height": "--height", "payload_kg": "--payload", "dwell_s": "--dwell",
+        "at": "--at", "path": "the cycle", "height": "--height", "payload_kg": "--payload", "dwell_s": "--dwell",
         "turn_deg": "--turn", "blend": "--blend", "plot": "--plot", "robot": "--robot",
     },
 }  # fmt: skip

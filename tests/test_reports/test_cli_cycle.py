@@ -47,6 +47,8 @@ def test_the_default_cycle_in_json_and_in_words(capsys, base):
     assert code == 0 and err == ""
     assert f"cycle time {base.cycle_time_s:.3f} s" in out and "limiting: joint" in out
     assert "(the tool tip on the belt)" in out
+    code, out, _ = _run(capsys, "--at", "0,300")
+    assert code == 0 and "(the tool tip at the belt's height, beside the belt)" in out  # the belt ends at 250
 
 
 def test_each_flag_changes_the_answer_as_the_library_says(capsys, base, tmp_path):
@@ -91,11 +93,13 @@ def test_the_plot_is_written_marked_and_never_over_a_users_file(capsys, tmp_path
     [
         (("--payload", "-1"), "--payload: expected a number of kg"),
         (("--at", "1"), "--at: expected X,Y"),
-        (("--at", "3000,0"), "--at: the cycle leaves the workspace"),
-        (("--height", "990"), "--at: the cycle leaves the workspace"),  # the tool in the belt
+        (("--at", "3000,0"), "the cycle: the way leaves the workspace at (2847.5, 0.0, 930.0 mm, -45 deg)"),
+        (("--height", "990"), "collision with the conveyor"),  # the tool in the belt
+        (("--turn", "170"), "the cycle: the drives cannot hold the platform at rest"),
         (("--dwell", "-2"), "--dwell: expected seconds"),
         (("--turn", "500"), "--turn: expected a turn in [0, 180]"),
-        (("--blend", "40"), "--blend: expected at most the lift"),
+        (("--blend", "40"), "--blend: expected at least 1 mm and at most the lift"),
+        (("--blend", "1e-300"), "--blend: expected at least 1 mm"),
         (("--plot", "x.txt"), "--plot: expected a .png, .svg or .pdf"),
     ],
 )

@@ -83,13 +83,14 @@ def test_slower_with_a_payload_and_with_a_dwell():
 
 def test_the_way_back_takes_the_way_theres_time(paper_cycle):
     """The torques are even in the velocity: the way back is the way there's motion reversed in time, and toppra
-    run on the way back itself finds the same time (to its grid's asymmetry: its passes run one way)."""
+    run on the way back itself finds the same time (to 1e-3: its grid is refined where each run needs it)."""
     robot = Robot.paper()
     there, back = paper_cycle.ways
     own = time_leg(robot, _way(robot, paper_cycle, backwards=True), 0.1)
-    assert own.time_s == pytest.approx(there.time_s, rel=1e-4)
-    assert back.time_s == there.time_s and np.allclose(back.X, own.X, atol=1e-9)
-    assert np.allclose(back.theta_dot, own.theta_dot, atol=2e-2 * robot.drives.max_speed[0])
+    assert own.time_s == pytest.approx(there.time_s, rel=1e-3)  # each within REFINE_ABOVE of the optimum
+    back_path = _way(robot, paper_cycle, backwards=True)
+    assert back.time_s == there.time_s and np.allclose(back.X, back_path.at(back.s_mm)[0], atol=1e-9)
+    assert back.X[0][0] == there.X[-1][0] and np.all(np.diff(back.t) >= 0)
 
 
 def test_the_bounds_hold_and_the_torques_are_the_inverse_dynamics(paper_cycle):
@@ -142,12 +143,12 @@ def test_a_delta3_cycle_does_not_turn():
 
 def test_where_no_cycle_exists_says_why():
     robot = Robot.paper()
-    with pytest.raises(CycleError, match="`at`.*out of reach"):
+    with pytest.raises(CycleError, match="`path`.*out of reach"):
         standard_cycle(robot, at=(2000.0, 0.0))
     with pytest.raises(CycleError, match="conveyor"):
         standard_cycle(robot, height=960.0)  # the tool 30 mm into the belt
     weak = dataclasses.replace(robot, drives=Drives(max_torque=5.0))
-    with pytest.raises(CycleError, match="payload_kg.*joint"):
+    with pytest.raises(CycleError, match="path.*cannot hold.*joint"):
         standard_cycle(weak, payload_kg=20.0)
     bad = [
         (dict(payload_kg=-1), "payload_kg"), (dict(dwell_s=-1), "dwell_s"), (dict(at=(1,)), "at"),
@@ -180,3 +181,13 @@ def test_the_map_over_the_belt_is_each_positions_cycle():
     assert np.isfinite(reach).all()  # each way's start within reach at the pick height
     with pytest.raises(ParameterError, match="xs"):
         cycle_map(robot, [np.nan], [0.0])
+
+
+def test_a_sharper_corner_is_never_faster():
+    """The blend's arcs are resolved by toppra's grid (at least ARC_POINTS steps each), so a smaller blend, whose
+    corners are sharper, takes longer: the time falls with the blend, and every bound holds on each."""
+    robot = Robot.paper()
+    times = [standard_cycle(robot, blend_mm=b, turn_deg=0).cycle_time_s for b in (1.0, 3.0, 10.0, 25.0)]
+    assert all(a > b for a, b in zip(times, times[1:])), times
+    with pytest.raises(ParameterError, match="blend"):
+        standard_cycle(robot, blend_mm=0.5)

@@ -284,7 +284,7 @@ def test_log_replays_and_keys_on_task_step_and_design(tmp_path, task):
     assert len(keys) == 4
     longer = parse_task(task_doc(**{"search.generations": 9, "objectives.minimize": ["link_length_mm"]}))
     assert EvaluationLog(tmp_path / "y", longer).key((370.0, 810.0), 80.0) == log.key((370.0, 810.0), 80.0)
-    assert set(task.reported()) == set(first[0].values) == set(OBJECTIVES) - set(TASK_OBJECTIVES)
+    assert set(task.reported()) == set(first[0].values) == set(OBJECTIVES) - set(TASK_OBJECTIVES) - {"cycle_time_s"}
 
 
 def test_a_rotation_range_has_one_answer_however_it_is_sampled():

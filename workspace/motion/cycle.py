@@ -26,8 +26,14 @@ STEPS = 256
 CHECKS_PER_STEP = 4
 #: A bound counts as binding where the motion uses at least this share of it.
 BINDING = 0.99
-#: Rounds of tightening the bounds until they hold between the grid points.
+#: Rounds of halving the steps where a bound is passed between the grid points, then of tightening the bounds.
+REFINEMENTS = 6
 ROUNDS = 12
+#: A step is halved where a bound is passed by more than this share between its ends (a smaller pass is the
+#: discretisation's everywhere: the bounds are tightened by it instead, at a cost of about as much time).
+REFINE_ABOVE = 1e-3
+#: Points of toppra's grid across each blending arc at least (a short arc's curvature must be seen).
+ARC_POINTS = 16
 
 
 class CycleError(ParameterError):
@@ -106,9 +112,12 @@ class _Geometric:
 
 
 def _grid(path: GatePath) -> np.ndarray:
-    """toppra's grid [m]: STEPS equal steps, and every corner (where the curvature jumps) a grid point."""
+    """toppra's grid [m]: STEPS equal steps, every corner (where the curvature jumps) a grid point, and at least
+    ARC_POINTS steps across each blending arc."""
     S = path.length / MM_PER_M
-    s = np.union1d(np.linspace(0.0, S, STEPS + 1), path.corners() / MM_PER_M)
+    ends = np.concatenate([[0.0], path.pieces]) / MM_PER_M
+    arcs = [np.linspace(ends[k], ends[k + 1], ARC_POINTS + 1) for k in (1, 3)]
+    s = np.union1d(np.linspace(0.0, S, STEPS + 1), np.concatenate([path.corners() / MM_PER_M, *arcs]))
     return s[np.concatenate([[True], np.diff(s) > 1e-12])]
 
 
@@ -160,36 +169,55 @@ def time_leg(robot, path: GatePath, payload_kg: float = 0.0) -> Leg:
         raise ParameterError("path", f"expected a GatePath, got {path!r:.60}")
     speeds, torques = np.asarray(robot.drives.max_speed), np.asarray(robot.drives.max_torque)
     grid = _grid(path)
-    # the coefficients once (the rounds below change the bounds only): each grid point from both sides
+    scale, made = 1.0, None
+    for rounds in range(REFINEMENTS + ROUNDS):
+        if made is None or len(made[0]) != len(grid):  # the coefficients again only for a refined grid
+            made = (grid, *_coefficients(robot, path, payload, grid, torques))
+        _, both, checks = made
+        solved = _solve(both, speeds * scale, torques * scale, grid, robot.m)
+        if solved is None:
+            raise CycleError("path", "toppra found no motion along the way within the drives' bounds")
+        leg = _checked(robot, path, checks, speeds, torques, grid, *solved)
+        use = np.maximum(leg.speed_use.max(axis=1), leg.torque_use.max(axis=1))
+        if use.max() <= 1.0 + 1e-9:
+            return leg
+        if rounds < REFINEMENTS and use.max() > 1.0 + REFINE_ABOVE:
+            # the steps where a bound is passed between the grid points, halved with their neighbours: the
+            # profile follows the path's torques more closely there (a bound is not tightened everywhere for a
+            # short stretch of the way)
+            over = np.unique(checks.step[use > 1.0 + REFINE_ABOVE])
+            steps = np.unique(np.clip(np.concatenate([over - 1, over, over + 1]), 0, len(grid) - 2))
+            grid = np.union1d(grid, 0.5 * (grid[steps] + grid[steps + 1]))
+            continue
+        # then the bounds tightened by what they were passed (and a hair more: toppra's own tolerances would
+        # otherwise leave a pass of 1e-7 round after round)
+        scale /= use.max() * (1.0 + 1e-5)
+    raise CycleError(
+        "path", f"the drives' bounds still passed by {use.max() - 1:.2g} of them after {rounds + 1} rounds"
+    )
+
+
+def _coefficients(robot, path, payload, grid, torques):
+    """The path's coefficients at the grid points (each from both sides: a corner's differ) and at the check
+    points between them; CycleError where the path has no torques or the drives cannot hold it at rest."""
     corner = np.isin(grid, path.corners() / MM_PER_M)
     right = _at(robot, path, grid, "right", payload)
     left = _at(robot, path, grid, corner, payload)
     both = type(right)(*(np.concatenate([lv, rv], axis=1) for lv, rv in zip(left, right)))
     rest = right.c
     if not np.isfinite(rest).all() or not np.isfinite(both.a).all():
-        raise CycleError("path", "the path passes a pose where the torques are not unique (out of reach, or singular)")
+        raise CycleError("path", "the way passes a pose where the torques are not unique (out of reach, or singular)")
     held = np.abs(rest) / torques
     if held.max() >= 1.0:
         k, i = np.unravel_index(np.argmax(held), held.shape)
+        X = path.at(grid[k : k + 1] * MM_PER_M)[0][0]
         raise CycleError(
-            "payload_kg",
-            f"the drives cannot hold the platform at rest on the path: joint {i + 1} needs {abs(rest[k, i]):.4g} N m "
-            f"against gravity, its bound is {torques[i]:g} N m",
+            "path",
+            f"the drives cannot hold the platform at rest at ({X[0]:.1f}, {X[1]:.1f}, {X[2]:.1f} mm) on the way: "
+            f"joint {i + 1} needs {abs(rest[k, i]):.4g} N m against gravity, its bound is {torques[i]:g} N m (a "
+            "lighter payload or platform, stronger drives, or another place)",
         )
-    checks = _check_points(robot, path, payload, grid)
-    scale = 1.0
-    for _ in range(ROUNDS):
-        solved = _solve(both, speeds * scale, torques * scale, grid, robot.m)
-        if solved is None:
-            raise CycleError("path", "toppra found no motion along the path within the drives' bounds")
-        leg = _checked(robot, path, checks, speeds, torques, grid, *solved)
-        use = max(leg.speed_use.max(), leg.torque_use.max())
-        if use <= 1.0 + 1e-9:
-            return leg
-        # the bounds tightened by what they were passed between the grid points (and a hair more: toppra's own
-        # tolerances would otherwise leave a pass of 1e-7 round after round)
-        scale /= use * (1.0 + 1e-5)
-    raise CycleError("path", f"the drives' bounds still passed by {use - 1:.2g} of them after {ROUNDS} rounds")
+    return both, _check_points(robot, path, payload, grid)
 
 
 def _checked(robot, path, checks: _Checks, speeds, torques, grid, sd, sdd) -> Leg:

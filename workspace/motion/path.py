@@ -19,6 +19,8 @@ from ..errors import ParameterError
 LIFT_MM = 25.0
 WAY_MM = 305.0
 DEFAULT_BLEND_MM = 12.5
+#: The least blend [mm]: a sharper corner is one the drives must all but stop at, a path of another kind.
+MIN_BLEND_MM = 1.0
 
 
 @dataclass(frozen=True)
@@ -28,7 +30,7 @@ class GatePath:
     Attributes
     ----------
     start : tuple (x, y, z) [mm], the pick point of P (z down)
-    lift, way, blend : float [mm]; 0 < blend <= lift and 2 blend <= way
+    lift, way, blend : float [mm]; MIN_BLEND_MM <= blend <= lift and 2 blend <= way
     alpha : tuple (alpha at the start, alpha at the end) [rad] (both 0 for a platform that does not turn)
     backwards : bool: the same path run from its end to its start (the way back)
     """
@@ -45,10 +47,11 @@ class GatePath:
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v) or v <= 0:
                 raise ParameterError(name, f"expected a positive number of mm, got {v!r}")
-        if self.blend > self.lift or 2 * self.blend > self.way:
+        if not MIN_BLEND_MM <= self.blend <= min(self.lift, self.way / 2):
             raise ParameterError(
-                "blend", f"expected at most the lift ({self.lift:g} mm) and half the way, got {self.blend:g} mm"
-            )
+                "blend", f"expected at least {MIN_BLEND_MM:g} mm and at most the lift ({self.lift:g} mm) and half the "
+                f"way, got {self.blend:g} mm",
+            )  # fmt: skip
 
     @property
     def pieces(self) -> np.ndarray:

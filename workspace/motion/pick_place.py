@@ -9,6 +9,7 @@ free of collisions (the pipeline's filters: the tool tip may touch the belt at t
 
 from __future__ import annotations
 
+import numbers
 from dataclasses import dataclass
 
 import numpy as np
@@ -103,13 +104,13 @@ def _place(robot, at, height) -> tuple:
 def _turn(robot, turn_deg) -> float:
     if turn_deg is None:
         return DEFAULT_TURN_DEG if robot.turns else 0.0
-    if isinstance(turn_deg, bool) or not isinstance(turn_deg, (int, float)) or not np.isfinite(turn_deg):
+    if isinstance(turn_deg, (bool, np.bool_)) or not isinstance(turn_deg, numbers.Real) or not np.isfinite(turn_deg):
         raise ParameterError("turn_deg", f"expected a number of degrees, got {turn_deg!r}")
     if not robot.turns and turn_deg != 0:
         raise ParameterError("turn_deg", f"a {robot.architecture} platform does not turn: expected 0, got {turn_deg!r}")
     if not 0 <= turn_deg <= 180:
         raise ParameterError("turn_deg", f"expected a turn in [0, 180] deg, got {turn_deg!r}")
-    return float(turn_deg)
+    return float(turn_deg) + 0.0  # -0 is 0
 
 
 def _dwell(dwell_s) -> float:
@@ -133,12 +134,12 @@ def standard_cycle(
     payload_kg : float, a point mass at the tool tip
     dwell_s : float, the gripper's time at each end [s]
     turn_deg : float, the tool's turn on each way (None: 90 deg for a 4-RUU robot, 0 for a delta3)
-    blend_mm : float, the radius of the arcs that round the path's two corners (0 < blend <= 25 mm)
+    blend_mm : float, the radius of the arcs that round the path's two corners (1 mm <= blend <= 25 mm)
 
     Returns
     -------
-    Cycle; CycleError (a ParameterError naming ``at`` or ``payload_kg``) when a pose of the path is not in the
-    workspace or the drives cannot move the payload along it
+    Cycle; CycleError (a ParameterError naming ``path``) when a pose of the way is not in the workspace or the
+    drives cannot move the payload along it
     """
     check_dynamics_robot(robot)
     payload = check_payload(payload_kg)
@@ -194,7 +195,7 @@ def _check_poses(robot, path: GatePath) -> None:
             xk, yk, zk, ak = X[k]
             turned = f", {float(to_degrees(ak)):.3g} deg)" if robot.turns else ")"
             where = f"({xk:.1f}, {yk:.1f}, {zk:.1f} mm{turned}"
-            raise CycleError("at", f"the cycle leaves the workspace at {where}, {s[k]:.1f} mm along the way: {reason}")
+            raise CycleError("path", f"the way leaves the workspace at {where}, {s[k]:.1f} mm along it: {reason}")
 
 
 #: Stretches of one bound closer than this along the path [mm] are told as one.
