@@ -185,6 +185,8 @@ def usable(robot, out, as_json, **options):
             picks = [*picks, cyl.front[-1]]
         for h, d in picks:
             emit(f"  {h:>11.0f} {d:>13.0f}")
+    if cyl.capability_words():
+        emit(cyl.capability_words())
     if cyl.pick_words():
         emit(cyl.pick_words())
     emit(

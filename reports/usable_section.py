@@ -2,13 +2,17 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
+from workspace.design.cylinder_capability import worst_capability
 from workspace.design.cylinder_errors import checked_errors
 from workspace.design.cylinders import answer_mask
 from workspace.design.rotation_range import verify_rotations
 from workspace.design.usable import cylinder_of
 from workspace.design.usable_set import UsableSet, needed, rotation_words
+from workspace.units import to_degrees
 
 from .background import Pending, in_background
 from .figures import render_job, save, write_figure
@@ -42,6 +46,8 @@ def usable_levels(robot, grid, store, alpha_deg, workers=1, client=None, pool=No
         cyl = cylinder_of(acc, robot, alpha_deg, verified=verified)
         if acc.max_pos is None and cyl.found and not robot.redundant:
             cyl = checked_errors(cyl, robot, angles, **where)
+        if cyl.found:  # what the drives guarantee inside it, at the same points and rotations
+            cyl = dataclasses.replace(cyl, worst_capability=worst_capability(cyl, robot, angles, **where))
         levels.append((acc, cyl))
     return levels
 
@@ -60,6 +66,10 @@ def _size(c) -> str:
 
 def _error(mm) -> str:
     return f"{mm:.3g}" if np.isfinite(mm) else "beyond the linear model"
+
+
+def _fmt(v) -> str:
+    return "not computed" if v is None else f"{v:.4g}"
 
 
 def _level(m) -> str:
@@ -129,6 +139,25 @@ def section_usable(doc, study, levels, words):
         ],
         rows,
     )
+    caps = [(acc, c) for acc, c in levels if c.found and c.worst_capability]
+    if caps:
+        cols = [k for k in ("tool_speed_m_s", "tool_force_N", "tool_rotation_speed_deg_s", "tool_torque_Nm")
+                if k in caps[0][1].worst_capability]  # fmt: skip
+        heads = {
+            "tool_speed_m_s": "tool speed [m/s]", "tool_force_N": "tool force [N]",
+            "tool_rotation_speed_deg_s": "speed about z [deg/s]", "tool_torque_Nm": "torque about z [N m]",
+        }  # fmt: skip
+        doc.p(
+            "What the drives guarantee inside each cylinder (section 4's capability, docs/model.md 18): the least "
+            "tool speed and force in every direction, and about z, over the cylinder's grid points and every "
+            "rotation its range was verified at, with every joint within its speed and torque bounds "
+            f"({float(to_degrees(study.robot.drives.max_speed[0])):g} deg/s, {study.robot.drives.max_torque[0]:g} N m "
+            "for joint 1) and the rotation held still."
+        )
+        doc.table(
+            ["position error bound", *(heads[k] for k in cols)],
+            [[_level(acc.max_pos), *(_fmt(c.worst_capability[k]) for k in cols)] for acc, c in caps],
+        )
     if cyl0.pick_height_mm is not None:
         gaps = [f"{c.pick_height_mm - c.z_bottom_mm:.0f} mm ({_level(acc.max_pos)})" for acc, c in levels if c.found]
         doc.p(

@@ -183,6 +183,8 @@ def test_the_report_of_a_delta3(delta_file, tmp_path):
         "sigma_p_2_2", "sigma_p_2_inf", "sigma_p_inf_2", "sigma_p_inf_inf"
     }  # fmt: skip
     assert all("alpha_deg" not in u for u in summary["usable"])
+    found = [u for u in summary["usable"] if u["height_mm"] is not None]
+    assert found and all(set(u["worst_capability"]) == {"tool_speed_m_s", "tool_force_N"} for u in found)
     # section 11: the standard cycle (no turn) as the library computes it, and its map over the belt
     from workspace.motion.pick_place import standard_cycle
 

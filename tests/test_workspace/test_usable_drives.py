@@ -95,3 +95,21 @@ def test_the_flags(tmp_path, capsys):
     assert code == 0 and doc["min_force_N"] == 50 and doc["usable_points"] == want.usable_points
     code = main([*args, "--min-force", "-3", "--out", str(tmp_path / "c")])
     assert code == 2 and "--min-force: expected a positive number" in capsys.readouterr().err
+
+
+def test_what_the_drives_guarantee_inside_the_cylinder_is_the_least_pose_by_pose():
+    """The cylinder's worst capability: the least of each figure over its grid points (written here) and every
+    rotation the range was verified at, each pose's figure the robot's own (tested by finite differences)."""
+    robot = Robot.paper()
+    cyl = usable_cylinder(robot, (0, 90), 40.0, 1.0, workers=1)
+    keys = ("step_mm", "center_mm", "diameter_mm", "z_top_mm", "z_bottom_mm")
+    pts = cylinder_points(SimpleNamespace(**{k: getattr(cyl, k) for k in keys}), robot)
+    angles = np.arange(0.0, 90.0 + 1e-9, cyl.alpha_verified_step_deg)
+    caps = [robot_capability(robot, np.column_stack([pts, np.full(len(pts), a)])) for a in np.radians(angles)]
+    for name in ("tool_speed_m_s", "tool_force_N", "tool_rotation_speed_deg_s", "tool_torque_Nm"):
+        want = min(float(getattr(c, name).min()) for c in caps)
+        assert cyl.worst_capability[name] == pytest.approx(want, rel=1e-12), name
+    assert f"at least {cyl.worst_capability['tool_speed_m_s']:.3g} m/s" in cyl.capability_words()
+    # a search with a speed bound keeps it inside: its worst is at least the bound
+    held = usable_cylinder(robot, (0, 90), 40.0, 1.0, workers=1, min_speed_m_s=1.7)
+    assert held.worst_capability["tool_speed_m_s"] >= 1.7

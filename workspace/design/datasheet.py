@@ -56,6 +56,9 @@ class UsableCylinder:
     turns: bool = True  # the platform turns; a delta3's does not, and its answer has no rotation keys
     min_speed_m_s: float | None = None  # a usable pose reaches at least this tool speed in every direction
     min_force_N: float | None = None  # ... and holds at least this force in every direction
+    # the least tool speed, force (and rotation's) in every direction over its points and the rotations verified
+    # (None: not measured; absent from the document then)
+    worst_capability: dict | None = None
 
     @property
     def found(self) -> bool:
@@ -69,6 +72,8 @@ class UsableCylinder:
             return float(v) if v is not None and np.isfinite(v) else None
 
         doc = {k: getattr(self, k) for k in self.__dataclass_fields__ if k != "turns"}
+        if self.worst_capability is None:
+            del doc["worst_capability"]
         for k, v in doc.items():
             if isinstance(v, float):
                 doc[k] = num(v)
@@ -113,6 +118,20 @@ class UsableCylinder:
         if beyond:
             kw["worst_position_error_mm"] = kw["mean_position_error_mm"] = float("inf")
         return cls(**kw)
+
+    def capability_words(self) -> str:
+        """What the drives guarantee inside the cylinder, in words ("" when not measured)."""
+        cap = self.worst_capability
+        if not cap:
+            return ""
+        parts = [f"at least {cap['tool_speed_m_s']:.3g} m/s"]
+        if cap.get("tool_force_N") is not None:
+            parts.append(f"{cap['tool_force_N']:.4g} N")
+        if cap.get("tool_rotation_speed_deg_s") is not None:
+            parts.append(f"{cap['tool_rotation_speed_deg_s']:.4g} deg/s about z")
+        if cap.get("tool_torque_Nm") is not None:
+            parts.append(f"{cap['tool_torque_Nm']:.4g} N m about z")
+        return "the drives guarantee inside it, in every direction: " + ", ".join(parts)
 
     def pick_words(self) -> str:
         """Where the cylinder stands against the pick height, in words ("" for a robot without a conveyor)."""

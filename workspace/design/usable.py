@@ -11,6 +11,8 @@ for how the grid's cylinder relates to the continuous one.
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 from ..errors import ParameterError
@@ -21,6 +23,7 @@ from ..runs.grid import Grid
 from ..runs.sweep import plan, resumable_store, sweep_reduce
 from ..units import from_degrees, to_arcsec
 from .belt import belt_layer, belt_pick_height, check_anchor, pick_height
+from .cylinder_capability import worst_capability
 from .cylinder_errors import checked_errors
 from .cylinders import answer_mask, best_candidate, largest_cylinders
 from .datasheet import UsableCylinder
@@ -235,6 +238,9 @@ def _answer(robot, acc, alpha_deg, question, workers, client, quiet, store):
         )
         if nonlinear == "none" and cyl.found and not robot.redundant:
             cyl = checked_errors(cyl, robot, angles, workers, client, pool)
+        if cyl.found:
+            cap = worst_capability(cyl, robot, angles, workers, client, pool)
+            cyl = dataclasses.replace(cyl, worst_capability=cap)
     return cyl
 
 

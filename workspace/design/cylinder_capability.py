@@ -1,0 +1,46 @@
+"""What the drives guarantee inside a usable cylinder: the least tool speed and force in every direction over its
+points and every rotation its range was verified at (docs/model.md, sections 13 and 18)."""
+
+from __future__ import annotations
+
+import functools
+
+import numpy as np
+
+from ..robots.capability import POSE_KEYS, robot_capability
+from ..runs.executor import run
+from ..runs.grid import pose_pieces
+from ..units import from_degrees
+from .cylinder_errors import _grid_of, cylinder_cells
+
+
+def _piece(robot, poses) -> dict:
+    cap = robot_capability(robot, poses).to_dict()
+    return {k: float(np.min(v)) for k, v in cap.items() if k in POSE_KEYS}
+
+
+def worst_capability(cyl, robot, angles_deg, workers=1, client=None, pool=None) -> dict:
+    """The least of each capability figure over the cylinder's grid points and the rotations ``angles_deg``.
+
+    Parameters
+    ----------
+    cyl : UsableCylinder (found)
+    robot : Robot (its ``drives``)
+    angles_deg : every rotation the range was verified at [deg]
+    workers, client, pool : where the poses are evaluated (:func:`workspace.runs.executor.run`)
+
+    Returns
+    -------
+    dict: ``tool_speed_m_s`` [m/s], ``tool_force_N`` [N] (and a platform that turns ``tool_rotation_speed_deg_s``,
+    ``tool_torque_Nm``), each the least in every direction; None for a redundant robot's forces (not computed)
+    """
+    pts = cylinder_cells(cyl, _grid_of(cyl))
+    pieces = pose_pieces(pts, from_degrees(angles_deg))
+    least: dict = {}
+
+    def sink(k, got):
+        for name, v in got.items():
+            least[name] = min(least.get(name, np.inf), v)  # NaN (a redundant robot's forces) stays NaN
+
+    run(functools.partial(_piece, robot), pieces, sink, workers=workers, client=client, pool=pool)
+    return {k: (None if not np.isfinite(v) else v) for k, v in least.items()}
