@@ -97,7 +97,7 @@ def section_cycle(doc, study, job: CycleMapJob) -> dict:
         f"corners rounded by {cyc.blend_mm:g} mm arcs, centred on the robot's axis over the belt with the tool tip "
         f"on the belt (z = {cyc.pick_mm[2]:g} mm). Run as fast as the drives allow (toppra, under each joint's "
         f"{cyc.max_speed_deg_s[0]:g} deg/s and {cyc.max_torque_Nm[0]:g} N m; the torques from the inverse "
-        f"dynamics with the robot's masses): **{cyc.cycle_time_s:.3f} s at {cyc.payload_kg:g} kg**, limited by "
+        f"dynamics with the robot's masses): {cyc.cycle_time_s:.3f} s at {cyc.payload_kg:g} kg, limited by "
         f"{cyc.limiting.words() if cyc.limiting else 'no bound'}. The joints' speed bounds alone would allow "
         f"{cyc.speed_only_s:.3f} s. {CHECKED[0].upper() + CHECKED[1:]}. The masses and drives are the robot "
         "file's, and where section 10 lists them as assumed, the cycle time is only as good as they are; "
