@@ -251,7 +251,8 @@ def format_text(res: dict) -> str:
                 shown = "beyond linear"
             else:
                 shown = "inf" if v is None else (_um(v) if w["unit"] == "mm" else _arcmin(float(to_degrees(v))))
-            d = ", ".join("-" if c is None else f"{c:+.3f}" for c in w["direction"])
+            # a component that rounds to zero is 0 (its sign, from rounding noise, says nothing)
+            d = ", ".join("-" if c is None else f"{round(c, 3) + 0.0:+.3f}" for c in w["direction"])
             lines.append(f"  {key:<16} {shown:>14}  {w['pattern']:<{width}}  direction ({d})")
     return "\n".join(lines)
 
