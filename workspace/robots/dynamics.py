@@ -88,13 +88,17 @@ def inverse_dynamics(robot, poses, velocities, accelerations, payload_kg: float 
     -------
     Torques
     """
+    payload, X, (V, Acc) = _prepared(robot, poses, payload_kg, velocities=velocities, accelerations=accelerations)
+    return _torques(robot, X, V, Acc, payload)
+
+
+def _prepared(robot, poses, payload_kg, **motions) -> tuple:
+    """Every argument checked: (payload [kg], the general poses (..., 4), each motion as general (..., 4))."""
     check_dynamics_robot(robot)
     payload = check_payload(payload_kg)
     X = full_poses(robot, poses)
-    own = np.asarray(poses, dtype=float).shape
-    V = _full(robot, _motion(robot, "velocities", velocities, own))
-    Acc = _full(robot, _motion(robot, "accelerations", accelerations, own))
-    return _torques(robot, X, V, Acc, payload)
+    shape = np.asarray(poses, dtype=float).shape
+    return payload, X, [_full(robot, _motion(robot, name, v, shape)) for name, v in motions.items()]
 
 
 def _full(robot, motion) -> np.ndarray:
@@ -200,12 +204,7 @@ def path_torques(robot, X, X_s, X_ss, payload_kg: float = 0.0) -> PathTorques:
     ``xdot = X_s sdot`` and ``xddot = X_s sddot + X_ss sdot^2`` the three coefficients are three
     evaluations: ``c = tau(X, 0, 0)``, ``a = tau(X, 0, X_s) - c``, ``b = tau(X, X_s, X_ss) - c``.
     """
-    check_dynamics_robot(robot)
-    payload = check_payload(payload_kg)
-    Xf = full_poses(robot, X)
-    shape = np.asarray(X, dtype=float).shape
-    Xs = _full(robot, _motion(robot, "X_s", X_s, shape))
-    Xss = _full(robot, _motion(robot, "X_ss", X_ss, shape))
+    payload, Xf, (Xs, Xss) = _prepared(robot, X, payload_kg, X_s=X_s, X_ss=X_ss)
     zero = np.zeros_like(Xf)
     # the three evaluations at once: (3, N, 4)
     run = _torques(robot, np.stack([Xf] * 3), np.stack([zero, zero, Xs]), np.stack([zero, Xs, Xss]), payload)

@@ -112,10 +112,10 @@ def _errors(where, value):
     )  # fmt: skip
 
 
-def _drive(where, value, unit, least, most):
+def _drive(where, value, unit, least, most, kind="positive "):
     return _per_joint(
-        where, value, least, most, f"a positive number of {unit} or a list of them, one per chain",
-        f"positive numbers of {unit} in [{least:g}, {most:g}]",
+        where, value, least, most, f"a {kind}number of {unit} or a list of them, one per chain",
+        f"{kind}numbers of {unit} in [{least:g}, {most:g}]",
     )  # fmt: skip
 
 
@@ -128,11 +128,7 @@ def _torques(where, value):
 
 
 def _rotor(where, value):
-    least, most = ROTOR_INERTIA_RANGE_KGM2
-    return _per_joint(
-        where, value, least, most, "a number of kg m^2 or a list of them, one per chain",
-        f"numbers of kg m^2 in [{least:g}, {most:g}]",
-    )  # fmt: skip
+    return _drive(where, value, "kg m^2", *ROTOR_INERTIA_RANGE_KGM2, kind="")
 
 
 def _in_range(unit, least, most):
