@@ -73,3 +73,33 @@ def test_a_redundant_template_has_no_cycle_objective(tmp_path):
     (tmp_path / "five.toml").write_text(to_toml(doc))
     with pytest.raises(TaskFileError, match="redundant"):
         cycle_task(robot=str(tmp_path / "five.toml"))
+
+
+def test_what_the_drives_guarantee_in_the_grown_cylinder_as_objectives():
+    """cylinder_tool_speed_m_s, cylinder_tool_force_N: the least tool speed and force over the design's grown
+    cylinder's grid points (written here) and its rotations, each pose's the robot's own figure."""
+    from types import SimpleNamespace
+
+    import numpy as np
+    from helpers import cylinder_points
+
+    from workspace.design.datasheet import UsableCylinder
+    from workspace.robots.capability import robot_capability
+
+    task = parse_task(task_doc(**{"objectives.maximize": ["cylinder_tool_speed_m_s", "cylinder_tool_force_N"]}))
+    assert task.grows_cylinder() and {"cylinder_tool_speed_m_s", "cylinder_tool_force_N"} <= set(task.reported())
+    ev = evaluate_design(task, [370.0, 810.0])
+    assert ev.feasible, ev.reason
+    robot = Robot.from_dict(robot_document(task, [370.0, 810.0]))
+    cyl = UsableCylinder.from_dict(ev.cylinder)
+    keys = ("step_mm", "center_mm", "diameter_mm", "z_top_mm", "z_bottom_mm")
+    pts = cylinder_points(SimpleNamespace(**{k: getattr(cyl, k) for k in keys}), robot)
+    lo, hi = min(task.alpha_deg), max(task.alpha_deg)
+    step = cyl.alpha_verified_step_deg
+    angles = np.linspace(lo, hi, int(np.ceil((hi - lo) / step - 1e-9)) + 1)
+    caps = [robot_capability(robot, np.column_stack([pts, np.full(len(pts), a)])) for a in np.radians(angles)]
+    speed = min(float(c.tool_speed_m_s.min()) for c in caps)
+    force = min(float(c.tool_force_N.min()) for c in caps)
+    assert ev.values["cylinder_tool_speed_m_s"] == pytest.approx(speed, rel=1e-12)
+    assert ev.values["cylinder_tool_force_N"] == pytest.approx(force, rel=1e-12)
+    assert "cylinder_tool_speed_m_s" not in parse_task(task_doc()).reported()

@@ -21,11 +21,10 @@ from sensitivity.errors import InputError
 from ..errors import ParameterError
 from ..motion.cycle import CycleError
 from ..motion.pick_place import standard_cycle
-from .evaluation import GROWN as GROWN  # the synthesis's vocabulary, where a task file and a search find it
-from .evaluation import OBJECTIVES as OBJECTIVES
-from .evaluation import ROTATION_OBJECTIVES as ROTATION_OBJECTIVES
-from .evaluation import TASK_OBJECTIVES as TASK_OBJECTIVES
+from .cylinder_capability import spaced_rotations, worst_capability
+from .datasheet import UsableCylinder
 from .evaluation import (
+    CAPABILITY_OBJECTIVES,
     VIOLATION_FIT,
     VIOLATION_FIT_ACCURACY,
     VIOLATION_INVALID,
@@ -33,6 +32,10 @@ from .evaluation import (
     Evaluation,
     infeasible,
 )
+from .evaluation import GROWN as GROWN  # the synthesis's vocabulary, where a task file and a search find it
+from .evaluation import OBJECTIVES as OBJECTIVES
+from .evaluation import ROTATION_OBJECTIVES as ROTATION_OBJECTIVES
+from .evaluation import TASK_OBJECTIVES as TASK_OBJECTIVES
 from .evaluation import VIOLATION_INACCURATE as VIOLATION_INACCURATE
 from .evaluation import VIOLATION_SHORT as VIOLATION_SHORT
 from .evaluation import VIOLATION_UNREACHABLE as VIOLATION_UNREACHABLE
@@ -159,7 +162,7 @@ def _evaluate(task, doc, x, step) -> Evaluation:
     except InputError as exc:
         return infeasible(x, step, f"invalid robot: {exc}", VIOLATION_INVALID, sizes)
     if task.cylinder is None:
-        return _timed(task, robot, grown(task, robot, x, step, sizes))
+        return _timed(task, robot, _capable(task, robot, grown(task, robot, x, step, sizes)))
     fit = fit_cylinder(
         robot,
         task.cylinder,
@@ -183,9 +186,25 @@ def _evaluate(task, doc, x, step) -> Evaluation:
     task_values = {k: v for k, v in task_values.items() if k in task.reported()}
     if task.grows_cylinder():
         ev = grown(task, robot, x, step, sizes)
+        ev = _capable(task, robot, ev)
         return _timed(task, robot, dataclasses.replace(ev, values={**ev.values, **task_values}, fit=fit.to_dict()))
     values = sizes | task_values
     return _timed(task, robot, Evaluation(x, step, True, "", 0.0, values, None, fit.to_dict()))
+
+
+def _capable(task, robot, ev: Evaluation) -> Evaluation:
+    """A feasible evaluation with what the drives guarantee inside its grown cylinder, when the task asks: the
+    least of each figure over the cylinder's points and its rotations (every ROTATION_STEP_MAX or finer)."""
+    asked = task.measured_capability()
+    if not (asked and ev.feasible and ev.cylinder):
+        return ev
+    cyl = UsableCylinder.from_dict(ev.cylinder)
+    if not cyl.found:
+        return ev
+    cap = worst_capability(cyl, robot, spaced_rotations(cyl.alpha_deg, cyl.alpha_verified_step_deg), workers=1)
+    values = {n: (float("nan") if cap.get(CAPABILITY_OBJECTIVES[n]) is None else cap[CAPABILITY_OBJECTIVES[n]])
+              for n in asked}  # fmt: skip
+    return dataclasses.replace(ev, values={**ev.values, **values})
 
 
 def _timed(task, robot, ev: Evaluation) -> Evaluation:

@@ -44,3 +44,13 @@ def worst_capability(cyl, robot, angles_deg, workers=1, client=None, pool=None) 
 
     run(functools.partial(_piece, robot), pieces, sink, workers=workers, client=client, pool=pool)
     return {k: (None if not np.isfinite(v) else v) for k, v in least.items()}
+
+
+def spaced_rotations(alpha_deg, step_deg) -> np.ndarray:
+    """The rotations [deg] from the samples ``alpha_deg`` with each gap between two divided evenly to at most
+    ``step_deg`` (None: the samples alone): the rotations a range verified at that spacing was checked at."""
+    a = np.unique(np.asarray(alpha_deg, dtype=float))
+    if step_deg is None or len(a) < 2:
+        return a
+    parts = [np.linspace(lo, hi, int(np.ceil((hi - lo) / step_deg - 1e-9)) + 1) for lo, hi in zip(a[:-1], a[1:])]
+    return np.unique(np.concatenate(parts))

@@ -40,6 +40,18 @@ OBJECTIVES = {
         "min", "deg", "largest tool rotation error in the task cylinder, every rotation"
     ),
     "task_margin_mm": Objective("max", "mm", "the accuracy bound minus task_position_error_mm"),
+    "cylinder_tool_speed_m_s": Objective(
+        "max",
+        "m/s",
+        "the least tool speed the drives reach in every direction over the grown usable cylinder's "
+        "points and rotations (docs/model.md 18)",
+    ),
+    "cylinder_tool_force_N": Objective(
+        "max",
+        "N",
+        "the least tool force the drives hold in every direction over the grown usable cylinder's "
+        "points and rotations (docs/model.md 18)",
+    ),
     "cycle_time_s": Objective(
         "min",
         "s",
@@ -58,6 +70,9 @@ GROWN = (
 )
 #: The values of a fixed task cylinder (``[task] cylinder``).
 TASK_OBJECTIVES = ("task_position_error_mm", "task_orientation_error_deg", "task_margin_mm")
+#: What the drives guarantee inside the grown cylinder (measured only when the task asks for one), by the keys of
+#: its ``worst_capability``.
+CAPABILITY_OBJECTIVES = {"cylinder_tool_speed_m_s": "tool_speed_m_s", "cylinder_tool_force_N": "tool_force_N"}
 #: The values of the standard cycle (measured only when the task asks for one: a cycle is about 50 ms).
 CYCLE_OBJECTIVES = ("cycle_time_s",)
 #: The objectives of the platform's rotation (a platform that does not turn has none).

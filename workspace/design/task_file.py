@@ -22,7 +22,7 @@ from ..robots.robot import Robot
 from ..toml_file import read_toml, unknown_key
 from .belt import belt_pick_height
 from .candidate import GROWN, OBJECTIVES, ROTATION_OBJECTIVES, TASK_OBJECTIVES, VARIABLES, own_variables
-from .evaluation import CYCLE_OBJECTIVES
+from .evaluation import CAPABILITY_OBJECTIVES, CYCLE_OBJECTIVES
 from .task_cylinder import TaskCylinder, task_cylinder
 from .task_sizes import check_sizes
 
@@ -114,7 +114,11 @@ class Task:
         only when an objective or a minimum size is the grown cylinder's."""
         if self.cylinder is None:
             return True
-        return bool(self.constraints()) or any(n in GROWN for n, _ in self.objectives)
+        return bool(self.constraints()) or any(n in GROWN or n in CAPABILITY_OBJECTIVES for n, _ in self.objectives)
+
+    def measured_capability(self) -> list:
+        """The objectives of CAPABILITY_OBJECTIVES the task asks for (measured on the grown cylinder)."""
+        return [n for n, _ in self.objectives if n in CAPABILITY_OBJECTIVES]
 
     def measures_cycle(self) -> bool:
         """Whether an evaluation times the standard cycle (an objective is one of CYCLE_OBJECTIVES)."""
@@ -126,8 +130,9 @@ class Task:
 
     def reported(self) -> list[str]:
         """The values of OBJECTIVES that the task's evaluations measure (the others are always NaN), in order."""
-        sizes = [n for n in OBJECTIVES if n not in GROWN + TASK_OBJECTIVES + CYCLE_OBJECTIVES]
-        sizes += list(CYCLE_OBJECTIVES) if self.measures_cycle() else []
+        asked = (*CYCLE_OBJECTIVES, *CAPABILITY_OBJECTIVES)
+        sizes = [n for n in OBJECTIVES if n not in GROWN + TASK_OBJECTIVES + asked]
+        sizes += (list(CYCLE_OBJECTIVES) if self.measures_cycle() else []) + self.measured_capability()
         grown = [n for n in GROWN if n != "usable_volume_l" or self.needs_whole_set()] if self.grows_cylinder() else []
         task = list(TASK_OBJECTIVES) if self.cylinder is not None else []
         if not self.turns:  # a platform that does not turn has no rotation error to report (absent, not NaN)
@@ -158,6 +163,7 @@ class Task:
             "whole_set": self.needs_whole_set(),
             # a search that times the cycle measures more (a search that does not keeps the identity it had)
             **({"cycle_payload_kg": self.payload_kg} if self.measures_cycle() else {}),
+            **({"capability": self.measured_capability()} if self.measured_capability() else {}),
         }
 
     def to_dict(self) -> dict:
@@ -353,6 +359,9 @@ def parse_task(doc: dict, base: Path = Path(".")) -> Task:
         anchor=_anchor(task.get("anchor", "none")),
         payload_kg=_payload(task.get("payload_kg", DEFAULT_PAYLOAD_KG)),
     )
+    if "cylinder_tool_force_N" in checked.measured_capability() and robot.redundant:
+        _fail("objectives.maximize", "no force objective for a redundant robot (its forces are not computed)",
+              "cylinder_tool_force_N")  # fmt: skip
     if checked.measures_cycle() and robot.redundant:
         _fail(
             "objectives.minimize",
