@@ -103,3 +103,30 @@ def test_what_the_drives_guarantee_in_the_grown_cylinder_as_objectives():
     assert ev.values["cylinder_tool_speed_m_s"] == pytest.approx(speed, rel=1e-12)
     assert ev.values["cylinder_tool_force_N"] == pytest.approx(force, rel=1e-12)
     assert "cylinder_tool_speed_m_s" not in parse_task(task_doc()).reported()
+
+
+def test_on_a_task_cylinder_the_capability_objectives_are_its_fits(tmp_path):
+    """With [task] cylinder, cylinder_tool_speed_m_s is the fit's worst capability (what the check command's
+    usable --fit prints), and no grown cylinder is computed for it; a payload without the cycle objective, and the
+    cycle objective without a conveyor, are refused."""
+    from workspace.design.fit import fit_cylinder
+
+    task = parse_task(task_doc(**{
+        "task.cylinder": {"diameter_mm": 300.0, "height_mm": 80.0, "anchor": "belt"},
+        "task.alpha_deg": [-30.0, 30.0], "objectives.maximize": ["cylinder_tool_speed_m_s"],
+    }))  # fmt: skip
+    assert not task.grows_cylinder()
+    ev = evaluate_design(task, [370.0, 810.0])
+    assert ev.feasible, ev.reason
+    robot = Robot.from_dict(robot_document(task, [370.0, 810.0]))
+    fit = fit_cylinder(robot, task.cylinder, task.alpha_deg, task.step_mm, task.max_position_error_mm, workers=1)
+    assert ev.values["cylinder_tool_speed_m_s"] == fit.worst_capability["tool_speed_m_s"]
+    with pytest.raises(TaskFileError, match="task.payload_kg"):
+        parse_task(task_doc(**{"task.payload_kg": 0.3}))
+    from workspace.robots.robot_file import to_toml
+
+    doc = Robot.paper().to_dict()
+    doc["conveyor"]["enabled"] = False
+    (tmp_path / "bare.toml").write_text(to_toml(doc))
+    with pytest.raises(TaskFileError, match="conveyor"):
+        cycle_task(robot=str(tmp_path / "bare.toml"))

@@ -146,7 +146,10 @@ def test_evaluation_equals_the_usable_cylinder_of_the_full_sweep(constrained):
             workers=1,
         )
         assert ev.feasible == (cyl.diameter_mm > 0)
-        assert ev.cylinder == cyl.to_dict() if ev.feasible else True
+        # (the command's answer states what the drives guarantee inside; a design's, only when its task asks)
+        drop = "worst_capability"
+        got = {k: v for k, v in (ev.cylinder or {}).items() if k != drop}
+        assert got == {k: v for k, v in cyl.to_dict().items() if k != drop} if ev.feasible else True
         if ev.feasible:
             assert ev.values["cylinder_volume_l"] == cyl.volume_l
             assert ev.values["usable_volume_l"] == cyl.usable_volume_l
@@ -284,7 +287,11 @@ def test_log_replays_and_keys_on_task_step_and_design(tmp_path, task):
     assert len(keys) == 4
     longer = parse_task(task_doc(**{"search.generations": 9, "objectives.minimize": ["link_length_mm"]}))
     assert EvaluationLog(tmp_path / "y", longer).key((370.0, 810.0), 80.0) == log.key((370.0, 810.0), 80.0)
-    assert set(task.reported()) == set(first[0].values) == set(OBJECTIVES) - set(TASK_OBJECTIVES) - {"cycle_time_s"}
+    assert (
+        set(task.reported())
+        == set(first[0].values)
+        == set(OBJECTIVES) - set(TASK_OBJECTIVES) - {"cycle_time_s", "cylinder_tool_speed_m_s", "cylinder_tool_force_N"}
+    )
 
 
 def test_a_rotation_range_has_one_answer_however_it_is_sampled():

@@ -66,7 +66,16 @@ def test_the_cylinder_and_the_fit_hold_the_bounds_at_every_point():
     assert plain.fits
     weak = fit_cylinder(robot, task, (0, 90), 40.0, 1.0, min_speed_m_s=3.0)
     assert not weak.fits and set(weak.failures) == {"the drives' speed or force"}
-    assert weak.to_dict()["min_speed_m_s"] == 3.0 and "the drives' bounds" in weak.words()
+    assert weak.to_dict()["min_speed_m_s"] == 3.0 and "asked of every pose: the tool at least 3 m/s" in weak.words()
+    # what the drives guarantee at every pose the fit checked: the least over its points and its rotations
+    from workspace.design.task_cylinder import cylinder_points as task_points
+
+    pts = task_points(task.placed(robot), task.diameter_mm, 40.0)
+    angles = np.linspace(0.0, 90.0, round(90.0 / plain.alpha_verified_step_deg) + 1)
+    least = min(float(robot_capability(robot, np.column_stack([pts, np.full(len(pts), a)])).tool_speed_m_s.min())
+                for a in np.radians(angles))  # fmt: skip
+    assert plain.worst_capability["tool_speed_m_s"] == pytest.approx(least, rel=1e-12)
+    assert weak.worst_capability["tool_speed_m_s"] < 3.0 and "the drives guarantee at every pose" in weak.words()
     assert fit_cylinder(robot, task, (0, 90), 40.0, 1.0, min_speed_m_s=0.01).fits  # a loose bound holds
 
 

@@ -186,22 +186,26 @@ def _evaluate(task, doc, x, step) -> Evaluation:
     task_values = {k: v for k, v in task_values.items() if k in task.reported()}
     if task.grows_cylinder():
         ev = grown(task, robot, x, step, sizes)
-        ev = _capable(task, robot, ev)
-        return _timed(task, robot, dataclasses.replace(ev, values={**ev.values, **task_values}, fit=fit.to_dict()))
+        ev = dataclasses.replace(ev, values={**ev.values, **task_values}, fit=fit.to_dict())
+        return _timed(task, robot, _capable(task, robot, ev))
     values = sizes | task_values
-    return _timed(task, robot, Evaluation(x, step, True, "", 0.0, values, None, fit.to_dict()))
+    return _timed(task, robot, _capable(task, robot, Evaluation(x, step, True, "", 0.0, values, None, fit.to_dict())))
 
 
 def _capable(task, robot, ev: Evaluation) -> Evaluation:
-    """A feasible evaluation with what the drives guarantee inside its grown cylinder, when the task asks: the
-    least of each figure over the cylinder's points and its rotations (every ROTATION_STEP_MAX or finer)."""
+    """A feasible evaluation with what the drives guarantee in its cylinder, when the task asks: the least of
+    each figure over the task cylinder's poses checked (a task with one), else over the grown cylinder's points and
+    its rotations (every ROTATION_STEP_MAX or finer)."""
     asked = task.measured_capability()
-    if not (asked and ev.feasible and ev.cylinder):
+    if not (asked and ev.feasible and (ev.cylinder or ev.fit)):
         return ev
-    cyl = UsableCylinder.from_dict(ev.cylinder)
-    if not cyl.found:
-        return ev
-    cap = worst_capability(cyl, robot, spaced_rotations(cyl.alpha_deg, cyl.alpha_verified_step_deg), workers=1)
+    if task.cylinder is not None:  # the task's own cylinder: what its check (usable --fit) states
+        cap = ev.fit.get("worst_capability") or {}
+    else:
+        cyl = UsableCylinder.from_dict(ev.cylinder)
+        if not cyl.found:
+            return ev
+        cap = worst_capability(cyl, robot, spaced_rotations(cyl.alpha_deg, cyl.alpha_verified_step_deg), workers=1)
     values = {n: (float("nan") if cap.get(CAPABILITY_OBJECTIVES[n]) is None else cap[CAPABILITY_OBJECTIVES[n]])
               for n in asked}  # fmt: skip
     return dataclasses.replace(ev, values={**ev.values, **values})

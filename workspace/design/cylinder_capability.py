@@ -14,6 +14,26 @@ from ..units import from_degrees
 from .cylinder_errors import _grid_of, cylinder_cells
 
 
+def capability_words(cap: dict | None, where: str = "inside it") -> str:
+    """A worst capability (:func:`worst_capability`) in words ("" when not measured)."""
+    if not cap:
+        return ""
+    parts = [f"at least {cap['tool_speed_m_s']:.3g} m/s"]
+    if cap.get("tool_force_N") is not None:
+        parts.append(f"{cap['tool_force_N']:.4g} N")
+    if cap.get("tool_rotation_speed_deg_s") is not None:
+        parts.append(f"{cap['tool_rotation_speed_deg_s']:.4g} deg/s about z")
+    if cap.get("tool_torque_Nm") is not None:
+        parts.append(f"{cap['tool_torque_Nm']:.4g} N m about z")
+    return f"the drives guarantee {where}, in every direction: " + ", ".join(parts)
+
+
+def least_capability(robot, poses) -> dict:
+    """The least of each capability figure over some poses (..., 4): as :func:`worst_capability`'s."""
+    got = _piece(robot, np.asarray(poses, dtype=float).reshape(-1, 4))
+    return {k: (None if not np.isfinite(v) else v) for k, v in got.items()}
+
+
 def _piece(robot, poses) -> dict:
     cap = robot_capability(robot, poses).to_dict()
     return {k: float(np.min(v)) for k, v in cap.items() if k in POSE_KEYS}

@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..units import arcsec_words, from_arcsec
+from .cylinder_capability import capability_words
 from .usable_set import rotation_words
 
 #: The keys of a usable cylinder's document that only a platform that turns has.
@@ -72,8 +73,6 @@ class UsableCylinder:
             return float(v) if v is not None and np.isfinite(v) else None
 
         doc = {k: getattr(self, k) for k in self.__dataclass_fields__ if k != "turns"}
-        if self.worst_capability is None:
-            del doc["worst_capability"]
         for k, v in doc.items():
             if isinstance(v, float):
                 doc[k] = num(v)
@@ -121,17 +120,7 @@ class UsableCylinder:
 
     def capability_words(self) -> str:
         """What the drives guarantee inside the cylinder, in words ("" when not measured)."""
-        cap = self.worst_capability
-        if not cap:
-            return ""
-        parts = [f"at least {cap['tool_speed_m_s']:.3g} m/s"]
-        if cap.get("tool_force_N") is not None:
-            parts.append(f"{cap['tool_force_N']:.4g} N")
-        if cap.get("tool_rotation_speed_deg_s") is not None:
-            parts.append(f"{cap['tool_rotation_speed_deg_s']:.4g} deg/s about z")
-        if cap.get("tool_torque_Nm") is not None:
-            parts.append(f"{cap['tool_torque_Nm']:.4g} N m about z")
-        return "the drives guarantee inside it, in every direction: " + ", ".join(parts)
+        return capability_words(self.worst_capability)
 
     def pick_words(self) -> str:
         """Where the cylinder stands against the pick height, in words ("" for a robot without a conveyor)."""

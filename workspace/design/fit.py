@@ -26,6 +26,7 @@ from ..runs.grid import pose_pieces
 from ..sizes import MAX_POSES, check_count
 from ..units import from_degrees, to_arcsec
 from .belt import pick_height
+from .cylinder_capability import least_capability
 from .fit_record import CylinderFit
 from .rotation_range import MAX_HALVINGS, ROTATION_STEP_MAX
 from .task_cylinder import TaskCylinder, cylinder_points
@@ -204,6 +205,8 @@ def _answer(robot, cylinder, q, verified, got) -> CylinderFit:
     poses, code, pos, ori = got.arrays()
     exists = bool(code.size) and not np.isin(code, (1, 2)).any()  # every pose has errors: reachable, not singular
     worst_pos = float(np.max(pos)) if exists else float("nan")
+    # what the drives guarantee at every pose checked (none where some pose has no K)
+    cap = least_capability(robot, poses) if exists else None
     worst_ori = float(np.max(ori)) if exists and robot.turns else float("nan")
     margin = max_pos - worst_pos if max_pos is not None and np.isfinite(worst_pos) else float("nan")
     failures = {REASONS[k - 1]: int((code == k).sum()) for k in range(1, len(REASONS) + 1) if (code == k).any()}
@@ -241,6 +244,7 @@ def _answer(robot, cylinder, q, verified, got) -> CylinderFit:
         turns=robot.turns,
         min_speed_m_s=q.drives[0],
         min_force_N=q.drives[1],
+        worst_capability=cap,
     )
 
 

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .cylinder_capability import capability_words
 from .datasheet import ROTATION_KEYS
 from .usable_set import rotation_words
 
@@ -63,6 +64,7 @@ class CylinderFit:
     turns: bool = True
     min_speed_m_s: float | None = None  # each pose's tool speed in every direction at least this (None: no bound)
     min_force_N: float | None = None  # ... and its force
+    worst_capability: dict | None = None  # the least tool speed, force (and about z) over every pose checked
 
     def to_dict(self) -> dict:
         """JSON-ready (NaN as None); a platform that does not turn has no orientation keys (absent, not null)."""
@@ -106,7 +108,9 @@ class CylinderFit:
             lines.append("failing poses: " + ", ".join(f"{n:,d} {r}" for r, n in self.failures.items()))
         drives = [f"{v:g} {u}" for v, u in ((self.min_speed_m_s, "m/s"), (self.min_force_N, "N")) if v is not None]
         if drives:
-            lines.append(f"every pose's tool at least {' and '.join(drives)} in every direction (the drives' bounds)")
+            lines.append(f"asked of every pose: the tool at least {' and '.join(drives)} in every direction")
+        if self.worst_capability:
+            lines.append(capability_words(self.worst_capability, "at every pose checked"))
         if self.pick_height_mm is not None:
             lines.append(f"pick height (tool tip on the belt): z {self.pick_height_mm:g} mm")
         lines.append(f"checked at {self.points:,d} points ({self.step_mm:g} mm apart), {self.poses:,d} poses")

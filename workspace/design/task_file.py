@@ -24,6 +24,7 @@ from .belt import belt_pick_height
 from .candidate import GROWN, OBJECTIVES, ROTATION_OBJECTIVES, TASK_OBJECTIVES, VARIABLES, own_variables
 from .evaluation import CAPABILITY_OBJECTIVES, CYCLE_OBJECTIVES
 from .task_cylinder import TaskCylinder, task_cylinder
+from .task_objectives import check_objectives
 from .task_sizes import check_sizes
 
 #: The keys of each table, and whether they are required.
@@ -113,8 +114,8 @@ class Task:
         """Whether an evaluation needs the grown usable cylinder: always without a task cylinder; with one,
         only when an objective or a minimum size is the grown cylinder's."""
         if self.cylinder is None:
-            return True
-        return bool(self.constraints()) or any(n in GROWN or n in CAPABILITY_OBJECTIVES for n, _ in self.objectives)
+            return True  # (its capability objectives, too, are the grown cylinder's; with one, the task's)
+        return bool(self.constraints()) or any(n in GROWN for n, _ in self.objectives)
 
     def measured_capability(self) -> list:
         """The objectives of CAPABILITY_OBJECTIVES the task asks for (measured on the grown cylinder)."""
@@ -359,34 +360,7 @@ def parse_task(doc: dict, base: Path = Path(".")) -> Task:
         anchor=_anchor(task.get("anchor", "none")),
         payload_kg=_payload(task.get("payload_kg", DEFAULT_PAYLOAD_KG)),
     )
-    if "cylinder_tool_force_N" in checked.measured_capability() and robot.redundant:
-        _fail("objectives.maximize", "no force objective for a redundant robot (its forces are not computed)",
-              "cylinder_tool_force_N")  # fmt: skip
-    if checked.measures_cycle() and robot.redundant:
-        _fail(
-            "objectives.minimize",
-            "no cycle objective for a redundant robot (its torques are not unique)",
-            "cycle_time_s",
-        )
-    if not robot.turns:
-        if checked.max_orientation_error_deg is not None:
-            _fail(
-                "task.max_orientation_error_deg",
-                "nothing: a delta3 platform does not turn",
-                task["max_orientation_error_deg"],
-            )
-        for name, sense in checked.objectives:
-            if name in ROTATION_OBJECTIVES:
-                _fail(f"objectives.{sense}imize", "an objective of a platform that turns (a delta3's does not)", name)
-    if checked.cylinder is None:
-        for name, sense in checked.objectives:
-            if name in TASK_OBJECTIVES:
-                _fail(
-                    f"objectives.{sense}imize",
-                    "an objective of the grown cylinder: a task cylinder's needs [task] cylinder = { diameter_mm = "
-                    '..., height_mm = ..., anchor = "belt" }',
-                    name,
-                )
+    check_objectives(checked, robot, task, _fail)
     if checked.anchor == "belt":
         try:  # the designs share the template's belt and tool, hence its pick height
             belt_pick_height(robot)

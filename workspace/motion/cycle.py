@@ -17,7 +17,7 @@ import numpy as np
 
 from ..errors import ParameterError
 from ..robots.dynamics import check_dynamics_robot, check_payload, path_torques
-from ..units import MM_PER_M
+from ..units import MM_PER_M, to_degrees
 from .path import GatePath
 
 #: toppra's grid: this many steps per way (about 1.4 mm each on the standard path).
@@ -211,11 +211,12 @@ def _coefficients(robot, path, payload, grid, torques):
     if held.max() >= 1.0:
         k, i = np.unravel_index(np.argmax(held), held.shape)
         X = path.at(grid[k : k + 1] * MM_PER_M)[0][0]
+        turned = f", {float(to_degrees(X[3])):.3g} deg" if robot.turns else ""
         raise CycleError(
             "path",
-            f"the drives cannot hold the platform at rest at ({X[0]:.1f}, {X[1]:.1f}, {X[2]:.1f} mm) on the way: "
-            f"joint {i + 1} needs {abs(rest[k, i]):.4g} N m against gravity, its bound is {torques[i]:g} N m (a "
-            "lighter payload or platform, stronger drives, or another place)",
+            f"the drives cannot hold the platform at rest at ({X[0]:.1f}, {X[1]:.1f}, {X[2]:.1f} mm{turned}) on the "
+            f"way: joint {i + 1} needs {abs(rest[k, i]):.4g} N m against gravity, its bound is {torques[i]:g} N m (a "
+            "lighter payload or platform, stronger drives, a smaller turn, or another place)",
         )
     return both, _check_points(robot, path, payload, grid)
 
