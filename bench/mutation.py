@@ -101,6 +101,8 @@ MODULES = {
     ],
     # (test_usable.py reaches it too, with whole commands: seconds per mutant, a run of half an hour)
     "workspace/design/rotation_range.py": ["tests/test_workspace/test_rotation_folds.py"],
+    # the motion issue's inverse dynamics (Lagrange's equations, statics, a hand case)
+    "workspace/robots/dynamics.py": ["tests/test_workspace/test_dynamics.py"],
 }
 
 #: Survivors read and found equivalent (no test can tell them from the module), with why, by module and
