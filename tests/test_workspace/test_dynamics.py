@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from workspace import Robot
-from workspace.errors import ParameterError, RobotFileError
+from workspace.errors import ParameterError, PoseError, RobotFileError
 from workspace.robots.drives import Drives
 from workspace.robots.dynamics import GRAVITY, inverse_dynamics, path_torques
 from workspace.robots.masses import Masses
@@ -263,20 +263,36 @@ def test_the_robot_file_keys_and_their_errors(tmp_path):
 
 def test_bad_arguments_are_named():
     robot = Robot.paper()
-    with pytest.raises(ParameterError, match="payload_kg"):
-        inverse_dynamics(robot, [0, 0, 900, 0], [0] * 4, [0] * 4, payload_kg=-1)
-    with pytest.raises(ParameterError, match="velocities"):
-        inverse_dynamics(robot, [0, 0, 900, 0], [0] * 3, [0] * 4)
+    pose, zero = [0, 0, 900, 0], [0] * 4
+    for bad in (-1, 1000.5, True, "1", None):
+        with pytest.raises(ParameterError) as exc:
+            inverse_dynamics(robot, pose, zero, zero, payload_kg=bad)
+        assert exc.value.parameter == "payload_kg" and exc.value.detail.startswith(
+            "expected a number of kg in [0, 1000]"
+        )
+    assert np.isfinite(inverse_dynamics(robot, pose, zero, zero, payload_kg=1000).tau).all()  # the range's end
+    with pytest.raises(ParameterError) as exc:
+        inverse_dynamics(robot, pose, [0] * 3, zero)
+    assert exc.value.parameter == "velocities" and "expected shape (4,)" in exc.value.detail
+    with pytest.raises(PoseError, match="accelerations"):
+        inverse_dynamics(robot, pose, zero, [0, "a", 0, 0])
     redundant = dataclasses.replace(
         robot,
         base_angles=(0.0, 1.2, 2.4, 3.6, 4.8),
         platform_offsets=(0.26, -0.26, 0.26, -0.26, 0.26),
         actuator_error=robot.actuator_error[0],
     )
-    with pytest.raises(ParameterError, match="redundant"):
+    with pytest.raises(ParameterError) as exc:
         inverse_dynamics(redundant, [0, 0, 900, 0], [0] * 4, [0] * 4)
+    assert exc.value.parameter == "robot" and exc.value.detail.startswith("a redundant robot (5 actuators for 4")
 
 
-def test_out_of_reach_is_nan():
-    tau = inverse_dynamics(Robot.paper(), [[0, 0, 5000, 0], [0, 0, 900, 0]], [[0] * 4] * 2, [[0] * 4] * 2).tau
-    assert np.isnan(tau[0]).all() and np.isfinite(tau[1]).all()
+def test_out_of_reach_and_singular_are_nan_and_theta_is_the_iks():
+    robot = Robot.paper()
+    poses = [[0, 0, 5000, 0], [30, -20, 900, 0.2]]
+    got = inverse_dynamics(robot, poses, [[0] * 4, [300, 0, 0, 1]], [[0] * 4, [0, 2000, 0, 0]])
+    assert np.isnan(got.tau[0]).all() and np.isfinite(got.tau[1]).all()
+    assert np.allclose(got.theta[1], robot.ik(poses[1]), rtol=0, atol=1e-13)
+    # no platform offsets: the rotation is singular at every pose (K loses rank), no unique torques
+    flat = dataclasses.replace(robot, platform_offsets=(0.0,) * 4)
+    assert np.isnan(inverse_dynamics(flat, [0, 0, 900, 0], [0] * 4, [0] * 4).tau).all()
