@@ -84,19 +84,17 @@ def _constraints(both, speeds, torques):
     return [Speeds(), limits]
 
 
-def _at(robot, path: GatePath, s_m, side, payload: float):
-    """The path's torques in toppra's form at arc lengths ``s_m`` [m] (per m and per m^2); ``side`` "right",
-    "left", or a bool array (True: that point from the left: the end of the piece before a corner)."""
+def _at(robot, path: GatePath, s_m, left, payload: float) -> tuple:
+    """The robot's poses (N, n) at arc lengths ``s_m`` [m] and the path's torques there in toppra's form (per m
+    and per m^2); ``left`` (N,) bool: that point from the left (the end of the piece before a corner)."""
     s_m = np.asarray(s_m, dtype=float)
-    if isinstance(side, str):
-        X, X_s, X_ss = path.at(s_m * MM_PER_M, side)
-    else:
-        X, X_s, X_ss = path.at(s_m * MM_PER_M, "right")
-        if side.any():
-            for arr, left in zip((X, X_s, X_ss), path.at(s_m[side] * MM_PER_M, "left")):
-                arr[side] = left
-    cols = list(range(len(robot.dofs)))
-    return path_torques(robot, X[:, cols], X_s[:, cols] * MM_PER_M, X_ss[:, cols] * MM_PER_M**2, payload)
+    X, X_s, X_ss = path.at(s_m * MM_PER_M, "right")
+    if left.any():
+        for arr, before in zip((X, X_s, X_ss), path.at(s_m[left] * MM_PER_M, "left")):
+            arr[left] = before
+    n = len(robot.dofs)
+    X = X[:, :n]
+    return X, path_torques(robot, X, X_s[:, :n] * MM_PER_M, X_ss[:, :n] * MM_PER_M**2, payload)
 
 
 class _Geometric:
@@ -138,6 +136,7 @@ class _Checks(NamedTuple):
     step: np.ndarray  # (K,) the step each point lies on
     f: np.ndarray  # (K,) where in it, 0 (its start) to 1 (its end)
     s_m: np.ndarray  # (K,) [m]
+    X: np.ndarray  # (K, n) the robot's poses there
     at: object  # PathTorques at the points, each on its own step's piece (a step's end from the left)
 
 
@@ -147,7 +146,7 @@ def _check_points(robot, path, payload, grid) -> _Checks:
     step = np.repeat(np.arange(n), len(frac))
     f = np.tile(frac, n)
     s = grid[step] + f * np.diff(grid)[step]
-    return _Checks(step, f, s, _at(robot, path, s, f == 1.0, payload))
+    return _Checks(step, f, s, *_at(robot, path, s, f == 1.0, payload))
 
 
 def time_leg(robot, path: GatePath, payload_kg: float = 0.0) -> Leg:
@@ -169,11 +168,9 @@ def time_leg(robot, path: GatePath, payload_kg: float = 0.0) -> Leg:
         raise ParameterError("path", f"expected a GatePath, got {path!r:.60}")
     speeds, torques = np.asarray(robot.drives.max_speed), np.asarray(robot.drives.max_torque)
     grid = _grid(path)
-    scale, made = 1.0, None
+    both, checks = _coefficients(robot, path, payload, grid, torques)
+    scale = 1.0
     for rounds in range(REFINEMENTS + ROUNDS):
-        if made is None or len(made[0]) != len(grid):  # the coefficients again only for a refined grid
-            made = (grid, *_coefficients(robot, path, payload, grid, torques))
-        _, both, checks = made
         solved = _solve(both, speeds * scale, torques * scale, grid, robot.m)
         if solved is None:
             raise CycleError("path", "toppra found no motion along the way within the drives' bounds")
@@ -188,6 +185,7 @@ def time_leg(robot, path: GatePath, payload_kg: float = 0.0) -> Leg:
             over = np.unique(checks.step[use > 1.0 + REFINE_ABOVE])
             steps = np.unique(np.clip(np.concatenate([over - 1, over, over + 1]), 0, len(grid) - 2))
             grid = np.union1d(grid, 0.5 * (grid[steps] + grid[steps + 1]))
+            both, checks = _coefficients(robot, path, payload, grid, torques)  # the refined grid's
             continue
         # then the bounds tightened by what they were passed (and a hair more: toppra's own tolerances would
         # otherwise leave a pass of 1e-7 round after round)
@@ -201,8 +199,8 @@ def _coefficients(robot, path, payload, grid, torques):
     """The path's coefficients at the grid points (each from both sides: a corner's differ) and at the check
     points between them; CycleError where the path has no torques or the drives cannot hold it at rest."""
     corner = np.isin(grid, path.corners() / MM_PER_M)
-    right = _at(robot, path, grid, "right", payload)
-    left = _at(robot, path, grid, corner, payload)
+    right = _at(robot, path, grid, np.zeros(len(grid), dtype=bool), payload)[1]
+    left = _at(robot, path, grid, corner, payload)[1]
     both = type(right)(*(np.concatenate([lv, rv], axis=1) for lv, rv in zip(left, right)))
     rest = right.c
     if not np.isfinite(rest).all() or not np.isfinite(both.a).all():
@@ -234,11 +232,10 @@ def _checked(robot, path, checks: _Checks, speeds, torques, grid, sd, sdd) -> Le
     step_t = 2.0 * np.diff(grid) / (sd[:-1] + sd[1:])
     t = np.concatenate([[0.0], np.cumsum(step_t)])
     t_pts = t[step] + _time_in_step(sd[step], sdd[step], f * ds)
-    X = path.at(s * MM_PER_M, "right")[0][:, : len(robot.dofs)]
     rate = np.max(np.abs(pt.theta_s) / speeds, axis=1)  # [s/m]
     speed_only = float(np.sum(0.5 * (rate[:-1] + rate[1:]) * np.diff(s)))
     return Leg(
-        time_s=float(t[-1]), t=t_pts, s_mm=s * MM_PER_M, X=X, sdot=sdot * MM_PER_M, theta_dot=theta_dot, tau=tau,
+        time_s=float(t[-1]), t=t_pts, s_mm=s * MM_PER_M, X=checks.X, sdot=sdot * MM_PER_M, theta_dot=theta_dot, tau=tau,
         speed_use=np.abs(theta_dot) / speeds, torque_use=np.abs(tau) / torques, speed_only_s=speed_only,
     )  # fmt: skip
 

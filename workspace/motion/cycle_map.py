@@ -15,7 +15,7 @@ from ..runs.executor import check_workers, run
 from ..sizes import check_count
 from .cycle import CycleError
 from .path import WAY_MM
-from .pick_place import DEFAULT_PAYLOAD_KG, standard_cycle
+from .pick_place import DEFAULT_PAYLOAD_KG, check_cycle, standard_cycle
 
 #: The most positions a map may ask for (each a cycle of about 0.1 s).
 MAX_POSITIONS = 10_000
@@ -64,11 +64,9 @@ def map_jobs(robot, xs, ys, height=None, payload_kg: float = DEFAULT_PAYLOAD_KG)
     """
     xs, ys = _axis("xs", xs), _axis("ys", ys)
     check_count("xs", "cycle positions", xs.size * ys.size, MAX_POSITIONS, "each is a whole cycle")
-    # one cycle first, here: a bad robot, payload or height is a one-line error before any worker starts
-    try:
-        standard_cycle(robot, at=(float(xs[0]), float(ys[0])), height=height, payload_kg=payload_kg)
-    except CycleError:
-        pass  # a position without a cycle is an answer (NaN), not an error
+    # a bad robot, payload or height is a one-line error before any worker starts (a position without a cycle
+    # is an answer, NaN, not an error)
+    check_cycle(robot, (float(xs[0]), float(ys[0])), height, payload_kg)
     shape = (ys.size, xs.size)
     empty = CycleMap(
         xs, ys, np.full(shape, np.nan), np.full(shape, "", dtype=object), np.full(shape, "", dtype=object),

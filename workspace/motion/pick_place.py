@@ -120,6 +120,14 @@ def _dwell(dwell_s) -> float:
     return float(dwell_s)
 
 
+def check_cycle(robot, at=None, height=None, payload_kg=DEFAULT_PAYLOAD_KG, dwell_s=0.0, turn_deg=None) -> tuple:
+    """:func:`standard_cycle`'s arguments checked (ParameterError naming the first that is wrong), before any work:
+    (payload [kg], the way's centre (x, y) and pick z [mm], turn [deg], dwell [s])."""
+    check_dynamics_robot(robot)
+    payload = check_payload(payload_kg)
+    return payload, _place(robot, at, height), _turn(robot, turn_deg), _dwell(dwell_s)
+
+
 def standard_cycle(
     robot, at=None, height=None, payload_kg: float = DEFAULT_PAYLOAD_KG, dwell_s: float = 0.0,
     turn_deg=None, blend_mm: float = DEFAULT_BLEND_MM,
@@ -141,11 +149,7 @@ def standard_cycle(
     Cycle; CycleError (a ParameterError naming ``path``) when a pose of the way is not in the workspace or the
     drives cannot move the payload along it
     """
-    check_dynamics_robot(robot)
-    payload = check_payload(payload_kg)
-    x, y, z = _place(robot, at, height)
-    turn = _turn(robot, turn_deg)
-    dwell = _dwell(dwell_s)
+    payload, (x, y, z), turn, dwell = check_cycle(robot, at, height, payload_kg, dwell_s, turn_deg)
     half = float(from_degrees(turn / 2.0))
     start = (x - WAY_MM / 2.0, y, z)
     there = GatePath(start=start, blend=blend_mm, alpha=(-half, half))

@@ -115,6 +115,7 @@ def _torques(robot, X, V, Acc, payload: float) -> Torques:
     m_arm, m_e, m_p = robot.masses.upper_arm, robot.masses.forearm / 2.0, robot.masses.platform
     l_c, I_arm = robot.masses.arm(robot.upper_arm)
     I_p = robot.masses.platform_about_z(robot.platform_radius) if robot.turns else 0.0
+    theta = inverse_kinematics(robot, X)  # (..., m), NaN where unreachable
     # the one conversion: mm -> m (angles stay in rad)
     scale = np.array([1.0 / MM_PER_M] * 3 + [1.0])
     X, V, Acc = X * scale, V * scale, Acc * scale
@@ -122,7 +123,6 @@ def _torques(robot, X, V, Acc, payload: float) -> Torques:
     u, _, A = chain_axes(robot)
     A = A / MM_PER_M
     ez = np.array([0.0, 0.0, 1.0])
-    theta = inverse_kinematics(robot, X / scale)  # (..., m), NaN where unreachable
     ang = np.asarray(robot.base_angles) + np.asarray(robot.platform_offsets) + X[..., 3:4]
     c = r * np.stack([np.cos(ang), np.sin(ang), np.zeros_like(ang)], axis=-1)  # (..., m, 3)
     ez_c = np.stack([-c[..., 1], c[..., 0], np.zeros_like(c[..., 0])], axis=-1)
