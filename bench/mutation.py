@@ -99,6 +99,17 @@ MODULES = {
         "tests/test_workspace/test_fit_reasons.py",
         "tests/test_workspace/test_delta3_design.py",
     ],
+    "workspace/design/fit_record.py": [
+        "tests/test_workspace/test_belt_fit.py",
+        "tests/test_workspace/test_fit_reasons.py",
+        "tests/test_workspace/test_usable_drives.py",
+        "tests/test_workspace/test_delta3_design.py",
+    ],
+    "workspace/design/cylinder_capability.py": [
+        "tests/test_workspace/test_usable_drives.py",
+        "tests/test_workspace/test_cycle_synthesis.py",
+    ],
+    "workspace/design/task_objectives.py": ["tests/test_workspace/test_task_synthesis.py"],
     # (test_usable.py reaches it too, with whole commands: seconds per mutant, a run of half an hour)
     "workspace/design/rotation_range.py": ["tests/test_workspace/test_rotation_folds.py"],
     # the motion issue's inverse dynamics (Lagrange's equations, statics, a hand case)

@@ -7,6 +7,7 @@ docs/model.md, section 13.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -107,6 +108,19 @@ def _below_table(n: int) -> np.ndarray:
     return table
 
 
+def _table_for(n: int) -> np.ndarray:
+    """:func:`_below_table` up to at least n, kept: a larger table's entries up to n are the same (a search
+    asks for thousands of discs)."""
+    return _table_of_bits(max(n, 1).bit_length())
+
+
+@functools.cache
+def _table_of_bits(bits: int) -> np.ndarray:
+    table = _below_table((1 << bits) - 1)
+    table.flags.writeable = False  # shared by every caller
+    return table
+
+
 def disc(layer: np.ndarray, top: int, bottom: int, y0: int, x0: int) -> Candidate:
     """The largest disc of grid points inside the 2-D set ``layer``, centred at the first grid point (in raster
     order) that holds a disc that large; ``layer`` is the box of a grid from (y0, x0) on (the axis is the grid's).
@@ -114,9 +128,11 @@ def disc(layer: np.ndarray, top: int, bottom: int, y0: int, x0: int) -> Candidat
     The first centre of the largest disc, not the centre farthest from the set's edge: a subset that keeps
     this disc keeps this choice (the answer of a set known in part is that of the whole, docs/model.md 13).
     """
-    d = ndimage.distance_transform_edt(np.pad(layer, 1))[1:-1, 1:-1]
+    padded = np.zeros((layer.shape[0] + 2, layer.shape[1] + 2), dtype=bool)  # the box's edge counts as outside
+    padded[1:-1, 1:-1] = layer
+    d = ndimage.distance_transform_edt(padded)[1:-1, 1:-1]
     d2 = np.rint(d * d).astype(np.int64)  # each a sum of two squares itself: the nearest point outside
-    r2 = _below_table(int(d2.max()))[d2]
+    r2 = _table_for(int(d2.max()))[d2]
     k = int(np.argmax(r2))  # the first of the largest
     iy, ix = np.unravel_index(k, d.shape)
     return Candidate(top, bottom, int(r2.flat[k]), int(iy) + y0, int(ix) + x0)

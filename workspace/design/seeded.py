@@ -145,9 +145,10 @@ class _Search:
         self.seen[where] = True
         alphas = from_degrees(self.screened)
         if not in_turn:
-            for res in self._evaluate(where, alphas, "none"):
+            results = self._evaluate(where, alphas, "none")
+            for res in results:
                 self._note(res)
-                self.first.add_points(where, res)
+            self.first.add_points_each(where, results)
             return
         for a in alphas:
             if not len(where[0]):
@@ -188,8 +189,7 @@ class _Search:
         of the j-th halving, ascending.
         """
         angles = self.alpha_deg if level == 0 else levels[level]
-        for res in self._evaluate(where, from_degrees(angles), tuple(self.bounds)):
-            self.true.add_points(where, res)
+        self.true.add_points_each(where, self._evaluate(where, from_degrees(angles), tuple(self.bounds)))
         fails = ~self.true.usable[where]
         self.level[where] = np.where(fails, self.level[where], level)
         gone = tuple(w[fails] for w in where)

@@ -182,6 +182,26 @@ class UsableSet:
         """Fold in the results at some grid points: ``where`` = (iz, iy, ix) index arrays of the poses of ``res``."""
         self._fold(tuple(where), res)
 
+    def add_points_each(self, where, results) -> None:
+        """Fold in several results at the same distinct grid points (each rotation's, say), as one
+        :meth:`add_points` per result in their order would, to the last bit: the points' accumulators are
+        read once, updated per result in order, and written back once."""
+        where = tuple(where)
+        usable, passing = self.usable[where], self.passing[where]
+        worst, total = self.worst[where], self.total[where]
+        n = 0
+        for res in results:
+            ok, pos, unknown = self.usable_here(res)
+            usable &= ok
+            passing &= ok | unknown
+            self.uncertified += int(unknown.sum())
+            worst = np.fmax(worst, np.where(ok, pos, np.nan))
+            total += np.where(ok, pos, 0.0)
+            n += 1
+        self.count[where] += n
+        self.usable[where], self.passing[where] = usable, passing
+        self.worst[where], self.total[where] = worst, total
+
     def _fold(self, where, res: dict) -> None:
         ok, pos, unknown = self.usable_here(res)
         self.usable[where] &= ok
