@@ -3,6 +3,8 @@ folding of results into the usable mask (the cylinders built on it are checked i
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from workspace.design.usable_set import UsableSet, rotation_words, true_errors
 from workspace.filters.evaluate import LINEAR_CODES, LINEAR_MODEL, SOLVER_CODES, SOLVER_STATUS
@@ -160,6 +162,48 @@ def test_what_was_uncertified_adds_up_over_rotations():
     assert acc.uncertified == 2
     # the first point would not have passed (its collision), whatever its first rotation said
     np.testing.assert_array_equal(acc.passing[0, 0], [False, False])
+
+
+@given(seed=st.integers(0, 2**32 - 1), rotations=st.integers(1, 6))
+@settings(max_examples=40, deadline=None)
+def test_folding_rotations_at_once_is_folding_them_in_turn_to_the_last_bit(seed, rotations):
+    # add_points_each (the seeded search's) against one add_points per result, on random results with every
+    # kind of pose: in a collision, singular, uncertified (NaN), off the linear model, no pose at a corner
+    rng = np.random.default_rng(seed)
+    grid = Grid(20.0, np.arange(4) * 20.0, np.arange(3) * 20.0, np.array([400.0, 420.0]), np.zeros(1))
+    flat = rng.choice(24, size=rng.integers(1, 25), replace=False)  # distinct points, in any order
+    where = np.unravel_index(flat, (2, 3, 4))
+    n = len(flat)
+
+    def result():
+        pos = rng.uniform(0, 1.2, n).astype(np.float32)
+        pos[rng.random(n) < 0.15] = np.nan
+        return _res(
+            collision_free=rng.random(n) < 0.8,
+            singular=rng.random(n) < 0.1,
+            position_error_mm=pos,
+            nonlinear_position_error_mm=(pos * rng.uniform(0.9, 1.4, n)).astype(np.float32),
+            orientation_error_deg=rng.uniform(0, 0.2, n).astype(np.float32),
+            nonlinear_orientation_error_deg=rng.uniform(0, 0.2, n).astype(np.float32),
+            **{
+                SOLVER_STATUS: np.where(np.isnan(pos), SOLVER_CODES["not certified"], SOLVER_CODES["ok"]),
+                LINEAR_MODEL: rng.choice([V, OFF, NONE, UNCHECKED], n).astype(np.int8),
+            },
+        )
+
+    before = result()  # both sets start from the same earlier fold, so the sums do not start at zero
+    results = [result() for _ in range(rotations)]
+    one, each = UsableSet(grid, 1.0, 0.15), UsableSet(grid, 1.0, 0.15)
+    for acc in (one, each):
+        acc.add_points(where, before)
+    for res in results:
+        one.add_points(where, res)
+    each.add_points_each(where, results)
+    for name in ("usable", "passing", "worst", "total", "count"):
+        np.testing.assert_array_equal(getattr(each, name), getattr(one, name), err_msg=name)
+        assert getattr(each, name).dtype == getattr(one, name).dtype
+    assert each.uncertified == one.uncertified
+    assert (one.count[where] == rotations + 1).all() and one.count.sum() == n * (rotations + 1)
 
 
 # -- the checks of a task's bounds and rotations ------------------------------------------------------
