@@ -1,6 +1,6 @@
 """Mutation testing (mutmut) of the design layer and of the numpy twins of the compiled kernels.
 
-Run by hand:  .venv/bin/python bench/mutation.py [--only NAME ...] [--max-children N]
+Run by hand:  .venv/bin/python bench/mutation.py [--only NAME ...] [--max-children N] [--again]
 
 Needs mutmut, from the test extra (``pip install -e '.[test]'``).  For each module below, a copy of the
 working tree goes into a temporary folder. There mutmut mutates that module alone (a flipped comparison,
@@ -9,7 +9,10 @@ of the files named for it that reach the mutated function.  A mutant is *killed*
 script prints and writes ``bench/mutation-report.md``: the share killed per module, and the diff of
 every survivor, for a reader to call equivalent or to kill with a test.  Each module's result is kept in
 ``bench/mutation-results.json`` as soon as it is known, and the report is written from all the modules
-recorded there, so a run of one module (``--only``) updates its row and keeps the others.
+recorded there, so a run of one module (``--only``) updates its row and keeps the others.  ``--again`` runs,
+for a module whose source has not changed since its recorded commit, only the mutants that survived there
+(the others are the same mutants, killed by tests that have only grown since): the row says which commit's
+run it completes.
 
 The compiled kernels themselves cannot be mutated this way (mutmut wraps every function in a Python
 trampoline, which numba cannot compile); their numpy twins are mutated instead, and the tests hold each
@@ -98,6 +101,7 @@ MODULES = {
         "tests/test_workspace/test_belt_fit.py",
         "tests/test_workspace/test_fit_reasons.py",
         "tests/test_workspace/test_delta3_design.py",
+        "tests/test_workspace/test_usable_drives.py",
     ],
     "workspace/design/fit_record.py": [
         "tests/test_workspace/test_belt_fit.py",
@@ -219,7 +223,19 @@ def _show(work: Path, env, name: str) -> str:
     return done.stdout.decode(errors="replace").strip()
 
 
-def run_module(module: str, tests: list, max_children: int) -> dict:
+def unchanged_since(module: str, record: dict | None) -> bool:
+    """Whether ``module``'s source is as it was at the commit its ``record`` was measured on (then its mutants
+    are the same, by name and change, and a mutant killed then is killed by today's tests, which only grow)."""
+    if not record or str(record.get("commit", "+")).endswith("+") or _dirty(module):
+        return False
+    done = subprocess.run(["git", "diff", "--quiet", record["commit"], "--", module], cwd=ROOT, capture_output=True)
+    return done.returncode == 0
+
+
+def run_module(module: str, tests: list, max_children: int, record: dict | None = None) -> dict:
+    """mutmut on ``module`` with the fast tests of ``tests``; given the ``record`` of an earlier run on the same
+    source (:func:`unchanged_since`), only the mutants that were not killed then are run again."""
+    again = sorted({**record["survived"], **record["no_tests"]}) if record else []
     with tempfile.TemporaryDirectory(prefix="deltasens-mutation-") as tmp:
         work = Path(tmp) / "tree"
         _copy_tree(work)
@@ -230,7 +246,7 @@ def run_module(module: str, tests: list, max_children: int) -> dict:
         # the property tests on their fixed examples: the same mutants killed run after run
         env = dict(os.environ, HYPOTHESIS_PROFILE="ci")
         start = time.perf_counter()
-        cmd = [sys.executable, "-m", "mutmut", "run", "--max-children", str(max_children)]
+        cmd = [sys.executable, "-m", "mutmut", "run", "--max-children", str(max_children), *again]
         done = subprocess.run(cmd, cwd=work, env=env, capture_output=True)
         seconds = time.perf_counter() - start
         if not (work / "mutants" / f"{module}.meta").exists():
@@ -238,6 +254,8 @@ def run_module(module: str, tests: list, max_children: int) -> dict:
                 f"mutmut failed on {module}:\n{done.stdout.decode()[-3000:]}\n{done.stderr.decode()[-3000:]}"
             )
         codes = _results(work, module)
+        if record:  # the others were killed on this same source
+            codes = {n: c for n, c in codes.items() if n in again}
         killed = [n for n, c in codes.items() if c in (1, 3, 36, 24, -24, 152, 255, 37)]
         survived = [n for n, c in codes.items() if c == 0]
         untested = [n for n, c in codes.items() if c in (5, 33)]
@@ -246,19 +264,28 @@ def run_module(module: str, tests: list, max_children: int) -> dict:
         return {
             "module": module,
             "commit": commit.stdout.strip() + ("+" if _dirty() else ""),
-            "mutants": len(codes),
-            "killed": len(killed),
+            "mutants": record["mutants"] if record else len(codes),
+            "killed": len(killed) + (record["killed"] if record else 0),
             "survived": {n: _show(work, env, n) for n in survived},
             "no_tests": {n: _show(work, env, n) for n in untested},
             "other": {n: codes[n] for n in other},
-            "seconds": seconds,
+            "seconds": seconds + (record["seconds"] if record else 0.0),
+            **({"completes": record.get("completes", record["commit"])} if record else {}),
         }
 
 
-def _dirty() -> bool:
-    """Whether the working tree differs from its commit (a result measured on uncommitted code says so: +)."""
-    done = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=ROOT, capture_output=True)
+def _dirty(*paths: str) -> bool:
+    """Whether the working tree (or the ``paths`` of it) differs from its commit (a result measured on uncommitted
+    code says so: +)."""
+    cmd = ["git", "status", "--porcelain", "--untracked-files=no", "--", *paths]
+    done = subprocess.run(cmd, cwd=ROOT, capture_output=True)
     return bool(done.stdout.strip())
+
+
+def _equivalent(name: str) -> str | None:
+    """Why the mutant ``name`` (module.function mutant) is equivalent, or None: not known to be."""
+    stem, mutant = name.split(".")[-2:]
+    return EQUIVALENT.get(stem, {}).get(mutant)
 
 
 def _report(results) -> str:
@@ -267,22 +294,27 @@ def _report(results) -> str:
         "",
         "Each row was measured on the tree of its commit, with that commit's tests.",
         "",
-        "| module | commit | mutants | killed | share | survived | no test | time |",
+        "The share counts every mutant tested; *of the rest* leaves out the survivors read and found equivalent",
+        "(no test can tell them from the module: EQUIVALENT in bench/mutation.py, and each one's reason below).",
+        "",
+        "| module | commit | mutants | killed | share | survived | equivalent | of the rest | no test | time |",
     ]
-    lines.append("|---|---|---|---|---|---|---|---|")
+    lines.append("|---|---|---|---|---|---|---|---|---|---|")
     for r in results:
         tested = r["mutants"] - len(r["other"])
         share = r["killed"] / tested if tested else float("nan")
+        equivalent = sum(1 for n in {**r["survived"], **r["no_tests"]} if _equivalent(n))
+        rest = r["killed"] / (tested - equivalent) if tested > equivalent else float("nan")
+        commit = r.get("commit", "?") + (f" (survivors of {r['completes']})" if r.get("completes") else "")
         lines.append(
-            f"| `{r['module']}` | {r.get('commit', '?')} | {r['mutants']} | {r['killed']} | {share:.1%} | "
-            f"{len(r['survived'])} | "
+            f"| `{r['module']}` | {commit} | {r['mutants']} | {r['killed']} | {share:.1%} | "
+            f"{len(r['survived'])} | {equivalent} | {rest:.1%} | "
             f"{len(r['no_tests'])} | {r['seconds']:.0f} s |"
         )
     for r in results:
         for label in ("survived", "no_tests"):
             for name, diff in r[label].items():
-                stem, mutant = name.split(".")[-2:]
-                known = EQUIVALENT.get(stem, {}).get(mutant)
+                known = _equivalent(name)
                 why = f": equivalent ({known})" if known else ""
                 lines += ["", f"## {name} ({label.replace('_', ' ')}){why}", "", "```diff", diff, "```"]
         for name, code in r["other"].items():
@@ -294,6 +326,11 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--only", nargs="*", help="modules (or parts of their paths) to run, default all")
     ap.add_argument("--max-children", type=int, default=os.cpu_count() or 1)
+    ap.add_argument(
+        "--again",
+        action="store_true",
+        help="a module unchanged since its recorded run: run only the mutants that survived it (with today's tests)",
+    )
     ap.add_argument("--report", default=str(ROOT / "bench" / "mutation-report.md"))
     ap.add_argument("--results", default=str(ROOT / "bench" / "mutation-results.json"))
     args = ap.parse_args()
@@ -301,7 +338,10 @@ def main():
     store = Path(args.results)
     recorded = json.loads(store.read_text()) if store.exists() else {}
     for module in chosen:
-        r = run_module(module, MODULES[module], args.max_children)
+        earlier = recorded.get(module) if args.again and unchanged_since(module, recorded.get(module)) else None
+        if args.again and earlier is None:
+            print(f"{module}: changed since its recorded run (or none recorded): every mutant is run", flush=True)
+        r = run_module(module, MODULES[module], args.max_children, earlier)
         tested = r["mutants"] - len(r["other"])
         print(
             f"{module}: {r['killed']} of {tested} mutants killed ({r['killed'] / max(tested, 1):.1%}), "

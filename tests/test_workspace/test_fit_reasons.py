@@ -14,10 +14,11 @@ from workspace.design.fit import REASONS, fit_cylinder
 from workspace.design.rotation_range import ROTATION_STEP_MAX
 from workspace.design.task_cylinder import TaskCylinder, cylinder_points
 from workspace.filters.classify import classify
+from workspace.robots.capability import robot_capability
 from workspace.robots.forward import nonlinear_errors
 
 
-def reasons_pose_by_pose(robot, pts, angles_deg, max_pos=None, max_ori=None):
+def reasons_pose_by_pose(robot, pts, angles_deg, max_pos=None, max_ori=None, speed=None, force=None):
     """(reason index per pose, 0 passes, k fails by REASONS[k - 1]; poses (n, 4); position and rotation errors).
 
     The poses in the order point-major within each angle, angle by angle; the errors are the larger of the
@@ -40,6 +41,14 @@ def reasons_pose_by_pose(robot, pts, angles_deg, max_pos=None, max_ori=None):
                 bad |= ~(pos <= max_pos)
             if max_ori is not None:
                 bad |= ~(ori <= max_ori)
+        weak = np.zeros(len(P), dtype=bool)
+        if speed is not None or force is not None:
+            cap = robot_capability(robot, P)
+            with np.errstate(invalid="ignore"):
+                if speed is not None:
+                    weak |= ~(cap.tool_speed_m_s >= speed)
+                if force is not None:
+                    weak |= ~(cap.tool_force_N >= force)
         tests = [
             ~masks["reachable"],
             ind["singular"] & masks["reachable"],
@@ -47,6 +56,7 @@ def reasons_pose_by_pose(robot, pts, angles_deg, max_pos=None, max_ori=None):
             masks["link_collision"],
             masks["conveyor_collision"],
             bad,
+            weak,
         ]
         code = np.zeros(len(P), dtype=int)
         for k, t in enumerate(tests):
@@ -68,11 +78,11 @@ def _angles(fit):
     return np.concatenate([np.arange(lo, hi, step) for lo, hi in zip(a[:-1], a[1:])] + [a[-1:]])
 
 
-def _check(robot, task, alpha, max_pos=None, max_ori=None, step=40.0):
-    fit = fit_cylinder(robot, task, alpha, step, max_pos, max_ori)
+def _check(robot, task, alpha, max_pos=None, max_ori=None, step=40.0, speed=None, force=None):
+    fit = fit_cylinder(robot, task, alpha, step, max_pos, max_ori, min_speed_m_s=speed, min_force_N=force)
     pts = cylinder_points(task.placed(robot), task.diameter_mm, step)
     angles = _angles(fit)
-    code, poses, pos, ori = reasons_pose_by_pose(robot, pts, angles, max_pos, max_ori)
+    code, poses, pos, ori = reasons_pose_by_pose(robot, pts, angles, max_pos, max_ori, speed, force)
     assert fit.points == len(pts) and fit.poses == len(code)
     expected = {REASONS[k - 1]: int((code == k).sum()) for k in range(1, len(REASONS) + 1) if (code == k).any()}
     assert fit.failures == expected
@@ -159,9 +169,27 @@ def test_the_record_states_its_question(paper):
 
 def test_the_range_is_verified_at_the_first_spacing_within_two_degrees(paper):
     # a cylinder that fits: the halvings stop at the first spacing of at most 2 deg (2 itself included)
-    for alpha, spacing in (((0.0, 90.0), 90 / 64), ((0.0, 64.0), 2.0), ((-10.0, 10.0, 20.0), 1.25)):
+    # (0, 3): the first halving is already fine enough, and the range is verified by it
+    for alpha, spacing in (((0.0, 90.0), 90 / 64), ((0.0, 64.0), 2.0), ((-10.0, 10.0, 20.0), 1.25), ((0.0, 3.0), 1.5)):
         fit = fit_cylinder(paper, MIDDLE, alpha, 40.0)
         assert fit.fits and fit.alpha_verified_step_deg == spacing
+
+
+def test_the_halvings_go_on_while_the_failing_points_change(paper):
+    # a range wider than the robot turns through: more points fail (joint limits, collisions) at each halving,
+    # past 2 deg too, and the range is verified only at the first spacing within 2 deg whose halving changed no
+    # point's verdict.  The rule computed here from the pose-by-pose reasons on the finest grid, subsampled
+    pts = cylinder_points(MIDDLE.placed(paper), MIDDLE.diameter_mm, 40.0)
+    fine = np.linspace(-120.0, 120.0, 257)  # spacing 240/256 deg
+    code, _, _, _ = reasons_pose_by_pose(paper, pts, fine, max_pos=10.0)
+    fails = code.reshape(len(fine), len(pts)) > 0
+    failing = {k: fails[:: 256 >> k].any(axis=0) for k in range(1, 9)}  # at the rotations 240/2^k deg apart
+    first = next(k for k in range(1, 9) if 240 / 2**k <= 2.0)
+    assert (failing[first] != failing[first - 1]).any()  # the first fine enough halving still changes the set
+    want = next((240 / 2**k for k in range(first, 9) if (failing[k] == failing[k - 1]).all()), None)
+    assert want is not None and want < 240 / 2**first
+    fit = _check(paper, MIDDLE, (-120.0, 120.0), max_pos=10.0)[0]
+    assert fit.alpha_verified_step_deg == want and not fit.fits
 
 
 def test_a_tight_position_bound_with_a_loose_rotation_bound_fails_by_position(paper):
@@ -181,6 +209,45 @@ def test_a_cylinder_every_pose_of_which_is_reached_has_its_worst_errors_where_it
     assert fit.worst_orientation_error_deg == pytest.approx(float(ori.max()), rel=1e-9)
     first = int(code[code > 0].min())
     assert fit.limiting.endswith(f" deg) ({int((code == first).sum()):,d} of {len(code):,d} poses)")
+
+
+@pytest.mark.parametrize("which", ["speed", "force", "both"])
+def test_the_drives_bounds_reason_by_reason(paper, which):
+    # each bound between the cylinder's least and greatest figure, so that some poses fail by it; with both,
+    # the speed's bound fails some poses the force's passes and the other way round (one may not mask the other)
+    task = TaskCylinder(400.0, 80.0, z_top_mm=600.0, anchor="none")
+    pts = cylinder_points(task.placed(paper), task.diameter_mm, 40.0)
+    checked = _angles(_check(paper, task, (0.0, 45.0), max_pos=5.0)[0])  # every rotation a fit checks
+    figures = [robot_capability(paper, np.column_stack([pts, np.full(len(pts), a)])) for a in np.radians(checked)]
+    speeds = np.concatenate([c.tool_speed_m_s for c in figures])
+    forces = np.concatenate([c.tool_force_N for c in figures])
+    speed = float(np.quantile(speeds, 0.3)) if which in ("speed", "both") else None
+    force = float(np.quantile(forces, 0.3)) if which in ("force", "both") else None
+    if which == "both":
+        assert ((speeds < speed) & (forces >= force)).any() and ((forces < force) & (speeds >= speed)).any()
+    fit, code, _, pos, _ = _check(paper, task, (0.0, 45.0), max_pos=5.0, speed=speed, force=force)
+    weak = REASONS.index("the drives' speed or force") + 1
+    assert not fit.fits and set(fit.failures) == {"the drives' speed or force"}
+    assert fit.failures["the drives' speed or force"] == int((code == weak).sum()) > 0 and (pos <= 5.0).all()
+    assert fit.limiting.startswith("the drives' speed or force at (")
+    # a bound every pose meets (the least figure itself: at least, not more than) fits
+    at = _check(paper, task, (0.0, 45.0), max_pos=5.0, speed=float(speeds.min()) if speed else None,
+                force=float(forces.min()) if force else None)[0]  # fmt: skip
+    assert at.fits
+
+
+def test_a_cylinder_of_singular_poses_has_no_worst_error(paper):
+    # no platform offsets: on the robot's axis at rotation 0 every forearm is radial and none holds the rotation
+    # (K loses rank): the poses of a column on the axis are reached, within limits and singular.  No pose has an
+    # error, so none is stated (not the inf of the singular poses)
+    import dataclasses
+
+    flat = dataclasses.replace(paper, platform_offsets=(0.0,) * 4)
+    column = TaskCylinder(1e-6, 80.0, z_top_mm=560.0, anchor="none")  # its axis, its rim a nanometre off it
+    fit, code, _, _, _ = _check(flat, column, (0.0,), max_pos=0.5)
+    assert fit.failures == {"singular": len(code)} and not fit.fits
+    assert math.isnan(fit.worst_position_error_mm) and math.isnan(fit.worst_orientation_error_deg)
+    assert math.isnan(fit.margin_mm) and fit.limiting.startswith("singular at (")
 
 
 def test_the_questions_errors_name_their_parameter(paper):
@@ -235,6 +302,18 @@ def test_write_fit_is_the_check_into_its_folder(tmp_path, paper):
         with pytest.raises(ParameterError, match=f"`{name}`"):
             write_fit(paper, tmp_path / "never", MIDDLE, (0.0,), 40.0, quiet=True, **kwargs)
         assert not (tmp_path / "never").exists()
+    # a usable search's folder takes a fit (one command, usable, writes both; the search's files, stale now, go),
+    # and the drives' bounds are written
+    from workspace.design.usable import write_usable
+
+    both = tmp_path / "both"
+    write_usable(paper, both, (0.0,), 80.0, 0.7, workers=1, quiet=True)
+    held = write_fit(paper, both, MIDDLE, (0.0,), 40.0, 0.7, workers=1, quiet=True, min_speed_m_s=0.5)
+    assert held == fit_cylinder(paper, MIDDLE, (0.0,), 40.0, 0.7, min_speed_m_s=0.5) and held.fits
+    assert json.loads((both / "fit.json").read_text())["min_speed_m_s"] == 0.5
+    assert not (both / "usable.json").exists()
+    weak = write_fit(paper, both, MIDDLE, (0.0,), 40.0, 0.7, workers=1, quiet=True, min_force_N=1e6)
+    assert not weak.fits and set(weak.failures) == {"the drives' speed or force"}
     # a delta3's file has no rotation keys
     d3 = write_fit(
         Robot.delta3(), tmp_path / "d3", TaskCylinder(400.0, 100.0), (0.0,), 80.0, 0.1, workers=1, quiet=True
