@@ -90,6 +90,15 @@ def _check(robot, task, alpha, max_pos=None, max_ori=None, step=40.0, speed=None
     return fit, code, poses, pos, ori
 
 
+def _assert_nearest_the_centre(fit, placed, failing):
+    """The fit's limiting pose is, of the poses ``failing`` (n, 4) by its reason, one nearest the cylinder's
+    centre (printed to the millimetre)."""
+    centre = np.array([*placed.center_mm, (placed.z_top_mm + placed.z_bottom_mm) / 2])
+    x, y, z = (float(v) for v in fit.limiting.split(" at (")[1].split(" mm")[0].split(", "))
+    nearest = np.linalg.norm(failing[:, :3] - centre, axis=1).min()
+    assert math.dist((x, y, z), centre) == pytest.approx(nearest, abs=1.0)
+
+
 @pytest.fixture(scope="module")
 def paper():
     return Robot.paper()
@@ -118,9 +127,10 @@ def test_the_orientation_bound_decides_alone(paper):
     free = _check(paper, MIDDLE, (0.0, 90.0))[0]
     assert free.fits and math.isfinite(free.worst_orientation_error_deg)
     tight = free.worst_orientation_error_deg * 0.7
-    fit, code, _, pos, ori = _check(paper, MIDDLE, (0.0, 90.0), max_pos=10.0, max_ori=tight)
+    fit, code, poses, pos, ori = _check(paper, MIDDLE, (0.0, 90.0), max_pos=10.0, max_ori=tight)
     assert not fit.fits and fit.failures == {"accuracy": int((ori > tight).sum())} and (pos <= 10.0).all()
     assert fit.limiting.startswith("accuracy at (")
+    _assert_nearest_the_centre(fit, MIDDLE.placed(paper), poses[code > 0])
     assert fit.worst_orientation_error_deg == pytest.approx(float(ori.max()), rel=1e-9)
     assert fit.worst_position_error_mm == pytest.approx(float(pos.max()), rel=1e-9)
     assert fit.margin_mm == pytest.approx(10.0 - float(pos.max()), rel=1e-9)
@@ -190,6 +200,15 @@ def test_the_halvings_go_on_while_the_failing_points_change(paper):
     assert want is not None and want < 240 / 2**first
     fit = _check(paper, MIDDLE, (-120.0, 120.0), max_pos=10.0)[0]
     assert fit.alpha_verified_step_deg == want and not fit.fits
+    # a search's check stops at the first set of rotations some pose fails at: the same verdict, fewer poses
+    # (+-120 here: some pose fails at the samples already; 30-110 deg just above the belt: first at a halving)
+    near = TaskCylinder(200.0, 80.0, z_top_mm=850.0, anchor="none")
+    for task, (lo, hi) in ((MIDDLE, (-120.0, 120.0)), (near, (30.0, 110.0))):
+        at = cylinder_points(task.placed(paper), task.diameter_mm, 40.0)
+        k = next(j for j in range(8) if reasons_pose_by_pose(paper, at, np.linspace(lo, hi, 2**j + 1), 10.0)[0].any())
+        assert (k == 0) == (task is MIDDLE)
+        stopped = fit_cylinder(paper, task, (lo, hi), 40.0, 10.0, stop_at_failure=True)
+        assert not stopped.fits and stopped.poses == len(at) * (2**k + 1) and stopped.alpha_verified_step_deg is None
 
 
 def test_a_tight_position_bound_with_a_loose_rotation_bound_fails_by_position(paper):
@@ -244,10 +263,13 @@ def test_a_cylinder_of_singular_poses_has_no_worst_error(paper):
 
     flat = dataclasses.replace(paper, platform_offsets=(0.0,) * 4)
     column = TaskCylinder(1e-6, 80.0, z_top_mm=560.0, anchor="none")  # its axis, its rim a nanometre off it
-    fit, code, _, _, _ = _check(flat, column, (0.0,), max_pos=0.5)
+    fit, code, poses, _, _ = _check(flat, column, (0.0,), max_pos=0.5)
     assert fit.failures == {"singular": len(code)} and not fit.fits
     assert math.isnan(fit.worst_position_error_mm) and math.isnan(fit.worst_orientation_error_deg)
     assert math.isnan(fit.margin_mm) and fit.limiting.startswith("singular at (")
+    # every layer fails: the pose named is the middle layer's, at the centre itself
+    _assert_nearest_the_centre(fit, column.placed(flat), poses)
+    assert fit.limiting.startswith("singular at (0, 0, 600 mm")
 
 
 def test_the_questions_errors_name_their_parameter(paper):
@@ -262,6 +284,34 @@ def test_the_questions_errors_name_their_parameter(paper):
             fit_cylinder(paper, **args)
     with pytest.raises(ParameterError, match="`max_orientation_error_deg`: a delta3 platform does not turn"):
         fit_cylinder(Robot.delta3(), TaskCylinder(400.0, 100.0), (0.0,), 80.0, 0.1, 0.05)
+
+
+def test_the_drives_bounds_and_the_pose_count_are_checked_before_work(paper, monkeypatch):
+    import workspace.design.fit as fit_module
+    from workspace.errors import ParameterError
+
+    for kwargs, words in (
+        (dict(min_speed_m_s=-1.0), "^`min_speed_m_s`: expected a positive number, got -1.0$"),
+        (dict(min_force_N="50"), "^`min_force_N`: expected a positive number or None, got '50'$"),
+    ):
+        with pytest.raises(ParameterError, match=words):
+            fit_cylinder(paper, MIDDLE, (0.0,), 40.0, **kwargs)
+    import dataclasses
+
+    redundant = dataclasses.replace(
+        paper, base_angles=(0.0, 1.2, 2.4, 3.6, 4.8), platform_offsets=(0.26, -0.26, 0.26, -0.26, 0.26),
+        actuator_error=paper.actuator_error[0],
+    )  # fmt: skip
+    with pytest.raises(ParameterError, match="^`min_force_N`: a redundant robot's forces are not computed; its"):
+        fit_cylinder(redundant, MIDDLE, (0.0,), 40.0, min_force_N=50.0)
+    assert fit_cylinder(redundant, MIDDLE, (0.0,), 40.0, min_speed_m_s=0.01).min_speed_m_s == 0.01  # its speeds are
+    # the poses of the samples counted against the limit (made small here): the points times the rotations
+    n = len(cylinder_points(MIDDLE.placed(paper), MIDDLE.diameter_mm, 40.0))
+    monkeypatch.setattr(fit_module, "MAX_POSES", 3 * n)
+    assert fit_cylinder(paper, MIDDLE, (0.0, 10.0, 20.0), 40.0).poses >= 3 * n  # at the limit: checked
+    words = f"^`step`: a 40 mm spacing gives {n:,d} points: {4 * n:,d}, more than the limit of {3 * n:,d}$"
+    with pytest.raises(ParameterError, match=words):
+        fit_cylinder(paper, MIDDLE, (0.0, 10.0, 20.0, 30.0), 40.0)
 
 
 def test_write_fit_is_the_check_into_its_folder(tmp_path, paper):
@@ -312,8 +362,9 @@ def test_write_fit_is_the_check_into_its_folder(tmp_path, paper):
     assert held == fit_cylinder(paper, MIDDLE, (0.0,), 40.0, 0.7, min_speed_m_s=0.5) and held.fits
     assert json.loads((both / "fit.json").read_text())["min_speed_m_s"] == 0.5
     assert not (both / "usable.json").exists()
-    weak = write_fit(paper, both, MIDDLE, (0.0,), 40.0, 0.7, workers=1, quiet=True, min_force_N=1e6)
+    weak = write_fit(paper, both, MIDDLE, (0.0, 30.0), 40.0, 0.7, workers=1, quiet=True, min_force_N=1e6)
     assert not weak.fits and set(weak.failures) == {"the drives' speed or force"}
+    assert weak == fit_cylinder(paper, MIDDLE, (0.0, 30.0), 40.0, 0.7, min_force_N=1e6)  # every halving checked
     # a delta3's file has no rotation keys
     d3 = write_fit(
         Robot.delta3(), tmp_path / "d3", TaskCylinder(400.0, 100.0), (0.0,), 80.0, 0.1, workers=1, quiet=True
