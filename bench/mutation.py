@@ -151,36 +151,51 @@ EQUIVALENT = {
         "x_verify_rotations__mutmut_10": "the same as fold_rotations _36",
         "x_verify_rotations__mutmut_12": "the same as fold_rotations _36",
     },
+    # fit.py as at ebd528b (its mutants renumbered since e947193)
     "fit": {
-        "x__codes__mutmut_6": "only a platform that turns has its ori bounded or maxed; this one does not",
+        "x__answer__mutmut_11": "an unreachable pose's errors are NaN: np.max of them is NaN, as stated without it",
+        **{f"x__answer__mutmut_{k}": 'float("NAN") is NaN' for k in (20, 36, 46)},
+        "x__answer__mutmut_58": "no pose has code 8: the extra k adds no entry",
+        **{f"x__check__mutmut_{k}": "quiet: the progress bar only" for k in (22, 46, 49)},
+        "x__codes__mutmut_6": "only a platform that turns has its rotation errors bounded or maxed; this one does not",
         "x__codes__mutmut_14": "errstate(invalid=None) changes warnings only",
         "x__codes__mutmut_18": "bad is all False before: = and |= give the same",
-        "x__codes__mutmut_42": "the codes' dtype: the same comparisons and counts (the array is not returned)",
-        "x__codes__mutmut_44": "the same as _42",
-        "x__check__mutmut_21": "quiet=None is falsy: the progress bar only",
-        "x__check__mutmut_45": "the same as _21",
-        "x__check__mutmut_48": "quiet=False: the progress bar only",
+        "x__codes__mutmut_46": "the codes' dtype: the same comparisons and counts (the array is not returned)",
+        "x__codes__mutmut_48": "the same as _46",
+        "x__failing_points__mutmut_8": "numpy reads a negative size as the unknown one: reshape(-2, n) is (-1, n)",
         "x__evaluate__mutmut_11": "dtype=None is float64",
-        "x__evaluate__mutmut_19": 'nonlinear="all" is the default',
+        "x__evaluate__mutmut_20": 'nonlinear="all" is the default',
+        "x__evaluate__mutmut_21": "the capability computed at every pose, not only where asked: the same verdicts",
         **{
             f"x__evaluate__mutmut_{k}": "the progress bar's words only"
-            for k in (35, 36, 37, 41, 42, 43, 45, 46, 47, 48)
+            for k in (40, 41, 42, 46, 47, 48, 50, 51, 52, 53)
         },
-        "x__evaluate__mutmut_44": "where holds workers, client and pool: their defaults evaluate the same poses here",
-        "x__answer__mutmut_20": 'float("NAN") is NaN',
-        "x__answer__mutmut_29": 'float("NAN") is NaN',
-        "x__answer__mutmut_39": 'float("NAN") is NaN',
-        "x__answer__mutmut_51": "no pose has code 7: the extra k adds no entry",
+        "x__evaluate__mutmut_49": "where holds workers, client and pool: their defaults evaluate the same poses here",
         "x__pose_words__mutmut_1": "every caller passes turns",
         "x__nearest_bound__mutmut_1": "every caller passes turns",
+        "x_fit_cylinder__mutmut_3": "quiet: the progress bar only",
+        "x_fit_cylinder__mutmut_24": "local_pool checks the workers again before any pose is evaluated",
+        "x_fit_cylinder__mutmut_30": "quiet: the progress bar only",
+        **{
+            f"x_fit_cylinder__mutmut_{k}": "where the poses are evaluated (workers, client, pool): the same values"
+            for k in (2, 42, 43, 44, 45, 46, 47)
+        },
+        "x_write_fit__mutmut_1": "every caller passes the step",
         "x_write_fit__mutmut_4": "quiet: the progress and the symlink's note only",
-        "x_write_fit__mutmut_33": "the same as _4",
-        "x_write_fit__mutmut_21": "no test passes a scheduler: connected(None) is the same local run",
+        "x_write_fit__mutmut_5": "local_pool checks the workers again before any pose is evaluated",
+        "x_write_fit__mutmut_23": "no scheduler: the same local run (a cluster's run is the local one byte for byte)",
+        **{
+            f"x_write_fit__mutmut_{k}": "the folder's install refuses a file of the user's by itself: the same error"
+            for k in (33, 34)
+        },
+        "x_write_fit__mutmut_35": "quiet=None is falsy: the same note",
+        "x_write_fit__mutmut_46": "quiet=None is falsy: the progress bar only",
+        "x_write_fit__mutmut_47": "stop_at_failure=None is falsy",
         **{
             f"x_write_fit__mutmut_{k}": "where the poses are evaluated (workers, client, pool): the same values"
-            for k in (34, 35, 36, 37, 44, 45, 56, 57, 58, 59, 60, 61, 62)
+            for k in (36, 37, 38, 39, 58, 59, 60, 61, 62, 63)
         },
-        **{f"x_write_fit__mutmut_{k}": "the JSON's layout: the same document" for k in (72, 74, 75)},
+        **{f"x_write_fit__mutmut_{k}": "the JSON's layout: the same document" for k in (74, 76, 77)},
     },
     "belt": {
         "x_anchor_layer__mutmut_3": "the layers are floats already (a grid's), and ints would compare the same",

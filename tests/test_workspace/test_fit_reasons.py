@@ -177,6 +177,22 @@ def test_the_record_states_its_question(paper):
     assert (fit.z_top_mm, fit.z_bottom_mm) == (560.0, 640.0) and fit.alpha_deg == (0.0, 30.0)
 
 
+def test_a_convex_fit_takes_its_errors_from_the_programs(paper, monkeypatch):
+    # Clarabel starved: no program is certified, so no pose of a convex fit has an error within a bound, where the
+    # closed forms' fit holds at every pose (the method reaches the evaluations)
+    from helpers import starve_clarabel
+
+    assert fit_cylinder(paper, MIDDLE, (0.0,), 40.0, 10.0).fits
+    starve_clarabel(monkeypatch)
+    fit = fit_cylinder(paper, MIDDLE, (0.0,), 40.0, 10.0, method="convex")
+    assert not fit.fits and fit.failures == {"accuracy": fit.poses} and math.isnan(fit.worst_position_error_mm)
+
+
+def test_the_default_step_is_20_mm(paper):
+    fit = fit_cylinder(paper, MIDDLE, (0.0,))
+    assert fit.step_mm == 20.0 and fit.points == len(cylinder_points(MIDDLE.placed(paper), MIDDLE.diameter_mm, 20.0))
+
+
 def test_the_range_is_verified_at_the_first_spacing_within_two_degrees(paper):
     # a cylinder that fits: the halvings stop at the first spacing of at most 2 deg (2 itself included)
     # (0, 3): the first halving is already fine enough, and the range is verified by it
@@ -200,6 +216,18 @@ def test_the_halvings_go_on_while_the_failing_points_change(paper):
     assert want is not None and want < 240 / 2**first
     fit = _check(paper, MIDDLE, (-120.0, 120.0), max_pos=10.0)[0]
     assert fit.alpha_verified_step_deg == want and not fit.fits
+    # wide and just above the belt, turning 30 deg: a point out of reach at some rotations fails, whatever its
+    # other rotations say (every reason counts, the reach too: without it the rule would halve once more)
+    edge = TaskCylinder(1000.0, 80.0, z_top_mm=900.0, anchor="none")
+    at = cylinder_points(edge.placed(paper), edge.diameter_mm, 80.0)
+    levels = {}
+    for k in range(7):
+        c = reasons_pose_by_pose(paper, at, np.linspace(0.0, 30.0, 2**k + 1), 10.0)[0].reshape(2**k + 1, len(at))
+        levels[k] = (c > 0).any(axis=0), (c > 1).any(axis=0)
+    first = next(k for k in range(7) if 30 / 2**k <= 2.0)
+    want, blind = (next(30 / 2**k for k in range(first, 7) if (levels[k][i] == levels[k - 1][i]).all()) for i in (0, 1))
+    assert want != blind
+    assert fit_cylinder(paper, edge, (0.0, 30.0), 80.0, 10.0).alpha_verified_step_deg == want
     # a search's check stops at the first set of rotations some pose fails at: the same verdict, fewer poses
     # (+-120 here: some pose fails at the samples already; 30-110 deg just above the belt: first at a halving)
     near = TaskCylinder(200.0, 80.0, z_top_mm=850.0, anchor="none")
@@ -245,6 +273,7 @@ def test_the_drives_bounds_reason_by_reason(paper, which):
     if which == "both":
         assert ((speeds < speed) & (forces >= force)).any() and ((forces < force) & (speeds >= speed)).any()
     fit, code, _, pos, _ = _check(paper, task, (0.0, 45.0), max_pos=5.0, speed=speed, force=force)
+    assert (fit.min_speed_m_s, fit.min_force_N) == (speed, force)  # the record states its question
     weak = REASONS.index("the drives' speed or force") + 1
     assert not fit.fits and set(fit.failures) == {"the drives' speed or force"}
     assert fit.failures["the drives' speed or force"] == int((code == weak).sum()) > 0 and (pos <= 5.0).all()
@@ -267,6 +296,7 @@ def test_a_cylinder_of_singular_poses_has_no_worst_error(paper):
     assert fit.failures == {"singular": len(code)} and not fit.fits
     assert math.isnan(fit.worst_position_error_mm) and math.isnan(fit.worst_orientation_error_deg)
     assert math.isnan(fit.margin_mm) and fit.limiting.startswith("singular at (")
+    assert fit.worst_capability is None and fit.to_dict()["worst_capability"] is None  # no pose has a figure
     # every layer fails: the pose named is the middle layer's, at the centre itself
     _assert_nearest_the_centre(fit, column.placed(flat), poses)
     assert fit.limiting.startswith("singular at (0, 0, 600 mm")
