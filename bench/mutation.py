@@ -250,7 +250,10 @@ def unchanged_since(module: str, record: dict | None) -> bool:
 def run_module(module: str, tests: list, max_children: int, record: dict | None = None) -> dict:
     """mutmut on ``module`` with the fast tests of ``tests``; given the ``record`` of an earlier run on the same
     source (:func:`unchanged_since`), only the mutants that were not killed then are run again."""
-    again = sorted({**record["survived"], **record["no_tests"]}) if record else []
+    # (a survivor read and found equivalent stays one, whatever the tests: it is not run again)
+    again = sorted(n for n in {**record["survived"], **record["no_tests"]} if not _equivalent(n)) if record else []
+    if record and not again:
+        return record
     with tempfile.TemporaryDirectory(prefix="deltasens-mutation-") as tmp:
         work = Path(tmp) / "tree"
         _copy_tree(work)
@@ -269,8 +272,10 @@ def run_module(module: str, tests: list, max_children: int, record: dict | None 
                 f"mutmut failed on {module}:\n{done.stdout.decode()[-3000:]}\n{done.stderr.decode()[-3000:]}"
             )
         codes = _results(work, module)
-        if record:  # the others were killed on this same source
+        kept = {}
+        if record:  # the others were killed on this same source, or are equivalent survivors
             codes = {n: c for n, c in codes.items() if n in again}
+            kept = {k: {n: d for n, d in record[k].items() if _equivalent(n)} for k in ("survived", "no_tests")}
         killed = [n for n, c in codes.items() if c in (1, 3, 36, 24, -24, 152, 255, 37)]
         survived = [n for n, c in codes.items() if c == 0]
         untested = [n for n, c in codes.items() if c in (5, 33)]
@@ -281,8 +286,8 @@ def run_module(module: str, tests: list, max_children: int, record: dict | None 
             "commit": commit.stdout.strip() + ("+" if _dirty() else ""),
             "mutants": record["mutants"] if record else len(codes),
             "killed": len(killed) + (record["killed"] if record else 0),
-            "survived": {n: _show(work, env, n) for n in survived},
-            "no_tests": {n: _show(work, env, n) for n in untested},
+            "survived": {**kept.get("survived", {}), **{n: _show(work, env, n) for n in survived}},
+            "no_tests": {**kept.get("no_tests", {}), **{n: _show(work, env, n) for n in untested}},
             "other": {n: codes[n] for n in other},
             "seconds": seconds + (record["seconds"] if record else 0.0),
             **({"completes": record.get("completes", record["commit"])} if record else {}),
