@@ -154,6 +154,11 @@ EQUIVALENT = {
     # fit.py as at ebd528b (its mutants renumbered since e947193)
     "fit": {
         "x__answer__mutmut_11": "an unreachable pose's errors are NaN: np.max of them is NaN, as stated without it",
+        **{
+            f"x__answer__mutmut_{k}": "a pose out of reach or singular has NaN errors (outside the theoretical "
+            "workspace) and a delta3 no rotation errors: np.max of them is the NaN stated without it"
+            for k in (15, 30, 33)
+        },
         **{f"x__answer__mutmut_{k}": 'float("NAN") is NaN' for k in (20, 36, 46)},
         "x__answer__mutmut_58": "no pose has code 8: the extra k adds no entry",
         **{f"x__check__mutmut_{k}": "quiet: the progress bar only" for k in (22, 46, 49)},
