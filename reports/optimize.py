@@ -101,30 +101,37 @@ def _run(task, out, seed, workers, client, quiet, check) -> dict:
             # one batch: the front and the template at the finer step, and the template at the search's
             pairs = [(TEMPLATE, task.step_mm)] + [(ev.design, fine_step) for ev in result.front]
             t_coarse, *fine = runner.evaluate_at(pairs + [(TEMPLATE, fine_step)])
-        t_fine = fine.pop()
-        order = rank_front(task, result.front, fine)
-        front = [(k + 1, result.front[i], fine[i]) for k, i in enumerate(order)]
-        summary = _summary(task, seed, result.history, front, (t_coarse, t_fine), fine_step)
-        summary["check"] = check(task, "designs/RANK.toml", task.step_mm)
-        stage = folder.staging()
-        names = [n for n in FIXED if n not in REPORT_FILES]
-        (stage / "designs").mkdir()
-        for rank, c, _ in front:
-            header = (
-                f"Design {rank} of the front of a deltasens synthesis (seed {seed}).\n"
-                f"Check it: {check(task, f'designs/{rank}.toml', task.step_mm)}"
-            )
-            doc = robot_document(task, c.design)
-            doc["name"] = f"design-{rank}"
-            write_file(stage / "designs" / f"{rank}.toml", to_toml(doc, header))
-            names.append(f"designs/{rank}.toml")
-        write_file(stage / "front.csv", _front_csv(task, front, fine_step))
-        write_file(stage / "history.csv", _history_csv(task, result.history))
-        write_file(stage / "summary.json", json_text(summary, indent=1, sort_keys=True) + "\n")
-        from .synthesis_report import write_report
+            # the workers stay for the report: they draw the best designs while this process draws the front
+            return _write(folder, task, seed, result, t_coarse, fine, fine_step, check, (workers, client, pool))
 
-        names += write_report(stage, task, summary, result.history, front, (t_coarse, t_fine), fine_step)
-        folder.install(stage, names)
+
+def _write(folder, task, seed, result, t_coarse, fine, fine_step, check, executor) -> dict:
+    """Rank the re-checked front and write every output into the folder (``executor``: workers, client and
+    pool, where the report's drawings are made)."""
+    t_fine = fine.pop()
+    order = rank_front(task, result.front, fine)
+    front = [(k + 1, result.front[i], fine[i]) for k, i in enumerate(order)]
+    summary = _summary(task, seed, result.history, front, (t_coarse, t_fine), fine_step)
+    summary["check"] = check(task, "designs/RANK.toml", task.step_mm)
+    stage = folder.staging()
+    names = [n for n in FIXED if n not in REPORT_FILES]
+    (stage / "designs").mkdir()
+    for rank, c, _ in front:
+        header = (
+            f"Design {rank} of the front of a deltasens synthesis (seed {seed}).\n"
+            f"Check it: {check(task, f'designs/{rank}.toml', task.step_mm)}"
+        )
+        doc = robot_document(task, c.design)
+        doc["name"] = f"design-{rank}"
+        write_file(stage / "designs" / f"{rank}.toml", to_toml(doc, header))
+        names.append(f"designs/{rank}.toml")
+    write_file(stage / "front.csv", _front_csv(task, front, fine_step))
+    write_file(stage / "history.csv", _history_csv(task, result.history))
+    write_file(stage / "summary.json", json_text(summary, indent=1, sort_keys=True) + "\n")
+    from .synthesis_report import write_report
+
+    names += write_report(stage, task, summary, result.history, front, (t_coarse, t_fine), fine_step, executor)
+    folder.install(stage, names)
     return summary
 
 

@@ -2,16 +2,20 @@
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
 from workspace.design.candidate import OBJECTIVES, VARIABLES, robot_document
 from workspace.design.usable import UsableCylinder
 from workspace.robots.robot import Robot
+from workspace.runs.executor import run
 from workspace.runs.folder import write_file
 from workspace.units import from_degrees
 
+from .background import Pending
 from .document import Document
-from .figures import save
+from .figures import render_job, save, write_figure
 from .front_figure import plot_front
 from .views import draw_robot
 
@@ -58,15 +62,18 @@ def _pressing(task, summary) -> str:
     )
 
 
-def write_report(stage, task, summary, history, front, template, fine_step) -> list[str]:
+def write_report(stage, task, summary, history, front, template, fine_step, executor=(1, None, None)) -> list[str]:
     """Write the front figure, a drawing of each objective's best design and the report into ``stage``.
 
-    Returns the relative names written.
+    ``executor``: (workers, client, pool) of the run; with worker processes (a pool or a cluster) the
+    drawings are made there while this process draws the front.  Returns the relative names written.
     """
     names = ["front.png", "front.svg", "report.md", "report.html"]
+    (stage / "figures").mkdir(exist_ok=True)
+    picks = _picks(task, summary, front)
+    drawings = _drawings(stage, picks, executor)
     fig = plot_front(task, history, front, template, fine_step)
     save(fig, stage, "front", folder="")  # front.png beside front.csv
-    (stage / "figures").mkdir(exist_ok=True)
     doc = Document(f"Dimensional synthesis: {len(front)} designs on the front")
     _task(doc, task, summary)
     doc.h2("2. The front")
@@ -97,7 +104,8 @@ def write_report(stage, task, summary, history, front, template, fine_step) -> l
         if pressing:
             doc.p(pressing)
     _template(doc, task, summary, front, template, fine_step)
-    names += _best(doc, stage, task, summary, front, fine_step)
+    names += _best(doc, task, picks)
+    drawings.wait()
     doc.h2("5. Check a design")
     doc.p(
         f"`{summary['check']}` measures design RANK again with the same function: its numbers are those of "
@@ -190,30 +198,76 @@ def _template(doc, task, summary, front, template, fine_step) -> None:
     doc.p(f"Template: {_cylinder_line(t_fine)}.")
 
 
-def _best(doc, stage, task, summary, front, fine_step) -> list[str]:
-    doc.h2("4. The best design for each objective")
-    names = []
+class _Pick(NamedTuple):
+    """An objective's best design: its rank, the objectives it is best in, its evaluations and what to draw."""
+
+    rank: int
+    objectives: list
+    search: object  # the evaluation on the search's grid
+    fine: object  # on the finer grid
+    what: str  # "task cylinder" or "usable cylinder": what it is drawn in
+    drawing: tuple  # the argument of _design_figure
+
+
+def _picks(task, summary, front) -> list[_Pick]:
+    """The best design of each objective (on the finer grid), each once, with the objectives it is best in."""
     by_rank = {rank: (c, f) for rank, c, f in front}
-    picks = {}
+    objectives = {}
     for name, rank in summary["best"].items():
-        picks.setdefault(rank, []).append(name)
-    if not picks:
-        doc.p("No design of the front stayed feasible on the finer grid.")
-    for rank, objectives in picks.items():
+        objectives.setdefault(rank, []).append(name)
+    picks = []
+    for rank, names in objectives.items():
         c, f = by_rank[rank]
-        design = ", ".join(f"{n} = {v:g}" for n, v in zip(task.names, c.design))
-        doc.p(f"Design {rank} (`designs/{rank}.toml`), best in {', '.join(objectives)}: {design}. {_cylinder_line(f)}.")
         # the task cylinder where there is one (what the design is for), else the grown usable cylinder
         shape = f.fit if f.fit is not None else UsableCylinder.from_dict(f.cylinder).to_dict()
         what = "task cylinder" if f.fit is not None else "usable cylinder"
-        robot = Robot.from_dict(robot_document(task, c.design))
         z = (shape["z_top_mm"] + shape["z_bottom_mm"]) / 2
-        ax = draw_robot(robot, np.array([*shape["center_mm"], z, float(from_degrees(task.alpha_deg[0]))]))
-        ax.set_title(f"design {rank} at the centre of its {what}", fontsize=9)
-        _draw_cylinder(ax, shape)
-        save(ax.figure, stage, f"design-{rank}")
-        names += [f"figures/design-{rank}.png", f"figures/design-{rank}.svg"]
-        doc.figure(f"design-{rank}", f"Design {rank} at the centre of its {what} (red).")
+        pose = [*shape["center_mm"], z, float(from_degrees(task.alpha_deg[0]))]
+        drawing = (robot_document(task, c.design), pose, shape, f"design {rank} at the centre of its {what}")
+        picks.append(_Pick(rank, names, c, f, what, drawing))
+    return picks
+
+
+def _design_figure(drawing):
+    """The figure of a design at the centre of its cylinder (``drawing`` of a :class:`_Pick`): a module-level
+    function, so that a worker process can draw it."""
+    document, pose, shape, title = drawing
+    ax = draw_robot(Robot.from_dict(document), np.array(pose))
+    ax.set_title(title, fontsize=9)
+    _draw_cylinder(ax, shape)
+    return ax.figure
+
+
+def _drawings(stage, picks, executor) -> Pending:
+    """The picks' figures into ``stage/figures``, drawn on the run's workers in the background when it has
+    processes of its own (else here, now)."""
+    workers, client, pool = executor
+    jobs = [(_design_figure, p.drawing) for p in picks]
+
+    def work():
+        def sink(i, images):
+            write_figure(images, stage, f"design-{picks[i].rank}")
+
+        # elsewhere: this process draws the front meanwhile (matplotlib is not thread-safe)
+        run(render_job, jobs, sink, workers=workers, client=client, quiet=True, label="figures", pool=pool,
+            elsewhere=True)  # fmt: skip
+
+    return Pending(work, background=bool(jobs) and (pool is not None or client is not None))
+
+
+def _best(doc, task, picks) -> list[str]:
+    doc.h2("4. The best design for each objective")
+    names = []
+    if not picks:
+        doc.p("No design of the front stayed feasible on the finer grid.")
+    for p in picks:
+        design = ", ".join(f"{n} = {v:g}" for n, v in zip(task.names, p.search.design))
+        doc.p(
+            f"Design {p.rank} (`designs/{p.rank}.toml`), best in {', '.join(p.objectives)}: {design}. "
+            f"{_cylinder_line(p.fine)}."
+        )
+        names += [f"figures/design-{p.rank}.png", f"figures/design-{p.rank}.svg"]
+        doc.figure(f"design-{p.rank}", f"Design {p.rank} at the centre of its {p.what} (red).")
     return names
 
 
