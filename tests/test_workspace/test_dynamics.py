@@ -296,3 +296,38 @@ def test_out_of_reach_and_singular_are_nan_and_theta_is_the_iks():
     # no platform offsets: the rotation is singular at every pose (K loses rank), no unique torques
     flat = dataclasses.replace(robot, platform_offsets=(0.0,) * 4)
     assert np.isnan(inverse_dynamics(flat, [0, 0, 900, 0], [0] * 4, [0] * 4).tau).all()
+
+
+@pytest.mark.parametrize("length_factor", [1.0, 3.0, 0.2])
+def test_singular_where_the_indices_say_it_even_at_their_threshold(length_factor):
+    # a real K with its rotation column scaled by t: the indices' verdict (indices_of_K, on K per mm) flips at
+    # some t*, found by bisection; the torques exist exactly where the indices find K regular, either side of
+    # t*, with a characteristic length L other than the platform's radius too (the indices' test takes both)
+    from workspace.robots.dynamics import _solve_transposed
+    from workspace.robots.indices import indices_of_K
+
+    paper = Robot.paper()
+    robot = dataclasses.replace(paper, characteristic_length=length_factor * paper.platform_radius)
+    K_mm = robot.indices([40.0, -30.0, 880.0, 0.4])["K"]
+    to_mm = np.array([1e-3, 1e-3, 1e-3, 1.0])  # K in SI has its position columns per metre
+
+    def scaled(t):
+        return K_mm * np.array([1.0, 1.0, 1.0, t])
+
+    def singular(t):
+        return bool(indices_of_K(robot, scaled(t))["parallel_singular"])
+
+    lo, hi = 0.0, 1.0
+    assert singular(lo) and not singular(hi)
+    while hi - lo > 1e-9 * hi:
+        mid = (lo + hi) / 2
+        lo, hi = (mid, hi) if singular(mid) else (lo, mid)
+    ts = [0.0, lo * (1 - 1e-6), lo, hi, hi * (1 + 1e-6), 1.0]
+    K_si = np.stack([scaled(t) / to_mm for t in ts])
+    f = np.tile([3.0, -2.0, 40.0, 0.5], (len(ts), 1))
+    tau = _solve_transposed(robot, K_si, f, to_mm)
+    expected = [singular(t) for t in ts]
+    assert expected == [True, True, True, False, False, False]
+    assert np.isnan(tau).all(axis=-1).tolist() == expected
+    # and where K is well conditioned, K^T tau = f (near t* it holds only to K's condition number)
+    np.testing.assert_allclose(K_si[-1].T @ tau[-1], f[-1], rtol=1e-12)

@@ -23,7 +23,7 @@ from ..errors import ParameterError, PoseError
 from ..units import MM_PER_M
 from .architecture import ARCHITECTURES, architecture, full_poses
 from .geometry import chain_axes
-from .indices import PARALLEL_TOL
+from .indices import parallel_singular
 from .kinematics import inverse_kinematics
 
 #: Standard gravity [m/s^2], along +z (down).
@@ -148,31 +148,28 @@ def _torques(robot, X, V, Acc, payload: float) -> Torques:
     f_p = (m_p + payload) * (Acc[..., :3] - g) + m_e * (C_dd - g).sum(axis=-2)
     f_a = I_p * Acc[..., 3] + m_e * _dot(ez_c, C_dd).sum(axis=-1)
     f = np.concatenate([f_p, f_a[..., None]], axis=-1)[..., cols]
-    tau_p = _solve_transposed(K, f, robot.characteristic_length / MM_PER_M)
+    # K per mm where its columns are the platform's position (the unit of the indices' singular test)
+    tau_p = _solve_transposed(robot, K, f, np.where(np.asarray(cols) < 3, 1.0 / MM_PER_M, 1.0))
     I_eff = I_arm + np.asarray(robot.drives.rotor_inertia) + m_e * a * a
     tau_arm = I_eff * th_dd - (m_arm * l_c + m_e * a) * GRAVITY * np.cos(theta)
     return Torques(tau=tau_arm + tau_p, theta=theta, theta_dot=th_d, theta_ddot=th_dd)
 
 
-def _solve_transposed(K, f, length_m: float) -> np.ndarray:
-    """tau with K^T tau = f at each pose (NaN where K is missing or singular).
+def _solve_transposed(robot, K, f, to_mm) -> np.ndarray:
+    """tau with K^T tau = f at each pose (NaN where K is missing or singular); K in SI, ``to_mm`` its columns'
+    factors to the indices' units.
 
-    Singular as the indices say it (workspace/robots/indices.py): 1/kappa of the row-normalised K_L (its
-    translation columns times the characteristic length) below PARALLEL_TOL: a column that is zero but for
-    rounding (no platform offsets: no hold on the rotation) must not be scaled up into a regular K.
+    Singular as the indices say it (:func:`~workspace.robots.indices.parallel_singular`, their own test): a
+    column that is zero but for rounding (no platform offsets: no hold on the rotation) is singular there too.
     """
     out = np.full(K.shape[:-1], np.nan)
     ok = np.isfinite(K).all(axis=(-2, -1)) & np.isfinite(f).all(axis=-1)
     if ok.any():
-        Kt = np.swapaxes(K[ok], -1, -2)
-        KL = K[ok] * np.where(np.arange(K.shape[-1]) < 3, length_m, 1.0)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            KL = KL / np.linalg.norm(KL, axis=-1, keepdims=True)
-            s = np.linalg.svd(np.nan_to_num(KL), compute_uv=False)
-            good = s[..., -1] >= PARALLEL_TOL * s[..., 0]
-        sol = np.full(Kt.shape[:-1], np.nan)
+        good = ~parallel_singular(robot, K[ok] * to_mm)
+        sol = np.full(K[ok].shape[:-1], np.nan)
         if good.any():
-            sol[good] = np.linalg.solve(Kt[good], f[ok][good][..., None])[..., 0]
+            Kt = np.swapaxes(K[ok][good], -1, -2)
+            sol[good] = np.linalg.solve(Kt, f[ok][good][..., None])[..., 0]
         out[ok] = sol
     return out
 

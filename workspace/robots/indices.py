@@ -116,6 +116,15 @@ def _parallel(robot, K, dex) -> np.ndarray:
     return out.reshape(np.shape(dex))
 
 
+def parallel_singular(robot, K) -> np.ndarray:
+    """Where K (..., m, n: the robot's inverse Jacobian in mm and rad, finite) is a parallel singularity by
+    :func:`indices_of_K`'s own test (its ``parallel_singular``), for a caller that needs no other index (the
+    dynamics, whose torques exist only where K has full rank)."""
+    rotation, translation = columns(robot)
+    out = kinetostatic_indices(K, rotation, translation, robot.characteristic_length, unscaled=False)
+    return (out["status"] == "singular") | _parallel(robot, K, out["dexterity"])
+
+
 def surely_not_singular(robot, K) -> np.ndarray:
     """Where K (..., m, n) is certainly not a parallel singularity by :func:`indices_of_K`'s test, known cheaply
     (:func:`sensitivity.surely_regular` with the platform's radius, the length of :func:`_parallel`): False means
