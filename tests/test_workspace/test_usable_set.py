@@ -6,7 +6,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from workspace.design.usable_set import UsableSet, rotation_words, true_errors
+from workspace.design.usable_set import UsableSet, check_turning, rotation_words, true_errors
 from workspace.filters.evaluate import LINEAR_CODES, LINEAR_MODEL, SOLVER_CODES, SOLVER_STATUS
 from workspace.runs.grid import Grid
 
@@ -251,3 +251,21 @@ def test_rotations_at_the_ends_and_of_any_number_type_pass():
     assert got.dtype == np.float64 and got.tolist() == [-180.0, 180.0, 45.5]  # the given order
     with pytest.raises(ValueError, match=r"expected angles in \[-180, 180\] degrees, got \[0.0, 200.0\]"):
         check_alphas([0, 200])
+
+
+def test_a_platform_that_does_not_turn_has_one_rotation_and_no_rotation_bound():
+    from workspace import Robot
+    from workspace.errors import ParameterError
+
+    d3, paper = Robot.delta3(), Robot.paper()
+    check_turning(d3, [0.0], None)
+    check_turning(d3, np.array([0]), None)  # any number type
+    with pytest.raises(ParameterError, match=r"^`alpha_deg`: a delta3 platform does not turn: expected the one "
+                       r"rotation 0, got \[0.0, 90.0\]$"):  # fmt: skip
+        check_turning(d3, [0.0, 90.0], None)
+    with pytest.raises(ParameterError, match=r"^`alpha_deg`: a delta3 platform does not turn: .*got \[30.0\]$"):
+        check_turning(d3, [30.0], None)
+    with pytest.raises(ParameterError, match=r"^`max_orientation_error_deg`: a delta3 platform does not turn: it "
+                       r"has no orientation error to bound \(leave it out\)$"):  # fmt: skip
+        check_turning(d3, [0.0], 0.1)
+    check_turning(paper, [0.0, 90.0], 0.1)  # a platform that turns: anything goes here
