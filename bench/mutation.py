@@ -36,6 +36,7 @@ MODULES = {
     # the design layer, in the order of the answers a designer reads
     "workspace/design/usable_set.py": [
         "tests/test_workspace/test_usable_set.py",
+        "tests/test_workspace/test_usable_drives.py",
         "tests/test_workspace/test_design_oracles.py",
         "tests/test_workspace/test_usable.py",
         "tests/test_workspace/test_linear_model.py",
@@ -128,8 +129,8 @@ EQUIVALENT = {
         "x_check_alphas__mutmut_6": "the same as _4",
         "x_check_alphas__mutmut_17": "astype(None) is float64",
         "x_rotation_words__mutmut_20": "all steps equal the first iff all equal the second",
-        "x_true_errors__mutmut_12": "astype(None) is float64",
-        "x_true_errors__mutmut_13": "astype(None) is float64",
+        "x_true_errors__mutmut_14": "astype(None) is float64",
+        "x_true_errors__mutmut_15": "astype(None) is float64",
     },
     "cylinders": {
         "x_bounding_box__mutmut_18": "a box a row wider takes in points outside the set: no distance changes",

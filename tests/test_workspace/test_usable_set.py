@@ -269,3 +269,34 @@ def test_a_platform_that_does_not_turn_has_one_rotation_and_no_rotation_bound():
                        r"has no orientation error to bound \(leave it out\)$"):  # fmt: skip
         check_turning(d3, [0.0], 0.1)
     check_turning(paper, [0.0, 90.0], 0.1)  # a platform that turns: anything goes here
+
+
+def test_the_drives_bounds_are_inclusive_and_each_counts():
+    # speed and force: at least each bound (a figure equal to it passes), NaN (no K) never; with both, either
+    # failing fails the point
+    speed = np.array([1.0, 2.0, np.nan, 0.5, 3.0])
+    force = np.array([50.0, 10.0, 80.0, 90.0, 60.0])
+    grid = Grid(20.0, np.arange(5) * 20.0, np.zeros(1), np.full(1, 500.0), np.zeros(1))
+    res = _res(position_error_mm=np.zeros(5, np.float32), tool_speed_m_s=speed, tool_force_N=force)
+    for kwargs, want in (
+        (dict(min_speed_m_s=1.0), [True, True, False, False, True]),
+        (dict(min_force_N=50.0), [True, False, True, True, True]),
+        (dict(min_speed_m_s=1.0, min_force_N=50.0), [True, False, False, False, True]),
+        (dict(), [True] * 5),
+    ):
+        acc = UsableSet(grid, 1.0, **kwargs)
+        assert acc.needs_capability == bool(kwargs)
+        assert (acc.min_speed, acc.min_force) == (kwargs.get("min_speed_m_s"), kwargs.get("min_force_N"))
+        _fold(acc, res)
+        assert acc.usable[0, 0].tolist() == want, kwargs
+
+
+def test_a_platform_that_does_not_turn_has_no_rotation_error():
+    res = _res(position_error_mm=np.array([0.2, 0.4], np.float32))
+    for name in ("orientation_error_deg", "nonlinear_orientation_error_deg"):
+        del res[name]
+    pos, ori = true_errors(res)
+    assert ori is None and pos.tolist() == pytest.approx([0.2, 0.4])
+    acc = _set(max_pos=0.3, n=2)
+    _fold(acc, res)
+    assert acc.usable[0, 0].tolist() == [True, False]
