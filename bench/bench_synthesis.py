@@ -53,6 +53,52 @@ def _designs(task, rows):
     return [tuple(float(r[n]) for n in task.names) for r in rows]
 
 
+def where_the_time_goes(task, designs, step_mm) -> None:
+    """Each evaluation's poses (first-order screens, and those checked by forward kinematics too), what they cost
+    at the pose rate of a large batch (the kernels' floor), and what the rest costs (the search's own work)."""
+    import numpy as np
+
+    import workspace.design.seeded as seeded
+    from workspace.design.candidate import evaluate_design
+    from workspace.filters.evaluate import evaluate_poses
+
+    counts = {"first": 0, "fk": 0}
+
+    def counted(robot, poses, **kw):
+        counts["first" if kw.get("nonlinear") == "none" else "fk"] += len(poses)
+        return evaluate_poses(robot, poses, **kw)
+
+    seeded.evaluate_poses = counted
+    try:
+        t = time.perf_counter()
+        for d in designs:
+            evaluate_design(task, d, step_mm)
+        per = (time.perf_counter() - t) / len(designs)
+    finally:
+        seeded.evaluate_poses = evaluate_poses
+    from workspace.design.candidate import robot_document
+    from workspace.robots.robot import Robot
+
+    robot = Robot.from_dict(robot_document(task, designs[0]))
+    rng = np.random.default_rng(0)
+    P = np.column_stack([rng.uniform(-200, 200, 20000), rng.uniform(-200, 200, 20000), rng.uniform(650, 850, 20000)])
+    P = np.column_stack([P, rng.uniform(0, np.pi / 2, 20000)])
+    rate = {}
+    for kind, nl in (("first", "none"), ("fk", (None, None))):
+        evaluate_poses(robot, P[:100], nonlinear=nl, capability=False)
+        t = time.perf_counter()
+        evaluate_poses(robot, P, nonlinear=nl, capability=False)
+        rate[kind] = (time.perf_counter() - t) / len(P)
+    n = {k: v / len(designs) for k, v in counts.items()}
+    floor = n["first"] * rate["first"] + n["fk"] * rate["fk"]
+    print(
+        f"  where the time goes: {per * 1e3:.0f} ms an evaluation; {n['first']:.0f} poses screened to first order "
+        f"({rate['first'] * 1e6:.1f} us each in a large batch) and {n['fk']:.0f} checked by forward kinematics "
+        f"({rate['fk'] * 1e6:.1f} us each): {floor * 1e3:.0f} ms of kernels, {(per - floor) * 1e3:.0f} ms the search's "
+        f"own (at {step_mm:g} mm)"
+    )
+
+
 def evaluations(rows, dask: bool) -> None:
     from workspace.design.candidate import evaluate_design
     from workspace.design.synthesis import Runner
@@ -67,6 +113,8 @@ def evaluations(rows, dask: bool) -> None:
         evaluate_design(task, d)
     one = (time.perf_counter() - t) / len(designs)
     print(f"  one process: {one * 1e3:.0f} ms per evaluation = {1 / one:.1f} evaluations/s per core")
+    where_the_time_goes(task, designs, task.step_mm)
+    where_the_time_goes(task, sorted(set(designs))[:8], task.step_mm / 2)
     times = {}
     for workers in (1, 2):
         with local_pool(workers) as pool:
