@@ -47,6 +47,7 @@ MODULES = {
         "tests/test_workspace/test_belt_fit.py",
     ],
     "workspace/design/usable.py": [
+        "tests/test_workspace/test_write_usable.py",
         "tests/test_workspace/test_cylinder_record.py",
         "tests/test_workspace/test_belt_fit.py",
         "tests/test_workspace/test_usable_records.py",

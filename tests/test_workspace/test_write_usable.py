@@ -1,0 +1,84 @@
+"""workspace.design.usable.write_usable: usable_cylinder into its folder, every argument passed on, and the
+sweep's saved chunks under a key of what they depend on, removed once the answer is written."""
+
+import json
+
+import pytest
+
+from workspace import Robot
+from workspace.design.usable import usable_cylinder, write_usable
+from workspace.runs.folder import OutputFolder
+from workspace.runs.sweep import CHUNKS
+
+QUESTION = dict(
+    max_position_error_mm=0.7,
+    max_orientation_error_deg=0.05,
+    min_diameter_mm=150.0,
+    min_height_mm=80.0,
+    min_speed_m_s=0.5,
+    min_force_N=20.0,
+)
+
+
+@pytest.fixture(scope="module")
+def paper():
+    return Robot.paper()
+
+
+def _saved(out):
+    return sorted(p.name for p in out.iterdir() if p.name.startswith(CHUNKS))
+
+
+def test_every_argument_reaches_the_answer(tmp_path, paper):
+    out = tmp_path / "u"
+    cyl = write_usable(paper, out, (0.0, 30.0), 80.0, workers=1, quiet=True, **QUESTION)
+    want = usable_cylinder(paper, (0.0, 30.0), 80.0, workers=1, **QUESTION)
+    assert cyl.to_dict() == want.to_dict() and cyl.found
+    doc = json.loads((out / "usable.json").read_text())
+    assert doc == json.loads(json.dumps(want.to_dict()))
+    for name, value in QUESTION.items():  # the file states the question it answers
+        assert doc[name] == value, name
+    assert (out / "front.csv").read_text().startswith("height_mm,diameter_mm\n")
+    assert not _saved(out)  # the sweep's chunks are gone once both files are written
+    # the size asked for changes the answer (so passing it on is seen): a cylinder at least 900 mm wide
+    for change in ({"min_diameter_mm": 900.0}, {"min_height_mm": 320.0}):
+        other = write_usable(paper, tmp_path / "o", (0.0, 30.0), 80.0, workers=1, quiet=True, **(QUESTION | change))
+        assert other.to_dict() == usable_cylinder(paper, (0.0, 30.0), 80.0, workers=1, **(QUESTION | change)).to_dict()
+        assert other.to_dict() != cyl.to_dict()
+    belt = write_usable(paper, tmp_path / "b", (0.0,), 80.0, workers=1, quiet=True, anchor="belt")
+    assert belt.anchor == "belt" and belt.to_dict() == usable_cylinder(paper, (0.0,), 80.0, anchor="belt").to_dict()
+
+
+def test_the_saved_chunks_are_keyed_by_the_method(tmp_path, paper, monkeypatch):
+    # kept (as by a run killed before its answer): a convex run's chunks are never a closed run's
+    monkeypatch.setattr(OutputFolder, "remove_saved_runs", lambda self, *args: None)
+    names = {}
+    for method in ("closed", "convex"):
+        out = tmp_path / method
+        write_usable(paper, out, (0.0,), 100.0, 0.7, workers=1, quiet=True, method=method,
+                     bounds=((-200, 200), (-200, 200), (700, 900)))  # fmt: skip
+        names[method] = _saved(out)
+        assert len(names[method]) == 1
+    assert names["closed"] != names["convex"]
+    # and the default method is the closed forms
+    write_usable(paper, tmp_path / "default", (0.0,), 100.0, 0.7, workers=1, quiet=True,
+                 bounds=((-200, 200), (-200, 200), (700, 900)))  # fmt: skip
+    assert _saved(tmp_path / "default") == names["closed"]
+
+
+def test_the_first_rotation_and_where_forward_kinematics_checks():
+    import numpy as np
+
+    from workspace.design.usable import first_rotation, nonlinear_for
+    from workspace.design.usable_set import UsableSet
+    from workspace.runs.grid import Grid
+
+    grid = Grid(40.0, np.arange(3) * 40.0, np.arange(2) * 40.0, np.array([600.0, 640.0]), np.radians([30.0, 60.0]))
+    first = first_rotation(grid)
+    assert first.step == 40.0 and first.alpha.tolist() == [np.radians(30.0)]
+    for axis in ("x", "y", "z"):
+        assert getattr(first, axis).tolist() == getattr(grid, axis).tolist()
+    # no bound: no pose needs its corners solved (none is judged by its errors); a bound: the poses within it
+    assert nonlinear_for(UsableSet(grid)) == "none"
+    assert nonlinear_for(UsableSet(grid, 0.5)) == (0.5, None)
+    assert nonlinear_for(UsableSet(grid, None, 0.02)) == (None, 0.02)
