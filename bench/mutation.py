@@ -48,6 +48,8 @@ MODULES = {
     ],
     "workspace/design/usable.py": [
         "tests/test_workspace/test_write_usable.py",
+        "tests/test_workspace/test_usable_drives.py",
+        "tests/test_reports/test_cli_belt.py",
         "tests/test_workspace/test_cylinder_record.py",
         "tests/test_workspace/test_belt_fit.py",
         "tests/test_workspace/test_usable_records.py",

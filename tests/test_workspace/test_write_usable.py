@@ -82,3 +82,45 @@ def test_the_first_rotation_and_where_forward_kinematics_checks():
     assert nonlinear_for(UsableSet(grid)) == "none"
     assert nonlinear_for(UsableSet(grid, 0.5)) == (0.5, None)
     assert nonlinear_for(UsableSet(grid, None, 0.02)) == (None, 0.02)
+
+
+def test_without_bounds_the_cylinders_errors_are_checked_by_forward_kinematics(paper):
+    # no bound: no pose needed its corners to be usable, so the datasheet's errors are checked at the
+    # cylinder's points and every rotation verified: the larger of the first-order and the exact errors,
+    # computed here pose by pose (the first-order errors alone are smaller)
+    import numpy as np
+    from helpers import cylinder_points
+
+    from workspace.robots.forward import nonlinear_errors
+
+    cyl = usable_cylinder(paper, (0.0, 30.0), 80.0, workers=1)
+    assert cyl.found and cyl.alpha_verified_step_deg == 1.875
+    pts = cylinder_points(cyl, paper)
+    first, true = [], []
+    for a in np.radians(np.arange(0.0, 30.0 + 1.0, 1.875)):
+        P = np.column_stack([pts, np.full(len(pts), a)])
+        lin = paper.indices(P)["position_error_mm"]
+        nl = nonlinear_errors(paper, P)
+        first.append(lin)
+        true.append(np.where(nl.solved, np.maximum(lin, nl.position_error_mm), np.inf))
+    first, true = np.concatenate(first), np.concatenate(true)
+    assert cyl.worst_position_error_mm == pytest.approx(true.max(), rel=1e-12) and true.max() > first.max()
+    assert cyl.mean_position_error_mm == pytest.approx(true.mean(), rel=1e-9)
+
+
+def test_usable_cylinder_checks_its_sizes_and_keeps_to_its_bounds(paper):
+    from workspace.errors import ParameterError
+
+    for kwargs, name in ((dict(min_diameter_mm=-1.0), "min_diameter_mm"), (dict(min_height_mm="80"), "min_height_mm")):
+        with pytest.raises(ParameterError, match=f"^`{name}`: "):
+            usable_cylinder(paper, (0.0,), 80.0, **kwargs)
+    box = ((-200.0, 200.0), (-160.0, 240.0), (640.0, 800.0))
+    cyl = usable_cylinder(paper, (0.0,), 40.0, 0.7, bounds=box)
+    free = usable_cylinder(paper, (0.0,), 40.0, 0.7)
+    assert cyl.found and cyl.volume_l < free.volume_l
+    from helpers import cylinder_points
+
+    # its grid points are the box's (the disc's stated radius reaches to below the next ring, outside the box)
+    pts = cylinder_points(cyl, paper)
+    assert (pts >= [lo for lo, _ in box]).all() and (pts <= [hi for _, hi in box]).all()
+    assert not (cylinder_points(free, paper) <= [hi for _, hi in box]).all()
