@@ -44,7 +44,10 @@ def test_every_argument_reaches_the_answer(tmp_path, paper):
     for change in ({"min_diameter_mm": 900.0}, {"min_height_mm": 320.0}):
         other = write_usable(paper, tmp_path / "o", (0.0, 30.0), 80.0, workers=1, quiet=True, **(QUESTION | change))
         assert other.to_dict() == usable_cylinder(paper, (0.0, 30.0), 80.0, workers=1, **(QUESTION | change)).to_dict()
-        assert other.to_dict() != cyl.to_dict()
+        size = (other.diameter_mm, other.height_mm)
+        assert size != (cyl.diameter_mm, cyl.height_mm)
+        assert other.found and other.diameter_mm >= change.get("min_diameter_mm", 0) - 1e-9  # what was asked
+        assert other.height_mm >= change.get("min_height_mm", 0) - 1e-9
     belt = write_usable(paper, tmp_path / "b", (0.0,), 80.0, workers=1, quiet=True, anchor="belt")
     assert belt.anchor == "belt" and belt.to_dict() == usable_cylinder(paper, (0.0,), 80.0, anchor="belt").to_dict()
 
