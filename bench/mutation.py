@@ -209,6 +209,38 @@ EQUIVALENT = {
         },
         **{f"x_write_fit__mutmut_{k}": "the JSON's layout: the same document" for k in (74, 76, 77)},
     },
+    # usable.py as at 2eb4a1d
+    "usable": {
+        **{
+            f"x__answer__mutmut_{k}": "where the poses are evaluated (workers, client, pool): the same values"
+            for k in (4, 5, 6, 7, 16, 19, 21, 22, 25)
+        },
+        **{f"x__answer__mutmut_{k}": "quiet: the progress bar only" for k in (17, 23)},
+        **{
+            f"x_{f}__mutmut_{k}": "every caller passes the step"
+            for f in ("usable_cylinder", "write_usable")
+            for k in (1,)
+        },
+        "x_usable_cylinder__mutmut_2": "quiet: the progress bar only",
+        "x_write_usable__mutmut_2": "quiet: the progress and the folder's notes only",
+        "x_write_usable__mutmut_7": "local_pool checks the workers again before any pose is evaluated",
+        "x_write_usable__mutmut_36": "no scheduler in the fast tests: the same local run (a cluster's is "
+        "byte-identical, test_convex_grids' slow test)",
+        "x_write_usable__mutmut_46": "quiet=None is falsy: the same notes",
+        **{
+            f"x_write_usable__mutmut_{k}": "where the poses are evaluated (workers, client): the same values"
+            for k in (67, 68)
+        },
+        **{f"x_write_usable__mutmut_{k}": "quiet: the progress and the folder's notes only" for k in (69, 115, 117)},
+        **{f"x_write_usable__mutmut_{k}": "the JSON's layout: the same document" for k in (88, 90, 91)},
+        **{f"x_usable_cylinder__mutmut_{k}": "where the poses are evaluated: the same values" for k in (34, 35, 36)},
+        **{f"x_cylinder_of__mutmut_{k}": 'float("NAN") is NaN' for k in (109, 118)},
+        **{
+            f"x_cylinder_of__mutmut_{k}": "the sizes are checked by _prepare first, with the same words: this check "
+            "never fails"
+            for k in (82, 85, 86, 88, 91, 92)
+        },
+    },
     "belt": {
         "x_anchor_layer__mutmut_3": "the layers are floats already (a grid's), and ints would compare the same",
         "x_anchor_layer__mutmut_5": "the same as _3",

@@ -63,6 +63,10 @@ def test_the_saved_chunks_are_keyed_by_the_method(tmp_path, paper, monkeypatch):
         names[method] = _saved(out)
         assert len(names[method]) == 1
     assert names["closed"] != names["convex"]
+    # and by the bound (where forward kinematics checked the poses)
+    write_usable(paper, tmp_path / "other-bound", (0.0,), 100.0, 0.5, workers=1, quiet=True,
+                 bounds=((-200, 200), (-200, 200), (700, 900)))  # fmt: skip
+    assert _saved(tmp_path / "other-bound") != names["closed"]
     # and the default method is the closed forms
     write_usable(paper, tmp_path / "default", (0.0,), 100.0, 0.7, workers=1, quiet=True,
                  bounds=((-200, 200), (-200, 200), (700, 900)))  # fmt: skip
@@ -127,3 +131,53 @@ def test_usable_cylinder_checks_its_sizes_and_keeps_to_its_bounds(paper):
     pts = cylinder_points(cyl, paper)
     assert (pts >= [lo for lo, _ in box]).all() and (pts <= [hi for _, hi in box]).all()
     assert not (cylinder_points(free, paper) <= [hi for _, hi in box]).all()
+
+
+def test_a_cylinder_not_found_states_no_size(paper):
+    import math
+
+    for kwargs, reason in (
+        (dict(min_diameter_mm=5000.0), "none as large as Ø >= 5000 mm"),
+        (dict(min_diameter_mm=5000.0, min_height_mm=4000.0), "none as large as Ø >= 5000 mm and H >= 4000 mm"),
+    ):
+        cyl = usable_cylinder(paper, (0.0,), 80.0, 0.7, **kwargs)
+        assert not cyl.found and cyl.reason == reason and cyl.front  # the front of every cylinder is still given
+        sizes = (cyl.diameter_mm, cyl.height_mm, *cyl.center_mm, cyl.z_top_mm, cyl.z_bottom_mm, cyl.volume_l)
+        assert all(isinstance(v, float) and math.isnan(v) for v in sizes)
+        assert math.isnan(cyl.worst_position_error_mm) and math.isnan(cyl.mean_position_error_mm)
+    # the belt too far below the grid: no layer to stand on, no front
+    high = usable_cylinder(paper, (0.0,), 80.0, 0.7, anchor="belt", bounds=((-200, 200), (-200, 200), (500, 700)))
+    assert not high.found and high.reason.startswith("the grid (z ")
+    assert high.reason.endswith("mm) has no layer within a step above the pick height (930 mm)")
+    assert high.front == [] and math.isnan(high.diameter_mm) and isinstance(high.center_mm[0], float)
+
+
+def test_a_usable_folder_is_the_usable_commands_and_its_robots(tmp_path, paper):
+    import dataclasses
+
+    from workspace.design.fit import write_fit
+    from workspace.design.task_cylinder import TaskCylinder
+    from workspace.errors import ParameterError
+
+    out = tmp_path / "u"
+    write_usable(paper, out, (0.0,), 100.0, 0.7, workers=1, quiet=True)
+    middle = TaskCylinder(200.0, 80.0, z_top_mm=560.0, anchor="none")
+    write_fit(paper, out, middle, (0.0,), 40.0, 0.7, workers=1, quiet=True)
+    with pytest.raises(ParameterError, match="different robot"):
+        write_usable(dataclasses.replace(paper, name="other"), out, (0.0,), 100.0, 0.7, workers=1, quiet=True)
+    # a delta3's file has no rotation keys
+    d3 = tmp_path / "d3"
+    write_usable(Robot.delta3(), d3, (0.0,), 150.0, 0.2, workers=1, quiet=True)
+    doc = json.loads((d3 / "usable.json").read_text())
+    assert doc["diameter_mm"] > 0 and not [k for k in doc if "orientation" in k or "alpha" in k]
+
+
+def test_a_cylinder_says_its_errors_came_from_the_closed_forms_unless_told(paper):
+    import numpy as np
+    from helpers import usable_set
+
+    from workspace.design.usable import cylinder_of
+
+    acc = usable_set(np.ones((3, 5, 5), dtype=bool), 40.0)
+    assert cylinder_of(acc, paper, (0.0,)).method == "closed"
+    assert cylinder_of(acc, paper, (0.0,), method="convex").method == "convex"
