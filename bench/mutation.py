@@ -342,8 +342,10 @@ def _dirty(*paths: str) -> bool:
     """Whether the working tree (or the ``paths`` of it) differs from its commit (a result measured on uncommitted
     code says so: +)."""
     cmd = ["git", "status", "--porcelain", "--untracked-files=no", "--", *paths]
-    done = subprocess.run(cmd, cwd=ROOT, capture_output=True)
-    return bool(done.stdout.strip())
+    done = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
+    # the results this script writes as it goes are not the code measured
+    own = {"bench/mutation-results.json", "bench/mutation-report.md"}
+    return any(line[3:].strip() not in own for line in done.stdout.splitlines() if line.strip())
 
 
 def _equivalent(name: str) -> str | None:
