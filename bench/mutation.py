@@ -132,6 +132,7 @@ EQUIVALENT = {
         "x_check_alphas__mutmut_6": "the same as _4",
         "x_check_alphas__mutmut_17": "astype(None) is float64",
         "x_rotation_words__mutmut_20": "all steps equal the first iff all equal the second",
+        "x_true_errors__mutmut_12": "the rotation is the loop's last item: break ends it as continue does",
         "x_true_errors__mutmut_14": "astype(None) is float64",
         "x_true_errors__mutmut_15": "astype(None) is float64",
     },
