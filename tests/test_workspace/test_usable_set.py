@@ -300,3 +300,12 @@ def test_a_platform_that_does_not_turn_has_no_rotation_error():
     acc = _set(max_pos=0.3, n=2)
     _fold(acc, res)
     assert acc.usable[0, 0].tolist() == [True, False]
+
+
+def test_the_variables_a_usable_set_reads_are_the_robots():
+    from workspace import Robot
+    from workspace.design.usable_set import needed
+
+    assert needed(Robot.paper()) == UsableSet.NEEDED
+    # a platform that does not turn has no rotation errors to read
+    assert needed(Robot.delta3()) == tuple(n for n in UsableSet.NEEDED if "orientation" not in n)

@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import ParameterError
-from ..filters.evaluate import LINEAR_CODES, LINEAR_MODEL, SOLVER_STATUS
+from ..filters.evaluate import LINEAR_CODES, LINEAR_MODEL, SOLVER_STATUS, variables
 from ..runs.grid import Grid, check_distinct
 
 
@@ -98,6 +98,12 @@ def true_errors(res: dict):
     return out
 
 
+def needed(robot) -> tuple:
+    """The variables of ``robot``'s results that :meth:`UsableSet.add` reads (no rotation ones for a delta3)."""
+    names = variables(robot)
+    return tuple(n for n in UsableSet.NEEDED if n in names)
+
+
 class UsableSet:
     """The usable mask of a grid, accumulated chunk by chunk over its rotations.
 
@@ -114,6 +120,18 @@ class UsableSet:
     passing : bool (nz, ny, nx), usable at every alpha if the uncertified poses had passed: with
         ``usable``, what the uncertified poses removed (they are never usable themselves)
     """
+
+    #: The variables of a chunk's results that :meth:`add` reads (those of a robot: :func:`needed`).
+    NEEDED = (
+        "collision_free",
+        "singular",
+        "position_error_mm",
+        "orientation_error_deg",
+        "nonlinear_position_error_mm",
+        "nonlinear_orientation_error_deg",
+        SOLVER_STATUS,
+        LINEAR_MODEL,
+    )
 
     def __init__(
         self, grid: Grid, max_position_error_mm=None, max_orientation_error_deg=None, min_speed_m_s=None,
