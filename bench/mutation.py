@@ -379,6 +379,11 @@ def _report(results) -> str:
             f"{len(r['no_tests'])} | {r['seconds']:.0f} s |"
         )
     for r in results:
+        if r.get("not_run_again"):
+            n = len(r["not_run_again"])
+            lines += ["", f"`{r['module']}`: {n} of its survivors were not run again (the run was stopped): they "
+                      "count as survivors, listed below with the others"]  # fmt: skip
+    for r in results:
         for label in ("survived", "no_tests"):
             for name, diff in r[label].items():
                 known = _equivalent(name)

@@ -63,6 +63,15 @@ def test_the_saved_chunks_are_keyed_by_the_method(tmp_path, paper, monkeypatch):
         names[method] = _saved(out)
         assert len(names[method]) == 1
     assert names["closed"] != names["convex"]
+    # the bounds reach the grid: every point of the answer inside them
+    from helpers import cylinder_points
+
+    box = ((-200, 200), (-200, 200), (700, 900))
+    cyl = json.loads((tmp_path / "closed" / "usable.json").read_text())
+    from workspace.design.usable import UsableCylinder
+
+    pts = cylinder_points(UsableCylinder.from_dict(cyl), paper)
+    assert len(pts) and (pts >= [lo for lo, _ in box]).all() and (pts <= [hi for _, hi in box]).all()
     # and by the bound (where forward kinematics checked the poses)
     write_usable(paper, tmp_path / "other-bound", (0.0,), 100.0, 0.5, workers=1, quiet=True,
                  bounds=((-200, 200), (-200, 200), (700, 900)))  # fmt: skip
