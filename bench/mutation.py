@@ -242,6 +242,20 @@ EQUIVALENT = {
             for k in (82, 85, 86, 88, 91, 92)
         },
     },
+    # dynamics.py as at 5750018
+    "dynamics": {
+        "x__dot__mutmut_8": "einsum's subscripts: K is a label as k is",
+        **{
+            f"x__prepared__mutmut_{k}": "the poses are numbers: their shape is the same from any dtype"
+            for k in (11, 13)
+        },
+        "x__solve_transposed__mutmut_29": "None written into the float output is NaN",
+        "x__torques__mutmut_8": "a platform that does not turn has no rotational acceleration: its inertia times 0",
+        "x__torques__mutmut_10": "the same as _8",
+        **{f"x__torques__mutmut_{k}": "3:5 of a 4-column array is 3:4" for k in (46, 97, 99)},
+        "x__torques__mutmut_67": "zeros_like of either column: the same shape",
+        **{f"x__torques__mutmut_{k}": "errstate changes warnings only" for k in (117, 118, 119, 120)},
+    },
     "belt": {
         "x_anchor_layer__mutmut_3": "the layers are floats already (a grid's), and ints would compare the same",
         "x_anchor_layer__mutmut_5": "the same as _3",
