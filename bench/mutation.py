@@ -30,6 +30,8 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from mutation_equivalent import EQUIVALENT  # noqa: E402  (beside this script)
 
 #: module -> the test files whose fast tests may kill its mutants
 MODULES = {
@@ -123,147 +125,6 @@ MODULES = {
     # the motion issue's inverse dynamics (Lagrange's equations, statics, a hand case)
     "workspace/robots/dynamics.py": ["tests/test_workspace/test_dynamics.py"],
 }
-
-#: Survivors read and found equivalent (no test can tell them from the module), with why, by module and
-#: mutant: the report says so beside each
-EQUIVALENT = {
-    "usable_set": {
-        "x_check_alphas__mutmut_4": "every item is checked a number first: as object or not, the same floats",
-        "x_check_alphas__mutmut_6": "the same as _4",
-        "x_check_alphas__mutmut_17": "astype(None) is float64",
-        "x_rotation_words__mutmut_20": "all steps equal the first iff all equal the second",
-        "x_true_errors__mutmut_12": "the rotation is the loop's last item: break ends it as continue does",
-        "x_true_errors__mutmut_14": "astype(None) is float64",
-        "x_true_errors__mutmut_15": "astype(None) is float64",
-    },
-    "cylinders": {
-        "x_bounding_box__mutmut_18": "a box a row wider takes in points outside the set: no distance changes",
-        "x_bounding_box__mutmut_25": "the same as _18, a column",
-        "x__below_table__mutmut_5": "one more k gives sums above n only: the table up to n is the same",
-        "x__below_table__mutmut_15": "float64 holds these whole numbers exactly, and int() reads them back",
-        "x__below_table__mutmut_17": "the same as _15",
-        "x__below_table__mutmut_23": "table[0] is read only outside the set, never as a non-empty layer's largest",
-        "x__below_table__mutmut_32": 'side="left" is the default of searchsorted',
-        "x__table_for__mutmut_6": "a larger table: its entries up to n are the same",
-        "x_disc__mutmut_3": "the padded layer as 0.0 and 1.0: the distance transform reads nonzero as inside, the same",
-        "x_disc__mutmut_5": "the same as _3",
-    },
-    "rotation_range": {
-        "x_fold_rotations__mutmut_36": "the angles are numbers: from_degrees gives the same floats from any dtype",
-        "x_fold_rotations__mutmut_38": "the same as _36",
-        "x__saved_pieces__mutmut_10": "the point indices are int64 already: the same bytes",
-        "x__saved_pieces__mutmut_12": "the same as _10",
-        "x__saved_pieces__mutmut_15": "a folder name one hex digit longer: as unique, as found again",
-        "x_verify_rotations__mutmut_1": "every caller passes workers",
-        "x_verify_rotations__mutmut_2": "quiet: the progress bar only",
-        "x_verify_rotations__mutmut_10": "the same as fold_rotations _36",
-        "x_verify_rotations__mutmut_12": "the same as fold_rotations _36",
-    },
-    # fit.py as at ebd528b (its mutants renumbered since e947193)
-    "fit": {
-        "x__answer__mutmut_11": "an unreachable pose's errors are NaN: np.max of them is NaN, as stated without it",
-        **{
-            f"x__answer__mutmut_{k}": "a pose out of reach or singular has NaN errors (outside the theoretical "
-            "workspace) and a delta3 no rotation errors: np.max of them is the NaN stated without it"
-            for k in (15, 30, 33)
-        },
-        **{f"x__answer__mutmut_{k}": 'float("NAN") is NaN' for k in (20, 36, 46)},
-        "x__answer__mutmut_58": "no pose has code 8: the extra k adds no entry",
-        **{f"x__check__mutmut_{k}": "quiet: the progress bar only" for k in (22, 46, 49)},
-        "x__codes__mutmut_6": "only a platform that turns has its rotation errors bounded or maxed; this one does not",
-        "x__codes__mutmut_14": "errstate(invalid=None) changes warnings only",
-        "x__codes__mutmut_18": "bad is all False before: = and |= give the same",
-        "x__codes__mutmut_46": "the codes' dtype: the same comparisons and counts (the array is not returned)",
-        "x__codes__mutmut_48": "the same as _46",
-        "x__failing_points__mutmut_8": "numpy reads a negative size as the unknown one: reshape(-2, n) is (-1, n)",
-        "x__evaluate__mutmut_11": "dtype=None is float64",
-        "x__evaluate__mutmut_20": 'nonlinear="all" is the default',
-        "x__evaluate__mutmut_21": "the capability computed at every pose, not only where asked: the same verdicts",
-        **{
-            f"x__evaluate__mutmut_{k}": "the progress bar's words only"
-            for k in (40, 41, 42, 46, 47, 48, 50, 51, 52, 53)
-        },
-        "x__evaluate__mutmut_49": "where holds workers, client and pool: their defaults evaluate the same poses here",
-        "x__pose_words__mutmut_1": "every caller passes turns",
-        "x__nearest_bound__mutmut_1": "every caller passes turns",
-        "x_fit_cylinder__mutmut_3": "quiet: the progress bar only",
-        "x_fit_cylinder__mutmut_24": "local_pool checks the workers again before any pose is evaluated",
-        "x_fit_cylinder__mutmut_30": "quiet: the progress bar only",
-        **{
-            f"x_fit_cylinder__mutmut_{k}": "where the poses are evaluated (workers, client, pool): the same values"
-            for k in (2, 42, 43, 44, 45, 46, 47)
-        },
-        "x_write_fit__mutmut_1": "every caller passes the step",
-        "x_write_fit__mutmut_4": "quiet: the progress and the symlink's note only",
-        "x_write_fit__mutmut_5": "local_pool checks the workers again before any pose is evaluated",
-        "x_write_fit__mutmut_23": "no scheduler: the same local run (a cluster's run is the local one byte for byte)",
-        **{
-            f"x_write_fit__mutmut_{k}": "the folder's install refuses a file of the user's by itself: the same error"
-            for k in (33, 34)
-        },
-        "x_write_fit__mutmut_35": "quiet=None is falsy: the same note",
-        "x_write_fit__mutmut_46": "quiet=None is falsy: the progress bar only",
-        "x_write_fit__mutmut_47": "stop_at_failure=None is falsy",
-        **{
-            f"x_write_fit__mutmut_{k}": "where the poses are evaluated (workers, client, pool): the same values"
-            for k in (36, 37, 38, 39, 58, 59, 60, 61, 62, 63)
-        },
-        **{f"x_write_fit__mutmut_{k}": "the JSON's layout: the same document" for k in (74, 76, 77)},
-    },
-    # usable.py as at 2eb4a1d
-    "usable": {
-        **{
-            f"x__answer__mutmut_{k}": "where the poses are evaluated (workers, client, pool): the same values"
-            for k in (4, 5, 6, 7, 16, 19, 21, 22, 25)
-        },
-        **{f"x__answer__mutmut_{k}": "quiet: the progress bar only" for k in (17, 23)},
-        **{
-            f"x_{f}__mutmut_{k}": "every caller passes the step"
-            for f in ("usable_cylinder", "write_usable")
-            for k in (1,)
-        },
-        "x_usable_cylinder__mutmut_2": "quiet: the progress bar only",
-        "x_write_usable__mutmut_2": "quiet: the progress and the folder's notes only",
-        "x_write_usable__mutmut_7": "local_pool checks the workers again before any pose is evaluated",
-        "x_write_usable__mutmut_36": "no scheduler in the fast tests: the same local run (a cluster's is "
-        "byte-identical, test_convex_grids' slow test)",
-        "x_write_usable__mutmut_46": "quiet=None is falsy: the same notes",
-        **{
-            f"x_write_usable__mutmut_{k}": "where the poses are evaluated (workers, client): the same values"
-            for k in (67, 68)
-        },
-        **{f"x_write_usable__mutmut_{k}": "quiet: the progress and the folder's notes only" for k in (69, 115, 117)},
-        **{f"x_write_usable__mutmut_{k}": "the JSON's layout: the same document" for k in (88, 90, 91)},
-        **{f"x_usable_cylinder__mutmut_{k}": "where the poses are evaluated: the same values" for k in (34, 35, 36)},
-        **{f"x_cylinder_of__mutmut_{k}": 'float("NAN") is NaN' for k in (109, 118)},
-        **{
-            f"x_cylinder_of__mutmut_{k}": "the sizes are checked by _prepare first, with the same words: this check "
-            "never fails"
-            for k in (82, 85, 86, 88, 91, 92)
-        },
-    },
-    # dynamics.py as at 5750018
-    "dynamics": {
-        "x__dot__mutmut_8": "einsum's subscripts: K is a label as k is",
-        **{
-            f"x__prepared__mutmut_{k}": "the poses are numbers: their shape is the same from any dtype"
-            for k in (11, 13)
-        },
-        "x__solve_transposed__mutmut_29": "None written into the float output is NaN",
-        "x__torques__mutmut_8": "a platform that does not turn has no rotational acceleration: its inertia times 0",
-        "x__torques__mutmut_10": "the same as _8",
-        **{f"x__torques__mutmut_{k}": "3:5 of a 4-column array is 3:4" for k in (46, 97, 99)},
-        "x__torques__mutmut_67": "zeros_like of either column: the same shape",
-        **{f"x__torques__mutmut_{k}": "errstate changes warnings only" for k in (117, 118, 119, 120)},
-    },
-    "belt": {
-        "x_anchor_layer__mutmut_3": "the layers are floats already (a grid's), and ints would compare the same",
-        "x_anchor_layer__mutmut_5": "the same as _3",
-        "x_anchor_layer__mutmut_8": "< for <= differs only at a layer exactly a billionth below the pick height",
-        "x_anchor_layer__mutmut_26": "<= for < differs only at a layer exactly a step (less 1e-12) above it",
-    },
-}
-
 
 CONFIG = """
 [tool.mutmut]
@@ -376,7 +237,7 @@ def _report(results) -> str:
         "Each row was measured on the tree of its commit, with that commit's tests.",
         "",
         "The share counts every mutant tested; *of the rest* leaves out the survivors read and found equivalent",
-        "(no test can tell them from the module: EQUIVALENT in bench/mutation.py, and each one's reason below).",
+        "(no test can tell them from the module: bench/mutation_equivalent.py, and each one's reason below).",
         "",
         "| module | commit | mutants | killed | share | survived | equivalent | of the rest | no test | time |",
     ]
