@@ -115,10 +115,8 @@ def test_every_reason_counted_where_a_cylinder_reaches_past_the_workspace(paper)
     # the limiting pose: the first reason any pose has, at the failing pose of it nearest the centre
     first = int(code[code > 0].min())
     assert fit.limiting.startswith(f"{REASONS[first - 1]} at (")
-    centre = np.array([*task.placed(paper).center_mm, (fit.z_top_mm + fit.z_bottom_mm) / 2])
-    nearest = np.linalg.norm(poses[code == first, :3] - centre, axis=1).min()
-    x, y, z = (float(v) for v in fit.limiting.split(" at (")[1].split(" mm")[0].split(", "))
-    assert math.dist((x, y, z), centre) == pytest.approx(nearest, abs=1.0)  # printed to the millimetre
+    assert (fit.z_top_mm, fit.z_bottom_mm) == (task.placed(paper).z_top_mm, task.placed(paper).z_bottom_mm)
+    _assert_nearest_the_centre(fit, task.placed(paper), poses[code == first])
     # some pose has no error: no worst error is stated
     assert math.isnan(fit.worst_position_error_mm) and math.isnan(fit.margin_mm)
 

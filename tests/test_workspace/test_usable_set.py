@@ -167,7 +167,7 @@ def test_what_was_uncertified_adds_up_over_rotations():
 @given(seed=st.integers(0, 2**32 - 1), rotations=st.integers(1, 6))
 @settings(max_examples=40, deadline=None)
 def test_folding_rotations_at_once_is_folding_them_in_turn_to_the_last_bit(seed, rotations):
-    # add_points_each (the seeded search's) against one add_points per result, on random results with every
+    # add_points_each (every fold's) against the fold written out per result, on random results with every
     # kind of pose: in a collision, singular, uncertified (NaN), off the linear model, no pose at a corner
     rng = np.random.default_rng(seed)
     grid = Grid(20.0, np.arange(4) * 20.0, np.arange(3) * 20.0, np.array([400.0, 420.0]), np.zeros(1))
@@ -196,8 +196,14 @@ def test_folding_rotations_at_once_is_folding_them_in_turn_to_the_last_bit(seed,
     one, each = UsableSet(grid, 1.0, 0.15), UsableSet(grid, 1.0, 0.15)
     for acc in (one, each):
         acc.add_points(where, before)
-    for res in results:
-        one.add_points(where, res)
+    for res in results:  # the fold written here, one result at a time (add_points is add_points_each now)
+        ok, pos, unknown = one.usable_here(res)
+        one.usable[where] &= ok
+        one.passing[where] &= ok | unknown
+        one.uncertified += int(unknown.sum())
+        one.worst[where] = np.fmax(one.worst[where], np.where(ok, pos, np.nan))
+        one.total[where] += np.where(ok, pos, 0.0)
+        one.count[where] += 1
     each.add_points_each(where, results)
     for name in ("usable", "passing", "worst", "total", "count"):
         np.testing.assert_array_equal(getattr(each, name), getattr(one, name), err_msg=name)

@@ -185,7 +185,8 @@ class UsableSet:
     def add_points_each(self, where, results) -> None:
         """Fold in several results at the same distinct grid points (each rotation's, say), as one
         :meth:`add_points` per result in their order would, to the last bit: the points' accumulators are
-        read once, updated per result in order, and written back once."""
+        read once, updated per result in order, and written back once.  ``where``: index arrays, or a chunk's
+        slices (:meth:`add`)."""
         where = tuple(where)
         usable, passing = self.usable[where], self.passing[where]
         worst, total = self.worst[where], self.total[where]
@@ -203,10 +204,4 @@ class UsableSet:
         self.worst[where], self.total[where] = worst, total
 
     def _fold(self, where, res: dict) -> None:
-        ok, pos, unknown = self.usable_here(res)
-        self.usable[where] &= ok
-        self.passing[where] &= ok | unknown
-        self.uncertified += int(unknown.sum())
-        self.worst[where] = np.fmax(self.worst[where], np.where(ok, pos, np.nan))
-        self.total[where] += np.where(ok, pos, 0.0)
-        self.count[where] += 1
+        self.add_points_each(where, [res])

@@ -122,7 +122,13 @@ def parallel_singular(robot, K) -> np.ndarray:
     dynamics, whose torques exist only where K has full rank)."""
     rotation, translation = columns(robot)
     out = kinetostatic_indices(K, rotation, translation, robot.characteristic_length, unscaled=False)
-    return (out["status"] == "singular") | _parallel(robot, K, out["dexterity"])
+    return _singular(robot, K, out["status"], out["dexterity"])
+
+
+def _singular(robot, K, status, dexterity) -> np.ndarray:
+    """The indices' verdict: K has no full rank (status "singular") or is a parallel singularity by
+    :func:`_parallel`; one expression for :func:`indices_of_K` and :func:`parallel_singular`."""
+    return (status == "singular") | _parallel(robot, K, dexterity)
 
 
 def surely_not_singular(robot, K) -> np.ndarray:
@@ -167,7 +173,7 @@ def indices_of_K(robot, K, method: str = "closed", unscaled: bool = True) -> dic
         out.update(res)
         status = np.where(status == "ok", res.status, status)
     out.update(_errors(robot, K, out, method))
-    parallel = (status == "singular") | _parallel(robot, K, out["dexterity"])
+    parallel = _singular(robot, K, status, out["dexterity"])
     if parallel.any():
         for key in out:
             if key.startswith("sigma_") or key in ("manipulability", "kappa", "kappa_unscaled", *ERROR_NAMES):
