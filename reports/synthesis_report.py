@@ -15,7 +15,7 @@ from workspace.units import from_degrees
 
 from .background import Pending
 from .document import Document
-from .figures import render_job, save, write_figure
+from .figures import render_job, write_figure
 from .front_figure import plot_front
 from .views import draw_robot
 
@@ -71,9 +71,7 @@ def write_report(stage, task, summary, history, front, template, fine_step, exec
     names = ["front.png", "front.svg", "report.md", "report.html"]
     (stage / "figures").mkdir(exist_ok=True)
     picks = _picks(task, summary, front)
-    drawings = _drawings(stage, picks, executor)
-    fig = plot_front(task, history, front, template, fine_step)
-    save(fig, stage, "front", folder="")  # front.png beside front.csv
+    drawings = _drawings(stage, picks, (task, history, front, template, fine_step), executor)
     doc = Document(f"Dimensional synthesis: {len(front)} designs on the front")
     _task(doc, task, summary)
     doc.h2("2. The front")
@@ -238,21 +236,30 @@ def _design_figure(drawing):
     return ax.figure
 
 
-def _drawings(stage, picks, executor) -> Pending:
-    """The picks' figures into ``stage/figures``, drawn on the run's workers in the background when it has
-    processes of its own (else here, now)."""
+def _front_figure(arguments):
+    """:func:`plot_front` of ``arguments`` (a module-level function, so that a worker process can draw it)."""
+    return plot_front(*arguments)
+
+
+def _drawings(stage, picks, front_arguments, executor) -> Pending:
+    """The front (``stage/front.*``, beside front.csv) and the picks' figures (``stage/figures``), drawn on the
+    run's workers in the background when it has processes of its own (else here, now): this process writes
+    the report meanwhile, and the front, the largest figure, is no longer drawn after the rest."""
     workers, client, pool = executor
-    jobs = [(_design_figure, p.drawing) for p in picks]
+    jobs = [(_front_figure, front_arguments)] + [(_design_figure, p.drawing) for p in picks]
 
     def work():
         def sink(i, images):
-            write_figure(images, stage, f"design-{picks[i].rank}")
+            if i == 0:
+                write_figure(images, stage, "front", folder="")
+            else:
+                write_figure(images, stage, f"design-{picks[i - 1].rank}")
 
-        # elsewhere: this process draws the front meanwhile (matplotlib is not thread-safe)
+        # elsewhere: matplotlib is not thread-safe, and this thread is not the report's
         run(render_job, jobs, sink, workers=workers, client=client, quiet=True, label="figures", pool=pool,
             elsewhere=True)  # fmt: skip
 
-    return Pending(work, background=bool(jobs) and (pool is not None or client is not None))
+    return Pending(work, background=pool is not None or client is not None)
 
 
 def _best(doc, task, picks) -> list[str]:

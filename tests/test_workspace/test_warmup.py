@@ -23,9 +23,24 @@ def test_a_group_being_compiled_elsewhere_is_waited_for():
     assert child.returncode == 0 and out.strip() == "loaded"
 
 
-def test_start_compiles_once_per_process_in_the_background():
+def test_start_compiles_once_per_process_in_the_background(monkeypatch):
+    monkeypatch.setattr(warmup, "_started", None)
+    monkeypatch.setattr(warmup, "is_warm", lambda group: False)  # as on the first run after an install
     first = warmup.start()
     assert warmup.start() is first  # one background compilation per process
     first.join(timeout=300)
     assert first.exitcode == 0
     warmup.ready()  # everything is in the cache now: a load, in this process too
+
+
+def test_a_warm_cache_starts_no_compiling_process(monkeypatch, tmp_path):
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))  # an empty cache of its own
+    _jit.cache_dir.cache_clear()
+    monkeypatch.setattr(warmup, "_started", None)
+    try:
+        assert not warmup.is_warm("sensitivity") and not warmup.is_warm("workspace")
+        warmup.ready("sensitivity")  # compiles into the new cache (the stamp is written only after that)
+        assert warmup.is_warm("sensitivity") and not warmup.is_warm("workspace")
+        assert warmup.start() is None  # nothing to compile: no process takes a core from the workers
+    finally:
+        _jit.cache_dir.cache_clear()

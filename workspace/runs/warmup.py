@@ -17,6 +17,7 @@ from __future__ import annotations
 import contextlib
 import multiprocessing
 import os
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -55,14 +56,43 @@ def _workspace() -> None:
 GROUPS = {"workspace": _workspace, "sensitivity": _sensitivity}
 
 
+def _beside_cache(group: str, suffix: str) -> str:
+    """A file beside the group's numba cache folder (one folder per digest of the group's kernel sources)."""
+    package = Path(sensitivity.__file__).parent if group == "sensitivity" else Path(__file__).parent
+    return _jit.cache_dir(package) + suffix
+
+
+#: The packages whose kernels each group compiles (a group's stamp names their caches' digests).
+_PACKAGES = {"sensitivity": ("sensitivity",), "workspace": ("filters", "robots")}
+
+
+def _stamp(group: str) -> str:
+    """The file that says the group's kernels were compiled here, from these sources, by this numba and Python."""
+    import numba
+
+    root = Path(__file__).parents[1]
+    dirs = [
+        _jit.cache_dir(Path(sensitivity.__file__).parent if p == "sensitivity" else root / p) for p in _PACKAGES[group]
+    ]
+    version = f"numba{numba.__version__}-py{sys.version_info[0]}.{sys.version_info[1]}"
+    return os.path.join(os.path.dirname(dirs[0]), "+".join(os.path.basename(d) for d in dirs) + f".ready-{version}")
+
+
+def is_warm(group: str) -> bool:
+    """Whether the group's kernels are in the cache already (a load, not a compilation, in the next process).
+
+    Only a hint: a cache emptied by hand since makes the next process compile the group itself, under the lock.
+    """
+    return _jit.HAVE_NUMBA and os.path.exists(_stamp(group))
+
+
 @contextlib.contextmanager
 def _locked(group: str):
     """Hold the group's lock (beside its numba cache) while compiling or loading it."""
     if fcntl is None:
         yield
         return
-    package = Path(sensitivity.__file__).parent if group == "sensitivity" else Path(__file__).parent
-    path = _jit.cache_dir(package) + ".lock"
+    path = _beside_cache(group, ".lock")
     try:
         os.makedirs(os.path.dirname(path), exist_ok=True)
         handle = open(path, "a+")
@@ -84,6 +114,9 @@ def ready(*groups: str) -> None:
     for group in groups or GROUPS:
         with _locked(group):
             GROUPS[group]()
+            if not is_warm(group):
+                with contextlib.suppress(OSError):  # a read-only cache: no stamp, and no harm
+                    Path(_stamp(group)).touch()
 
 
 _started = None
@@ -99,13 +132,16 @@ def _compile_quietly(*groups: str) -> None:
 
 
 def start():
-    """Compile the sensitivity kernels in a background process (once per process); returns it, or None.
+    """Compile the sensitivity kernels in a background process (once per process, unless they are in the
+    cache already); returns it, or None.
 
     A daemon: it ends with the command, and numba writes each cache file whole
     (by a rename), so stopping it half-way leaves nothing broken.
     """
     global _started
-    if _started is None and _jit.HAVE_NUMBA:
+    # a warm cache is a load in each process that needs the kernels: a process of its own would only take
+    # a core from the workers while they start (3 s of CPU on a 2-core machine, of a 14 s synthesis)
+    if _started is None and _jit.HAVE_NUMBA and not is_warm("sensitivity"):
         _started = multiprocessing.get_context("spawn").Process(
             target=_compile_quietly, args=("sensitivity",), name="deltasens-compile", daemon=True
         )
