@@ -49,6 +49,7 @@ MODULES = {
         "tests/test_workspace/test_belt_fit.py",
     ],
     "workspace/design/usable.py": [
+        "tests/test_workspace/test_usable_answer.py",
         "tests/test_workspace/test_write_usable.py",
         "tests/test_workspace/test_usable_drives.py",
         "tests/test_reports/test_cli_belt.py",

@@ -1,0 +1,218 @@
+"""workspace.design.usable: the cylinder of a usable set field by field, the rotation range verified where its
+answer is, and every argument checked before any pose is evaluated.
+
+The references are written here: the verified cylinder against the usable set pose by pose at every rotation of
+the verified spacing (``usable_pose_by_pose``: the robot's per-pose API and forward kinematics) and the
+brute-force search of every axis and radius (``brute_force``); the empty answers' fields against NaN one by one;
+the cylinder's errors against a loop over its grid points.
+"""
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+from helpers import cylinder_points, usable_pose_by_pose, usable_set
+from test_design_oracles import brute_force
+
+from workspace import Robot
+from workspace.design import usable as usable_module
+from workspace.design.cylinders import largest_cylinders
+from workspace.design.usable import cylinder_of, usable_cylinder, write_usable
+from workspace.errors import ParameterError
+from workspace.runs.sweep import plan
+from workspace.units import from_degrees
+
+STEP = 40.0
+#: the deep layers of the paper's robot, where the range between 0 and 88 deg cuts the set the samples leave
+BOUNDS = ((-320.0, 320.0), (-320.0, 320.0), (840.0, 960.0))
+ALPHA = (0.0, 88.0)
+BOUND_MM = 2.0
+SIZES = dict(min_diameter_mm=40.0, min_height_mm=40.0)
+NUMBERS = ("diameter_mm", "height_mm", "z_top_mm", "z_bottom_mm", "volume_l")
+NUMBERS += ("worst_position_error_mm", "mean_position_error_mm")
+
+
+def _with(robot, **conveyor):
+    return dataclasses.replace(robot, conveyor=dataclasses.replace(robot.conveyor, **conveyor))
+
+
+def _grid_points(grid):
+    Z, Y, X = np.meshgrid(grid.z, grid.y, grid.x, indexing="ij")
+    return np.column_stack([X.ravel(), Y.ravel(), Z.ravel()]), Z.shape
+
+
+def _best_volume(mask, bottom=None):
+    """The largest volume (steps^3) of a brute-force cylinder at least SIZES, standing on ``bottom`` if given."""
+    sizes = [
+        r2 * (b - t)
+        for (t, b), r2 in brute_force(mask).items()
+        if (bottom is None or b == bottom)
+        and 2 * math.sqrt(r2) * STEP >= SIZES["min_diameter_mm"]
+        and (b - t) * STEP >= SIZES["min_height_mm"]
+    ]
+    return max(sizes, default=None)
+
+
+@pytest.fixture(scope="module")
+def deep():
+    """The grid's points and the usable masks pose by pose at the samples and at 2.75 and 1.375 deg spacings."""
+    robot = Robot.paper()
+    pts, shape = _grid_points(plan(robot, STEP, from_degrees([0.0]), BOUNDS))
+    masks = {
+        spacing: usable_pose_by_pose(robot, pts, np.arange(0.0, 88.0 + 1e-9, spacing), BOUND_MM).reshape(shape)
+        for spacing in (88.0, 2.75, 1.375)
+    }
+    return robot, masks
+
+
+@pytest.mark.parametrize("anchor", ["none", "belt"])
+def test_the_verified_cylinder_against_every_rotation_pose_by_pose(deep, anchor):
+    robot, masks = deep
+    bottom = 2 if anchor == "belt" else None  # z 920 mm, the layer at the pick height (930 mm)
+    cyl = usable_cylinder(robot, ALPHA, STEP, BOUND_MM, bounds=BOUNDS, workers=1, anchor=anchor, **SIZES)
+    # the case is one where the range matters: the samples alone leave a larger cylinder, and the halving to
+    # 1.375 deg removes points of the set, though none of the answer at 2.75 deg (the refinement ends there)
+    assert _best_volume(masks[88.0], bottom) > _best_volume(masks[1.375], bottom)
+    assert (masks[2.75] & ~masks[1.375]).any()  # (so the whole set, not the answer, would be refined further)
+    assert _best_volume(masks[2.75], bottom) == _best_volume(masks[1.375], bottom)
+    assert cyl.found and cyl.alpha_verified_step_deg == 1.375
+    assert (cyl.diameter_mm / 2 / STEP) ** 2 * cyl.height_mm / STEP == pytest.approx(_best_volume(masks[1.375], bottom))
+    pts = cylinder_points(cyl, robot)
+    assert usable_pose_by_pose(robot, pts, np.arange(0.0, 88.0 + 1e-9, 1.375), BOUND_MM).all()
+    if anchor == "belt":
+        assert cyl.z_bottom_mm == 920.0 and cyl.anchor == "belt" and cyl.pick_height_mm == 930.0
+
+
+def _acc(mask, rng):
+    """A usable set of ``mask`` (z from 500 mm down by STEP) with errors of its own at every point."""
+    acc = usable_set(mask, STEP)
+    acc.worst[:] = np.where(mask, rng.uniform(0.01, 0.4, mask.shape), np.nan)
+    acc.total[:] = np.where(mask, rng.uniform(0.01, 0.3, mask.shape), 0.0)
+    acc.count[:] = rng.integers(1, 4, mask.shape)
+    return acc
+
+
+def _assert_empty(cyl, front, reason):
+    for name in NUMBERS:
+        value = getattr(cyl, name)
+        assert isinstance(value, float) and math.isnan(value), name
+    assert isinstance(cyl.center_mm, tuple) and len(cyl.center_mm) == 2 and all(math.isnan(v) for v in cyl.center_mm)
+    assert cyl.front == front and not cyl.found and cyl.reason == reason
+
+
+def test_no_layer_at_the_pick_height_is_an_empty_answer_field_by_field():
+    acc = usable_set(np.ones((3, 5, 5), dtype=bool), STEP)  # z 500-580
+    acc.min_speed, acc.min_force = 0.5, 20.0
+    robot = _with(Robot.paper(), top_z=700.0 + Robot.paper().bodies.tool_length)  # picks at 700 mm
+    cyl = cylinder_of(acc, robot, [0.0], anchor="belt")
+    reason = "the grid (z 500-580 mm) has no layer within a step above the pick height (700 mm)"
+    _assert_empty(cyl, [], reason)
+    assert (cyl.min_speed_m_s, cyl.min_force_N, cyl.turns) == (0.5, 20.0, robot.turns)
+    assert cyl.to_dict()["min_speed_m_s"] == 0.5 and cyl.to_dict()["min_force_N"] == 20.0
+
+
+def test_none_as_large_as_asked_keeps_the_front_of_every_cylinder():
+    mask = np.zeros((3, 7, 7), dtype=bool)
+    mask[:, 2:5, 2:5] = True  # a 3 x 3 column: its discs of r2 = 2 (the square) are 113 mm wide
+    cyl = cylinder_of(usable_set(mask, STEP), Robot.paper(), [0.0], min_diameter_mm=120.0, min_height_mm=40.0)
+    front = [(h, 2 * math.sqrt(2) * STEP) for h in (0.0, 40.0, 80.0)]
+    _assert_empty(cyl, front, "none as large as Ø >= 120 mm and H >= 40 mm")
+    # known only where the answer needed (the seeded search): the reason names both sizes, and no front
+    part = cylinder_of(
+        usable_set(mask, STEP), Robot.paper(), [0.0], 120.0, 40.0, cands=[], whole_set=False
+    )  # fmt: skip
+    _assert_empty(part, [], "none as large as Ø >= 120 mm and H >= 40 mm")
+
+
+def test_candidates_given_are_kept_to_the_pick_layer():
+    mask = np.zeros((4, 9, 9), dtype=bool)
+    mask[0:2] = True  # wide at the top two layers ...
+    mask[2:, 3:6, 3:6] = True  # ... a narrow column down to the bottom one
+    robot = _with(Robot.paper(), top_z=620.0 + Robot.paper().bodies.tool_length)  # picks at 620: layer 3 (z 620)
+    acc = usable_set(mask, STEP)
+    every = largest_cylinders(mask)  # the free search's candidates, any bottom
+    assert any(c.bottom != 3 for c in every) and any(c.bottom == 3 for c in every)
+    given = cylinder_of(acc, robot, [0.0], cands=every, anchor="belt")
+    found = cylinder_of(acc, robot, [0.0], anchor="belt")
+    assert given.found and given.z_bottom_mm == 620.0
+    assert given.to_dict() == found.to_dict()
+    best = max(r2 * (b - t) for (t, b), r2 in brute_force(mask).items() if b == 3)
+    assert (given.diameter_mm / 2 / STEP) ** 2 * given.height_mm / STEP == pytest.approx(best)
+
+
+def test_the_cylinders_errors_are_those_of_its_grid_points():
+    rng = np.random.default_rng(4)
+    mask = np.zeros((3, 6, 9), dtype=bool)  # not square in x and y, so that an index mixed up is seen
+    mask[:, 1:6, 2:9] = True
+    acc = _acc(mask, rng)
+    cyl = cylinder_of(acc, Robot.paper(), [0.0])
+    assert cyl.found
+    g = acc.grid
+    worst, total, count = -np.inf, 0.0, 0
+    r = cyl.diameter_mm / 2
+    for iz in range(len(g.z)):
+        for iy in range(len(g.y)):
+            for ix in range(len(g.x)):
+                inside = (g.x[ix] - cyl.center_mm[0]) ** 2 + (g.y[iy] - cyl.center_mm[1]) ** 2 <= r * r + 1e-6
+                if inside and cyl.z_top_mm <= g.z[iz] <= cyl.z_bottom_mm:
+                    worst = max(worst, acc.worst[iz, iy, ix])
+                    total += acc.total[iz, iy, ix]
+                    count += acc.count[iz, iy, ix]
+    assert cyl.worst_position_error_mm == worst
+    assert cyl.mean_position_error_mm == pytest.approx(total / count, rel=1e-14)
+
+
+@pytest.fixture
+def no_work(monkeypatch):
+    """Any sweep or fold fails the test: the arguments must be refused before."""
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("a pose was evaluated before the arguments were checked")
+
+    import workspace.design.rotation_range as rotation_range
+
+    monkeypatch.setattr(usable_module, "sweep_reduce", refuse)
+    monkeypatch.setattr(rotation_range, "fold_rotations", refuse)
+
+
+@pytest.mark.parametrize(
+    "change, field",
+    [
+        ({"max_orientation_error_deg": -1.0}, "max_orientation_error_deg"),
+        ({"min_diameter_mm": -5.0}, "min_diameter_mm"),
+        ({"min_height_mm": 0.0}, "min_height_mm"),
+        ({"min_speed_m_s": float("nan")}, "min_speed_m_s"),
+        ({"min_force_N": -2.0}, "min_force_N"),
+        ({"anchor": "Belt"}, "anchor"),
+    ],
+)
+def test_every_bad_argument_is_refused_before_work_naming_it(no_work, tmp_path, change, field):
+    for call in (
+        lambda: usable_cylinder(Robot.paper(), (0.0,), 80.0, workers=1, **change),
+        lambda: write_usable(Robot.paper(), tmp_path / "u", (0.0,), 80.0, workers=1, quiet=True, **change),
+    ):
+        with pytest.raises(ParameterError) as exc:
+            call()
+        assert exc.value.parameter == field
+    assert not (tmp_path / "u").exists()
+
+
+def test_the_belt_is_asked_for_only_by_the_belt_anchor(no_work):
+    no_belt = _with(Robot.paper(), enabled=False)
+    with pytest.raises(ParameterError) as exc:
+        usable_cylinder(no_belt, (0.0,), 80.0, workers=1, anchor="belt")
+    assert exc.value.parameter == "anchor" and "needs a conveyor" in exc.value.detail
+    with pytest.raises(AssertionError, match="evaluated before"):  # the free search needs no belt: it starts
+        usable_cylinder(no_belt, (0.0,), 80.0, workers=1, anchor="none")
+
+
+def test_a_redundant_robots_forces_are_refused_naming_the_force(no_work):
+    doc = Robot.paper().to_dict()  # five chains for four freedoms
+    doc["geometry"]["base_angles_deg"] = [0.0, 72.0, 144.0, 216.0, 288.0]
+    doc["geometry"]["platform_offsets_deg"] = [15.0, -15.0, 15.0, -15.0, 15.0]
+    redundant = Robot.from_dict(doc)
+    assert redundant.redundant
+    with pytest.raises(ParameterError) as exc:
+        usable_cylinder(redundant, (0.0,), 80.0, workers=1, min_force_N=10.0)
+    assert exc.value.parameter == "min_force_N" and "redundant" in exc.value.detail
