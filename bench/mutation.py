@@ -71,6 +71,7 @@ MODULES = {
     "workspace/design/grown.py": ["tests/test_workspace/test_seeded.py", "tests/test_workspace/test_synthesis.py"],
     "workspace/design/seeded.py": ["tests/test_workspace/test_seeded.py"],
     "workspace/design/synthesis.py": [
+        "tests/test_workspace/test_synthesis_parts.py",
         "tests/test_workspace/test_synthesis.py",
         "tests/test_workspace/test_design_oracles.py",
     ],

@@ -1,0 +1,154 @@
+"""workspace.design.synthesis's parts, each against a reference written here: pymoo's matrices from the
+objectives' senses, the variables pressing against their ranges at the 2% line, the log's lines (torn, foreign,
+a full disk), the runner's batches (each design once, the template as an item, the counts), the seed's range and
+the progress line.  The evaluations are stand-ins (a design's values from its numbers), so nothing is swept."""
+
+import errno
+import json
+import math
+
+import numpy as np
+import pytest
+from test_synthesis import task_doc
+
+import workspace.design.synthesis as synthesis
+from workspace.design.evaluation import Evaluation
+from workspace.design.synthesis import (
+    AT_BOUND,
+    BEYOND_LINEAR_MM,
+    TEMPLATE,
+    EvaluationLog,
+    Runner,
+    at_bounds,
+    check_search,
+    objective_matrix,
+)
+from workspace.design.task_file import parse_task
+from workspace.errors import ParameterError
+
+
+@pytest.fixture(scope="module")
+def task():
+    # upper_arm_mm in [300, 450], forearm_mm in [700, 900]; maximise the volume, minimise the footprint
+    return parse_task(task_doc())
+
+
+def _ev(design, volume=1.0, footprint=1000.0, feasible=True, violation=0.0, step=80.0):
+    values = {"usable_volume_l": volume, "footprint_mm": footprint}
+    return Evaluation(tuple(design), step, feasible, "" if feasible else "why", violation, values, None)
+
+
+def test_pymoos_matrices_follow_the_senses_and_the_violations(task):
+    evs = [
+        _ev((300.0, 700.0), volume=12.5, footprint=1340.0),
+        _ev((310.0, 710.0), feasible=False, violation=2.25),
+        _ev((320.0, 720.0), volume=math.inf, footprint=math.inf),  # beyond the linear model
+    ]
+    F, G = objective_matrix(task, evs)
+    assert task.objectives == (("usable_volume_l", "max"), ("footprint_mm", "min"))
+    assert F.tolist() == [[-12.5, 1340.0], [0.0, 0.0], [-BEYOND_LINEAR_MM, BEYOND_LINEAR_MM]]
+    assert G.tolist() == [[0.0], [2.25], [0.0]]
+    assert F.shape == (3, 2) and G.shape == (3, 1)
+
+
+def test_a_variable_presses_against_its_range_from_the_two_percent_line_on(task):
+    lo_a, hi_a, lo_b, hi_b = 300.0, 450.0, 700.0, 900.0
+    at_lo, at_hi = lo_a + AT_BOUND * (hi_a - lo_a), hi_b - AT_BOUND * (hi_b - lo_b)  # 303 and 896, on the line
+    assert at_bounds(task, (at_lo, 800.0)) == {"upper_arm_mm": "lower"}
+    assert at_bounds(task, (np.nextafter(at_lo, 400.0), 800.0)) == {}
+    assert at_bounds(task, (400.0, at_hi)) == {"forearm_mm": "upper"}
+    assert at_bounds(task, (400.0, np.nextafter(at_hi, 800.0))) == {}
+    assert at_bounds(task, (hi_a, lo_b)) == {"upper_arm_mm": "upper", "forearm_mm": "lower"}
+    assert AT_BOUND == 0.02
+
+
+@pytest.mark.parametrize("seed", [-1, 2**32, 1.0, True, "1", None])
+def test_a_bad_seed_is_named(seed):
+    with pytest.raises(ParameterError) as exc:
+        check_search(1, seed)
+    assert exc.value.parameter == "seed" and f"got {seed!r}" in exc.value.detail and "[0, 2^32)" in exc.value.detail
+
+
+def test_the_seeds_range_ends():
+    check_search(1, 0)
+    check_search(None, 2**32 - 1)
+    with pytest.raises(ParameterError) as exc:
+        check_search(0, 1)
+    assert exc.value.parameter == "workers"
+
+
+@pytest.fixture
+def stand_in(monkeypatch):
+    """Evaluations computed from the design's numbers (volume = the first, footprint = the second), counted."""
+    calls = []
+
+    def evaluate_pair(task, pair):
+        item, step = pair
+        calls.append(pair)
+        design = (0.0, 0.0) if item == TEMPLATE else item
+        return _ev(design, volume=design[0] / 100, footprint=design[1], step=step)
+
+    monkeypatch.setattr(synthesis, "_evaluate_pair", evaluate_pair)
+    return calls
+
+
+def test_the_runner_computes_each_design_once_and_counts_them(task, stand_in):
+    runner = Runner(task, workers=1)
+    got = runner.evaluate([(400.0, 800.0), (400.00004, 800.0), (350.0, 750.0)], 80.0)  # the first two round alike
+    assert stand_in == [((400.0, 800.0), 80.0), ((350.0, 750.0), 80.0)] and runner.new == 2
+    assert [ev.design for ev in got] == [(400.0, 800.0), (400.0, 800.0), (350.0, 750.0)]
+    assert got[0] is got[1]
+    # a step per item, the template an item of its own; what was computed before is not computed again
+    got = runner.evaluate_at([(TEMPLATE, 80.0), ((400.0, 800.0), 40.0), ((400.0, 800.0), 80.0), (TEMPLATE, 40.0)])
+    assert stand_in[2:] == [(TEMPLATE, 80.0), ((400.0, 800.0), 40.0), (TEMPLATE, 40.0)] and runner.new == 5
+    assert [ev.step_mm for ev in got] == [80.0, 40.0, 80.0, 40.0] and got[0].design == (0.0, 0.0)
+    with pytest.raises(ParameterError, match="design"):
+        runner.evaluate([(250.0, 800.0)], 80.0)  # outside the task's range: refused before any evaluation
+    assert len(stand_in) == 5
+
+
+def test_the_log_keeps_every_evaluation_and_skips_what_is_not_its_own(task, stand_in, tmp_path):
+    path = tmp_path / "log.jsonl"
+    log = EvaluationLog(path, task)
+    runner = Runner(task, log, workers=1)
+    first = runner.evaluate([(400.0, 800.0), (350.0, 750.0)], 80.0)
+    lines = path.read_text().splitlines()
+    assert len(lines) == 2 and [json.loads(line)["key"] for line in lines] == [
+        log.key((400.0, 800.0), 80.0),
+        log.key((350.0, 750.0), 80.0),
+    ]
+    with open(path, "a") as f:
+        f.write('{"not": "ours"}\n[1, 2]\n{"key": "k", "evaluation": {"design": []}}\n{"key": "torn')
+    again = EvaluationLog(path, task)
+    assert list(again.saved) == [log.key((400.0, 800.0), 80.0), log.key((350.0, 750.0), 80.0)]
+    assert list(again.saved.values()) == first
+    replay = Runner(task, again, workers=1)
+    assert replay.evaluate([(350.0, 750.0), (400.0, 800.0)], 80.0) == first[::-1] and replay.new == 0
+    assert len(stand_in) == 2
+
+
+def test_a_full_disk_names_the_log(task, tmp_path, monkeypatch):
+    log = EvaluationLog(tmp_path / "log.jsonl", task)
+
+    def full(fd):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(synthesis.os, "fsync", full)
+    with pytest.raises(OSError) as exc:
+        log.put("k", _ev((400.0, 800.0)))
+    assert exc.value.errno == errno.ENOSPC and exc.value.filename == str(tmp_path / "log.jsonl")
+    assert "k" not in log.saved  # not saved in memory either: the run stops, and a rerun evaluates it again
+
+
+def test_the_progress_line(task):
+    history = [(1, _ev((300.0, 700.0), volume=2.0, footprint=1500.0)), (1, _ev((310.0, 710.0), feasible=False))]
+    history += [(2, _ev((320.0, 720.0), volume=3.5, footprint=1600.0))]
+    line = synthesis._progress_line(task, 2, history, 2)
+    assert line == (
+        "generation 2/3: 3 evaluations (2 computed, 1 replayed or repeated), 2 feasible; "
+        "best so far: usable_volume_l 3.5 L, footprint_mm 1500 mm"
+    )
+    none = synthesis._progress_line(task, 1, history[1:2], 1)
+    assert (
+        none == "generation 1/3: 1 evaluations (1 computed, 0 replayed or repeated), 0 feasible; no feasible design yet"
+    )
