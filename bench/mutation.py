@@ -124,7 +124,10 @@ MODULES = {
     ],
     "workspace/design/task_objectives.py": ["tests/test_workspace/test_task_synthesis.py"],
     # (test_usable.py reaches it too, with whole commands: seconds per mutant, a run of half an hour)
-    "workspace/design/rotation_range.py": ["tests/test_workspace/test_rotation_folds.py"],
+    "workspace/design/rotation_range.py": [
+        "tests/test_workspace/test_rotation_folds.py",
+        "tests/test_workspace/test_usable_answer.py",
+    ],
     # the motion issue's inverse dynamics (Lagrange's equations, statics, a hand case)
     "workspace/robots/dynamics.py": ["tests/test_workspace/test_dynamics.py"],
 }

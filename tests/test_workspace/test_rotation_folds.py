@@ -196,3 +196,49 @@ def test_the_folds_run_where_and_how_they_are_told(monkeypatch, tmp_path):
     )
     assert len(calls) == 3 and all(c == want for c in calls[1:])  # 4 deg, then 2 deg
     assert len(list((tmp_path / "run").glob("rotations-*"))) == 2  # each fold saved beside the run
+
+
+class _Set:
+    """A stand-in usable set: a mask, and the rotations it was folded at."""
+
+    def __init__(self, n):
+        self.usable = np.ones(n, dtype=bool)
+        self.folded = []
+
+
+def _stub_folds(monkeypatch, removals):
+    """fold_rotations replaced: the fold of a halving to the spacing ``s`` removes the points ``removals[s]`` of
+    every set (its new angles lie 2 s apart)."""
+
+    def fold(sets, robot, new, *args):
+        new = np.asarray(new)
+        for s in sets:
+            s.folded.append(new)
+            step = float((new[1] - new[0]) / 2) if len(new) > 1 else None
+            for point in removals.get(step, ()):
+                s.usable[point] = False
+
+    monkeypatch.setattr(rr, "fold_rotations", fold)
+
+
+@pytest.mark.parametrize(
+    "removals, answer, expected",
+    [
+        ({}, None, 2.0),  # 0-32 deg: halvings at 16, 8, 4, 2; the first at most 2 deg removes nothing: it ends
+        ({8.0: [1], 4.0: [2]}, None, 2.0),  # removals while the spacing is still too wide change nothing
+        ({2.0: [3]}, None, 1.0),  # the closing halving removed a point: one more, which removes none
+        ({2.0: [3], 1.0: [4]}, None, 0.5),
+        ({2.0: [3]}, [0, 1], 2.0),  # ... a point outside the answer: the answer survived it, the range is verified
+        ({2.0: [1]}, [0, 1], 1.0),  # ... a point of the answer: not yet
+    ],
+)
+def test_the_refinement_ends_at_the_first_halving_that_removes_nothing_of_the_answer(
+    monkeypatch, removals, answer, expected
+):
+    _stub_folds(monkeypatch, removals)
+    s = _Set(6)
+    answers = None if answer is None else (lambda st: np.isin(np.arange(6), answer) & st.usable)
+    spacing, angles = rr.verify_rotations([s], Robot.paper(), [0.0, 32.0], answers=answers)
+    assert spacing == expected
+    assert np.diff(angles).max() == expected and angles[0] == 0.0 and angles[-1] == 32.0
+    assert len(s.folded) == {2.0: 4, 1.0: 5, 0.5: 6}[expected]
