@@ -284,7 +284,10 @@ def test_bad_arguments_are_named():
     )
     with pytest.raises(ParameterError) as exc:
         inverse_dynamics(redundant, [0, 0, 900, 0], [0] * 4, [0] * 4)
-    assert exc.value.parameter == "robot" and exc.value.detail.startswith("a redundant robot (5 actuators for 4")
+    assert exc.value.parameter == "robot" and exc.value.detail == (
+        "a redundant robot (5 actuators for 4 platform coordinates) has no unique torques: its actuators can load "
+        "each other; the dynamics take one actuator per coordinate"
+    )
 
 
 def test_out_of_reach_and_singular_are_nan_and_theta_is_the_iks():
@@ -331,3 +334,57 @@ def test_singular_where_the_indices_say_it_even_at_their_threshold(length_factor
     assert np.isnan(tau).all(axis=-1).tolist() == expected
     # and where K is well conditioned, K^T tau = f (near t* it holds only to K's condition number)
     np.testing.assert_allclose(K_si[-1].T @ tau[-1], f[-1], rtol=1e-12)
+
+
+@pytest.mark.parametrize("name", ["paper", "delta3"])
+def test_a_batch_of_poses_is_each_pose_on_its_own(name, rng):
+    """Arrays of poses (N, n) and (2, 3, n) give, pose by pose, what each pose alone gives (a delta3's three
+    coordinates are completed to four for the model, along the last axis)."""
+    robot = _heavy(Robot.paper() if name == "paper" else Robot.delta3())
+    n = len(robot.dofs)
+    centre = np.array([0.0, 0.0, 900.0, 0.0] if n == 4 else [0.0, 0.0, 1150.0])
+    spread = np.array([120.0, 120.0, 60.0, 0.4] if n == 4 else [150.0, 150.0, 80.0])
+    X = centre + spread * rng.uniform(-1, 1, (6, n))
+    V = rng.uniform(-1, 1, (6, n)) * np.array([1500, 1500, 1500, 3][:n])
+    A = rng.uniform(-1, 1, (6, n)) * np.array([20000, 20000, 20000, 40][:n])
+    got = inverse_dynamics(robot, X, V, A, payload_kg=0.4)
+    assert got.tau.shape == (6, robot.m) and np.isfinite(got.tau).all()
+    for k in range(6):
+        one = inverse_dynamics(robot, X[k], V[k], A[k], payload_kg=0.4)
+        np.testing.assert_allclose(got.tau[k], one.tau, rtol=1e-12, atol=1e-12)
+    square = inverse_dynamics(robot, X.reshape(2, 3, n), V.reshape(2, 3, n), A.reshape(2, 3, n), payload_kg=0.4)
+    np.testing.assert_allclose(square.tau.reshape(6, robot.m), got.tau, rtol=1e-12, atol=1e-12)
+
+
+def test_the_torques_exist_exactly_where_the_indices_find_K_regular():
+    """Platform offsets t d shrink the hold on the rotation (t = 0: K loses rank); at the t* where the indices'
+    verdict flips (bisection on robot.indices), the torques are NaN exactly where the indices say singular, a
+    millionth either side: K's units in the dynamics' own test are the indices' (mm for positions, rad)."""
+    paper = Robot.paper()
+    pose = [0.0, 0.0, 900.0, 0.0]  # on the axis no offsets leave the rotation no hold
+
+    def robot(t):
+        return dataclasses.replace(paper, platform_offsets=tuple(t * d for d in paper.platform_offsets))
+
+    def singular(t):
+        return bool(robot(t).indices(pose)["parallel_singular"])
+
+    lo, hi = 0.0, 1.0
+    assert singular(lo) and not singular(hi)
+    while hi - lo > 1e-9 * hi:
+        mid = (lo + hi) / 2
+        lo, hi = (mid, hi) if singular(mid) else (lo, mid)
+    zero = np.zeros(4)
+    for t in (lo * (1 - 1e-6), lo, hi, hi * (1 + 1e-6)):
+        tau = inverse_dynamics(robot(t), pose, zero, zero, payload_kg=0.5).tau
+        assert np.isnan(tau).all() == singular(t), t
+    assert singular(lo) and not singular(hi)
+
+
+def test_the_path_forms_payload_is_none_unless_given(rng):
+    robot = Robot.paper()
+    X = np.array([[20.0, 30.0, 900.0, 0.2]])
+    X_s, X_ss = rng.normal(size=X.shape), rng.normal(size=X.shape) * 0.01
+    bare = path_torques(robot, X, X_s, X_ss)
+    np.testing.assert_allclose(bare.c, inverse_dynamics(robot, X, 0 * X, 0 * X).tau, rtol=1e-12)  # at rest: c
+    assert np.abs(path_torques(robot, X, X_s, X_ss, payload_kg=1.0).c - bare.c).max() > 1e-3

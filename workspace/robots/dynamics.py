@@ -65,7 +65,7 @@ def check_dynamics_robot(robot) -> None:
         )
 
 
-def _motion(robot, name, value, shape) -> np.ndarray:
+def _motion(name, value, shape) -> np.ndarray:
     arr = real_array(value, name, error=PoseError)
     if arr.shape != shape:
         raise ParameterError(name, f"expected shape {shape} (the poses' shape), got {arr.shape}")
@@ -97,10 +97,10 @@ def _prepared(robot, poses, payload_kg, **motions) -> tuple:
     payload = check_payload(payload_kg)
     X = full_poses(robot, poses)
     shape = np.asarray(poses, dtype=float).shape
-    return payload, X, [_full(robot, _motion(robot, name, v, shape)) for name, v in motions.items()]
+    return payload, X, [_full(_motion(name, v, shape)) for name, v in motions.items()]
 
 
-def _full(robot, motion) -> np.ndarray:
+def _full(motion) -> np.ndarray:
     if motion.shape[-1] == 4:
         return motion
     return np.concatenate([motion, np.zeros(motion.shape[:-1] + (1,))], axis=-1)
