@@ -121,6 +121,14 @@ EQUIVALENT = {
             "never fails"
             for k in (82, 85, 86, 88, 91, 92)
         },
+        "x_cylinder_of__mutmut_146": "the front's default is the empty list",
+        "x_cylinder_of__mutmut_256": "meshgrid's other layout lists the same cells in another order: the same worst "
+        "error, and the mean's sums in another order (a last-bit difference at most)",
+        **{
+            f"x__answer__mutmut_{k}": "where the cylinder's poses are evaluated (workers, client, pool): the same "
+            "values"
+            for k in (115, 116, 117, 123, 128, 129, 130, 136)
+        },
     },
     # dynamics.py as at 5750018
     "dynamics": {
@@ -130,6 +138,11 @@ EQUIVALENT = {
             for k in (11, 13)
         },
         "x__solve_transposed__mutmut_29": "None written into the float output is NaN",
+        **{
+            f"x__solve_transposed__mutmut_{k}": "the forces are NaN only where the IK is, where K is NaN too (the "
+            "motions are checked finite): the same poses solved"
+            for k in (9, 16)
+        },
         "x__torques__mutmut_8": "a platform that does not turn has no rotational acceleration: its inertia times 0",
         "x__torques__mutmut_10": "the same as _8",
         **{f"x__torques__mutmut_{k}": "3:5 of a 4-column array is 3:4" for k in (46, 97, 99)},

@@ -216,3 +216,106 @@ def test_a_redundant_robots_forces_are_refused_naming_the_force(no_work):
     with pytest.raises(ParameterError) as exc:
         usable_cylinder(redundant, (0.0,), 80.0, workers=1, min_force_N=10.0)
     assert exc.value.parameter == "min_force_N" and "redundant" in exc.value.detail
+
+
+# -- what _answer hands the sweep, the folds and the verification ------------------------------------------
+WIRE_BOUNDS = ((-160.0, 160.0), (-160.0, 160.0), (760.0, 960.0))  # 9 x 9 points, z 760-960 by 40: 920 is layer 4
+
+
+def _wired_mask():
+    """Layers 0-2 whole (the free cylinder: r2 = 20, the largest disc inside 9 x 9, two steps tall), a 3 x 3 column down to layer 4, the pick
+    layer (the cylinder on the belt: r2 = 2, four steps tall); each answer the only one of its volume."""
+    mask = np.zeros((6, 9, 9), dtype=bool)
+    mask[0:3] = True
+    mask[3:5, 3:6, 3:6] = True
+    return mask
+
+
+def _cylinder_mask(top, bottom, r2):
+    iz, iy, ix = np.meshgrid(np.arange(6), np.arange(9), np.arange(9), indexing="ij")
+    return (iz >= top) & (iz <= bottom) & ((iy - 4) ** 2 + (ix - 4) ** 2 <= r2)
+
+
+@pytest.mark.parametrize(
+    "anchor, sizes, expected",
+    [
+        ("none", {}, (0, 2, 20)),
+        ("belt", {}, (0, 4, 2)),
+        ("none", {"min_height_mm": 120.0}, (0, 4, 2)),  # three steps at least: only the column is that tall
+        ("none", {"min_diameter_mm": 200.0}, (0, 2, 20)),
+        ("belt", {"min_diameter_mm": 200.0}, None),  # nothing that wide stands on the pick layer
+    ],
+)
+def test_the_answer_the_verification_keeps_and_what_each_step_is_handed(monkeypatch, anchor, sizes, expected):
+    import workspace.design.rotation_range as rotation_range
+
+    mask, calls = _wired_mask(), {}
+
+    def sweep(robot, grid, add, store=None, **options):  # the first rotation: the set above, by hand
+        calls["sweep"] = (len(grid.alpha), store, options)
+        acc = add.__self__
+        acc.usable[:] = mask
+        acc.passing[:] = mask
+        acc.worst[:] = np.where(mask, 0.01, np.nan)
+        acc.total[:] = np.where(mask, 0.01, 0.0)
+        acc.count[:] = mask
+
+    def fold(sets, robot, alpha_deg, store=None, **options):
+        calls["fold"] = (list(alpha_deg), store, options)
+
+    def verify(sets, robot, alpha_deg, store=None, answers=None, **options):
+        calls["verify"] = (list(alpha_deg), store, options, answers(sets[0]))
+        return 1.875, np.arange(0.0, 30.0 + 1e-9, 1.875)
+
+    monkeypatch.setattr(usable_module, "sweep_reduce", sweep)
+    monkeypatch.setattr(rotation_range, "fold_rotations", fold)
+    monkeypatch.setattr(rotation_range, "verify_rotations", verify)
+    robot = Robot.paper()
+    cyl = usable_cylinder(
+        robot, (0.0, 15.0, 30.0), STEP, 0.5, bounds=WIRE_BOUNDS, workers=1, anchor=anchor, method="convex", **sizes
+    )
+    options = dict(workers=1, client=None, quiet=True, method="convex", pool=None, nonlinear=(0.5, None))
+    assert calls["sweep"] == (1, None, options)
+    assert calls["fold"] == ([15.0, 30.0], None, options)
+    angles, store, verify_options, answer = calls["verify"]
+    assert angles == [0.0, 15.0, 30.0] and store is None and verify_options == options
+    if expected is not None:  # the brute force agrees: the layer range's largest disc
+        assert brute_force(mask)[expected[:2]] == expected[2]
+    want = np.zeros(mask.shape, dtype=bool) if expected is None else _cylinder_mask(*expected)
+    np.testing.assert_array_equal(answer, want)
+    assert cyl.method == "convex" and cyl.alpha_verified_step_deg == 1.875 and cyl.anchor == anchor
+    if expected is None:
+        assert not cyl.found
+        return
+    top, bottom, r2 = expected
+    assert cyl.found and (cyl.z_top_mm, cyl.z_bottom_mm) == (760.0 + STEP * top, 760.0 + STEP * bottom)
+    assert cyl.diameter_mm == 2 * math.sqrt(r2) * STEP and cyl.center_mm == (0.0, 0.0)
+
+
+def test_no_pick_layer_leaves_the_verification_nothing_to_keep(monkeypatch):
+    import workspace.design.rotation_range as rotation_range
+
+    kept = {}
+
+    def sweep(robot, grid, add, store=None, **options):
+        add.__self__.usable[:] = True
+
+    def verify(sets, robot, alpha_deg, store=None, answers=None, **options):
+        kept["answer"] = answers(sets[0])
+        return 1.875, np.asarray(alpha_deg, dtype=float)
+
+    monkeypatch.setattr(usable_module, "sweep_reduce", sweep)
+    monkeypatch.setattr(rotation_range, "fold_rotations", lambda *a, **k: None)
+    monkeypatch.setattr(rotation_range, "verify_rotations", verify)
+    low = _with(Robot.paper(), top_z=1200.0 + Robot.paper().bodies.tool_length)  # picks at 1200 mm, under the grid
+    cyl = usable_cylinder(low, (0.0, 30.0), STEP, 0.5, bounds=WIRE_BOUNDS, workers=1, anchor="belt")
+    assert kept["answer"].shape == (6, 9, 9) and kept["answer"].dtype == bool and not kept["answer"].any()
+    assert not cyl.found and "no layer within a step above the pick height (1200 mm)" in cyl.reason
+
+
+def test_a_finished_run_removes_its_chunks_without_a_note_about_other_runs(tmp_path, capsys):
+    out = tmp_path / "u"
+    write_usable(Robot.paper(), out, (0.0,), 80.0, workers=1, quiet=False)
+    err = capsys.readouterr().err
+    assert "interrupted run" not in err
+    assert not [p for p in out.iterdir() if p.name.startswith("chunks")]
