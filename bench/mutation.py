@@ -68,7 +68,11 @@ MODULES = {
         "tests/test_workspace/test_synthesis.py",
         "tests/test_workspace/test_design_oracles.py",
     ],
-    "workspace/design/grown.py": ["tests/test_workspace/test_seeded.py", "tests/test_workspace/test_synthesis.py"],
+    "workspace/design/grown.py": [
+        "tests/test_workspace/test_grown_parts.py",
+        "tests/test_workspace/test_seeded.py",
+        "tests/test_workspace/test_synthesis.py",
+    ],
     "workspace/design/seeded.py": ["tests/test_workspace/test_seeded.py"],
     "workspace/design/synthesis.py": [
         "tests/test_workspace/test_synthesis_parts.py",
