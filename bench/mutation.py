@@ -63,6 +63,7 @@ MODULES = {
     ],
     "workspace/design/candidate.py": [
         "tests/test_workspace/test_candidate_fit.py",
+        "tests/test_workspace/test_cycle_synthesis.py",
         "tests/test_workspace/test_candidate_checks.py",
         "tests/test_workspace/test_task_synthesis.py",
         "tests/test_workspace/test_synthesis.py",

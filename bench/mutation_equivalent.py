@@ -149,6 +149,14 @@ EQUIVALENT = {
         "x__torques__mutmut_67": "zeros_like of either column: the same shape",
         **{f"x__torques__mutmut_{k}": "errstate changes warnings only" for k in (117, 118, 119, 120)},
     },
+    # candidate.py as at 0d9d0b6
+    "candidate": {
+        "x__evaluate__mutmut_5": 'float("NAN") is NaN',
+        **{
+            f"x__evaluate__mutmut_{k}": "where the fit's poses are evaluated (one worker or more): the same values"
+            for k in (51, 59, 61)
+        },
+    },
     "belt": {
         "x_anchor_layer__mutmut_3": "the layers are floats already (a grid's), and ints would compare the same",
         "x_anchor_layer__mutmut_5": "the same as _3",

@@ -69,3 +69,52 @@ def test_near_zero_the_slack_is_a_billionth_absolute():
     assert rounded(task, (-0.5e-9,)) == (0.0,)
     with pytest.raises(ParameterError, match="platform_offset_deg = -1.5e-09 is outside the task's range"):
         rounded(task, (-1.5e-9,))
+
+
+def test_a_design_exactly_at_its_ranges_slack_is_in_it(task):
+    # the slack is a billionth of the end (or absolute below 1): a value exactly on it is in the range
+    lo, hi = 300.0 - 1e-9 * 300.0, 900.0 + 1e-9 * 900.0
+    assert rounded(task, (lo, hi)) == (300.0, 900.0)
+
+
+def test_below_one_the_slack_is_a_billionth_absolute_at_the_upper_end_too():
+    task = parse_task(task_doc(**{"vary": {"platform_offset_deg": [0.0, 0.5]}}))
+    assert rounded(task, (0.5 + 0.9e-9,)) == (0.5,)
+    with pytest.raises(ParameterError, match="platform_offset_deg = 0.5000000015 is outside"):
+        rounded(task, (0.5 + 1.5e-9,))
+
+
+def test_whole_numbers_are_read_as_floats(task):
+    got = rounded(task, (300, 800))
+    assert got == (300.0, 800.0) and all(type(v) is float for v in got)
+
+
+def test_a_step_under_a_millimetre_is_a_step(task):
+    assert _step(task, 0.5) == 0.5
+
+
+def test_a_templates_own_lengths_are_sized_to_a_millionth_of_a_millimetre():
+    # the template is not rounded to the variables' 1e-3 mm: its sizes are rounded to 1e-6 mm, as documented
+    g = {"base_radius_mm": 212.3456789, "upper_arm_mm": 400.0000004, "forearm_mm": 800.0}
+    assert _sizes(g) == {"footprint_mm": 1224.691359, "link_length_mm": 1200.0}
+
+
+def test_each_architecture_has_its_own_variables():
+    from workspace.design.candidate import own_variables
+
+    four = own_variables("4ruu-3t1r")
+    three = own_variables("delta3")
+    assert "platform_offset_deg" in four and "forearm_width_mm" not in four
+    assert "forearm_width_mm" in three and "platform_offset_deg" not in three
+    assert {"base_radius_mm", "platform_radius_mm", "upper_arm_mm", "forearm_mm"} <= set(four) & set(three)
+
+
+def test_an_invalid_robot_carries_its_design_and_step(task):
+    import dataclasses
+
+    from workspace.design.candidate import VIOLATION_INVALID, evaluate_design
+
+    bad = dataclasses.replace(task, template={**task.template, "indices": {"characteristic_length_mm": -1.0}})
+    ev = evaluate_design(bad, (370.0, 810.0), step_mm=60.0)
+    assert not ev.feasible and ev.violation == VIOLATION_INVALID and ev.reason.startswith("invalid robot: ")
+    assert ev.design == (370.0, 810.0) and ev.step_mm == 60.0
