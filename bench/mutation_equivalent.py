@@ -149,7 +149,7 @@ EQUIVALENT = {
         "x__torques__mutmut_67": "zeros_like of either column: the same shape",
         **{f"x__torques__mutmut_{k}": "errstate changes warnings only" for k in (117, 118, 119, 120)},
     },
-    # candidate.py as at 0d9d0b6
+    # candidate.py as at edbe762
     "candidate": {
         "x__evaluate__mutmut_5": 'float("NAN") is NaN',
         **{
