@@ -157,6 +157,43 @@ EQUIVALENT = {
             for k in (51, 59, 61)
         },
     },
+    # synthesis.py as at edbe762
+    "synthesis": {
+        **{
+            f"xǁEvaluationLogǁ{f}__mutmut_{k}": "the key's text is another, the same in every run of this version "
+            "(its parts are in the same order each time): the same lookups"
+            for f, ks in (("__init__", (5, 7, 8, 9, 10, 11, 12)), ("key", (3, 5, 6, 7, 9, 10, 11, 12, 13)))
+            for k in ks
+        },
+        **{
+            f"xǁEvaluationLogǁput__mutmut_{k}": "the line's keys in another order: the same document read back"
+            for k in (3, 6, 12)
+        },
+        **{
+            f"xǁRunnerǁevaluate_at__mutmut_{k}": "where and how visibly the designs are evaluated (cluster, pool, "
+            "progress bar): the same evaluations"
+            for k in (40, 41, 42, 43, 44, 49, 50, 51, 52, 53, 58, 59, 60, 61)
+        },
+        "x_search__mutmut_1": "run() checks the workers before any design is evaluated, with the same words",
+        **{f"x_search__mutmut_{k}": "verbose None or absent is pymoo's False" for k in (24, 28)},
+        **{f"x_search__mutmut_{k}": 'pymoo reads its keys whatever their case ("x" is "X")' for k in (46, 88)},
+        **{f"x_search__mutmut_{k}": "the rounded designs are floats: the same array" for k in (54, 56)},
+        **{f"x_rank_front__mutmut_{k}": "np.full of a whole number is whole already" for k in (10, 13)},
+        **{
+            f"x_rank_front__mutmut_{k}": "the layers are only compared: another increasing numbering, the same "
+            "order (the feasible first by the first key)"
+            for k in (20, 28)
+        },
+        **{
+            f"x_rank_front__mutmut_{k}": "a task has at least one objective: the other branch is never taken"
+            for k in (31, 34)
+        },
+        **{
+            f"x_rank_front__mutmut_{k}": "an infeasible design's layer is n, after every feasible one's: the "
+            "feasibility flag orders nothing the layer does not"
+            for k in (41, 43, 44)
+        },
+    },
     "belt": {
         "x_anchor_layer__mutmut_3": "the layers are floats already (a grid's), and ints would compare the same",
         "x_anchor_layer__mutmut_5": "the same as _3",

@@ -152,3 +152,97 @@ def test_the_progress_line(task):
     assert (
         none == "generation 1/3: 1 evaluations (1 computed, 0 replayed or repeated), 0 feasible; no feasible design yet"
     )
+
+
+def test_the_version_is_the_installed_packages(monkeypatch):
+    from importlib import metadata
+
+    assert synthesis.version() == metadata.version("deltasens")
+
+    def missing(name):
+        raise metadata.PackageNotFoundError(name)
+
+    monkeypatch.setattr(metadata, "version", missing)
+    assert synthesis.version() == "unknown"
+
+
+def test_a_bad_line_amid_the_log_skips_that_line_only(task, stand_in, tmp_path):
+    path = tmp_path / "log.jsonl"
+    log = EvaluationLog(path, task)
+    runner = Runner(task, log, workers=1)
+    runner.evaluate([(400.0, 800.0)], 80.0)
+    with open(path, "a") as f:
+        f.write("{torn\n")
+    runner.evaluate([(350.0, 750.0)], 80.0)  # written after the bad line
+    again = EvaluationLog(path, task)
+    assert set(again.saved) == {log.key((400.0, 800.0), 80.0), log.key((350.0, 750.0), 80.0)}
+
+
+def test_a_put_is_in_memory_and_a_number_that_is_no_json_is_refused(task, tmp_path):
+    log = EvaluationLog(tmp_path / "log.jsonl", task)
+    ev = _ev((400.0, 800.0))
+    log.put("k", ev)
+    assert log.saved["k"] is ev
+    with pytest.raises(ValueError):  # NaN is no JSON: refused, never written as a token no reader takes
+        log.put("n", _ev((400.0, 800.0), feasible=False, violation=math.nan))
+    assert len((tmp_path / "log.jsonl").read_text().splitlines()) == 1 and "n" not in log.saved
+
+
+def test_a_full_disk_says_what_the_system_said(task, tmp_path, monkeypatch):
+    log = EvaluationLog(tmp_path / "log.jsonl", task)
+
+    def full(fd):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(synthesis.os, "fsync", full)
+    with pytest.raises(OSError) as exc:
+        log.put("k", _ev((400.0, 800.0)))
+    assert exc.value.strerror == "No space left on device"
+    assert str(exc.value) == f"[Errno {errno.ENOSPC}] No space left on device: '{tmp_path / 'log.jsonl'}'"
+
+
+def test_no_rows_have_no_non_dominated_row():
+    got = synthesis.non_dominated(np.zeros((0, 2)))
+    assert got.shape == (0,) and got.dtype.kind == "i"
+
+
+def test_the_runner_evaluates_the_template_and_a_design_at_the_step_asked(task):
+    from workspace.design.candidate import evaluate_design, evaluate_template
+
+    runner = Runner(task, workers=1)
+    template, design = runner.evaluate_at([(TEMPLATE, 160.0), ((370.0, 810.0), 160.0)])
+    assert template.step_mm == 160.0 and design.step_mm == 160.0 and task.step_mm != 160.0
+    assert template == evaluate_template(task, 160.0)
+    assert design == evaluate_design(task, (370.0, 810.0), 160.0)
+
+
+def test_a_search_tells_pymoo_what_it_evaluated_and_reports_each_generation(task, stand_in, monkeypatch, capsys):
+    from pymoo.core.evaluator import Evaluator
+
+    told = []
+    real_eval = Evaluator.eval
+
+    def eval_(self, problem, pop, **kwargs):
+        told.append(np.array(pop.get("X")))
+        return real_eval(self, problem, pop, **kwargs)
+
+    monkeypatch.setattr(Evaluator, "eval", eval_)
+    lines = []
+    runner = Runner(task, workers=1)
+    result = synthesis.search(task, 7, runner, lines.append)
+    assert capsys.readouterr().out == ""  # pymoo says nothing
+    assert len(told) == task.generations and len(result.history) == task.population * task.generations
+    for g, X in enumerate(told):  # the rounded designs, as evaluated
+        evaluated = [ev.design for gen, ev in result.history if gen == g + 1]
+        np.testing.assert_array_equal(X, np.array(evaluated))
+        assert all(v == round(v, 3) for row in evaluated for v in row)
+    assert [line.split(":")[0] for line in lines] == [f"generation {g}/3" for g in (1, 2, 3)]
+    assert lines[-1] == synthesis._progress_line(task, 3, result.history, runner.new)
+    # every evaluation at the task's step, each distinct design once (the last population is replayed)
+    assert {step for _, step in stand_in} == {task.step_mm}
+    assert runner.new == len(stand_in) == len({ev.design for _, ev in result.history})
+    # the seed decides the search: the same seed, the same history; another, another
+    again = synthesis.search(task, 7, Runner(task, workers=1))
+    assert [ev.design for _, ev in again.history] == [ev.design for _, ev in result.history]
+    other = synthesis.search(task, 8, Runner(task, workers=1))
+    assert [ev.design for _, ev in other.history] != [ev.design for _, ev in result.history]
