@@ -224,8 +224,8 @@ WIRE_BOUNDS = ((-160.0, 160.0), (-160.0, 160.0), (760.0, 960.0))  # 9 x 9 points
 
 def _wired_mask():
     """Layers 0-2 whole (the free cylinder: r2 = 20, the largest disc inside 9 x 9, two steps tall), a 3 x 3
-    column down to layer 4, the pick
-    layer (the cylinder on the belt: r2 = 2, four steps tall); each answer the only one of its volume."""
+    column down to layer 4, the pick layer (the cylinder on the belt: r2 = 2, four steps tall); each answer the
+    only one of its volume."""
     mask = np.zeros((6, 9, 9), dtype=bool)
     mask[0:3] = True
     mask[3:5, 3:6, 3:6] = True
