@@ -242,3 +242,12 @@ def test_the_refinement_ends_at_the_first_halving_that_removes_nothing_of_the_an
     assert spacing == expected
     assert np.diff(angles).max() == expected and angles[0] == 0.0 and angles[-1] == 32.0
     assert len(s.folded) == {2.0: 4, 1.0: 5, 0.5: 6}[expected]
+
+
+def test_saved_pieces_are_found_again_whatever_the_angles_number_type(tmp_path):
+    store = ChunkStore(tmp_path / "run")
+    where = np.nonzero(np.ones((2, 3, 4), dtype=bool))
+    ints = rr._saved_pieces(store, [30, 75], where)
+    floats = rr._saved_pieces(store, np.array([30.0, 75.0]), where)
+    assert ints.folder == floats.folder
+    assert rr._saved_pieces(store, [30.0, 76.0], where).folder != floats.folder  # other angles: other pieces

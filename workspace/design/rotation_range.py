@@ -161,7 +161,6 @@ def verify_rotations(
     angles = np.unique(np.asarray(alpha_deg, dtype=float))
     if len(angles) < 2:
         return None, angles
-    spacing = float(np.diff(angles).max())
     for _ in range(MAX_HALVINGS):
         new = (angles[:-1] + angles[1:]) / 2
         finer = np.sort(np.concatenate([angles, new]))
