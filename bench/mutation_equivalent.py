@@ -139,8 +139,8 @@ EQUIVALENT = {
         },
         "x__solve_transposed__mutmut_29": "None written into the float output is NaN",
         **{
-            f"x__solve_transposed__mutmut_{k}": "the forces are NaN only where the IK is, where K is NaN too (the "
-            "motions are checked finite): the same poses solved"
+            f"x__solve_transposed__mutmut_{k}": "the forces come from the platform's motion alone, checked finite: "
+            "f is never NaN, and the same poses are solved"
             for k in (9, 16)
         },
         "x__torques__mutmut_8": "a platform that does not turn has no rotational acceleration: its inertia times 0",
