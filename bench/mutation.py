@@ -74,7 +74,7 @@ MODULES = {
         "tests/test_workspace/test_seeded.py",
         "tests/test_workspace/test_synthesis.py",
     ],
-    "workspace/design/seeded.py": ["tests/test_workspace/test_seeded.py"],
+    "workspace/design/seeded.py": ["tests/test_workspace/test_seeded_parts.py", "tests/test_workspace/test_seeded.py"],
     "workspace/design/synthesis.py": [
         "tests/test_workspace/test_synthesis_parts.py",
         "tests/test_workspace/test_synthesis.py",

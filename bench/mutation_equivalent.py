@@ -38,6 +38,12 @@ EQUIVALENT = {
         "x_verify_rotations__mutmut_2": "quiet: the progress bar only",
         "x_verify_rotations__mutmut_10": "the same as fold_rotations _36",
         "x_verify_rotations__mutmut_12": "the same as fold_rotations _36",
+        "x_fold_rotations__mutmut_21": "the three coordinates are 1-D arrays of one length: stacked on axis 1 or -1, "
+        "the same (n, 3) array",
+        "x__read_piece__mutmut_3": 'a damaged file: "" is falsy like None, so the piece is discarded and recomputed',
+        "x__read_piece__mutmut_10": "every piece this module saves holds 1-D arrays: shape[:2] is shape[:1]",
+        "x_verify_rotations__mutmut_33": "the answer before a halving is only read when closing: computed always, the "
+        "same verdicts (answers has no side effect)",
     },
     # fit.py as at ebd528b (its mutants renumbered since e947193)
     "fit": {

@@ -1,0 +1,267 @@
+"""The seeded search's parts on fields written in the test (docs/model.md, section 14), in milliseconds.
+
+``test_seeded.py`` holds the search against the full sweep on real designs (a minute and a half); here the
+poses' results come from a field of errors the test draws, so the search's own logic (the lattice, the
+first-order superset and its flood, the candidates checked with the true errors, the halvings of the range
+and when they stop) is held against an answer written out in the test: the best cylinder of the points truly
+usable at every rotation up to the level the range's rule ends on.
+"""
+
+import math
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from workspace.design import seeded
+from workspace.design.cylinders import Candidate, best_candidate, candidate_mask, largest_cylinders
+from workspace.design.rotation_range import MAX_HALVINGS
+from workspace.filters.evaluate import LINEAR_CODES, LINEAR_MODEL, SOLVER_STATUS
+from workspace.runs.grid import Grid
+from workspace.units import from_degrees
+
+STEP = 10.0  # mm
+BOUND = 0.5  # mm
+#: the first-order error is this share of the true one: the superset it screens is larger than the true set
+FIRST_ORDER = 0.9
+
+
+def test_a_sum_of_two_squares_by_brute_force():
+    sums = {i * i + j * j for i in range(20) for j in range(20)}
+    assert [n for n in range(300) if seeded._square_sum(n)] == [n for n in range(300) if n in sums]
+
+
+@pytest.mark.parametrize(
+    "step, d, h, spacing",
+    [
+        # r = 2.5 steps: r2 >= 6.25, 7 is no sum of two squares, 8 is: the 5 x 5 block (m = 2); 2 steps: 3 layers
+        (40.0, 200.0, 80.0, (5, 3)),
+        (10.0, 60.0, 20.0, (5, 3)),  # r2 = 9: m = 2; 2 steps
+        (10.0, 20.0, 10.0, (1, 2)),  # r2 = 1: m = 0, every point; 1 step: 2 layers
+        (10.0, 40.0, 30.0, (3, 4)),  # r2 = 4: m = isqrt(2) = 1, the 3 x 3 block; 3 steps: 4 layers
+    ],
+)
+def test_the_lattice_by_hand(step, d, h, spacing):
+    assert seeded.lattice(step, d, h) == spacing
+
+
+def test_no_lattice_without_both_sizes():
+    assert seeded.lattice(10.0, 0.0, 20.0) is None and seeded.lattice(10.0, 60.0, None) is None
+
+
+def test_the_levels_are_the_samples_then_each_halvings_midpoints():
+    levels = seeded._levels([90.0, 0.0, 45.0])
+    assert len(levels) == MAX_HALVINGS + 1
+    assert levels[0].tolist() == [0.0, 45.0, 90.0]
+    assert levels[1].tolist() == [22.5, 67.5]
+    assert levels[2].tolist() == [11.25, 33.75, 56.25, 78.75]
+    every = np.concatenate(levels[:3])
+    assert len(np.unique(every)) == len(every)  # no rotation twice
+    assert seeded._levels([5.0])[1].tolist() == []  # one angle: nothing between
+
+
+def _field(rng, shape, samples):
+    """A field of true position errors [mm] err(point, alpha) = base + amp * w(alpha), w 0 at the samples and 1
+    halfway between two, with colliding points; the search sees it through _evaluate."""
+    nz, ny, nx = shape
+    iz, iy, ix = np.indices(shape)
+    cy, cx = rng.uniform(2, ny - 3), rng.uniform(2, nx - 3)
+    r = rng.uniform(4, 8)
+    base = BOUND * (0.2 + 0.9 * ((iy - cy) ** 2 + (ix - cx) ** 2) / r**2) + 0.05 * iz * rng.uniform(
+        0, 1
+    )  # errors are >= 0
+    base = np.where(rng.random(shape) < rng.uniform(0, 0.01), 2 * BOUND, base)  # scattered bad points
+    # between the samples: none, a failure at the first halving's midpoints only, or before it
+    amp = rng.choice([0.0, 0.7, 2.5], p=[0.98, 0.01, 0.01], size=shape) * BOUND
+    free = rng.random(shape) > rng.uniform(0, 0.01)
+    samples = np.unique(samples)
+    gap = np.diff(samples).max() if len(samples) > 1 else 1.0
+
+    def true(pts, a_deg):
+        w = np.min(np.abs(a_deg - samples)) / (gap / 2)
+        return base[pts] + amp[pts] * w
+
+    return true, free
+
+
+class _FieldSearch(seeded._Search):
+    """The search with the poses' results drawn from the test's field (no robot, no kernels)."""
+
+    true = free = None
+    calls = []
+
+    def _evaluate(self, where, angles_rad, nonlinear):
+        self.calls.append((tuple(np.asarray(w).copy() for w in where), nonlinear))
+        out = []
+        for a in np.degrees(angles_rad):
+            err = type(self).true(where, a)
+            n = len(err)
+            first = nonlinear == "none"  # the screen asks no forward kinematics: the first-order errors only
+            out.append(
+                {
+                    "collision_free": type(self).free[where],
+                    "singular": np.zeros(n, dtype=bool),
+                    "position_error_mm": FIRST_ORDER * err,
+                    "nonlinear_position_error_mm": np.full(n, np.nan) if first else err,
+                    SOLVER_STATUS: np.zeros(n, dtype=np.int8),
+                    LINEAR_MODEL: np.full(
+                        n, LINEAR_CODES["not checked" if first else "off by more than 10%"], dtype=np.int8
+                    ),
+                }
+            )
+        return out
+
+
+def _grid(shape):
+    nz, ny, nx = shape
+    return Grid(STEP, np.arange(nx) * STEP, np.arange(ny) * STEP, 100 + np.arange(nz) * STEP, np.zeros(1))
+
+
+def _as_seen(a_deg):
+    """An angle [deg] as the field sees it: through radians and back, as the search hands it over."""
+    return np.degrees(from_degrees(np.asarray([a_deg], dtype=float)))[0]
+
+
+def _truly_usable(true, free, shape, angles):
+    pts = tuple(w.ravel() for w in np.indices(shape))
+    ok = free[pts].copy()
+    for a in angles:
+        ok &= true(pts, _as_seen(a)) <= BOUND
+    return ok.reshape(shape)
+
+
+def _expected(true, free, shape, samples, d, h, bottom):
+    """The answer written out: (cylinder, verified spacing, angles) by the range's rule on the true sets."""
+    levels = [np.unique(samples)]
+    for _ in range(MAX_HALVINGS):
+        a = np.sort(np.concatenate(levels))
+        levels.append((a[:-1] + a[1:]) / 2)
+
+    def best(k):
+        usable = _truly_usable(true, free, shape, np.concatenate(levels[: k + 1]))
+        return best_candidate(largest_cylinders(usable, bottom=bottom), STEP, d, h), usable
+
+    if len(levels[0]) < 2:
+        return best(0)[0], None, levels[0]
+    k0 = next(k for k in range(1, MAX_HALVINGS + 1) if np.diff(np.sort(np.concatenate(levels[: k + 1]))).max() <= 2)
+    c, _ = best(k0 - 1)
+    for k in range(k0, MAX_HALVINGS + 1):
+        angles = np.sort(np.concatenate(levels[: k + 1]))
+        spacing = float(np.diff(angles).max())
+        if c is None:
+            return None, spacing, angles
+        _, usable_k = best(k)
+        if usable_k[candidate_mask(shape, c)].all():
+            return c, spacing, angles
+        c, _ = best(k)
+    return c, None, angles
+
+
+@settings(max_examples=120, deadline=None)
+@given(
+    st.integers(0, 2**32 - 1),
+    st.sampled_from([(0.0, 8.0), (0.0, 4.0, 8.0), (-6.0, 0.0, 9.0), (0.0, 2.0), (0.0,), (0.0, 30.0)]),
+    st.sampled_from([(60.0, 20.0), (40.0, 30.0), (80.0, 10.0), (20.0, 10.0)]),
+    st.sampled_from([(4, 12, 11), (6, 10, 13)]),
+    st.booleans(),
+)
+def test_the_seeded_search_gives_the_best_cylinder_of_the_true_set_by_the_ranges_rule(
+    seed, samples, size, shape, on_bottom
+):
+    rng = np.random.default_rng(seed)
+    true, free = _field(rng, shape, samples)
+    d, h = size
+    bottom = shape[0] - 1 if on_bottom else None
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(_FieldSearch, "true", staticmethod(true))
+        mp.setattr(_FieldSearch, "free", free)
+        mp.setattr(_FieldSearch, "calls", [])
+        mp.setattr(seeded, "_Search", _FieldSearch)
+        got = seeded.seeded_cylinder(
+            SimpleNamespace(redundant=False), _grid(shape), list(samples), BOUND, None, d, h, bottom
+        )
+        calls = _FieldSearch.calls
+    cyl, verified, angles = _expected(true, free, shape, samples, d, h, bottom)
+    assert got.best == cyl
+    assert got.verified == verified
+    assert got.angles.tolist() == angles.tolist()
+    # the screen asked first-order errors only, every check the true ones with the bound
+    assert {n for _, n in calls} <= {"none", (BOUND, None)}
+    if cyl is not None:
+        pts = np.nonzero(candidate_mask(shape, cyl))
+        # its points carry the true errors of every rotation folded, as the full sweep folds them
+        assert got.acc.usable[pts].all()
+        assert (got.acc.count[pts] == len(angles)).all()
+        worst = np.max([true(pts, _as_seen(a)) for a in angles], axis=0)
+        np.testing.assert_array_equal(got.acc.worst[pts], worst)
+        assert got.candidates == []
+    else:
+        # what was left of the set not known to fail is measured for the shortfall: none of it as large as asked
+        assert best_candidate(got.candidates, STEP, d, h) is None
+    assert got.any_free == bool(free.any())
+
+
+def _search(monkeypatch, shape, base, free=None, samples=(0.0, 8.0)):
+    free = np.ones(shape, dtype=bool) if free is None else free
+    monkeypatch.setattr(_FieldSearch, "true", staticmethod(lambda pts, a: base[pts]))
+    monkeypatch.setattr(_FieldSearch, "free", free)
+    monkeypatch.setattr(_FieldSearch, "calls", [])
+    monkeypatch.setattr(seeded, "_Search", _FieldSearch)
+    return seeded.seeded_cylinder(SimpleNamespace(redundant=False), _grid(shape), list(samples), BOUND, None, 60, 20)
+
+
+def test_a_field_all_usable_gives_the_grids_largest_cylinder(monkeypatch):
+    shape = (4, 9, 9)
+    got = _search(monkeypatch, shape, np.full(shape, 0.1))
+    # the grid's edge counts as outside: from the centre (4, 4) it is 5 steps away, r2 < 25: 20 = 4^2 + 2^2,
+    # through all four layers
+    assert got.best == Candidate(0, 3, 20, 4, 4)
+    assert got.any_free and got.least_error == pytest.approx(FIRST_ORDER * 0.1)
+    assert got.verified == pytest.approx(2.0)
+
+
+def test_nothing_free_reaches_nothing(monkeypatch):
+    shape = (4, 9, 9)
+    got = _search(monkeypatch, shape, np.full(shape, 0.1), free=np.zeros(shape, dtype=bool))
+    assert got.best is None and not got.any_free and got.least_error == math.inf
+
+
+def test_the_least_error_is_the_least_first_order_error_screened(monkeypatch):
+    shape = (4, 9, 9)
+    base = np.full(shape, 0.3)
+    base[0, 0, 0] = 0.05  # a lattice point (every 5 steps across, 3 layers down): screened first
+    got = _search(monkeypatch, shape, base)
+    assert got.least_error == pytest.approx(FIRST_ORDER * 0.05)
+
+
+def test_the_flood_grows_only_the_parts_that_hold_a_seed(monkeypatch):
+    # two usable blocks, only one of which holds a lattice point: the flood never looks inside the other
+    shape = (3, 14, 14)
+    base = np.full(shape, 2.0)
+    base[:, 0:7, 0:7] = 0.1  # holds the seed (0, 0, 0): every 5 steps across, 3 layers down
+    base[:, 9:13, 11:14] = 0.1  # holds no point (iy, ix) with both multiples of 5
+    got = _search(monkeypatch, shape, base)
+    evaluated = np.zeros(shape, dtype=bool)
+    for where, _ in _FieldSearch.calls:
+        evaluated[where] = True
+    assert not evaluated[:, 9:13, 11:14].any()
+    assert evaluated[:, 0:7, 0:7].all()  # the seed's part, all of it
+    # the seed's block, 7 x 7 at the grid's corner: from (3, 3) the edge is 4 steps away, r2 < 16: 13
+    assert got.best == Candidate(0, 2, 13, 3, 3)
+
+
+def test_no_search_where_it_is_not_sure():
+    grid = _grid((3, 5, 5))
+    robot = SimpleNamespace(redundant=False)
+    assert seeded.seeded_cylinder(robot, grid, [0.0], BOUND, None, 0.0, 20.0) is None  # no minimum: no lattice
+    assert seeded.seeded_cylinder(robot, grid, [0.0], None, None, 60.0, 20.0) is None  # no bound at all
+    redundant = SimpleNamespace(redundant=True)  # no forward kinematics to check its errors by
+    assert seeded.seeded_cylinder(redundant, grid, [0.0], BOUND, None, 60.0, 20.0) is None
+
+
+def test_the_range_is_screened_at_its_two_ends_last_first():
+    search = seeded._Search(SimpleNamespace(), _grid((2, 3, 3)), [30.0, -10.0, 5.0], BOUND, None)
+    assert search.screened.tolist() == [30.0, -10.0]
+    assert seeded._Search(SimpleNamespace(), _grid((2, 3, 3)), [7.0], BOUND, None).screened.tolist() == [7.0]
