@@ -62,6 +62,7 @@ MODULES = {
         "tests/test_workspace/test_delta3_design.py",
     ],
     "workspace/design/candidate.py": [
+        "tests/test_workspace/test_candidate_objectives.py",
         "tests/test_workspace/test_candidate_fit.py",
         "tests/test_workspace/test_cycle_synthesis.py",
         "tests/test_workspace/test_candidate_checks.py",

@@ -162,6 +162,17 @@ EQUIVALENT = {
             f"x__evaluate__mutmut_{k}": "where the fit's poses are evaluated (one worker or more): the same values"
             for k in (51, 59, 61)
         },
+        **{
+            f"x__evaluate__mutmut_{k}": "on these two paths the task has a cylinder: _capable reads its fit's worst "
+            "capability and never the robot"
+            for k in (122, 136)
+        },
+        **{
+            f"x__capable__mutmut_{k}": "where the grown cylinder's poses are evaluated (one worker or more): the "
+            "same least figures"
+            for k in (19, 23, 28)
+        },
+        "x__capable__mutmut_34": 'float("NAN") is NaN',
     },
     # synthesis.py as at edbe762
     "synthesis": {

@@ -37,7 +37,7 @@ def test_a_design_whose_drives_cannot_run_the_cycle_is_infeasible():
     weak = dict(task.template, actuators={**task.template["actuators"], "max_torque_Nm": 2.0})
     task = dataclasses.replace(task, template=weak)
     ev = evaluate_design(task, [320.0, 760.0])
-    assert not ev.feasible and ev.violation == VIOLATION_NO_CYCLE and ev.reason.startswith("no standard cycle: ")
+    assert ev.feasible is False and ev.violation == VIOLATION_NO_CYCLE and ev.reason.startswith("no standard cycle: ")
 
 
 def test_a_task_without_the_objective_measures_what_it_did():
