@@ -192,6 +192,8 @@ EQUIVALENT = {
             for k in (40, 41, 42, 43, 44, 49, 50, 51, 52, 53, 58, 59, 60, 61)
         },
         "x_search__mutmut_1": "run() checks the workers before any design is evaluated, with the same words",
+        "x_version__mutmut_3": "installed distributions are found whatever the case of their name",
+        "xǁEvaluationLogǁput__mutmut_4": "allow_nan=None is falsy: NaN refused as with False",
         **{f"x_search__mutmut_{k}": "verbose None or absent is pymoo's False" for k in (24, 28)},
         **{f"x_search__mutmut_{k}": 'pymoo reads its keys whatever their case ("x" is "X")' for k in (46, 88)},
         **{f"x_search__mutmut_{k}": "the rounded designs are floats: the same array" for k in (54, 56)},

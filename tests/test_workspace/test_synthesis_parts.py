@@ -201,6 +201,18 @@ def test_a_full_disk_says_what_the_system_said(task, tmp_path, monkeypatch):
     assert str(exc.value) == f"[Errno {errno.ENOSPC}] No space left on device: '{tmp_path / 'log.jsonl'}'"
 
 
+def test_an_error_the_system_gave_no_words_is_told_by_its_own(task, tmp_path, monkeypatch):
+    log = EvaluationLog(tmp_path / "log.jsonl", task)
+
+    def failing(fd):
+        raise OSError("the device went away")  # no errno, no strerror: its message is all there is
+
+    monkeypatch.setattr(synthesis.os, "fsync", failing)
+    with pytest.raises(OSError) as exc:
+        log.put("k", _ev((400.0, 800.0)))
+    assert exc.value.strerror == "the device went away" and exc.value.filename == str(tmp_path / "log.jsonl")
+
+
 def test_no_rows_have_no_non_dominated_row():
     got = synthesis.non_dominated(np.zeros((0, 2)))
     assert got.shape == (0,) and got.dtype.kind == "i"
