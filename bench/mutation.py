@@ -113,6 +113,7 @@ MODULES = {
         "tests/test_workspace/test_task_synthesis.py",
     ],
     "workspace/design/fit.py": [
+        "tests/test_workspace/test_fit_where.py",
         "tests/test_workspace/test_belt_fit.py",
         "tests/test_workspace/test_fit_reasons.py",
         "tests/test_workspace/test_delta3_design.py",

@@ -55,7 +55,6 @@ EQUIVALENT = {
         },
         **{f"x__answer__mutmut_{k}": 'float("NAN") is NaN' for k in (20, 36, 46)},
         "x__answer__mutmut_58": "no pose has code 8: the extra k adds no entry",
-        **{f"x__check__mutmut_{k}": "quiet: the progress bar only" for k in (22, 46, 49)},
         "x__codes__mutmut_6": "only a platform that turns has its rotation errors bounded or maxed; this one does not",
         "x__codes__mutmut_14": "errstate(invalid=None) changes warnings only",
         "x__codes__mutmut_18": "bad is all False before: = and |= give the same",
@@ -65,20 +64,9 @@ EQUIVALENT = {
         "x__evaluate__mutmut_11": "dtype=None is float64",
         "x__evaluate__mutmut_20": 'nonlinear="all" is the default',
         "x__evaluate__mutmut_21": "the capability computed at every pose, not only where asked: the same verdicts",
-        **{
-            f"x__evaluate__mutmut_{k}": "the progress bar's words only"
-            for k in (40, 41, 42, 46, 47, 48, 50, 51, 52, 53)
-        },
-        "x__evaluate__mutmut_49": "where holds workers, client and pool: their defaults evaluate the same poses here",
         "x__pose_words__mutmut_1": "every caller passes turns",
         "x__nearest_bound__mutmut_1": "every caller passes turns",
-        "x_fit_cylinder__mutmut_3": "quiet: the progress bar only",
         "x_fit_cylinder__mutmut_24": "local_pool checks the workers again before any pose is evaluated",
-        "x_fit_cylinder__mutmut_30": "quiet: the progress bar only",
-        **{
-            f"x_fit_cylinder__mutmut_{k}": "where the poses are evaluated (workers, client, pool): the same values"
-            for k in (2, 42, 43, 44, 45, 46, 47)
-        },
         "x_write_fit__mutmut_1": "every caller passes the step",
         "x_write_fit__mutmut_4": "quiet: the progress and the symlink's note only",
         "x_write_fit__mutmut_5": "local_pool checks the workers again before any pose is evaluated",
@@ -185,11 +173,6 @@ EQUIVALENT = {
         **{
             f"xǁEvaluationLogǁput__mutmut_{k}": "the line's keys in another order: the same document read back"
             for k in (3, 6, 12)
-        },
-        **{
-            f"xǁRunnerǁevaluate_at__mutmut_{k}": "where and how visibly the designs are evaluated (cluster, pool, "
-            "progress bar): the same evaluations"
-            for k in (40, 41, 42, 43, 44, 49, 50, 51, 52, 53, 58, 59, 60, 61)
         },
         "x_search__mutmut_1": "run() checks the workers before any design is evaluated, with the same words",
         "x_version__mutmut_3": "installed distributions are found whatever the case of their name",

@@ -107,6 +107,26 @@ def test_the_runner_computes_each_design_once_and_counts_them(task, stand_in):
     assert len(stand_in) == 5
 
 
+def test_the_runner_evaluates_where_it_was_told_and_says_what_it_counts(task, stand_in, monkeypatch):
+    # the executor's arguments, recorded: the cluster, the pool, the workers and the progress bar the runner was
+    # given, the bar counting designs; the designs themselves still evaluated, in order
+    told = []
+
+    def recording(fn, items, sink, **kw):
+        told.append(kw)
+        for i, item in enumerate(items):
+            sink(i, fn(item))
+
+    monkeypatch.setattr(synthesis, "run", recording)
+    client, pool = object(), object()
+    runner = Runner(task, workers=3, client=client, pool=pool, quiet=False)
+    got = runner.evaluate([(400.0, 800.0), (350.0, 750.0)], 80.0)
+    assert [ev.design for ev in got] == [(400.0, 800.0), (350.0, 750.0)]
+    assert len(told) == 1 and told[0].keys() == {"workers", "client", "pool", "quiet", "label", "unit"}
+    assert told[0]["client"] is client and told[0]["pool"] is pool
+    assert (told[0]["workers"], told[0]["quiet"], told[0]["label"], told[0]["unit"]) == (3, False, "designs", "design")
+
+
 def test_the_log_keeps_every_evaluation_and_skips_what_is_not_its_own(task, stand_in, tmp_path):
     path = tmp_path / "log.jsonl"
     log = EvaluationLog(path, task)
