@@ -81,7 +81,11 @@ MODULES = {
         "tests/test_workspace/test_synthesis.py",
         "tests/test_workspace/test_design_oracles.py",
     ],
-    "reports/optimize.py": ["tests/test_reports/test_optimize.py", "tests/test_workspace/test_design_oracles.py"],
+    "reports/optimize.py": [
+        "tests/test_reports/test_optimize_parts.py",
+        "tests/test_workspace/test_design_oracles.py",
+        "tests/test_reports/test_optimize.py",
+    ],
     # (test_trust.py's commands reach the folder too, but at a minute per mutant they would take hours)
     "workspace/runs/folder.py": ["tests/test_workspace/test_folder_rules.py", "tests/test_reports/test_folders.py"],
     # the numpy twins of the compiled kernels
