@@ -368,6 +368,7 @@ def test_a_manifest_naming_files_outside_the_folder_is_refused(tmp_path, capsys)
     assert outside.read_text() == "keep me"
 
 
+@pytest.mark.slow  # a whole report (about 50 s); the folder's legacy rule itself: test_folder_rules.py
 def test_a_report_written_before_manifests_is_rerun_in_place(tmp_path):
     # the legacy folder of a report: its named files are taken as the report's, replaced by a rerun; a
     # file of the user's beside them stays

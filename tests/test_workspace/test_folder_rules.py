@@ -195,3 +195,49 @@ def test_a_stamp_tells_files_of_one_size_apart(tmp_path):
     b.write_bytes(big[:-1] + bytes([big[-1] ^ 1]))
     assert _stamp(a) == [len(big), hashlib.sha256(big).hexdigest()]
     assert _stamp(a) != _stamp(b)
+
+
+def _legacy(tmp_path, robot_name):
+    """A folder written before manifests: its marker, two of its named files, a file of the user's."""
+    import json
+
+    legacy = tmp_path / "legacy"
+    (legacy / "figures").mkdir(parents=True)
+    (legacy / "summary.json").write_text(json.dumps({"robot": {"name": robot_name}}))
+    (legacy / "report.md").write_text("old")
+    (legacy / "figures" / "eta.png").write_bytes(b"old")
+    (legacy / "NOTES.txt").write_text("mine")
+    rules = {
+        "report": (
+            "summary.json",
+            lambda p: ["summary.json", "report.md", "figures/eta.png", "figures/never-written.png"],
+            lambda p: json.loads((p / "summary.json").read_text())["robot"],
+        )
+    }
+    return legacy, rules
+
+
+def test_a_folder_written_before_manifests_is_taken_as_its_kinds(tmp_path):
+    import json
+
+    legacy, rules = _legacy(tmp_path, "paper")
+    with OutputFolder(legacy, "report", identity={"name": "paper"}, legacy=rules) as folder:
+        # the named files that are there are the last run's; the user's file is not
+        assert folder.previous == ["summary.json", "report.md", "figures/eta.png"]
+        assert folder.user_files() == ["NOTES.txt"]
+        stage = folder.staging()
+        (stage / "report.md").write_text("new")
+        folder.install(stage, ["report.md"])
+    assert (legacy / "report.md").read_text() == "new" and (legacy / "NOTES.txt").read_text() == "mine"
+    assert not (legacy / "summary.json").exists() and not (legacy / "figures" / "eta.png").exists()  # the last run's
+    man = json.loads((legacy / MANIFEST).read_text())
+    assert man["kind"] == "report" and man["files"] == ["report.md"] and man["identity"] == {"name": "paper"}
+
+
+def test_a_legacy_folder_of_another_robot_or_command_is_refused(tmp_path):
+    legacy, rules = _legacy(tmp_path, "someone else's")
+    with pytest.raises(ParameterError, match='holds the report of a different robot \\("someone else\'s"\\)'):
+        OutputFolder(legacy, "report", identity={"name": "paper"}, legacy=rules).open()
+    with pytest.raises(ParameterError, match="is not empty"):  # to another command it is no folder of deltasens'
+        OutputFolder(legacy, "usable", identity={"name": "paper"}).open()
+    assert (legacy / "report.md").read_text() == "old" and not (legacy / MANIFEST).exists()
