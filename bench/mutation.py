@@ -75,7 +75,9 @@ MODULES = {
         "tests/test_workspace/test_seeded.py",
         "tests/test_workspace/test_synthesis.py",
     ],
-    "workspace/design/seeded.py": ["tests/test_workspace/test_seeded_parts.py", "tests/test_workspace/test_seeded.py"],
+    # (test_seeded.py's full sweeps, 90 s a run, would take hours; its comparison on a few designs at 80 mm is in
+    # test_seeded_parts.py)
+    "workspace/design/seeded.py": ["tests/test_workspace/test_seeded_parts.py"],
     "workspace/design/synthesis.py": [
         "tests/test_workspace/test_synthesis_parts.py",
         "tests/test_workspace/test_synthesis.py",

@@ -265,3 +265,34 @@ def test_the_range_is_screened_at_its_two_ends_last_first():
     search = seeded._Search(SimpleNamespace(), _grid((2, 3, 3)), [30.0, -10.0, 5.0], BOUND, None)
     assert search.screened.tolist() == [30.0, -10.0]
     assert seeded._Search(SimpleNamespace(), _grid((2, 3, 3)), [7.0], BOUND, None).screened.tolist() == [7.0]
+
+
+@pytest.mark.parametrize(
+    "alpha, d_min, h_min, anchor, seed, piece",
+    [((0.0, 45.0), 240.0, 80.0, "none", 5, None), ((-30.0, 0.0, 30.0), 160.0, 80.0, "belt", 6, 97)],
+)
+def test_on_real_designs_at_a_coarse_step_the_search_gives_the_full_sweeps_answer(
+    alpha, d_min, h_min, anchor, seed, piece, monkeypatch
+):
+    # test_seeded.py's comparison on a few designs at 80 mm (a second or two): the real poses through
+    # _Search._evaluate, which the fields above stand in for; in pieces of 97 poses, the results of many pieces
+    # gathered in the order of the points and angles
+    import functools
+
+    from test_seeded import WHOLE_SET, _both, _task
+
+    from workspace.runs.grid import pose_pieces
+
+    if piece is not None:
+        monkeypatch.setattr(seeded, "pose_pieces", functools.partial(pose_pieces, size=piece))
+    task = _task(80.0, alpha, d_min, h_min, anchor)
+    rng = np.random.default_rng(seed)
+    feasible = 0
+    for _ in range(4):
+        got, full = _both(task, tuple(rng.uniform(task.lower, task.upper)), 80.0)
+        assert got.feasible == full.feasible and got.values == full.values, (got.reason, full.reason)
+        if full.feasible:
+            feasible += 1
+            a = {k: v for k, v in got.cylinder.items() if k not in WHOLE_SET}
+            assert a == {k: v for k, v in full.cylinder.items() if k not in WHOLE_SET}
+    assert feasible >= 2
