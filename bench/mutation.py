@@ -70,10 +70,11 @@ MODULES = {
         "tests/test_workspace/test_synthesis.py",
         "tests/test_workspace/test_design_oracles.py",
     ],
+    # (as for seeded.py: test_seeded.py's full sweeps would take hours; test_seeded_parts.py compares the two
+    # paths on a few designs)
     "workspace/design/grown.py": [
         "tests/test_workspace/test_grown_parts.py",
-        "tests/test_workspace/test_seeded.py",
-        "tests/test_workspace/test_synthesis.py",
+        "tests/test_workspace/test_seeded_parts.py",
     ],
     # (test_seeded.py's full sweeps, 90 s a run, would take hours; its comparison on a few designs at 80 mm is in
     # test_seeded_parts.py)
