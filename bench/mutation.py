@@ -136,7 +136,10 @@ MODULES = {
         "tests/test_workspace/test_usable_drives.py",
         "tests/test_workspace/test_cycle_synthesis.py",
     ],
-    "workspace/design/task_objectives.py": ["tests/test_workspace/test_task_synthesis.py"],
+    "workspace/design/task_objectives.py": [
+        "tests/test_workspace/test_task_objectives.py",
+        "tests/test_workspace/test_task_synthesis.py",
+    ],
     # (test_usable.py reaches it too, with whole commands: seconds per mutant, a run of half an hour)
     "workspace/design/rotation_range.py": [
         "tests/test_workspace/test_rotation_folds.py",
