@@ -127,6 +127,7 @@ MODULES = {
         "tests/test_workspace/test_usable_drives.py",
     ],
     "workspace/design/fit_record.py": [
+        "tests/test_workspace/test_fit_record.py",
         "tests/test_workspace/test_belt_fit.py",
         "tests/test_workspace/test_fit_reasons.py",
         "tests/test_workspace/test_usable_drives.py",
