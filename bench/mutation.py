@@ -134,6 +134,7 @@ MODULES = {
         "tests/test_workspace/test_delta3_design.py",
     ],
     "workspace/design/cylinder_capability.py": [
+        "tests/test_workspace/test_cylinder_capability.py",
         "tests/test_workspace/test_usable_drives.py",
         "tests/test_workspace/test_cycle_synthesis.py",
     ],
