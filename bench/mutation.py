@@ -116,6 +116,7 @@ MODULES = {
     # the task at the belt and the rotation ranges
     "workspace/design/belt.py": ["tests/test_workspace/test_belt_fit.py"],
     "workspace/design/task_cylinder.py": [
+        "tests/test_workspace/test_task_cylinder.py",
         "tests/test_workspace/test_belt_fit.py",
         "tests/test_workspace/test_task_synthesis.py",
     ],
