@@ -28,7 +28,7 @@ FIT = CylinderFit(
     poses=1029,
     max_position_error_mm=0.5,
     max_orientation_error_deg=None,
-    actuator_error_arcsec=(36.0000000001, 36.0, 36.0, 36.0),
+    actuator_error_arcsec=(36.0000000001, 7.2000000000004, 36.0, 36.0),
 )
 
 
@@ -47,7 +47,7 @@ def test_a_fit_in_json():
     doc = FIT.to_dict()
     assert "turns" not in doc and doc["beyond_linear_model"] is False
     assert doc["center_mm"] == [0.0, 0.0] and doc["alpha_deg"] == [0.0, 45.0] and doc["failures"] == {}
-    assert doc["actuator_error_arcsec"] == [36.0, 36.0, 36.0, 36.0]  # to a billionth of an arcsecond
+    assert doc["actuator_error_arcsec"] == [36.0, 7.2, 36.0, 36.0]  # to a billionth of an arcsecond
     assert doc["worst_position_error_mm"] == 0.1234 and doc["margin_mm"] == 0.3766
     assert doc["worst_capability"] is None and doc["min_speed_m_s"] is None
     fields = {f.name for f in dataclasses.fields(CylinderFit)} - {"turns"}
