@@ -202,4 +202,16 @@ EQUIVALENT = {
         "x_anchor_layer__mutmut_8": "< for <= differs only at a layer exactly a billionth below the pick height",
         "x_anchor_layer__mutmut_26": "<= for < differs only at a layer exactly a step (less 1e-12) above it",
     },
+    # cylinder_capability.py as at 6fa7b47
+    "cylinder_capability": {
+        **{
+            f"x_least_capability__mutmut_{k}": "robot_capability reads whole-number poses as the same floats"
+            for k in (11, 13)
+        },
+        "x_least_capability__mutmut_15": "numpy reads a negative size as the unknown one: reshape(-2, 4) is (-1, 4)",
+        **{
+            f"x_spaced_rotations__mutmut_{k}": "whole-number angles give the same rotations (linspace's are floats)"
+            for k in (4, 6)
+        },
+    },
 }

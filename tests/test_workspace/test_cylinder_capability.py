@@ -43,8 +43,16 @@ def _least_by_loop(robot, pts, angles_deg):
     return least
 
 
-@pytest.mark.parametrize("center", [(0.0, 0.0), (40.0, -80.0)])
-def test_the_least_figures_over_the_cylinder_and_its_rotations(center):
+@pytest.mark.parametrize("center, piece", [((0.0, 0.0), None), ((40.0, -80.0), 7)])
+def test_the_least_figures_over_the_cylinder_and_its_rotations(center, piece, monkeypatch):
+    # (in pieces of 7 poses: the least of every piece, not of the last one)
+    import functools
+
+    from workspace.design import cylinder_capability
+    from workspace.runs.grid import pose_pieces
+
+    if piece is not None:
+        monkeypatch.setattr(cylinder_capability, "pose_pieces", functools.partial(pose_pieces, size=piece))
     robot = Robot.paper()
     cyl = _cyl(center_mm=center)
     angles = [-30.0, 0.0, 15.0, 30.0]
@@ -78,6 +86,8 @@ def test_a_redundant_robots_forces_are_none():
     got = worst_capability(_cyl(), five, [0.0], workers=1)
     assert got["tool_force_N"] is None and got["tool_torque_Nm"] is None  # not computed: none, never NaN
     assert got["tool_speed_m_s"] > 0
+    some = least_capability(five, [[0.0, 0.0, 850.0, 0.0]])
+    assert some["tool_force_N"] is None and some["tool_speed_m_s"] > 0
     words = capability_words(got)
     assert words.startswith("the drives guarantee inside it, in every direction: at least ")
     assert " N" not in words and "deg/s about z" in words
@@ -99,3 +109,21 @@ def test_the_guarantee_in_words():
         "the drives guarantee in the cylinder, in every direction: at least 3.5 m/s, 120 N"
     )
     assert capability_words(None) == "" and capability_words({}) == ""
+
+
+def test_the_executor_is_told_where(monkeypatch):
+    from workspace.design import cylinder_capability
+
+    told = []
+    real = cylinder_capability.run
+
+    def recording(fn, pieces, sink, **kw):
+        told.append(kw)
+        real(fn, pieces, sink)
+
+    monkeypatch.setattr(cylinder_capability, "run", recording)
+    client, pool = object(), object()
+    worst_capability(_cyl(), Robot.paper(), [0.0], workers=3, client=client, pool=pool)
+    worst_capability(_cyl(), Robot.paper(), [0.0])
+    assert told[0] == {"workers": 3, "client": client, "pool": pool}
+    assert told[1] == {"workers": 1, "client": None, "pool": None}  # in this process unless told
