@@ -202,6 +202,23 @@ EQUIVALENT = {
         "x_anchor_layer__mutmut_8": "< for <= differs only at a layer exactly a billionth below the pick height",
         "x_anchor_layer__mutmut_26": "<= for < differs only at a layer exactly a step (less 1e-12) above it",
     },
+    # task_cylinder.py as at 0895108
+    "task_cylinder": {
+        "x_cylinder_points__mutmut_45": "the rim's count: ceil(x + 1e-9) and ceil(x - 1e-9) differ only where 2 pi R "
+        "/ step is within a billionth of a whole number",
+        **{
+            f"x_cylinder_points__mutmut_{k}": "a row of grid candidates one step further out: outside the disc, "
+            "filtered out"
+            for k in (84, 91)
+        },
+        **{
+            f"x_cylinder_points__mutmut_{k}": "< for <= (or the reverse) at a point exactly on a tolerance's edge "
+            "(R^2 (1 + 1e-12), 1e-9 mm): no point lies there"
+            for k in (102, 131, 145)
+        },
+        "x_cylinder_points__mutmut_166": "max(layers, 2) differs only for one layer between top and bottom, whose "
+        "last z is set to the bottom anyway",
+    },
     # cylinder_capability.py as at 6fa7b47
     "cylinder_capability": {
         **{

@@ -62,6 +62,11 @@ def test_the_points_of_a_small_cylinder_by_hand():
     r45 = 20 / math.sqrt(2)
     want = {(0, 0), (20, 0), (-20, 0), (0, 20), (0, -20), (r45, r45), (-r45, r45), (-r45, -r45), (r45, -r45)}
     assert {tuple(np.round(p, 9)) for p in layer} == {tuple(np.round(p, 9)) for p in want}
+    # in a fixed order: the grid row by row (x, then y), then the rim from angle 0 round
+    assert [tuple(np.round(p, 9)) for p in layer] == [
+        tuple(np.round(p, 9))
+        for p in [(-20, 0), (0, -20), (0, 0), (0, 20), (20, 0), (r45, r45), (-r45, r45), (-r45, -r45), (r45, -r45)]
+    ]
     disc = cylinder_points(Placed((5.0, 5.0), 900.0, 900.0), 40.0, 20.0)  # a height of 0: one disc
     # Ø 80 at 20 mm: the 13 grid points of the disc (those at 40 mm on the rim too) and the 12 other rim points of
     # 13 (arcs of 19.3 mm); and the bottom exactly as placed, whatever the sum of top and height gives
@@ -125,3 +130,74 @@ def test_a_task_files_cylinder_and_back():
     with pytest.raises(TaskFileError, match=r"^task file: `task.cylinder.height_mm`: expected a non-negative"):
         task_cylinder({"diameter_mm": 300, "height_mm": -80})
     assert (cylinder_points(Placed((0.0, 0.0), 1.0, 1.0), 10.0, 20.0)[:, :2] ** 2).sum(axis=1).max() <= 25 + 1e-9
+
+
+def test_a_rim_point_on_a_grid_point_is_one_point_to_a_nanometre():
+    # Ø 40 + 1e-8 mm at 20 mm: the rim points at 0, 90, 180, 270 deg are 5e-9 mm from the grid's: kept as points
+    # of their own; Ø 40 - 1e-9 mm: those grid points lie outside the disc (by 5e-10 mm), so the rim points near
+    # them are kept: none lost
+    wide = cylinder_points(Placed((0.0, 0.0), 900.0, 900.0), 40.0 + 1e-8, 20.0)
+    assert len(wide) == 5 + 8
+    narrow = cylinder_points(Placed((0.0, 0.0), 900.0, 900.0), 40.0 - 1e-9, 20.0)
+    assert len(narrow) == 1 + 8
+    near = narrow[np.isclose(np.abs(narrow[:, :2]).max(axis=1), 20.0, atol=1e-6)]
+    assert len(near) == 4  # (+-20, 0) and (0, +-20), each once, from the rim
+
+
+def test_the_poses_are_counted_before_any_array_is_built(monkeypatch):
+    import workspace.design.task_cylinder as tc
+
+    # Ø 20 at 10 mm, 10 mm high: a 3 x 3 block of grid candidates and 8 rim points on each of 2 layers: 34;
+    # Ø 40: a 5 x 5 block and 13 rim points (2 pi 20 / 10 = 12.6): 76
+    for d, count in ((20.0, 34), (40.0, 76)):
+        placed = Placed((0.0, 0.0), 900.0, 910.0)
+        monkeypatch.setattr(tc, "MAX_POSES", count)
+        assert len(cylinder_points(placed, d, 10.0)) > 0
+        monkeypatch.setattr(tc, "MAX_POSES", count - 1)
+        with pytest.raises(ParameterError) as exc:
+            cylinder_points(placed, d, 10.0)
+        assert exc.value.parameter == "step"
+        assert exc.value.detail == f"a 10 mm spacing over the cylinder: {count}, more than the limit of {count - 1}"
+
+
+def test_the_numbers_of_a_cylinder_are_floats_and_its_centre_never_minus_zero():
+    cyl = TaskCylinder(300, 80, center_mm=(-0.0, 20), z_top_mm=600, anchor="none")
+    for v in (cyl.diameter_mm, cyl.height_mm, cyl.z_top_mm, *cyl.center_mm):
+        assert type(v) is float
+    assert math.copysign(1.0, cyl.center_mm[0]) == 1.0  # -0.0 would print as "-0.0" in every file
+    assert repr(cyl.to_dict()) == (
+        "{'diameter_mm': 300.0, 'height_mm': 80.0, 'anchor': 'none', 'center_mm': [0.0, 20.0], 'z_top_mm': 600.0}"
+    )
+
+
+def test_a_cylinder_on_the_belt_may_reach_up_to_just_below_the_base():
+    paper = Robot.paper()  # pick height 930 mm
+    assert TaskCylinder(300.0, 929.5).placed(paper) == Placed((0.0, 0.0), 0.5, 930.0)
+    with pytest.raises(ParameterError) as exc:
+        TaskCylinder(300.0, 930.0).placed(paper)
+    assert exc.value.parameter == "height_mm"
+
+
+@pytest.mark.parametrize(
+    "value, line",
+    [
+        ("big", 'task file: `task.cylinder`: expected { diameter_mm = ..., height_mm = ..., anchor = "belt" } (or '
+         "z_top_mm = ...), got 'big'"),
+        ({"diameter_mm": 300, "height_mm": 80, "diameter": 3},
+         "task file: unknown key `task.cylinder.diameter` (did you mean `task.cylinder.diameter_mm`?)"),
+        ({"diameter_mm": 300, "height_mm": 80, "anchor": "floor"},
+         'task file: `task.cylinder.anchor`: expected "belt" or "none", got \'floor\''),
+        ({"diameter_mm": 300, "height_mm": 80, "anchor": "belt", "z_top_mm": 500.0},
+         'task file: `task.cylinder.z_top_mm`: expected no z_top_mm for a cylinder on the belt (anchor = "belt"), '
+         "got 500.0"),
+        ({"diameter_mm": 300, "height_mm": 80, "center_mm": [1.0]},
+         "task file: `task.cylinder.center_mm`: expected [x, y] in mm, got [1.0]"),
+        ({"height_mm": 80}, "task file: missing key `task.cylinder.diameter_mm`"),
+        ({"diameter_mm": 300, "height_mm": 80, "anchor": "none"},
+         'task file: `task.cylinder`: anchor = "none" needs z_top_mm (the z of its top, mm)'),
+    ],
+)  # fmt: skip
+def test_a_task_files_bad_cylinder_in_one_whole_line(value, line):
+    with pytest.raises(TaskFileError) as exc:
+        task_cylinder(value)
+    assert str(exc.value) == line
