@@ -96,6 +96,7 @@ MODULES = {
     "sensitivity/vertices.py": ["tests/test_sensitivity"],
     "sensitivity/_validate.py": ["tests/test_sensitivity"],
     "workspace/robots/kinematics.py": [
+        "tests/test_workspace/test_kinematics_edges.py",
         "tests/test_workspace/test_kinematics.py",
         "tests/test_workspace/test_properties.py",
     ],

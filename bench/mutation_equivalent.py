@@ -202,6 +202,27 @@ EQUIVALENT = {
         "x_anchor_layer__mutmut_8": "< for <= differs only at a layer exactly a billionth below the pick height",
         "x_anchor_layer__mutmut_26": "<= for < differs only at a layer exactly a step (less 1e-12) above it",
     },
+    # kinematics.py as at 3792fd4 (the numpy twin of _kernel_ik)
+    "kinematics": {
+        "x__chains__mutmut_15": "poses have 4 columns: X[..., 3:5] is X[..., 3:4]",
+        **{f"x__chains__mutmut_{k}": "einsum's labels in capitals: the same contraction" for k in (40, 55)},
+        **{f"x_jacobians__mutmut_{k}": "einsum's labels in capitals: the same contraction" for k in (66, 77)},
+        **{f"x__chains__mutmut_{k}": "errstate(None) or its default changes warnings only" for k in (70, 71, 72, 73)},
+        "x__chains__mutmut_85": "< for <= at |k / rho| exactly 1 (arm and forearm exactly in line): no pose lands "
+        "there, and it would be serial-singular anyway",
+        "x__chains__mutmut_88": "rho = 0 gives k / 0 = +-inf or NaN: no reach either way",
+        **{
+            f"x__chains__mutmut_{k}": "the clip only matters where reach is False and theta NaN"
+            for k in (114, 115, 120, 121)
+        },
+        "x_jacobians__mutmut_51": "zeros_like of another column of c: the same shape, the same zeros",
+        "x_jacobians__mutmut_82": "<= for < at |J_theta| exactly the threshold: no pose lands there",
+        **{
+            f"x_inverse_jacobian__mutmut_{k}": "want_theta decides only whether the kernel also returns the angles; "
+            "K is the same"
+            for k in (9, 13, 14)
+        },
+    },
     # task_cylinder.py as at 0895108
     "task_cylinder": {
         "x_cylinder_points__mutmut_45": "the rim's count: ceil(x + 1e-9) and ceil(x - 1e-9) differ only where 2 pi R "
