@@ -116,3 +116,23 @@ def usable_pose_by_pose(robot, pts, alpha_deg, max_error, max_rotation_deg=None)
             if bound is not None:
                 ok &= nl.solved & (np.maximum(first, np.nan_to_num(exact, nan=np.inf)) <= bound)
     return ok
+
+
+def task_doc(**changes):
+    """The small synthesis task of the tests (two arm lengths, two rotations, 80 mm); ``changes`` by dotted path
+    (``"task.step_mm": 40.0``; None removes the key)."""
+    doc = {
+        "robot": "paper",
+        "vary": {"upper_arm_mm": [300.0, 450.0], "forearm_mm": [700.0, 900.0]},
+        "task": {"alpha_deg": [0.0, 45.0], "max_position_error_mm": 1.0, "step_mm": 80.0},
+        "objectives": {"maximize": ["usable_volume_l"], "minimize": ["footprint_mm"]},
+        "search": {"population": 6, "generations": 3},
+    }
+    for path, value in changes.items():
+        section, _, key = path.rpartition(".")
+        table = doc[section] if section else doc
+        if value is None:
+            del table[key]
+        else:
+            table[key] = value
+    return doc

@@ -7,6 +7,7 @@ import io
 import math
 
 import pytest
+from helpers import task_doc
 
 import workspace
 from reports import optimize
@@ -16,21 +17,6 @@ from workspace.design.evaluation import Evaluation
 from workspace.design.task_cylinder import TaskCylinder
 from workspace.design.task_file import parse_task
 from workspace.robots.robot_file import to_toml
-
-
-def task_doc(**changes):
-    """test_synthesis.py's small task (two arm lengths, two rotations, 80 mm), with ``changes`` by dotted path."""
-    doc = {
-        "robot": "paper",
-        "vary": {"upper_arm_mm": [300.0, 450.0], "forearm_mm": [700.0, 900.0]},
-        "task": {"alpha_deg": [0.0, 45.0], "max_position_error_mm": 1.0, "step_mm": 80.0},
-        "objectives": {"maximize": ["usable_volume_l"], "minimize": ["footprint_mm"]},
-        "search": {"population": 6, "generations": 3},
-    }
-    for path, value in changes.items():
-        section, _, key = path.rpartition(".")
-        doc[section][key] = value
-    return doc
 
 
 @pytest.fixture(scope="module")

@@ -5,6 +5,7 @@ import json
 
 import numpy as np
 import pytest
+from helpers import task_doc  # other test files import it from here too
 
 from workspace import Robot, usable_cylinder
 from workspace.design.candidate import (
@@ -25,24 +26,6 @@ from workspace.errors import ParameterError, TaskFileError
 from workspace.filters.evaluate import evaluate_poses
 from workspace.runs.grid import Grid, default_bounds
 from workspace.units import from_degrees
-
-
-def task_doc(**changes):
-    doc = {
-        "robot": "paper",
-        "vary": {"upper_arm_mm": [300.0, 450.0], "forearm_mm": [700.0, 900.0]},
-        "task": {"alpha_deg": [0.0, 45.0], "max_position_error_mm": 1.0, "step_mm": 80.0},
-        "objectives": {"maximize": ["usable_volume_l"], "minimize": ["footprint_mm"]},
-        "search": {"population": 6, "generations": 3},
-    }
-    for path, value in changes.items():
-        section, _, key = path.rpartition(".")
-        table = doc[section] if section else doc
-        if value is None:
-            del table[key]
-        else:
-            table[key] = value
-    return doc
 
 
 @pytest.fixture(scope="module")

@@ -157,6 +157,9 @@ def test_a_full_disk_names_the_log(task, tmp_path, monkeypatch):
     with pytest.raises(OSError) as exc:
         log.put("k", _ev((400.0, 800.0)))
     assert exc.value.errno == errno.ENOSPC and exc.value.filename == str(tmp_path / "log.jsonl")
+    # what the system said, with the file's name (write() alone would not say which)
+    assert exc.value.strerror == "No space left on device"
+    assert str(exc.value) == f"[Errno {errno.ENOSPC}] No space left on device: '{tmp_path / 'log.jsonl'}'"
     assert "k" not in log.saved  # not saved in memory either: the run stops, and a rerun evaluates it again
 
 
@@ -206,19 +209,6 @@ def test_a_put_is_in_memory_and_a_number_that_is_no_json_is_refused(task, tmp_pa
     with pytest.raises(ValueError):  # NaN is no JSON: refused, never written as a token no reader takes
         log.put("n", _ev((400.0, 800.0), feasible=False, violation=math.nan))
     assert len((tmp_path / "log.jsonl").read_text().splitlines()) == 1 and "n" not in log.saved
-
-
-def test_a_full_disk_says_what_the_system_said(task, tmp_path, monkeypatch):
-    log = EvaluationLog(tmp_path / "log.jsonl", task)
-
-    def full(fd):
-        raise OSError(errno.ENOSPC, "No space left on device")
-
-    monkeypatch.setattr(synthesis.os, "fsync", full)
-    with pytest.raises(OSError) as exc:
-        log.put("k", _ev((400.0, 800.0)))
-    assert exc.value.strerror == "No space left on device"
-    assert str(exc.value) == f"[Errno {errno.ENOSPC}] No space left on device: '{tmp_path / 'log.jsonl'}'"
 
 
 def test_an_error_the_system_gave_no_words_is_told_by_its_own(task, tmp_path, monkeypatch):
