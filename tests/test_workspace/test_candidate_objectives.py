@@ -15,7 +15,7 @@ from workspace.design.datasheet import UsableCylinder
 from workspace.design.task_file import parse_task
 from workspace.motion.pick_place import standard_cycle
 
-DESIGN = [370.0, 810.0]
+DESIGN = [400.0, 850.0]  # not the template's own lengths (370, 810): the design's robot, not the template's
 CYLINDER = {"diameter_mm": 300.0, "height_mm": 80.0, "anchor": "belt"}
 
 
@@ -71,10 +71,9 @@ def test_the_grown_cylinders_capability_is_taken_at_every_rotation_its_range_was
     ev = evaluate_design(task, DESIGN)
     assert ev.feasible, ev.reason
     cyl = UsableCylinder.from_dict(ev.cylinder)
-    step = cyl.alpha_verified_step_deg
-    assert step is not None and step <= 2.0
-    lo, hi = min(task.alpha_deg), max(task.alpha_deg)  # two samples: one gap, divided evenly
-    expected = np.linspace(lo, hi, int(np.ceil((hi - lo) / step - 1e-9)) + 1)
+    # 0 to 45 deg halved five times: every 45/32 = 1.40625 deg, the first spacing at most 2 deg
+    assert cyl.alpha_verified_step_deg == 45 / 32
+    expected = np.arange(33) * 45 / 32
     assert len(seen) == 1
     np.testing.assert_allclose(seen[0], expected, rtol=0, atol=1e-12)
 

@@ -63,8 +63,8 @@ def test_the_levels_are_the_samples_then_each_halvings_midpoints():
 
 
 def _field(rng, shape, samples):
-    """A field of true position errors [mm] err(point, alpha) = base + amp * w(alpha), w 0 at the samples and 1
-    halfway between two, with colliding points; the search sees it through _evaluate."""
+    """A field of true position errors [mm] err(point, alpha) = base + amp * w(alpha), w 0 at the samples and 1 at
+    half the largest gap from the nearest sample, with colliding points; the search sees it through _evaluate."""
     nz, ny, nx = shape
     iz, iy, ix = np.indices(shape)
     cy, cx = rng.uniform(2, ny - 3), rng.uniform(2, nx - 3)

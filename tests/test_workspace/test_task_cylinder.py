@@ -154,7 +154,8 @@ def test_the_poses_are_counted_before_any_array_is_built(monkeypatch):
         monkeypatch.setattr(tc, "MAX_POSES", count)
         assert len(cylinder_points(placed, d, 10.0)) > 0
         monkeypatch.setattr(tc, "MAX_POSES", count - 1)
-        with pytest.raises(ParameterError) as exc:
+        with monkeypatch.context() as m, pytest.raises(ParameterError) as exc:
+            m.setattr(tc.np, "meshgrid", lambda *a, **k: pytest.fail("an array was built before the count"))
             cylinder_points(placed, d, 10.0)
         assert exc.value.parameter == "step"
         assert exc.value.detail == f"a 10 mm spacing over the cylinder: {count}, more than the limit of {count - 1}"
