@@ -101,6 +101,7 @@ MODULES = {
         "tests/test_workspace/test_properties.py",
     ],
     "workspace/filters/collision.py": [
+        "tests/test_workspace/test_link_collision.py",
         "tests/test_workspace/test_collision.py",
         "tests/test_workspace/test_classify.py",
     ],

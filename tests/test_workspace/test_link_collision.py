@@ -1,0 +1,92 @@
+"""Links of different chains touching (workspace.filters.collision.link_collision), each method against a verdict
+written here pair by pair: the exact one by python-fcl's capsules, the paper's projection test (and its variant
+with the capsules' ends) by the closest points of the two lines found by least squares; single forearm rods (the
+4-RUU robot) and a delta3's parallelograms of two rods."""
+
+import dataclasses
+
+import fcl
+import numpy as np
+import pytest
+from test_collision import _capsule
+
+from workspace import Robot
+from workspace.filters.collision import link_collision
+from workspace.robots.geometry import PARALLEL_EPS, chain_axes
+
+
+def _paper_by_hand(p1, q1, p2, q2, reach, ext1=0.0, ext2=0.0) -> bool:
+    d1, d2 = q1 - p1, q2 - p2
+    n = np.cross(d1, d2)
+    a, e = d1 @ d1, d2 @ d2
+    u2 = ext2 / np.sqrt(e)
+    if not n @ n > PARALLEL_EPS * a * e:  # parallel: segment 1's ends as parameters of line 2 (longer by ext1)
+        t0, t1 = (p1 - p2) @ d2 / e, (q1 - p2) @ d2 / e
+        w = ext1 / np.sqrt(e)
+        overlap = max(t0, t1) + w >= -u2 and min(t0, t1) - w <= 1 + u2
+        gap = np.linalg.norm((p1 - p2) - ((p1 - p2) @ d2 / e) * d2)
+        return bool(overlap and gap < reach)
+    (s, t), *_ = np.linalg.lstsq(np.column_stack([d1, -d2]), p2 - p1, rcond=None)
+    u1 = ext1 / np.sqrt(a)
+    meets = -u1 <= s <= 1 + u1 and -u2 <= t <= 1 + u2
+    return bool(meets and np.linalg.norm(p1 + s * d1 - (p2 + t * d2)) < reach)
+
+
+def _links(robot, B, C):
+    """Each chain's links as (p, q, radius): the upper arm A-B, then its forearm's rods (B-C, or B-C moved by
+    +- half the forearm's width along the actuated axis)."""
+    _, w, A = chain_axes(robot)
+    h = robot.forearm_width / 2
+    out = []
+    for i in range(len(A)):
+        rods = [(B[i], C[i])] if h == 0 else [(B[i] + s * h * w[i], C[i] + s * h * w[i]) for s in (1, -1)]
+        out.append([(A[i], B[i], robot.bodies.arm_radius)] + [(p, q, robot.bodies.forearm_radius) for p, q in rods])
+    return out
+
+
+def _verdict(robot, B, C, method) -> bool:
+    links = _links(robot, B, C)
+    request, result = fcl.DistanceRequest(), fcl.DistanceResult()
+    for i in range(len(links)):
+        for j in range(i + 1, len(links)):
+            for p1, q1, r1 in links[i]:
+                for p2, q2, r2 in links[j]:
+                    reach = r1 + r2 + robot.bodies.clearance
+                    if method == "exact":
+                        got = fcl.distance(_capsule(p1, q1, r1), _capsule(p2, q2, r2), request, result)
+                        hit = got < robot.bodies.clearance
+                    elif method == "paper":
+                        hit = _paper_by_hand(p1, q1, p2, q2, reach)
+                    else:
+                        hit = _paper_by_hand(p1, q1, p2, q2, reach, r1, r2)
+                    if hit:
+                        return True
+    return False
+
+
+def _configurations(robot, rng, n):
+    """Elbows and platform points of n made-up configurations (not closed chains: the test is of the links alone),
+    crowded near the axis so that some links touch and some do not."""
+    _, _, A = chain_axes(robot)
+    m = len(A)
+    up = rng.normal(size=(n, m, 3))
+    B = A + robot.upper_arm * up / np.linalg.norm(up, axis=-1, keepdims=True)
+    C = rng.uniform(-120, 120, (n, m, 3)) + np.array([0.0, 0.0, 700.0])
+    # some forearms parallel to another chain's (the projection test's parallel branch)
+    C[: n // 5, 1] = B[: n // 5, 1] + (C[: n // 5, 0] - B[: n // 5, 0]) * rng.uniform(0.5, 1.5, (n // 5, 1))
+    return B, C
+
+
+@pytest.mark.parametrize("method", ["exact", "paper", "paper-ends"])
+@pytest.mark.parametrize("name", ["paper", "delta3"])
+def test_links_touch_as_each_method_says_pair_by_pair(method, name, rng):
+    robot = Robot.paper() if name == "paper" else Robot.delta3()
+    robot = dataclasses.replace(robot, bodies=dataclasses.replace(robot.bodies, clearance=5.0))
+    if name == "delta3":
+        assert robot.forearm_width > 0  # its parallelograms: two rods each
+    B, C = _configurations(robot, rng, 150)
+    got = link_collision(robot, B, C, method)
+    want = np.array([_verdict(robot, B[t], C[t], method) for t in range(len(B))])
+    np.testing.assert_array_equal(got, want)
+    assert 0.1 < want.mean() < 0.9  # both verdicts met
+    assert link_collision(robot, B[:3], C[:3]).tolist() == [_verdict(robot, B[t], C[t], "exact") for t in range(3)]
