@@ -114,7 +114,10 @@ MODULES = {
         "tests/test_workspace/test_field_oracles.py",
         "tests/test_workspace/test_classify.py",
     ],
-    "workspace/robots/forward.py": ["tests/test_workspace/test_forward.py"],
+    "workspace/robots/forward.py": [
+        "tests/test_workspace/test_forward.py",
+        "tests/test_workspace/test_delta3_design.py",
+    ],
     # the task at the belt and the rotation ranges
     "workspace/design/belt.py": ["tests/test_workspace/test_belt_fit.py"],
     "workspace/design/task_cylinder.py": [
