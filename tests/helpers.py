@@ -136,3 +136,19 @@ def task_doc(**changes):
         else:
             table[key] = value
     return doc
+
+
+def record_run(monkeypatch, module) -> list:
+    """Replace ``module.run`` (the executor, as the module imported it) by one that records each call's keyword
+    arguments (where and how visibly it was asked to evaluate) and evaluates the chunks here, in turn; returns the
+    list the records go to."""
+    from workspace.runs.executor import run
+
+    calls = []
+
+    def recording(fn, chunks, sink, **kw):
+        calls.append(kw)
+        run(fn, chunks, sink, workers=1, quiet=True)
+
+    monkeypatch.setattr(module, "run", recording)
+    return calls

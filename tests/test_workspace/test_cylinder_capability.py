@@ -6,7 +6,7 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
-from helpers import cylinder_points
+from helpers import cylinder_points, record_run
 
 from workspace import Robot
 from workspace.design.cylinder_capability import capability_words, least_capability, spaced_rotations, worst_capability
@@ -114,14 +114,7 @@ def test_the_guarantee_in_words():
 def test_the_executor_is_told_where(monkeypatch):
     from workspace.design import cylinder_capability
 
-    told = []
-    real = cylinder_capability.run
-
-    def recording(fn, pieces, sink, **kw):
-        told.append(kw)
-        real(fn, pieces, sink)
-
-    monkeypatch.setattr(cylinder_capability, "run", recording)
+    told = record_run(monkeypatch, cylinder_capability)
     client, pool = object(), object()
     worst_capability(_cyl(), Robot.paper(), [0.0], workers=3, client=client, pool=pool)
     worst_capability(_cyl(), Robot.paper(), [0.0])

@@ -3,6 +3,7 @@ and the pool the caller gave, one bar for the samples (counting the cylinder's p
 of the range, and none at all unless asked."""
 
 import pytest
+from helpers import record_run
 
 from workspace import Robot
 from workspace.design import fit
@@ -14,15 +15,7 @@ CYLINDER = TaskCylinder(200.0, 80.0)  # at the belt, on the robot's axis
 @pytest.fixture
 def told(monkeypatch):
     """The executor's arguments of each call, the poses still evaluated here in turn."""
-    calls = []
-    real = fit.run
-
-    def recording(fn, pieces, sink, **kw):
-        calls.append(kw)
-        real(fn, pieces, sink, quiet=True)
-
-    monkeypatch.setattr(fit, "run", recording)
-    return calls
+    return record_run(monkeypatch, fit)
 
 
 def test_the_executor_is_told_where_and_the_samples_bar_what_it_counts(told):

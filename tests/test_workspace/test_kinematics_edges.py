@@ -5,6 +5,7 @@ tolerance used, and the numpy path equal to the compiled one."""
 
 import numpy as np
 import pytest
+from test_kinematics import _edge_z
 
 from workspace import Robot
 from workspace.robots import _kernel_ik, kinematics
@@ -67,15 +68,6 @@ def test_a_pose_one_chain_cannot_reach_is_all_nan():
     assert np.isfinite(per_chain[0]) and np.isnan(per_chain[1:]).all()
     assert _closure(robot, pose, per_chain[0]) == pytest.approx(robot.forearm, rel=1e-12)
     assert np.isnan(kinematics.inverse_kinematics(robot, pose)).all()
-
-
-def _edge_z(robot):
-    """Largest reachable z on the axis, by bisection (every arm and forearm in line there)."""
-    lo, hi = 800.0, 1500.0
-    for _ in range(200):
-        mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if np.isfinite(kinematics.inverse_kinematics(robot, [0, 0, mid, 0])).all() else (lo, mid)
-    return lo
 
 
 def test_a_stretched_pose_is_flagged_pose_by_pose_at_the_callers_tolerance_and_its_K_is_nan():

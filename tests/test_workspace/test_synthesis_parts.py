@@ -9,6 +9,7 @@ import math
 
 import numpy as np
 import pytest
+from helpers import record_run
 from test_synthesis import task_doc
 
 import workspace.design.synthesis as synthesis
@@ -110,14 +111,7 @@ def test_the_runner_computes_each_design_once_and_counts_them(task, stand_in):
 def test_the_runner_evaluates_where_it_was_told_and_says_what_it_counts(task, stand_in, monkeypatch):
     # the executor's arguments, recorded: the cluster, the pool, the workers and the progress bar the runner was
     # given, the bar counting designs; the designs themselves still evaluated, in order
-    told = []
-
-    def recording(fn, items, sink, **kw):
-        told.append(kw)
-        for i, item in enumerate(items):
-            sink(i, fn(item))
-
-    monkeypatch.setattr(synthesis, "run", recording)
+    told = record_run(monkeypatch, synthesis)
     client, pool = object(), object()
     runner = Runner(task, workers=3, client=client, pool=pool, quiet=False)
     got = runner.evaluate([(400.0, 800.0), (350.0, 750.0)], 80.0)
