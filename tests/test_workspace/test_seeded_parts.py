@@ -124,6 +124,17 @@ def _as_seen(a_deg):
     return np.degrees(from_degrees(np.asarray([a_deg], dtype=float)))[0]
 
 
+def _on_field(mp, true, free, shape, samples, d, h, bottom=None):
+    """seeded_cylinder on the field ``true`` (errors of (points, alpha [deg])) with the points ``free``, its
+    evaluations recorded in _FieldSearch.calls; ``mp`` a MonkeyPatch."""
+    mp.setattr(_FieldSearch, "true", staticmethod(true))
+    mp.setattr(_FieldSearch, "free", free)
+    mp.setattr(_FieldSearch, "calls", [])
+    mp.setattr(seeded, "_Search", _FieldSearch)
+    robot = SimpleNamespace(redundant=False)
+    return seeded.seeded_cylinder(robot, _grid(shape), list(samples), BOUND, None, d, h, bottom)
+
+
 def _truly_usable(true, free, shape, angles):
     pts = tuple(w.ravel() for w in np.indices(shape))
     ok = free[pts].copy()
@@ -174,14 +185,8 @@ def test_the_seeded_search_gives_the_best_cylinder_of_the_true_set_by_the_ranges
     true, free = _field(rng, shape, samples)
     d, h = size
     bottom = shape[0] - 1 if on_bottom else None
-    with pytest.MonkeyPatch.context() as mp:
-        mp.setattr(_FieldSearch, "true", staticmethod(true))
-        mp.setattr(_FieldSearch, "free", free)
-        mp.setattr(_FieldSearch, "calls", [])
-        mp.setattr(seeded, "_Search", _FieldSearch)
-        got = seeded.seeded_cylinder(
-            SimpleNamespace(redundant=False), _grid(shape), list(samples), BOUND, None, d, h, bottom
-        )
+    with pytest.MonkeyPatch.context() as mp:  # (hypothesis: no function-scoped fixture)
+        got = _on_field(mp, true, free, shape, samples, d, h, bottom)
         calls = _FieldSearch.calls
     cyl, verified, angles = _expected(true, free, shape, samples, d, h, bottom)
     assert got.best == cyl
@@ -204,12 +209,9 @@ def test_the_seeded_search_gives_the_best_cylinder_of_the_true_set_by_the_ranges
 
 
 def _search(monkeypatch, shape, base, free=None, samples=(0.0, 8.0)):
+    """The search on a field whose errors do not change with the rotation, a cylinder of at least 60 x 20 mm."""
     free = np.ones(shape, dtype=bool) if free is None else free
-    monkeypatch.setattr(_FieldSearch, "true", staticmethod(lambda pts, a: base[pts]))
-    monkeypatch.setattr(_FieldSearch, "free", free)
-    monkeypatch.setattr(_FieldSearch, "calls", [])
-    monkeypatch.setattr(seeded, "_Search", _FieldSearch)
-    return seeded.seeded_cylinder(SimpleNamespace(redundant=False), _grid(shape), list(samples), BOUND, None, 60, 20)
+    return _on_field(monkeypatch, lambda pts, a: base[pts], free, shape, samples, 60, 20)
 
 
 def test_a_field_all_usable_gives_the_grids_largest_cylinder(monkeypatch):
