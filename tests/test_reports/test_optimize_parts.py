@@ -153,16 +153,21 @@ def _run_call(call, folder):
         os.chdir(here)
 
 
+def _write_design(path, task, design):
+    """A design's robot file, as optimize writes designs/N.toml."""
+    path.parent.mkdir(exist_ok=True)
+    path.write_text(to_toml(robot_document(task, design)))
+
+
 def test_the_check_call_of_a_grown_cylinder_gives_back_the_evaluation(tmp_path):
     task = parse_task(task_doc(**{"task.min_diameter_mm": 150.0, "task.anchor": "belt"}))
-    design = (370.0, 810.0)
+    design = (400.0, 850.0)  # not the template's own (370, 810): the file must be the design's robot
     call = optimize.check_call(task, "designs/1.toml", 80.0)
     assert call == (
         "workspace.usable_cylinder(Robot.from_toml('designs/1.toml'), alpha_deg=[0.0, 45.0], step=80.0, "
         'max_position_error_mm=1.0, min_diameter_mm=150.0, anchor="belt")'
     )
-    (tmp_path / "designs").mkdir()
-    (tmp_path / "designs" / "1.toml").write_text(to_toml(robot_document(task, design)))
+    _write_design(tmp_path / "designs" / "1.toml", task, design)
     cyl = _run_call(call, tmp_path)
     ev = evaluate_design(task, design, 80.0)
     assert ev.feasible and cyl.found
@@ -176,15 +181,14 @@ def test_the_check_call_of_a_task_cylinder_gives_back_the_evaluation(tmp_path):
         "task.max_orientation_error_deg": 0.05, "objectives.maximize": [],
         "objectives.minimize": ["task_position_error_mm", "footprint_mm"],
     }))  # fmt: skip
-    design = (370.0, 810.0)
+    design = (400.0, 850.0)  # not the template's own (370, 810): the file must be the design's robot
     call = optimize.check_call(task, "designs/2.toml", 40.0)
     assert call == (
         "workspace.design.fit.fit_cylinder(Robot.from_toml('designs/2.toml'), TaskCylinder(**{'diameter_mm': "
         "300.0, 'height_mm': 80.0, 'anchor': 'belt'}), alpha_deg=[0.0, 45.0], step=40.0, "
         "max_position_error_mm=1.0, max_orientation_error_deg=0.05)"
     )
-    (tmp_path / "designs").mkdir()
-    (tmp_path / "designs" / "2.toml").write_text(to_toml(robot_document(task, design)))
+    _write_design(tmp_path / "designs" / "2.toml", task, design)
     import workspace.design.fit  # noqa: F401  (the call names the module: as a user's session would have it)
 
     fit = _run_call(call, tmp_path)
