@@ -101,6 +101,7 @@ MODULES = {
         "tests/test_workspace/test_properties.py",
     ],
     "workspace/filters/collision.py": [
+        "tests/test_workspace/test_conveyor_collision.py",
         "tests/test_workspace/test_link_collision.py",
         "tests/test_workspace/test_collision.py",
         "tests/test_workspace/test_classify.py",
@@ -115,6 +116,7 @@ MODULES = {
         "tests/test_workspace/test_classify.py",
     ],
     "workspace/robots/forward.py": [
+        "tests/test_workspace/test_forward_batches.py",
         "tests/test_workspace/test_forward.py",
         "tests/test_workspace/test_delta3_design.py",
     ],

@@ -29,24 +29,26 @@ CHORD_STEPS = 4
 
 
 @jit(inline=True)
-def _chain(x, y, z, ca, sa, cphi, sphi, cpsi, spsi, i, R, r, a, b, branch):
-    """One chain's (ok, theta, K row) at one pose."""
+def _chain(x, y, z, ca, sa, cphi, sphi, cpsi, spsi, i, R, r, a, b, branch, serial_tol):
+    """One chain's (ok, theta, K row) at one pose; not ok where it does not reach or is serially singular
+    (``|J_theta,ii| < serial_tol a b``, as :func:`workspace.robots.kinematics.jacobians` flags it)."""
     reach, ct, sn, Dx, Dy, Dz, cx, cy = solve_chain(
         x, y, z, ca, sa, cphi[i], sphi[i], cpsi[i], spsi[i], R, r, a, b, branch
     )
     jt, k0, k1, k2, k3 = chain_row(Dx, Dy, Dz, ct, sn, cx, cy, cphi[i], sphi[i], a)
-    return reach, math.atan2(sn, ct), k0, k1, k2, k3
+    return reach and abs(jt) >= serial_tol * a * b, math.atan2(sn, ct), k0, k1, k2, k3
 
 
 @jit(inline=True)
-def _ik4(x, y, z, al, cphi, sphi, cpsi, spsi, R, r, a, b, branch):
-    """theta (4-tuple) and K (row-major 16-tuple) of one pose; ok False where a chain does not reach."""
+def _ik4(x, y, z, al, cphi, sphi, cpsi, spsi, R, r, a, b, branch, serial_tol):
+    """theta (4-tuple) and K (row-major 16-tuple) of one pose; ok False where a chain does not reach, or is
+    serially singular."""
     ca = math.cos(al)
     sa = math.sin(al)
-    o0, t0, a0, a1, a2, a3 = _chain(x, y, z, ca, sa, cphi, sphi, cpsi, spsi, 0, R, r, a, b, branch)
-    o1, t1, b0, b1, b2, b3 = _chain(x, y, z, ca, sa, cphi, sphi, cpsi, spsi, 1, R, r, a, b, branch)
-    o2, t2, c0, c1, c2, c3 = _chain(x, y, z, ca, sa, cphi, sphi, cpsi, spsi, 2, R, r, a, b, branch)
-    o3, t3, d0, d1, d2, d3 = _chain(x, y, z, ca, sa, cphi, sphi, cpsi, spsi, 3, R, r, a, b, branch)
+    o0, t0, a0, a1, a2, a3 = _chain(x, y, z, ca, sa, cphi, sphi, cpsi, spsi, 0, R, r, a, b, branch, serial_tol)
+    o1, t1, b0, b1, b2, b3 = _chain(x, y, z, ca, sa, cphi, sphi, cpsi, spsi, 1, R, r, a, b, branch, serial_tol)
+    o2, t2, c0, c1, c2, c3 = _chain(x, y, z, ca, sa, cphi, sphi, cpsi, spsi, 2, R, r, a, b, branch, serial_tol)
+    o3, t3, d0, d1, d2, d3 = _chain(x, y, z, ca, sa, cphi, sphi, cpsi, spsi, 3, R, r, a, b, branch, serial_tol)
     K = (a0, a1, a2, a3, b0, b1, b2, b3, c0, c1, c2, c3, d0, d1, d2, d3)
     return o0 and o1 and o2 and o3, (t0, t1, t2, t3), K
 
@@ -153,9 +155,10 @@ def _same_branches(x, y, z, ca, sa, E, c, s, sg, cphi, sphi, cpsi, spsi, r, a):
 
 
 @jit
-def fk_corner_kernel(X, e, phi, psi, R, r, a, b, branch, tol, steps, lin_tol, out):
+def fk_corner_kernel(X, e, phi, psi, R, r, a, b, branch, tol, steps, lin_tol, serial_tol, out):
     """For each pose of X (N, 4): out (N, 6) = nonlinear position [mm], orientation [rad] errors, the
-    first-order ones, solved (0/1), linear model valid (0/1); NaN errors where unreachable or failed.
+    first-order ones, solved (0/1), linear model valid (0/1); NaN errors where unreachable, serially singular
+    (``serial_tol``) or failed.
 
     Each corner's pose solves the closure equations |C_i(X) - B_i(theta*_i)| = b with the elbows at the
     corner's angles, by Newton on J_x (no IK inside the loop); the answer is kept when every chain's
@@ -169,7 +172,7 @@ def fk_corner_kernel(X, e, phi, psi, R, r, a, b, branch, tol, steps, lin_tol, ou
     se = (math.sin(e[0]), math.sin(e[1]), math.sin(e[2]), math.sin(e[3]))
     for t in range(N):
         x0, y0, z0, al0 = X[t, 0], X[t, 1], X[t, 2], X[t, 3]
-        ok, th, K0 = _ik4(x0, y0, z0, al0, cphi, sphi, cpsi, spsi, R, r, a, b, branch)
+        ok, th, K0 = _ik4(x0, y0, z0, al0, cphi, sphi, cpsi, spsi, R, r, a, b, branch, serial_tol)
         det0 = 0.0
         J0 = K0
         if ok:
@@ -267,12 +270,12 @@ class CornerErrors(NamedTuple):
     valid: np.ndarray  # bool
 
 
-def run_fk_corners(robot, X, tol: float, steps: int, lin_tol: float) -> CornerErrors:
+def run_fk_corners(robot, X, tol: float, steps: int, lin_tol: float, serial_tol: float) -> CornerErrors:
     """Run :func:`fk_corner_kernel` on validated poses X of shape (..., 4) of a 4-chain robot."""
     batch = X.shape[:-1]
     Xf = np.ascontiguousarray(X.reshape((-1, 4)), dtype=np.float64)
     out = np.empty((len(Xf), 6))
     e = np.ascontiguousarray(robot.actuator_error, dtype=np.float64)
-    fk_corner_kernel(Xf, e, *chain_geometry(robot), tol, steps, lin_tol, out)
+    fk_corner_kernel(Xf, e, *chain_geometry(robot), tol, steps, lin_tol, serial_tol, out)
     cols = [out[:, c].reshape(batch) for c in range(6)]
     return CornerErrors(*cols[:4], cols[4] > 0.5, cols[5] > 0.5)

@@ -172,7 +172,7 @@ def nonlinear_errors(robot, poses) -> NonlinearErrors:
     X = as_poses(poses)
     if not _kernel_fk.HAVE_NUMBA:
         return nonlinear_errors_numpy(robot, X)
-    c = _kernel_fk.run_fk_corners(robot, X, FK_TOL, FK_STEPS, LINEAR_TOL)
+    c = _kernel_fk.run_fk_corners(robot, X, FK_TOL, FK_STEPS, LINEAR_TOL, SERIAL_TOL)
     return NonlinearErrors(
         c.position, to_degrees(c.orientation), c.linear_position, to_degrees(c.linear_orientation), c.valid, c.solved
     )
