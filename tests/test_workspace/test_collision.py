@@ -41,9 +41,9 @@ def _pairs(rng, n):
     s = rng.uniform(0, 1, (k, 1))
     X = P1[2 * k : 3 * k] + (Q1[2 * k : 3 * k] - P1[2 * k : 3 * k]) * s
     P2[2 * k : 3 * k] = X - (Q2[2 * k : 3 * k] - X)
-    # degenerate: one or both of zero length
+    # degenerate: the first, the second or both of zero length
     Q1[3 * k : 4 * k] = P1[3 * k : 4 * k]
-    Q2[4 * k : 5 * k : 2] = P2[4 * k : 5 * k : 2]
+    Q2[4 * k : 5 * k] = P2[4 * k : 5 * k]
     Q1[4 * k : 5 * k : 2] = P1[4 * k : 5 * k : 2]
     return P1, Q1, P2, Q2
 
@@ -109,6 +109,23 @@ def test_conveyor_distance_against_search(rng):
     con = Conveyor()
     P = np.column_stack([rng.uniform(-500, 500, 600), rng.uniform(-600, 600, 600), rng.uniform(800, 1300, 600)])
     Q = P + rng.normal(scale=300, size=P.shape)
+    # segments across the belt, both ends beside it: nearly level (under a millimetre of fall, either way) or
+    # level half a millimetre into it; nearly vertical beside its edges
+    k = 60
+    P[:k, 1], Q[:k, 1] = -400.0, 400.0
+    P[:k, 2] = con.top_z + rng.uniform(-20, 60, k)
+    Q[:k, 2] = P[:k, 2] + rng.uniform(-0.9, 0.9, k)
+    P[k : k + 10, 2] = Q[k : k + 10, 2] = con.top_z + 0.5
+    P[k : k + 10, 1], Q[k : k + 10, 1] = -400.0, 400.0
+    side = np.where(rng.uniform(size=k) < 0.5, -1.0, 1.0) * con.half_width
+    P[2 * k : 3 * k, 1] = side + rng.uniform(-30, 30, k)
+    Q[2 * k : 3 * k, 1] = P[2 * k : 3 * k, 1] + rng.uniform(-0.9, 0.9, k)
+    P[2 * k : 3 * k, 2], Q[2 * k : 3 * k, 2] = con.top_z - 100.0, con.top_z + rng.uniform(-50, 50, k)
+    # short segments (under a millimetre) and points, near the belt's corners
+    corner = np.column_stack([np.zeros(k), side, np.full(k, con.top_z)])
+    P[3 * k : 4 * k] = corner + rng.normal(scale=3.0, size=(k, 3))
+    Q[3 * k : 4 * k] = P[3 * k : 4 * k] + rng.normal(scale=0.3, size=(k, 3))
+    Q[3 * k : 4 * k : 3] = P[3 * k : 4 * k : 3]
     d = segment_conveyor_distance(P, Q, con)
     ref = np.array([_region_distance_by_search(p, q, con) for p, q in zip(P, Q)])
     np.testing.assert_allclose(d, ref, atol=1e-6)

@@ -90,3 +90,31 @@ def test_links_touch_as_each_method_says_pair_by_pair(method, name, rng):
     np.testing.assert_array_equal(got, want)
     assert 0.1 < want.mean() < 0.9  # both verdicts met
     assert link_collision(robot, B[:3], C[:3]).tolist() == [_verdict(robot, B[t], C[t], "exact") for t in range(3)]
+
+
+@pytest.mark.parametrize("scale", [1.0, 300.0])
+@pytest.mark.parametrize("ends", [False, True])
+def test_the_projection_test_pair_by_pair(ends, scale, rng):
+    """paper_collides on its own, vectorised, against _paper_by_hand pair by pair: skew, parallel (offset along
+    their line about each other's ends), collinear and crossing pairs, with the capsules' ends counted or not;
+    in units and at a robot's size in mm (where "parallel" must be relative to the segments' lengths)."""
+    from test_collision import _pairs
+
+    from workspace.filters.collision import paper_collides
+
+    n = 3000
+    P1, Q1, P2, Q2 = _pairs(rng, n)
+    k = n // 6
+    # parallel pairs side by side, segment 2 starting about where segment 1 ends (within the extensions)
+    d = Q1[:k] - P1[:k]
+    across = np.cross(d, rng.normal(size=(k, 3)))
+    across *= rng.uniform(0.0, 0.4, (k, 1)) / np.linalg.norm(across, axis=-1, keepdims=True)
+    P2[:k] = P1[:k] + d * rng.uniform(0.8, 1.3, (k, 1)) + across
+    Q2[:k] = P2[:k] + d * rng.choice([-1.0, 1.0], (k, 1)) * rng.uniform(0.3, 1.0, (k, 1))
+    reach = rng.uniform(0.05, 0.5, n)
+    ext1, ext2 = (rng.uniform(0.0, 0.3, n) if ends else np.zeros(n) for _ in range(2))
+    P1, Q1, P2, Q2, reach, ext1, ext2 = (scale * v for v in (P1, Q1, P2, Q2, reach, ext1, ext2))
+    got = paper_collides(P1, Q1, P2, Q2, reach, ext1, ext2)
+    want = [_paper_by_hand(P1[t], Q1[t], P2[t], Q2[t], reach[t], ext1[t], ext2[t]) for t in range(n)]
+    np.testing.assert_array_equal(got, want)
+    assert 0.1 < got[:k].mean() < 0.9 and 0.05 < got.mean() < 0.9  # both verdicts, the parallel ones too
