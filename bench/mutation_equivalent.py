@@ -241,6 +241,92 @@ EQUIVALENT = {
         "last z is set to the bottom anyway",
     },
     # cylinder_capability.py as at 6fa7b47
+    # forward.py as at a148c11
+    "forward": {
+        "x__wrap__mutmut_3": "(d - pi) and (d + pi) differ by 2 pi: the same remainder modulo 2 pi",
+        **{
+            f"x_forward_kinematics__mutmut_{k}": "as_poses gives floats already, and float angles; theta as given "
+            "is only subtracted from floats"
+            for k in (12, 14, 26, 28)
+        },
+        **{
+            f"x_forward_kinematics__mutmut_{k}": "X0 only stands in for a failed pose whose K the outer where "
+            "discards: None there is NaN after the float conversion, the same verdicts"
+            for k in (16, 202)
+        },
+        **{
+            f"x{f}__mutmut_{k}": "numpy reads any negative size as the one unknown dimension"
+            for f, k in (
+                ("_forward_kinematics", 22),
+                ("_forward_kinematics", 45),
+                ("_forward_kinematics", 52),
+                ("_nonlinear_errors_numpy", 12),
+            )
+        },
+        **{
+            f"x{f}__mutmut_{k}": "the arrays are 2-D: axis 1 is axis -1"
+            for f, k in (
+                ("_forward_kinematics", 70),
+                ("_forward_kinematics", 100),
+                ("_forward_kinematics", 141),
+                ("_forward_kinematics", 154),
+                ("_forward_kinematics", 172),
+                ("_nonlinear_errors_numpy", 56),
+                ("_nonlinear_errors_numpy", 117),
+                ("_nonlinear_errors_numpy", 137),
+                ("_nonlinear_errors_numpy", 150),
+            )
+        },
+        **{
+            f"x{f}__mutmut_{k}": "errstate: warnings only"
+            for f, k in (
+                ("_forward_kinematics", 56),
+                ("_forward_kinematics", 111),
+                ("_forward_kinematics", 185),
+                ("__delta3_errors", 36),
+                ("_nonlinear_errors_numpy", 64),
+                ("_nonlinear_errors_numpy", 178),
+                ("_nonlinear_errors_numpy", 179),
+                ("_nonlinear_errors_numpy", 180),
+                ("_nonlinear_errors_numpy", 181),
+            )
+        },
+        "x_forward_kinematics__mutmut_66": "a start out of reach has a NaN K and NaN angles give a NaN step: either "
+        "leaves Newton at its first step unconverged, as not starting does",
+        "x_forward_kinematics__mutmut_97": "where the angles are finite and K is not (a serial singularity), the step "
+        "by the NaN K is NaN: not good, as not ok",
+        "x_forward_kinematics__mutmut_133": "the right-hand side of a row that is not ok: its step is never taken",
+        "x_forward_kinematics__mutmut_138": "a row that is not ok takes a zero step and is called converged, then "
+        "fails the assembly-mode test (its det K is NaN): the same verdict",
+        "x_forward_kinematics__mutmut_139": "a finite K of an ok row gives a finite step (a singular K would raise "
+        "in solve before): every row's step is finite, all(None) is all(-1)",
+        "x_forward_kinematics__mutmut_171": "alpha's step counted in the max as well as beside it: Newton converges "
+        "quadratically, the same poses to 1e-11 and the same step counts on every test",
+        "x_forward_kinematics__mutmut_178": "a step exactly at FK_TOL: the tolerance's edge",
+        "x_forward_kinematics__mutmut_181": "None written into a bool array is False",
+        "x_forward_kinematics__mutmut_213": "None written into a float array is NaN",
+        "x_nonlinear_errors__mutmut_26": "the compiled kernel and the numpy reference give the same numbers: "
+        "swapped, every answer is the same (test_without_numba_the_same_numbers)",
+        **{f"x__delta3_errors__mutmut_{k}": "X is float already" for k in (11, 13)},
+        "x__delta3_errors__mutmut_43": "an error exactly at LINEAR_TOL: the tolerance's edge",
+        "x_nonlinear_errors_numpy__mutmut_53": "finite angles with a NaN K (a serial singularity) give NaN corners' "
+        "starts: forward kinematics fails, solved is False all the same",
+        "x_nonlinear_errors_numpy__mutmut_78": "s is +-1: e / s is e * s",
+        "x_nonlinear_errors_numpy__mutmut_87": "einsum's letters renamed: the same contraction",
+        "x_nonlinear_errors_numpy__mutmut_95": "the corners are symmetric: theta0 - e s runs over the same 16 "
+        "corners, and the maxima are over all of them",
+        **{
+            f"x_nonlinear_errors_numpy__mutmut_{k}": "only Newton's start changes (the nominal pose, or the "
+            "other side of it, micrometres away): the same corner poses"
+            for k in (96, 102)
+        },
+        "x_nonlinear_errors_numpy__mutmut_98": "an unsolved pose's start: None is NaN after the float conversion, "
+        "and that pose fails either way",
+        **{
+            f"x_nonlinear_errors_numpy__mutmut_{k}": "an error exactly at LINEAR_TOL: the tolerance's edge"
+            for k in (191, 195)
+        },
+    },
     "cylinder_capability": {
         **{
             f"x_least_capability__mutmut_{k}": "robot_capability reads whole-number poses as the same floats"

@@ -49,6 +49,7 @@ def test_newton_counts_its_steps(robot):
     assert 3 <= near.steps < far.steps <= FK_STEPS and near.converged and far.converged
     none = forward_kinematics(robot, th + [1.0, -1.0, 1.0, -1.0], X)
     assert not none.converged and none.steps >= 1
+    assert near.steps.dtype.kind == "i"  # a count
 
 
 def test_angles_with_whole_turns_added_give_the_same_pose(robot, rng):
@@ -125,13 +126,15 @@ def test_the_errors_name_their_field():
     assert str(err.value) == "`theta`: expected the shape of `guess` (4,), got (2, 4)"
 
 
-@pytest.mark.parametrize("name", ["paper", "delta3"])
+@pytest.mark.parametrize("name", ["paper", "delta3", "delta3-in"])
 def test_without_numba_the_same_numbers(name, monkeypatch, rng):
     """The readable references answer where numba is missing: the 4-RUU's Newton in numpy, a delta3's closed
     forms (workspace.robots.delta3), the same numbers as the compiled kernels."""
     from workspace.robots import _kernel_fk, _kernel_fk3
 
     robot = Robot.paper() if name == "paper" else Robot.delta3()
+    if name == "delta3-in":  # the other working mode: the elbows inward
+        robot = dataclasses.replace(robot, elbow="in")
     if name == "paper":
         P = random_poses(rng, 300, robot)
         P = P[robot.indices(P)["dexterity"] > 1e-2][:200]
@@ -167,3 +170,18 @@ def test_a_delta3_s_errors_follow_the_linear_rule(rng, monkeypatch):
     np.testing.assert_array_equal(nl.linear_model_valid, expected)
     assert 100 < nl.linear_model_valid.sum() < nl.solved.sum() - 100  # both verdicts among the solved points
     assert 100 < nl.solved.sum() < P.size / 3 - 100
+
+
+def test_the_linear_rule_holds_each_error_by_itself(robot, rng):
+    """At 0.2 deg of joint error, some poses have a position error more than 10% off its first-order value while
+    the orientation's is within 10%, and some the reverse: neither is valid, in the kernel and the reference."""
+    big = dataclasses.replace(robot, actuator_error=float(np.radians(0.2)))
+    P = random_poses(rng, 700, big)
+    for nl in (nonlinear_errors(big, P), nonlinear_errors_numpy(big, P)):
+        rel_p = np.abs(nl.position_error_mm / nl.linear_position_error_mm - 1)
+        rel_r = np.abs(nl.orientation_error_deg / nl.linear_orientation_error_deg - 1)
+        with np.errstate(invalid="ignore"):
+            p_ok, r_ok = rel_p <= 0.10, rel_r <= 0.10
+        np.testing.assert_array_equal(nl.linear_model_valid, nl.solved & p_ok & r_ok)
+        assert (nl.solved & ~p_ok & r_ok).sum() >= 3 and (nl.solved & p_ok & ~r_ok).sum() >= 2
+        assert (nl.solved & p_ok & r_ok).sum() > 300
