@@ -327,6 +327,72 @@ EQUIVALENT = {
             for k in (191, 195)
         },
     },
+    # collision.py as at 8628221 (its survivors run again at a148c11)
+    "collision": {
+        "x__dot__mutmut_8": "einsum's letters renamed: the same contraction",
+        **{
+            f"x_{f}__mutmut_{k}": "the ends are float arrays already (from the kernels' callers and the tests): "
+            "the same floats; np.finfo(None) is float64's"
+            for f, k in (
+                ("segment_distance", 3),
+                ("segment_distance", 5),
+                ("segment_distance", 33),
+                ("paper_collides", 5),
+                ("paper_collides", 7),
+                ("conveyor_collision", 47),
+                ("conveyor_collision", 49),
+            )
+        },
+        **{
+            f"x_{f}__mutmut_{k}": "errstate: warnings only"
+            for f, k in [("segment_distance", k) for k in (41, 42, 43, 44)]
+            + [("paper_collides", k) for k in (43, 44, 45, 46)]
+            + [("_clip_to_region", k) for k in (22, 23, 24, 25, 26, 27)]
+            + [("_point_segment_distance_2d", k) for k in (8, 9, 10, 11)]
+        },
+        **{
+            f"x_{f}__mutmut_{k}": "a comparison exactly at its edge (a length at the smallest float, a parameter "
+            "exactly at a segment's end or its extension's, a gap exactly equal to the reach)"
+            for f, k in [("segment_distance", k) for k in (35, 36, 56)]
+            + [("paper_collides", k) for k in (87, 89, 92, 94, 111, 118, 138, 140)]
+            + [("link_collision", 88)]
+        },
+        **{
+            f"x_segment_distance__mutmut_{k}": "which pairs start as parallel: for parallel segments every s in "
+            "[0, 1] leads, through the clamping of t and the s recomputed from it, to a closest pair (and below "
+            "the threshold a near-parallel pair's distance varies by under 1e-6 of its length)"
+            for k in (57, 58, 71)
+        },
+        **{
+            f"x_segment_distance__mutmut_{k}": "t exactly 0 or 1: the s recomputed for it is the s it had (the "
+            "closest point of segment 1 to that end)"
+            for k in (83, 101)
+        },
+        **{
+            f"x_segment_distance__mutmut_{k}": "a zero-length segment's parameter: its point is the same at any "
+            "parameter (d = 0), and the other's is the general formula's f / e where the first is a point"
+            for k in (129, 147, 159, 175)
+        },
+        "x_link_pairs__mutmut_1": "a default no caller uses (link_collision passes the number of links)",
+        **{
+            f"x_link_collision__mutmut_{k}": "the default method's spelling: every name but the two paper "
+            "methods' is the exact test"
+            for k in (1, 2)
+        },
+        "x_link_collision__mutmut_20": "two more radii than links: the extra ones are never read",
+        "x__clip_to_region__mutmut_56": "a zero coefficient: -0.0 (a level or vertical segment's -d) gives the "
+        "ratio -inf, which max ignores; +0.0 (a vertical segment's d_y) meets the region only with an end inside "
+        "it, whose distance is 0 all the same",
+        **{
+            f"x__clip_to_region__mutmut_{k}": "a segment only touching the region (on its boundary, through a "
+            "corner, or ending on it) has an end or a corner at distance 0: the answer is 0 all the same; any "
+            "negative t_hi is empty"
+            for k in (72, 75, 76)
+        },
+        "x__point_segment_distance_2d__mutmut_39": "a zero-length segment: p + 0 t is p at any t",
+        "x_conveyor_collision__mutmut_70": "the belt is infinite along x: the tool moved a millimetre along x "
+        "is as far from it",
+    },
     "cylinder_capability": {
         **{
             f"x_least_capability__mutmut_{k}": "robot_capability reads whole-number poses as the same floats"

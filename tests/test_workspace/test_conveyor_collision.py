@@ -116,8 +116,41 @@ def test_touching_the_belt_is_not_entering_it():
     assert not verdict(high, reach, C_far) and verdict(high, reach + [0, 0, 1e-3], C_far)
 
 
-def test_no_belt_no_collision():
+def test_the_disc_s_face_on_the_belt_is_not_in_it():
+    """The platform disc's lower face exactly on the belt's top, then a micrometre into it (a short tool, so
+    that the disc is the lowest body)."""
+    bodies = dataclasses.replace(Robot.paper().bodies, platform_thickness=60.0, tool_radius=10.0, tool_length=10.0)
+    robot = dataclasses.replace(Robot.paper(), conveyor=BELT, bodies=bodies)
+    _, _, A = chain_axes(robot)
+    B = A + np.array([0.0, 0.0, 50.0])
+    P = np.array([0.0, BELT.y_center, BELT.top_z - 30.0, 0.0])
+    C = np.broadcast_to(P[:3], A.shape)
+    assert not conveyor_collision(robot, P, B, C)
+    assert conveyor_collision(robot, P + [0.0, 0.0, 1e-3, 0.0], B, C + [0.0, 0.0, 1e-3])
+
+
+@pytest.mark.parametrize("batch", [(5,), (2, 3)])
+def test_no_belt_no_collision(batch):
     robot = dataclasses.replace(Robot.paper(), conveyor=Conveyor(enabled=False))
-    B = np.full((2, 3, robot.m, 3), 2000.0)  # deep inside where the belt would be
-    got = conveyor_collision(robot, np.full((2, 3, 4), 2000.0), B, B)
-    assert got.shape == (2, 3) and got.dtype == bool and not got.any()
+    B = np.full((*batch, robot.m, 3), 2000.0)  # deep inside where the belt would be
+    got = conveyor_collision(robot, np.full((*batch, 4), 2000.0), B, B)
+    assert got.shape == batch and got.dtype == bool and not got.any()
+
+
+def test_a_parallelogram_s_rods_lie_half_its_width_either_side():
+    """forearm_rods: B C itself without a width; with one, the rods B C moved by +-width/2 along each chain's
+    actuated axis w_i = (-sin phi_i, cos phi_i, 0) (docs/model.md 17), here 2 mm wide."""
+    from workspace.filters.collision import forearm_rods
+
+    robot = dataclasses.replace(Robot.delta3(), forearm_width=2.0)
+    rng = np.random.default_rng(3)
+    B, C = rng.normal(size=(2, 5, robot.m, 3))
+    w = np.column_stack([-np.sin(robot.base_angles), np.cos(robot.base_angles), np.zeros(robot.m)])
+    rods = forearm_rods(robot, B, C)
+    assert len(rods) == 2
+    for (p, q), side in zip(rods, (1.0, -1.0)):
+        np.testing.assert_allclose(p, B + side * w, atol=1e-15)
+        np.testing.assert_allclose(q, C + side * w, atol=1e-15)
+    B4, C4 = rng.normal(size=(2, 5, 4, 3))
+    [(p, q)] = forearm_rods(Robot.paper(), B4, C4)  # the 4-RUU's forearm: one rod
+    assert p is B4 and q is C4
