@@ -105,6 +105,8 @@ MODULES = {
     ],
     "workspace/filters/classify.py": [
         "tests/test_workspace/test_classify.py",
+        "tests/test_workspace/test_delta3_bodies.py",
+        "tests/test_workspace/test_field_oracles.py",
         "tests/test_workspace/test_properties.py",
     ],
     "workspace/filters/limits.py": ["tests/test_workspace/test_classify.py", "tests/test_workspace/test_properties.py"],
