@@ -109,9 +109,14 @@ MODULES = {
         "tests/test_workspace/test_field_oracles.py",
         "tests/test_workspace/test_properties.py",
     ],
-    "workspace/filters/limits.py": ["tests/test_workspace/test_classify.py", "tests/test_workspace/test_properties.py"],
+    "workspace/filters/limits.py": [
+        "tests/test_workspace/test_classify.py",
+        "tests/test_workspace/test_delta3_bodies.py",
+        "tests/test_workspace/test_properties.py",
+    ],
     "workspace/filters/plates.py": [
         "tests/test_workspace/test_field_oracles.py",
+        "tests/test_workspace/test_delta3_bodies.py",
         "tests/test_workspace/test_classify.py",
     ],
     "workspace/robots/forward.py": [
