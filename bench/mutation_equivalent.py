@@ -393,6 +393,15 @@ EQUIVALENT = {
         "x_conveyor_collision__mutmut_70": "the belt is infinite along x: the tool moved a millimetre along x "
         "is as far from it",
     },
+    # classify.py as at 1c76ada
+    "classify": {
+        **{
+            f"x_classify_numpy__mutmut_{k}": "what stands in for an unreachable pose's elbows, points and angles: "
+            "every mask is and-ed with reach"
+            for k in (34, 44, 54)
+        },
+        **{f"x_classify_numpy__mutmut_{k}": "errstate: warnings only" for k in (55, 56, 57, 58)},
+    },
     "cylinder_capability": {
         **{
             f"x_least_capability__mutmut_{k}": "robot_capability reads whole-number poses as the same floats"
