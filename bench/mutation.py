@@ -104,6 +104,7 @@ MODULES = {
         "tests/test_workspace/test_classify.py",
     ],
     "workspace/filters/classify.py": [
+        "tests/test_workspace/test_classify_paths.py",
         "tests/test_workspace/test_classify.py",
         "tests/test_workspace/test_delta3_bodies.py",
         "tests/test_workspace/test_field_oracles.py",

@@ -1,0 +1,55 @@
+"""The classifier's two paths and its refusals: without numba :func:`classify` answers from the numpy reference
+(masks and K, the same as the compiled kernel's), K only when asked for, and the error naming the field."""
+
+import numpy as np
+import pytest
+from helpers import random_poses
+
+from workspace import Robot
+from workspace.filters import _kernel_classify
+from workspace.filters.classify import MASK_COLUMNS, classify
+from workspace.runs.grid import Grid
+
+
+def _poses(robot, rng):
+    """Poses spread over the workspace, and (for the 4-RUU) poses at a quarter turn where the methods disagree
+    (the paper's test misses a link collision the exact one finds), and one out of reach."""
+    P = random_poses(rng, 400, reachable_only=False)
+    if robot.turns:
+        g = Grid.from_bounds(40.0, (-700, 700), (-700, 700), (400, 1200), np.radians([90.0]))
+        Q = g.poses(g.chunks(10**9)[0]).reshape(-1, 4)
+        differ = classify(robot, Q)["link_collision"] != classify(robot, Q, collision_method="paper")["link_collision"]
+        assert differ.sum() >= 5
+        P = np.concatenate([P, Q[differ][:30]])
+    else:
+        P = P[:, :3]
+    return np.concatenate([P, np.full((1, P.shape[1]), 5000.0)])
+
+
+@pytest.mark.parametrize("method", ["exact", "paper"])
+@pytest.mark.parametrize("name", ["paper", "delta3"])
+def test_without_numba_the_same_masks_and_K(name, method, monkeypatch, rng):
+    robot = Robot.paper() if name == "paper" else Robot.delta3()
+    P = _poses(robot, rng)
+    compiled = classify(robot, P, collision_method=method, with_K=True)
+    monkeypatch.setattr(_kernel_classify, "HAVE_NUMBA", False)
+    plain = classify(robot, P, collision_method=method, with_K=True)
+    assert set(plain) == set(compiled) == {*MASK_COLUMNS, "K"}
+    for mask in MASK_COLUMNS:
+        np.testing.assert_array_equal(plain[mask], compiled[mask], err_msg=mask)
+    assert plain["K"].shape == compiled["K"].shape == (len(P), robot.m, 3 if name == "delta3" else 4)
+    np.testing.assert_allclose(plain["K"], compiled["K"], rtol=1e-9, atol=1e-12)
+    assert np.isnan(plain["K"][~plain["reachable"]]).all() and not plain["reachable"][-1]
+    for mask in ("reachable", "collision_free"):
+        assert 0 < plain[mask].sum() < len(P), mask  # both verdicts among the poses
+    assert "K" not in classify(robot, P[:5], collision_method=method)  # K only when asked for
+
+
+def test_a_bad_method_or_flag_is_named():
+    P = np.array([[0.0, 0.0, 850.0, 0.0]])
+    with pytest.raises(ValueError) as err:
+        classify(Robot.paper(), P, collision_method="fcl")
+    assert str(err.value) == "`collision_method`: expected one of ('exact', 'paper', 'paper-ends'), got 'fcl'"
+    with pytest.raises(ValueError) as err:
+        classify(Robot.paper(), P, with_K=1)
+    assert str(err.value) == "`with_K`: expected True or False, got 1"
