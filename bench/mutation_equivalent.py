@@ -402,6 +402,19 @@ EQUIVALENT = {
         },
         **{f"x_classify_numpy__mutmut_{k}": "errstate: warnings only" for k in (55, 56, 57, 58)},
     },
+    # limits.py as at e30207a
+    "limits": {
+        **{f"x_limit_angles__mutmut_{k}": "einsum's letters renamed: the same contraction" for k in (16, 45)},
+        **{
+            f"x_limit_angles__mutmut_{k}": "the clips guard against rounding past +-1: a cosine of -1 at the elbow "
+            "is a stretched arm, a serial singularity the reach mask removes before the limits are read; a cosine "
+            "of 1 (the arm folded onto its forearm) and a tilt of +-90 deg fail the limits either way, as the NaN "
+            "of an unclipped arccos or arcsin does"
+            for k in (21, 22, 27, 28, 32, 33, 47, 48)
+        },
+        "x_within_limits__mutmut_9": "errstate: warnings only",
+        "x_within_limits__mutmut_14": "an angle exactly at its limit: the limit's edge",
+    },
     "cylinder_capability": {
         **{
             f"x_least_capability__mutmut_{k}": "robot_capability reads whole-number poses as the same floats"
