@@ -111,6 +111,7 @@ MODULES = {
         "tests/test_workspace/test_properties.py",
     ],
     "workspace/filters/limits.py": [
+        "tests/test_workspace/test_classify_paths.py",
         "tests/test_workspace/test_classify.py",
         "tests/test_workspace/test_delta3_bodies.py",
         "tests/test_workspace/test_properties.py",

@@ -413,7 +413,7 @@ EQUIVALENT = {
             for k in (21, 22, 27, 28, 32, 33, 47, 48)
         },
         "x_within_limits__mutmut_9": "errstate: warnings only",
-        "x_within_limits__mutmut_14": "an angle exactly at its limit: the limit's edge",
+        **{f"x_within_limits__mutmut_{k}": "an angle exactly at its limit: the limit's edge" for k in (14, 15, 18, 22)},
     },
     "cylinder_capability": {
         **{

@@ -43,6 +43,9 @@ def test_without_numba_the_same_masks_and_K(name, method, monkeypatch, rng):
     for mask in ("reachable", "collision_free"):
         assert 0 < plain[mask].sum() < len(P), mask  # both verdicts among the poses
     assert "K" not in classify(robot, P[:5], collision_method=method)  # K only when asked for
+    nested = classify(robot, P[:24].reshape(2, 3, 4, -1), collision_method=method)  # a batch of batches
+    for mask in MASK_COLUMNS:
+        np.testing.assert_array_equal(nested[mask], compiled[mask][:24].reshape(2, 3, 4), err_msg=mask)
 
 
 def test_a_bad_method_or_flag_is_named():
