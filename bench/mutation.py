@@ -87,7 +87,10 @@ MODULES = {
     # (test_optimize.py's whole study, test_folders.py's and test_trust.py's commands reach these too, at a minute
     # per mutant: hours a run; their fast files alone, so each share is a lower bound)
     "reports/optimize.py": ["tests/test_reports/test_optimize_parts.py", "tests/test_workspace/test_design_oracles.py"],
-    "workspace/runs/folder.py": ["tests/test_workspace/test_folder_rules.py"],
+    "workspace/runs/folder.py": [
+        "tests/test_workspace/test_folder_refusals.py",
+        "tests/test_workspace/test_folder_rules.py",
+    ],
     # the numpy twins of the compiled kernels
     "sensitivity/closed.py": ["tests/test_sensitivity"],
     "sensitivity/vertices.py": ["tests/test_sensitivity"],
