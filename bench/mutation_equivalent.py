@@ -415,6 +415,63 @@ EQUIVALENT = {
         "x_within_limits__mutmut_9": "errstate: warnings only",
         **{f"x_within_limits__mutmut_{k}": "an angle exactly at its limit: the limit's edge" for k in (14, 15, 18, 22)},
     },
+    # folder.py as at 1f59c38
+    "folder": {
+        **{
+            f"xǁOutputFolderǁ__init____mutmut_{k}": "set again by open() before anything reads it (close() reads "
+            "nothing but the lock unless open() took it)"
+            for k in (11, 12, 14, 15, 16, 19, 20)
+        },
+        "xǁOutputFolderǁ__init____mutmut_18": "stamps None instead of {} for a folder without a manifest: the "
+        "manifest then says null, which is read back as no stamps, as {} is",
+        "xǁOutputFolderǁopen__mutmut_31": "the lock file truncated to one byte, then written from its start with "
+        "more than one: the same file",
+        **{
+            f"xǁOutputFolderǁ_acquire__mutmut_{k}": "the lock file's mode: it is removed when the run ends, and no "
+            "one reads its permission bits"
+            for k in (10, 12)
+        },
+        **{
+            f"xǁOutputFolderǁ_acquire__mutmut_{k}": "a race (the lock file removed by the holder between this "
+            "run's open and stat) that no test can time; the retry it leads to is the same loop"
+            for k in (35, 36, 37)
+        },
+        **{
+            f"xǁOutputFolderǁ_check_contents__mutmut_{k}": "stamps missing from a manifest: None fails the "
+            "isinstance check and gives no stamps, as {} does"
+            for k in (52, 54)
+        },
+        **{
+            f"xǁOutputFolderǁ{f}__mutmut_{k}": "rmtree's ignore_errors on folders of our own, under our lock: "
+            "nothing fails to be removed, so the flag changes nothing"
+            for f, k in [
+                ("install", 52),
+                ("install", 54),
+                ("install", 55),
+                ("remove_saved_runs", 14),
+                ("remove_saved_runs", 16),
+                ("remove_saved_runs", 17),
+                ("close", 5),
+                ("close", 7),
+                ("close", 8),
+            ]
+        },
+        **{
+            f"xǁOutputFolderǁclose__mutmut_{k}": "missing_ok on the manifest and the lock this run wrote and "
+            "holds: they are there"
+            for k in (15, 17, 18, 20)
+        },
+        "xǁOutputFolderǁclose__mutmut_26": "the lock forgotten as '' instead of None: close() is never called twice",
+        "x_write_file__mutmut_12": "the words of an OSError without strerror: every fault of a write (a full "
+        "disk, a permission, a vanished folder) has them",
+        **{f"x__stamp__mutmut_{k}": "the block size the file is read in: the same digest" for k in (13, 15, 16)},
+        "x__holder__mutmut_2": 'None or the default is the default, as "" or it is',
+        **{
+            f"x__write_json__mutmut_{k}": "the temporary file's name, or the manifest's layout (indent, key "
+            "order): json reads the same document"
+            for k in (4, 5, 8, 9, 11, 12, 13, 14)
+        },
+    },
     "cylinder_capability": {
         **{
             f"x_least_capability__mutmut_{k}": "robot_capability reads whole-number poses as the same floats"

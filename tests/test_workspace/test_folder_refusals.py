@@ -1,12 +1,14 @@
 """workspace.runs.folder's refusals word for word (the user reads them: each names the folder and what to do), the
 rule for folders written file by file (designs/, numbered by rank), and files_under."""
 
+import errno
 import json
+import os
 
 import pytest
 
 from workspace.errors import FolderBusyError, ParameterError
-from workspace.runs.folder import LOCK, MANIFEST, OutputFolder, files_under
+from workspace.runs.folder import CHUNKS, LOCK, MANIFEST, STAGING, OutputFolder, files_under
 
 
 def _refusal(path, kind="report", identity=None, parameter="out") -> str:
@@ -127,3 +129,60 @@ def test_files_under_lists_every_file_below_sorted(tmp_path):
     assert files_under(tmp_path) == ["a/b/c.txt", "a/z.txt", "b.txt"]
     assert files_under(tmp_path, "designs") == ["designs/a/b/c.txt", "designs/a/z.txt", "designs/b.txt"]
     assert files_under(tmp_path / "empty") == []
+
+
+def test_a_folder_this_run_made_and_left_empty_is_removed(tmp_path):
+    made = tmp_path / "a" / "b" / "new"  # parents made too
+    with OutputFolder(made, "report", {"name": "paper"}) as folder:
+        assert made.is_dir() and folder.path == made
+    assert not made.exists() and (tmp_path / "a" / "b").is_dir()
+    kept = tmp_path / "kept"
+    kept.mkdir()
+    with OutputFolder(kept, "report", {"name": "paper"}):
+        pass
+    assert kept.is_dir() and not any(kept.iterdir())  # the user's empty folder stays, empty
+    afile = tmp_path / "file"
+    afile.write_text("x")
+    with pytest.raises(OSError) as err:
+        OutputFolder(afile / "sub", "report").open()
+    assert err.value.errno == errno.ENOTDIR  # the cause's number kept, and its words after the folder's name
+    assert err.value.strerror == f"cannot create {str(afile / 'sub')!r}: {os.strerror(errno.ENOTDIR)}"
+
+
+def test_a_claim_is_withdrawn_only_when_nothing_stands_behind_it(tmp_path):
+    out = tmp_path / "out"
+    with OutputFolder(out, "report", {"name": "paper"}) as folder:
+        saved = out / f"{CHUNKS}1"  # a run's saved chunks: the claim guards them for the rerun
+        saved.mkdir()
+        folder.staging()  # and a staging folder, which close removes
+    assert (out / MANIFEST).exists() and saved.is_dir() and not (out / STAGING).exists()
+    assert not (out / LOCK).exists()
+    with OutputFolder(tmp_path / "done", "report", {"name": "paper"}) as folder:
+        _install(folder, {"a.csv": "ours"})
+    with OutputFolder(tmp_path / "done", "report", {"name": "paper"}):
+        pass  # a rerun that writes nothing: the last run's outputs are still ours
+    assert (tmp_path / "done" / MANIFEST).exists()
+
+
+def test_an_interrupted_rerun_keeps_what_the_last_run_wrote(tmp_path):
+    """A rerun stopped after its start (its saved chunks left) must still tell the last run's files, as
+    deltasens left them, from ones the user changed since: the manifest it rewrites at its start keeps their
+    stamps."""
+    out = tmp_path / "out"
+    with OutputFolder(out, "report", {"name": "paper"}) as folder:
+        _install(folder, {"a.csv": "ours"})
+    with OutputFolder(out, "report", {"name": "paper"}):
+        (out / f"{CHUNKS}2").mkdir()  # stopped here
+    assert json.loads((out / MANIFEST).read_text())["stamps"]["a.csv"][0] == 4
+    (out / "a.csv").write_text("edited by the user")
+    with OutputFolder(out, "report", {"name": "paper"}) as folder:
+        with pytest.raises(ParameterError, match="'a.csv', which was changed since deltasens wrote it"):
+            folder.refuse_overwriting(["a.csv"])
+
+
+def test_a_manifest_may_leave_out_its_files(tmp_path):
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / MANIFEST).write_text(json.dumps({"kind": "report", "identity": None}))
+    with OutputFolder(out, "report", {"name": "paper"}) as folder:
+        assert folder.previous == [] and folder.user_files() == []
