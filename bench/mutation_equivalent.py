@@ -420,7 +420,7 @@ EQUIVALENT = {
         **{
             f"xǁOutputFolderǁ__init____mutmut_{k}": "set again by open() before anything reads it (close() reads "
             "nothing but the lock unless open() took it)"
-            for k in (11, 12, 14, 15, 16, 19, 20)
+            for k in (11, 12, 14, 15, 16, 19)
         },
         "xǁOutputFolderǁ__init____mutmut_18": "stamps None instead of {} for a folder without a manifest: the "
         "manifest then says null, which is read back as no stamps, as {} is",
