@@ -186,3 +186,29 @@ def test_a_manifest_may_leave_out_its_files(tmp_path):
     (out / MANIFEST).write_text(json.dumps({"kind": "report", "identity": None}))
     with OutputFolder(out, "report", {"name": "paper"}) as folder:
         assert folder.previous == [] and folder.user_files() == []
+
+
+def test_a_lock_that_cannot_be_opened_names_the_folder(tmp_path):
+    out = tmp_path / "out"
+    (out / LOCK).mkdir(parents=True)  # something of that name that is no file (as a read-only folder would refuse)
+    with pytest.raises(OSError) as err:
+        OutputFolder(out, "report").open()
+    assert err.value.errno == errno.EISDIR
+    assert err.value.strerror == f"cannot write to {str(out)!r}: {os.strerror(errno.EISDIR)}"
+
+
+def test_a_legacy_folder_s_files_are_listed_from_the_folder_itself(tmp_path):
+    """The rule of a folder written before manifests lists its files by looking into it (a report's figures)."""
+    legacy = tmp_path / "legacy"
+    (legacy / "figures").mkdir(parents=True)
+    for name in ("summary.json", "figures/a.png", "figures/b.png"):
+        (legacy / name).write_text("{}")
+    rules = {
+        "report": (
+            "summary.json",
+            lambda p: ["summary.json"] + sorted(f"figures/{q.name}" for q in (p / "figures").iterdir()),
+            lambda p: None,
+        )
+    }
+    with OutputFolder(legacy, "report", legacy=rules) as folder:
+        assert folder.previous == ["summary.json", "figures/a.png", "figures/b.png"]
