@@ -6,6 +6,7 @@ import json
 import os
 
 import pytest
+from test_folder_rules import _install
 
 from workspace.errors import FolderBusyError, ParameterError
 from workspace.runs.folder import CHUNKS, LOCK, MANIFEST, STAGING, OutputFolder, files_under
@@ -16,14 +17,6 @@ def _refusal(path, kind="report", identity=None, parameter="out") -> str:
         OutputFolder(path, kind, identity, parameter=parameter).open()
     assert err.value.parameter == parameter
     return str(err.value)
-
-
-def _install(folder, files: dict):
-    stage = folder.staging()
-    for name, text in files.items():
-        (stage / name).parent.mkdir(parents=True, exist_ok=True)
-        (stage / name).write_text(text)
-    folder.install(stage, list(files))
 
 
 def test_each_refusal_names_the_folder_and_what_to_do(tmp_path):
