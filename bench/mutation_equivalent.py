@@ -1,10 +1,18 @@
-"""The survivors of bench/mutation.py read and found equivalent: no test can tell them from their module.
+"""The survivors of bench/mutation.py read and found equivalent: the module's results (its numbers, verdicts,
+exceptions and the files a user reads) are the same; where anything else differs (a RuntimeWarning numpy would
+print for a division whose result is then masked, the bytes of an internal file) the reason says so.
 
 By module (its file's stem) and mutant (mutmut's name, numbered per function from the module's source at the
 commit of its recorded run: a survivor's number means that mutant only while the source is unchanged), with why.
 """
 
-#: Survivors read and found equivalent (no test can tell them from the module), with why, by module and
+#: The reason of every errstate survivor
+ERRSTATE = (
+    "errstate: only whether numpy prints a RuntimeWarning for a division whose result is then masked or replaced; "
+    "the same numbers"
+)
+
+#: Survivors read and found equivalent (the module's results the same), with why, by module and
 #: mutant: the report says so beside each
 EQUIVALENT = {
     "usable_set": {
@@ -278,7 +286,7 @@ EQUIVALENT = {
             )
         },
         **{
-            f"x{f}__mutmut_{k}": "errstate: warnings only"
+            f"x{f}__mutmut_{k}": ERRSTATE
             for f, k in (
                 ("_forward_kinematics", 56),
                 ("_forward_kinematics", 111),
@@ -291,8 +299,6 @@ EQUIVALENT = {
                 ("_nonlinear_errors_numpy", 181),
             )
         },
-        "x_forward_kinematics__mutmut_66": "a start out of reach has a NaN K and NaN angles give a NaN step: either "
-        "leaves Newton at its first step unconverged, as not starting does",
         "x_forward_kinematics__mutmut_97": "where the angles are finite and K is not (a serial singularity), the step "
         "by the NaN K is NaN: not good, as not ok",
         "x_forward_kinematics__mutmut_133": "the right-hand side of a row that is not ok: its step is never taken",
@@ -300,13 +306,9 @@ EQUIVALENT = {
         "fails the assembly-mode test (its det K is NaN): the same verdict",
         "x_forward_kinematics__mutmut_139": "a finite K of an ok row gives a finite step (a singular K would raise "
         "in solve before): every row's step is finite, all(None) is all(-1)",
-        "x_forward_kinematics__mutmut_171": "alpha's step counted in the max as well as beside it: Newton converges "
-        "quadratically, the same poses to 1e-11 and the same step counts on every test",
         "x_forward_kinematics__mutmut_178": "a step exactly at FK_TOL: the tolerance's edge",
         "x_forward_kinematics__mutmut_181": "None written into a bool array is False",
         "x_forward_kinematics__mutmut_213": "None written into a float array is NaN",
-        "x_nonlinear_errors__mutmut_26": "the compiled kernel and the numpy reference give the same numbers: "
-        "swapped, every answer is the same (test_without_numba_the_same_numbers)",
         **{f"x__delta3_errors__mutmut_{k}": "X is float already" for k in (11, 13)},
         "x__delta3_errors__mutmut_43": "an error exactly at LINEAR_TOL: the tolerance's edge",
         "x_nonlinear_errors_numpy__mutmut_53": "finite angles with a NaN K (a serial singularity) give NaN corners' "
@@ -344,25 +346,19 @@ EQUIVALENT = {
             )
         },
         **{
-            f"x_{f}__mutmut_{k}": "errstate: warnings only"
+            f"x_{f}__mutmut_{k}": ERRSTATE
             for f, k in [("segment_distance", k) for k in (41, 42, 43, 44)]
             + [("paper_collides", k) for k in (43, 44, 45, 46)]
             + [("_clip_to_region", k) for k in (22, 23, 24, 25, 26, 27)]
             + [("_point_segment_distance_2d", k) for k in (8, 9, 10, 11)]
         },
         **{
-            f"x_{f}__mutmut_{k}": "a comparison exactly at its edge (a length at the smallest float, a parameter "
-            "exactly at a segment's end or its extension's, a gap exactly equal to the reach)"
-            for f, k in [("segment_distance", k) for k in (35, 36, 56)]
-            + [("paper_collides", k) for k in (87, 89, 92, 94, 111, 118, 138, 140)]
-            + [("link_collision", 88)]
+            f"x_{f}__mutmut_{k}": "a squared length exactly equal to the smallest normal float (a segment "
+            "1.5e-154 mm long): a point either way"
+            for f, k in [("segment_distance", k) for k in (35, 36)]
         },
-        **{
-            f"x_segment_distance__mutmut_{k}": "which pairs start as parallel: for parallel segments every s in "
-            "[0, 1] leads, through the clamping of t and the s recomputed from it, to a closest pair (and below "
-            "the threshold a near-parallel pair's distance varies by under 1e-6 of its length)"
-            for k in (57, 58, 71)
-        },
+        "x_segment_distance__mutmut_71": "the start s of an exactly parallel pair: every s in [0, 1] leads, "
+        "through the clamping of t and the s recomputed from it, to a closest pair",
         **{
             f"x_segment_distance__mutmut_{k}": "t exactly 0 or 1: the s recomputed for it is the s it had (the "
             "closest point of segment 1 to that end)"
@@ -400,20 +396,19 @@ EQUIVALENT = {
             "every mask is and-ed with reach"
             for k in (34, 44, 54)
         },
-        **{f"x_classify_numpy__mutmut_{k}": "errstate: warnings only" for k in (55, 56, 57, 58)},
+        **{f"x_classify_numpy__mutmut_{k}": ERRSTATE for k in (55, 56, 57, 58)},
     },
     # limits.py as at e30207a
     "limits": {
         **{f"x_limit_angles__mutmut_{k}": "einsum's letters renamed: the same contraction" for k in (16, 45)},
         **{
-            f"x_limit_angles__mutmut_{k}": "the clips guard against rounding past +-1: a cosine of -1 at the elbow "
-            "is a stretched arm, a serial singularity the reach mask removes before the limits are read; a cosine "
-            "of 1 (the arm folded onto its forearm) and a tilt of +-90 deg fail the limits either way, as the NaN "
-            "of an unclipped arccos or arcsin does"
+            f"x_limit_angles__mutmut_{k}": "the clips guard against rounding past +-1, which happens only where a "
+            "cosine is +-1 or the tilt +-90 deg: the arm and forearm in line, or the forearm along the actuated axis, "
+            "both serial singularities; the only caller (classify_numpy) reads the limits only where the reach "
+            "mask holds, which excludes them"
             for k in (21, 22, 27, 28, 32, 33, 47, 48)
         },
-        "x_within_limits__mutmut_9": "errstate: warnings only",
-        **{f"x_within_limits__mutmut_{k}": "an angle exactly at its limit: the limit's edge" for k in (14, 15, 18, 22)},
+        "x_within_limits__mutmut_9": ERRSTATE,
     },
     # folder.py as at 1f59c38
     "folder": {
@@ -423,19 +418,15 @@ EQUIVALENT = {
             for k in (11, 12, 14, 15, 16, 19)
         },
         "xǁOutputFolderǁ__init____mutmut_18": "stamps None instead of {} for a folder without a manifest: the "
-        "manifest then says null, which is read back as no stamps, as {} is",
+        "internal manifest then says null (its only difference), which is read back as no stamps, as {} is",
         "xǁOutputFolderǁopen__mutmut_31": "the lock file truncated to one byte, then written from its start with "
         "more than one: the same file",
         **{
-            f"xǁOutputFolderǁ_acquire__mutmut_{k}": "the lock file's mode: it is removed when the run ends, and no "
-            "one reads its permission bits"
+            f"xǁOutputFolderǁ_acquire__mutmut_{k}": "the internal lock file's permission bits (its only "
+            "difference): it is removed when the run ends, and deltasens never reads them"
             for k in (10, 12)
         },
-        **{
-            f"xǁOutputFolderǁ_acquire__mutmut_{k}": "a race (the lock file removed by the holder between this "
-            "run's open and stat) that no test can time; the retry it leads to is the same loop"
-            for k in (35, 36, 37)
-        },
+        "xǁOutputFolderǁ_acquire__mutmut_35": "None for False where the lock file vanished: falsy, the same retry",
         **{
             f"xǁOutputFolderǁ_check_contents__mutmut_{k}": "stamps missing from a manifest: None fails the "
             "isinstance check and gives no stamps, as {} does"
@@ -456,19 +447,15 @@ EQUIVALENT = {
                 ("close", 8),
             ]
         },
-        **{
-            f"xǁOutputFolderǁclose__mutmut_{k}": "missing_ok on the manifest and the lock this run wrote and "
-            "holds: they are there"
-            for k in (15, 17, 18, 20)
-        },
-        "xǁOutputFolderǁclose__mutmut_26": "the lock forgotten as '' instead of None: close() is never called twice",
+        "xǁOutputFolderǁclose__mutmut_26": "the lock forgotten as '' instead of None: the code never calls close() "
+        "twice (only a caller doing so could tell)",
         "x_write_file__mutmut_12": "the words of an OSError without strerror: every fault of a write (a full "
         "disk, a permission, a vanished folder) has them",
         **{f"x__stamp__mutmut_{k}": "the block size the file is read in: the same digest" for k in (13, 15, 16)},
         "x__holder__mutmut_2": 'None or the default is the default, as "" or it is',
         **{
-            f"x__write_json__mutmut_{k}": "the temporary file's name, or the manifest's layout (indent, key "
-            "order): json reads the same document"
+            f"x__write_json__mutmut_{k}": "the temporary file's name, or the internal manifest's layout (its only "
+            "difference: indent, key order): json reads the same document"
             for k in (4, 5, 8, 9, 11, 12, 13, 14)
         },
     },

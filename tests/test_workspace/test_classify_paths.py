@@ -56,3 +56,30 @@ def test_a_bad_method_or_flag_is_named():
     with pytest.raises(ValueError) as err:
         classify(Robot.paper(), P, with_K=1)
     assert str(err.value) == "`with_K`: expected True or False, got 1"
+
+
+def test_a_joint_exactly_at_its_limit_is_within_it():
+    """The limits are closed: a pose whose actuated angle, elbow or tilt equals its limit to the last bit is
+    within it, and one bit beyond is not."""
+    import dataclasses
+
+    from workspace.filters.limits import limit_angles, within_limits
+    from workspace.robots.kinematics import jacobians
+
+    robot = Robot.paper()
+    jac = jacobians(robot, np.array([120.0, -80.0, 900.0, 0.4]))
+    theta, B, C = jac["theta"], jac["B"], jac["C"]
+    elbow, tilt = limit_angles(robot, B, C)
+    edges = {
+        "theta_min": float(theta.min()),
+        "theta_max": float(theta.max()),
+        "elbow_min": float(elbow.min()),
+        "tilt_max": float(np.abs(tilt).max()),
+    }
+    beyond = {"theta_min": np.inf, "theta_max": -np.inf, "elbow_min": np.inf, "tilt_max": -np.inf}
+    for name, value in edges.items():
+        at = dataclasses.replace(robot, limits=dataclasses.replace(robot.limits, **{name: value}))
+        assert within_limits(at, theta, B, C), name
+        past = np.nextafter(value, beyond[name])
+        off = dataclasses.replace(robot, limits=dataclasses.replace(robot.limits, **{name: float(past)}))
+        assert not within_limits(off, theta, B, C), name

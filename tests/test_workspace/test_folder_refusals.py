@@ -205,3 +205,34 @@ def test_a_legacy_folder_s_files_are_listed_from_the_folder_itself(tmp_path):
     }
     with OutputFolder(legacy, "report", legacy=rules) as folder:
         assert folder.previous == ["summary.json", "figures/a.png", "figures/b.png"]
+
+
+def test_a_lock_replaced_while_taken_is_taken_again(tmp_path, monkeypatch):
+    """Another run's close() removes the lock file between this run's open and its check of it: this run
+    must not keep a lock on the removed file (a third run would make a new one and hold the folder too), so it
+    opens the file again."""
+    import workspace.runs.folder as folder_module
+
+    out = tmp_path / "out"
+    out.mkdir()
+    real_stat, removed = os.stat, []
+
+    def stat(path, *args, **kwargs):
+        if str(path) == str(out / LOCK) and not removed:
+            removed.append(path)
+            os.unlink(path)  # as the holder's close() does
+        return real_stat(path, *args, **kwargs)
+
+    monkeypatch.setattr(folder_module.os, "stat", stat)
+    with OutputFolder(out, "report"):
+        assert removed and (out / LOCK).exists()
+        with pytest.raises(FolderBusyError):  # the lock held is the one at the path
+            OutputFolder(out, "report").open()
+
+
+def test_files_of_ours_removed_during_the_run_are_no_fault(tmp_path):
+    out = tmp_path / "out"
+    with OutputFolder(out, "report", {"name": "paper"}):
+        (out / MANIFEST).unlink()  # a user tidying up while the run goes on
+        (out / LOCK).unlink()
+    assert not out.exists()  # made by this run and left empty: removed

@@ -185,3 +185,28 @@ def test_the_linear_rule_holds_each_error_by_itself(robot, rng):
         np.testing.assert_array_equal(nl.linear_model_valid, nl.solved & p_ok & r_ok)
         assert (nl.solved & ~p_ok & r_ok).sum() >= 3 and (nl.solved & p_ok & ~r_ok).sum() >= 2
         assert (nl.solved & p_ok & r_ok).sum() > 300
+
+
+def test_a_start_that_cannot_begin_takes_no_step(robot):
+    X = np.array([[0.0, 0.0, 850.0, 0.0], [0.0, 0.0, 3000.0, 0.0]])
+    th = robot.ik(X[:1]).repeat(2, 0)
+    th[0] = np.nan  # NaN angles from a reachable start; and finite angles from one out of reach
+    fk = forward_kinematics(robot, th, X)
+    assert fk.steps.tolist() == [0, 0] and not fk.converged.any()
+
+
+def test_the_compiled_corners_answer_where_numba_is(robot, monkeypatch):
+    """The numpy reference is the fallback only: with numba the kernel answers (the reference is not called), and
+    without it the reference does."""
+    from workspace.robots import _kernel_fk, forward
+
+    calls = []
+    real = forward.nonlinear_errors_numpy
+    monkeypatch.setattr(forward, "nonlinear_errors_numpy", lambda *a: calls.append(a) or real(*a))
+    P = np.array([[0.0, 0.0, 850.0, 0.0]])
+    if _kernel_fk.HAVE_NUMBA:
+        forward.nonlinear_errors(robot, P)
+        assert calls == []
+    monkeypatch.setattr(_kernel_fk, "HAVE_NUMBA", False)
+    forward.nonlinear_errors(robot, P)
+    assert len(calls) == 1

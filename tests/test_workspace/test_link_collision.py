@@ -118,3 +118,21 @@ def test_the_projection_test_pair_by_pair(ends, scale, rng):
     want = [_paper_by_hand(P1[t], Q1[t], P2[t], Q2[t], reach[t], ext1[t], ext2[t]) for t in range(n)]
     np.testing.assert_array_equal(got, want)
     assert 0.1 < got[:k].mean() < 0.9 and 0.05 < got.mean() < 0.9  # both verdicts, the parallel ones too
+
+
+def test_the_projection_test_at_its_exact_edges():
+    """Integer pairs whose closest points fall exactly on a segment's end, and parallel pairs whose projections
+    meet exactly at an end: the ends count (closed intervals), and the gap must be below the reach, not equal."""
+    from workspace.filters.collision import paper_collides
+
+    def hit(p1, q1, p2, q2, reach):
+        return bool(paper_collides(*(np.array(v, dtype=float) for v in (p1, q1, p2, q2)), reach))
+
+    o, x = (0, 0, 0), (1, 0, 0)
+    assert hit(o, x, (0, -1, 1), (0, 1, 1), 1.5)  # s = 0 exactly, t = 1/2, the gap 1
+    assert hit((-1, 0, 0), o, (0, -1, 1), (0, 1, 1), 1.5)  # s = 1 exactly
+    assert hit((0, -1, 1), (0, 1, 1), o, x, 1.5) and hit((0, -1, 1), (0, 1, 1), (-1, 0, 0), o, 1.5)  # t = 0, 1
+    assert not hit(o, x, (0, -1, 1), (0, 1, 1), 1.0)  # the gap equal to the reach: no collision
+    # parallel, the projections meeting at one point (t = 0, then t = 1), the lines 1 apart
+    assert hit(o, x, (1, 1, 0), (2, 1, 0), 1.5) and hit((2, 0, 0), (3, 0, 0), (1, 1, 0), (2, 1, 0), 1.5)
+    assert not hit(o, x, (1, 1, 0), (2, 1, 0), 1.0)
