@@ -115,7 +115,8 @@ def test_the_projection_test_pair_by_pair(ends, scale, rng):
     ext1, ext2 = (rng.uniform(0.0, 0.3, n) if ends else np.zeros(n) for _ in range(2))
     P1, Q1, P2, Q2, reach, ext1, ext2 = (scale * v for v in (P1, Q1, P2, Q2, reach, ext1, ext2))
     got = paper_collides(P1, Q1, P2, Q2, reach, ext1, ext2)
-    want = [_paper_by_hand(P1[t], Q1[t], P2[t], Q2[t], reach[t], ext1[t], ext2[t]) for t in range(n)]
+    with np.errstate(divide="ignore", invalid="ignore"):  # the point pairs' 0 / 0, as the module's own
+        want = [_paper_by_hand(P1[t], Q1[t], P2[t], Q2[t], reach[t], ext1[t], ext2[t]) for t in range(n)]
     np.testing.assert_array_equal(got, want)
     assert 0.1 < got[:k].mean() < 0.9 and 0.05 < got.mean() < 0.9  # both verdicts, the parallel ones too
 
