@@ -23,6 +23,13 @@ def capsule(p, q, radius):
     )
 
 
+def conveyor_box(conveyor, size=1e5):
+    """The conveyor as an fcl box: |y - y_center| <= half_width, z >= top_z, ``size`` mm along x and down (the
+    belt is infinite along both; the bodies tested lie well inside)."""
+    centre = np.array([0.0, conveyor.y_center, conveyor.top_z + size / 2])
+    return fcl.CollisionObject(fcl.Box(size, 2 * conveyor.half_width, size), fcl.Transform(np.eye(3), centre))
+
+
 def collide(a, b) -> bool:
     return fcl.collide(a, b, fcl.CollisionRequest(), fcl.CollisionResult()) > 0
 

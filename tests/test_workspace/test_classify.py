@@ -6,7 +6,7 @@ from dataclasses import replace
 import fcl
 import numpy as np
 import pytest
-from fcl_bodies import self_collision_by_fcl
+from fcl_bodies import conveyor_box, self_collision_by_fcl
 from test_collision import _capsule
 
 from workspace import Robot
@@ -47,11 +47,7 @@ def _slow_masks(robot, pose):
     link = self_collision_by_fcl(robot, pose, np.array(A), np.array(B), np.array(C))
     conv = False
     if con.enabled:
-        big = 1e5
-        box = fcl.CollisionObject(
-            fcl.Box(big, 2 * con.half_width, big),
-            fcl.Transform(np.eye(3), np.array([0.0, con.y_center, con.top_z + big / 2])),
-        )
+        box = conveyor_box(con)
         bodies = [o for pair in links for o in pair]
         bodies.append(
             fcl.CollisionObject(

@@ -7,7 +7,7 @@ import dataclasses
 import fcl
 import numpy as np
 import pytest
-from fcl_bodies import capsule, forearm_segments
+from fcl_bodies import capsule, conveyor_box, forearm_segments
 
 from workspace import Robot
 from workspace.filters.collision import conveyor_collision
@@ -17,29 +17,24 @@ from workspace.robots.robot import Conveyor
 BELT = Conveyor(y_center=60.0, half_width=150.0, top_z=350.0)
 
 
-def _inside(body, con) -> bool:
-    big = 1e5  # the belt is infinite along x and below its top
-    box = fcl.CollisionObject(
-        fcl.Box(big, 2 * con.half_width, big),
-        fcl.Transform(np.eye(3), np.array([0.0, con.y_center, con.top_z + big / 2])),
-    )
-    return fcl.distance(body, box, fcl.DistanceRequest(), fcl.DistanceResult()) < 0
-
-
 def _bodies_inside(robot, P, A, B, C) -> dict:
     """Which kinds of body enter the belt, each by fcl: {"arm", "forearm", "disc", "tool"} -> bool."""
-    bod, con = robot.bodies, robot.conveyor
+    bod, box = robot.bodies, conveyor_box(robot.conveyor)
+
+    def inside(body) -> bool:
+        return fcl.distance(body, box, fcl.DistanceRequest(), fcl.DistanceResult()) < 0
+
     tip = P + np.array([0.0, 0.0, bod.tool_length - bod.tool_radius])
     disc = fcl.CollisionObject(fcl.Cylinder(bod.platform_disc_radius, bod.platform_thickness), fcl.Transform(P))
     return {
-        "arm": any(_inside(capsule(A[i], B[i], bod.arm_radius), con) for i in range(robot.m)),
+        "arm": any(inside(capsule(A[i], B[i], bod.arm_radius)) for i in range(robot.m)),
         "forearm": any(
-            _inside(capsule(p, q, bod.forearm_radius), con)
+            inside(capsule(p, q, bod.forearm_radius))
             for i in range(robot.m)
             for p, q in forearm_segments(robot, i, B[i], C[i])
         ),
-        "disc": _inside(disc, con),
-        "tool": _inside(capsule(P, tip, bod.tool_radius), con),
+        "disc": inside(disc),
+        "tool": inside(capsule(P, tip, bod.tool_radius)),
     }
 
 

@@ -7,7 +7,7 @@ import dataclasses
 import fcl
 import numpy as np
 import pytest
-from fcl_bodies import capsule, collide, forearm_segments, self_collision_by_fcl
+from fcl_bodies import capsule, collide, conveyor_box, forearm_segments, self_collision_by_fcl
 
 from workspace import Robot
 from workspace.filters.classify import classify, classify_numpy
@@ -58,10 +58,7 @@ def test_self_collisions_against_fcl(rng, bodies, width):
 
 def _conveyor_by_fcl(robot, p, A, B, C) -> bool:
     con, bod = robot.conveyor, robot.bodies
-    depth = 1e5
-    box = fcl.CollisionObject(
-        fcl.Box(1e6, 2 * con.half_width, depth), fcl.Transform(np.eye(3), [p[0], con.y_center, con.top_z + depth / 2])
-    )
+    box = conveyor_box(con)
     bodies = [capsule(A[i], B[i], bod.arm_radius) for i in range(3)]
     bodies += [capsule(b, c, bod.forearm_radius) for i in range(3) for b, c in forearm_segments(robot, i, B[i], C[i])]
     bodies.append(fcl.CollisionObject(fcl.Cylinder(bod.platform_disc_radius, bod.platform_thickness), fcl.Transform(p)))
