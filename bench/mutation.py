@@ -85,8 +85,13 @@ MODULES = {
         "tests/test_workspace/test_design_oracles.py",
     ],
     # (test_optimize.py's whole study, test_folders.py's and test_trust.py's commands reach these too, at a minute
-    # per mutant: hours a run; their fast files alone, so each share is a lower bound)
-    "reports/optimize.py": ["tests/test_reports/test_optimize_parts.py", "tests/test_workspace/test_design_oracles.py"],
+    # per mutant: hours a run; their fast files alone, so each share is a lower bound. test_optimize_run.py runs a
+    # search of four designs in ten seconds, for the command's own run and writing)
+    "reports/optimize.py": [
+        "tests/test_reports/test_optimize_parts.py",
+        "tests/test_reports/test_optimize_run.py",
+        "tests/test_workspace/test_design_oracles.py",
+    ],
     "workspace/runs/folder.py": [
         "tests/test_workspace/test_folder_refusals.py",
         "tests/test_workspace/test_folder_rules.py",

@@ -400,14 +400,9 @@ EQUIVALENT = {
     },
     # limits.py as at e30207a
     "limits": {
+        # (the clips, 21-48, were called equivalent here, as the only caller reads no limit at a serial singularity;
+        # limit_angles is public, and test_classify_paths.py now checks its angles where the rounding happens)
         **{f"x_limit_angles__mutmut_{k}": "einsum's letters renamed: the same contraction" for k in (16, 45)},
-        **{
-            f"x_limit_angles__mutmut_{k}": "the clips guard against rounding past +-1, which happens only where a "
-            "cosine is +-1 or the tilt +-90 deg: the arm and forearm in line, or the forearm along the actuated axis, "
-            "both serial singularities; the only caller (classify_numpy) reads the limits only where the reach "
-            "mask holds, which excludes them"
-            for k in (21, 22, 27, 28, 32, 33, 47, 48)
-        },
         "x_within_limits__mutmut_9": ERRSTATE,
     },
     # folder.py as at 1f59c38

@@ -83,3 +83,29 @@ def test_a_joint_exactly_at_its_limit_is_within_it():
         past = np.nextafter(value, beyond[name])
         off = dataclasses.replace(robot, limits=dataclasses.replace(robot.limits, **{name: float(past)}))
         assert not within_limits(off, theta, B, C), name
+
+
+@pytest.mark.parametrize("name", ["paper", "delta3"])
+def test_the_limited_angles_at_their_ends_are_angles_not_nan(name):
+    """Arm and forearm in line (folded back: elbow 0; stretched: pi) and the forearm along the chain's joint axis
+    (tilt +-90 deg): the cosine and the sine come out a rounding past +-1 for most directions, and the angles
+    must still be the ends of their ranges, never NaN."""
+    from workspace.filters.limits import limit_angles
+    from workspace.robots.geometry import chain_axes
+
+    robot = Robot.paper() if name == "paper" else Robot.delta3()
+    _, w, A = chain_axes(robot)
+    d = np.random.default_rng(4).normal(size=(300, 1, 3))
+    d /= np.linalg.norm(d, axis=-1, keepdims=True)
+    B = A - robot.upper_arm * d  # B->A along d, at the arm's length
+    for sign, angle in ((1.0, 0.0), (-1.0, np.pi)):
+        cos = np.einsum("...ij,...ij->...i", A - B, sign * robot.forearm * d) / (robot.upper_arm * robot.forearm)
+        assert (np.abs(cos) > 1.0).sum() > 100  # the rounding the clip is there for
+        elbow, _ = limit_angles(robot, B, B + sign * robot.forearm * d)
+        np.testing.assert_allclose(elbow, angle, atol=1e-6)  # (arccos near +-1: sqrt of the rounding)
+    for sign in (1.0, -1.0):
+        C = B + sign * robot.forearm * w
+        rounded = (np.abs(np.einsum("...ij,ij->...i", C - B, w) / robot.forearm) > 1.0).sum()
+        assert rounded > 30 or name == "delta3"  # (the delta3's sines come out exact: its axes are round numbers)
+        _, tilt = limit_angles(robot, B, C)
+        np.testing.assert_allclose(tilt, sign * np.pi / 2, atol=1e-6)
