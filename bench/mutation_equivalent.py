@@ -1,6 +1,8 @@
 """The survivors of bench/mutation.py read and found equivalent: the module's results (its numbers, verdicts,
 exceptions and the files a user reads) are the same; where anything else differs (a RuntimeWarning numpy would
-print for a division whose result is then masked, the bytes of an internal file) the reason says so.
+print for a division whose result is then masked, the bytes of an internal file) the reason says so.  Four
+survivors change a number below a tolerance the model states, not to the bit (which nearly parallel segments take
+the parallel branch, where Newton stops): their reasons say by how much.
 
 By module (its file's stem) and mutant (mutmut's name, numbered per function from the module's source at the
 commit of its recorded run: a survivor's number means that mutant only while the source is unchanged), with why.
@@ -252,6 +254,11 @@ EQUIVALENT = {
     # forward.py as at a148c11
     "forward": {
         "x__wrap__mutmut_3": "(d - pi) and (d + pi) differ by 2 pi: the same remainder modulo 2 pi",
+        "x_forward_kinematics__mutmut_171": "the step's size with the turn's step (rad) among the translations' "
+        "max (mm) / scale (1180 mm): at most |d alpha| / 1180 more, which changes the stop only where the size is "
+        "within 0.1% of FK_TOL = 1e-11; there Newton takes one more step, that moves the pose by about the size's "
+        "square (1e-22 of the scale), below its last bit: the same verdict, one more in `steps` (a count for "
+        "diagnosis no answer reads)",
         **{
             f"x_forward_kinematics__mutmut_{k}": "as_poses gives floats already, and float angles; theta as given "
             "is only subtracted from floats"
@@ -332,6 +339,19 @@ EQUIVALENT = {
     # collision.py as at 8628221 (its survivors run again at a148c11)
     "collision": {
         "x__dot__mutmut_8": "einsum's letters renamed: the same contraction",
+        # (56-58: the distances the same to the threshold's own tolerance, not to the bit)
+        **{
+            f"x_segment_distance__mutmut_{k}": "which nearly parallel pairs (an angle under 1e-6 rad: a e - b^2 <= "
+            f"PARALLEL_EPS a e) take the parallel branch ({what}): both branches give the closest distance there "
+            "to within the lines' spread along the segment, 1e-6 of its length (1 um a metre; the parallel branch "
+            "takes s = 0, the general one divides by the rounding in a e - b^2 and its clamping brings s back), "
+            "far below any capsule's radius; the verdicts on every test's pairs are the same"
+            for k, what in (
+                (56, "a pair at the threshold to the last bit"),
+                (57, "the threshold / e^2"),
+                (58, "the threshold / a^2"),
+            )
+        },
         **{
             f"x_{f}__mutmut_{k}": "the ends are float arrays already (from the kernels' callers and the tests): "
             "the same floats; np.finfo(None) is float64's"

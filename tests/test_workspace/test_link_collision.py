@@ -11,7 +11,7 @@ import pytest
 from test_collision import _capsule
 
 from workspace import Robot
-from workspace.filters.collision import link_collision
+from workspace.filters.collision import link_collision, segment_distance
 from workspace.robots.geometry import PARALLEL_EPS, chain_axes
 
 
@@ -137,3 +137,20 @@ def test_the_projection_test_at_its_exact_edges():
     # parallel, the projections meeting at one point (t = 0, then t = 1), the lines 1 apart
     assert hit(o, x, (1, 1, 0), (2, 1, 0), 1.5) and hit((2, 0, 0), (3, 0, 0), (1, 1, 0), (2, 1, 0), 1.5)
     assert not hit(o, x, (1, 1, 0), (2, 1, 0), 1.0)
+
+
+def test_capsules_that_touch_do_not_collide():
+    """Two forearms crossing at right angles with a gap of exactly the reach (30 mm: two radii of 15 mm, no
+    clearance; every number an integer, so the distance comes out exact): touching is not colliding. One bit
+    closer, they collide. Every other pair of links is metres apart."""
+    robot = Robot.paper()
+    assert 2 * robot.bodies.forearm_radius + robot.bodies.clearance == 30.0
+    B = np.array([[2000.0, 1000.0, 2000.0], [1000.0, 2000.0, 2030.0], [-2000.0, 0.0, 2000.0], [0.0, -2000.0, 2000.0]])
+    C = np.array([[2000.0, 3000.0, 2000.0], [3000.0, 2000.0, 2030.0], [-2000.0, 0.0, 3000.0], [0.0, -2000.0, 3000.0]])
+    assert float(segment_distance(B[0], C[0], B[1], C[1])) == 30.0
+    for method in ("exact", "paper", "paper-ends"):
+        assert not link_collision(robot, B, C, method), method
+        closer = B.copy(), C.copy()
+        for X in closer:
+            X[1, 2] = np.nextafter(2030.0, 0.0)
+        assert link_collision(robot, *closer, method), method
