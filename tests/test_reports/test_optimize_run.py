@@ -1,8 +1,8 @@
 """reports.optimize's run and writing (``run_optimization``, ``_run``, ``_write``) on a search of four designs in
-one generation, in about ten seconds: each file's numbers against the designs measured again here, the ranking and
-the template against rules written here, the check words from the caller's function, the progress lines, the
-rerun that replays, and the files the folder refuses to overwrite (the command line and a real study are
-``test_optimize.py``'s)."""
+one generation, in about ten seconds: each file's numbers against the designs measured again here (outside the
+run), the ranking and the template against rules written here, the check words from the caller's function, the
+progress on stderr, the rerun that replays, and the folders the run refuses before work (the command line and a
+real study are ``test_optimize.py``'s)."""
 
 import copy
 import csv
@@ -43,12 +43,6 @@ def task():
     return parse_task(DOC)
 
 
-@pytest.fixture(scope="module")
-def run(task, tmp_path_factory):
-    out = tmp_path_factory.mktemp("run") / "out"
-    return out, optimize.run_optimization(task, out, seed=SEED, workers=1, quiet=True, check=_check)
-
-
 def _rows(out):
     with open(out / "front.csv") as f:
         return list(csv.DictReader(f))
@@ -82,8 +76,7 @@ def _dominates(task, a, b):
     return better
 
 
-def test_the_files_and_nothing_else(run):
-    out, summary = run
+def _the_files_and_nothing_else(out, summary):
     n = len(summary["front"])
     assert n >= 1
     expected = set(optimize.FIXED) | {f"designs/{k}.toml" for k in range(1, n + 1)}
@@ -97,8 +90,7 @@ def test_the_files_and_nothing_else(run):
     assert json.loads((out / "summary.json").read_text()) == json.loads(json.dumps(summary))
 
 
-def test_each_row_is_its_design_measured_again_at_both_steps(run, task):
-    out, summary = run
+def _each_row_is_its_design_measured_again_at_both_steps(out, summary, task):
     rows = _rows(out)
     assert [int(r["rank"]) for r in rows] == list(range(1, len(rows) + 1)) == [e["rank"] for e in summary["front"]]
     for row, entry in zip(rows, summary["front"]):
@@ -115,8 +107,7 @@ def test_each_row_is_its_design_measured_again_at_both_steps(run, task):
                 assert _same(math.nan if stored is None else stored, again.values[name])
 
 
-def test_the_ranking_follows_the_fine_values(run, task):
-    out, summary = run
+def _the_ranking_follows_the_fine_values(summary, task):
     fine = [evaluate_design(task, tuple(e["design"].values()), 80.0) for e in summary["front"]]
     # feasible first, then the non-dominated layers peeled one by one, then the first objective
     layer, left, depth = {}, [i for i, f in enumerate(fine) if f.feasible], 0
@@ -132,8 +123,7 @@ def test_the_ranking_follows_the_fine_values(run, task):
     assert keys == sorted(keys)
 
 
-def test_the_template_beside_the_front(run, task):
-    out, summary = run
+def _the_template_beside_the_front(summary, task):
     template = summary["template"]
     assert template["design"] == dict(zip(task.names, template_design(task)))
     for step, key in ((160.0, "search"), (80.0, "fine")):
@@ -149,8 +139,7 @@ def test_the_template_beside_the_front(run, task):
     assert summary["steps_mm"] == [160.0, 80.0] and summary["seed"] == SEED and summary["evaluations"] == 4
 
 
-def test_the_design_files_and_the_check_words_are_the_callers(run, task):
-    out, summary = run
+def _the_design_files_and_the_check_words_are_the_callers(out, summary, task):
     assert summary["check"] == "CHECK designs/RANK.toml AT 160.0 OF 2"
     for entry in summary["front"]:
         rank = entry["rank"]
@@ -163,8 +152,7 @@ def test_the_design_files_and_the_check_words_are_the_callers(run, task):
         assert [doc["geometry"][name] for name in task.names] == list(entry["design"].values())
 
 
-def test_the_history_is_the_search(run, task):
-    out, summary = run
+def _the_history_is_the_search(out, summary, task):
     with open(out / "history.csv") as f:
         history = list(csv.DictReader(f))
     assert [h["evaluation"] for h in history] == ["1", "2", "3", "4"] and {h["generation"] for h in history} == {"1"}
@@ -178,20 +166,63 @@ def test_the_history_is_the_search(run, task):
     assert {tuple(e["design"].values()) for e in summary["front"]} <= set(designs)
 
 
-def test_a_rerun_replays_every_evaluation_to_the_same_files(run, task, capsys):
-    out, summary = run
+def _bars(monkeypatch) -> list:
+    """The quiet asked of each progress bar the executor opens, recorded as it opens them."""
+    from workspace.runs import executor
+
+    asked, real = [], executor._progress
+
+    def progress(total, quiet, *args, **kw):
+        asked.append(quiet)
+        return real(total, quiet, *args, **kw)
+
+    monkeypatch.setattr(executor, "_progress", progress)
+    return asked
+
+
+def test_a_run_its_files_and_a_rerun_that_replays_them(task, tmp_path, capsys, monkeypatch):
+    """One test, so that mutation testing sees it reach the run: the run (quiet, through a symlink), each file's
+    numbers, then a rerun (not quiet) that replays every evaluation to the same files."""
+    bars = _bars(monkeypatch)
+    out, link = tmp_path / "out", tmp_path / "link"
+    out.mkdir()
+    link.symlink_to(out)
+    summary = optimize.run_optimization(task, link, seed=SEED, workers=1, quiet=True, check=_check)
+    assert capsys.readouterr().err == "" and bars and all(q is True for q in bars)
+    assert json.loads((out / ".deltasens-manifest.json").read_text())["kind"] == "optimize"
+    _the_files_and_nothing_else(out, summary)
+    _each_row_is_its_design_measured_again_at_both_steps(out, summary, task)
+    _the_ranking_follows_the_fine_values(summary, task)
+    _the_template_beside_the_front(summary, task)
+    _the_design_files_and_the_check_words_are_the_callers(out, summary, task)
+    _the_history_is_the_search(out, summary, task)
+    # summary.json for a reader: indented by one, its keys sorted
+    text = (out / "summary.json").read_text()
+    assert text.startswith('{\n "') and text.endswith("}\n") and '\n  "evaluations"' not in text
+    keys = [line.split('"')[1] for line in text.splitlines() if line.startswith(' "')]
+    assert keys == sorted(keys) and len(keys) == len(summary)
+
     before = _files(out)
-    capsys.readouterr()
-    again = optimize.run_optimization(task, out, seed=SEED, workers=1, quiet=False, check=_check)
+    bars.clear()
+    again = optimize.run_optimization(task, link, seed=SEED, workers=1, quiet=False, check=_check)
     err = capsys.readouterr().err
     n = len(summary["front"])
+    assert f"deltasens: {str(link)!r} is a symlink: writing into {str(out.resolve())!r}" in err
     assert f"deltasens: resuming: {4 + n + 2} evaluations were saved by an earlier run; replaying them" in err
     assert f"deltasens: re-checking the {n} designs of the front and the template at 80 mm" in err
+    assert False in bars  # the designs' bar (the figures' never shows: the report draws them beside its text)
     assert again == summary and _files(out) == before
 
 
-def test_quiet_says_nothing(tmp_path, capsys):
-    # a task no design meets: the run is short, and still writes its report
+@pytest.fixture(scope="module")
+def earlier(task, tmp_path_factory):
+    """The folder of an earlier run of the task, for the refusals (each test works on a copy)."""
+    out = tmp_path_factory.mktemp("earlier") / "out"
+    optimize.run_optimization(task, out, seed=SEED, workers=1, quiet=True, check=_check)
+    return out
+
+
+def test_a_task_no_design_meets_still_writes_its_report(tmp_path, capsys):
     doc = copy.deepcopy(DOC)
     doc["task"]["max_position_error_mm"] = 1e-6
     strict = parse_task(doc)
@@ -202,10 +233,10 @@ def test_quiet_says_nothing(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("name", ["front.csv", "report.md", "designs/1.toml", "designs/9.toml", "figures/mine.png"])
-def test_a_users_file_among_the_outputs_is_refused_before_work(run, task, tmp_path, name):
+def test_a_users_file_among_the_outputs_is_refused_before_work(earlier, task, tmp_path, name):
     # the last run's folder, with a file of the user's among its outputs (a new one, or one of ours edited)
     out = tmp_path / "o"
-    shutil.copytree(run[0], out)
+    shutil.copytree(earlier, out)
     (out / name).write_text("mine")
     before = _files(out)
     with pytest.raises(InputError, match=f"already holds {name!r}"):
@@ -214,11 +245,22 @@ def test_a_users_file_among_the_outputs_is_refused_before_work(run, task, tmp_pa
 
 
 @pytest.mark.parametrize("seed, workers, words", [(-1, 1, "`seed`"), (1.5, 1, "`seed`"), (1, 0, "`workers`")])
-def test_bad_seed_or_workers_refused_before_the_folder_is_read(run, task, tmp_path, seed, workers, words):
+def test_bad_seed_or_workers_refused_before_the_folder_is_read(earlier, task, tmp_path, seed, workers, words):
     out = tmp_path / "o"
-    shutil.copytree(run[0], out)
+    shutil.copytree(earlier, out)
     (out / "front.csv").write_text("mine")  # the folder would be refused too: the arguments are checked first
     before = _files(out)
     with pytest.raises(InputError, match=words):
         optimize.run_optimization(task, out, seed=seed, workers=workers, quiet=True)
+    assert _files(out) == before
+
+
+def test_a_folder_of_another_task_is_refused_before_work(earlier, tmp_path):
+    out = tmp_path / "o"
+    shutil.copytree(earlier, out)
+    before = _files(out)
+    other = copy.deepcopy(DOC)
+    other["task"]["alpha_deg"] = [0.0, 20.0]
+    with pytest.raises(InputError, match="holds the optimize of a different task"):
+        optimize.run_optimization(parse_task(other), out, seed=SEED, workers=1, quiet=True, check=_check)
     assert _files(out) == before

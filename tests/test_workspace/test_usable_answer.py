@@ -320,3 +320,22 @@ def test_a_finished_run_removes_its_chunks_without_a_note_about_other_runs(tmp_p
     err = capsys.readouterr().err
     assert "interrupted run" not in err
     assert not [p for p in out.iterdir() if p.name.startswith("chunks")]
+
+
+@pytest.mark.parametrize("quiet", [True, False])
+def test_quiet_reaches_every_progress_bar_of_the_answer(monkeypatch, quiet):
+    """Every phase of the answer (the sweep, the rotation range, the errors by forward kinematics, the drives'
+    guarantee) opens its progress bar as quiet as asked: a bar left at the executor's default would show on a
+    terminal under ``--quiet``."""
+    from workspace.runs import executor
+
+    asked, real = [], executor._progress
+
+    def progress(total, q, *args, **kw):
+        asked.append(q)
+        return real(total, q, *args, **kw)
+
+    monkeypatch.setattr(executor, "_progress", progress)
+    cyl = usable_cylinder(Robot.paper(), (0.0, 10.0), 80.0, 1.0, workers=1, quiet=quiet)
+    assert cyl.found and cyl.worst_capability
+    assert len(asked) >= 3 and asked == [quiet] * len(asked)

@@ -205,7 +205,9 @@ def _capable(task, robot, ev: Evaluation) -> Evaluation:
         cyl = UsableCylinder.from_dict(ev.cylinder)
         if not cyl.found:
             return ev
-        cap = worst_capability(cyl, robot, spaced_rotations(cyl.alpha_deg, cyl.alpha_verified_step_deg), workers=1)
+        cap = worst_capability(
+            cyl, robot, spaced_rotations(cyl.alpha_deg, cyl.alpha_verified_step_deg), workers=1, quiet=True
+        )
     values = {n: (float("nan") if cap.get(CAPABILITY_OBJECTIVES[n]) is None else cap[CAPABILITY_OBJECTIVES[n]])
               for n in asked}  # fmt: skip
     return dataclasses.replace(ev, values={**ev.values, **values})

@@ -39,7 +39,7 @@ def _piece(robot, poses) -> dict:
     return {k: float(np.min(v)) for k, v in cap.items() if k in POSE_KEYS}
 
 
-def worst_capability(cyl, robot, angles_deg, workers=1, client=None, pool=None) -> dict:
+def worst_capability(cyl, robot, angles_deg, workers=1, client=None, pool=None, quiet=False) -> dict:
     """The least of each capability figure over the cylinder's grid points and the rotations ``angles_deg``.
 
     Parameters
@@ -48,6 +48,7 @@ def worst_capability(cyl, robot, angles_deg, workers=1, client=None, pool=None) 
     robot : Robot (its ``drives``)
     angles_deg : every rotation the range was verified at [deg]
     workers, client, pool : where the poses are evaluated (:func:`workspace.runs.executor.run`)
+    quiet : no progress bar
 
     Returns
     -------
@@ -62,7 +63,7 @@ def worst_capability(cyl, robot, angles_deg, workers=1, client=None, pool=None) 
         for name, v in got.items():
             least[name] = min(least.get(name, np.inf), v)  # NaN (a redundant robot's forces) stays NaN
 
-    run(functools.partial(_piece, robot), pieces, sink, workers=workers, client=client, pool=pool)
+    run(functools.partial(_piece, robot), pieces, sink, workers=workers, client=client, pool=pool, quiet=quiet)
     return {k: (None if not np.isfinite(v) else v) for k, v in least.items()}
 
 

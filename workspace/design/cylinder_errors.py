@@ -40,7 +40,7 @@ def cylinder_cells(cyl, grid) -> np.ndarray:
     return np.column_stack([X[inside], Y[inside], Z[inside]])
 
 
-def checked_errors(cyl, robot, angles_deg, workers=1, client=None, pool=None):
+def checked_errors(cyl, robot, angles_deg, workers=1, client=None, pool=None, quiet=False):
     """The cylinder with its worst and mean position errors by forward kinematics at every rotation given.
 
     The larger of the first-order and the exact error at each point and rotation;
@@ -52,6 +52,7 @@ def checked_errors(cyl, robot, angles_deg, workers=1, client=None, pool=None):
     robot : Robot (4 chains: forward kinematics is that of the 3T1R platform)
     angles_deg : every rotation the range was verified at [deg]
     workers, client, pool : where the poses are evaluated (:func:`workspace.runs.executor.run`)
+    quiet : no progress bar
 
     Returns
     -------
@@ -69,7 +70,15 @@ def checked_errors(cyl, robot, angles_deg, workers=1, client=None, pool=None):
             raise _Beyond  # the worst and the mean are beyond the linear model: no need to look further
 
     try:
-        run(functools.partial(nonlinear_errors, robot), pieces, sink, workers=workers, client=client, pool=pool)
+        run(
+            functools.partial(nonlinear_errors, robot),
+            pieces,
+            sink,
+            workers=workers,
+            client=client,
+            pool=pool,
+            quiet=quiet,
+        )
     except _Beyond:
         return dataclasses.replace(cyl, worst_position_error_mm=np.inf, mean_position_error_mm=np.inf)
     return dataclasses.replace(

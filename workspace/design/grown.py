@@ -127,7 +127,9 @@ def swept(task, robot, x, step, sizes, grid) -> Evaluation:
         least["free"] |= bool(free.any())
         least["errors"].append(np.nanmin(res["position_error_mm"][free], initial=np.inf))
 
-    run(functools.partial(evaluate_chunk, robot, grid, nonlinear=nonlinear, capability=False), chunks, first, workers=1)
+    # inside one design's evaluation: no bar of its own (the synthesis's counts the designs)
+    fn = functools.partial(evaluate_chunk, robot, grid, nonlinear=nonlinear, capability=False)
+    run(fn, chunks, first, workers=1, quiet=True)
     if not least["free"]:
         return infeasible(x, step, "no collision-free, non-singular point", VIOLATION_UNREACHABLE, sizes)
 
@@ -158,7 +160,7 @@ def swept(task, robot, x, step, sizes, grid) -> Evaluation:
         anchor=task.anchor,
     )
     if nonlinear == "none" and cyl.found and not robot.redundant:
-        cyl = checked_errors(cyl, robot, angles, workers=1)  # the errors no bound needed, checked
+        cyl = checked_errors(cyl, robot, angles, workers=1, quiet=True)  # the errors no bound needed, checked
     if not cyl.found and task.constraints():
         shortfall = VIOLATION_SHORT + _short(cands, step, task)
         return infeasible(x, step, "no usable cylinder as large as the task asks", shortfall, sizes, cyl.to_dict())

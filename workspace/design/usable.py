@@ -237,9 +237,9 @@ def _answer(robot, acc, alpha_deg, question, workers, client, quiet, store):
             acc, robot, alpha_deg, min_diameter_mm, min_height_mm, method, verified=verified, anchor=anchor
         )
         if nonlinear == "none" and cyl.found and not robot.redundant:
-            cyl = checked_errors(cyl, robot, angles, workers, client, pool)
+            cyl = checked_errors(cyl, robot, angles, workers, client, pool, quiet)
         if cyl.found:
-            cap = worst_capability(cyl, robot, angles, workers, client, pool)
+            cap = worst_capability(cyl, robot, angles, workers, client, pool, quiet)
             cyl = dataclasses.replace(cyl, worst_capability=cap)
     return cyl
 
