@@ -418,6 +418,24 @@ EQUIVALENT = {
         },
         **{f"x_classify_numpy__mutmut_{k}": ERRSTATE for k in (55, 56, 57, 58)},
     },
+    # sensitivity/closed.py as at 7e9b20a
+    "closed": {
+        **{
+            f"x_closed_kernel__mutmut_{k}": "the column factors (np.ones(n)) serve only the kernel's kappa, which "
+            f"closed_kernel does not ask for ({what}): the same sigmas"
+            for k, what in ((2, "shape[+1]"), (3, "shape[-2], equal for the square K it takes"), (8, "None"))
+        },
+        **{
+            f"x_closed_kernel__mutmut_{k}": "do_kappa: the kernel also computes kappa, which closed_kernel does "
+            "not return (None reads as false): the same sigmas"
+            for k in (10, 16, 19)
+        },
+        **{
+            f"x_closed_numpy__mutmut_{k}": "full_matrices: only U grows (m x m), and U is discarded; s and V^T "
+            "are the same"
+            for k in (31, 33, 34)
+        },
+    },
     # limits.py as at e30207a
     "limits": {
         # (the clips, 21-48, were called equivalent here, as the only caller reads no limit at a serial singularity;
