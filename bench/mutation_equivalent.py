@@ -418,6 +418,21 @@ EQUIVALENT = {
         },
         **{f"x_classify_numpy__mutmut_{k}": ERRSTATE for k in (55, 56, 57, 58)},
     },
+    # reports/optimize.py as at 351b500 (its source unchanged since)
+    "optimize": {
+        **{
+            f"x{f}__mutmut_{k}": "where the designs are evaluated and drawn (workers, client, pool, the scheduler "
+            "asked for): the same files, as test_optimize.py's one process, two processes and a Dask cluster show"
+            for f, k in [("__run", k) for k in (36, 37, 38, 39, 43, 44, 45)]
+            + [("_run_optimization", k) for k in (7, 11, 12)]
+            + [("__write", 130)]
+        },
+        **{
+            f"x__run__mutmut_{k}": "flush: sys.stderr is line-buffered (Python 3.9 on), and each progress line ends "
+            "with a newline: the same output at the same moments"
+            for k in (4, 7, 8)
+        },
+    },
     # sensitivity/closed.py as at 7e9b20a
     "closed": {
         **{

@@ -209,6 +209,7 @@ def test_a_run_its_files_and_a_rerun_that_replays_them(task, tmp_path, capsys, m
     n = len(summary["front"])
     assert f"deltasens: {str(link)!r} is a symlink: writing into {str(out.resolve())!r}" in err
     assert f"deltasens: resuming: {4 + n + 2} evaluations were saved by an earlier run; replaying them" in err
+    assert "deltasens: generation 1/1: 4 evaluations (0 computed, 4 replayed or repeated)" in err  # the search's
     assert f"deltasens: re-checking the {n} designs of the front and the template at 80 mm" in err
     assert False in bars  # the designs' bar (the figures' never shows: the report draws them beside its text)
     assert again == summary and _files(out) == before
@@ -223,11 +224,14 @@ def earlier(task, tmp_path_factory):
 
 
 def test_a_task_no_design_meets_still_writes_its_report(tmp_path, capsys):
+    """And with the documented defaults: seed 1, and progress on stderr."""
     doc = copy.deepcopy(DOC)
     doc["task"]["max_position_error_mm"] = 1e-6
     strict = parse_task(doc)
-    summary = optimize.run_optimization(strict, tmp_path / "o", seed=SEED, workers=1, quiet=True, check=_check)
-    assert capsys.readouterr().err == ""
+    summary = optimize.run_optimization(strict, tmp_path / "o", workers=1, check=_check)
+    err = capsys.readouterr().err
+    assert summary["seed"] == 1 and "deltasens: generation 1/1: 4 evaluations (4 computed" in err
+    assert "deltasens: re-checking the 0 designs of the front and the template at 80 mm" in err
     assert summary["front"] == [] and (tmp_path / "o" / "report.md").is_file()
     assert summary["check"] == "CHECK designs/RANK.toml AT 160.0 OF 2"
 
