@@ -20,7 +20,7 @@ from .errors import SensitivityError
 RCOND_MIN = 1e-10
 
 #: Equilibration would blow a column (or row) of pure rounding noise up to unit
-#: norm, so one shorter than this times the longest counts as zero (the K is then
+#: norm, so one no longer than this times the longest counts as zero (the K is then
 #: singular).  Coordinates whose units differ by more than 1e13 are not supported.
 ZERO_COLUMN = 1e-13
 
