@@ -433,6 +433,29 @@ EQUIVALENT = {
             for k in (4, 7, 8)
         },
     },
+    # sensitivity/_validate.py as at d387e5d
+    "_validate": {
+        "x_block_scaling__mutmut_10": "einsum's letters renamed: the same contraction",
+        **{f"x_{f}__mutmut_{k}": ERRSTATE for f, k in [("block_scaling", k) for k in (26, 27, 28, 29)]},
+        "x_nan_and_rank__mutmut_23": ERRSTATE,
+        **{
+            f"x_nan_and_rank__mutmut_{k}": f"a {what} no longer than ZERO_COLUMN times the longest is zero: divided "
+            "by 2 instead of 1 it stays zero"
+            for k, what in ((60, "row"), (92, "column"))
+        },
+        "x_nan_and_rank__mutmut_71": "a column exactly ZERO_COLUMN times its pose's longest, to the bit: no K lands "
+        "there after the rows are made unit (the rows' twin, 39, is killed by diag(1, 1e-13), whose norms are exact)",
+        "x_nan_and_rank__mutmut_153": "an rcond exactly RCOND_MIN, to the bit: the bar's one value, which no "
+        "equilibrated K meets (just above and just below are tested)",
+        "x_nan_and_rank__mutmut_136": "compute_uv=None reads as false: the singular values alone, the same",
+        "x_power_scaled__mutmut_7": "nan_to_num's default nan is 0.0 (and K holds no inf: as_jacobians refuses it)",
+        **{
+            f"x_power_scaled__mutmut_{k}": "a zero K's power, from frexp of 0 or of 2, is set to 0 on the next line"
+            for k in (21, 23)
+        },
+        "x_real_array__mutmut_3": "np.asarray of an ndarray is that ndarray: the same array either way",
+        "x_real_array__mutmut_15": "a dtype's kind is one letter, and 'X' is none: the same test",
+    },
     # sensitivity/closed.py as at 7e9b20a
     "closed": {
         **{

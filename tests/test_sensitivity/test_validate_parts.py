@@ -14,6 +14,7 @@ from sensitivity._validate import (
     index_sets,
     nan_and_rank,
     power_scaled,
+    real_array,
 )
 from sensitivity.errors import SensitivityError
 
@@ -191,5 +192,19 @@ def test_a_k_that_is_not_a_stack_of_matrices_is_named():
     with pytest.raises(SensitivityError) as err:
         as_jacobians(np.ones(3))
     assert str(err.value) == "`K` must have shape (..., m, n); got an array of 1 dimension(s)"
-    with pytest.raises(SensitivityError, match="^`K` must have at least as many rows"):
-        as_jacobians(np.ones((2, 3)))
+    with pytest.raises(SensitivityError) as err:
+        as_jacobians(np.ones((5, 2, 3)))
+    assert str(err.value) == (
+        "`K` must have at least as many rows (actuators) as columns (platform coordinates); got shape (2, 3)"
+    )
+    with pytest.raises(SensitivityError) as err:
+        as_jacobians(np.eye(2) * 1j)
+    assert str(err.value).startswith("`K` must be real numbers")
+
+
+def test_numbers_in_any_form_become_float64():
+    for value in ([[1, 2], [3, 4]], np.array([[1, 2], [3, 4]], dtype=np.int32), np.array([[1.0, 2]], dtype=object)):
+        got = real_array(value, "K")
+        assert got.dtype == np.float64 and got.tolist() == np.asarray(value, dtype=float).tolist()
+    with pytest.raises(SensitivityError, match="^`K` must be an array of numbers$"):
+        real_array([["a", 1.0]], "K")
