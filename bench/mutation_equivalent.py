@@ -456,6 +456,15 @@ EQUIVALENT = {
         "x_real_array__mutmut_3": "np.asarray of an ndarray is that ndarray: the same array either way",
         "x_real_array__mutmut_15": "a dtype's kind is one letter, and 'X' is none: the same test",
     },
+    # sensitivity/vertices.py as at 3c8511f (a partial run: 43 of 224 mutants)
+    "vertices": {
+        **{
+            f"x_vertex_sigmas__mutmut_{k}": "the number of poses a block holds (for memory): each pose's vertices "
+            "are its own, so any block gives the same values"
+            for k in (17, 21, 22, 27, 28, 29, 30)
+        },
+        "x_vertex_sigmas__mutmut_7": "numpy reads any negative size as the one unknown dimension",
+    },
     # sensitivity/closed.py as at 7e9b20a
     "closed": {
         **{

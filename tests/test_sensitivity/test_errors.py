@@ -173,6 +173,9 @@ def test_singular_K_has_no_polytope():
     for call in (polytope_vertices, lambda K: support_lower_bound(K, TRANS, np.eye(3))):
         with pytest.raises(RankDeficientError, match="full column rank"):
             call(K)
+    with pytest.raises(RankDeficientError) as err:
+        polytope_vertices(K)
+    assert str(err.value) == "`K` is not of full column rank: its polytope {x : ||K x||_inf <= 1} is unbounded"
 
 
 def test_robot_indices_refuse_an_unknown_method(robot):
