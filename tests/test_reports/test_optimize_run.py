@@ -13,6 +13,7 @@ import tomllib
 
 import pytest
 from helpers import task_doc
+from test_optimize_parts import _dominates_by_hand as _dominates
 
 from reports import optimize
 from workspace.design.candidate import evaluate_design, evaluate_template, template_design
@@ -59,21 +60,6 @@ def _same(a, b):
 
 def _value(cell):
     return math.nan if cell == "" else float(cell)
-
-
-def _dominates(task, a, b):
-    """a at least as good as b in every objective and better in one; feasible before infeasible."""
-    if not a.feasible:
-        return False
-    if not b.feasible:
-        return True
-    better = False
-    for name, sense in task.objectives:
-        x, y = (a.values[name], b.values[name]) if sense == "min" else (-a.values[name], -b.values[name])
-        if x > y:
-            return False
-        better |= x < y
-    return better
 
 
 def _the_files_and_nothing_else(out, summary):

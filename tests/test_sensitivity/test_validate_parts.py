@@ -98,13 +98,14 @@ def _nearly_singular(eps):
     return K * np.array([1.0, 1e-3, 1.0, 1e2])[:, None]
 
 
-def _at(rcond):
-    """The nearly singular K whose rcond by hand is ``rcond`` (bisection on log eps: it grows with eps)."""
-    lo, hi = -14.0, -6.0
+def _at(rcond, make=_nearly_singular, by_hand=_rcond_by_hand):
+    """The K ``make(eps)`` whose rcond by hand is ``rcond`` (bisection on log eps over 1e-14..1e-4: it grows with
+    eps)."""
+    lo, hi = -14.0, -4.0
     for _ in range(80):
         mid = (lo + hi) / 2
-        lo, hi = (mid, hi) if _rcond_by_hand(_nearly_singular(10.0**mid)) < rcond else (lo, mid)
-    return _nearly_singular(10.0**hi)
+        lo, hi = (mid, hi) if by_hand(make(10.0**mid)) < rcond else (lo, mid)
+    return make(10.0**hi)
 
 
 def test_the_rank_test_at_rcond_min_pose_by_pose():
@@ -147,14 +148,8 @@ def test_the_rank_test_of_a_redundant_k_at_rcond_min():
         K[:, 1] = K[:, 0] + eps * K[:, 1]
         return K * np.array([1.0, 1e-3, 1.0, 1e2, 1.0])[:, None]
 
-    def at(rcond):
-        lo, hi = -14.0, -4.0
-        for _ in range(80):
-            mid = (lo + hi) / 2
-            lo, hi = (mid, hi) if _rcond2_by_hand(redundant(10.0**mid)) < rcond else (lo, mid)
-        return redundant(10.0**hi)
-
-    _, singular, _ = nan_and_rank(np.stack([at(1.15 * RCOND_MIN), at(0.85 * RCOND_MIN)]))
+    pair = [_at(f * RCOND_MIN, redundant, _rcond2_by_hand) for f in (1.15, 0.85)]
+    _, singular, _ = nan_and_rank(np.stack(pair))
     assert singular.tolist() == [False, True]
     idle = np.vstack([np.eye(3), np.zeros((1, 3))])
     assert not nan_and_rank(idle)[1] and nan_and_rank(idle[:3] * [[1.0], [1.0], [0.0]])[1]
