@@ -433,7 +433,7 @@ EQUIVALENT = {
             for k in (4, 7, 8)
         },
     },
-    # sensitivity/_validate.py as at d387e5d
+    # sensitivity/_validate.py as at 3c8511f
     "_validate": {
         "x_block_scaling__mutmut_10": "einsum's letters renamed: the same contraction",
         **{f"x_{f}__mutmut_{k}": ERRSTATE for f, k in [("block_scaling", k) for k in (26, 27, 28, 29)]},
