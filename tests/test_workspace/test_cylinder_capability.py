@@ -116,7 +116,7 @@ def test_the_executor_is_told_where(monkeypatch):
 
     told = record_run(monkeypatch, cylinder_capability)
     client, pool = object(), object()
-    worst_capability(_cyl(), Robot.paper(), [0.0], workers=3, client=client, pool=pool)
+    worst_capability(_cyl(), Robot.paper(), [0.0], workers=3, client=client, pool=pool, quiet=True)
     worst_capability(_cyl(), Robot.paper(), [0.0])
-    assert told[0] == {"workers": 3, "client": client, "pool": pool}
-    assert told[1] == {"workers": 1, "client": None, "pool": None}  # in this process unless told
+    assert told[0] == {"workers": 3, "client": client, "pool": pool, "quiet": True}
+    assert told[1] == {"workers": 1, "client": None, "pool": None, "quiet": False}  # here, with a bar, unless told
