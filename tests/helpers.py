@@ -138,6 +138,21 @@ def task_doc(**changes):
     return doc
 
 
+def record_bars(monkeypatch) -> list:
+    """The quiet asked of each progress bar the executor opens, recorded as it opens them (the bar itself is
+    still made by the executor's own function)."""
+    from workspace.runs import executor
+
+    asked, real = [], executor._progress
+
+    def progress(total, quiet, *args, **kw):
+        asked.append(quiet)
+        return real(total, quiet, *args, **kw)
+
+    monkeypatch.setattr(executor, "_progress", progress)
+    return asked
+
+
 def record_run(monkeypatch, module) -> list:
     """Replace ``module.run`` (the executor, as the module imported it) by one that records each call's keyword
     arguments (where and how visibly it was asked to evaluate) and evaluates the chunks here, in turn; returns the

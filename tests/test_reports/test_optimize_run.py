@@ -12,7 +12,8 @@ import shutil
 import tomllib
 
 import pytest
-from helpers import task_doc
+from helpers import record_bars, task_doc
+from test_optimize import _files, _rows
 from test_optimize_parts import _dominates_by_hand as _dominates
 
 from reports import optimize
@@ -44,15 +45,6 @@ def task():
     return parse_task(DOC)
 
 
-def _rows(out):
-    with open(out / "front.csv") as f:
-        return list(csv.DictReader(f))
-
-
-def _files(out):
-    return {p.relative_to(out).as_posix(): p.read_bytes() for p in sorted(out.rglob("*")) if p.is_file()}
-
-
 def _same(a, b):
     """Equal, NaN equal to NaN (a value the design does not have)."""
     return a == b or (math.isnan(a) and math.isnan(b))
@@ -76,14 +68,27 @@ def _the_files_and_nothing_else(out, summary):
     assert json.loads((out / "summary.json").read_text()) == json.loads(json.dumps(summary))
 
 
-def _each_row_is_its_design_measured_again_at_both_steps(out, summary, task):
+STEPS = ((160.0, "search"), (80.0, "fine"))
+
+
+def _measured_again(summary, task) -> dict:
+    """The front's designs and the template measured again here, outside the run, at both steps:
+    {"search" | "fine": ([evaluation per front row], template's evaluation)}."""
+    designs = [tuple(e["design"].values()) for e in summary["front"]]
+    return {
+        key: ([evaluate_design(task, d, step) for d in designs], evaluate_template(task, step)) for step, key in STEPS
+    }
+
+
+def _each_row_is_its_design_measured_again_at_both_steps(out, summary, task, again_at):
     rows = _rows(out)
     assert [int(r["rank"]) for r in rows] == list(range(1, len(rows) + 1)) == [e["rank"] for e in summary["front"]]
-    for row, entry in zip(rows, summary["front"]):
+    for k, (row, entry) in enumerate(zip(rows, summary["front"])):
         design = tuple(float(row[name]) for name in task.names)
         assert entry["design"] == dict(zip(task.names, design)) and entry["file"] == f"designs/{row['rank']}.toml"
-        for step, key in ((160.0, "search"), (80.0, "fine")):
-            again = evaluate_design(task, design, step)
+        for step, key in STEPS:
+            again = again_at[key][0][k]
+            assert again.design == design
             tag = f"@{step:g}mm"
             assert row["feasible" + tag] == str(int(again.feasible)) and row["reason" + tag] == again.reason
             assert entry[key]["feasible"] == again.feasible and entry[key]["reason"] == again.reason
@@ -93,8 +98,8 @@ def _each_row_is_its_design_measured_again_at_both_steps(out, summary, task):
                 assert _same(math.nan if stored is None else stored, again.values[name])
 
 
-def _the_ranking_follows_the_fine_values(summary, task):
-    fine = [evaluate_design(task, tuple(e["design"].values()), 80.0) for e in summary["front"]]
+def _the_ranking_follows_the_fine_values(task, again_at):
+    fine = again_at["fine"][0]
     # feasible first, then the non-dominated layers peeled one by one, then the first objective
     layer, left, depth = {}, [i for i, f in enumerate(fine) if f.feasible], 0
     while left:
@@ -109,17 +114,16 @@ def _the_ranking_follows_the_fine_values(summary, task):
     assert keys == sorted(keys)
 
 
-def _the_template_beside_the_front(summary, task):
+def _the_template_beside_the_front(summary, task, again_at):
     template = summary["template"]
     assert template["design"] == dict(zip(task.names, template_design(task)))
-    for step, key in ((160.0, "search"), (80.0, "fine")):
-        again = evaluate_template(task, step)
+    for _, key in STEPS:
+        again = again_at[key][1]
         assert template[key]["feasible"] == again.feasible and template[key]["reason"] == again.reason
         for name in task.reported():
             stored = template[key]["values"][name]
             assert _same(math.nan if stored is None else stored, again.values[name]), (key, name)
-    t_fine = evaluate_template(task, 80.0)
-    fine = [evaluate_design(task, tuple(e["design"].values()), 80.0) for e in summary["front"]]
+    fine, t_fine = again_at["fine"]
     expected = [e["rank"] for e, f in zip(summary["front"], fine) if _dominates(task, f, t_fine)]
     assert template["dominated_by"] == expected
     assert summary["steps_mm"] == [160.0, 80.0] and summary["seed"] == SEED and summary["evaluations"] == 4
@@ -152,24 +156,10 @@ def _the_history_is_the_search(out, summary, task):
     assert {tuple(e["design"].values()) for e in summary["front"]} <= set(designs)
 
 
-def _bars(monkeypatch) -> list:
-    """The quiet asked of each progress bar the executor opens, recorded as it opens them."""
-    from workspace.runs import executor
-
-    asked, real = [], executor._progress
-
-    def progress(total, quiet, *args, **kw):
-        asked.append(quiet)
-        return real(total, quiet, *args, **kw)
-
-    monkeypatch.setattr(executor, "_progress", progress)
-    return asked
-
-
 def test_a_run_its_files_and_a_rerun_that_replays_them(task, tmp_path, capsys, monkeypatch):
     """One test, so that mutation testing sees it reach the run: the run (quiet, through a symlink), each file's
     numbers, then a rerun (not quiet) that replays every evaluation to the same files."""
-    bars = _bars(monkeypatch)
+    bars = record_bars(monkeypatch)
     out, link = tmp_path / "out", tmp_path / "link"
     out.mkdir()
     link.symlink_to(out)
@@ -177,9 +167,10 @@ def test_a_run_its_files_and_a_rerun_that_replays_them(task, tmp_path, capsys, m
     assert capsys.readouterr().err == "" and bars and all(q is True for q in bars)
     assert json.loads((out / ".deltasens-manifest.json").read_text())["kind"] == "optimize"
     _the_files_and_nothing_else(out, summary)
-    _each_row_is_its_design_measured_again_at_both_steps(out, summary, task)
-    _the_ranking_follows_the_fine_values(summary, task)
-    _the_template_beside_the_front(summary, task)
+    again_at = _measured_again(summary, task)
+    _each_row_is_its_design_measured_again_at_both_steps(out, summary, task, again_at)
+    _the_ranking_follows_the_fine_values(task, again_at)
+    _the_template_beside_the_front(summary, task, again_at)
     _the_design_files_and_the_check_words_are_the_callers(out, summary, task)
     _the_history_is_the_search(out, summary, task)
     # summary.json for a reader: indented by one, its keys sorted

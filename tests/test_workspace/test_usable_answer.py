@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 import pytest
-from helpers import cylinder_points, usable_pose_by_pose, usable_set
+from helpers import cylinder_points, record_bars, usable_pose_by_pose, usable_set
 from test_design_oracles import brute_force
 
 from workspace import Robot
@@ -327,15 +327,7 @@ def test_quiet_reaches_every_progress_bar_of_the_answer(monkeypatch, quiet):
     """Every phase of the answer (the sweep, the rotation range, the errors by forward kinematics, the drives'
     guarantee) opens its progress bar as quiet as asked: a bar left at the executor's default would show on a
     terminal under ``--quiet``."""
-    from workspace.runs import executor
-
-    asked, real = [], executor._progress
-
-    def progress(total, q, *args, **kw):
-        asked.append(q)
-        return real(total, q, *args, **kw)
-
-    monkeypatch.setattr(executor, "_progress", progress)
+    asked = record_bars(monkeypatch)
     cyl = usable_cylinder(Robot.paper(), (0.0, 10.0), 80.0, 1.0, workers=1, quiet=quiet)
     assert cyl.found and cyl.worst_capability
     assert len(asked) >= 3 and asked == [quiet] * len(asked)
