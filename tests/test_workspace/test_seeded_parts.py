@@ -12,6 +12,7 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
+from helpers import record_run
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -276,25 +277,41 @@ def test_the_range_is_screened_at_its_two_ends_last_first():
 def test_on_real_designs_at_a_coarse_step_the_search_gives_the_full_sweeps_answer(
     alpha, d_min, h_min, anchor, seed, piece, monkeypatch
 ):
-    # test_seeded.py's comparison on a few designs at 80 mm (a second or two): the real poses through
+    # test_seeded.py's comparison on a few designs at 80 mm (a few seconds): the real poses through
     # _Search._evaluate, which the fields above stand in for; in pieces of 97 poses, the results of many pieces
-    # gathered in the order of the points and angles
+    # run on two worker processes and gathered in the order of the points and angles. One pool serves every
+    # evaluation: a pool started per evaluation (as run does for a caller with none) cost 30 s a design here
     import functools
 
     from test_seeded import WHOLE_SET, _both, _task
 
+    from workspace.runs.executor import local_pool, run
     from workspace.runs.grid import pose_pieces
 
-    if piece is not None:
-        monkeypatch.setattr(seeded, "pose_pieces", functools.partial(pose_pieces, size=piece))
     task = _task(80.0, alpha, d_min, h_min, anchor)
     rng = np.random.default_rng(seed)
     feasible = 0
-    for _ in range(4):
-        got, full = _both(task, tuple(rng.uniform(task.lower, task.upper)), 80.0)
-        assert got.feasible == full.feasible and got.values == full.values, (got.reason, full.reason)
-        if full.feasible:
-            feasible += 1
-            a = {k: v for k, v in got.cylinder.items() if k not in WHOLE_SET}
-            assert a == {k: v for k, v in full.cylinder.items() if k not in WHOLE_SET}
+    with local_pool(2) as pool:
+        if piece is not None:
+            monkeypatch.setattr(seeded, "pose_pieces", functools.partial(pose_pieces, size=piece))
+            monkeypatch.setattr(seeded, "run", functools.partial(run, pool=pool))
+        for _ in range(4):
+            got, full = _both(task, tuple(rng.uniform(task.lower, task.upper)), 80.0)
+            assert got.feasible == full.feasible and got.values == full.values, (got.reason, full.reason)
+            if full.feasible:
+                feasible += 1
+                a = {k: v for k, v in got.cylinder.items() if k not in WHOLE_SET}
+                assert a == {k: v for k, v in full.cylinder.items() if k not in WHOLE_SET}
+        if piece is not None:
+            assert pool._executor is not None  # the pieces did start the pool's processes
     assert feasible >= 2
+
+
+def test_an_evaluation_runs_in_its_own_process_quietly(monkeypatch):
+    # inside a synthesis each design is evaluated in one worker: its poses start no processes and no bar
+    from test_seeded import _both, _task
+
+    told = record_run(monkeypatch, seeded)
+    task = _task(80.0, (0.0, 45.0), 240.0, 80.0)
+    _both(task, tuple(np.random.default_rng(5).uniform(task.lower, task.upper)), 80.0)
+    assert told and all(kw == {"workers": 1, "quiet": True} for kw in told)

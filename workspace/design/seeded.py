@@ -131,7 +131,8 @@ class _Search:
             functools.partial(evaluate_poses, self.robot, nonlinear=nonlinear, capability=False),
             pieces,
             lambda k, r: out.append(r),
-            quiet=True,  # inside one design's evaluation: the synthesis's bar counts the designs
+            workers=1,  # inside one design's evaluation, in the synthesis's worker: no processes of its own
+            quiet=True,  # and no bar: the synthesis's bar counts the designs
         )
         res = {name: np.concatenate([r[name] for r in out]) for name in out[0]} if len(out) > 1 else out[0]
         n = len(pts)
