@@ -190,10 +190,13 @@ def test_the_check_call_of_a_task_cylinder_gives_back_the_evaluation(tmp_path):
     )
     also = parse_task(task_doc(**{
         "task.cylinder": {"diameter_mm": 300.0, "height_mm": 80.0, "anchor": "belt"}, "task.anchor": "belt",
+        "task.min_diameter_mm": 150.0,  # (a grown cylinder too: else its anchor is refused)
         "task.max_orientation_error_deg": 0.05, "objectives.maximize": [],
         "objectives.minimize": ["task_position_error_mm", "footprint_mm"],
     }))  # fmt: skip
-    assert optimize.check_call(also, "designs/2.toml", 40.0) == call  # the grown cylinder's anchor is not the fit's
+    assert (
+        optimize.check_call(also, "designs/2.toml", 40.0) == call
+    )  # the grown cylinder's anchor and size are not the fit's
     _write_design(tmp_path / "designs" / "2.toml", task, design)
     import workspace.design.fit  # noqa: F401  (the call names the module: as a user's session would have it)
 

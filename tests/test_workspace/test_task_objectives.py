@@ -60,6 +60,21 @@ def test_a_payload_needs_the_cycle_objective():
     assert parse_task(_doc("paper", minimize=["cycle_time_s"], payload_kg=0.3)).payload_kg == 0.3
 
 
+def test_the_grown_cylinders_anchor_needs_the_grown_cylinder():
+    # with a task cylinder and nothing asked of the grown one, no cylinder is grown: its anchor would be ignored
+    for anchor in ("belt", "none"):
+        _refused(
+            _doc("paper", cylinder=CYLINDER, anchor=anchor),
+            "task file: `task.anchor`: expected an anchor only with an objective or a minimum size of the grown "
+            f"cylinder (the task cylinder stands where cylinder.anchor says), got {anchor!r}",
+        )
+    # taken where a cylinder is grown: an objective of it, a minimum size, or no task cylinder at all
+    assert parse_task(_doc("paper", maximize=["cylinder_volume_l"], cylinder=CYLINDER, anchor="belt")).anchor == "belt"
+    assert parse_task(_doc("paper", cylinder=CYLINDER, anchor="belt", min_diameter_mm=200.0)).anchor == "belt"
+    assert parse_task(_doc("paper", anchor="belt")).anchor == "belt"
+    assert parse_task(_doc("paper", cylinder=CYLINDER)).anchor == "none"  # not given: the default, unused
+
+
 def test_the_cycle_needs_a_conveyor_and_unique_torques(tmp_path):
     _refused(
         _doc(_robot_file(tmp_path, "no belt"), minimize=["cycle_time_s"]),

@@ -7,7 +7,8 @@ from .evaluation import ROTATION_OBJECTIVES, TASK_OBJECTIVES
 
 def check_objectives(checked, robot, task: dict, fail) -> None:
     """What each objective needs: a platform that turns for a rotation objective, a task cylinder for a task
-    objective, a conveyor and unique torques for the cycle, computed forces for a force.
+    objective, a conveyor and unique torques for the cycle, computed forces for a force; and what a field needs:
+    the cycle for a payload, the grown cylinder for its anchor.
 
     ``checked``: the :class:`~workspace.design.task_file.Task`; ``robot``: its template; ``task``: the file's
     ``[task]`` table; ``fail(where, expected, got)`` raises its TaskFileError.
@@ -18,6 +19,9 @@ def check_objectives(checked, robot, task: dict, fail) -> None:
     if "payload_kg" in task and not checked.measures_cycle():
         fail("task.payload_kg", "a payload only with the cycle_time_s objective (nothing else uses it)",
              task["payload_kg"])  # fmt: skip
+    if "anchor" in task and not checked.grows_cylinder():  # only the grown cylinder stands where task.anchor says
+        fail("task.anchor", "an anchor only with an objective or a minimum size of the grown cylinder (the task "
+             "cylinder stands where cylinder.anchor says)", task["anchor"])  # fmt: skip
     if checked.measures_cycle() and not robot.conveyor.enabled:
         fail("objectives.minimize", "a cycle objective for a robot with a conveyor (the cycle picks on the belt)",
               "cycle_time_s")  # fmt: skip
