@@ -182,10 +182,14 @@ pytest_add_cli_args = ["-m", "not slow", "-q", "-p", "no:cacheprovider", "--igno
 pytest_add_cli_args_test_selection = {tests!r}
 use_git_change_detection = false
 process_isolation = "forkserver"
+timeout_multiplier = 2.0
 """
 # forkserver, not mutmut's default fork: with fork its main process reaps its children with os.wait(), and a
 # child process some test left behind (a worker pool being shut down) ends the run with a KeyError, which is
 # why the folder module once reported 0 mutants; the fork server hands results back through a pipe
+# timeout_multiplier: a mutant's CPU limit is (its tests' time + 1 s) x multiplier x 2; mutmut's 15 let a
+# mutant that loops for ever (a search that never removes a failing point) hold a child for 40 minutes on the
+# seeded search's tests
 
 
 def _copy_tree(target: Path) -> None:

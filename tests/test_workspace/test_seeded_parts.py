@@ -12,7 +12,6 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
-from helpers import record_run
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -272,14 +271,15 @@ def test_the_range_is_screened_at_its_two_ends_last_first():
 
 @pytest.mark.parametrize(
     "alpha, d_min, h_min, anchor, seed, piece",
-    [((0.0, 45.0), 240.0, 80.0, "none", 5, None), ((-30.0, 0.0, 30.0), 160.0, 80.0, "belt", 6, 97)],
+    [((0.0, 45.0), 240.0, 80.0, "none", 5, None), ((30.0, -30.0, 0.0), 160.0, 80.0, "belt", 6, 97)],
 )
 def test_on_real_designs_at_a_coarse_step_the_search_gives_the_full_sweeps_answer(
     alpha, d_min, h_min, anchor, seed, piece, monkeypatch
 ):
     # test_seeded.py's comparison on a few designs at 80 mm (a few seconds): the real poses through
     # _Search._evaluate, which the fields above stand in for; in pieces of 97 poses, the results of many pieces
-    # run on two worker processes and gathered in the order of the points and angles. One pool serves every
+    # run on two worker processes and gathered in the order of the points and angles; the belt's samples out of
+    # order, as a task may give them. One pool serves every
     # evaluation: a pool started per evaluation (as run does for a caller with none) cost 30 s a design here
     import functools
 
@@ -307,11 +307,25 @@ def test_on_real_designs_at_a_coarse_step_the_search_gives_the_full_sweeps_answe
     assert feasible >= 2
 
 
-def test_an_evaluation_runs_in_its_own_process_quietly(monkeypatch):
-    # inside a synthesis each design is evaluated in one worker: its poses start no processes and no bar
+def test_an_evaluation_runs_in_its_own_process_quietly_and_asks_only_what_the_answer_needs(monkeypatch):
+    # inside a synthesis each design is evaluated in one worker: its poses start no processes and no bar; the
+    # screen asks the first-order errors only, the checks forward kinematics only within the bound, and nothing
+    # asks the drives' capability (no answer of the search uses it)
     from test_seeded import _both, _task
 
-    told = record_run(monkeypatch, seeded)
+    from workspace.runs.executor import run
+
+    told = []
+
+    def recording(fn, chunks, sink, **kw):
+        told.append((fn.func, fn.args[1:], fn.keywords, kw))
+        run(fn, chunks, sink, workers=1, quiet=True)
+
+    monkeypatch.setattr(seeded, "run", recording)
     task = _task(80.0, (0.0, 45.0), 240.0, 80.0)
     _both(task, tuple(np.random.default_rng(5).uniform(task.lower, task.upper)), 80.0)
-    assert told and all(kw == {"workers": 1, "quiet": True} for kw in told)
+    assert told and all(kw == {"workers": 1, "quiet": True} for *_, kw in told)
+    assert all(f is seeded.evaluate_poses and args == () for f, args, *_ in told)
+    asked = [k for _, _, k, _ in told]
+    assert {k["nonlinear"] for k in asked} == {"none", (0.5, None)} and all(k["capability"] is False for k in asked)
+    assert all(set(k) == {"nonlinear", "capability"} for k in asked)
