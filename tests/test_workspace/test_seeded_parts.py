@@ -7,6 +7,7 @@ and when they stop) is held against an answer written out in the test: the best 
 usable at every rotation up to the level the range's rule ends on.
 """
 
+import dataclasses
 import math
 from types import SimpleNamespace
 
@@ -93,7 +94,7 @@ class _FieldSearch(seeded._Search):
     calls = []
 
     def _evaluate(self, where, angles_rad, nonlinear):
-        self.calls.append((tuple(np.asarray(w).copy() for w in where), nonlinear))
+        self.calls.append((tuple(np.asarray(w).copy() for w in where), nonlinear, np.degrees(angles_rad).tolist()))
         out = []
         for a in np.degrees(angles_rad):
             err = type(self).true(where, a)
@@ -193,7 +194,7 @@ def test_the_seeded_search_gives_the_best_cylinder_of_the_true_set_by_the_ranges
     assert got.verified == verified
     assert got.angles.tolist() == angles.tolist()
     # the screen asked first-order errors only, every check the true ones with the bound
-    assert {n for _, n in calls} <= {"none", (BOUND, None)}
+    assert {n for _, n, _ in calls} <= {"none", (BOUND, None)}
     if cyl is not None:
         pts = np.nonzero(candidate_mask(shape, cyl))
         # its points carry the true errors of every rotation folded, as the full sweep folds them
@@ -246,12 +247,94 @@ def test_the_flood_grows_only_the_parts_that_hold_a_seed(monkeypatch):
     base[:, 9:13, 11:14] = 0.1  # holds no point (iy, ix) with both multiples of 5
     got = _search(monkeypatch, shape, base)
     evaluated = np.zeros(shape, dtype=bool)
-    for where, _ in _FieldSearch.calls:
+    for where, *_ in _FieldSearch.calls:
         evaluated[where] = True
     assert not evaluated[:, 9:13, 11:14].any()
     assert evaluated[:, 0:7, 0:7].all()  # the seed's part, all of it
     # the seed's block, 7 x 7 at the grid's corner: from (3, 3) the edge is 4 steps away, r2 < 16: 13
     assert got.best == Candidate(0, 2, 13, 3, 3)
+
+
+def _points(where) -> set:
+    return set(zip(*(np.asarray(w).tolist() for w in where)))
+
+
+def test_the_screen_starts_at_the_lattice_and_goes_on_at_its_survivors():
+    # 60 x 20 mm at 10 mm: every such cylinder holds a point of the lattice of 5 steps across and 3 layers down
+    # (lattice()); the screen evaluates those at the range's last sample, then only those still usable at the
+    # first, first-order errors only
+    shape = (4, 14, 14)
+    base = np.full(shape, 0.1)
+    base[3, 5, 10] = 2.0  # a lattice point that fails: not evaluated again
+    with pytest.MonkeyPatch.context() as mp:
+        _search(mp, shape, base)
+        calls = list(_FieldSearch.calls)
+    lattice_points = {(z, y, x) for z in (0, 3) for y in (0, 5, 10) for x in (0, 5, 10)}
+    assert seeded.lattice(STEP, 60, 20) == (5, 3)
+    (first, n1, a1), (second, n2, a2) = calls[:2]
+    assert _points(first) == lattice_points and len(first[0]) == len(lattice_points)
+    assert a1 == [pytest.approx(8.0)] and n1 == "none"
+    assert _points(second) == lattice_points - {(3, 5, 10)} and a2 == [pytest.approx(0.0)] and n2 == "none"
+    # then the flood: the neighbours of the usable points, at both ends at once, each point once
+    flood = [c for c in calls[2:] if c[1] == "none"]
+    assert flood and all(a == [pytest.approx(8.0), pytest.approx(0.0)] for _, _, a in flood)
+    seen = [p for where, _, _ in flood for p in _points(where)]
+    assert len(seen) == len(set(seen)) and not set(seen) & lattice_points
+
+
+def test_the_least_error_is_over_the_poses_the_screen_evaluates(monkeypatch):
+    # errors that change with the rotation: a lattice point and a flood neighbour that fail at the last sample
+    # (8 deg) and are nearly exact at the first (0 deg). The lattice is screened in turn: its point is never
+    # evaluated at 0 deg; the flood's neighbours are screened at both ends at once: its point's error at 0 deg
+    # is the least (docs: the smallest first-order error of the evaluated poses that are free and regular)
+    shape = (4, 9, 9)
+    lattice_point, neighbour = (0, 0, 0), (1, 4, 4)
+
+    def true(pts, a):
+        err = np.full(len(pts[0]), 0.1)
+        for p, at_zero in ((lattice_point, 0.005), (neighbour, 0.01)):
+            at = (pts[0] == p[0]) & (pts[1] == p[1]) & (pts[2] == p[2])
+            err[at] = at_zero if abs(a) < 1e-9 else 2.0
+        return err
+
+    got = _on_field(monkeypatch, true, np.ones(shape, dtype=bool), shape, (0.0, 8.0), 60, 20)
+    assert got.least_error == pytest.approx(FIRST_ORDER * 0.01, rel=1e-12)
+
+
+def test_with_no_cylinder_as_large_as_asked_the_shortfall_measures_what_is_left(monkeypatch):
+    # a usable corner block of 5 x 5 points on all 4 layers, holding the seed (0, 0, 0): its widest disc, from
+    # (2, 2), is 3 steps from the edge (the grid's, or the failing points'), r2 < 9: 8 (56.6 mm, under the 60
+    # asked). The shortfall's candidates are the set's discs, this one among them
+    shape = (4, 9, 9)
+    base = np.full(shape, 2.0)
+    base[:, 0:5, 0:5] = 0.1
+    got = _search(monkeypatch, shape, base)
+    assert got.best is None
+    assert Candidate(0, 3, 8, 2, 2) in got.candidates
+    assert max(c.radius2 for c in got.candidates) == 8
+
+
+def test_a_layer_that_fails_between_the_samples_leaves_no_cylinder_through_it(monkeypatch):
+    # three layers usable at the samples 0 and 8 deg, the middle one only on the disc the cylinder would have,
+    # and there it fails at 4 deg (the first halving): the one range three layers tall loses every column
+    shape = (3, 9, 9)
+    iy, ix = np.indices(shape[1:])
+    disc20 = (iy - 4) ** 2 + (ix - 4) ** 2 <= 20  # the grid's largest disc: from (4, 4), 5 steps to the edge
+
+    def true(pts, a):
+        err = np.full(len(pts[0]), 0.1)
+        middle = pts[0] == 1
+        sample = min(abs(a), abs(a - 8.0)) < 1e-9
+        err[middle & ~disc20[pts[1], pts[2]]] = 2.0
+        err[middle & disc20[pts[1], pts[2]]] = 0.1 if sample else 2.0
+        return err
+
+    free = np.ones(shape, dtype=bool)
+    got = _on_field(monkeypatch, true, free, shape, (0.0, 8.0), 60, 20)
+    cyl, verified, angles = _expected(true, free, shape, (0.0, 8.0), 60, 20, None)
+    assert cyl is None and got.best is None
+    assert got.verified == verified and got.angles.tolist() == angles.tolist()
+    assert best_candidate(got.candidates, STEP, 60, 20) is None and max(c.radius2 for c in got.candidates) == 20
 
 
 def test_no_search_where_it_is_not_sure():
@@ -322,10 +405,10 @@ def test_an_evaluation_runs_in_its_own_process_quietly_and_asks_only_what_the_an
         run(fn, chunks, sink, workers=1, quiet=True)
 
     monkeypatch.setattr(seeded, "run", recording)
-    task = _task(80.0, (0.0, 45.0), 240.0, 80.0)
+    task = dataclasses.replace(_task(80.0, (0.0, 45.0), 240.0, 80.0), max_orientation_error_deg=1.0)
     _both(task, tuple(np.random.default_rng(5).uniform(task.lower, task.upper)), 80.0)
     assert told and all(kw == {"workers": 1, "quiet": True} for *_, kw in told)
     assert all(f is seeded.evaluate_poses and args == () for f, args, *_ in told)
     asked = [k for _, _, k, _ in told]
-    assert {k["nonlinear"] for k in asked} == {"none", (0.5, None)} and all(k["capability"] is False for k in asked)
+    assert {k["nonlinear"] for k in asked} == {"none", (0.5, 1.0)} and all(k["capability"] is False for k in asked)
     assert all(set(k) == {"nonlinear", "capability"} for k in asked)
