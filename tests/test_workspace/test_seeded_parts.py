@@ -42,6 +42,12 @@ def test_a_sum_of_two_squares_by_brute_force():
         (10.0, 60.0, 20.0, (5, 3)),  # r2 = 9: m = 2; 2 steps
         (10.0, 20.0, 10.0, (1, 2)),  # r2 = 1: m = 0, every point; 1 step: 2 layers
         (10.0, 40.0, 30.0, (3, 4)),  # r2 = 4: m = isqrt(2) = 1, the 3 x 3 block; 3 steps: 4 layers
+        (10.0, 84.8, 20.0, (7, 3)),  # r2 >= 17.98: 18 = 9 + 9, m = 3 (one less, 17 = 16 + 1, gives m = 2)
+        (10.0, 138.5, 20.0, (9, 3)),  # r2 >= 47.96: 48 is no sum, 49 is: m = 4 (50 = 49 + 1 would give 5)
+        # r = 41 steps: r2 = 1681 = 2 * 29^2 - 1, m = 28; 1682 would give 29 (a tolerance relative to r2 would
+        # reach it: 2e-12 of 1681 is past the absolute 1e-9)
+        (10.0, 820.0, 20.0, (57, 3)),
+        (1.0, 6.0, 2000.0, (5, 2001)),  # 2000 steps exactly: 2001 layers, not 2002 (the same, for the height)
     ],
 )
 def test_the_lattice_by_hand(step, d, h, spacing):
@@ -91,6 +97,7 @@ class _FieldSearch(seeded._Search):
     """The search with the poses' results drawn from the test's field (no robot, no kernels)."""
 
     true = free = None
+    ori = None  # the true orientation errors [deg] of (points, alpha [deg]), or None: the poses report none
     calls = []
 
     def _evaluate(self, where, angles_rad, nonlinear):
@@ -112,6 +119,10 @@ class _FieldSearch(seeded._Search):
                     ),
                 }
             )
+            if type(self).ori is not None:
+                o = type(self).ori(where, a)
+                out[-1]["orientation_error_deg"] = FIRST_ORDER * o
+                out[-1]["nonlinear_orientation_error_deg"] = np.full(n, np.nan) if first else o
         return out
 
 
@@ -125,15 +136,17 @@ def _as_seen(a_deg):
     return np.degrees(from_degrees(np.asarray([a_deg], dtype=float)))[0]
 
 
-def _on_field(mp, true, free, shape, samples, d, h, bottom=None):
+def _on_field(mp, true, free, shape, samples, d, h, bottom=None, ori=None, max_ori=None):
     """seeded_cylinder on the field ``true`` (errors of (points, alpha [deg])) with the points ``free``, its
-    evaluations recorded in _FieldSearch.calls; ``mp`` a MonkeyPatch."""
+    evaluations recorded in _FieldSearch.calls; ``mp`` a MonkeyPatch; ``ori`` the orientation errors' field,
+    bounded by ``max_ori``."""
     mp.setattr(_FieldSearch, "true", staticmethod(true))
+    mp.setattr(_FieldSearch, "ori", None if ori is None else staticmethod(ori))
     mp.setattr(_FieldSearch, "free", free)
     mp.setattr(_FieldSearch, "calls", [])
     mp.setattr(seeded, "_Search", _FieldSearch)
     robot = SimpleNamespace(redundant=False)
-    return seeded.seeded_cylinder(robot, _grid(shape), list(samples), BOUND, None, d, h, bottom)
+    return seeded.seeded_cylinder(robot, _grid(shape), list(samples), BOUND, max_ori, d, h, bottom)
 
 
 def _truly_usable(true, free, shape, angles):
@@ -228,7 +241,7 @@ def test_a_field_all_usable_gives_the_grids_largest_cylinder(monkeypatch):
 def test_nothing_free_reaches_nothing(monkeypatch):
     shape = (4, 9, 9)
     got = _search(monkeypatch, shape, np.full(shape, 0.1), free=np.zeros(shape, dtype=bool))
-    assert got.best is None and not got.any_free and got.least_error == math.inf
+    assert got.best is None and got.any_free is False and got.least_error == math.inf
 
 
 def test_the_least_error_is_the_least_first_order_error_screened(monkeypatch):
@@ -337,6 +350,53 @@ def test_a_layer_that_fails_between_the_samples_leaves_no_cylinder_through_it(mo
     assert best_candidate(got.candidates, STEP, 60, 20) is None and max(c.radius2 for c in got.candidates) == 20
 
 
+def test_a_cylinder_that_shrinks_at_every_halving_to_the_last(monkeypatch):
+    # samples -128 and 128 deg: 2 deg after 7 halvings, the last (MAX_HALVINGS = 12) 5 later. The points at
+    # r2 20, 18, 17, 16, 13, 10 steps^2 from the grid's centre fail at the rotations of halvings 7, 8, ..., 12:
+    # the cylinder shrinks at each, and the one left after the last was never checked by a further halving
+    assert MAX_HALVINGS == 12
+    shape = (4, 9, 9)
+    iy, ix = np.indices(shape[1:])
+    r2 = (iy - 4) ** 2 + (ix - 4) ** 2
+    fails_at = {20: 7, 18: 8, 17: 9, 16: 10, 13: 11, 10: 12}
+    level_of_point = np.vectorize(lambda v: fails_at.get(int(v), -1))(r2)
+
+    def true(pts, a):
+        j = int(round((a + 128.0) / 256.0 * 4096))  # a's place on the finest level's spacing
+        level = 0 if j in (0, 4096) else 12 - (j & -j).bit_length() + 1  # halving k adds the odd multiples
+        return np.where(level_of_point[pts[1], pts[2]] == level, 2.0, 0.1)
+
+    free = np.ones(shape, dtype=bool)
+    samples = (-128.0, 128.0)
+    got = _on_field(monkeypatch, true, free, shape, samples, 60, 20)
+    cyl, verified, angles = _expected(true, free, shape, samples, 60, 20, None)
+    assert cyl is not None and cyl.radius2 == 9 and verified is None  # the premise: down to the last halving
+    assert got.best == cyl and got.verified is None and got.angles.tolist() == angles.tolist()
+    assert len(angles) == 4097
+
+
+def test_the_flood_stops_where_an_orientation_bound_fails(monkeypatch):
+    # two usable blocks joined by a bridge whose positions are accurate but whose orientations are not: the
+    # screen bounds both, so the flood never crosses to the block that holds no seed
+    shape = (3, 14, 14)
+    base = np.full(shape, 2.0)
+    base[:, 0:7, 0:7] = 0.1  # holds the seed (0, 0, 0)
+    base[:, 0:7, 7:11] = 0.1  # the bridge (its lattice points fail too)
+    base[:, 0:7, 11:14] = 0.1  # holds no point (iy, ix) with both multiples of 5
+    ori = np.zeros(shape)
+    ori[:, 0:7, 7:11] = 1.0  # the bridge turns the tool by 1 deg (first order: 0.9), over the 0.5 asked
+
+    got = _on_field(
+        monkeypatch, lambda pts, a: base[pts], np.ones(shape, bool), shape, (0.0, 8.0), 60, 20,
+        ori=lambda pts, a: ori[pts], max_ori=0.5,
+    )  # fmt: skip
+    evaluated = np.zeros(shape, dtype=bool)
+    for where, *_ in _FieldSearch.calls:
+        evaluated[where] = True
+    assert evaluated[:, 0:7, 7].all() and not evaluated[:, :, 11:].any()
+    assert got.best == Candidate(0, 2, 13, 3, 3)  # the seed's block alone, as without the bridge
+
+
 def test_no_search_where_it_is_not_sure():
     grid = _grid((3, 5, 5))
     robot = SimpleNamespace(redundant=False)
@@ -353,11 +413,17 @@ def test_the_range_is_screened_at_its_two_ends_last_first():
 
 
 @pytest.mark.parametrize(
-    "alpha, d_min, h_min, anchor, seed, piece",
-    [((0.0, 45.0), 240.0, 80.0, "none", 5, None), ((30.0, -30.0, 0.0), 160.0, 80.0, "belt", 6, 97)],
+    "alpha, d_min, h_min, anchor, seed, piece, max_ori",
+    [
+        ((0.0, 45.0), 240.0, 80.0, "none", 5, None, None),
+        # an orientation bound that decides: of these four designs, two cylinders are smaller, one is gone
+        ((0.0, 45.0), 240.0, 80.0, "none", 5, None, 0.05),
+        ((30.0, -30.0, 0.0), 160.0, 80.0, "belt", 6, 97, None),
+        ((20.0,), 240.0, 80.0, "none", 7, None, None),  # one rotation: no range to verify
+    ],
 )
 def test_on_real_designs_at_a_coarse_step_the_search_gives_the_full_sweeps_answer(
-    alpha, d_min, h_min, anchor, seed, piece, monkeypatch
+    alpha, d_min, h_min, anchor, seed, piece, max_ori, monkeypatch
 ):
     # test_seeded.py's comparison on a few designs at 80 mm (a few seconds): the real poses through
     # _Search._evaluate, which the fields above stand in for; in pieces of 97 poses, the results of many pieces
@@ -371,7 +437,7 @@ def test_on_real_designs_at_a_coarse_step_the_search_gives_the_full_sweeps_answe
     from workspace.runs.executor import local_pool, run
     from workspace.runs.grid import pose_pieces
 
-    task = _task(80.0, alpha, d_min, h_min, anchor)
+    task = dataclasses.replace(_task(80.0, alpha, d_min, h_min, anchor), max_orientation_error_deg=max_ori)
     rng = np.random.default_rng(seed)
     feasible = 0
     with local_pool(2) as pool:
