@@ -550,4 +550,72 @@ EQUIVALENT = {
             for k in (4, 6)
         },
     },
+    "seeded": {
+        **{
+            f"xǁ_Searchǁ__init____mutmut_{k}": "every caller's samples are floats (a task's alpha_deg): float64"
+            for k in (4, 6)
+        },
+        **{
+            f"x__levels__mutmut_{k}": "every caller's samples are floats (a task's alpha_deg): the same float64"
+            for k in (4, 6)
+        },
+        **{f"xǁ_Searchǁ__init____mutmut_{k}": "np.full of the int -1 is int64 already" for k in (34, 37)},
+        "xǁ_Searchǁ_evaluate__mutmut_38": "one piece concatenated is the same arrays (a copy)",
+        "xǁ_Searchǁ_evaluate__mutmut_40": "every piece's results have the same keys",
+        "xǁ_Searchǁ_evaluate__mutmut_41": "the same as _38",
+        "xǁ_Searchǁflood__mutmut_11": "the six offsets are their own negatives: the same neighbours",
+        "xǁ_Searchǁflood__mutmut_13": "numpy reads a negative reshape size as the rest of the array, as -1",
+        "xǁ_Searchǁcheck__mutmut_2": (
+            "level 0 folded in sorted order, not the task's: the fold's worst error (a maximum) and usable (an and) "
+            "do not depend on order, and a point's sum of a few float32 errors in float64 is exact in any order"
+        ),
+        "xǁ_Searchǁcheck__mutmut_21": (
+            "the level of a point that failed: it is out of the superset for good, and only the points of candidates "
+            "(inside it) are read by level"
+        ),
+        "xǁ_Searchǁcheck__mutmut_29": "None stored in a bool array is False",
+        **{
+            f"xǁ_Candidatesǁ__init____mutmut_{k}": (
+                "a smaller least height only prunes fewer layer ranges, and fits() drops the ranges too short: the "
+                "same ranges kept"
+            )
+            for k in (15, 16, 23)
+        },
+        **{
+            f"xǁ_Candidatesǁremove__mutmut_{k}": (
+                "a removed point counted inside a range's disc that is not makes the range's disc be found again: "
+                "the same disc (the set shrank only outside it, and the first centre of the largest is kept)"
+            )
+            for k in (6, 11, 12, 13)
+        },
+        "xǁ_Candidatesǁremove__mutmut_31": (
+            "the disc of an empty layer has radius2 -1, which fits() refuses (a NaN width, with a RuntimeWarning "
+            "from sqrt): the range is dropped as with None"
+        ),
+        "xǁ_Candidatesǁbest__mutmut_5": (
+            "every disc kept fits the question already (__init__ and remove keep no other): best_candidate's check "
+            "with other sizes keeps them all, and its order (volume_key) does not depend on the step"
+        ),
+        "xǁ_Candidatesǁbest__mutmut_6": "the same as _5, with no sizes",
+        "x__best_verified__mutmut_10": "None is falsy, as False",
+        **{
+            f"x__best_verified__mutmut_{k}": (
+                "the levels below the lowest of the candidate's points select no point (none is at level j - 1): "
+                "the same checks"
+            )
+            for k in (14, 16)
+        },
+        "x_seeded_cylinder__mutmut_35": (
+            "meshgrid's xy indexing swaps two axes of all three arrays: the same lattice points in another order, "
+            "folded in by index"
+        ),
+        "x_seeded_cylinder__mutmut_90": "with one sample only level 0 is checked, which reads no levels",
+        **{
+            f"x_seeded_cylinder__mutmut_{k}": (
+                "the first halving at most 2 deg apart is at most the 8th (samples in [-180, 180]: 360 / 2^8 < 2), "
+                "before either end of the range"
+            )
+            for k in (105, 106)
+        },
+    },
 }

@@ -478,3 +478,14 @@ def test_an_evaluation_runs_in_its_own_process_quietly_and_asks_only_what_the_an
     asked = [k for _, _, k, _ in told]
     assert {k["nonlinear"] for k in asked} == {"none", (0.5, 1.0)} and all(k["capability"] is False for k in asked)
     assert all(set(k) == {"nonlinear", "capability"} for k in asked)
+
+
+def test_the_candidates_keep_a_range_exactly_as_tall_as_asked():
+    # 1200 steps of 1 mm asked: the range of all 1201 layers is exactly as tall (a tolerance relative to the
+    # height, 1e-12 of 1200 steps, would pass the absolute 1e-9 and ask for 1201 steps)
+    known = np.ones((1201, 3, 3), dtype=bool)
+    search = SimpleNamespace(first=SimpleNamespace(usable=known), seen=known, grid=SimpleNamespace(step=1.0))
+    cands = seeded._Candidates(search, (2.0, 1200.0))
+    # the 3 x 3 layer's widest disc, from its centre: 2 steps from the edge, r2 < 4: 2 (2.83 mm wide)
+    assert cands.by_range == {(0, 1200): Candidate(0, 1200, 2, 1, 1)}
+    assert cands.best() == Candidate(0, 1200, 2, 1, 1)
