@@ -565,6 +565,7 @@ EQUIVALENT = {
         "xǁ_Searchǁ_evaluate__mutmut_41": "the same as _38",
         "xǁ_Searchǁflood__mutmut_11": "the six offsets are their own negatives: the same neighbours",
         "xǁ_Searchǁflood__mutmut_13": "numpy reads a negative reshape size as the rest of the array, as -1",
+        "xǁ_Searchǁflood__mutmut_37": "in_turn=None is falsy, as False: the same screen",
         "xǁ_Searchǁcheck__mutmut_2": (
             "level 0 folded in sorted order, not the task's: the fold's worst error (a maximum) and usable (an and) "
             "do not depend on order, and a point's sum of a few float32 errors in float64 is exact in any order"
