@@ -3,14 +3,20 @@ of its least error over the bound, in [0, 1]) and the shortfall of a design whos
 of the relative shortfalls of the widest tall-enough and the tallest wide-enough cylinder), each from the formula
 of docs/model.md 15 worked out here."""
 
+import dataclasses
 import math
 from types import SimpleNamespace
 
+import numpy as np
 import pytest
 
 from workspace import Robot
+from workspace.design import grown as grown_module
 from workspace.design.cylinders import Candidate
-from workspace.design.grown import _grade, _short, box
+from workspace.design.grown import _grade, _short, box, grown
+from workspace.design.seeded import Measured
+from workspace.design.usable_set import UsableSet
+from workspace.units import from_degrees
 
 
 def test_the_box_is_every_point_a_chain_could_reach():
@@ -80,3 +86,125 @@ def test_a_shortfall_is_never_zero_when_nothing_fits():
     assert _short([_c(100, 10)], STEP, _task(just, None)) == 1e-9
     # with a height asked too, nothing wide enough has any height: that part is whole
     assert _short([_c(100, 10)], STEP, _task(just, 100.0)) == pytest.approx((1e-11 + 1.0) / 2, rel=1e-9)
+
+
+# --- the paths of grown(): which search answers, and each infeasible verdict's words and violation ---------------
+
+WHOLE_SET_KEYS = {"usable_points", "usable_volume_l", "front", "points_removed_by_uncertified", "whole_set"}
+
+
+def _design(task, seed):
+    from test_seeded import _sizes, robot_document, rounded
+
+    x = rounded(task, tuple(np.random.default_rng(seed).uniform(task.lower, task.upper)))
+    doc = robot_document(task, x)
+    sizes = {n: float("nan") for n in task.reported()} | _sizes(doc["geometry"])
+    return x, Robot.from_dict(doc), sizes
+
+
+def _swept(task, robot, x, sizes, step=80.0):
+    return grown_module.swept(task, robot, x, step, sizes, box(robot, step, from_degrees(task.alpha_deg)))
+
+
+def _no_sweep(*args, **kwargs):
+    raise AssertionError("the seeded search was sure of its answer: no sweep")
+
+
+def test_a_sure_search_answers_alone_with_the_sweeps_evaluation(monkeypatch):
+    from test_seeded import _task
+
+    task = _task(80.0, (0.0, 45.0), 240.0, 80.0)
+    feasible = 0
+    for seed in (5, 6, 7):
+        x, robot, sizes = _design(task, seed)
+        with monkeypatch.context() as m:
+            m.setattr(grown_module, "swept", _no_sweep)
+            got = grown(task, robot, x, 80.0, sizes)
+        full = _swept(task, robot, x, sizes)
+        assert (got.design, got.step_mm, got.feasible, got.violation) == (x, 80.0, full.feasible, full.violation)
+        assert got.values == full.values
+        if full.feasible:
+            feasible += 1
+            # the values are the cylinder's own, beside the design's sizes
+            c = got.cylinder
+            assert got.values == sizes | {
+                "cylinder_volume_l": c["volume_l"], "diameter_mm": c["diameter_mm"], "height_mm": c["height_mm"],
+                "worst_position_error_mm": c["worst_position_error_mm"],
+                "mean_position_error_mm": c["mean_position_error_mm"],
+            }  # fmt: skip
+            assert {k: v for k, v in c.items() if k not in WHOLE_SET_KEYS} == {
+                k: v for k, v in full.cylinder.items() if k not in WHOLE_SET_KEYS
+            }
+            # what the search did not look at is not stated
+            assert c["whole_set"] is False and c["usable_points"] is None and c["usable_volume_l"] is None
+            assert full.cylinder["whole_set"] is True
+    assert feasible >= 2
+
+
+@pytest.mark.parametrize(
+    "change",
+    [
+        {"min_diameter_mm": None},  # no minimum size: no lattice
+        {"objectives": (("usable_volume_l", "max"),)},  # the whole set's volume: only the sweep knows it
+    ],
+)
+def test_where_the_search_is_not_sure_the_box_is_swept(change):
+    from test_seeded import _task
+
+    task = dataclasses.replace(_task(80.0, (0.0, 45.0), 240.0, 80.0), **change)
+    x, robot, sizes = _design(task, 5)
+    got = grown(task, robot, x, 80.0, sizes)
+    assert got == _swept(task, robot, x, sizes)
+    assert got.feasible and got.cylinder["whole_set"] is True
+
+
+def test_a_box_that_stops_short_of_the_belt_has_nothing_to_stand_on_it():
+    from test_seeded import _task
+
+    task = _task(80.0, (0.0, 45.0), 160.0, 80.0, anchor="belt")
+    x, robot, sizes = _design(task, 5)
+    robot_doc = robot.to_dict()
+    robot_doc["geometry"]["upper_arm_mm"], robot_doc["geometry"]["forearm_mm"] = 250.0, 600.0  # reach 850 < 930
+    short = Robot.from_dict(robot_doc)
+    got = grown(task, short, x, 80.0, sizes)
+    assert got == _swept(task, short, x, sizes)
+    assert not got.feasible and got.reason.startswith("no usable cylinder: ") and got.violation == 2.0
+
+
+def _measured(robot, task, **kw):
+    grid = box(robot, 80.0, from_degrees(task.alpha_deg))
+    acc = UsableSet(grid, task.max_position_error_mm, task.max_orientation_error_deg)
+    base = dict(acc=acc, best=None, verified=None, angles=np.asarray(task.alpha_deg), any_free=True)
+    return Measured(**(base | dict(least_error=1.0, candidates=[]) | kw))
+
+
+@pytest.mark.parametrize(
+    "kw, reason, violation",
+    [
+        ({"any_free": False}, "no collision-free, non-singular point", 4.0),
+        # the least error 10^0.25 times the bound: a quarter of a decade over it
+        ({"least_error": 0.5 * 10**0.25}, "no point is usable at every rotation", 2.25),
+        ({"least_error": 50.0}, "no point is usable at every rotation", 3.0),  # two decades: clipped to one
+        # of 1200 x 400 mm asked (80 mm steps): the widest tall enough is r2 25 over 5 steps, 800 mm wide (1/3
+        # short), the tallest wide enough r2 64 over 2 steps, 160 mm tall (60% short): their mean
+        (
+            {"candidates": [Candidate(0, 5, 25, 0, 0), Candidate(0, 2, 64, 0, 0)]},
+            "no usable cylinder as large as the task asks",
+            1.0 + (1 / 3 + 0.6) / 2,
+        ),
+    ],
+)
+def test_each_verdict_of_the_seeded_search_in_words_and_violation(kw, reason, violation, monkeypatch):
+    from test_seeded import _task
+
+    task = _task(80.0, (0.0, 45.0), 1200.0, 400.0)
+    x, robot, sizes = _design(task, 5)
+    monkeypatch.setattr(grown_module, "seeded_cylinder", lambda *a, **k: _measured(robot, task, **kw))
+    monkeypatch.setattr(grown_module, "swept", _no_sweep)
+    got = grown(task, robot, x, 80.0, sizes)
+    assert (got.design, got.step_mm, got.feasible, got.reason) == (x, 80.0, False, reason)
+    assert got.violation == pytest.approx(violation, rel=1e-12) and got.values == sizes
+    if kw.get("candidates"):  # the cylinder not found, as usable states it
+        assert got.cylinder["reason"] and got.cylinder["volume_l"] is None
+    else:
+        assert got.cylinder is None
