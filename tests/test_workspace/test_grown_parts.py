@@ -13,6 +13,7 @@ import pytest
 from workspace import Robot
 from workspace.design import grown as grown_module
 from workspace.design.cylinders import Candidate
+from workspace.design.evaluation import Evaluation
 from workspace.design.grown import _grade, _short, box, grown
 from workspace.design.seeded import Measured
 from workspace.design.usable_set import UsableSet
@@ -168,7 +169,86 @@ def test_a_box_that_stops_short_of_the_belt_has_nothing_to_stand_on_it():
     short = Robot.from_dict(robot_doc)
     got = grown(task, short, x, 80.0, sizes)
     assert got == _swept(task, short, x, sizes)
-    assert not got.feasible and got.reason.startswith("no usable cylinder: ") and got.violation == 2.0
+    assert (got.design, got.step_mm, got.feasible, got.violation, got.values) == (x, 80.0, False, 2.0, sizes)
+    assert got.reason == (  # the box reaches z = a + b = 850 mm, its last layer at 800
+        "no usable cylinder: the grid (z 80-800 mm) has no layer within a step above the pick height (930 mm)"
+    )
+    assert got.cylinder["anchor"] == "belt" and got.cylinder["volume_l"] is None
+    assert (got.cylinder["min_diameter_mm"], got.cylinder["min_height_mm"]) == (160.0, 80.0)
+    assert got.cylinder["alpha_deg"] == [0.0, 45.0] and got.cylinder["reason"] in got.reason
+
+
+def test_the_sweep_gives_the_usable_commands_cylinder():
+    # the sweep of a design against usable's own pipeline on the same box (the search's early stops aside)
+    from test_seeded import _task
+
+    from workspace.design.usable import usable_cylinder
+
+    task = _task(80.0, (0.0, 45.0), 240.0, 80.0)
+    for seed in (5, 6):
+        x, robot, sizes = _design(task, seed)
+        got = _swept(task, robot, x, sizes)
+        g = box(robot, 80.0, [0.0])
+        bounds = ((g.x[0], g.x[-1]), (g.y[0], g.y[-1]), (g.z[0], g.z[-1]))
+        cyl = usable_cylinder(robot, (0.0, 45.0), 80.0, 0.5, bounds=bounds, workers=1, min_diameter_mm=240.0,
+                              min_height_mm=80.0)  # fmt: skip
+        assert got.feasible and cyl.found
+        # (usable states the drives' guarantee over its cylinder too, which a search measures only when asked)
+        skip = {"front", "worst_capability"}
+        assert {k: v for k, v in got.cylinder.items() if k not in skip} == {
+            k: v for k, v in cyl.to_dict().items() if k not in skip
+        }
+        assert got.values["worst_position_error_mm"] == cyl.worst_position_error_mm
+
+
+def test_a_box_with_no_free_point_reaches_nothing():
+    from test_seeded import _task
+
+    from workspace.runs.grid import Grid
+
+    task = _task(80.0, (0.0, 45.0), 240.0, 80.0)
+    x, robot, sizes = _design(task, 5)
+    far = Grid.from_bounds(80.0, (5000.0, 5160.0), (0.0, 80.0), (80.0, 160.0), from_degrees(task.alpha_deg))
+    got = grown_module.swept(task, robot, x, 80.0, sizes, far)  # out of every chain's reach
+    assert got == Evaluation(x, 80.0, False, "no collision-free, non-singular point", 4.0, sizes, None)
+
+
+def test_an_inaccurate_design_is_graded_by_its_least_error_at_the_first_rotation(monkeypatch):
+    # the least first-order error over the box's free, regular poses at the first rotation, measured here pose by
+    # pose; a bound half a decade under it grades the design 0.5 over VIOLATION_INACCURATE
+    from test_seeded import _task
+
+    from workspace.filters.evaluate import evaluate_poses
+
+    task = _task(80.0, (0.0, 45.0), 240.0, 80.0)
+    x, robot, sizes = _design(task, 5)
+    g = box(robot, 80.0, [0.0])
+    res = evaluate_poses(robot, g.poses(g.chunks()[0]), capability=False, nonlinear="none")
+    free = res["collision_free"] & ~res["singular"]
+    least = float(np.min(res["position_error_mm"][free]))
+    for bound, grade in ((least / 10**0.5, 0.5), (least / 1e3, 1.0)):
+        t = dataclasses.replace(task, max_position_error_mm=bound)
+        got = _swept(t, robot, x, sizes)
+        assert (got.feasible, got.reason, got.values) == (False, "no point is usable at every rotation", sizes)
+        assert got.violation == pytest.approx(2.0 + grade, rel=1e-6)
+
+
+def test_the_sweep_asks_what_its_answer_needs_of_one_process_quietly(monkeypatch):
+    from test_seeded import _task
+
+    from workspace.runs.executor import run
+
+    told = []
+
+    def recording(fn, chunks, sink, **kw):
+        told.append((fn.keywords, kw))
+        run(fn, chunks, sink, workers=1, quiet=True)
+
+    monkeypatch.setattr(grown_module, "run", recording)
+    task = _task(80.0, (0.0, 45.0), 240.0, 80.0)
+    x, robot, sizes = _design(task, 5)
+    _swept(task, robot, x, sizes)
+    assert told == [({"nonlinear": (0.5, None), "capability": False}, {"workers": 1, "quiet": True})]
 
 
 def _measured(robot, task, **kw):
