@@ -288,3 +288,19 @@ def test_each_verdict_of_the_seeded_search_in_words_and_violation(kw, reason, vi
         assert got.cylinder["reason"] and got.cylinder["volume_l"] is None
     else:
         assert got.cylinder is None
+
+
+def test_the_sweep_by_layers_gives_the_sweep_in_one_piece(monkeypatch):
+    # the first rotation in one chunk per layer (its top layers out of reach, the last one too): the same evaluation
+    from test_seeded import _task
+
+    from workspace.runs.grid import Grid
+
+    task = _task(80.0, (0.0, 45.0), 240.0, 80.0)
+    x, robot, sizes = _design(task, 5)
+    whole = _swept(task, robot, x, sizes)
+    chunks = Grid.chunks
+    monkeypatch.setattr(Grid, "chunks", lambda self, points=None: chunks(self, len(self.x) * len(self.y)))
+    g = box(robot, 80.0, from_degrees(task.alpha_deg))
+    assert len(g.chunks()) == 2 * len(g.z) > 2
+    assert _swept(task, robot, x, sizes) == whole and whole.feasible
