@@ -619,4 +619,11 @@ EQUIVALENT = {
             for k in (105, 106)
         },
     },
+    "grown": {
+        **{
+            f"x_{f}__mutmut_{k}": "a task's alpha_deg are floats (the task file makes them so): float64"
+            for f in ("grown", "swept")
+            for k in (3, 5)
+        },
+    },
 }

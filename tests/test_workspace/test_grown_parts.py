@@ -126,6 +126,7 @@ def test_a_sure_search_answers_alone_with_the_sweeps_evaluation(monkeypatch):
         assert got.values == full.values
         if full.feasible:
             feasible += 1
+            assert (got.reason, got.violation) == ("", 0.0)
             # the values are the cylinder's own, beside the design's sizes
             c = got.cylinder
             assert got.values == sizes | {
@@ -156,7 +157,9 @@ def test_where_the_search_is_not_sure_the_box_is_swept(change):
     x, robot, sizes = _design(task, 5)
     got = grown(task, robot, x, 80.0, sizes)
     assert got == _swept(task, robot, x, sizes)
-    assert got.feasible and got.cylinder["whole_set"] is True
+    assert got.feasible and got.cylinder["whole_set"] is True and (got.reason, got.violation) == ("", 0.0)
+    if "usable_volume_l" in task.reported():  # the whole set's volume, as the cylinder states it
+        assert got.values["usable_volume_l"] == got.cylinder["usable_volume_l"] > got.values["cylinder_volume_l"]
 
 
 def test_a_box_that_stops_short_of_the_belt_has_nothing_to_stand_on_it():
@@ -266,9 +269,9 @@ def _measured(robot, task, **kw):
         ({"least_error": 0.5 * 10**0.25}, "no point is usable at every rotation", 2.25),
         ({"least_error": 50.0}, "no point is usable at every rotation", 3.0),  # two decades: clipped to one
         # of 1200 x 400 mm asked (80 mm steps): the widest tall enough is r2 25 over 5 steps, 800 mm wide (1/3
-        # short), the tallest wide enough r2 64 over 2 steps, 160 mm tall (60% short): their mean
+        # short), the tallest wide enough r2 64 over layers 3 to 5, 160 mm tall (60% short): their mean
         (
-            {"candidates": [Candidate(0, 5, 25, 0, 0), Candidate(0, 2, 64, 0, 0)]},
+            {"candidates": [Candidate(0, 5, 25, 0, 0), Candidate(3, 5, 64, 0, 0)]},
             "no usable cylinder as large as the task asks",
             1.0 + (1 / 3 + 0.6) / 2,
         ),
