@@ -307,3 +307,59 @@ def test_the_sweep_by_layers_gives_the_sweep_in_one_piece(monkeypatch):
     g = box(robot, 80.0, from_degrees(task.alpha_deg))
     assert len(g.chunks()) == 2 * len(g.z) > 2
     assert _swept(task, robot, x, sizes) == whole and whole.feasible
+
+
+def test_the_sweep_folds_and_verifies_in_one_process_for_the_tasks_answer(monkeypatch):
+    # the rotations after the first are folded, then the range verified, in this process, with forward kinematics
+    # within the bound; the verification keeps the answer the task asks for (answer_mask of its sizes)
+    from test_seeded import _task
+
+    from workspace.design import rotation_range
+    from workspace.design.cylinders import answer_mask
+
+    told = []
+
+    def spy(name):
+        real = getattr(rotation_range, name)
+
+        def recorded(sets, robot, alpha_deg, **kw):
+            told.append((name, [float(a) for a in alpha_deg], kw))
+            return real(sets, robot, alpha_deg, **kw)
+
+        return recorded
+
+    for name in ("fold_rotations", "verify_rotations"):
+        monkeypatch.setattr(grown_module, name, spy(name))
+    task = _task(80.0, (0.0, 45.0), 240.0, 80.0)
+    x, robot, sizes = _design(task, 5)
+    assert _swept(task, robot, x, sizes).feasible
+    (fold, a1, k1), (verify, a2, k2) = told
+    assert (fold, a1, k1) == ("fold_rotations", [45.0], {"workers": 1, "nonlinear": (0.5, None)})
+    answers = k2.pop("answers")
+    assert (verify, a2, k2) == ("verify_rotations", [0.0, 45.0], {"workers": 1, "nonlinear": (0.5, None)})
+    # a tall column too narrow (3 x 3 on 9 layers: r2 2, 226 mm) and a wide block too short to beat its volume
+    # (6 x 6 on 2 layers: r2 8, 452 mm, one step): the task's answer is the block, not the larger column
+    usable = np.zeros((9, 9, 9), dtype=bool)
+    usable[:, 0:3, 0:3] = True
+    usable[0:2, 3:9, 3:9] = True
+    got = answers(SimpleNamespace(usable=usable))
+    np.testing.assert_array_equal(got, answer_mask(usable, 80.0, 240.0, 80.0, None))
+    assert got[0:2, 3:9, 3:9].any() and not got[2:].any() and not got[:, 0:3, 0:3].any()
+    assert not answers(SimpleNamespace(usable=usable[:1])).any()  # one layer: too short
+
+
+def test_a_first_rotation_with_no_cylinder_as_large_as_asked_ends_the_sweep(monkeypatch):
+    # the set only shrinks with more rotations: when the first leaves no cylinder as large as asked, the others
+    # are neither folded nor verified, and the shortfall is the first rotation's
+    from test_seeded import _task
+
+    def never(*args, **kwargs):
+        raise AssertionError("folded or verified after the first rotation ruled the design out")
+
+    monkeypatch.setattr(grown_module, "fold_rotations", never)
+    monkeypatch.setattr(grown_module, "verify_rotations", never)
+    task = _task(80.0, (0.0, 45.0), 4000.0, 80.0)  # 4 m wide: no design of the ranges has that
+    x, robot, sizes = _design(task, 5)
+    got = _swept(task, robot, x, sizes)
+    assert (got.feasible, got.reason) == (False, "no usable cylinder as large as the task asks")
+    assert 1.0 < got.violation <= 2.0
