@@ -181,20 +181,21 @@ def test_a_box_that_stops_short_of_the_belt_has_nothing_to_stand_on_it():
     assert got.cylinder["alpha_deg"] == [0.0, 45.0] and got.cylinder["reason"] in got.reason
 
 
-def test_the_sweep_gives_the_usable_commands_cylinder():
+@pytest.mark.parametrize("anchor, d_min", [("none", 240.0), ("belt", 160.0)])
+def test_the_sweep_gives_the_usable_commands_cylinder(anchor, d_min):
     # the sweep of a design against usable's own pipeline on the same box (the search's early stops aside)
     from test_seeded import _task
 
     from workspace.design.usable import usable_cylinder
 
-    task = _task(80.0, (0.0, 45.0), 240.0, 80.0)
+    task = _task(80.0, (0.0, 45.0), d_min, 80.0, anchor)
     for seed in (5, 6):
         x, robot, sizes = _design(task, seed)
         got = _swept(task, robot, x, sizes)
         g = box(robot, 80.0, [0.0])
         bounds = ((g.x[0], g.x[-1]), (g.y[0], g.y[-1]), (g.z[0], g.z[-1]))
-        cyl = usable_cylinder(robot, (0.0, 45.0), 80.0, 0.5, bounds=bounds, workers=1, min_diameter_mm=240.0,
-                              min_height_mm=80.0)  # fmt: skip
+        cyl = usable_cylinder(robot, (0.0, 45.0), 80.0, 0.5, bounds=bounds, workers=1, min_diameter_mm=d_min,
+                              min_height_mm=80.0, anchor=anchor)  # fmt: skip
         assert got.feasible and cyl.found
         # (usable states the drives' guarantee over its cylinder too, which a search measures only when asked)
         skip = {"front", "worst_capability"}
