@@ -621,6 +621,13 @@ EQUIVALENT = {
     },
     "grown": {
         **{
+            f"x_swept__mutmut_{k}": (
+                "cylinder_of finds the same candidates itself (largest_cylinders of the same set, at the same layer): "
+                "they are passed only to be found once"
+            )
+            for k in (214, 222)
+        },
+        **{
             f"x_{f}__mutmut_{k}": "a task's alpha_deg are floats (the task file makes them so): float64"
             for f in ("grown", "swept")
             for k in (3, 5)

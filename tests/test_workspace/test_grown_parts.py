@@ -181,20 +181,21 @@ def test_a_box_that_stops_short_of_the_belt_has_nothing_to_stand_on_it():
     assert got.cylinder["alpha_deg"] == [0.0, 45.0] and got.cylinder["reason"] in got.reason
 
 
-@pytest.mark.parametrize("anchor, d_min", [("none", 240.0), ("belt", 160.0)])
-def test_the_sweep_gives_the_usable_commands_cylinder(anchor, d_min):
+@pytest.mark.parametrize("anchor, d_min, bound", [("none", 240.0, 0.5), ("belt", 160.0, 0.5), ("none", 240.0, None)])
+def test_the_sweep_gives_the_usable_commands_cylinder(anchor, d_min, bound):
     # the sweep of a design against usable's own pipeline on the same box (the search's early stops aside)
     from test_seeded import _task
 
     from workspace.design.usable import usable_cylinder
 
-    task = _task(80.0, (0.0, 45.0), d_min, 80.0, anchor)
+    # (no bound: every free point is usable, and the cylinder's errors are checked by forward kinematics after)
+    task = dataclasses.replace(_task(80.0, (0.0, 45.0), d_min, 80.0, anchor), max_position_error_mm=bound)
     for seed in (5, 6):
         x, robot, sizes = _design(task, seed)
         got = _swept(task, robot, x, sizes)
         g = box(robot, 80.0, [0.0])
         bounds = ((g.x[0], g.x[-1]), (g.y[0], g.y[-1]), (g.z[0], g.z[-1]))
-        cyl = usable_cylinder(robot, (0.0, 45.0), 80.0, 0.5, bounds=bounds, workers=1, min_diameter_mm=d_min,
+        cyl = usable_cylinder(robot, (0.0, 45.0), 80.0, bound, bounds=bounds, workers=1, min_diameter_mm=d_min,
                               min_height_mm=80.0, anchor=anchor)  # fmt: skip
         assert got.feasible and cyl.found
         # (usable states the drives' guarantee over its cylinder too, which a search measures only when asked)
@@ -233,7 +234,8 @@ def test_an_inaccurate_design_is_graded_by_its_least_error_at_the_first_rotation
     for bound, grade in ((least / 10**0.5, 0.5), (least / 1e3, 1.0)):
         t = dataclasses.replace(task, max_position_error_mm=bound)
         got = _swept(t, robot, x, sizes)
-        assert (got.feasible, got.reason, got.values) == (False, "no point is usable at every rotation", sizes)
+        assert (got.design, got.step_mm, got.feasible, got.values) == (x, 80.0, False, sizes)
+        assert got.reason == "no point is usable at every rotation" and got.cylinder is None
         assert got.violation == pytest.approx(2.0 + grade, rel=1e-6)
 
 
