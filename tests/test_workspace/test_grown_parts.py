@@ -193,6 +193,7 @@ def test_the_sweep_gives_the_usable_commands_cylinder(anchor, d_min, bound):
     for seed in (5, 6):
         x, robot, sizes = _design(task, seed)
         got = _swept(task, robot, x, sizes)
+        assert (got.design, got.step_mm) == (x, 80.0)
         g = box(robot, 80.0, [0.0])
         bounds = ((g.x[0], g.x[-1]), (g.y[0], g.y[-1]), (g.z[0], g.z[-1]))
         cyl = usable_cylinder(robot, (0.0, 45.0), 80.0, bound, bounds=bounds, workers=1, min_diameter_mm=d_min,
@@ -364,5 +365,6 @@ def test_a_first_rotation_with_no_cylinder_as_large_as_asked_ends_the_sweep(monk
     task = _task(80.0, (0.0, 45.0), 4000.0, 80.0)  # 4 m wide: no design of the ranges has that
     x, robot, sizes = _design(task, 5)
     got = _swept(task, robot, x, sizes)
-    assert (got.feasible, got.reason) == (False, "no usable cylinder as large as the task asks")
-    assert 1.0 < got.violation <= 2.0
+    assert (got.design, got.step_mm, got.feasible, got.values) == (x, 80.0, False, sizes)
+    assert got.reason == "no usable cylinder as large as the task asks" and 1.0 < got.violation <= 2.0
+    assert got.cylinder["min_diameter_mm"] == 4000.0 and got.cylinder["volume_l"] is None
