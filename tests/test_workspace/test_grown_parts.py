@@ -368,3 +368,22 @@ def test_a_first_rotation_with_no_cylinder_as_large_as_asked_ends_the_sweep(monk
     assert (got.design, got.step_mm, got.feasible, got.values) == (x, 80.0, False, sizes)
     assert got.reason == "no usable cylinder as large as the task asks" and 1.0 < got.violation <= 2.0
     assert got.cylinder["min_diameter_mm"] == 4000.0 and got.cylinder["volume_l"] is None
+
+
+def test_with_no_bound_the_cylinders_errors_are_checked_in_one_process_quietly(monkeypatch):
+    from test_seeded import _task
+
+    from workspace.design.cylinder_errors import checked_errors
+
+    told = []
+
+    def recording(cyl, robot, angles, **kw):
+        told.append(([float(a) for a in angles], kw))
+        return checked_errors(cyl, robot, angles, **kw)
+
+    monkeypatch.setattr(grown_module, "checked_errors", recording)
+    task = dataclasses.replace(_task(80.0, (0.0, 45.0), 240.0, 80.0), max_position_error_mm=None)
+    x, robot, sizes = _design(task, 5)
+    assert _swept(task, robot, x, sizes).feasible
+    ((angles, kw),) = told
+    assert kw == {"workers": 1, "quiet": True} and angles[0] == 0.0 and angles[-1] == 45.0
