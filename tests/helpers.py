@@ -153,16 +153,16 @@ def record_bars(monkeypatch) -> list:
     return asked
 
 
-def record_run(monkeypatch, module) -> list:
+def record_run(monkeypatch, module, functions=False) -> list:
     """Replace ``module.run`` (the executor, as the module imported it) by one that records each call's keyword
     arguments (where and how visibly it was asked to evaluate) and evaluates the chunks here, in turn; returns the
-    list the records go to."""
+    list the records go to. ``functions``: each record is (the function it was given, those keywords)."""
     from workspace.runs.executor import run
 
     calls = []
 
     def recording(fn, chunks, sink, **kw):
-        calls.append(kw)
+        calls.append((fn, kw) if functions else kw)
         run(fn, chunks, sink, workers=1, quiet=True)
 
     monkeypatch.setattr(module, "run", recording)

@@ -194,9 +194,8 @@ def test_the_check_call_of_a_task_cylinder_gives_back_the_evaluation(tmp_path):
         "task.max_orientation_error_deg": 0.05, "objectives.maximize": [],
         "objectives.minimize": ["task_position_error_mm", "footprint_mm"],
     }))  # fmt: skip
-    assert (
-        optimize.check_call(also, "designs/2.toml", 40.0) == call
-    )  # the grown cylinder's anchor and size are not the fit's
+    # the grown cylinder's anchor and size are not the fit's
+    assert optimize.check_call(also, "designs/2.toml", 40.0) == call
     _write_design(tmp_path / "designs" / "2.toml", task, design)
     import workspace.design.fit  # noqa: F401  (the call names the module: as a user's session would have it)
 

@@ -9,6 +9,7 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
+from helpers import record_run
 
 from workspace import Robot
 from workspace.design import grown as grown_module
@@ -91,16 +92,11 @@ def test_a_shortfall_is_never_zero_when_nothing_fits():
 
 # --- the paths of grown(): which search answers, and each infeasible verdict's words and violation ---------------
 
-WHOLE_SET_KEYS = {"usable_points", "usable_volume_l", "front", "points_removed_by_uncertified", "whole_set"}
-
 
 def _design(task, seed):
-    from test_seeded import _sizes, robot_document, rounded
+    from test_seeded import built
 
-    x = rounded(task, tuple(np.random.default_rng(seed).uniform(task.lower, task.upper)))
-    doc = robot_document(task, x)
-    sizes = {n: float("nan") for n in task.reported()} | _sizes(doc["geometry"])
-    return x, Robot.from_dict(doc), sizes
+    return built(task, tuple(np.random.default_rng(seed).uniform(task.lower, task.upper)))
 
 
 def _swept(task, robot, x, sizes, step=80.0):
@@ -112,7 +108,7 @@ def _no_sweep(*args, **kwargs):
 
 
 def test_a_sure_search_answers_alone_with_the_sweeps_evaluation(monkeypatch):
-    from test_seeded import _task
+    from test_seeded import WHOLE_SET, _task
 
     task = _task(80.0, (0.0, 45.0), 240.0, 80.0)
     feasible = 0
@@ -134,8 +130,8 @@ def test_a_sure_search_answers_alone_with_the_sweeps_evaluation(monkeypatch):
                 "worst_position_error_mm": c["worst_position_error_mm"],
                 "mean_position_error_mm": c["mean_position_error_mm"],
             }  # fmt: skip
-            assert {k: v for k, v in c.items() if k not in WHOLE_SET_KEYS} == {
-                k: v for k, v in full.cylinder.items() if k not in WHOLE_SET_KEYS
+            assert {k: v for k, v in c.items() if k not in WHOLE_SET} == {
+                k: v for k, v in full.cylinder.items() if k not in WHOLE_SET
             }
             # what the search did not look at is not stated
             assert c["whole_set"] is False and c["usable_points"] is None and c["usable_volume_l"] is None
@@ -243,19 +239,13 @@ def test_an_inaccurate_design_is_graded_by_its_least_error_at_the_first_rotation
 def test_the_sweep_asks_what_its_answer_needs_of_one_process_quietly(monkeypatch):
     from test_seeded import _task
 
-    from workspace.runs.executor import run
-
-    told = []
-
-    def recording(fn, chunks, sink, **kw):
-        told.append((fn.keywords, kw))
-        run(fn, chunks, sink, workers=1, quiet=True)
-
-    monkeypatch.setattr(grown_module, "run", recording)
+    told = record_run(monkeypatch, grown_module, functions=True)
     task = _task(80.0, (0.0, 45.0), 240.0, 80.0)
     x, robot, sizes = _design(task, 5)
     _swept(task, robot, x, sizes)
-    assert told == [({"nonlinear": (0.5, None), "capability": False}, {"workers": 1, "quiet": True})]
+    assert [(fn.keywords, kw) for fn, kw in told] == [
+        ({"nonlinear": (0.5, None), "capability": False}, {"workers": 1, "quiet": True})
+    ]
 
 
 def _measured(robot, task, **kw):

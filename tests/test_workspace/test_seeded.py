@@ -49,11 +49,16 @@ def _task(step, alpha=(0.0, 30.0, 60.0, 90.0), d_min=200.0, h_min=80.0, anchor="
     )
 
 
-def _both(task, design, step):
+def built(task, design):
+    """The rounded design, its robot and the sizes an evaluation starts from (NaN for every value not yet had)."""
     x = rounded(task, design)
     doc = robot_document(task, x)
-    robot = Robot.from_dict(doc)
     sizes = {n: float("nan") for n in task.reported()} | _sizes(doc["geometry"])
+    return x, Robot.from_dict(doc), sizes
+
+
+def _both(task, design, step):
+    x, robot, sizes = built(task, design)
     seeded = grown(task, robot, x, step, sizes)
     full = swept(task, robot, x, step, sizes, box(robot, step, from_degrees(task.alpha_deg)))
     return seeded, full

@@ -13,6 +13,7 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
+from helpers import record_run
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -462,17 +463,10 @@ def test_an_evaluation_runs_in_its_own_process_quietly_and_asks_only_what_the_an
     # asks the drives' capability (no answer of the search uses it)
     from test_seeded import _both, _task
 
-    from workspace.runs.executor import run
-
-    told = []
-
-    def recording(fn, chunks, sink, **kw):
-        told.append((fn.func, fn.args[1:], fn.keywords, kw))
-        run(fn, chunks, sink, workers=1, quiet=True)
-
-    monkeypatch.setattr(seeded, "run", recording)
+    calls = record_run(monkeypatch, seeded, functions=True)
     task = dataclasses.replace(_task(80.0, (0.0, 45.0), 240.0, 80.0), max_orientation_error_deg=1.0)
     _both(task, tuple(np.random.default_rng(5).uniform(task.lower, task.upper)), 80.0)
+    told = [(fn.func, fn.args[1:], fn.keywords, kw) for fn, kw in calls]
     assert told and all(kw == {"workers": 1, "quiet": True} for *_, kw in told)
     assert all(f is seeded.evaluate_poses and args == () for f, args, *_ in told)
     asked = [k for _, _, k, _ in told]
