@@ -377,3 +377,66 @@ def test_with_no_bound_the_cylinders_errors_are_checked_in_one_process_quietly(m
     assert _swept(task, robot, x, sizes).feasible
     ((angles, kw),) = told
     assert kw == {"workers": 1, "quiet": True} and angles[0] == 0.0 and angles[-1] == 45.0
+
+
+def test_on_the_belt_a_first_rotation_with_only_free_cylinders_as_wide_as_asked_ends_the_sweep(monkeypatch):
+    # a belt design whose first rotation has a free cylinder 905 mm wide but none standing on the belt's layer as
+    # wide as 800 mm: the sweep stops there (its question is about anchored cylinders), and its shortfall is the
+    # anchored cylinders' (a free one as large as asked would make it 0)
+    from test_seeded import _task
+
+    from workspace.design.usable import usable_cylinder
+
+    def never(*args, **kwargs):
+        raise AssertionError("folded or verified after the first rotation ruled the design out")
+
+    monkeypatch.setattr(grown_module, "fold_rotations", never)
+    monkeypatch.setattr(grown_module, "verify_rotations", never)
+    task = _task(80.0, (0.0, 45.0), 800.0, 80.0, anchor="belt")
+    x, robot, sizes = _design(task, 6)
+    g = box(robot, 80.0, [0.0])
+    bounds = ((g.x[0], g.x[-1]), (g.y[0], g.y[-1]), (g.z[0], g.z[-1]))
+
+    def first(anchor, d_min):  # usable's own answer at the first rotation alone
+        return usable_cylinder(robot, (0.0,), 80.0, 0.5, bounds=bounds, workers=1, min_diameter_mm=d_min,
+                               min_height_mm=80.0, anchor=anchor)  # fmt: skip
+
+    assert first("none", 800.0).diameter_mm >= 800.0 and not first("belt", 800.0).found  # the premise
+    anchored = first("belt", None).diameter_mm  # the largest anchored one: 715 mm, as wide as any is or less
+    assert 700.0 < anchored < 800.0
+    got = _swept(task, robot, x, sizes)
+    assert (got.feasible, got.reason) == (False, "no usable cylinder as large as the task asks")
+    assert got.cylinder["anchor"] == "belt" and got.cylinder["volume_l"] is None
+    # no anchored cylinder 800 mm wide (the tallest one's part: 1), the widest one in [715, 800) mm: the mean of
+    # the two relative shortfalls is in (0.5, (1 + 1 - 715 / 800) / 2]
+    assert 1.5 < got.violation <= 1.0 + (2.0 - anchored / 800.0) / 2.0 + 1e-12
+
+
+def test_on_the_belt_the_verification_keeps_the_cylinder_standing_on_the_belt(monkeypatch):
+    # the answer a belt design's verification must keep is the largest cylinder standing on the belt's layer, not
+    # a larger one floating above it
+    from test_seeded import _task
+
+    from workspace.design import rotation_range
+    from workspace.design.belt import belt_layer
+
+    told = []
+
+    def recorded(sets, robot, alpha_deg, **kw):
+        told.append(kw["answers"])
+        return rotation_range.verify_rotations(sets, robot, alpha_deg, **kw)
+
+    monkeypatch.setattr(grown_module, "verify_rotations", recorded)
+    task = _task(80.0, (0.0, 45.0), 160.0, 80.0, anchor="belt")
+    x, robot, sizes = _design(task, 5)
+    assert _swept(task, robot, x, sizes).feasible
+    (answers,) = told
+    layer = belt_layer(robot, box(robot, 80.0, [0.0]))
+    assert layer is not None and layer >= 6
+    # a 6 x 6 block on layers 1-4 (r2 8, 452 mm wide, 4 steps) and a 3 x 3 column on the belt's layer and the one
+    # above it (r2 2, 226 mm, 1 step): both as large as asked (160 x 80 mm); only the column stands on the belt
+    usable = np.zeros((layer + 2, 9, 9), dtype=bool)
+    usable[1:5, 3:9, 3:9] = True
+    usable[layer - 1 : layer + 1, 0:3, 0:3] = True
+    got = answers(SimpleNamespace(usable=usable))
+    assert got[layer - 1 : layer + 1, 0:3, 0:3].all() and got.sum() == 2 * 9
