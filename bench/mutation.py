@@ -125,6 +125,7 @@ MODULES = {
         "tests/test_workspace/test_properties.py",
     ],
     "workspace/filters/plates.py": [
+        "tests/test_workspace/test_plates.py",
         "tests/test_workspace/test_field_oracles.py",
         "tests/test_workspace/test_delta3_bodies.py",
         "tests/test_workspace/test_classify.py",

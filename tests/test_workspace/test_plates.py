@@ -1,0 +1,149 @@
+"""The plates' numpy reference (workspace.filters.plates) piece by piece: each distance and test against hand cases
+and a dense sampling of the segment written here, and against the compiled kernel's twin."""
+
+import warnings
+
+import numpy as np
+import pytest
+
+from workspace.filters import _kernel_collision
+from workspace.filters.plates import beyond, cylinder_distance, rises_into, segment_cylinder_distance
+
+CENTRE, RADIUS, Z_LO, Z_HI = np.array([10.0, -20.0]), 50.0, 100.0, 130.0
+
+
+def _sampled(p, q, n=20001):
+    """A segment's points at n even parameters, shape (n, 3)."""
+    return p + (q - p) * np.linspace(0.0, 1.0, n)[:, None]
+
+
+def _distance_by_hand(x):
+    """Distance of points (..., 3) to the test's cylinder, by cases: beside it, above or below it, or at a rim."""
+    rho = np.hypot(x[..., 0] - CENTRE[0], x[..., 1] - CENTRE[1])
+    out_r = np.maximum(rho - RADIUS, 0.0)
+    out_z = np.where(x[..., 2] < Z_LO, Z_LO - x[..., 2], np.where(x[..., 2] > Z_HI, x[..., 2] - Z_HI, 0.0))
+    return np.sqrt(out_r**2 + out_z**2)
+
+
+@pytest.mark.parametrize(
+    "point, distance",
+    [
+        ((10.0, -20.0, 115.0), 0.0),  # on the axis, inside
+        ((10.0 + 49.0, -20.0, 101.0), 0.0),  # inside, near a rim
+        ((10.0 + 80.0, -20.0, 115.0), 30.0),  # beside it: radially
+        ((10.0, -20.0 - 70.0, 120.0), 20.0),  # beside it along y
+        ((10.0, -20.0, 90.0), 10.0),  # above it (smaller z): axially
+        ((10.0 + 20.0, -20.0, 137.0), 7.0),  # below it, within its radius
+        ((10.0 + 53.0, -20.0 + 0.0, 134.0), 5.0),  # off a rim: 3-4-5
+        ((10.0, -20.0 - 56.0, 92.0), 10.0),  # off the other rim: 6-8-10
+    ],
+)
+def test_the_distance_to_a_solid_cylinder_by_hand(point, distance):
+    got = cylinder_distance(np.array(point), CENTRE, RADIUS, Z_LO, Z_HI)
+    assert got == pytest.approx(distance, abs=1e-12)
+
+
+def test_the_distance_of_segments_is_the_least_of_their_points(rng):
+    # random segments near the cylinder, a third of them through it, a third parallel to its axis, and one of
+    # zero length: the golden section against the least distance of 20,001 points written here
+    n = 300
+    P = np.column_stack([CENTRE + rng.uniform(-120, 120, (n, 2)), rng.uniform(40, 190, n)])
+    Q = P + rng.normal(scale=80.0, size=(n, 3))
+    k = n // 3
+    Q[:k] = np.column_stack([CENTRE + rng.uniform(-30, 30, (k, 2)), rng.uniform(105, 125, k)])  # ends inside
+    Q[k : 2 * k, :2] = P[k : 2 * k, :2]  # vertical
+    Q[-1] = P[-1]
+    got = segment_cylinder_distance(P, Q, CENTRE, RADIUS, Z_LO, Z_HI)
+    ref = np.array([_distance_by_hand(_sampled(p, q)).min() for p, q in zip(P, Q)])
+    # the sampling is within (segment length / 20,000) of the least distance, above it
+    length = np.linalg.norm(Q - P, axis=1)
+    assert (got <= ref + 1e-9).all() and (ref - got <= length / 20000 + 1e-9).all()
+    assert (got[:k] == 0).all() and (got > 0).sum() > n // 3
+    assert got[-1] == pytest.approx(_distance_by_hand(P[-1]), abs=1e-12)
+
+
+def test_the_distance_of_a_segment_that_passes_a_rim_by_hand():
+    # a horizontal segment at z = 90 (10 mm above the top face), passing 40 mm from the axis: 10 mm; and one at
+    # the plate's mid-height passing 60 mm from the axis: 10 mm; and one whose nearest point is an end: 5 mm
+    P = np.array([[-200.0, 20.0, 90.0], [-200.0, 40.0, 115.0], [10.0 + 53.0, -20.0, 134.0]])
+    Q = np.array([[200.0, 20.0, 90.0], [200.0, 40.0, 115.0], [10.0 + 153.0, -20.0, 234.0]])
+    got = segment_cylinder_distance(P, Q, CENTRE, RADIUS, Z_LO, Z_HI)
+    np.testing.assert_allclose(got, [10.0, 10.0, 5.0], atol=1e-9)
+
+
+def test_the_part_of_a_segment_beyond_a_length_from_its_start():
+    p = np.array([[0.0, 0.0, 0.0], [1.0, 2.0, 3.0], [5.0, 5.0, 5.0]])
+    q = np.array([[30.0, 40.0, 0.0], [1.0, 2.0, 4.0], [5.0, 5.0, 5.0]])
+    start, end = beyond(p, q, 10.0)
+    # 10 mm along a 50 mm segment (3-4-5); a 1 mm segment is shorter than 10: only its end; a point: itself
+    np.testing.assert_allclose(start, [[6.0, 8.0, 0.0], [1.0, 2.0, 4.0], [5.0, 5.0, 5.0]], atol=1e-12)
+    np.testing.assert_array_equal(end, q)
+    start, _ = beyond(p[:1], q[:1], 50.0)  # exactly the segment's length: its end
+    np.testing.assert_allclose(start, q[:1], atol=1e-12)
+
+
+def test_an_arm_rises_into_the_base_plate_where_its_points_do(rng):
+    # shoulders on the plate's underside (z = 0), inside and outside its radius; arms rising steeply or at a
+    # slant (inwards, outwards, across), level, falling, and falling by less than a millimetre
+    radius, thickness = 100.0, 15.0
+    n = 400
+    ang = rng.uniform(0, 2 * np.pi, n)
+    r = rng.uniform(60.0, 140.0, n)
+    A = np.column_stack([r * np.cos(ang), r * np.sin(ang), np.zeros(n)])
+    D = rng.normal(scale=120.0, size=(n, 3))
+    D[: n // 4, 2] = -np.abs(D[: n // 4, 2]) * 0.2  # rising at a slant, so the plate's radius decides
+    D[n // 4 : n // 4 + 20, 2] = 0.0  # level, in the plane z = 0: not strictly inside
+    D[n // 4 + 20 : n // 4 + 40, 2] = rng.uniform(0.01, 0.9, 20)  # falling by less than a millimetre
+    D[n // 4 + 40 : n // 4 + 80, :2] = -A[n // 4 + 40 : n // 4 + 80, :2] * rng.uniform(0.2, 2.0, (40, 1))  # inwards
+    B = A + D
+    got = rises_into(A, B, radius, thickness)
+    # the sampled points (at most 0.03 mm apart across) decide where the nearest is more than 0.1 mm in or out
+    margin = np.array([_entry_margin(a, b, radius, thickness) for a, b in zip(A, B)])
+    ref = margin > 0
+    sure = np.abs(margin) > 0.1
+    assert sure.sum() > 0.9 * n
+    np.testing.assert_array_equal(got[sure], ref[sure])
+    assert 40 < got.sum() < n - 40 and not got[n // 4 : n // 4 + 40].any()
+    # the compiled twin
+    kern = [_kernel_collision.rises_into(a[0], a[1], *(b - a), radius, thickness) for a, b in zip(A, B)]
+    np.testing.assert_array_equal(got, kern)
+
+
+def _entry_margin(a, b, radius, thickness):
+    """How far inside the plate's radius the segment's point nearest the axis among those strictly within its
+    thickness (-thickness < z < 0) is, in mm (negative: it stays out by that much; -inf: no point within)."""
+    x = _sampled(a, b)
+    within = (x[:, 2] < 0) & (x[:, 2] > -thickness)
+    return radius - np.hypot(x[within, 0], x[within, 1]).min(initial=np.inf)
+
+
+def test_an_arm_from_inside_the_plates_radius_rises_into_it_by_hand():
+    # a shoulder 40 mm from the axis under a 100 mm plate: rising at once into it, whatever the direction outwards;
+    # falling, or level, it does not; a shoulder at 120 mm rising straight up stays outside; rising inwards at a
+    # slant it enters once it is within 100 mm of the axis and above z = 0 (at 20 mm in x it has risen 5 mm); one
+    # at the plate's radius rising straight up runs along its side
+    A = np.array([[40.0, 0.0, 0.0]] * 4 + [[120.0, 0.0, 0.0]] * 3 + [[100.0, 0.0, 0.0]])
+    B = np.array(
+        [
+            [300.0, 0.0, -10.0],  # rising outwards
+            [40.0, 0.0, 300.0],  # falling
+            [300.0, 0.0, 0.0],  # level
+            [40.0, 0.0, 0.2],  # falling by 0.2 mm
+            [120.0, 0.0, -300.0],  # straight up, outside the radius
+            [0.0, 0.0, -30.0],  # inwards, 1 mm up for each 4 mm in: 5 mm up at x = 100, within the 15 mm plate
+            [0.0, 0.0, -300.0],  # inwards, steeply: above the plate's top (z = -15) before x = 114
+            [100.0, 0.0, -50.0],  # straight up along the plate's side: on its surface, not inside
+        ]
+    )
+    got = rises_into(A, B, 100.0, 15.0)
+    np.testing.assert_array_equal(got, [True, False, False, False, False, True, False, False])
+
+
+def test_a_level_or_zero_length_arm_answers_without_a_warning():
+    # its rise (0) divides the plate's thickness: numpy's warnings are silenced where that is meant
+    A = np.array([[40.0, 0.0, 0.0], [40.0, 0.0, 0.0]])
+    B = np.array([[300.0, 0.0, 0.0], [40.0, 0.0, 0.0]])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        got = rises_into(A, B, 100.0, 15.0)
+    np.testing.assert_array_equal(got, [False, False])
