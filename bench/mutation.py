@@ -100,6 +100,10 @@ MODULES = {
     "sensitivity/closed.py": ["tests/test_sensitivity"],
     "sensitivity/vertices.py": ["tests/test_sensitivity"],
     "sensitivity/_validate.py": ["tests/test_sensitivity"],
+    "sensitivity/capability.py": [
+        "tests/test_sensitivity/test_capability.py",
+        "tests/test_workspace/test_robot_capability.py",
+    ],
     "workspace/robots/kinematics.py": [
         "tests/test_workspace/test_kinematics_edges.py",
         "tests/test_workspace/test_kinematics.py",
