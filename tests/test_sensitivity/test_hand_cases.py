@@ -201,3 +201,26 @@ def test_redundant_inf_2_against_an_enumeration_written_here(rng, method):
                 dirs = rng.normal(size=(40, len(idx)))
                 dirs /= np.linalg.norm(dirs, axis=1, keepdims=True)
                 assert max(_support(K, idx, u)[0] for u in dirs) <= exact * (1 + 1e-9)
+
+
+def test_the_candidate_vertices_are_one_of_each_pair_once(rng):
+    # polytope_vertices' promise: every vertex among its candidates up to sign, one of each +-pair, each once; for a
+    # square K all 2^(n-1) candidates are vertices (J s, s a sign vector with s_0 = +1), for m > n there are
+    # C(m, n) 2^(n-1) candidates and the feasible ones are the hand enumeration's vertices, half of them
+    import math
+
+    from sensitivity import polytope_vertices
+
+    for m, n in ((1, 1), (2, 2), (3, 3), (4, 4), (5, 4), (6, 4), (4, 3)):
+        K = rng.normal(size=(m, n))
+        X, valid = polytope_vertices(K)
+        assert X.shape == ((math.comb(m, n) if m > n else 1) * 2 ** (n - 1), n) and valid.shape == X.shape[:1]
+        V = _vertices_by_hand(K)
+        found = X[valid]
+        assert 2 * len(found) == len(V)  # the hand enumeration has both of each pair
+        both = np.vstack([found, -found])
+        # each hand vertex is one of the candidates, and no candidate is found twice (nor with its opposite)
+        assert all(np.isclose(both, v, rtol=0, atol=1e-9).all(axis=1).sum() == 1 for v in V)
+        if m == n:
+            assert valid.all()
+            np.testing.assert_allclose(K @ found.T, np.sign(K @ found.T), atol=1e-9)  # every row active
