@@ -56,7 +56,8 @@ def polytope_vertices(K: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return _vertices(K)
 
 
-#: Candidate-vertex coordinates held at once by :func:`vertex_sigmas` (about 80 MB of float64 per array).
+#: Entries of the candidate vertices' ``K x`` held at once by :func:`vertex_sigmas` (80 MB of float64; its
+#: largest array, m entries per candidate).
 BLOCK_ENTRIES = 10_000_000
 
 
@@ -105,9 +106,9 @@ def vertex_sigmas(Ks: np.ndarray, idx: np.ndarray) -> tuple[np.ndarray, np.ndarr
     flat = Ks.reshape((-1, m, n))
     two = np.empty(len(flat))
     inf = np.empty(len(flat))
-    # poses a block at a time: each holds every candidate vertex (C(m, n) 2^n of them), so a grid
-    # chunk of a redundant robot at once would need gigabytes
-    block = max(1, BLOCK_ENTRIES // ((math.comb(m, n) if m > n else 1) * 2**n * n))
+    # poses a block at a time: each holds K x for every candidate vertex (C(m, n) 2^(n-1) of them, m entries
+    # each), so a grid chunk of a redundant robot at once would need gigabytes
+    block = max(1, BLOCK_ENTRIES // ((math.comb(m, n) if m > n else 1) * 2 ** (n - 1) * m))
     for start in range(0, len(flat), block):
         X, valid = _vertices(flat[start : start + block])
         sub = X[..., idx]

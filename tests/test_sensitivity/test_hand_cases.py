@@ -224,3 +224,71 @@ def test_the_candidate_vertices_are_one_of_each_pair_once(rng):
         if m == n:
             assert valid.all()
             np.testing.assert_allclose(K @ found.T, np.sign(K @ found.T), atol=1e-9)  # every row active
+
+
+def test_the_enumeration_is_refused_past_its_candidates_limit():
+    # C(m, n) 2^(n-1) candidates per pose: 29 x 4 (190,008) is enumerated, 30 x 4 (219,240) refused, with the count
+    # in words
+    from sensitivity import SensitivityError, polytope_vertices
+    from sensitivity.vertices import MAX_CANDIDATES
+
+    assert MAX_CANDIDATES == 200_000
+    K = np.random.default_rng(1).normal(size=(30, 4))
+    X, valid = polytope_vertices(K[:29])
+    assert X.shape == (190_008, 4) and valid.any()
+    with pytest.raises(SensitivityError, match=r"^vertex enumeration for m=30, n=4 needs 219,240 candidates per pose, "
+                       r"more than 200,000$"):  # fmt: skip
+        polytope_vertices(K)
+
+
+@pytest.mark.parametrize("scale", [1e-4, 1.0, 1e4])
+def test_a_redundant_K_repeated_or_scaled_has_the_polytopes_sigmas(rng, scale):
+    # K x c has the polytope of K shrunk by 1 / c: every sigma divided by c; a row repeated leaves the polytope as
+    # it is (its subsets with both copies are singular, and left out whatever K's scale)
+    K = rng.normal(size=(5, 4))
+    trans, rot = [0, 1, 2], [3]
+    base = kinematic_sensitivity(K, rotation=rot, translation=trans)
+    twice = np.vstack([K, K[2:3]])
+    for got in (kinematic_sensitivity(K * scale, rotation=rot, translation=trans),
+                kinematic_sensitivity(twice * scale, rotation=rot, translation=trans)):  # fmt: skip
+        for key in ("sigma_p_inf_2", "sigma_p_inf_inf", "sigma_r_inf_2", "sigma_r_inf_inf"):
+            assert got[key] == pytest.approx(base[key] / scale, rel=1e-9)
+
+
+def test_each_poses_vertices_are_its_own_whatever_the_others_scale(rng):
+    # a stack of one redundant K at three scales (1e-4, 1, 1e4): each pose's candidates are K's, divided by its
+    # scale, and the same ones are vertices (the singular-subset test is relative to each subset's own rows)
+    from sensitivity import polytope_vertices
+
+    K = rng.normal(size=(6, 4))
+    X, valid = polytope_vertices(K)
+    scales = np.array([1e-4, 1.0, 1e4])
+    Xs, valids = polytope_vertices(K[None] * scales[:, None, None])
+    for s, Xk, vk in zip(scales, Xs, valids):
+        np.testing.assert_array_equal(vk, valid)
+        np.testing.assert_allclose(Xk[vk] * s, X[valid], rtol=1e-9)
+
+
+def test_the_vertices_are_enumerated_in_blocks_that_hold_their_limit(rng, monkeypatch):
+    # vertex_sigmas takes the poses in blocks whose candidates' K x (C(m, n) 2^(n-1) candidates of m entries) holds
+    # at most BLOCK_ENTRIES entries, as many poses as that allows; blocks of one pose give the same sigmas
+    from sensitivity import vertices
+
+    Ks = rng.normal(size=(7, 6, 4))
+    idx = np.array([0, 1, 2])
+    whole = vertices.vertex_sigmas(Ks, idx)
+    sizes = []
+    real = vertices._vertices
+
+    def recorded(K):
+        sizes.append(len(K))
+        return real(K)
+
+    monkeypatch.setattr(vertices, "_vertices", recorded)
+    per_pose = 15 * 8 * 6  # C(6, 4) 2^3 candidates, 6 entries each
+    for limit, expected in ((3 * per_pose + 1, [3, 3, 1]), (per_pose, [1] * 7), (1, [1] * 7), (10**9, [7])):
+        monkeypatch.setattr(vertices, "BLOCK_ENTRIES", limit)
+        sizes.clear()
+        got = vertices.vertex_sigmas(Ks, idx)
+        assert sizes == expected
+        np.testing.assert_allclose(got, whole, rtol=1e-14)
