@@ -292,3 +292,30 @@ def test_the_vertices_are_enumerated_in_blocks_that_hold_their_limit(rng, monkey
         got = vertices.vertex_sigmas(Ks, idx)
         assert sizes == expected
         np.testing.assert_allclose(got, whole, rtol=1e-14)
+
+
+def test_rows_of_very_different_scales_keep_every_vertex(rng):
+    # actuator errors of very different sizes scale K's rows by 1e-8 to 1e8: a subset of rows is singular or not
+    # whatever its rows' scales, so the vertices are those of an enumeration written here that solves each subset
+    # whose rows, normalised, are well conditioned
+    import itertools
+
+    from sensitivity import polytope_vertices
+
+    for _ in range(20):
+        K = rng.normal(size=(6, 4)) * 10 ** rng.uniform(-8, 8, (6, 1))
+        ref = []
+        for rows in itertools.combinations(range(6), 4):
+            A = K[list(rows)]
+            if np.linalg.cond(A / np.linalg.norm(A, axis=1)[:, None]) > 1e10:
+                continue
+            for signs in itertools.product((-1.0, 1.0), repeat=4):
+                x = np.linalg.solve(A, np.array(signs))
+                if np.all(np.abs(K @ x) <= 1 + 1e-9):
+                    ref.append(x)
+        X, valid = polytope_vertices(K)
+        found = np.vstack([X[valid], -X[valid]])
+        ref = np.array(ref)
+        # the same points, but for nearly coincident vertices (1e-5 apart, relatively) that one side counts once
+        assert len(ref) > 0 and all(np.isclose(found, v, rtol=1e-4, atol=0).all(axis=1).any() for v in ref)
+        assert all(np.isclose(ref, v, rtol=1e-4, atol=0).all(axis=1).any() for v in found)
