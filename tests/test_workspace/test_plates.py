@@ -122,7 +122,7 @@ def test_an_arm_from_inside_the_plates_radius_rises_into_it_by_hand():
     # falling, or level, it does not; a shoulder at 120 mm rising straight up stays outside; rising inwards at a
     # slant it enters once it is within 100 mm of the axis and above z = 0 (at 20 mm in x it has risen 5 mm); one
     # at the plate's radius rising straight up runs along its side
-    A = np.array([[40.0, 0.0, 0.0]] * 4 + [[120.0, 0.0, 0.0]] * 3 + [[100.0, 0.0, 0.0]])
+    A = np.array([[40.0, 0.0, 0.0]] * 4 + [[120.0, 0.0, 0.0]] * 4 + [[100.0, 0.0, 0.0]])
     B = np.array(
         [
             [300.0, 0.0, -10.0],  # rising outwards
@@ -132,11 +132,12 @@ def test_an_arm_from_inside_the_plates_radius_rises_into_it_by_hand():
             [120.0, 0.0, -300.0],  # straight up, outside the radius
             [0.0, 0.0, -30.0],  # inwards, 1 mm up for each 4 mm in: 5 mm up at x = 100, within the 15 mm plate
             [0.0, 0.0, -300.0],  # inwards, steeply: above the plate's top (z = -15) before x = 114
+            [105.0, 0.0, -5.0],  # inwards, ending in the plate's thickness at 105 mm: it would enter beyond its end
             [100.0, 0.0, -50.0],  # straight up along the plate's side: on its surface, not inside
         ]
     )
     got = rises_into(A, B, 100.0, 15.0)
-    np.testing.assert_array_equal(got, [True, False, False, False, False, True, False, False])
+    np.testing.assert_array_equal(got, [True, False, False, False, False, True, False, False, False])
 
 
 def test_a_level_or_zero_length_arm_answers_without_a_warning():
