@@ -1,13 +1,18 @@
 """The plates' numpy reference (workspace.filters.plates) piece by piece: each distance and test against hand cases
 and a dense sampling of the segment written here, and against the compiled kernel's twin."""
 
+import dataclasses
 import warnings
 
 import numpy as np
 import pytest
+from helpers import random_poses
 
+from workspace import Robot
 from workspace.filters import _kernel_collision
-from workspace.filters.plates import beyond, cylinder_distance, rises_into, segment_cylinder_distance
+from workspace.filters.plates import beyond, body_collision, cylinder_distance, rises_into, segment_cylinder_distance
+from workspace.robots.kinematics import jacobians
+from workspace.robots.robot import Bodies
 
 CENTRE, RADIUS, Z_LO, Z_HI = np.array([10.0, -20.0]), 50.0, 100.0, 130.0
 
@@ -122,7 +127,9 @@ def test_an_arm_from_inside_the_plates_radius_rises_into_it_by_hand():
     # falling, or level, it does not; a shoulder at 120 mm rising straight up stays outside; rising inwards at a
     # slant it enters once it is within 100 mm of the axis and above z = 0 (at 20 mm in x it has risen 5 mm); one
     # at the plate's radius rising straight up runs along its side
-    A = np.array([[40.0, 0.0, 0.0]] * 4 + [[120.0, 0.0, 0.0]] * 4 + [[100.0, 0.0, 0.0]])
+    A = np.array(
+        [[40.0, 0.0, 0.0]] * 4 + [[120.0, 0.0, 0.0]] * 4 + [[100.0, 0.0, 0.0], [40.0, 0.0, 0.0], [100.5, 0.0, 0.0]]
+    )
     B = np.array(
         [
             [300.0, 0.0, -10.0],  # rising outwards
@@ -134,10 +141,12 @@ def test_an_arm_from_inside_the_plates_radius_rises_into_it_by_hand():
             [0.0, 0.0, -300.0],  # inwards, steeply: above the plate's top (z = -15) before x = 114
             [105.0, 0.0, -5.0],  # inwards, ending in the plate's thickness at 105 mm: it would enter beyond its end
             [100.0, 0.0, -50.0],  # straight up along the plate's side: on its surface, not inside
+            [40.0, 0.0, -50.0],  # straight up from inside the radius
+            [99.7, 0.0, -5.0],  # nearly straight up, 0.8 mm inwards: from outside the radius to inside it
         ]
     )
     got = rises_into(A, B, 100.0, 15.0)
-    np.testing.assert_array_equal(got, [True, False, False, False, False, True, False, False, False])
+    np.testing.assert_array_equal(got, [True, False, False, False, False, True, False, False, False, True, True])
 
 
 def test_a_level_or_zero_length_arm_answers_without_a_warning():
@@ -148,3 +157,19 @@ def test_a_level_or_zero_length_arm_answers_without_a_warning():
         warnings.simplefilter("error")
         got = rises_into(A, B, 100.0, 15.0)
     np.testing.assert_array_equal(got, [False, False])
+
+
+def test_the_bodies_of_a_grid_of_poses_are_those_of_its_poses_one_by_one(rng):
+    # body_collision takes poses of any shape (..., 4): a 3 x 4 x 5 grid gives its poses' answers in their places
+    # plates the arms and forearms meet: a wide base plate, a platform plate to the joints, a long tool
+    bodies = Bodies(platform_disc_radius=130.0, base_plate_radius=600.0, tool_length=420.0, tool_radius=30.0)
+    robot = dataclasses.replace(Robot.paper(), bodies=bodies)
+    poses = random_poses(rng, 200, robot)
+    poses[::2, 2] = rng.uniform(150.0, 450.0, 100)  # high, where arms rise towards the base
+    jac = jacobians(robot, poses)
+    ok = jac["reachable"]
+    poses, B, C = poses[ok][:60], jac["B"][ok][:60], jac["C"][ok][:60]
+    flat = body_collision(robot, poses, B, C)
+    assert 5 < flat.sum() < len(flat) - 5
+    grid = body_collision(robot, poses.reshape(3, 4, 5, 4), B.reshape(3, 4, 5, 4, 3), C.reshape(3, 4, 5, 4, 3))
+    np.testing.assert_array_equal(grid, flat.reshape(3, 4, 5))
