@@ -173,3 +173,38 @@ def test_the_bodies_of_a_grid_of_poses_are_those_of_its_poses_one_by_one(rng):
     assert 5 < flat.sum() < len(flat) - 5
     grid = body_collision(robot, poses.reshape(3, 4, 5, 4), B.reshape(3, 4, 5, 4, 3), C.reshape(3, 4, 5, 4, 3))
     np.testing.assert_array_equal(grid, flat.reshape(3, 4, 5))
+
+
+def test_an_arm_through_the_platform_plate_is_a_collision():
+    # no robot within its reach brings an arm to its own platform, so the links are placed here by hand: chain 0's
+    # arm aimed at the plate's rim, passing at 32 mm (inside the arm's 30 mm radius and 5 mm clearance) or 40 mm from
+    # it (outside), the
+    # forearms short and far from the plate, no base plate and a tool too small to touch anything; against the
+    # distance of the arm's 20,001 sampled points to the plate
+    from workspace.robots.geometry import chain_axes
+
+    bodies = Bodies(base_plate_radius=0.0, tool_length=1e-3, tool_radius=1e-3, clearance=5.0)
+    robot = dataclasses.replace(Robot.paper(), bodies=bodies)
+    _, _, A = chain_axes(robot)
+    P = np.array([0.0, 0.0, 500.0, 0.0])
+    plate = (
+        P[:2],
+        bodies.platform_disc_radius,
+        P[2] - bodies.platform_thickness / 2,
+        P[2] + bodies.platform_thickness / 2,
+    )
+    B = A + np.array([0.0, 0.0, 50.0])  # every elbow 50 mm below its shoulder
+    poses, Bs = [], []
+    for gap in (32.0, 40.0):
+        Bk = B.copy()
+        # chain 0's arm from its shoulder down to the plate's mid-height, ending `gap` outside its rim
+        rim = A[0, :2] / np.linalg.norm(A[0, :2]) * (bodies.platform_disc_radius + gap)
+        Bk[0] = [rim[0], rim[1], P[2]]
+        poses.append(P)
+        Bs.append(Bk)
+    poses, Bs = np.array(poses), np.array(Bs)
+    Cs = Bs + np.array([0.0, 0.0, 1.0])  # 1 mm forearms, each from its elbow
+    got = body_collision(robot, poses, Bs, Cs)
+    least = [cylinder_distance(_sampled(A[0], b[0]), *plate).min() for b in Bs]
+    np.testing.assert_allclose(least, [32.0, 40.0], atol=1e-6)
+    np.testing.assert_array_equal(got, [True, False])
