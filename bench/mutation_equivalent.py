@@ -633,4 +633,28 @@ EQUIVALENT = {
             for k in (3, 5)
         },
     },
+    # workspace/filters/plates.py as at 334cec9
+    "plates": {
+        **{
+            f"x_rises_into__mutmut_{k}": "its callers pass float arrays (the shoulders and elbows): the same floats"
+            for k in (3, 5, 7, 9)
+        },
+        "x_rises_into__mutmut_39": "t1 of a segment that does not rise is never read: the answer is `up & ...`",
+        "x_rises_into__mutmut_73": (
+            "a segment with no horizontal extent (dd = 0) has the same point at t = 0 and t = 1 seen from above: "
+            "rho2 is the same"
+        ),
+        **{
+            f"x_body_collision__mutmut_{k}": "its callers pass float poses (full_poses): the same floats"
+            for k in (11, 13)
+        },
+        "x_body_collision__mutmut_25": "the plate's centre with a third coordinate: cylinder_distance reads x and y only",
+        **{
+            f"x_body_collision__mutmut_{k}": (
+                "< as <= for a link exactly at its radius plus the clearance from a plate: touching, the one "
+                "distance no pose meets (the golden section's minimum is not a round number)"
+            )
+            for k in (55, 67)
+        },
+    },
 }
