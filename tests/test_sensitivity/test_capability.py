@@ -136,3 +136,44 @@ def test_the_compiled_closed_forms_equal_numpy(rng, n, nrot):
         np.testing.assert_allclose(a[ok], b[ok], rtol=1e-6, err_msg=name)  # 1e-8 cond: inverses differ there
         np.testing.assert_allclose(a[500:][ok[500:]], b[500:][ok[500:]], rtol=1e-12, atol=0, err_msg=name)
     assert (got.force[500:650] == 0).all() and (got.speed[500:650] > 0).all()
+
+
+@pytest.mark.parametrize("method", ["closed", "convex"])
+def test_the_certified_poses_are_a_mask(rng, method):
+    # `certified` is a boolean mask of the poses (a NaN pose is not certified): it selects the poses with numbers
+    K = random_K(rng, (5,), 4, 4, cond=20.0)
+    K[2] = np.nan
+    cap = capability(K, [3], [0, 1, 2], 2.0, 100.0, method=method)
+    assert cap.certified.dtype == bool
+    np.testing.assert_array_equal(cap.certified, [True, True, False, True, True])
+    assert np.isfinite(cap.speed[cap.certified]).all() and np.isfinite(cap.force_axes[cap.certified]).all()
+
+
+@pytest.mark.parametrize(
+    "program, call", [("_ball_maxima", 0), ("_ball_maxima", 1), ("_axis_lps", 0), ("_statics_lps", 0)]
+)
+def test_a_pose_whose_certificate_fails_gets_no_number(rng, monkeypatch, program, call):
+    # each of the convex programs in turn (the SOCPs of the speed, then of the force) reports pose 1's certificate
+    # failed: that pose's every figure is NaN and it is not certified; the other poses keep their numbers
+    from sensitivity import capability as module
+
+    K = random_K(rng, (4,), 4, 4, cond=20.0)
+    args = (K, [3], [0, 1, 2], 2.0, 100.0)
+    good = capability(*args, method="convex")
+    real = getattr(module, program)
+    calls = []
+
+    def failing(*args):
+        values, ok = real(*args)
+        ok = ok.copy()
+        ok[1] &= len(calls) != call
+        calls.append(1)
+        return values, ok
+
+    monkeypatch.setattr(module, program, failing)
+    got = capability(*args, method="convex")
+    np.testing.assert_array_equal(got.certified, [True, False, True, True])
+    for name in ("speed", "speed_axes", "rotation_speed", "force", "force_axes", "torque"):
+        a, b = getattr(got, name), getattr(good, name)
+        assert np.isnan(a[1]).all(), name
+        np.testing.assert_array_equal(np.delete(a, 1, axis=0), np.delete(b, 1, axis=0))
