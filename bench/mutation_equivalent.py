@@ -648,7 +648,9 @@ EQUIVALENT = {
             f"x_body_collision__mutmut_{k}": "its callers pass float poses (full_poses): the same floats"
             for k in (11, 13)
         },
-        "x_body_collision__mutmut_25": "the plate's centre with a third coordinate: cylinder_distance reads x and y only",
+        "x_body_collision__mutmut_25": (
+            "the plate's centre with a third coordinate: cylinder_distance reads x and y only"
+        ),
         **{
             f"x_body_collision__mutmut_{k}": (
                 "< as <= for a link exactly at its radius plus the clearance from a plate: touching, the one "

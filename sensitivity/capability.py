@@ -197,7 +197,9 @@ def _ball_maxima(C):
     status, sol, z = stack.solve()
     u = sol[x]  # (N, P, d)
     value = np.einsum("npd,npd->np", Cs, u)
-    infeas = np.linalg.norm(u, axis=-1) - 1.0
+    # (how far u is outside the ball: inside is feasible, e.g. anywhere for a zero row, a joint that no translation
+    # moves; the gap bounds how far below the optimum it is)
+    infeas = np.maximum(np.linalg.norm(u, axis=-1) - 1.0, 0.0)
     gap = z[rows][..., 0] - value  # the dual's objective minus the primal's
     ok = (status == "Solved") & ((_rel(infeas, value) <= CERT_TOL) & (_rel(gap, value) <= CERT_TOL)).all(-1)
     return value * c[..., 0], ok
@@ -218,7 +220,7 @@ def _axis_lps(A):
     x, rows = stack.polytope_lps(As[:, :, None], np.ones((N * k, 1, 1)))
     status, sol, z = stack.solve()
     s = sol[x][:, 0, 0]
-    infeas = np.abs(As * s[:, None]).max(-1) - 1.0
+    infeas = np.maximum(np.abs(As * s[:, None]).max(-1) - 1.0, 0.0)  # (outside the box only, as for the balls)
     mu = np.maximum(z[rows][:, 0], 0.0)  # (N k, 2m): the rows +a_i, then -a_i
     g = ((mu[:, :m] - mu[:, m:]) * As).sum(-1)
     with np.errstate(divide="ignore", invalid="ignore"):

@@ -177,3 +177,16 @@ def test_a_pose_whose_certificate_fails_gets_no_number(rng, monkeypatch, program
         a, b = getattr(got, name), getattr(good, name)
         assert np.isnan(a[1]).all(), name
         np.testing.assert_array_equal(np.delete(a, 1, axis=0), np.delete(b, 1, axis=0))
+
+
+def test_a_joint_that_no_translation_moves_is_certified():
+    # a fourth joint that drives only the rotation (K's row (0, 0, 0, 2)): its ball SOCP has the maximum 0 anywhere
+    # inside the ball, which is feasible; the convex programs are certified and equal the closed forms (they were
+    # NaN while the certificate asked the maximiser to lie on the ball's surface)
+    K = np.array([[1.0, 0.5, 0.0, 0.2], [0.0, 1.0, 0.3, 0.0], [0.2, 0.0, 1.0, 0.1], [0.0, 0.0, 0.0, 2.0]])
+    closed = capability(K, [3], [0, 1, 2], 1.0, 1.0)
+    convex = capability(K, [3], [0, 1, 2], 1.0, 1.0, method="convex")
+    assert bool(convex.certified) and bool(closed.certified)
+    for name in ("speed", "speed_axes", "rotation_speed", "force", "force_axes", "torque"):
+        np.testing.assert_allclose(getattr(convex, name), getattr(closed, name), rtol=1e-7)
+    assert closed.torque == pytest.approx(2.0)  # the rotation's joint alone: tau / (1 / 2)
