@@ -99,19 +99,26 @@ def test_a_singular_K_holds_no_force_and_a_redundant_K_no_closed_force(rng):
 
 
 @pytest.mark.parametrize(
-    "kwargs, word",
+    "kwargs, message",
     [
-        ({"max_rate": -1.0}, "max_rate"),
-        ({"max_rate": [1.0, 2.0]}, "max_rate"),
-        ({"max_effort": np.inf}, "max_effort"),
-        ({"method": "lp"}, "method"),
-        ({"translation": [], "rotation": [0, 1, 2]}, "translation"),
+        ({"max_rate": -1.0}, "`max_rate` must be one positive number or one per row of K (3); got -1.0"),
+        ({"max_rate": 0.0}, "`max_rate` must be one positive number or one per row of K (3); got 0.0"),
+        ({"max_rate": [1.0, 2.0]}, "`max_rate` must be one positive number or one per row of K (3); got [1.0, 2.0]"),
+        ({"max_rate": "fast"}, "`max_rate` must be an array of numbers"),
+        ({"max_effort": np.inf}, "`max_effort` must be one positive number or one per row of K (3); got inf"),
+        ({"max_effort": [1j, 1, 1]}, "`max_effort` must be real numbers; got complex values"),
+        ({"method": "lp"}, "`method` must be one of"),
+        (
+            {"translation": [], "rotation": [0, 1, 2]},
+            "`translation` must name at least one column of K (the tool's speed is along it)",
+        ),
     ],
 )
-def test_bad_arguments_are_refused_by_name(kwargs, word):
+def test_bad_arguments_are_refused_by_name(kwargs, message):
     args = {"K": np.eye(3), "rotation": [], "translation": [0, 1, 2], "max_rate": 1.0, "max_effort": 1.0}
-    with pytest.raises(SensitivityError, match=word):
+    with pytest.raises(SensitivityError) as err:
         capability(**(args | kwargs))
+    assert str(err.value).startswith(message)
 
 
 @pytest.mark.parametrize("n, nrot", [(3, 0), (4, 1)])
@@ -190,3 +197,41 @@ def test_a_joint_that_no_translation_moves_is_certified():
     for name in ("speed", "speed_axes", "rotation_speed", "force", "force_axes", "torque"):
         np.testing.assert_allclose(getattr(convex, name), getattr(closed, name), rtol=1e-7)
     assert closed.torque == pytest.approx(2.0)  # the rotation's joint alone: tau / (1 / 2)
+
+
+@pytest.mark.parametrize("effort", [1e-6, 1e7, [1.0, 10.0, 100.0, 1000.0]])
+def test_torque_bounds_across_their_range_in_the_convex_programs(rng, effort):
+    # a robot file may bound the torques anywhere in [1e-6, 1e7] N m: at either end, and joints bounded 1e3 apart,
+    # the statics' LPs and the SOCPs give the closed forms' forces, each block at its own scale (joints 1e6 or
+    # more apart leave the programs uncertified: no number)
+    K = random_K(rng, (6,), 4, 4, cond=20.0)
+    effort = np.broadcast_to(np.asarray(effort, dtype=float), (4,))
+    closed = capability(K, [3], [0, 1, 2], 2.0, effort)
+    convex = capability(K, [3], [0, 1, 2], 2.0, effort, method="convex")
+    assert convex.certified.all()
+    for name in ("force", "force_axes", "torque"):
+        np.testing.assert_allclose(getattr(convex, name), getattr(closed, name), rtol=1e-7)
+
+
+def test_a_redundant_robots_speeds_by_hand(rng):
+    # five joints on 3T1R (m > n): no J, so no forces (NaN); the speeds from K's rows, in numpy's closed forms and
+    # the convex programs: along an axis 1 / max_i |K_ij| / rate_i, about the rotation the same of its column
+    K = rng.normal(size=(5, 4))
+    rate = np.array([1.0, 2.0, 0.5, 1.5, 3.0])
+    Kd = K / rate[:, None]
+    for method in ("closed", "convex"):
+        cap = capability(K, [3], [0, 1, 2], rate, 10.0, method=method)
+        np.testing.assert_allclose(cap.speed_axes, 1.0 / np.abs(Kd[:, :3]).max(0), rtol=1e-7)
+        np.testing.assert_allclose(cap.rotation_speed, [1.0 / np.abs(Kd[:, 3]).max()], rtol=1e-7)
+        assert cap.speed == pytest.approx(1.0 / np.linalg.norm(Kd[:, :3], axis=1).max(), rel=1e-7)
+        assert np.isnan(cap.force) and np.isnan(cap.force_axes).all() and np.isnan(cap.torque).all()
+
+
+@pytest.mark.parametrize("method", ["closed", "convex"])
+def test_an_exactly_singular_K_holds_no_force_in_some_direction(method):
+    # two equal rows: K has rank 3, J does not exist; the forces are 0 (some direction is held by no torque), the
+    # speeds are still K's rows'
+    K = np.array([[1.0, 0.0, 0.0, 0.1], [1.0, 0.0, 0.0, 0.1], [0.0, 1.0, 0.5, 0.0], [0.0, 0.0, 1.0, 0.2]])
+    cap = capability(K, [3], [0, 1, 2], 1.0, 1.0, method=method)
+    assert cap.force == 0.0
+    np.testing.assert_allclose(cap.speed_axes, 1.0 / np.abs(K[:, :3]).max(0), rtol=1e-7)

@@ -22,6 +22,10 @@ def _changed(monkeypatch, change):
             self.vars, rows = super().polytope_lps(*args)
             return self.vars, rows
 
+        def statics_lps(self, *args):
+            self.vars, *rest = super().statics_lps(*args)  # s (B,): block 0 is pose 0's first axis
+            return (self.vars, *rest)
+
         def solve(self):
             status, x, z = super().solve()
             return change(status, x.copy(), z.copy(), self.vars.reshape(-1)[0])
@@ -104,3 +108,56 @@ def test_the_lps_certificate_holds_for_any_multiples_of_its_duals_and_needs_them
     _changed(monkeypatch, _no_duals)
     _, ok = module._axis_lps(A)
     assert not ok.any()
+
+
+def _statics(rng):
+    """Two poses' K (4 x 4) and torque bounds, the closed forms' force along each axis of ``cols`` (N, 4)."""
+    from helpers import random_K
+
+    K = random_K(rng, (2,), 4, 4, cond=20.0)
+    effort = np.array([1.0, 3.0, 10.0, 30.0])
+    J = np.linalg.inv(K)
+    return K, effort, 1.0 / np.abs(J / effort).max(-1)
+
+
+@pytest.mark.parametrize("with_J", [True, False])
+def test_the_statics_lps_are_the_closed_forms_force_along_each_axis(rng, with_J):
+    # max s with K^T tau = s e_j, |tau_i| <= effort_i is 1 / max_i |J_ji| / effort_i; with J given only for the
+    # scale, or without it (a looser scale): the same answer
+    K, effort, expected = _statics(rng)
+    cols = np.arange(4)
+    value, ok = module._statics_lps(K, effort, cols, np.linalg.inv(K) if with_J else None)
+    np.testing.assert_allclose(value, expected, rtol=1e-7)
+    assert ok.all()
+
+
+@pytest.mark.parametrize(
+    "change, expected",
+    [(_first_primal_off, [False, True]), (_duals_off, [False, False]), (_duals_doubled, [True, True])],
+)
+def test_the_statics_certificate(rng, monkeypatch, change, expected):
+    # pose 0's first value a little off: that pose alone is not certified; the duals a little off: none is; the
+    # duals doubled: the bound lambda / (lambda . E) is the same, so both still are
+    K, effort, values = _statics(rng)
+    _changed(monkeypatch, change)
+    got, ok = module._statics_lps(K, effort, np.arange(4), np.linalg.inv(K))
+    np.testing.assert_array_equal(ok, expected)
+    if all(expected):
+        np.testing.assert_allclose(got, values, rtol=1e-7)
+
+
+def test_an_axis_no_torque_reaches_holds_no_force():
+    # K's first column zero (no joint moves with x, so K^T tau has no x part): a force along x is held by no
+    # torque, max s = 0, certified; the other axes as the closed forms of K without that column give them
+    K = np.array([[0.0, 1.0, 0.2, 0.1], [0.0, 0.3, 1.0, 0.0], [0.0, 0.0, 0.5, 1.0], [0.0, 0.2, 0.0, 0.7]])
+    value, ok = module._statics_lps(K[None], np.ones(4), np.arange(4), None)
+    assert ok.all() and abs(value[0, 0]) < 1e-12
+    # along y, z, alpha: the LP max s, K^T tau = s e_j, |tau| <= 1 over the three equations that bind (scipy's)
+    from scipy.optimize import linprog
+
+    for j in (1, 2, 3):
+        e = np.zeros(4)
+        e[j] = 1.0
+        A_eq = np.column_stack([K.T, -e])  # K^T tau - s e_j = 0
+        res = linprog(np.r_[np.zeros(4), -1.0], A_eq=A_eq, b_eq=np.zeros(4), bounds=[(-1, 1)] * 4 + [(None, None)])
+        assert res.status == 0 and value[0, j] == pytest.approx(-res.fun, rel=1e-7)
