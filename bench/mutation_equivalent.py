@@ -456,14 +456,33 @@ EQUIVALENT = {
         "x_real_array__mutmut_3": "np.asarray of an ndarray is that ndarray: the same array either way",
         "x_real_array__mutmut_15": "a dtype's kind is one letter, and 'X' is none: the same test",
     },
-    # sensitivity/vertices.py as at 3c8511f (a partial run: 43 of 224 mutants)
+    # sensitivity/vertices.py as at 92e1586
     "vertices": {
+        "x__vertices__mutmut_7": (
+            "np.linalg.inv sets its own error state (numpy.linalg's errstate) inside: the one outside changes nothing"
+        ),
         **{
-            f"x_vertex_sigmas__mutmut_{k}": "the number of poses a block holds (for memory): each pose's vertices "
-            "are its own, so any block gives the same values"
-            for k in (17, 21, 22, 27, 28, 29, 30)
+            f"x_{f}__mutmut_{k}": "einsum's letters renamed: the same contraction"
+            for f, k in (("_vertices", 20), ("_vertices", 81), ("_vertices", 90), ("vertex_sigmas", 61))
         },
+        "x__vertices__mutmut_31": (
+            "count >= MAX_CANDIDATES differs only at exactly 200,000 candidates, which only m = 200,000 rows, n = 1 "
+            "give (C(m, n) 2^(n-1) = 200,000 has no other solution), whose K x (m x 200,000 entries, 300 GiB) no "
+            "machine holds"
+        ),
+        "x__vertices__mutmut_95": (
+            "< for <= at exactly 1 + FEASIBILITY_TOL: the tolerance's one boundary value, which no candidate meets"
+        ),
         "x_vertex_sigmas__mutmut_7": "numpy reads any negative size as the one unknown dimension",
+        **{f"x_vertex_sigmas__mutmut_{k}": "C(n, n) = 1: a square K's count is the same either way" for k in (22, 27)},
+        "x_vertex_sigmas__mutmut_28": (
+            "a square K's block half as large (the number of poses a block holds, for memory): each pose's vertices "
+            "are its own, so any block gives the same values"
+        ),
+        **{
+            f"x_vertex_sigmas__mutmut_{k}": "max over axis +1 of a 2-D array (poses, candidates) is over axis -1"
+            for k in (63, 79)
+        },
     },
     # sensitivity/closed.py as at 7e9b20a
     "closed": {
