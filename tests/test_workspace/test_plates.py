@@ -11,6 +11,7 @@ from helpers import random_poses
 from workspace import Robot
 from workspace.filters import _kernel_collision
 from workspace.filters.plates import beyond, body_collision, cylinder_distance, rises_into, segment_cylinder_distance
+from workspace.robots.geometry import chain_axes
 from workspace.robots.kinematics import jacobians
 from workspace.robots.robot import Bodies
 
@@ -181,8 +182,6 @@ def test_an_arm_through_the_platform_plate_is_a_collision():
     # it (outside), the
     # forearms short and far from the plate, no base plate and a tool too small to touch anything; against the
     # distance of the arm's 20,001 sampled points to the plate
-    from workspace.robots.geometry import chain_axes
-
     bodies = Bodies(base_plate_radius=0.0, tool_length=1e-3, tool_radius=1e-3, clearance=5.0)
     robot = dataclasses.replace(Robot.paper(), bodies=bodies)
     _, _, A = chain_axes(robot)
@@ -208,3 +207,53 @@ def test_an_arm_through_the_platform_plate_is_a_collision():
     least = [cylinder_distance(_sampled(A[0], b[0]), *plate).min() for b in Bs]
     np.testing.assert_allclose(least, [32.0, 40.0], atol=1e-6)
     np.testing.assert_array_equal(got, [True, False])
+
+
+def _least_distance(p1, q1, p2, q2, n=4001):
+    """The least distance between segments p1 q1 and p2 q2: from n points of the first, each to its nearest point of
+    the second (projected and clipped), so at most half the first's spacing above the truth."""
+    a = _sampled(p1, q1, n)
+    d = q2 - p2
+    t = np.clip(((a - p2) @ d) / (d @ d), 0.0, 1.0)
+    return np.linalg.norm(a - (p2 + t[:, None] * d), axis=1).min()
+
+
+def test_the_tool_against_links_placed_by_hand(rng):
+    # the tool is a capsule from P down to tool_length below it (its segment ends a radius above its lowest point);
+    # links placed by hand around it (inside a robot's reach the tool meets only a forearm's end at the platform),
+    # the other chains' links far above it, no base plate and a platform plate too small to touch anything: a pose
+    # collides where an arm or a forearm comes closer to the tool's segment than the two radii and the clearance
+    bodies = Bodies(base_plate_radius=0.0, platform_disc_radius=1e-3, tool_length=200.0, tool_radius=20.0,
+                    clearance=3.0, arm_radius=2.0, forearm_radius=15.0)  # fmt: skip
+    robot = dataclasses.replace(Robot.paper(), bodies=bodies)
+    assert robot.forearm_width == 0.0 and np.allclose(robot.base_angles, np.radians([0, 90, 180, 270]))
+    _, _, A = chain_axes(robot)
+    P = np.array([0.0, 0.0, 500.0])
+    tip = P + [0.0, 0.0, 180.0]  # the segment's end: 200 mm less the radius
+    arm_reach, fore_reach = 20.0 + 2.0 + 3.0, 20.0 + 15.0 + 3.0
+    n = 120
+    B = np.broadcast_to(A + [0.0, 0.0, 50.0], (n + 3, 4, 3)).copy()
+    C = B + [0.0, 0.0, 1.0]
+    # chain 0's elbow and platform joint at random around the tool
+    B[:n, 0] = np.column_stack([rng.uniform(-70, 70, (n, 2)), rng.uniform(440, 740, n)])
+    u = rng.normal(size=(n, 3))
+    C[:n, 0] = B[:n, 0] + 120.0 * u / np.linalg.norm(u, axis=1, keepdims=True)
+    C[:n, 0, 2] = np.maximum(C[:n, 0, 2], 350.0)  # (not through the tiny platform plate at P: kept off it below)
+    # chain 2's forearm (its shoulder at x = -R) by hand: upright beside the tip 0.4 mm within reach (a tool turned
+    # by a millimetre would miss it), 1.5 mm within reach (a clearance taken off would miss it), and lying 5 mm
+    # below the tool's lowest point (a tool a diameter longer would meet it)
+    for k, (x, z0, z1) in enumerate(((-(fore_reach - 0.4), 670.0, 690.0), (-(fore_reach - 1.5), 600.0, 620.0))):
+        B[n + k, 2], C[n + k, 2] = [x, 0.0, z0], [x, 0.0, z1]
+    B[n + 2, 2], C[n + 2, 2] = [-60.0, 0.0, tip[2] + fore_reach + 5.0], [60.0, 0.0, tip[2] + fore_reach + 5.0]
+    poses = np.tile(np.r_[P, 0.0], (n + 3, 1))
+    got = body_collision(robot, poses, B, C)
+    arm = np.array([min(_least_distance(a, b, P, tip) for a, b in zip(A, bk)) for bk in B])
+    fore = np.array([min(_least_distance(b, c, P, tip) for b, c in zip(bk, ck)) for bk, ck in zip(B, C)])
+    np.testing.assert_allclose(fore[n:], [fore_reach - 0.4, fore_reach - 1.5, fore_reach + 5.0], atol=1e-6)
+    assert (arm[n:] > arm_reach + 5).all()
+    sure = (np.abs(arm - arm_reach) > 0.2) & (np.abs(fore - fore_reach) > 0.2)  # (the sampling is 0.1 mm apart)
+    expected = (arm < arm_reach) | (fore < fore_reach)
+    assert sure.sum() > 0.9 * n and 10 < expected[sure].sum() < sure.sum() - 10
+    assert ((arm < arm_reach) & ~(fore < fore_reach))[sure].sum() >= 3  # some by the arm alone
+    np.testing.assert_array_equal(got[sure], expected[sure])
+    np.testing.assert_array_equal(got[n:], [True, True, False])
