@@ -257,3 +257,49 @@ def test_the_tool_against_links_placed_by_hand(rng):
     assert ((arm < arm_reach) & ~(fore < fore_reach))[sure].sum() >= 3  # some by the arm alone
     np.testing.assert_array_equal(got[sure], expected[sure])
     np.testing.assert_array_equal(got[n:], [True, True, False])
+
+
+def test_the_base_plate_against_bodies_placed_by_hand():
+    # a base plate of radius 300 mm from z = -20 up to 0 (z down), against bodies placed by hand, one at a time (the
+    # others far below it): a forearm crossing its thickness inside its radius, or passing its rim within or beyond
+    # reach; the tool through it, or beside it; the platform plate below it by more or less than the clearance, or
+    # through it; against cylinder distances of the sampled segments (and the plates' gap by hand)
+    bodies = Bodies(base_plate_radius=300.0, base_plate_thickness=20.0, platform_disc_radius=100.0,
+                    platform_thickness=30.0, tool_length=200.0, tool_radius=20.0, clearance=5.0)  # fmt: skip
+    robot = dataclasses.replace(Robot.paper(), bodies=bodies)
+    _, _, A = chain_axes(robot)
+    base = (np.zeros(2), 300.0, -20.0, 0.0)
+    far_B = A + [0.0, 0.0, 400.0]  # every elbow 400 mm below its shoulder, each forearm 1 mm
+    rows = []
+
+    def pose(P, forearm=None):
+        B, C = far_B.copy(), far_B + [0.0, 0.0, 1.0]
+        if forearm is not None:
+            B[0], C[0] = forearm
+        rows.append((np.r_[P, 0.0], B, C))
+
+    low = [0.0, 0.0, 800.0]  # a platform far below the plate, its tool too
+    reach = bodies.forearm_radius + 5.0
+    pose(low, ([150.0, 0.0, 30.0], [150.0, 0.0, -60.0]))  # 0: a forearm up through the plate
+    pose(low, ([300.0 + reach - 1.0, 0.0, 30.0], [300.0 + reach - 1.0, 0.0, -60.0]))  # 1: by its rim, within reach
+    pose(low, ([300.0 + reach + 1.0, 0.0, 30.0], [300.0 + reach + 1.0, 0.0, -60.0]))  # 2: beyond reach
+    pose([0.0, 0.0, -150.0])  # 3: the platform above the plate, its tool down through it
+    pose([450.0, 0.0, -150.0])  # 4: the same beside the plate (the tool 150 mm from its rim, the plates 50 mm)
+    pose([0.0, 0.0, 18.0])  # 5: the platform plate 3 mm below the base plate (the clearance is 5)
+    pose([0.0, 0.0, 22.0])  # 6: 7 mm below it
+    pose([0.0, 0.0, -5.0])  # 7: the two plates overlap
+    # beside it at the same height (at -45 deg, between two arms): overlapping by 5 mm, 4 mm apart (within the
+    # clearance) and 6 mm apart
+    for d in (395.0, 404.0, 406.0):
+        pose([d / np.sqrt(2), -d / np.sqrt(2), 10.0])  # 8, 9, 10
+    poses, B, C = (np.array(v) for v in zip(*rows))
+    # the oracle: the forearm's and the tool's sampled distances to the base plate; the plates' gap by hand
+    fore = [cylinder_distance(_sampled(b[0], c[0]), *base).min() for b, c in zip(B, C)]
+    tool = [cylinder_distance(_sampled(p[:3], p[:3] + [0.0, 0.0, 180.0]), *base).min() for p in poses]
+    assert np.allclose(fore[:3], [0.0, reach - 1.0, reach + 1.0]) and min(fore[3:]) > 300
+    assert tool[3] == 0.0 and tool[4] == pytest.approx(150.0, abs=1e-9) and min(tool[:3]) > 20.0 + 5.0
+    np.testing.assert_array_equal(body_collision(robot, poses[:5], B[:5], C[:5]), [True, True, False, True, False])
+    # the plates alone (a tool too small to touch anything)
+    tiny = dataclasses.replace(robot, bodies=dataclasses.replace(bodies, tool_length=1e-3, tool_radius=1e-3))
+    got = body_collision(tiny, poses[5:], B[5:], C[5:])
+    np.testing.assert_array_equal(got, [True, False, True, True, True, False])
