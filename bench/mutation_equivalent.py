@@ -675,7 +675,10 @@ EQUIVALENT = {
                 "< as <= for a link exactly at its radius plus the clearance from a plate: touching, the one "
                 "distance no pose meets (the golden section's minimum is not a round number)"
             )
-            for k in (55, 67)
+            for k in (55, 67, 93, 109)
         },
+        "x_body_collision__mutmut_122": (
+            "the base plate's centre with a third coordinate: cylinder_distance reads x and y only"
+        ),
     },
 }

@@ -232,7 +232,7 @@ def test_the_tool_against_links_placed_by_hand(rng):
     tip = P + [0.0, 0.0, 180.0]  # the segment's end: 200 mm less the radius
     arm_reach, fore_reach = 20.0 + 2.0 + 3.0, 20.0 + 15.0 + 3.0
     n = 120
-    B = np.broadcast_to(A + [0.0, 0.0, 50.0], (n + 3, 4, 3)).copy()
+    B = np.broadcast_to(A + [0.0, 0.0, 50.0], (n + 4, 4, 3)).copy()
     C = B + [0.0, 0.0, 1.0]
     # chain 0's elbow and platform joint at random around the tool
     B[:n, 0] = np.column_stack([rng.uniform(-70, 70, (n, 2)), rng.uniform(440, 740, n)])
@@ -245,18 +245,22 @@ def test_the_tool_against_links_placed_by_hand(rng):
     for k, (x, z0, z1) in enumerate(((-(fore_reach - 0.4), 670.0, 690.0), (-(fore_reach - 1.5), 600.0, 620.0))):
         B[n + k, 2], C[n + k, 2] = [x, 0.0, z0], [x, 0.0, z1]
     B[n + 2, 2], C[n + 2, 2] = [-60.0, 0.0, tip[2] + fore_reach + 5.0], [60.0, 0.0, tip[2] + fore_reach + 5.0]
-    poses = np.tile(np.r_[P, 0.0], (n + 3, 1))
+    # and chain 3's (its shoulder at y = -R) upright beside the tip on the -y side, 0.4 mm within reach
+    B[n + 3, 3], C[n + 3, 3] = [0.0, -(fore_reach - 0.4), 670.0], [0.0, -(fore_reach - 0.4), 690.0]
+    poses = np.tile(np.r_[P, 0.0], (n + 4, 1))
     got = body_collision(robot, poses, B, C)
     arm = np.array([min(_least_distance(a, b, P, tip) for a, b in zip(A, bk)) for bk in B])
     fore = np.array([min(_least_distance(b, c, P, tip) for b, c in zip(bk, ck)) for bk, ck in zip(B, C)])
-    np.testing.assert_allclose(fore[n:], [fore_reach - 0.4, fore_reach - 1.5, fore_reach + 5.0], atol=1e-6)
+    np.testing.assert_allclose(
+        fore[n:], [fore_reach - 0.4, fore_reach - 1.5, fore_reach + 5.0, fore_reach - 0.4], atol=1e-6
+    )
     assert (arm[n:] > arm_reach + 5).all()
     sure = (np.abs(arm - arm_reach) > 0.2) & (np.abs(fore - fore_reach) > 0.2)  # (the sampling is 0.1 mm apart)
     expected = (arm < arm_reach) | (fore < fore_reach)
     assert sure.sum() > 0.9 * n and 10 < expected[sure].sum() < sure.sum() - 10
     assert ((arm < arm_reach) & ~(fore < fore_reach))[sure].sum() >= 3  # some by the arm alone
     np.testing.assert_array_equal(got[sure], expected[sure])
-    np.testing.assert_array_equal(got[n:], [True, True, False])
+    np.testing.assert_array_equal(got[n:], [True, True, False, True])
 
 
 def test_the_base_plate_against_bodies_placed_by_hand():
@@ -303,3 +307,7 @@ def test_the_base_plate_against_bodies_placed_by_hand():
     tiny = dataclasses.replace(robot, bodies=dataclasses.replace(bodies, tool_length=1e-3, tool_radius=1e-3))
     got = body_collision(tiny, poses[5:], B[5:], C[5:])
     np.testing.assert_array_equal(got, [True, False, True, True, True, False])
+    # a base plate 1 mm wide still meets the platform plate 3 mm below it; none (radius 0) meets nothing
+    for radius, hit in ((1.0, True), (0.0, False)):
+        other = dataclasses.replace(tiny, bodies=dataclasses.replace(tiny.bodies, base_plate_radius=radius))
+        assert body_collision(other, poses[5:6], B[5:6], C[5:6])[0] == hit
