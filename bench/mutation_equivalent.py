@@ -672,8 +672,9 @@ EQUIVALENT = {
         ),
         **{
             f"x_body_collision__mutmut_{k}": (
-                "< as <= for a link exactly at its radius plus the clearance from a plate: touching, the one "
-                "distance no pose meets (the golden section's minimum is not a round number)"
+                "< as <= for a link exactly at its radius plus the clearance from a plate or the tool: touching, "
+                "the one distance no pose meets (a golden section's or a segment distance's minimum is not a round "
+                "number)"
             )
             for k in (55, 67, 93, 109)
         },
