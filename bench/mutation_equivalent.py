@@ -676,8 +676,9 @@ EQUIVALENT = {
                 "the one distance no pose meets (a golden section's or a segment distance's minimum is not a round "
                 "number)"
             )
-            for k in (55, 67, 93, 109)
+            for k in (55, 67, 93, 109, 146, 164)
         },
+        "x_body_collision__mutmut_162": "the base plate's centre is (0, 0) for every chain: chain 1's is chain 0's",
         "x_body_collision__mutmut_122": (
             "the base plate's centre with a third coordinate: cylinder_distance reads x and y only"
         ),

@@ -297,15 +297,14 @@ def test_the_base_plate_against_bodies_placed_by_hand():
     for d in (395.0, 404.0, 406.0):
         pose([d / np.sqrt(2), -d / np.sqrt(2), 10.0])  # 8, 9, 10
     pose(low, ([-100.0, 0.0, reach + 0.5], [100.0, 0.0, reach + 0.5]))  # 11: a forearm level below it, 0.5 beyond
+    pose([324.0 / np.sqrt(2), -324.0 / np.sqrt(2), -150.0])  # 12: the tool by its rim, 24 mm off (reach 25)
     poses, B, C = (np.array(v) for v in zip(*rows))
     # the oracle: the forearm's and the tool's sampled distances to the base plate; the plates' gap by hand
     fore = [cylinder_distance(_sampled(b[0], c[0]), *base).min() for b, c in zip(B, C)]
     tool = [cylinder_distance(_sampled(p[:3], p[:3] + [0.0, 0.0, 180.0]), *base).min() for p in poses]
     assert np.allclose(fore[:3], [0.0, reach - 1.0, reach + 1.0]) and min(fore[3:11]) > 300
-    assert (
-        fore[11] == pytest.approx(reach + 0.5, abs=1e-9)
-        and not body_collision(robot, *(v[11:] for v in (poses, B, C)))[0]
-    )
+    assert fore[11] == pytest.approx(reach + 0.5, abs=1e-9) and tool[12] == pytest.approx(24.0, abs=1e-9)
+    np.testing.assert_array_equal(body_collision(robot, *(v[11:] for v in (poses, B, C))), [False, True])
     assert tool[3] == 0.0 and tool[4] == pytest.approx(150.0, abs=1e-9) and min(tool[:3]) > 20.0 + 5.0
     np.testing.assert_array_equal(body_collision(robot, poses[:5], B[:5], C[:5]), [True, True, False, True, False])
     # the plates alone (a tool too small to touch anything)
