@@ -678,6 +678,13 @@ EQUIVALENT = {
             )
             for k in (55, 67, 93, 109, 146, 164)
         },
+        **{
+            f"x_body_collision__mutmut_{k}": (
+                "<= for < where the plates are exactly the clearance apart (or exactly touching): the one gap no "
+                "pose meets"
+            )
+            for k in (202, 206)
+        },
         "x_body_collision__mutmut_162": "the base plate's centre is (0, 0) for every chain: chain 1's is chain 0's",
         "x_body_collision__mutmut_122": (
             "the base plate's centre with a third coordinate: cylinder_distance reads x and y only"

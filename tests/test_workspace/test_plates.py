@@ -315,3 +315,32 @@ def test_the_base_plate_against_bodies_placed_by_hand():
     for radius, hit in ((1.0, True), (0.0, False)):
         other = dataclasses.replace(tiny, bodies=dataclasses.replace(tiny.bodies, base_plate_radius=radius))
         assert body_collision(other, poses[5:6], B[5:6], C[5:6])[0] == hit
+
+
+@pytest.mark.parametrize(
+    "where, clearance, hit",
+    [
+        ((0.0, 18.0), 5.0, True),  # the platform plate 3 mm below the base plate, within the clearance
+        ((0.0, 19.95), 5.0, True),  # 4.95 mm below it
+        ((0.0, 22.0), 5.0, False),  # 7 mm below it
+        ((0.0, -37.0), 5.0, True),  # above it (its bottom at z = -22), 2 mm off its top face (z = -20)
+        ((0.0, -45.0), 5.0, False),  # 10 mm off its top face
+        ((350.0, 10.0), 5.0, True),  # through its rim (the two overlap by 50 mm)
+        ((404.95, 10.0), 5.0, True),  # beside it at the same height, 4.95 mm apart
+        ((406.0, 10.0), 5.0, False),  # 6 mm apart
+        ((400.5, 10.0), 0.0, False),  # 0.5 mm apart with no clearance
+        ((399.5, 10.0), 0.0, True),  # overlapping by 0.5 mm
+    ],
+)
+def test_the_platform_plate_against_the_base_plate(where, clearance, hit):
+    # the base plate of radius 300 from z = -20 up to 0 (z down), the platform plate of radius 100 and thickness 30
+    # centred on P, at -30 deg from the x axis (between two arms), P at the distance `where[0]` from the axis and
+    # height `where[1]`; the tool too small to touch anything, the links far below: by hand from the two solids
+    bodies = Bodies(base_plate_radius=300.0, base_plate_thickness=20.0, platform_disc_radius=100.0,
+                    platform_thickness=30.0, tool_length=1e-3, tool_radius=1e-3, clearance=clearance)  # fmt: skip
+    robot = dataclasses.replace(Robot.paper(), bodies=bodies)
+    _, _, A = chain_axes(robot)
+    r, z = where
+    P = np.array([r * np.cos(np.radians(-30.0)), r * np.sin(np.radians(-30.0)), z, 0.0])
+    B = A + [0.0, 0.0, 400.0]
+    assert body_collision(robot, P[None], B[None], (B + [0.0, 0.0, 1.0])[None])[0] == hit
