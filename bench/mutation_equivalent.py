@@ -683,7 +683,7 @@ EQUIVALENT = {
                 "<= for < where the plates are exactly the clearance apart (or exactly touching): the one gap no "
                 "pose meets"
             )
-            for k in (202, 206)
+            for k in (202, 206, 208)
         },
         "x_body_collision__mutmut_162": "the base plate's centre is (0, 0) for every chain: chain 1's is chain 0's",
         "x_body_collision__mutmut_122": (

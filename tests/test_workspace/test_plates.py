@@ -330,6 +330,8 @@ def test_the_base_plate_against_bodies_placed_by_hand():
         ((406.0, 10.0), 5.0, False),  # 6 mm apart
         ((400.5, 10.0), 0.0, False),  # 0.5 mm apart with no clearance
         ((399.5, 10.0), 0.0, True),  # overlapping by 0.5 mm
+        ((0.0, 15.5), 0.0, False),  # 0.5 mm below it with no clearance
+        ((0.0, 14.5), 0.0, True),  # 0.5 mm into it
     ],
 )
 def test_the_platform_plate_against_the_base_plate(where, clearance, hit):
