@@ -652,8 +652,24 @@ EQUIVALENT = {
             for k in (3, 5)
         },
     },
-    # workspace/filters/plates.py as at 334cec9
+    # workspace/filters/plates.py as at 52debb4 (its source unchanged since 334cec9)
     "plates": {
+        **{
+            f"x_{f}__mutmut_{k}": (
+                "whole-number points give the same floats: every operation on them (a difference, a product with "
+                "a float parameter, hypot) promotes them to float64"
+            )
+            for f in ("cylinder_distance", "segment_cylinder_distance")
+            for k in (3, 5, 7, 9)
+        },
+        "x_segment_cylinder_distance__mutmut_58": (
+            "<= for < on a tie fa = fb: a convex function's minimum then lies in [a, b], inside either bracket kept"
+        ),
+        **{f"x_beyond__mutmut_{k}": ERRSTATE for k in (13, 14, 15, 16)},
+        "x_beyond__mutmut_28": (
+            "a segment exactly `length` long: p + d (length / n) is q up to one rounding (p + (q - p)), 1e-13 mm, "
+            "where the reference takes q itself"
+        ),
         **{
             f"x_rises_into__mutmut_{k}": "its callers pass float arrays (the shoulders and elbows): the same floats"
             for k in (3, 5, 7, 9)
