@@ -149,7 +149,9 @@ def test_a_planar_robot_whose_rotation_shifts_both_axes(method):
 
 
 def _vertices_by_hand(K):
-    """Every vertex of {x : |K x| <= 1}: n constraints made active (k_i . x = +-1), solved, kept if feasible.
+    """Every vertex of {x : |K x| <= 1}: n constraints made active (k_i . x = +-1), solved, kept if feasible; a
+    subset of rows is singular when, each row normalised, its condition number is above 1e10 (whatever the rows'
+    scales).
 
     Written here with plain loops, apart from sensitivity.vertices, to hold it to account.
     """
@@ -159,7 +161,7 @@ def _vertices_by_hand(K):
     out = []
     for rows in itertools.combinations(range(m), n):
         A = K[list(rows)]
-        if abs(np.linalg.det(A)) < 1e-12:
+        if np.linalg.cond(A / np.linalg.norm(A, axis=1)[:, None]) > 1e10:
             continue
         for signs in itertools.product((-1.0, 1.0), repeat=n):
             x = np.linalg.solve(A, np.array(signs))
@@ -296,26 +298,14 @@ def test_the_vertices_are_enumerated_in_blocks_that_hold_their_limit(rng, monkey
 
 def test_rows_of_very_different_scales_keep_every_vertex(rng):
     # actuator errors of very different sizes scale K's rows by 1e-8 to 1e8: a subset of rows is singular or not
-    # whatever its rows' scales, so the vertices are those of an enumeration written here that solves each subset
-    # whose rows, normalised, are well conditioned
-    import itertools
-
+    # whatever its rows' scales, so the vertices are those of the hand enumeration (its subsets' rows normalised)
     from sensitivity import polytope_vertices
 
     for _ in range(20):
         K = rng.normal(size=(6, 4)) * 10 ** rng.uniform(-8, 8, (6, 1))
-        ref = []
-        for rows in itertools.combinations(range(6), 4):
-            A = K[list(rows)]
-            if np.linalg.cond(A / np.linalg.norm(A, axis=1)[:, None]) > 1e10:
-                continue
-            for signs in itertools.product((-1.0, 1.0), repeat=4):
-                x = np.linalg.solve(A, np.array(signs))
-                if np.all(np.abs(K @ x) <= 1 + 1e-9):
-                    ref.append(x)
+        ref = _vertices_by_hand(K)
         X, valid = polytope_vertices(K)
         found = np.vstack([X[valid], -X[valid]])
-        ref = np.array(ref)
         # the same points, but for nearly coincident vertices (1e-5 apart, relatively) that one side counts once
         assert len(ref) > 0 and all(np.isclose(found, v, rtol=1e-4, atol=0).all(axis=1).any() for v in ref)
         assert all(np.isclose(ref, v, rtol=1e-4, atol=0).all(axis=1).any() for v in found)

@@ -103,6 +103,22 @@ def _swept(task, robot, x, sizes, step=80.0):
     return grown_module.swept(task, robot, x, step, sizes, box(robot, step, from_degrees(task.alpha_deg)))
 
 
+def _box_bounds(robot, step=80.0):
+    """The bounds ((x0, x1), (y0, y1), (z0, z1)) [mm] of the box a design is swept over."""
+    g = box(robot, step, [0.0])
+    return (g.x[0], g.x[-1]), (g.y[0], g.y[-1]), (g.z[0], g.z[-1])
+
+
+def _never_folded(monkeypatch):
+    """Make the sweep fail if it folds or verifies the rotations after the first."""
+
+    def never(*args, **kwargs):
+        raise AssertionError("folded or verified after the first rotation ruled the design out")
+
+    monkeypatch.setattr(grown_module, "fold_rotations", never)
+    monkeypatch.setattr(grown_module, "verify_rotations", never)
+
+
 def _no_sweep(*args, **kwargs):
     raise AssertionError("the seeded search was sure of its answer: no sweep")
 
@@ -190,8 +206,7 @@ def test_the_sweep_gives_the_usable_commands_cylinder(anchor, d_min, bound):
         x, robot, sizes = _design(task, seed)
         got = _swept(task, robot, x, sizes)
         assert (got.design, got.step_mm) == (x, 80.0)
-        g = box(robot, 80.0, [0.0])
-        bounds = ((g.x[0], g.x[-1]), (g.y[0], g.y[-1]), (g.z[0], g.z[-1]))
+        bounds = _box_bounds(robot)
         cyl = usable_cylinder(robot, (0.0, 45.0), 80.0, bound, bounds=bounds, workers=1, min_diameter_mm=d_min,
                               min_height_mm=80.0, anchor=anchor)  # fmt: skip
         assert got.feasible and cyl.found
@@ -347,11 +362,7 @@ def test_a_first_rotation_with_no_cylinder_as_large_as_asked_ends_the_sweep(monk
     # are neither folded nor verified, and the shortfall is the first rotation's
     from test_seeded import _task
 
-    def never(*args, **kwargs):
-        raise AssertionError("folded or verified after the first rotation ruled the design out")
-
-    monkeypatch.setattr(grown_module, "fold_rotations", never)
-    monkeypatch.setattr(grown_module, "verify_rotations", never)
+    _never_folded(monkeypatch)
     task = _task(80.0, (0.0, 45.0), 4000.0, 80.0)  # 4 m wide: no design of the ranges has that
     x, robot, sizes = _design(task, 5)
     got = _swept(task, robot, x, sizes)
@@ -387,15 +398,10 @@ def test_on_the_belt_a_first_rotation_with_only_free_cylinders_as_wide_as_asked_
 
     from workspace.design.usable import usable_cylinder
 
-    def never(*args, **kwargs):
-        raise AssertionError("folded or verified after the first rotation ruled the design out")
-
-    monkeypatch.setattr(grown_module, "fold_rotations", never)
-    monkeypatch.setattr(grown_module, "verify_rotations", never)
+    _never_folded(monkeypatch)
     task = _task(80.0, (0.0, 45.0), 800.0, 80.0, anchor="belt")
     x, robot, sizes = _design(task, 6)
-    g = box(robot, 80.0, [0.0])
-    bounds = ((g.x[0], g.x[-1]), (g.y[0], g.y[-1]), (g.z[0], g.z[-1]))
+    bounds = _box_bounds(robot)
 
     def first(anchor, d_min):  # usable's own answer at the first rotation alone
         return usable_cylinder(robot, (0.0,), 80.0, 0.5, bounds=bounds, workers=1, min_diameter_mm=d_min,

@@ -179,9 +179,8 @@ def test_the_bodies_of_a_grid_of_poses_are_those_of_its_poses_one_by_one(rng):
 def test_an_arm_through_the_platform_plate_is_a_collision():
     # no robot within its reach brings an arm to its own platform, so the links are placed here by hand: chain 0's
     # arm aimed at the plate's rim, passing at 32 mm (inside the arm's 30 mm radius and 5 mm clearance) or 40 mm from
-    # it (outside), the
-    # forearms short and far from the plate, no base plate and a tool too small to touch anything; against the
-    # distance of the arm's 20,001 sampled points to the plate
+    # it (outside), the forearms short and far from the plate, no base plate and a tool too small to touch anything;
+    # against the distance of the arm's 20,001 sampled points to the plate
     bodies = Bodies(base_plate_radius=0.0, tool_length=1e-3, tool_radius=1e-3, clearance=5.0)
     robot = dataclasses.replace(Robot.paper(), bodies=bodies)
     _, _, A = chain_axes(robot)
@@ -265,9 +264,9 @@ def test_the_tool_against_links_placed_by_hand(rng):
 
 def test_the_base_plate_against_bodies_placed_by_hand():
     # a base plate of radius 300 mm from z = -20 up to 0 (z down), against bodies placed by hand, one at a time (the
-    # others far below it): a forearm crossing its thickness inside its radius, or passing its rim within or beyond
-    # reach; the tool through it, or beside it; the platform plate below it by more or less than the clearance, or
-    # through it; against cylinder distances of the sampled segments (and the plates' gap by hand)
+    # others far below it): a forearm crossing its thickness inside its radius, passing its rim within or beyond
+    # reach, or level below it just beyond reach; the tool through it, beside it, or by its rim within reach;
+    # against cylinder distances of the sampled segments (the platform plate: the next test)
     bodies = Bodies(base_plate_radius=300.0, base_plate_thickness=20.0, platform_disc_radius=100.0,
                     platform_thickness=30.0, tool_length=200.0, tool_radius=20.0, clearance=5.0)  # fmt: skip
     robot = dataclasses.replace(Robot.paper(), bodies=bodies)
@@ -287,34 +286,17 @@ def test_the_base_plate_against_bodies_placed_by_hand():
     pose(low, ([150.0, 0.0, 30.0], [150.0, 0.0, -60.0]))  # 0: a forearm up through the plate
     pose(low, ([300.0 + reach - 1.0, 0.0, 30.0], [300.0 + reach - 1.0, 0.0, -60.0]))  # 1: by its rim, within reach
     pose(low, ([300.0 + reach + 1.0, 0.0, 30.0], [300.0 + reach + 1.0, 0.0, -60.0]))  # 2: beyond reach
-    pose([0.0, 0.0, -150.0])  # 3: the platform above the plate, its tool down through it
-    pose([450.0, 0.0, -150.0])  # 4: the same beside the plate (the tool 150 mm from its rim, the plates 50 mm)
-    pose([0.0, 0.0, 18.0])  # 5: the platform plate 3 mm below the base plate (the clearance is 5)
-    pose([0.0, 0.0, 22.0])  # 6: 7 mm below it
-    pose([0.0, 0.0, -5.0])  # 7: the two plates overlap
-    # beside it at the same height (at -45 deg, between two arms): overlapping by 5 mm, 4 mm apart (within the
-    # clearance) and 6 mm apart
-    for d in (395.0, 404.0, 406.0):
-        pose([d / np.sqrt(2), -d / np.sqrt(2), 10.0])  # 8, 9, 10
-    pose(low, ([-100.0, 0.0, reach + 0.5], [100.0, 0.0, reach + 0.5]))  # 11: a forearm level below it, 0.5 beyond
-    pose([324.0 / np.sqrt(2), -324.0 / np.sqrt(2), -150.0])  # 12: the tool by its rim, 24 mm off (reach 25)
+    pose(low, ([-100.0, 0.0, reach + 0.5], [100.0, 0.0, reach + 0.5]))  # 3: a forearm level below it, 0.5 beyond
+    pose([0.0, 0.0, -150.0])  # 4: the platform above the plate, its tool down through it
+    pose([450.0, 0.0, -150.0])  # 5: the same beside the plate (the tool 150 mm from its rim)
+    pose([324.0 / np.sqrt(2), -324.0 / np.sqrt(2), -150.0])  # 6: the tool by its rim, 24 mm off (reach 25)
     poses, B, C = (np.array(v) for v in zip(*rows))
-    # the oracle: the forearm's and the tool's sampled distances to the base plate; the plates' gap by hand
     fore = [cylinder_distance(_sampled(b[0], c[0]), *base).min() for b, c in zip(B, C)]
     tool = [cylinder_distance(_sampled(p[:3], p[:3] + [0.0, 0.0, 180.0]), *base).min() for p in poses]
-    assert np.allclose(fore[:3], [0.0, reach - 1.0, reach + 1.0]) and min(fore[3:11]) > 300
-    assert fore[11] == pytest.approx(reach + 0.5, abs=1e-9) and tool[12] == pytest.approx(24.0, abs=1e-9)
-    np.testing.assert_array_equal(body_collision(robot, *(v[11:] for v in (poses, B, C))), [False, True])
-    assert tool[3] == 0.0 and tool[4] == pytest.approx(150.0, abs=1e-9) and min(tool[:3]) > 20.0 + 5.0
-    np.testing.assert_array_equal(body_collision(robot, poses[:5], B[:5], C[:5]), [True, True, False, True, False])
-    # the plates alone (a tool too small to touch anything)
-    tiny = dataclasses.replace(robot, bodies=dataclasses.replace(bodies, tool_length=1e-3, tool_radius=1e-3))
-    got = body_collision(tiny, poses[5:11], B[5:11], C[5:11])
-    np.testing.assert_array_equal(got, [True, False, True, True, True, False])
-    # a base plate 1 mm wide still meets the platform plate 3 mm below it; none (radius 0) meets nothing
-    for radius, hit in ((1.0, True), (0.0, False)):
-        other = dataclasses.replace(tiny, bodies=dataclasses.replace(tiny.bodies, base_plate_radius=radius))
-        assert body_collision(other, poses[5:6], B[5:6], C[5:6])[0] == hit
+    np.testing.assert_allclose(fore[:4], [0.0, reach - 1.0, reach + 1.0, reach + 0.5], atol=1e-9)
+    assert min(fore[4:]) > 300 and min(tool[:4]) > 20.0 + 5.0
+    np.testing.assert_allclose(tool[4:], [0.0, 150.0, 24.0], atol=1e-9)
+    np.testing.assert_array_equal(body_collision(robot, poses, B, C), [True, True, False, False, True, False, True])
 
 
 @pytest.mark.parametrize(
@@ -323,26 +305,32 @@ def test_the_base_plate_against_bodies_placed_by_hand():
         ((0.0, 18.0), 5.0, True),  # the platform plate 3 mm below the base plate, within the clearance
         ((0.0, 19.95), 5.0, True),  # 4.95 mm below it
         ((0.0, 22.0), 5.0, False),  # 7 mm below it
+        ((0.0, -5.0), 5.0, True),  # the two overlap
         ((0.0, -37.0), 5.0, True),  # above it (its bottom at z = -22), 2 mm off its top face (z = -20)
         ((0.0, -45.0), 5.0, False),  # 10 mm off its top face
         ((350.0, 10.0), 5.0, True),  # through its rim (the two overlap by 50 mm)
-        ((404.95, 10.0), 5.0, True),  # beside it at the same height, 4.95 mm apart
+        ((395.0, 10.0), 5.0, True),  # beside it at the same height, overlapping by 5 mm
+        ((404.0, 10.0), 5.0, True),  # 4 mm apart
+        ((404.95, 10.0), 5.0, True),  # 4.95 mm apart
         ((406.0, 10.0), 5.0, False),  # 6 mm apart
         ((400.5, 10.0), 0.0, False),  # 0.5 mm apart with no clearance
         ((399.5, 10.0), 0.0, True),  # overlapping by 0.5 mm
         ((0.0, 15.5), 0.0, False),  # 0.5 mm below it with no clearance
         ((0.0, 14.5), 0.0, True),  # 0.5 mm into it
+        ((0.0, 18.0, 1.0), 5.0, True),  # a base plate 1 mm wide still meets it 3 mm below
+        ((0.0, 18.0, 0.0), 5.0, False),  # no base plate (radius 0) meets nothing
     ],
 )
 def test_the_platform_plate_against_the_base_plate(where, clearance, hit):
-    # the base plate of radius 300 from z = -20 up to 0 (z down), the platform plate of radius 100 and thickness 30
-    # centred on P, at -30 deg from the x axis (between two arms), P at the distance `where[0]` from the axis and
-    # height `where[1]`; the tool too small to touch anything, the links far below: by hand from the two solids
-    bodies = Bodies(base_plate_radius=300.0, base_plate_thickness=20.0, platform_disc_radius=100.0,
+    # the base plate (radius 300 unless `where` gives a third number) from z = -20 up to 0 (z down), the platform
+    # plate of radius 100 and thickness 30 centred on P, at -30 deg from the x axis (between two arms), P at the
+    # distance `where[0]` from the axis and height `where[1]`; the tool too small to touch anything, the links far
+    # below: by hand from the two solids
+    r, z, radius = (*where, 300.0)[:3]
+    bodies = Bodies(base_plate_radius=radius, base_plate_thickness=20.0, platform_disc_radius=100.0,
                     platform_thickness=30.0, tool_length=1e-3, tool_radius=1e-3, clearance=clearance)  # fmt: skip
     robot = dataclasses.replace(Robot.paper(), bodies=bodies)
     _, _, A = chain_axes(robot)
-    r, z = where
     P = np.array([r * np.cos(np.radians(-30.0)), r * np.sin(np.radians(-30.0)), z, 0.0])
     B = A + [0.0, 0.0, 400.0]
     assert body_collision(robot, P[None], B[None], (B + [0.0, 0.0, 1.0])[None])[0] == hit
