@@ -102,6 +102,7 @@ MODULES = {
     "sensitivity/_validate.py": ["tests/test_sensitivity"],
     "sensitivity/capability.py": [
         "tests/test_sensitivity/test_capability.py",
+        "tests/test_sensitivity/test_capability_certificates.py",
         "tests/test_workspace/test_robot_capability.py",
     ],
     "workspace/robots/kinematics.py": [
