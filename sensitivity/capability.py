@@ -40,7 +40,9 @@ class Capability(NamedTuple):
     """What the bounded joints guarantee at each pose, shapes (...) or (..., k) per axis, in K's units.
 
     NaN where K has NaN (or a convex block was not certified); at a parallel singularity (K of lower rank, no J)
-    the forces are 0 (some direction is held by no torque) and the speeds are K's.
+    the force in every direction is 0 (some direction is held by no torque), along and about each axis the
+    statics' LP's (a unit wrench in K^T's range is still held), and the speeds are K's (inf along an axis no
+    joint moves).
     """
 
     speed: np.ndarray  # (...) in every direction of the translation
@@ -90,10 +92,26 @@ def capability(K, rotation, translation, max_rate, max_effort, method: str = "cl
     if method == "convex":
         out = _convex(Kf, rot, trans, rate, effort)
     elif _kernel_capability.HAVE_NUMBA and m == n:
-        out = _compiled(Kf, rot, trans, rate, effort)
+        out = _held_at_singularities(Kf, rot, trans, effort, _compiled(Kf, rot, trans, rate, effort))
     else:
-        out = closed_numpy(Kf, rot, trans, rate, effort)
+        out = _held_at_singularities(Kf, rot, trans, effort, closed_numpy(Kf, rot, trans, rate, effort))
     return Capability(*(a.reshape(batch + a.shape[1:]) for a in out))
+
+
+def _held_at_singularities(Kf, rot, trans, effort, out) -> tuple:
+    """The closed forms' ``out`` with, at each parallel singularity (square K without J: the force in every
+    direction 0), the force along each axis and the torque about each from the statics' LPs, which need no J: a
+    unit wrench e_j in K^T's range is still held (0 only outside it).  Such a pose is certified by its LPs, and
+    where they fail it has no axis force or torque."""
+    speed, speed_axes, rotation_speed, force, force_axes, torque, certified = out
+    N, m, n = Kf.shape
+    at = np.flatnonzero(force == 0.0) if m == n else np.zeros(0, dtype=int)
+    if len(at):
+        lp, ok = _statics_lps(Kf[at], effort, np.concatenate([trans, rot]))
+        lp[~ok] = np.nan
+        force_axes[at], torque[at] = lp[:, : len(trans)], lp[:, len(trans) :]
+        certified = certified & ~np.isin(np.arange(N), at[~ok])
+    return speed, speed_axes, rotation_speed, force, force_axes, torque, certified
 
 
 def _compiled(Kf, rot, trans, rate, effort) -> tuple:
@@ -121,9 +139,10 @@ def _inverse(Kf):
 def closed_numpy(Kf, rot, trans, rate, effort) -> tuple:
     """The closed forms in batched numpy (the reference; a redundant K's too): Kf (N, m, n), the bounds (m,)."""
     Kd = Kf / rate[:, None]  # row i of K per joint i's rate bound
-    speed = 1.0 / np.linalg.norm(Kd[:, :, trans], axis=-1).max(-1)
-    speed_axes = 1.0 / np.abs(Kd[:, :, trans]).max(-2)
-    rotation_speed = 1.0 / np.abs(Kd[:, :, rot]).max(-2)
+    with np.errstate(divide="ignore"):  # (an axis no joint moves: inf, reached at no joint rate)
+        speed = 1.0 / np.linalg.norm(Kd[:, :, trans], axis=-1).max(-1)
+        speed_axes = 1.0 / np.abs(Kd[:, :, trans]).max(-2)
+        rotation_speed = 1.0 / np.abs(Kd[:, :, rot]).max(-2)
     J, nan, singular = _inverse(Kf)
     Jd = J / effort[None, None, :]  # column i of J per joint i's torque bound
     with np.errstate(divide="ignore"):
@@ -211,22 +230,29 @@ def _axis_lps(A):
     Solved as max s' with |(A_j / c_j) s'| <= 1, c_j = sum |A_j| (s' = c_j s in [1, m]), and certified there by
     weak duality, whatever the solver's status: for multipliers mu+, mu- >= 0 of the rows a_i s <= 1 and
     -a_i s <= 1 with g = sum (mu+_i - mu-_i) a_i > 0, s = s g / g <= sum (mu+_i + mu-_i) / g for every feasible s.
+    A row of zeros (an axis no joint moves) bounds nothing: its value is inf, exactly, and it is not sent to the
+    solver (an unbounded block would leave its whole stack without an optimum).
     """
     N, k, m = A.shape
-    c = np.abs(A).sum(-1, keepdims=True)
-    c = np.where(c > 0, c, 1.0)
-    As = (A / c).reshape(N * k, m)
-    stack = Stack()
-    x, rows = stack.polytope_lps(As[:, :, None], np.ones((N * k, 1, 1)))
-    status, sol, z = stack.solve()
-    s = sol[x][:, 0, 0]
-    infeas = np.maximum(np.abs(As * s[:, None]).max(-1) - 1.0, 0.0)  # (outside the box only, as for the balls)
-    mu = np.maximum(z[rows][:, 0], 0.0)  # (N k, 2m): the rows +a_i, then -a_i
-    g = ((mu[:, :m] - mu[:, m:]) * As).sum(-1)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        bound = np.where(g > 0, mu.sum(-1) / g, np.inf)
-    ok = np.isfinite(s) & (_rel(infeas, s) <= CERT_TOL) & (_rel(bound - s, s) <= CERT_TOL)
-    return s.reshape(N, k) / c[..., 0], ok.reshape(N, k).all(-1)
+    c = np.abs(A).sum(-1)  # (N, k)
+    bounded = c > 0
+    values = np.full((N, k), np.inf)
+    passed = np.ones((N, k), dtype=bool)
+    if bounded.any():
+        As = A[bounded] / c[bounded][:, None]  # (B, m)
+        B = len(As)
+        stack = Stack()
+        x, rows = stack.polytope_lps(As[:, :, None], np.ones((B, 1, 1)))
+        status, sol, z = stack.solve()
+        s = sol[x][:, 0, 0]
+        infeas = np.maximum(np.abs(As * s[:, None]).max(-1) - 1.0, 0.0)  # (outside the box only, as for the balls)
+        mu = np.maximum(z[rows][:, 0], 0.0)  # (B, 2m): the rows +a_i, then -a_i
+        g = ((mu[:, :m] - mu[:, m:]) * As).sum(-1)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            bound = np.where(g > 0, mu.sum(-1) / g, np.inf)
+        values[bounded] = s / c[bounded]
+        passed[bounded] = np.isfinite(s) & (_rel(infeas, s) <= CERT_TOL) & (_rel(bound - s, s) <= CERT_TOL)
+    return values, passed.all(-1)
 
 
 def _statics_lps(Kf, effort, cols, J=None):
@@ -267,4 +293,6 @@ def _statics_lps(Kf, effort, cols, J=None):
         lam = lam / (lam * E).sum(-1, keepdims=True)
         bound = np.abs(np.einsum("bnm,bn->bm", A, lam)).sum(-1)
     ok = np.isfinite(sv) & np.isfinite(bound) & (_rel(infeas, sv) <= CERT_TOL) & (_rel(bound - sv, sv) <= CERT_TOL)
+    # s = 0 (tau = 0) is always feasible: a value the certificate cannot tell from it is 0, no wrench held
+    sv = np.where(sv < CERT_TOL, 0.0, sv)
     return (sv * c).reshape(N, k), ok.reshape(N, k).all(-1)

@@ -125,7 +125,7 @@ def test_bad_arguments_are_refused_by_name(kwargs, message):
 def test_the_compiled_closed_forms_equal_numpy(rng, n, nrot):
     """The pipeline's kernel (minors where trusted, else pivoted elimination and the engine's rank test) against
     the batched numpy reference, on K well and badly conditioned, of rank n - 1 and n - 2, scaled, and NaN."""
-    from sensitivity.capability import closed_numpy
+    from sensitivity.capability import _held_at_singularities, closed_numpy
 
     K = random_K(rng, (3000,), n, n, cond=30.0)
     K[:500] = random_K(rng, (500,), n, n, cond=1e8)
@@ -136,7 +136,8 @@ def test_the_compiled_closed_forms_equal_numpy(rng, n, nrot):
     rot, trans = np.arange(n - nrot, n), np.arange(n - nrot)
     rate, effort = rng.uniform(1, 5, n), rng.uniform(50, 200, n)
     got = capability(K, rot, trans, rate, effort)
-    ref = closed_numpy(K, rot, trans, rate, effort)
+    # (both with the singular poses' axis forces from the statics' LPs, where neither has a closed form)
+    ref = _held_at_singularities(K, rot, trans, effort, closed_numpy(K, rot, trans, rate, effort))
     for name, a, b in zip(got._fields, got, ref):
         np.testing.assert_array_equal(np.isnan(a), np.isnan(b), err_msg=name)
         ok = np.isfinite(b)

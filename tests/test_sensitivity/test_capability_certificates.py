@@ -15,20 +15,28 @@ def _changed(monkeypatch, change):
 
     class Changed(Stack):
         def ball_socps(self, *args):
-            self.vars, rows = super().ball_socps(*args)
-            return self.vars, rows
+            self.vars, self.own_rows = super().ball_socps(*args)
+            return self.vars, self.own_rows
 
         def polytope_lps(self, *args):
-            self.vars, rows = super().polytope_lps(*args)
-            return self.vars, rows
+            self.vars, self.own_rows = super().polytope_lps(*args)
+            return self.vars, self.own_rows
 
         def statics_lps(self, *args):
             self.vars, *rest = super().statics_lps(*args)  # s (B,): block 0 is pose 0's first axis
+            self.torques, self.eq = rest[0], rest[1]  # y (B, m), the equalities' rows (B, n)
+            self.args = args  # the blocks' A (B, n, m) and E (B, n) as the solver sees them
             return (self.vars, *rest)
 
         def solve(self):
             status, x, z = super().solve()
+            _changed.stack = self  # (for a change that needs more than block 0's first variable)
             return change(status, x.copy(), z.copy(), self.vars.reshape(-1)[0])
+
+        def block(self):
+            """The indices in x of block 0's variables (its s and y for the statics)."""
+            v = self.vars.reshape(len(self.vars), -1)[0]
+            return np.r_[v, self.torques[0]] if hasattr(self, "torques") else v
 
     monkeypatch.setattr(module, "Stack", Changed)
 
@@ -58,15 +66,25 @@ def test_the_axis_lps_are_one_over_the_largest_entry_at_every_scale(rng):
     assert ok.all()
 
 
-def test_an_unbounded_axis_lp_is_not_certified():
-    # a row of zeros (an axis along which no joint moves: K singular): any s is feasible, so no number, and no
-    # exception (an unbounded block leaves its whole stack without an optimum: alone here)
-    value, ok = module._axis_lps(np.array([[[1.0, 2.0], [0.0, 0.0]]]))
-    np.testing.assert_array_equal(ok, [False])
+def test_an_axis_no_joint_moves_is_inf_and_leaves_its_stack_whole():
+    # a row of zeros (an axis along which no joint moves: K singular): any s is feasible, inf exactly, certified;
+    # it is not sent to the solver, where an unbounded block would leave the whole stack (pose 1 too) without an
+    # optimum
+    value, ok = module._axis_lps(np.array([[[1.0, 2.0], [0.0, 0.0]], [[0.5, -4.0], [3.0, 1.0]]]))
+    np.testing.assert_allclose(value, [[0.5, np.inf], [0.25, 1.0 / 3.0]], rtol=1e-7)
+    np.testing.assert_array_equal(ok, [True, True])
+    value, ok = module._axis_lps(np.zeros((1, 2, 3)))  # nothing to solve at all
+    np.testing.assert_array_equal(value, [[np.inf, np.inf]])
+    assert ok.all()
 
 
 def _first_primal_off(status, x, z, first):
     x[first] *= 1 + 1e-6  # one variable of one block: its pose only
+    return status, x, z
+
+
+def _primal_far(status, x, z, first):
+    x *= 1.5  # every point half outside its ball or box (the statics' s and y together: A y = s E still holds)
     return status, x, z
 
 
@@ -87,6 +105,7 @@ def _no_duals(status, x, z, first):
     [
         (_first_primal_off, [False, True]),  # one pose's point off the ball, or off its LP's optimum: that pose
         (_duals_off, [False, False]),  # the duality gap opens everywhere
+        (_primal_far, [False, False]),  # beyond the optimum (no gap) but outside the feasible set
     ],
 )
 @pytest.mark.parametrize("program", ["_ball_maxima", "_axis_lps"])
@@ -133,7 +152,12 @@ def test_the_statics_lps_are_the_closed_forms_force_along_each_axis(rng, with_J)
 
 @pytest.mark.parametrize(
     "change, expected",
-    [(_first_primal_off, [False, True]), (_duals_off, [False, False]), (_duals_doubled, [True, True])],
+    [
+        (_first_primal_off, [False, True]),
+        (_duals_off, [False, False]),
+        (_duals_doubled, [True, True]),
+        (_primal_far, [False, False]),
+    ],
 )
 def test_the_statics_certificate(rng, monkeypatch, change, expected):
     # pose 0's first value a little off: that pose alone is not certified; the duals a little off: none is; the
@@ -161,3 +185,166 @@ def test_an_axis_no_torque_reaches_holds_no_force():
         A_eq = np.column_stack([K.T, -e])  # K^T tau - s e_j = 0
         res = linprog(np.r_[np.zeros(4), -1.0], A_eq=A_eq, b_eq=np.zeros(4), bounds=[(-1, 1)] * 4 + [(None, None)])
         assert res.status == 0 and value[0, j] == pytest.approx(-res.fun, rel=1e-7)
+
+
+def _statics_by_scipy(K, effort, j):
+    """max s with K^T tau = s e_j, |tau_i| <= effort_i, by scipy's LP (HiGHS)."""
+    from scipy.optimize import linprog
+
+    e = np.zeros(K.shape[1])
+    e[j] = 1.0
+    res = linprog(
+        np.r_[np.zeros(len(K)), -1.0],
+        A_eq=np.column_stack([K.T, -e]),
+        b_eq=np.zeros(K.shape[1]),
+        bounds=[(-t, t) for t in effort] + [(None, None)],
+    )
+    assert res.status == 0
+    return -res.fun
+
+
+SINGULAR = {
+    # no joint moves with x (K's first column zero): x is free, a force along y, z or a moment about z is held
+    "a zero column": np.array([[0.0, 1.0, 0.2, 0.1], [0.0, 0.3, 1.0, 0.0], [0.0, 0.0, 0.5, 1.0], [0.0, 0.2, 0.0, 0.7]]),
+    # two equal rows: K^T's range misses every axis (a x e_1 + b e_2 + c e_3 ... by hand: none of e_j in it)
+    "two equal rows": np.array(
+        [[1.0, 0.0, 0.0, 0.1], [1.0, 0.0, 0.0, 0.1], [0.0, 1.0, 0.5, 0.0], [0.0, 0.0, 1.0, 0.2]]
+    ),
+}
+
+
+@pytest.mark.parametrize("method", ["closed", "convex"])
+def test_at_a_parallel_singularity_each_axis_holds_what_the_statics_allow(method):
+    # no J: the force in every direction is 0, but along an axis whose unit wrench lies in K^T's range a force is
+    # still held: the statics' LP (scipy's here) in both methods, in one stack with a regular pose, which keeps
+    # its closed forms; an axis no joint moves has an infinite speed; no RuntimeWarning on the way
+    import warnings
+
+    from sensitivity.capability import capability
+
+    regular = np.eye(4) + 0.1
+    K = np.stack([SINGULAR["a zero column"], SINGULAR["two equal rows"], regular])
+    effort = np.array([3.0, 1.0, 2.0, 5.0])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        cap = capability(K, [3], [0, 1, 2], 2.0, effort, method=method)
+    assert cap.certified.all()
+    np.testing.assert_array_equal(cap.force, [0.0, 0.0, cap.force[2]])
+    for p in range(2):
+        expected = [_statics_by_scipy(K[p], effort, j) for j in range(4)]
+        np.testing.assert_allclose(np.r_[cap.force_axes[p], cap.torque[p]], expected, rtol=1e-7, atol=1e-12)
+    assert cap.force_axes[0, 1] > 1.0 and cap.torque[0, 0] > 1.0  # (held: not the 0 of "no J")
+    np.testing.assert_array_equal(np.r_[cap.force_axes[1], cap.torque[1]], 0.0)  # exactly: nothing is held
+    J = np.linalg.inv(regular)
+    np.testing.assert_allclose(cap.force_axes[2], 1.0 / np.abs(J[:3] / effort).max(-1), rtol=1e-7)
+    assert cap.speed_axes[0, 0] == np.inf and np.isfinite(cap.speed_axes[1:]).all()
+    np.testing.assert_allclose(cap.speed_axes[0, 1:], 2.0 / np.abs(K[0, :, 1:3]).max(0), rtol=1e-7)
+
+
+@pytest.mark.parametrize("method", ["closed", "convex"])
+def test_a_redundant_robot_with_an_axis_no_joint_moves(method):
+    # five joints, none moving with x: the speed along x is inf (reached at no joint rate), the others the
+    # closed forms', the forces not computed (m > n); the numpy path, without a RuntimeWarning of its 1 / 0
+    import warnings
+
+    from sensitivity.capability import capability
+
+    K = np.vstack([SINGULAR["a zero column"], [0.0, 0.5, 0.5, 0.5]])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        cap = capability(K, [3], [0, 1, 2], 2.0, 1.0, method=method)
+    assert cap.speed_axes[0] == np.inf and cap.certified
+    np.testing.assert_allclose(cap.speed_axes[1:], 2.0 / np.abs(K[:, 1:3]).max(0), rtol=1e-7)
+    np.testing.assert_allclose(cap.rotation_speed, [2.0 / np.abs(K[:, 3]).max()], rtol=1e-7)
+    assert np.isnan(cap.force)
+
+
+def test_a_singular_pose_whose_statics_fail_their_certificate_has_no_axis_force(monkeypatch):
+    # the closed forms' singular pose takes its axis forces from the LPs: their failed certificate leaves NaN there
+    # and the pose uncertified; the speeds (K's own) stay, and a regular pose beside it is untouched
+    from sensitivity.capability import capability
+
+    K = np.stack([SINGULAR["a zero column"], np.eye(4) + 0.1])
+    _changed(monkeypatch, _duals_off)
+    cap = capability(K, [3], [0, 1, 2], 2.0, 1.0)
+    np.testing.assert_array_equal(cap.certified, [False, True])
+    assert np.isnan(cap.force_axes[0]).all() and np.isnan(cap.torque[0]).all() and cap.force[0] == 0.0
+    assert np.isfinite(cap.speed_axes[0, 1:]).all() and np.isfinite(cap.force_axes[1]).all()
+
+
+def test_the_statics_first_block_outside_its_box_fails_its_pose_alone(rng, monkeypatch):
+    # pose 0's first block (s and y scaled 1.5 together: its equalities hold, |y| does not): that pose alone
+    K, effort, _ = _statics(rng)
+
+    def far(status, x, z, first):
+        x[_changed.stack.block()] *= 1.5
+        return status, x, z
+
+    _changed(monkeypatch, far)
+    _, ok = module._statics_lps(K, effort, np.arange(4), np.linalg.inv(K))
+    np.testing.assert_array_equal(ok, [False, True])
+
+
+def _duals_that_bound_nothing(status, x, z, first):
+    """Multipliers that are not zero but bound nothing: for the axis LPs mu+ = mu- (g = 0, sum(mu) > 0), for the
+    statics lambda with lambda . E = 0 (every equality's but the axis's)."""
+    st = _changed.stack
+    if hasattr(st, "eq"):
+        z[st.eq] = (st.args[1] == 0).astype(float)
+    else:
+        z[:] = 1.0
+    return status, x, z
+
+
+@pytest.mark.parametrize("change", [_no_duals, _duals_that_bound_nothing])
+@pytest.mark.parametrize("program", ["_axis_lps", "_statics_lps"])
+def test_no_duals_certify_nothing_and_warn_of_nothing(rng, monkeypatch, program, change):
+    # without multipliers weak duality bounds nothing (0 / 0 or x / 0 on the way): no pose is certified, and
+    # numpy's RuntimeWarnings of those divisions stay inside the certificate
+    import warnings
+
+    args = (_rows(rng)[:, :2],) if program == "_axis_lps" else _statics(rng)[:2] + (np.arange(4), None)
+    _changed(monkeypatch, change)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        _, ok = getattr(module, program)(*args)
+    assert not ok.any()
+
+
+def _outside_with_a_matching_dual(status, x, z, first):
+    """Every block's point moved outside its feasible set while a feasible dual meets its value (so the gap
+    is closed): only the infeasibility part of the certificate can fail it."""
+    st = _changed.stack
+    if isinstance(st.vars, np.ndarray) and st.vars.ndim == 3 and st.vars.shape[1:] == (1, 1):  # the axis LPs
+        v, m = st.vars[:, 0, 0], st.own_rows.shape[-1] // 2
+        s = x[v].copy()
+        x[v] *= 1.5
+        z[st.own_rows[:, 0, :]] += (0.25 * s / m)[:, None]  # mu+ and mu- alike: g the same, sum(mu) / g 1.5 s
+    elif hasattr(st, "torques"):  # the statics: s and y together (A y = s E holds), lambda loosened to 1.5 s
+        sv, A, E = x[st.vars], *st.args
+        x[st.vars] *= 1.5
+        x[st.torques] *= 1.5
+        lam = z[st.eq]
+        lam = lam / (lam * E).sum(-1, keepdims=True)
+        other = (E == 0).astype(float)  # directions that keep lambda . E = 1
+        lo, hi = np.zeros(len(sv)), np.full(len(sv), 1e3)
+        for _ in range(200):  # bisection: |A^T (lambda + t other)|_1 = 1.5 s, rising from s at t = 0
+            t = 0.5 * (lo + hi)
+            b = np.abs(np.einsum("bnm,bn->bm", A, lam + t[:, None] * other)).sum(-1)
+            lo, hi = np.where(b < 1.5 * sv, t, lo), np.where(b < 1.5 * sv, hi, t)
+        z[st.eq] = lam + lo[:, None] * other
+    else:  # the balls: u moved by half a unit orthogonally to its row (the value kept), |u| = sqrt(1.25)
+        u = x[st.vars]
+        w = np.cross(u, np.eye(3)[np.argmin(np.abs(u), axis=-1)])
+        x[st.vars] = u + 0.5 * w / np.linalg.norm(w, axis=-1, keepdims=True)
+    return status, x, z
+
+
+@pytest.mark.parametrize("program", ["_ball_maxima", "_axis_lps", "_statics_lps"])
+def test_a_point_outside_its_set_is_not_certified_even_with_no_gap(rng, monkeypatch, program):
+    # the gap alone cannot see it (a dual meets the moved point's value): half outside the ball or box, each pose
+    # fails (a certificate that let a point twice the ball's radius or the box's half-width pass would not)
+    args = (_rows(rng)[:, :2],) if program != "_statics_lps" else _statics(rng)[:2] + (np.arange(4), None)
+    _changed(monkeypatch, _outside_with_a_matching_dual)
+    _, ok = getattr(module, program)(*args)
+    np.testing.assert_array_equal(ok, [False, False])
