@@ -12,7 +12,11 @@ every survivor, for a reader to call equivalent or to kill with a test.  Each mo
 recorded there, so a run of one module (``--only``) updates its row and keeps the others.  ``--again`` runs,
 for a module whose source has not changed since its recorded commit, only the mutants that survived there
 (the others are the same mutants, killed by tests that have only grown since): the row says which commit's
-run it completes.
+run it completes.  Where only some functions changed since (module-level code, imports and the other functions
+the same), ``--again`` runs those functions' every mutant too, and the others' survivors only: the row names
+the functions.  (A mutant of an unchanged function is then the same change in a module that differs in the
+changed functions: counted killed as it was, which holds where those changes cannot reach it, as for a
+keyword passed on.)
 
 The compiled kernels themselves cannot be mutated this way (mutmut wraps every function in a Python
 trampoline, which numba cannot compile); their numpy twins are mutated instead, and the tests hold each
@@ -20,6 +24,7 @@ twin against its kernel, against finite differences and against python-fcl.
 """
 
 import argparse
+import ast
 import json
 import os
 import shutil
@@ -224,12 +229,63 @@ def unchanged_since(module: str, record: dict | None) -> bool:
     return done.returncode == 0
 
 
-def run_module(module: str, tests: list, max_children: int, record: dict | None = None) -> dict:
+def _functions(source: str) -> dict:
+    """{mutmut's stem of each function and method of ``source`` (x_f, xǁClassǁm): its syntax tree's dump}."""
+    out = {}
+    for node in ast.parse(source).body:
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+            out[f"x_{node.name}"] = ast.dump(node)
+        elif isinstance(node, ast.ClassDef):
+            for item in node.body:
+                if isinstance(item, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                    out[f"xǁ{node.name}ǁ{item.name}"] = ast.dump(item)
+    return out
+
+
+def changed_functions(module: str, record: dict | None) -> set | None:
+    """The stems of the functions of ``module`` that differ from the commit its ``record`` was measured on, when
+    everything else (module-level code, imports, classes' bodies) is the same; None when more changed (or
+    nothing is recorded).  Then the mutants of the other functions are those of the record, by name and change."""
+    if not record or str(record.get("commit", "+")).endswith("+") or _dirty(module):
+        return None
+    old = subprocess.run(["git", "show", f"{record['commit']}:{module}"], cwd=ROOT, capture_output=True, text=True)
+    if old.returncode:
+        return None
+    new = (ROOT / module).read_text()
+
+    def rest(source):  # the module without its functions' and methods' bodies
+        tree = ast.parse(source)
+        for node in ast.walk(tree):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                node.body, node.decorator_list, node.returns = [ast.Pass()], [], None
+                node.args = ast.arguments(posonlyargs=[], args=[], kwonlyargs=[], kw_defaults=[], defaults=[])
+        return ast.dump(tree)
+
+    if rest(old.stdout) != rest(new):
+        return None
+    before, after = _functions(old.stdout), _functions(new)
+    return {name for name in after if before.get(name) != after[name]}
+
+
+def run_module(
+    module: str, tests: list, max_children: int, record: dict | None = None, changed: set | None = None
+) -> dict:
     """mutmut on ``module`` with the fast tests of ``tests``; given the ``record`` of an earlier run on the same
-    source (:func:`unchanged_since`), only the mutants that were not killed then are run again."""
+    source (:func:`unchanged_since`), only the mutants that were not killed then are run again; on a source
+    where only the functions ``changed`` differ (:func:`changed_functions`), those functions' every mutant too
+    (the others' survivors only, their functions being the same)."""
+    changed = changed or set()
+
+    def of_changed(name):
+        return name.split(".")[-1].split("__mutmut_")[0] in changed
+
     # (a survivor read and found equivalent stays one, whatever the tests: it is not run again)
-    again = sorted(n for n in {**record["survived"], **record["no_tests"]} if not _equivalent(n)) if record else []
-    if record and not again:
+    again = (
+        sorted(n for n in {**record["survived"], **record["no_tests"]} if not _equivalent(n) and not of_changed(n))
+        if record
+        else []
+    )
+    if record and not again and not changed:
         return record
     with tempfile.TemporaryDirectory(prefix="deltasens-mutation-") as tmp:
         work = Path(tmp) / "tree"
@@ -241,6 +297,8 @@ def run_module(module: str, tests: list, max_children: int, record: dict | None 
         # the property tests on their fixed examples: the same mutants killed run after run
         env = dict(os.environ, HYPOTHESIS_PROFILE="ci")
         start = time.perf_counter()
+        stem = module.removesuffix(".py").replace("/", ".")
+        again += [f"{stem}.{f}__mutmut_*" for f in sorted(changed)]  # (mutmut matches the names with fnmatch)
         cmd = [sys.executable, "-m", "mutmut", "run", "--max-children", str(max_children), *again]
         done = subprocess.run(cmd, cwd=work, env=env, capture_output=True)
         seconds = time.perf_counter() - start
@@ -248,26 +306,33 @@ def run_module(module: str, tests: list, max_children: int, record: dict | None 
             raise SystemExit(
                 f"mutmut failed on {module}:\n{done.stdout.decode()[-3000:]}\n{done.stderr.decode()[-3000:]}"
             )
-        codes = _results(work, module)
-        kept = {}
-        if record:  # the others were killed on this same source, or are equivalent survivors
-            codes = {n: c for n, c in codes.items() if n in again}
-            kept = {k: {n: d for n, d in record[k].items() if _equivalent(n)} for k in ("survived", "no_tests")}
+        every = _results(work, module)
+        codes, kept, kept_other = every, {}, {}
+        if record:  # the others were killed on this same source (function), or are equivalent survivors
+            codes = {n: c for n, c in every.items() if n in again or of_changed(n)}
+            kept = {
+                k: {n: d for n, d in record[k].items() if _equivalent(n) and not of_changed(n)}
+                for k in ("survived", "no_tests")
+            }
+            kept_other = {n: c for n, c in record["other"].items() if not of_changed(n)}
         killed = [n for n, c in codes.items() if c in (1, 3, 36, 24, -24, 152, 255, 37)]
         survived = [n for n, c in codes.items() if c == 0]
         untested = [n for n, c in codes.items() if c in (5, 33)]
         other = [n for n in codes if n not in killed and n not in survived and n not in untested]
+        # every mutant not run now and not kept as a survivor or other was killed on the record's run
+        killed_then = len(every) - len(codes) - sum(map(len, kept.values())) - len(kept_other) if record else 0
         commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True)
         return {
             "module": module,
             "commit": commit.stdout.strip() + ("+" if _dirty() else ""),
-            "mutants": record["mutants"] if record else len(codes),
-            "killed": len(killed) + (record["killed"] if record else 0),
+            "mutants": len(every),
+            "killed": len(killed) + killed_then,
             "survived": {**kept.get("survived", {}), **{n: _show(work, env, n) for n in survived}},
             "no_tests": {**kept.get("no_tests", {}), **{n: _show(work, env, n) for n in untested}},
-            "other": {n: codes[n] for n in other},
+            "other": {**kept_other, **{n: codes[n] for n in other}},
             "seconds": seconds + (record["seconds"] if record else 0.0),
             **({"completes": record.get("completes", record["commit"])} if record else {}),
+            **({"changed": sorted(changed)} if changed else {}),
         }
 
 
@@ -305,6 +370,8 @@ def _report(results) -> str:
         equivalent = sum(1 for n in {**r["survived"], **r["no_tests"]} if _equivalent(n))
         rest = r["killed"] / (tested - equivalent) if tested > equivalent else float("nan")
         commit = r.get("commit", "?") + (f" (survivors of {r['completes']})" if r.get("completes") else "")
+        if r.get("changed"):  # (and every mutant of the functions changed since)
+            commit = commit[:-1] + "; every mutant of " + ", ".join(f"`{f}`" for f in r["changed"]) + ")"
         lines.append(
             f"| `{r['module']}` | {commit} | {r['mutants']} | {r['killed']} | {share:.1%} | "
             f"{len(r['survived'])} | {equivalent} | {rest:.1%} | "
@@ -343,9 +410,15 @@ def main():
     recorded = json.loads(store.read_text()) if store.exists() else {}
     for module in chosen:
         earlier = recorded.get(module) if args.again and unchanged_since(module, recorded.get(module)) else None
+        changed = None
+        if args.again and earlier is None:
+            changed = changed_functions(module, recorded.get(module))
+            earlier = recorded.get(module) if changed is not None else None
         if args.again and earlier is None:
             print(f"{module}: changed since its recorded run (or none recorded): every mutant is run", flush=True)
-        r = run_module(module, MODULES[module], args.max_children, earlier)
+        elif changed:
+            print(f"{module}: only {', '.join(sorted(changed))} changed since its recorded run", flush=True)
+        r = run_module(module, MODULES[module], args.max_children, earlier, changed)
         tested = r["mutants"] - len(r["other"])
         print(
             f"{module}: {r['killed']} of {tested} mutants killed ({r['killed'] / max(tested, 1):.1%}), "

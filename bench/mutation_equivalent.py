@@ -706,4 +706,90 @@ EQUIVALENT = {
             "the base plate's centre with a third coordinate: cylinder_distance reads x and y only"
         ),
     },
+    # sensitivity/capability.py as at e2fb330
+    "capability": {
+        "x__bounds__mutmut_7": "real_array's default error is SensitivityError: the same exception and words",
+        "x__bounds__mutmut_26": "real_array returns float64: asarray(dtype=None) keeps it",
+        "x__bounds__mutmut_28": "the same as _26",
+        "x_capability__mutmut_49": "numpy reads any negative size of reshape as the one unknown: -2 as -1",
+        "x__inverse__mutmut_10": (
+            "J is read only at the poses neither NaN nor singular: at those the identity nan_and_rank puts in "
+            "their place is inverted and never read (a NaN pose's figures are NaN, a singular one's forces 0 or "
+            "the statics' LPs)"
+        ),
+        **{
+            f"x_{f}__mutmut_{k}": "max, sum or all over axis +1 of a 2-D array is over -1: the same"
+            for f, ks in (
+                ("closed_numpy", (16, 49)),
+                ("_convex", (54, 118)),
+                ("_ball_maxima", (80,)),
+                ("_axis_lps", (45, 60, 81, 101)),
+                ("_statics_lps", (32, 117, 127, 146, 160, 198)),
+            )
+            for k in ks
+        },
+        "x_closed_numpy__mutmut_36": (
+            "errstate of the forces' divisions, which divide by a row of J's largest entry: never 0 for a J "
+            "inverted (a singular pose's is NaN): no warning to suppress"
+        ),
+        **{
+            f"x__convex__mutmut_{k}": (
+                "the statics' scale without J: the fallback scale sets only the solver's units (each block "
+                "certified on its own at either); the answers the same within CERT_TOL, as the tests with and "
+                "without J show"
+            )
+            for k in (78, 82)
+        },
+        "x__convex__mutmut_124": "None stored into a float array is NaN: the same",
+        "x__held_at_singularities__mutmut_23": "the same as x__convex__mutmut_124",
+        "x__held_at_singularities__mutmut_5": (
+            "a redundant K's force is NaN (it has no single J), never 0: no pose is picked either way"
+        ),
+        **{
+            f"x__held_at_singularities__mutmut_{k}": "an empty index array of floats is never used (len 0)"
+            for k in (11, 13)
+        },
+        "x__ball_maxima__mutmut_20": "a zero row's value is 0 at any scale: 0 x 2 is 0",
+        "x__ball_maxima__mutmut_44": "einsum's letters in upper case: the same contraction",
+        **{
+            f"x_{f}__mutmut_{k}": (
+                "< for <= at the certificate's tolerance exactly (a relative error of exactly 1e-8): the one value "
+                "no solver's residual meets"
+            )
+            for f, ks in (("_ball_maxima", (74, 79)), ("_axis_lps", (93, 99)), ("_statics_lps", (172, 178)))
+            for k in ks
+        },
+        **{
+            f"x__axis_lps__mutmut_{k}": (
+                "a float mask: passed[bounded] = bool stores 1.0 and 0.0, and .all() reads them as the booleans"
+            )
+            for k in (17, 19)
+        },
+        "x__axis_lps__mutmut_77": (
+            "g = 0 with >=: sum(mu) / 0 is inf (or NaN for 0 / 0, ignored), and inf or NaN fails the certificate "
+            "as the np.inf of > does"
+        ),
+        **{
+            f"x__statics_lps__mutmut_{k}": (
+                "the statics' scale (a guess from J, or its fallback): it sets only the solver's units, each block "
+                "certified on its own at any; the answers the same within CERT_TOL"
+            )
+            for k in (28, 40, 45, 46, 48, 50, 56, 58, 59, 69)
+        },
+        "x__statics_lps__mutmut_35": (
+            "errstate of 1 / the largest |J_ji|: never 0 for a J inverted, and NaN for a singular pose's (no "
+            "warning): no warning to suppress"
+        ),
+        **{
+            f"x__statics_lps__mutmut_{k}": (
+                "each equality divided by another positive number (or a zero equation by 2): the same solution set, "
+                "certified in the scaled rows"
+            )
+            for k in (80, 81, 92)
+        },
+        **{f"x__statics_lps__mutmut_{k}": "einsum's letters in upper case: the same contraction" for k in (115, 159)},
+        "x__statics_lps__mutmut_186": (
+            "<= for < at exactly CERT_TOL: the one value (1e-8 of the scale, exactly) no solver's s meets"
+        ),
+    },
 }

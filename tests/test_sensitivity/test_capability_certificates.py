@@ -213,8 +213,8 @@ SINGULAR = {
 }
 
 
-@pytest.mark.parametrize("method", ["closed", "convex"])
-def test_at_a_parallel_singularity_each_axis_holds_what_the_statics_allow(method):
+@pytest.mark.parametrize("method", ["closed", "convex", "closed without numba"])
+def test_at_a_parallel_singularity_each_axis_holds_what_the_statics_allow(method, monkeypatch):
     # no J: the force in every direction is 0, but along an axis whose unit wrench lies in K^T's range a force is
     # still held: the statics' LP (scipy's here) in both methods, in one stack with a regular pose, which keeps
     # its closed forms; an axis no joint moves has an infinite speed; no RuntimeWarning on the way
@@ -222,12 +222,14 @@ def test_at_a_parallel_singularity_each_axis_holds_what_the_statics_allow(method
 
     from sensitivity.capability import capability
 
+    if method == "closed without numba":  # the numpy reference's path
+        monkeypatch.setattr(module._kernel_capability, "HAVE_NUMBA", False)
     regular = np.eye(4) + 0.1
     K = np.stack([SINGULAR["a zero column"], SINGULAR["two equal rows"], regular])
     effort = np.array([3.0, 1.0, 2.0, 5.0])
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        cap = capability(K, [3], [0, 1, 2], 2.0, effort, method=method)
+        cap = capability(K, [3], [0, 1, 2], 2.0, effort, method=method.split()[0])
     assert cap.certified.all()
     np.testing.assert_array_equal(cap.force, [0.0, 0.0, cap.force[2]])
     for p in range(2):
