@@ -153,24 +153,17 @@ EQUIVALENT = {
         "x__torques__mutmut_67": "zeros_like of either column: the same shape",
         **{f"x__torques__mutmut_{k}": "errstate changes warnings only" for k in (117, 118, 119, 120)},
     },
-    # candidate.py as at edbe762
+    # candidate.py as at edbe762 (its _capable as at af923c9)
     "candidate": {
         "x__evaluate__mutmut_5": 'float("NAN") is NaN',
-        **{
-            f"x__evaluate__mutmut_{k}": "where the fit's poses are evaluated (one worker or more): the same values"
-            for k in (51, 59, 61)
-        },
+        "x__evaluate__mutmut_59": "workers=1 left out: fit_cylinder's default is 1",
         **{
             f"x__evaluate__mutmut_{k}": "on these two paths the task has a cylinder: _capable reads its fit's worst "
             "capability and never the robot"
             for k in (122, 136)
         },
-        **{
-            f"x__capable__mutmut_{k}": "where the grown cylinder's poses are evaluated (one worker or more): the "
-            "same least figures"
-            for k in (19, 23, 28)
-        },
-        "x__capable__mutmut_34": 'float("NAN") is NaN',
+        "x__capable__mutmut_24": "workers=1 left out: worst_capability's default is 1",
+        "x__capable__mutmut_37": 'float("NAN") is NaN',
     },
     # synthesis.py as at edbe762
     "synthesis": {

@@ -65,7 +65,10 @@ def test_the_grown_cylinders_capability_is_taken_at_every_rotation_its_range_was
 
     def recording(cyl, robot, angles_deg, **kw):
         seen.append(np.asarray(angles_deg, dtype=float))
+        told.append(kw)
         return real(cyl, robot, angles_deg, **kw)
+
+    told = []
 
     monkeypatch.setattr(candidate, "worst_capability", recording)
     ev = evaluate_design(task, DESIGN)
@@ -76,6 +79,32 @@ def test_the_grown_cylinders_capability_is_taken_at_every_rotation_its_range_was
     expected = np.arange(33) * 45 / 32
     assert len(seen) == 1
     np.testing.assert_allclose(seen[0], expected, rtol=0, atol=1e-12)
+    # in the synthesis's worker: in its one process (no pool of its own) and without a bar of its own
+    assert len(told) == 1 and _asked(real, told[0], "workers") == 1 and _asked(real, told[0], "quiet") is True
+
+
+def _asked(function, keywords, name):
+    """The value of the parameter ``name`` in a call of ``function`` with ``keywords``: given, or its default."""
+    import inspect
+
+    return keywords.get(name, inspect.signature(function).parameters[name].default)
+
+
+def test_a_task_cylinders_fit_runs_in_the_designs_one_process_quietly(monkeypatch):
+    # the fit of a design's task cylinder, inside the synthesis's worker: no pool of its own, no bar, and stopped
+    # at the first failing rotations (a search needs only whether it fits)
+    task = parse_task(task_doc(**{"task.cylinder": CYLINDER}))
+    told, real = [], candidate.fit_cylinder
+
+    def recording(*args, **kw):
+        told.append(kw)
+        return real(*args, **kw)
+
+    monkeypatch.setattr(candidate, "fit_cylinder", recording)
+    evaluate_design(task, DESIGN)
+    assert len(told) == 1
+    assert [_asked(real, told[0], n) for n in ("workers", "quiet", "stop_at_failure")] == [1, True, True]
+    assert _asked(real, told[0], "client") is None and _asked(real, told[0], "pool") is None
 
 
 def test_a_figure_the_drives_could_not_state_is_nan_never_none():
