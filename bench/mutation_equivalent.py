@@ -94,13 +94,12 @@ EQUIVALENT = {
         },
         **{f"x_write_fit__mutmut_{k}": "the JSON's layout: the same document" for k in (74, 76, 77)},
     },
-    # usable.py as at 2eb4a1d
+    # usable.py as at 2eb4a1d (its _answer as at b216fbf, where it passes quiet on)
     "usable": {
         **{
             f"x__answer__mutmut_{k}": "where the poses are evaluated (workers, client, pool): the same values"
-            for k in (4, 5, 6, 7, 16, 19, 21, 22, 25)
+            for k in (5, 7, 16)
         },
-        **{f"x__answer__mutmut_{k}": "quiet: the progress bar only" for k in (17, 23)},
         **{
             f"x_{f}__mutmut_{k}": "every caller passes the step"
             for f in ("usable_cylinder", "write_usable")
@@ -131,7 +130,7 @@ EQUIVALENT = {
         **{
             f"x__answer__mutmut_{k}": "where the cylinder's poses are evaluated (workers, client, pool): the same "
             "values"
-            for k in (115, 116, 117, 123, 128, 129, 130, 136)
+            for k in (115, 116, 117, 130, 131, 132)
         },
     },
     # dynamics.py as at 5750018

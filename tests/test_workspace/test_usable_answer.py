@@ -322,12 +322,14 @@ def test_a_finished_run_removes_its_chunks_without_a_note_about_other_runs(tmp_p
     assert not [p for p in out.iterdir() if p.name.startswith("chunks")]
 
 
+@pytest.mark.parametrize("bound", [1.0, None])
 @pytest.mark.parametrize("quiet", [True, False])
-def test_quiet_reaches_every_progress_bar_of_the_answer(monkeypatch, quiet):
+def test_quiet_reaches_every_progress_bar_of_the_answer(monkeypatch, quiet, bound):
     """Every phase of the answer (the sweep, the rotation range, the errors by forward kinematics, the drives'
     guarantee) opens its progress bar as quiet as asked: a bar left at the executor's default would show on a
-    terminal under ``--quiet``."""
+    terminal under ``--quiet``.  Without a bound the sweep is first-order and the cylinder's errors are checked
+    by forward kinematics after, a phase of its own."""
     asked = record_bars(monkeypatch)
-    cyl = usable_cylinder(Robot.paper(), (0.0, 10.0), 80.0, 1.0, workers=1, quiet=quiet)
+    cyl = usable_cylinder(Robot.paper(), (0.0, 10.0), 80.0, bound, workers=1, quiet=quiet)
     assert cyl.found and cyl.worst_capability
-    assert len(asked) >= 3 and asked == [quiet] * len(asked)
+    assert len(asked) >= (4 if bound is None else 3) and asked == [quiet] * len(asked)
