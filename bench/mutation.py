@@ -332,7 +332,12 @@ def run_module(
             "other": {**kept_other, **{n: codes[n] for n in other}},
             "seconds": seconds + (record["seconds"] if record else 0.0),
             **({"completes": record.get("completes", record["commit"])} if record else {}),
-            **({"changed": sorted(changed)} if changed else {}),
+            # (the functions run in full by this run or by the runs it completes)
+            **(
+                {"changed": sorted(changed | set((record or {}).get("changed", [])))}
+                if changed or (record or {}).get("changed")
+                else {}
+            ),
         }
 
 
