@@ -51,7 +51,8 @@ class Capability(NamedTuple):
     force: np.ndarray  # (...) in every direction (no moment)
     force_axes: np.ndarray  # (..., t)
     torque: np.ndarray  # (..., r) about each rotation column (no force)
-    certified: np.ndarray  # bool (...): every convex block passed its certificate (True for the closed forms)
+    certified: np.ndarray  # bool (...): every convex block passed its certificate (the closed forms: but for the
+    # statics' LPs of a singular pose, which may fail theirs)
 
 
 def _bounds(value, m: int, name: str) -> np.ndarray:
