@@ -253,12 +253,13 @@ def changed_functions(module: str, record: dict | None) -> set | None:
         return None
     new = (ROOT / module).read_text()
 
-    def rest(source):  # the module without its functions' and methods' bodies
+    def rest(source):  # the module without the functions and methods _functions compares (nested ones stay)
         tree = ast.parse(source)
-        for node in ast.walk(tree):
-            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
-                node.body, node.decorator_list, node.returns = [ast.Pass()], [], None
-                node.args = ast.arguments(posonlyargs=[], args=[], kwonlyargs=[], kw_defaults=[], defaults=[])
+        for node in tree.body:
+            for f in [node] if not isinstance(node, ast.ClassDef) else node.body:
+                if isinstance(f, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                    f.body, f.decorator_list, f.returns = [ast.Pass()], [], None
+                    f.args = ast.arguments(posonlyargs=[], args=[], kwonlyargs=[], kw_defaults=[], defaults=[])
         return ast.dump(tree)
 
     if rest(old.stdout) != rest(new):
@@ -321,6 +322,11 @@ def run_module(
         other = [n for n in codes if n not in killed and n not in survived and n not in untested]
         # every mutant not run now and not kept as a survivor or other was killed on the record's run
         killed_then = len(every) - len(codes) - sum(map(len, kept.values())) - len(kept_other) if record else 0
+        if record and not (killed_then <= record["killed"] and (changed or killed_then == record["killed"])):
+            raise SystemExit(  # (mutants the record never saw: another mutmut, or a partial record)
+                f"{module}: its mutants are not those of its record ({killed_then} not run now, killed then: "
+                f"{record['killed']} recorded); run it in full (without --again)"
+            )
         commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True)
         return {
             "module": module,

@@ -125,7 +125,7 @@ def test_bad_arguments_are_refused_by_name(kwargs, message):
 def test_the_compiled_closed_forms_equal_numpy(rng, n, nrot):
     """The pipeline's kernel (minors where trusted, else pivoted elimination and the engine's rank test) against
     the batched numpy reference, on K well and badly conditioned, of rank n - 1 and n - 2, scaled, and NaN."""
-    from sensitivity.capability import _held_at_singularities, closed_numpy
+    from sensitivity.capability import _compiled, _held_at_singularities, closed_numpy
 
     K = random_K(rng, (3000,), n, n, cond=30.0)
     K[:500] = random_K(rng, (500,), n, n, cond=1e8)
@@ -135,15 +135,19 @@ def test_the_compiled_closed_forms_equal_numpy(rng, n, nrot):
     K[700:720, 1, 1] = np.nan
     rot, trans = np.arange(n - nrot, n), np.arange(n - nrot)
     rate, effort = rng.uniform(1, 5, n), rng.uniform(50, 200, n)
+    raw, ref = _compiled(K, rot, trans, rate, effort), closed_numpy(K, rot, trans, rate, effort)
     got = capability(K, rot, trans, rate, effort)
-    # (both with the singular poses' axis forces from the statics' LPs, where neither has a closed form)
-    ref = _held_at_singularities(K, rot, trans, effort, closed_numpy(K, rot, trans, rate, effort))
-    for name, a, b in zip(got._fields, got, ref):
-        np.testing.assert_array_equal(np.isnan(a), np.isnan(b), err_msg=name)
-        ok = np.isfinite(b)
-        np.testing.assert_allclose(a[ok], b[ok], rtol=1e-6, err_msg=name)  # 1e-8 cond: inverses differ there
-        np.testing.assert_allclose(a[500:][ok[500:]], b[500:][ok[500:]], rtol=1e-12, atol=0, err_msg=name)
+    # the kernel's own figures (0 forces at the singular poses), and the answer, both with the singular poses' axis
+    # forces from the statics' LPs, where neither has a closed form
+    held = _held_at_singularities(K, rot, trans, effort, closed_numpy(K, rot, trans, rate, effort))  # (in place)
+    for a_side, b_side in ((raw, ref), (got, held)):
+        for name, a, b in zip(got._fields, a_side, b_side):
+            np.testing.assert_array_equal(np.isnan(a), np.isnan(b), err_msg=name)
+            ok = np.isfinite(b)
+            np.testing.assert_allclose(a[ok], b[ok], rtol=1e-6, err_msg=name)  # 1e-8 cond: inverses differ there
+            np.testing.assert_allclose(a[500:][ok[500:]], b[500:][ok[500:]], rtol=1e-12, atol=0, err_msg=name)
     assert (got.force[500:650] == 0).all() and (got.speed[500:650] > 0).all()
+    assert (raw[4][500:650] == 0).all()  # (the kernel's force_axes there, before the LPs)
 
 
 @pytest.mark.parametrize("method", ["closed", "convex"])

@@ -231,13 +231,14 @@ def test_at_a_parallel_singularity_each_axis_holds_what_the_statics_allow(method
         warnings.simplefilter("error")
         cap = capability(K, [3], [0, 1, 2], 2.0, effort, method=method.split()[0])
     assert cap.certified.all()
-    np.testing.assert_array_equal(cap.force, [0.0, 0.0, cap.force[2]])
+    J = np.linalg.inv(regular)
+    assert cap.force[2] == pytest.approx(1.0 / np.linalg.norm(J[:3] / effort, axis=0).max(), rel=1e-7)
+    np.testing.assert_array_equal(cap.force[:2], 0.0)  # some direction is held by no torque
     for p in range(2):
         expected = [_statics_by_scipy(K[p], effort, j) for j in range(4)]
         np.testing.assert_allclose(np.r_[cap.force_axes[p], cap.torque[p]], expected, rtol=1e-7, atol=1e-12)
     assert cap.force_axes[0, 1] > 1.0 and cap.torque[0, 0] > 1.0  # (held: not the 0 of "no J")
     np.testing.assert_array_equal(np.r_[cap.force_axes[1], cap.torque[1]], 0.0)  # exactly: nothing is held
-    J = np.linalg.inv(regular)
     np.testing.assert_allclose(cap.force_axes[2], 1.0 / np.abs(J[:3] / effort).max(-1), rtol=1e-7)
     assert cap.speed_axes[0, 0] == np.inf and np.isfinite(cap.speed_axes[1:]).all()
     np.testing.assert_allclose(cap.speed_axes[0, 1:], 2.0 / np.abs(K[0, :, 1:3]).max(0), rtol=1e-7)

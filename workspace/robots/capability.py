@@ -32,7 +32,8 @@ ROTATION_KEYS = ("tool_rotation_speed_deg_s", "tool_torque_Nm")
 class ToolCapability(NamedTuple):
     """At each pose (shape (...)), with the other coordinates held still and every joint within its bounds.
 
-    NaN where the pose is unreachable or serially singular (no K); at a parallel singularity the forces are 0.
+    NaN where the pose is unreachable or serially singular (no K); at a parallel singularity the force in every
+    direction is 0 and those along and about each axis the statics' LPs (docs/model.md 18).
     """
 
     tool_speed_m_s: np.ndarray  # the largest tool speed reached in every direction
@@ -41,7 +42,8 @@ class ToolCapability(NamedTuple):
     force_axes_N: np.ndarray  # (..., 3) along x, y, z
     tool_rotation_speed_deg_s: np.ndarray | None  # about z (None: a platform that does not turn)
     tool_torque_Nm: np.ndarray | None  # about z, no force (None likewise)
-    certified: np.ndarray  # bool: the convex programs passed their certificates (always, for the closed forms)
+    certified: np.ndarray  # bool: the convex programs passed their certificates (the closed forms: but for the
+    # statics' LPs of a singular pose)
 
     def to_dict(self) -> dict:
         """The figures that exist for the robot, by name (no rotation keys for a platform that does not turn)."""
