@@ -327,6 +327,7 @@ def run_module(
                 f"{module}: its mutants are not those of its record ({killed_then} not run now, killed then: "
                 f"{record['killed']} recorded); run it in full (without --again)"
             )
+        in_full = changed | set((record or {}).get("changed", []))  # (functions run in full now or by the runs before)
         commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True)
         return {
             "module": module,
@@ -338,12 +339,7 @@ def run_module(
             "other": {**kept_other, **{n: codes[n] for n in other}},
             "seconds": seconds + (record["seconds"] if record else 0.0),
             **({"completes": record.get("completes", record["commit"])} if record else {}),
-            # (the functions run in full by this run or by the runs it completes)
-            **(
-                {"changed": sorted(changed | set((record or {}).get("changed", [])))}
-                if changed or (record or {}).get("changed")
-                else {}
-            ),
+            **({"changed": sorted(in_full)} if in_full else {}),
         }
 
 
