@@ -1,10 +1,14 @@
 """The executor: where a run's chunks go, and the report's work in the background."""
 
+import multiprocessing
 import os
+import signal
 import threading
+from concurrent.futures import Future
 
 from reports.background import Later, in_background
-from workspace.runs.executor import local_pool, run
+from workspace.runs import interrupts
+from workspace.runs.executor import _map, local_pool, run
 
 
 def _pid(_):
@@ -36,3 +40,61 @@ def test_background_work_runs_in_the_workers_and_later_returns_its_value():
         assert later.get() != os.getpid()
     # without processes of its own, the work is done here and now
     assert Later(_Study(None), _pid, 0).get() == os.getpid()
+
+
+# -- a signal to the whole process group while a worker starts -------------------------------------------
+def _signalled_while_starting(queue, signals):
+    """A worker's start, with the group's signals arriving before its first step (as a Ctrl-C mid-import)."""
+    group = {signal.SIGINT, signal.SIGTERM}
+    blocked = signal.pthread_sigmask(signal.SIG_BLOCK, []) & group
+    for sig in signals:
+        os.kill(os.getpid(), sig)
+    interrupts.ignored_here()
+    queue.put((sorted(blocked), sorted(signal.pthread_sigmask(signal.SIG_BLOCK, []) & group)))
+
+
+def test_a_worker_started_under_the_block_drops_the_signals_of_its_start():
+    context = multiprocessing.get_context("spawn")
+    queue = context.Queue()
+    before = signal.pthread_sigmask(signal.SIG_BLOCK, [])
+    with interrupts.held_from_children():
+        worker = context.Process(target=_signalled_while_starting, args=(queue, [signal.SIGINT, signal.SIGTERM]))
+        worker.start()
+    assert signal.pthread_sigmask(signal.SIG_BLOCK, []) == before  # this process's mask is as it was
+    worker.join(60)
+    assert worker.exitcode == 0
+    assert queue.get(timeout=10) == ([signal.SIGINT, signal.SIGTERM], [])  # started blocked, ends unblocked
+    # without the block the same start dies of the signal
+    plain = context.Process(target=_signalled_while_starting, args=(queue, [signal.SIGTERM]))
+    plain.start()
+    plain.join(60)
+    assert plain.exitcode == -signal.SIGTERM
+
+
+class _Recording:
+    """A pool whose submit records which group signals the submitting thread blocks (a submit may spawn)."""
+
+    _max_workers = 2
+
+    def __init__(self):
+        self.masks = []
+
+    def submit(self, fn, chunk):
+        self.masks.append(signal.pthread_sigmask(signal.SIG_BLOCK, []) & {signal.SIGINT, signal.SIGTERM})
+        done = Future()
+        done.set_result(fn(chunk))
+        return done
+
+
+def test_every_submit_to_a_pool_holds_the_group_signals_from_the_workers_it_may_start():
+    pool, got = _Recording(), []
+    before = signal.pthread_sigmask(signal.SIG_BLOCK, [])
+    _map(pool, abs, [-1, -2, -3, -4, -5, -6], lambda i, v: got.append(v), _Bar())
+    assert got == [1, 2, 3, 4, 5, 6] and len(pool.masks) == 6
+    assert all(mask == {signal.SIGINT, signal.SIGTERM} for mask in pool.masks), pool.masks
+    assert signal.pthread_sigmask(signal.SIG_BLOCK, []) == before
+
+
+class _Bar:
+    def update(self):
+        pass

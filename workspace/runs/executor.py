@@ -10,7 +10,6 @@ import collections
 import contextlib
 import multiprocessing
 import os
-import signal
 import sys
 import threading
 from concurrent.futures import ProcessPoolExecutor
@@ -161,8 +160,7 @@ def _worker_start() -> None:
     what happened."""
     from .warmup import ready
 
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    interrupts.ignored_here()  # it started with both blocked (interrupts.held_from_children)
     ready()
 
 
@@ -190,7 +188,8 @@ def _map(pool, fn, chunks, sink, bar) -> None:
     pending = collections.deque()
     for i in range(len(chunks)):
         while len(pending) < window and i + len(pending) < len(chunks):
-            pending.append(pool.submit(fn, chunks[i + len(pending)]))
+            with interrupts.held_from_children():  # a submit may start a worker (spawned on demand)
+                pending.append(pool.submit(fn, chunks[i + len(pending)]))
         result = pending.popleft().result()
         interrupts.check()
         sink(i, result)

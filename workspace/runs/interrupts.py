@@ -104,3 +104,42 @@ def deferred():
         yield
     finally:
         _depth -= 1
+
+
+#: The signals a whole process group receives from a terminal (Ctrl-C) or a batch system (SIGTERM).
+_GROUP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+
+@contextlib.contextmanager
+def held_from_children():
+    """Block SIGINT and SIGTERM in this thread while it starts worker processes.
+
+    A process inherits its parent's signal mask through fork and exec, so a
+    worker starts with both blocked and a signal sent to the whole group waits in
+    it until :func:`ignored_here` (its first step) drops it.  Without this, a
+    Ctrl-C in the second or two of a worker's imports printed 20-100 lines of its
+    traceback, and a worker that died so could leave the pool waiting for it.
+    This process still hears the signal: another thread takes it, or it waits
+    the few milliseconds of a start and is raised here when the block ends.
+    """
+    if not hasattr(signal, "pthread_sigmask"):  # pragma: no cover  (not POSIX)
+        yield
+        return
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, _GROUP_SIGNALS)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
+def ignored_here(terminate: bool = False) -> None:
+    """A worker's first step: ignore SIGINT (and SIGTERM, unless ``terminate``), then unblock both.
+
+    A signal that reached the worker while it started (see
+    :func:`held_from_children`) is dropped; ``terminate=True`` leaves SIGTERM
+    to its default, for a helper that may simply die (the kernels' compiler).
+    """
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL if terminate else signal.SIG_IGN)
+    if hasattr(signal, "pthread_sigmask"):
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, _GROUP_SIGNALS)

@@ -124,10 +124,9 @@ _started = None
 
 def _compile_quietly(*groups: str) -> None:
     """:func:`ready` in the background process, which leaves Ctrl-C to the run (no traceback of its own)."""
-    import signal
+    from .interrupts import ignored_here
 
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    ignored_here(terminate=True)  # it started with both blocked (interrupts.held_from_children)
     ready(*groups)
 
 
@@ -145,5 +144,8 @@ def start():
         _started = multiprocessing.get_context("spawn").Process(
             target=_compile_quietly, args=("sensitivity",), name="deltasens-compile", daemon=True
         )
-        _started.start()
+        from .interrupts import held_from_children
+
+        with held_from_children():
+            _started.start()
     return _started
