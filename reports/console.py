@@ -3,8 +3,9 @@
 Loading the command line takes 1-2 s (numpy, scipy, numba, the kernels); a
 Ctrl-C or SIGTERM then, before :func:`reports.cli.main` takes the signals over,
 printed the interpreter's traceback of whatever import it stopped (15-50 lines).
-This module imports nothing heavy, holds the signals while the rest loads, and
-hands over to :func:`reports.cli.main`.
+This module imports nothing heavy, holds the signals while the rest loads
+(remembering each one, in case a module being loaded swallows what it raised),
+and hands over to :func:`reports.cli.main`.
 """
 
 import signal
@@ -17,7 +18,11 @@ class _Stopped(BaseException):
     """A signal that came while the command line was loading (its number is ``args[0]``)."""
 
 
+_came = []  # the signals that came while loading: a module that swallows what it catches would lose one
+
+
 def _stop(signum, frame):
+    _came.append(signum)
     raise _Stopped(signum)
 
 
@@ -34,8 +39,13 @@ def main(argv=None) -> int:
             for sig, handler in before.items():
                 signal.signal(sig, handler)
     except (_Stopped, KeyboardInterrupt) as exc:
-        terminated = isinstance(exc, _Stopped) and exc.args[0] == signal.SIGTERM
-        what = "terminated (SIGTERM)" if terminated else "interrupted"
-        sys.stderr.write(f"deltasens: error: {what} while starting; nothing was written\n")
-        return 143 if terminated else 130
+        return _stopped(isinstance(exc, _Stopped) and exc.args[0] == signal.SIGTERM)
+    if _came:  # raised, and swallowed on its way by a module being loaded
+        return _stopped(signal.SIGTERM in _came)
     return run(argv)
+
+
+def _stopped(terminated: bool) -> int:
+    what = "terminated (SIGTERM)" if terminated else "interrupted"
+    sys.stderr.write(f"deltasens: error: {what} while starting; nothing was written\n")
+    return 143 if terminated else 130

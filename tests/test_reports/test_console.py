@@ -10,12 +10,17 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 
-# a finder that sends the signal as reports.cli starts to load: the moment a Ctrl-C usually lands
+# a finder that sends the signal as reports.cli starts to load: the moment a Ctrl-C usually lands; with
+# swallow, the module being loaded catches everything (a bare except, a compiled extension that clears errors)
 DRIVER = """import os, signal, sys
 class Stop:
     def find_spec(self, name, path=None, target=None):
         if name == "reports.cli":
-            os.kill(os.getpid(), signal.{sig})
+            try:
+                os.kill(os.getpid(), signal.{sig})
+            except BaseException:
+                if not {swallow}:
+                    raise
         return None
 sys.meta_path.insert(0, Stop())
 from reports.{entry} import main
@@ -23,14 +28,15 @@ sys.exit(main(["pose", "0", "0", "850", "0"]))
 """
 
 
-def _run(sig, entry="console"):
-    code = DRIVER.format(sig=sig, entry=entry)
+def _run(sig, entry="console", swallow=False):
+    code = DRIVER.format(sig=sig, entry=entry, swallow=swallow)
     return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=120)
 
 
 @pytest.mark.parametrize("sig, status, word", [("SIGINT", 130, "interrupted"), ("SIGTERM", 143, "terminated")])
-def test_a_signal_while_the_command_line_loads_gives_one_line(sig, status, word):
-    done = _run(sig)
+@pytest.mark.parametrize("swallow", [False, True])
+def test_a_signal_while_the_command_line_loads_gives_one_line(sig, status, word, swallow):
+    done = _run(sig, swallow=swallow)
     assert done.returncode == status and done.stdout == "", (done.returncode, done.stderr)
     assert done.stderr.count("\n") == 1 and word in done.stderr and "while starting" in done.stderr, done.stderr
 
