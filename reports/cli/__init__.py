@@ -14,6 +14,7 @@ from sensitivity.errors import InputError
 from workspace import Robot
 from workspace.errors import ParameterError
 from workspace.runs import interrupts
+from workspace.runs.executor import WorkerLost
 
 from .parser import UsageError, build_parser
 from .values import (
@@ -211,7 +212,8 @@ def main(argv=None) -> int:
         if exc.filename == "standard output":
             _pipe_closed()  # nothing more can go there; the interpreter's last flush must not try
         where = f"{exc.filename}: " if exc.filename else ""
-        code = _fail(f"{where}{exc.strerror or exc}", 1)
+        kept = f" ({KEPT[command]})" if isinstance(exc, WorkerLost) and command in KEPT else ""
+        code = _fail(f"{where}{exc.strerror or exc}{kept}", 1)
         if getattr(exc, "library_state_lost", False):
             sys.stdout.flush()
             sys.stderr.flush()

@@ -534,6 +534,33 @@ def test_a_signal_to_the_whole_process_group_gives_one_line(tmp_path, sig, code,
     assert not (out / ".deltasens-partial").exists() and not (out / ".deltasens.lock").exists()
 
 
+@pytest.mark.slow
+def test_a_worker_killed_mid_run_stops_it_with_one_line_and_the_rerun_resumes(tmp_path):
+    # the pool's clean-up after a dead worker sent SIGTERM to the others, which ignore it: the run hung for
+    # good (a worker killed for lack of memory, or one that a group's signal stopped while it started)
+    import time
+
+    out = tmp_path / "ws"
+    cmd = [sys.executable, "-m", "reports.cli", "workspace", "--step", "30", "--alpha", "0,30,60,90"]
+    cmd += ["--workers", "2", "--out", str(out)]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=ROOT, start_new_session=True)
+    deadline = time.time() + 120
+    while not list(out.glob(".deltasens-chunks-*/chunk-*.npz")) and time.time() < deadline and proc.poll() is None:
+        time.sleep(0.05)
+    kids = subprocess.run(["pgrep", "-P", str(proc.pid)], capture_output=True, text=True).stdout.split()
+    workers = [int(k) for k in kids if b"spawn_main" in Path(f"/proc/{k}/cmdline").read_bytes()]
+    assert workers, "the run's workers were not found"
+    os.kill(workers[0], signal.SIGKILL)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 1 and err.decode().count("\n") == 1, err.decode()
+    assert "a worker process died" in err.decode() and "finished chunks are kept for a rerun" in err.decode()
+    saved = len(list(out.glob(".deltasens-chunks-*/chunk-*.npz")))
+    assert saved >= 1 and not (out / ".deltasens.lock").exists()
+    again = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT, timeout=300)
+    assert again.returncode == 0 and (out / "workspace.nc").exists(), again.stderr
+    assert f"deltasens: resuming: {saved} of" in again.stderr, again.stderr
+
+
 # -- found by a careless-user probe of this round's fixes ------------------------------------------------
 def test_tiny_errors_are_not_printed_as_zero(tmp_path, capsys):
     text = _robot(tmp_path).read_text() + "\n[actuators]\nerror_arcsec = 1e-9\n"

@@ -1,14 +1,20 @@
 """The executor: where a run's chunks go, and the report's work in the background."""
 
+import json
 import multiprocessing
 import os
 import signal
+import subprocess
+import sys
 import threading
+import time
 from concurrent.futures import Future
+
+import numpy as np
 
 from reports.background import Later, in_background
 from workspace.runs import interrupts
-from workspace.runs.executor import _map, local_pool, run
+from workspace.runs.executor import WorkerLost, _map, local_pool, run
 
 
 def _pid(_):
@@ -98,3 +104,37 @@ def test_every_submit_to_a_pool_holds_the_group_signals_from_the_workers_it_may_
 class _Bar:
     def update(self):
         pass
+
+
+# -- a worker that dies (killed for lack of memory, say) ----------------------------------------------
+def _large_or_killed(i):
+    if i == 3:
+        os.kill(os.getpid(), signal.SIGKILL)
+    time.sleep(0.05)
+    return np.zeros(2_000_000)  # 16 MB: more than a pipe holds, so a worker left alive blocks on its send
+
+
+def _lost_worker_run() -> None:
+    """The run of the test below, in a process of its own (a pool that hangs must not hang the suite)."""
+    got = []
+    try:
+        with local_pool(2) as pool:
+            run(_large_or_killed, list(range(12)), lambda i, v: got.append(i), pool=pool, quiet=True)
+    except WorkerLost as exc:
+        print("lost:", exc, "| sunk:", got)
+    for child in multiprocessing.active_children():  # the pool's workers: none may be left behind
+        child.join(30)
+    print("alive:", len(multiprocessing.active_children()))
+
+
+def test_a_worker_that_dies_stops_the_run_with_one_error_and_leaves_no_worker_behind():
+    # the pool's clean-up sends SIGTERM to the other workers, which ignore it (a group's signal is for the
+    # run's own process): it waited for them forever, and a CI run hung so
+    here = os.path.dirname(__file__)
+    code = f"import sys\nsys.path.insert(0, {here!r})\nfrom test_executor import _lost_worker_run\n_lost_worker_run()"
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=180)
+    assert done.returncode == 0, done.stderr
+    lost, alive = done.stdout.splitlines()[-2:]
+    sunk = json.loads(lost.rpartition("sunk: ")[2])
+    assert lost.startswith("lost: a worker process died") and sunk == list(range(len(sunk))) and len(sunk) <= 3
+    assert alive == "alive: 0"

@@ -13,6 +13,7 @@ import os
 import sys
 import threading
 from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
 
 from ..errors import ParameterError
 from ..sizes import MAX_WORKERS, check_count
@@ -21,6 +22,16 @@ from . import interrupts
 
 class SchedulerError(ConnectionError):
     """The Dask scheduler cannot be reached, or has no workers: a fault of the environment (exit status 1)."""
+
+
+class WorkerLost(ChildProcessError):
+    """A local worker process died (killed, for lack of memory say): a fault of the environment (exit status 1)."""
+
+    def __init__(self):
+        super().__init__(
+            "a worker process died in the middle of the run (killed, for lack of memory say, or crashed: see "
+            "the system's log); the run stopped"
+        )
 
 
 #: Seconds to wait for a Dask scheduler before saying it cannot be reached.
@@ -137,9 +148,8 @@ class SharedPool:
             # spawned, not forked: no copied BLAS or numba threads; each worker loads the kernels
             # first, so that a cold start compiles each of them once (workspace.runs.warmup)
             start()
-            context = multiprocessing.get_context("spawn")
             self._executor = ProcessPoolExecutor(
-                max_workers=self.workers, mp_context=context, initializer=_worker_start
+                max_workers=self.workers, mp_context=_SpawnKilled(), initializer=_worker_start
             )
         return self._executor
 
@@ -152,6 +162,21 @@ class SharedPool:
             # an interrupt (or a fault): the chunks not started are dropped, and the run stops as soon as the
             # workers' current ones end (terminating a worker mid-send can leave the pool's pipe waiting forever)
             self._executor.shutdown(wait=False, cancel_futures=True)
+
+
+class _KilledProcess(multiprocessing.context.SpawnProcess):
+    """A spawned worker that the pool stops with SIGKILL: it ignores SIGTERM (:func:`_worker_start`), and the
+    pool's clean-up after a worker died terminates the others and waits for them (it waited forever)."""
+
+    def terminate(self):
+        self.kill()
+
+
+class _SpawnKilled(multiprocessing.context.SpawnContext):
+    """The spawn context, its processes :class:`_KilledProcess` (spawned, not forked: no copied BLAS or numba
+    threads)."""
+
+    Process = _KilledProcess
 
 
 def _worker_start() -> None:
@@ -187,10 +212,14 @@ def _map(pool, fn, chunks, sink, bar) -> None:
     window = AHEAD * getattr(pool, "_max_workers", os.cpu_count() or 1)  # the pool's own count
     pending = collections.deque()
     for i in range(len(chunks)):
-        while len(pending) < window and i + len(pending) < len(chunks):
-            with interrupts.held_from_children():  # a submit may start a worker (spawned on demand)
-                pending.append(pool.submit(fn, chunks[i + len(pending)]))
-        result = pending.popleft().result()
+        try:
+            while len(pending) < window and i + len(pending) < len(chunks):
+                with interrupts.held_from_children():  # a submit may start a worker (spawned on demand)
+                    pending.append(pool.submit(fn, chunks[i + len(pending)]))
+            result = pending.popleft().result()
+        except BrokenProcessPool:
+            interrupts.check()  # the signal that stopped the whole group, if it was one
+            raise WorkerLost() from None
         interrupts.check()
         sink(i, result)
         bar.update()
