@@ -122,8 +122,9 @@ def _lost_worker_run() -> None:
             run(_large_or_killed, list(range(12)), lambda i, v: got.append(i), pool=pool, quiet=True)
     except WorkerLost as exc:
         print("lost:", exc, "| sunk:", got)
-    for child in multiprocessing.active_children():  # the pool's workers: none may be left behind
-        child.join(30)
+    deadline = time.time() + 30  # the pool's workers: none may be left behind (the pool's thread joins them)
+    while multiprocessing.active_children() and time.time() < deadline:
+        time.sleep(0.1)
     print("alive:", len(multiprocessing.active_children()))
 
 
@@ -138,3 +139,47 @@ def test_a_worker_that_dies_stops_the_run_with_one_error_and_leaves_no_worker_be
     sunk = json.loads(lost.rpartition("sunk: ")[2])
     assert lost.startswith("lost: a worker process died") and sunk == list(range(len(sunk))) and len(sunk) <= 3
     assert alive == "alive: 0"
+
+
+def _pool_then_wait() -> None:
+    """Start a pool, print its workers' pids, and wait (the test below kills this process with SIGKILL)."""
+    pids = set()
+    with local_pool(2) as pool:
+        run(_slow_pid, list(range(6)), lambda i, v: pids.add(v), pool=pool, quiet=True)
+        print(" ".join(map(str, sorted(pids))), flush=True)
+        time.sleep(300)
+
+
+def _slow_pid(_):
+    time.sleep(0.2)  # long enough that both workers take a chunk
+    return os.getpid()
+
+
+def _alive(pid: int) -> bool:
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().rpartition(")")[2].split()[0] != "Z"  # a zombie is dead, only not reaped yet
+    except FileNotFoundError:
+        return False
+
+
+def test_the_workers_of_a_run_killed_with_sigkill_end_with_it():
+    # an orphaned worker waited on the pool's queue forever (and ignores SIGTERM): a killed batch job left them
+    here = os.path.dirname(__file__)
+    code = f"import sys\nsys.path.insert(0, {here!r})\nfrom test_executor import _pool_then_wait\n_pool_then_wait()"
+    parent = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+    workers = []
+    try:
+        workers += [int(p) for p in parent.stdout.readline().split()]
+        assert len(workers) == 2 and all(_alive(p) for p in workers)
+        parent.kill()
+        parent.wait(30)
+        deadline = time.time() + 30
+        while any(_alive(p) for p in workers) and time.time() < deadline:
+            time.sleep(0.1)
+        assert not any(_alive(p) for p in workers), "the workers outlived the run's process"
+    finally:
+        parent.kill()
+        for pid in filter(_alive, workers):  # (they hold the pipe of this test's stdout open)
+            os.kill(pid, signal.SIGKILL)
+        parent.communicate()

@@ -12,6 +12,7 @@ import multiprocessing
 import os
 import sys
 import threading
+import time
 from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
 
@@ -149,7 +150,10 @@ class SharedPool:
             # first, so that a cold start compiles each of them once (workspace.runs.warmup)
             start()
             self._executor = ProcessPoolExecutor(
-                max_workers=self.workers, mp_context=_SpawnKilled(), initializer=_worker_start
+                max_workers=self.workers,
+                mp_context=_SpawnKilled(),
+                initializer=_worker_start,
+                initargs=(os.getpid(),),
             )
         return self._executor
 
@@ -179,14 +183,38 @@ class _SpawnKilled(multiprocessing.context.SpawnContext):
     Process = _KilledProcess
 
 
-def _worker_start() -> None:
+def _worker_start(parent: int) -> None:
     """A worker ignores Ctrl-C and SIGTERM (a terminal, or a batch system, signals the whole process group):
     the run's own process stops the pool, and a worker's traceback would only bury the one line that says
     what happened."""
     from .warmup import ready
 
     interrupts.ignored_here()  # it started with both blocked (interrupts.held_from_children)
+    _watch_parent(parent)
     ready()
+
+
+#: Seconds between a worker's looks at whether the run's process is still there.
+PARENT_CHECK = 0.5
+
+
+def _watch_parent(parent: int) -> None:
+    """End this worker when the run's process ``parent`` is gone (SIGKILL, the out-of-memory killer): nothing
+    else would.
+
+    An orphaned worker waits on the pool's queue forever, and ignores SIGTERM.
+    A thread looks at the parent's pid (Linux's PR_SET_PDEATHSIG would fire
+    when the *thread* that started the worker ends, and a report's figures
+    thread starts some).  The pid is the run's own, passed in: a worker still
+    starting when the run died would find its new parent (init) here.
+    """
+
+    def watch():
+        while os.getppid() == parent:
+            time.sleep(PARENT_CHECK)
+        os._exit(1)  # the chunk in hand has nobody to go to
+
+    threading.Thread(target=watch, name="deltasens-parent-watch", daemon=True).start()
 
 
 #: Chunks in flight per worker process: enough to keep every worker busy while this
