@@ -15,7 +15,7 @@ _SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 
 class _Stopped(BaseException):
-    """A signal that came while the command line was loading (its number is ``args[0]``)."""
+    """A signal that came while the command line was loading (which: the last of ``_came``)."""
 
 
 _came = []  # the signals that came while loading: a module that swallows what it catches would lose one
@@ -23,7 +23,7 @@ _came = []  # the signals that came while loading: a module that swallows what i
 
 def _stop(signum, frame):
     _came.append(signum)
-    raise _Stopped(signum)
+    raise _Stopped()
 
 
 def main(argv=None) -> int:
@@ -38,8 +38,8 @@ def main(argv=None) -> int:
         finally:
             for sig, handler in before.items():
                 signal.signal(sig, handler)
-    except (_Stopped, KeyboardInterrupt) as exc:
-        return _stopped(isinstance(exc, _Stopped) and exc.args[0] == signal.SIGTERM)
+    except (_Stopped, KeyboardInterrupt):  # (the interpreter's own, between the restore and the hand-over)
+        return _stopped(signal.SIGTERM in _came)
     if _came:  # raised, and swallowed on its way by a module being loaded
         return _stopped(signal.SIGTERM in _came)
     return run(argv)

@@ -25,6 +25,8 @@ import numpy as np
 import sensitivity
 from sensitivity import _jit
 
+from .interrupts import held_from_children, ignored_here
+
 try:
     import fcntl
 except ImportError:  # pragma: no cover  (not POSIX: no locks, each process compiles what it needs)
@@ -124,8 +126,6 @@ _started = None
 
 def _compile_quietly(*groups: str) -> None:
     """:func:`ready` in the background process, which leaves Ctrl-C to the run (no traceback of its own)."""
-    from .interrupts import ignored_here
-
     ignored_here(terminate=True)  # it started with both blocked (interrupts.held_from_children)
     ready(*groups)
 
@@ -144,8 +144,6 @@ def start():
         _started = multiprocessing.get_context("spawn").Process(
             target=_compile_quietly, args=("sensitivity",), name="deltasens-compile", daemon=True
         )
-        from .interrupts import held_from_children
-
         with held_from_children():
             _started.start()
     return _started
