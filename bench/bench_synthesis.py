@@ -6,9 +6,9 @@ Run by hand:  .venv/bin/python bench/bench_synthesis.py --base /path/to/worktree
 ``git worktree add /tmp/base b3ae3ec``).  What the issue asks:
 
 - ``deltasens optimize examples/task.toml`` (16 x 8 designs on the 40 mm grid, 4 rotations, the front re-checked
-  at 20 mm) as a new process on each side, its own example file each, twice after a warm-up (numba's cache);
-  the fastest run of each is kept, and the ratio printed (target: 4x faster than b3ae3ec; this main verifies
-  every design's rotation range between the samples, which the older one did not);
+  at 20 mm) as a new process on each side, its own example file each, twice after a warm-up (numba's cache),
+  the two sides in turn; the fastest run of each is kept, and the ratio printed (target: 4x faster than
+  b3ae3ec; this main verifies every design's rotation range between the samples, which the older one did not);
 - the evaluations per second per core of this main (the example's designs, one process), the speed-up of
   2 local workers over 1, and a 10,000-evaluation study's wall time on this machine;
 - with ``--dask``: the same designs on a local Dask cluster of 1 and of 2 workers (one thread each), and the
@@ -161,10 +161,17 @@ def main():
     args = ap.parse_args()
     for tree in (args.base, ROOT):
         optimize_wall(tree)  # warm-up: numba's cache of each tree
-    walls = {tree: min(optimize_wall(tree) for _ in range(args.runs)) for tree in (args.base, ROOT)}
+    # the two sides in turn, not each one's runs together: this machine's speed drifts by a third within minutes
+    runs = {args.base: [], ROOT: []}
+    for _ in range(args.runs):
+        for tree in (args.base, ROOT):
+            runs[tree].append(optimize_wall(tree))
+    walls = {tree: min(v) for tree, v in runs.items()}
     ratio = walls[args.base] / walls[ROOT]
-    print("deltasens optimize examples/task.toml (2 workers, fastest of", args.runs, "runs):")
+    print("deltasens optimize examples/task.toml (2 workers, fastest of", args.runs, "runs, taken in turn):")
     print(f"  {args.base}: {walls[args.base]:.1f} s;  this main: {walls[ROOT]:.1f} s;  {ratio:.2f}x faster")
+    print("  every run: " + "; ".join(f"{'base' if t == args.base else 'main'} " + ", ".join(f"{w:.1f}" for w in v)
+                                     for t, v in runs.items()))  # fmt: skip
     print("the example's evaluations (this main, the designs of its own run):")
     evaluations(optimize_wall.designs, args.dask)
 

@@ -7,6 +7,7 @@ writes every output through an :class:`~workspace.runs.folder.OutputFolder`.
 
 from __future__ import annotations
 
+import math
 import sys
 
 from workspace.csv_text import csv_text, number
@@ -17,6 +18,7 @@ from workspace.design.synthesis import (
     Runner,
     at_bounds,
     check_search,
+    expected_cost,
     objective_matrix,
     rank_front,
     search,
@@ -100,7 +102,9 @@ def _run(task, out, seed, workers, client, quiet, check) -> dict:
             progress(f"re-checking the {len(result.front)} designs of the front and the template at {fine_step:g} mm")
             # one batch: the front and the template at the finer step, and the template at the search's
             pairs = [(TEMPLATE, task.step_mm)] + [(ev.design, fine_step) for ev in result.front]
-            t_coarse, *fine = runner.evaluate_at(pairs + [(TEMPLATE, fine_step)])
+            # the longest first: the template at the finer step (its size unknown), then the largest cylinders
+            costs = [0.0] + [expected_cost(ev) for ev in result.front] + [math.inf]
+            t_coarse, *fine = runner.evaluate_at(pairs + [(TEMPLATE, fine_step)], costs)
             # the workers stay for the report: they draw the best designs while this process draws the front
             return _write(folder, task, seed, result, t_coarse, fine, fine_step, check, (workers, client, pool))
 

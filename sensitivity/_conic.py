@@ -9,7 +9,6 @@ import contextlib
 import os
 
 import numpy as np
-import scipy.sparse as sp
 
 #: Clarabel's own tolerances, well below the per-block certificate (convex.CERT_TOL).
 SOLVER_TOL = 1e-10
@@ -55,6 +54,7 @@ class Solvers:
     def solve(self, stack):
         """Solve a :class:`Stack`: Clarabel's solution object."""
         import clarabel
+        import scipy.sparse as sp  # here: 0.25 s of every process's start, for the convex programs only
 
         # the stack's blocks fix its structure; a solver is reused only with the same settings
         # (``settings`` is looked up here, so that a test may replace it)

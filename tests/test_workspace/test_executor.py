@@ -183,3 +183,43 @@ def test_the_workers_of_a_run_killed_with_sigkill_end_with_it():
         for pid in filter(_alive, workers):  # (they hold the pipe of this test's stdout open)
             os.kill(pid, signal.SIGKILL)
         parent.communicate()
+
+
+def _takes_a_semaphore(_):
+    """A library's semaphore of the system's, made in the worker and given back by a finalizer at its exit (as a
+    tqdm bar's lock is)."""
+    from multiprocessing import util
+
+    lock = multiprocessing.get_context("spawn").Lock()
+    _takes_a_semaphore.kept = lock  # alive until the worker ends: its finalizer is what gives it back
+    assert util._finalizer_registry  # (the registry the exit must run)
+    return os.getpid()
+
+
+def _pool_that_takes_semaphores() -> None:
+    pids = set()
+    with local_pool(2) as pool:
+        run(_takes_a_semaphore, list(range(4)), lambda i, v: pids.add(v), pool=pool, quiet=True)
+    print("workers:", len(pids), "alive:", len(multiprocessing.active_children()), flush=True)
+
+
+def test_the_workers_end_at_once_and_give_back_what_their_libraries_took():
+    # a worker ends with os._exit after the pool's loop (no teardown of an interpreter that holds the kernels:
+    # 0.3-0.7 s at every run's end), after multiprocessing's own exit work: without it the system's semaphores a
+    # library made in the worker stayed registered, and the resource tracker warned of them at the run's end
+    here = os.path.dirname(__file__)
+    code = f"import sys\nsys.path.insert(0, {here!r})\nfrom test_executor import _pool_that_takes_semaphores\n"
+    code += "_pool_that_takes_semaphores()"
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=180)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip().endswith("alive: 0")
+    assert "leaked" not in done.stderr and "Traceback" not in done.stderr, done.stderr
+
+
+def test_a_quiet_run_makes_no_bar():
+    from workspace.runs import executor
+
+    bar = executor._progress(10, quiet=True, label="grid")
+    assert not hasattr(bar, "n")  # not a tqdm (whose disabled bar still takes its lock at every call)
+    bar.update()
+    bar.close()

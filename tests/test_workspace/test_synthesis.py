@@ -277,6 +277,38 @@ def test_log_replays_and_keys_on_task_step_and_design(tmp_path, task):
     )
 
 
+def test_the_longest_evaluations_are_handed_out_first_and_the_answers_stay_in_order(tmp_path, task, monkeypatch):
+    from workspace.design import synthesis
+
+    done = []
+    real = synthesis._evaluate_pair
+
+    def recorded(t, pair):
+        done.append(pair)
+        return real(t, pair)
+
+    monkeypatch.setattr(synthesis, "_evaluate_pair", recorded)
+    log = EvaluationLog(tmp_path / "log.jsonl", task)
+    designs = [[370.0, 810.0], [400.0, 800.0], [380.0, 700.0], [370.0, 810.0]]
+    plain = Runner(task, workers=1).evaluate(designs, 80.0)
+    done.clear()
+    runner = Runner(task, log, workers=1)
+    got = runner.evaluate(designs, 80.0, costs=[1.0, 3.0, 2.0, 5.0])
+    assert got == plain  # the pairs' order, whatever the work's
+    # by cost, the longest first; the repeated design once, at its last cost (5)
+    assert [d for d, _ in done] == [(370.0, 810.0), (400.0, 800.0), (380.0, 700.0)]
+    saved = [json.loads(line)["key"] for line in (tmp_path / "log.jsonl").read_text().splitlines()]
+    assert saved == [log.key(d, 80.0) for d, _ in done]  # saved as each came back
+    for bad in ([1.0, 2.0], [1.0, 2.0, float("nan"), 1.0], [1.0, "2", 3.0, 4.0], [True, 1.0, 2.0, 3.0]):
+        with pytest.raises(ParameterError, match="costs"):
+            runner.evaluate(designs, 80.0, costs=bad)
+    # the search's estimate grows with the reach: a longer arm and forearm cost more
+    from workspace.design.synthesis import reach_cubed
+
+    assert reach_cubed(task, (370.0, 810.0)) == pytest.approx(1180.0**3)
+    assert reach_cubed(task, (400.0, 810.0)) > reach_cubed(task, (370.0, 810.0))
+
+
 def test_a_rotation_range_has_one_answer_however_it_is_sampled():
     # the range 0-90 deg is verified between its samples: four samples or nineteen give (nearly) the same
     # usable set (test_usable shows the samples alone keep more)

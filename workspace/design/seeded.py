@@ -42,12 +42,13 @@ from typing import NamedTuple
 import numpy as np
 
 from ..filters.evaluate import evaluate_poses
+from ..robots.symmetry import has_half_turn, symmetric_axis
 from ..runs.executor import run
 from ..runs.grid import pose_pieces
 from ..units import from_degrees
 from .cylinders import best_candidate, bounding_box, candidate_mask, disc, fits, largest_cylinders
 from .rotation_range import MAX_HALVINGS, ROTATION_STEP_MAX
-from .usable_set import UsableSet
+from .usable_set import UsableSet, needed
 
 #: Neighbours of a point in the flood, as index offsets (dz, dy, dx): the 6 that share a face with it (a
 #: cylinder of grid points is connected through them: its discs through their rows, its layers one above the other).
@@ -70,6 +71,15 @@ def lattice(step: float, min_diameter_mm, min_height_mm) -> tuple[int, int] | No
     m = math.isqrt(r2 // 2)
     h = math.ceil(min_height_mm / step * (1 - 1e-12) - 1e-9)
     return 2 * m + 1, h + 1
+
+
+def _seeds(values: np.ndarray, spacing: int) -> np.ndarray:
+    """The lattice's indices on a grid axis of ``values``: every ``spacing``-th, from the first, or on an axis
+    symmetric about 0 (a design's box) symmetric about its middle.  Any offset is hit by every cylinder as large
+    as asked; the symmetric one holds the half turn of each of its points, so that a symmetric robot's search
+    meets both of each pair at once."""
+    n = len(values)
+    return np.arange(((n - 1) // 2) % spacing if symmetric_axis(values) else 0, n, spacing)
 
 
 def _square_sum(n: int) -> bool:
@@ -124,6 +134,7 @@ class _Search:
     def _evaluate(self, where, angles_rad, nonlinear) -> list:
         """evaluate_poses of the points ``where`` (iz, iy, ix) at each angle: [result per angle]."""
         g = self.grid
+        where, back = self._one_of_each_pair(where)
         pts = np.column_stack([g.x[where[2]], g.y[where[1]], g.z[where[0]]])
         pieces = pose_pieces(pts, angles_rad)
         out = []
@@ -134,9 +145,33 @@ class _Search:
             workers=1,  # inside one design's evaluation, in the synthesis's worker: no processes of its own
             quiet=True,  # and no bar: the synthesis's bar counts the designs
         )
-        res = {name: np.concatenate([r[name] for r in out]) for name in out[0]} if len(out) > 1 else out[0]
+        # only what the usable sets read: the pairs' results are copied out to both points of each
+        names = needed(self.robot)
+        res = {name: np.concatenate([r[name] for r in out]) if len(out) > 1 else out[0][name] for name in names}
         n = len(pts)
-        return [{name: v[k * n : (k + 1) * n] for name, v in res.items()} for k in range(len(angles_rad))]
+        if back is None:
+            return [{name: v[k * n : (k + 1) * n] for name, v in res.items()} for k in range(len(angles_rad))]
+        return [{name: v[k * n : (k + 1) * n][back] for name, v in res.items()} for k in range(len(angles_rad))]
+
+    @functools.cached_property
+    def symmetric(self) -> bool:
+        """Whether the robot has the half-turn symmetry and the grid with it (its x and y are multiples of the
+        step, symmetric about 0: a point's half turn is a grid point)."""
+        g = self.grid
+        return has_half_turn(self.robot) and symmetric_axis(g.x) and symmetric_axis(g.y)
+
+    def _one_of_each_pair(self, where):
+        """The points ``where`` with one of each half-turn pair among them (robots/symmetry.py: both have the
+        same numbers, to the last bit), and the index into those of each point of ``where`` (None: no pair)."""
+        if not self.symmetric or not len(where[0]):
+            return where, None
+        shape = self.seen.shape
+        flat = np.ravel_multi_index(where, shape)
+        turned = np.ravel_multi_index((where[0], shape[1] - 1 - where[1], shape[2] - 1 - where[2]), shape)
+        one, back = np.unique(np.minimum(flat, turned), return_inverse=True)
+        if len(one) == len(flat):
+            return where, None
+        return np.unravel_index(one, shape), back
 
     def screen(self, where, in_turn: bool) -> None:
         """The first-order pass at the range's ends, at the points ``where`` (each folded into the superset).
@@ -299,9 +334,7 @@ def seeded_cylinder(
     lxy, lz = spacing
     search = _Search(robot, grid, alpha_deg, max_pos, max_ori)
     shape = search.seen.shape
-    iz, iy, ix = np.meshgrid(
-        np.arange(0, shape[0], lz), np.arange(0, shape[1], lxy), np.arange(0, shape[2], lxy), indexing="ij"
-    )
+    iz, iy, ix = np.meshgrid(np.arange(0, shape[0], lz), _seeds(grid.y, lxy), _seeds(grid.x, lxy), indexing="ij")
     search.screen((iz.ravel(), iy.ravel(), ix.ravel()), in_turn=True)
     search.flood()
     levels = _levels(alpha_deg)

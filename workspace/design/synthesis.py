@@ -23,7 +23,7 @@ import numpy as np
 
 from ..errors import ParameterError
 from ..runs.executor import check_workers, run
-from .candidate import OBJECTIVES, Evaluation, evaluate_design, evaluate_template, rounded
+from .candidate import OBJECTIVES, Evaluation, evaluate_design, evaluate_template, robot_document, rounded
 
 #: The item of :meth:`Runner.evaluate` that stands for the task's template robot.
 TEMPLATE = "template"
@@ -92,17 +92,27 @@ class Runner:
     def __post_init__(self):
         self._memory: dict[str, Evaluation] = self.log.saved if self.log is not None else {}
 
-    def evaluate(self, items, step_mm: float) -> list[Evaluation]:
+    def evaluate(self, items, step_mm: float, costs=None) -> list[Evaluation]:
         """Evaluations of ``items`` (design vectors, or TEMPLATE) at ``step_mm``, in order.
 
         Saved ones are replayed; the rest are computed once each, on the
-        executor, and saved as each one comes back.
+        executor, and saved as each one comes back.  ``costs``: see :meth:`evaluate_at`.
         """
-        return self.evaluate_at([(d, step_mm) for d in items])
+        return self.evaluate_at([(d, step_mm) for d in items], costs)
 
-    def evaluate_at(self, pairs) -> list[Evaluation]:
+    def evaluate_at(self, pairs, costs=None) -> list[Evaluation]:
         """Evaluations of ``(item, step_mm)`` pairs, in order: :meth:`evaluate` with a step per item (one batch
-        on the executor for steps that differ, such as the template's at both steps beside the front's)."""
+        on the executor for steps that differ, such as the template's at both steps beside the front's).
+
+        ``costs``: a number per pair, how long its evaluation is expected to take (any unit): the work is handed
+        out the longest first, so that the batch does not end on one long evaluation while the other workers
+        wait (the results are in the pairs' order either way).
+        """
+        if costs is not None and (
+            len(costs) != len(pairs)
+            or not all(isinstance(c, (int, float)) and not isinstance(c, bool) and c == c for c in costs)
+        ):
+            raise ParameterError("costs", f"expected one number per pair ({len(pairs)}), got {costs!r}")
         pairs = [
             (TEMPLATE if isinstance(d, str) and d == TEMPLATE else rounded(self.task, d), step) for d, step in pairs
         ]
@@ -112,6 +122,9 @@ class Runner:
             if k not in self._memory and k not in seen:
                 seen.add(k)
                 todo.append((k, pair))
+        if costs is not None:
+            cost = dict(zip(keys, costs))
+            todo.sort(key=lambda t: -cost[t[0]])  # stable: equal costs keep the pairs' order
 
         def sink(i, ev):
             if self.log is not None:
@@ -131,6 +144,22 @@ class Runner:
         )
         self.new += len(todo)
         return [self._memory[k] for k in keys]
+
+
+def reach_cubed(task, design) -> float:
+    """How long a design's evaluation is expected to take, before it is made, for :meth:`Runner.evaluate_at`'s
+    order: the cube of its reach (upper arm plus forearm [mm]), which its box and usable set grow with (the
+    example's evaluation times follow it with a correlation of 0.6)."""
+    geometry = robot_document(task, design)["geometry"]
+    return float(geometry.get("upper_arm_mm", 0.0) + geometry.get("forearm_mm", 0.0)) ** 3
+
+
+def expected_cost(ev: Evaluation) -> float:
+    """How long evaluating the design of ``ev`` again at a finer step is expected to take, for
+    :meth:`Runner.evaluate_at`'s order: the volume of its grown cylinder [L] (each of its points is checked at
+    every rotation: most of an evaluation's work), 0 without one."""
+    volume = (ev.cylinder or {}).get("volume_l")
+    return float(volume) if isinstance(volume, (int, float)) and volume == volume else 0.0
 
 
 def _evaluate_pair(task, pair) -> Evaluation:
@@ -211,7 +240,8 @@ def search(task, seed: int, runner: Runner, progress: Callable[[str], None] | No
     while algorithm.has_next():
         generation += 1
         pop = algorithm.ask()
-        evs = runner.evaluate(pop.get("X"), task.step_mm)
+        X = pop.get("X")
+        evs = runner.evaluate(X, task.step_mm, [reach_cubed(task, x) for x in X])
         pop.set("X", np.array([ev.design for ev in evs], dtype=float))  # what was evaluated: the rounded design
         F, G = objective_matrix(task, evs)
         Evaluator().eval(StaticProblem(problem, F=F, G=G), pop)

@@ -22,6 +22,7 @@ from ..robots.capability import capability_of_K
 from ..robots.forward import nonlinear_errors
 from ..robots.indices import ERROR_NAMES, indices_of_K, surely_not_singular
 from ..robots.robot import Robot
+from ..robots.symmetry import canonical, has_half_turn
 from .classify import classify
 
 #: The tool's worst errors over the corners of the actuator-error box by forward kinematics (docs/model.md,
@@ -156,6 +157,9 @@ def evaluate_poses(
 ) -> dict:
     """Masks and indices of any array of poses (a grid's chunk, or the points of a grid still in question).
 
+    A robot with the half-turn symmetry (:mod:`workspace.robots.symmetry`) has each pose with x < 0 evaluated at
+    its image (-x, -y): a pose and its half turn get the same numbers, to the last bit, on every path.
+
     Parameters
     ----------
     robot : Robot
@@ -198,6 +202,10 @@ def evaluate_poses(
     check_method(method)
     if not isinstance(capability, bool):
         raise ParameterError("capability", f"expected True or False, got {capability!r}")
+    if has_half_turn(robot):
+        # a pose and its half turn about the axis are one pose of this robot: both get the numbers of one, to the
+        # last bit, so that every path (a sweep, a search that evaluates one of each pair) gives the same answer
+        poses = canonical(robot, poses)
     # filters 1-4 of docs/model.md in one compiled pass: reach, joint limits, links, conveyor,
     # and K where the chains reach (one IK per pose)
     st = classify(robot, poses, collision_method=collision_method, with_K=True)

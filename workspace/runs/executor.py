@@ -9,6 +9,7 @@ from __future__ import annotations
 import collections
 import contextlib
 import multiprocessing
+import multiprocessing.util
 import os
 import sys
 import threading
@@ -85,13 +86,26 @@ def check_workers(workers) -> None:
     """``workers`` must be None (all cores) or a whole number in [1, MAX_WORKERS]."""
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
         raise ParameterError("workers", f"expected a whole number >= 1, got {workers!r}")
-    if workers is not None:
+    if workers is not None and workers > MAX_WORKERS:  # (the message names the cores: asked only then)
         check_count(
             "workers", "local worker processes", workers, MAX_WORKERS, f"this machine has {os.cpu_count()} cores"
         )
 
 
+class _NoBar:
+    """The bar of a quiet run: nothing (a disabled tqdm still takes its lock, a semaphore of the system's, at
+    every call: the synthesis's workers make thousands)."""
+
+    def update(self, n: int = 1) -> None:
+        pass
+
+    def close(self) -> None:
+        pass
+
+
 def _progress(total, quiet, label, unit="chunk"):
+    if quiet or not sys.stderr.isatty():
+        return _NoBar()
     from tqdm import tqdm
 
     # shown on a terminal only, and only for runs that last more than 2 s
@@ -100,7 +114,6 @@ def _progress(total, quiet, label, unit="chunk"):
         desc=label,
         unit=unit,
         file=sys.stderr,
-        disable=quiet or not sys.stderr.isatty(),
         delay=2.0,
         leave=False,
     )
@@ -174,6 +187,16 @@ class _KilledProcess(multiprocessing.context.SpawnProcess):
 
     def terminate(self):
         self.kill()
+
+    def run(self):
+        super().run()  # the pool's worker loop: it returns when the pool shuts down
+        # every result is sent (the pool's result queue writes as it is put): no teardown of an interpreter that
+        # holds the kernels (0.3-0.7 s at the end of every run, the pool waiting for it), but multiprocessing's
+        # own exit work (what the process's bootstrap runs next: a library's semaphores given back)
+        multiprocessing.util._exit_function()
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(0)
 
 
 class _SpawnKilled(multiprocessing.context.SpawnContext):
