@@ -10,6 +10,7 @@
 """
 
 import dataclasses
+import math
 
 import numpy as np
 import pytest
@@ -19,6 +20,7 @@ from workspace.design import seeded
 from workspace.design.grown import box, grown, swept
 from workspace.filters.evaluate import evaluate_poses
 from workspace.robots.drives import Drives
+from workspace.robots.indices import robot_indices
 from workspace.robots.robot import Conveyor, Robot
 from workspace.robots.symmetry import canonical, half_turn_pairs, has_half_turn, symmetric_axis
 from workspace.units import from_degrees
@@ -78,6 +80,21 @@ def test_which_robots_have_the_half_turn():
     assert half_turn_pairs(six) is None  # 0.1 at 0 deg, -0.1 at 180 deg: not alike
     six = dataclasses.replace(six, platform_offsets=(0.1, -0.1, 0.2, 0.1, -0.1, 0.2))
     assert half_turn_pairs(six) == (3, 4, 5, 0, 1, 2)
+    # each chain's image is a chain of its own: two alike chains at 0 deg and one at 180 deg is no pairing (a
+    # review found the first match taken twice: (3, 3, 4, 0, 2), and x < 0 given the wrong numbers)
+    d = paper.platform_offsets[0]
+    five = dataclasses.replace(
+        paper,
+        base_angles=(0.0, 0.0, math.pi / 2, math.pi, 3 * math.pi / 2),
+        platform_offsets=(d, d, -d, d, -d),
+        actuator_error=paper.actuator_error[:1] * 5,
+        drives=Drives().for_chains(5),
+    )
+    assert half_turn_pairs(five) is None
+    twice = dataclasses.replace(five, base_angles=(0.0, 0.0, math.pi, math.pi, math.pi / 2), platform_offsets=(d,) * 5)
+    assert half_turn_pairs(twice) is None  # the fifth chain has no image
+    four = dataclasses.replace(paper, base_angles=(0.0, 0.0, math.pi, math.pi), platform_offsets=(d,) * 4)
+    assert half_turn_pairs(four) == (2, 3, 0, 1)  # two at each end: a pairing
 
 
 def test_the_canonical_poses():
@@ -137,6 +154,26 @@ def test_the_field_is_symmetric_without_the_symmetry():
     b = evaluate_poses(robot, _turned(P), dtype=np.float64)
     assert a["collision_free"].sum() > 300 and (a["conveyor_collision"].sum() > 30)  # the sample meets both
     _agree(a, b, rtol=1e-6)
+
+
+def test_a_robot_whose_chains_do_not_pair_is_evaluated_as_it_is():
+    # the review's robot: two alike chains at 0 deg, one at 180 deg; its indices at x < 0 are its own (no half
+    # turn taken), equal to those of the pose-by-pose reference (robot_indices)
+    paper = Robot.paper()
+    d = paper.platform_offsets[0]
+    five = dataclasses.replace(
+        paper,
+        base_angles=(0.0, 0.0, math.pi / 2, math.pi, 3 * math.pi / 2),
+        platform_offsets=(d, d, -d, d, -d),
+        actuator_error=paper.actuator_error[:1] * 5,
+        drives=Drives().for_chains(5),
+    )
+    X = np.array([[-120.0, -60.0, 800.0, 0.2], [120.0, 60.0, 800.0, 0.2]])
+    got = evaluate_poses(five, X, indices_on="theoretical", dtype=np.float64, capability=False)
+    ref = robot_indices(five, X)
+    for name in ("sigma_p_2_2", "sigma_r_2_2", "dexterity"):
+        assert np.allclose(got[name], ref[name], rtol=1e-12), name
+    assert not np.isclose(got["sigma_p_2_2"][0], got["sigma_p_2_2"][1], rtol=1e-3)  # the two differ: no symmetry
 
 
 def test_evaluate_poses_gives_a_pose_and_its_half_turn_one_set_of_numbers():

@@ -158,7 +158,8 @@ def evaluate_poses(
     """Masks and indices of any array of poses (a grid's chunk, or the points of a grid still in question).
 
     A robot with the half-turn symmetry (:mod:`workspace.robots.symmetry`) has each pose with x < 0 evaluated at
-    its image (-x, -y): a pose and its half turn get the same numbers, to the last bit, on every path.
+    its image (-x, -y): a pose and its half turn get the same numbers on every path (to the last bit with the
+    closed forms; the convex programs, stacked per batch, to their tolerance).
 
     Parameters
     ----------

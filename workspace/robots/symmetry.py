@@ -9,8 +9,9 @@ sensitivities, errors, capability) is the same at both (docs/model.md, section 1
 (chains at 0, 90, 180, 270 deg, offsets +d, -d, +d, -d); a delta3's three chains do not.
 
 :func:`canonical` gives each pose the representative of its pair, so that :func:`workspace.filters.evaluate.
-evaluate_poses` computes both from one pose and gives them the same numbers to the last bit; the searches that
-evaluate both of a pair (the grown cylinder's, :mod:`workspace.design.seeded`) evaluate one.
+evaluate_poses` computes both from one pose and gives them the same numbers (to the last bit with the closed
+forms, whose numbers are the pose's alone; the convex programs, stacked per batch, agree to their tolerance); the
+searches that evaluate both of a pair (the grown cylinder's, :mod:`workspace.design.seeded`) evaluate one.
 """
 
 from __future__ import annotations
@@ -51,12 +52,14 @@ def half_turn_pairs(robot) -> tuple | None:
 @functools.lru_cache(maxsize=1024)
 def _pairs(phi, delta, err, drives) -> tuple | None:
     """:func:`half_turn_pairs` of the chains' own values (once per robot: the pipeline asks at every call)."""
-    pairs = []
+    pairs, taken = [], set()
     for i in range(len(phi)):
+        # a chain's image is one chain, no other chain's: two alike chains at one angle need two at its half turn
         match = [
             j
             for j in range(len(phi))
-            if _turned(phi[i], phi[j])
+            if j not in taken
+            and _turned(phi[i], phi[j])
             and abs(math.remainder(delta[j] - delta[i], 2.0 * math.pi)) <= ANGLE_TOL
             and err[j] == err[i]
             and all(v[j] == v[i] for v in drives)
@@ -64,6 +67,7 @@ def _pairs(phi, delta, err, drives) -> tuple | None:
         if not match:
             return None
         pairs.append(match[0])
+        taken.add(match[0])
     return tuple(pairs)
 
 

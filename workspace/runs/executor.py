@@ -194,8 +194,9 @@ class _KilledProcess(multiprocessing.context.SpawnProcess):
         # holds the kernels (0.3-0.7 s at the end of every run, the pool waiting for it), but multiprocessing's
         # own exit work (what the process's bootstrap runs next: a library's semaphores given back)
         multiprocessing.util._exit_function()
-        sys.stdout.flush()
-        sys.stderr.flush()
+        with contextlib.suppress(OSError):  # (a closed pipe: nothing to say to anyone)
+            sys.stdout.flush()
+            sys.stderr.flush()
         os._exit(0)
 
 
