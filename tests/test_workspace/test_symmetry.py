@@ -39,6 +39,18 @@ def _turned(P):
     return Q
 
 
+def _two_alike_at_zero(paper):
+    """The paper's robot with a fifth chain alike its first, at 0 deg: two alike chains at 0 deg, one at 180."""
+    d = paper.platform_offsets[0]
+    return dataclasses.replace(
+        paper,
+        base_angles=(0.0, 0.0, math.pi / 2, math.pi, 3 * math.pi / 2),
+        platform_offsets=(d, d, -d, d, -d),
+        actuator_error=paper.actuator_error[:1] * 5,
+        drives=Drives().for_chains(5),
+    )
+
+
 def test_which_robots_have_the_half_turn():
     paper = Robot.paper()
     assert half_turn_pairs(paper) == (2, 3, 0, 1)
@@ -83,13 +95,7 @@ def test_which_robots_have_the_half_turn():
     # each chain's image is a chain of its own: two alike chains at 0 deg and one at 180 deg is no pairing (a
     # review found the first match taken twice: (3, 3, 4, 0, 2), and x < 0 given the wrong numbers)
     d = paper.platform_offsets[0]
-    five = dataclasses.replace(
-        paper,
-        base_angles=(0.0, 0.0, math.pi / 2, math.pi, 3 * math.pi / 2),
-        platform_offsets=(d, d, -d, d, -d),
-        actuator_error=paper.actuator_error[:1] * 5,
-        drives=Drives().for_chains(5),
-    )
+    five = _two_alike_at_zero(paper)
     assert half_turn_pairs(five) is None
     twice = dataclasses.replace(five, base_angles=(0.0, 0.0, math.pi, math.pi, math.pi / 2), platform_offsets=(d,) * 5)
     assert half_turn_pairs(twice) is None  # the fifth chain has no image
@@ -160,14 +166,7 @@ def test_a_robot_whose_chains_do_not_pair_is_evaluated_as_it_is():
     # the review's robot: two alike chains at 0 deg, one at 180 deg; its indices at x < 0 are its own (no half
     # turn taken), equal to those of the pose-by-pose reference (robot_indices)
     paper = Robot.paper()
-    d = paper.platform_offsets[0]
-    five = dataclasses.replace(
-        paper,
-        base_angles=(0.0, 0.0, math.pi / 2, math.pi, 3 * math.pi / 2),
-        platform_offsets=(d, d, -d, d, -d),
-        actuator_error=paper.actuator_error[:1] * 5,
-        drives=Drives().for_chains(5),
-    )
+    five = _two_alike_at_zero(paper)
     X = np.array([[-120.0, -60.0, 800.0, 0.2], [120.0, 60.0, 800.0, 0.2]])
     got = evaluate_poses(five, X, indices_on="theoretical", dtype=np.float64, capability=False)
     ref = robot_indices(five, X)
