@@ -54,7 +54,7 @@ class Solvers:
     def solve(self, stack):
         """Solve a :class:`Stack`: Clarabel's solution object."""
         import clarabel
-        import scipy.sparse as sp  # here: 0.25 s of every process's start, for the convex programs only
+        import scipy.sparse as sp  # here: only the convex programs need it (not every process's start)
 
         # the stack's blocks fix its structure; a solver is reused only with the same settings
         # (``settings`` is looked up here, so that a test may replace it)

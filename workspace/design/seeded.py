@@ -149,9 +149,8 @@ class _Search:
         names = needed(self.robot)
         res = {name: np.concatenate([r[name] for r in out]) if len(out) > 1 else out[0][name] for name in names}
         n = len(pts)
-        if back is None:
-            return [{name: v[k * n : (k + 1) * n] for name, v in res.items()} for k in range(len(angles_rad))]
-        return [{name: v[k * n : (k + 1) * n][back] for name, v in res.items()} for k in range(len(angles_rad))]
+        pick = slice(None) if back is None else back
+        return [{name: v[k * n : (k + 1) * n][pick] for name, v in res.items()} for k in range(len(angles_rad))]
 
     @functools.cached_property
     def symmetric(self) -> bool:

@@ -94,17 +94,12 @@ def canonical(robot, poses) -> np.ndarray:
     if not has_half_turn(robot):
         return X
     X = np.array(X, dtype=float)  # a copy: the caller's poses stay as they are
-    x, y = X[..., 0].copy(), X[..., 1].copy()
+    x, y = X[..., 0], X[..., 1]
     flip = (x < 0) | ((x == 0) & (y < 0))
     # + 0.0: a flipped 0 is +0, never -0 (the two representatives of the axis would differ in a sign bit)
     X[..., 0] = np.where(flip, -x, x) + 0.0
     X[..., 1] = np.where(flip, -y, y) + 0.0
     return X
-
-
-def mirror_index(n: int, i: np.ndarray) -> np.ndarray:
-    """The index of -v on an axis of ``n`` values symmetric about 0 (v[k] = -v[n - 1 - k]) for the index of v."""
-    return n - 1 - np.asarray(i)
 
 
 def symmetric_axis(values: np.ndarray) -> bool:
