@@ -6,8 +6,9 @@ Run by hand:  .venv/bin/python bench/bench_synthesis.py --base /path/to/worktree
 ``git worktree add /tmp/base b3ae3ec``).  What the issue asks:
 
 - ``deltasens optimize examples/task.toml`` (16 x 8 designs on the 40 mm grid, 4 rotations, the front re-checked
-  at 20 mm) as a new process on each side, its own example file each, twice after a warm-up (numba's cache),
-  the two sides in turn; the fastest run of each is kept, and the ratio printed (target: 4x faster than
+  at 20 mm) as a new process on each side, run by the side's own ``deltasens`` script (its pyproject's entry
+  point: what a user runs), its own example file each, twice after a warm-up (numba's cache), the two sides in
+  turn; the fastest run of each is kept, and the ratio printed (target: 4x faster than
   b3ae3ec; this main verifies every design's rotation range between the samples, which the older one did not);
 - the evaluations per second per core of this main (the example's designs, one process), the speed-up of
   2 local workers over 1, and a 10,000-evaluation study's wall time on this machine;
@@ -22,9 +23,19 @@ import subprocess
 import sys
 import tempfile
 import time
+import tomllib
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+
+
+def entry_point(tree: Path) -> str:
+    """The Python code that runs the tree's installed ``deltasens`` script (its pyproject's entry point: what
+    pip's script calls), so that each side is timed as a user runs it."""
+    module, _, function = tomllib.loads((tree / "pyproject.toml").read_text())["project"]["scripts"][
+        "deltasens"
+    ].partition(":")
+    return f"import sys\nfrom {module} import {function}\nsys.exit({function}())"
 
 
 def optimize_wall(tree: Path) -> float:
@@ -33,7 +44,7 @@ def optimize_wall(tree: Path) -> float:
     with tempfile.TemporaryDirectory() as tmp:
         t = time.perf_counter()
         done = subprocess.run(
-            [sys.executable, "-m", "reports.cli", "optimize", str(tree / "examples" / "task.toml")]
+            [sys.executable, "-c", entry_point(tree), "optimize", str(tree / "examples" / "task.toml")]
             + ["--out", f"{tmp}/out", "--quiet", "--workers", "2"],
             cwd=tmp,
             env=env,

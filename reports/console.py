@@ -8,10 +8,14 @@ This module imports nothing heavy, holds the signals while the rest loads
 and hands over to :func:`reports.cli.main`.
 """
 
+import os
 import signal
 import sys
 
 _SIGNALS = (signal.SIGINT, signal.SIGTERM)
+#: The commands that run grids on local worker processes, whose fork server this module
+#: starts before the command line loads (:func:`_start_fork_server`).
+POOLED = ("optimize", "report", "usable", "workspace")
 
 
 class _Stopped(BaseException):
@@ -28,6 +32,7 @@ def _stop(signum, frame):
 
 def main(argv=None) -> int:
     """Load :mod:`reports.cli` and run its ``main(argv)``; 130 (Ctrl-C) or 143 (SIGTERM) if stopped while loading."""
+    _start_fork_server(sys.argv[1:] if argv is None else argv)
     before = {sig: signal.getsignal(sig) for sig in _SIGNALS}
     for sig, handler in before.items():
         if handler is not signal.SIG_IGN:  # an ignored signal stays ignored (a background job)
@@ -45,7 +50,71 @@ def main(argv=None) -> int:
     return run(argv)
 
 
+def command():
+    """The installed ``deltasens`` script: :func:`main` on the command line's arguments, then :func:`finish`."""
+    finish(main())
+
+
+def finish(status) -> None:
+    """End the process with ``status`` (an exit status, or None: 0) without the interpreter's teardown.
+
+    A process that loaded numpy, scipy, numba and the kernels spent 0.2-0.5 s
+    tearing its modules down after the command's last word.  Everything an
+    ordinary exit does for the outside world still happens, in its order: the
+    exit handlers run (multiprocessing's, logging's, every finaliser's), then
+    the standard streams are flushed (quietly: a reader that went away, such as
+    ``| head``, has all it asked for).  A thread still running gets the
+    ordinary exit, which waits for it (no command leaves one).
+    """
+    import threading
+
+    status = 0 if status is None else status
+    if not isinstance(status, int) or any(t.is_alive() and not t.daemon for t in threading.enumerate()
+                                          if t is not threading.main_thread()):  # fmt: skip
+        sys.exit(status)
+    import atexit
+
+    atexit._run_exitfuncs()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError, AttributeError):  # (a closed pipe or stream, or none)
+            pass
+    os._exit(status & 0xFF)
+
+
 def _stopped(terminated: bool) -> int:
     what = "terminated (SIGTERM)" if terminated else "interrupted"
     sys.stderr.write(f"deltasens: error: {what} while starting; nothing was written\n")
     return 143 if terminated else 130
+
+
+def _start_fork_server(argv) -> None:
+    """Start the local workers' fork server (workspace.runs.fork_server) now, when the command is one that runs
+    them: it loads what the workers need while this process loads the command line, the two on two cores.
+
+    Only a head start: a pool starts the server itself when it is not running.  The
+    command is the first word that is not an option; a run that will not use local
+    workers (one worker asked for, a Dask scheduler, a grid of one chunk) leaves the server idle:
+    a second of another core's time, and no wrong number.  The server starts with
+    the group's signals blocked (it drops them once loaded: workspace.runs.preload).
+    """
+    command = next((a for a in argv if isinstance(a, str) and not a.startswith("-")), None)
+    if command not in POOLED or (os.cpu_count() or 1) < 2 or not hasattr(signal, "pthread_sigmask"):
+        return
+    try:
+        from workspace.runs import fork_server  # (light: the package's own imports are what the server loads)
+    except ImportError:  # pragma: no cover  (an install without the library: the command says so itself)
+        return
+    if not fork_server.available():
+        return
+    import multiprocessing.forkserver
+
+    fork_server.prepare()
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, _SIGNALS)
+    try:
+        multiprocessing.forkserver.ensure_running()
+    except OSError:  # no server (no room for a process, say): the pool will start one, or say why
+        pass
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)

@@ -7,30 +7,44 @@ mm, angles in rad (degrees only at the user's edge, see :mod:`.units`).  The
 model is docs/model.md.
 """
 
-from .design.usable import UsableCylinder, usable_cylinder
-from .errors import EmptyWorkspaceError, ParameterError, PoseError, RobotFileError
-from .robots.geometry import PARALLEL_EPS, SERIAL_TOL
-from .robots.indices import PARALLEL_TOL, ROTATION, TRANSLATION, Accuracy, robot_accuracy, robot_indices
-from .robots.kinematics import inverse_jacobian, inverse_kinematics, jacobians
-from .robots.robot import Robot
+import importlib
 
-__all__ = [
-    "PARALLEL_EPS",
-    "PARALLEL_TOL",
-    "ROTATION",
-    "SERIAL_TOL",
-    "TRANSLATION",
-    "Accuracy",
-    "EmptyWorkspaceError",
-    "ParameterError",
-    "PoseError",
-    "Robot",
-    "UsableCylinder",
-    "RobotFileError",
-    "inverse_jacobian",
-    "inverse_kinematics",
-    "jacobians",
-    "robot_accuracy",
-    "robot_indices",
-    "usable_cylinder",
-]
+#: Each public name and the module that holds it, loaded at its first use (PEP 562): ``import workspace``
+#: alone loads nothing heavy, so that the console can start the workers' fork server before numpy loads
+#: (workspace.runs.fork_server).
+_HOMES = {
+    "UsableCylinder": ".design.usable",
+    "usable_cylinder": ".design.usable",
+    "EmptyWorkspaceError": ".errors",
+    "ParameterError": ".errors",
+    "PoseError": ".errors",
+    "RobotFileError": ".errors",
+    "PARALLEL_EPS": ".robots.geometry",
+    "SERIAL_TOL": ".robots.geometry",
+    "PARALLEL_TOL": ".robots.indices",
+    "ROTATION": ".robots.indices",
+    "TRANSLATION": ".robots.indices",
+    "Accuracy": ".robots.indices",
+    "robot_accuracy": ".robots.indices",
+    "robot_indices": ".robots.indices",
+    "inverse_jacobian": ".robots.kinematics",
+    "inverse_kinematics": ".robots.kinematics",
+    "jacobians": ".robots.kinematics",
+    "Robot": ".robots.robot",
+}
+
+
+def __getattr__(name):
+    home = _HOMES.get(name)
+    if home is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(home, __name__), name)
+    globals()[name] = value  # the next use is a plain lookup
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_HOMES))
+
+
+__all__ = sorted(_HOMES)

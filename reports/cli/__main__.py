@@ -1,7 +1,6 @@
 """``python -m reports.cli``: the ``deltasens`` command."""
 
-import sys
-
+from ..console import finish
 from . import main
 
-sys.exit(main())
+finish(main())

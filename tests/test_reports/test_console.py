@@ -70,4 +70,4 @@ def test_an_ignored_signal_stays_ignored_through_the_load():
 
 def test_the_installed_command_is_the_console_script():
     scripts = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["scripts"]
-    assert scripts == {"deltasens": "reports.console:main"}
+    assert scripts == {"deltasens": "reports.console:command"}

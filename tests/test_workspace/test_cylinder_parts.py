@@ -129,3 +129,42 @@ def test_a_bottom_outside_the_grid_is_refused(bottom):
     with pytest.raises(ParameterError, match=r"^`bottom`: expected a layer index in \[0, 3\), got "):
         cy.largest_cylinders(usable, bottom=bottom)
     assert cy.largest_cylinders(usable, bottom=2)  # the deepest layer is one
+
+
+# sets whose layers repeat (a workspace's middle layers often lose nothing to the next): the ranges that differ
+# only by such layers share one disc, found once
+repeating = st.tuples(
+    arrays(bool, st.tuples(st.integers(1, 6), st.integers(1, 7))), st.lists(st.integers(0, 2), min_size=2, max_size=5)
+)
+
+
+@settings(max_examples=60, deadline=None)
+@given(repeating, st.integers(0, 4), st.integers(0, 2))
+def test_ranges_over_repeated_layers_against_a_loop(base_and_holes, bottom, least_height):
+    base, holes = base_and_holes
+    # layer k is the base less a hole at one of three places (0: none): most ranges repeat a layer set
+    usable = np.stack([base.copy() for _ in holes])
+    for k, h in enumerate(holes):
+        if h:
+            usable[k].flat[(h * 7) % base.size] = False
+    got = [(c.top, c.bottom, c.radius2, c.iy, c.ix) for c in cy.largest_cylinders(usable, least_height=least_height)]
+    assert got == _ranges_by_loop(usable, least_height=least_height)
+    if bottom < usable.shape[0]:
+        anchored = cy.largest_cylinders(usable, bottom=bottom, least_height=least_height)
+        got = [(c.top, c.bottom, c.radius2, c.iy, c.ix) for c in anchored]
+        assert got == _ranges_by_loop(usable, bottom, least_height)
+
+
+def test_a_repeated_layer_set_is_measured_once(monkeypatch):
+    # the test above reaches the shared disc: five equal layers, 15 ranges, 5 distinct sets (one per top) of which
+    # the distance transform sees each once; the anchored search one set for its 5 ranges
+    calls = []
+    real = cy.disc
+    monkeypatch.setattr(cy, "disc", lambda *a: calls.append(a[1:3]) or real(*a))
+    usable = np.ones((5, 6, 6), dtype=bool)
+    found = cy.largest_cylinders(usable)
+    assert len(found) == 15 and len(calls) == 5
+    # by hand: the grid's edge is outside, so from (2, 2) every point within sqrt(8) is in and (-1, 2) is not
+    assert {(c.radius2, c.iy, c.ix) for c in found} == {(8, 2, 2)}
+    calls.clear()
+    assert len(cy.largest_cylinders(usable, bottom=4)) == 5 and len(calls) == 1

@@ -68,24 +68,33 @@ def largest_cylinders(usable: np.ndarray, bottom: int | None = None, least_heigh
         return []
     box = usable[:, y0:y1, x0:x1]
 
-    out = []
     if bottom is not None:
-        layer = np.ones(box.shape[1:], dtype=bool)
-        for top in range(bottom, -1, -1):  # up from the bottom layer, as long as any point is left
-            layer &= box[top]
-            if not layer.any():
-                break
-            if bottom - top >= least_height:
-                out.append(disc(layer, top, bottom, y0, x0))
-        return out[::-1]
+        # up from the bottom layer, as long as any point is left
+        return _discs(box, [(top, top, bottom) for top in range(bottom, -1, -1)], least_height, y0, x0)[::-1]
+    out = []
     for top in range(nz):
-        layer = np.ones(box.shape[1:], dtype=bool)
-        for bot in range(top, nz):
-            layer &= box[bot]
-            if not layer.any():
-                break
-            if bot - top >= least_height:
-                out.append(disc(layer, top, bot, y0, x0))
+        out += _discs(box, [(bot, top, bot) for bot in range(top, nz)], least_height, y0, x0)
+    return out
+
+
+def _discs(box, ranges, least_height, y0, x0) -> list:
+    """The discs of ``ranges`` ((the layer it adds, top, bottom) each) of ``box``: each range is the one before
+    it and one layer more (its set the one before's, less what that layer lacks), up to the first with no point
+    left."""
+    out = []
+    layer = np.ones(box.shape[1:], dtype=bool)
+    last, last_count = None, -1
+    for added, top, bot in ranges:
+        layer &= box[added]
+        count = np.count_nonzero(layer)
+        if not count:
+            break
+        if bot - top >= least_height:
+            # the set only shrinks from one range to the next: as many points as at the last disc is the same
+            # set, so the same disc (a distance transform saved: the middle layers often lose nothing)
+            if count != last_count:
+                last, last_count = disc(layer, top, bot, y0, x0), count
+            out.append(Candidate(top, bot, last.radius2, last.iy, last.ix))
     return out
 
 

@@ -46,7 +46,7 @@ from ..robots.symmetry import has_half_turn, symmetric_axis
 from ..runs.executor import run
 from ..runs.grid import pose_pieces
 from ..units import from_degrees
-from .cylinders import best_candidate, bounding_box, candidate_mask, disc, fits, largest_cylinders
+from .cylinders import Candidate, best_candidate, bounding_box, candidate_mask, disc, fits, largest_cylinders
 from .rotation_range import MAX_HALVINGS, ROTATION_STEP_MAX
 from .usable_set import UsableSet, needed
 
@@ -208,8 +208,12 @@ class _Search:
         while len(fresh):
             around = (fresh[:, None, :] + _OFFSETS[None, :, :]).reshape(-1, 3)
             around = around[((around >= 0) & (around < shape)).all(axis=1)]
-            flat = np.unique(np.ravel_multi_index(around.T, self.seen.shape))
-            flat = flat[~self.seen.ravel()[flat]]
+            # the neighbours not seen yet, each once, in the grid's order (a mark per grid point: cheaper than
+            # sorting the 26 neighbours of every point)
+            mark = np.zeros(self.seen.size, dtype=bool)
+            mark[np.ravel_multi_index(around.T, self.seen.shape)] = True
+            mark[self.seen.ravel()] = False
+            flat = np.flatnonzero(mark)
             if not len(flat):
                 return
             todo = np.unravel_index(flat, self.seen.shape)
@@ -271,13 +275,19 @@ class _Candidates:
         if not len(gone[0]):
             return False
         known = self._known()
+        found = {}  # a layer set's disc, by the set: ranges that differ only by layers that lose nothing share it
         for key, c in list(self.by_range.items()):
             hit = (gone[0] >= c.top) & (gone[0] <= c.bottom)
             hit &= (gone[1] - c.iy) ** 2 + (gone[2] - c.ix) ** 2 <= c.radius2
             if hit.any():
                 y0, y1, x0, x1 = self.box
                 layer = known[c.top : c.bottom + 1, y0:y1, x0:x1].all(axis=0)
-                d = disc(layer, c.top, c.bottom, y0, x0) if layer.any() else None
+                d = None
+                if layer.any():
+                    d = found.get(layer.tobytes())
+                    if d is None:
+                        d = found[layer.tobytes()] = disc(layer, c.top, c.bottom, y0, x0)
+                    d = Candidate(c.top, c.bottom, d.radius2, d.iy, d.ix)
                 if d is not None and fits(d, self.search.grid.step, *self.question):
                     self.by_range[key] = d
                 else:
@@ -301,10 +311,11 @@ def _best_verified(search, cands, levels, level):
         best = cands.best()
         if best is None:
             return None
-        inside = candidate_mask(shape, best)
+        points = np.nonzero(candidate_mask(shape, best))  # its points, in the grid's order
         failed = False
-        for j in range(int(search.level[inside].min()) + 1, level + 1):
-            where = np.nonzero(inside & (search.level == j - 1))
+        for j in range(int(search.level[points].min()) + 1, level + 1):
+            at = search.level[points] == j - 1  # (on its points only, not the whole grid at every level)
+            where = tuple(p[at] for p in points)
             if len(where[0]) and cands.remove(search.check(where, j, levels)):
                 failed = True
                 break

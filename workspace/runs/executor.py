@@ -157,14 +157,19 @@ class SharedPool:
 
     def _start(self) -> ProcessPoolExecutor:
         if self._executor is None:
+            from . import fork_server
             from .warmup import start
 
-            # spawned, not forked: no copied BLAS or numba threads; each worker loads the kernels
-            # first, so that a cold start compiles each of them once (workspace.runs.warmup)
+            # forked from the fork server, which loaded every module and kernel once (not from this process:
+            # no copied BLAS or numba threads), or spawned; each worker loads the kernels first, so that a cold
+            # start compiles each of them once (workspace.runs.warmup)
             start()
+            served = fork_server.available()
+            if served:
+                fork_server.prepare()
             self._executor = ProcessPoolExecutor(
                 max_workers=self.workers,
-                mp_context=_SpawnKilled(),
+                mp_context=_ServedKilled() if served else _SpawnKilled(),
                 initializer=_worker_start,
                 initargs=(os.getpid(),),
             )
@@ -181,9 +186,9 @@ class SharedPool:
             self._executor.shutdown(wait=False, cancel_futures=True)
 
 
-class _KilledProcess(multiprocessing.context.SpawnProcess):
-    """A spawned worker that the pool stops with SIGKILL: it ignores SIGTERM (:func:`_worker_start`), and the
-    pool's clean-up after a worker died terminates the others and waits for them (it waited forever)."""
+class _Killed:
+    """A worker that the pool stops with SIGKILL: it ignores SIGTERM (:func:`_worker_start`), and the pool's
+    clean-up after a worker died terminates the others and waits for them (it waited forever)."""
 
     def terminate(self):
         self.kill()
@@ -200,11 +205,30 @@ class _KilledProcess(multiprocessing.context.SpawnProcess):
         os._exit(0)
 
 
+class _SpawnedProcess(_Killed, multiprocessing.context.SpawnProcess):
+    """A spawned worker (:class:`_Killed`)."""
+
+
+# (POSIX only: elsewhere fork_server.available() is False and these are never used)
+_ForkServerProcess = getattr(multiprocessing.context, "ForkServerProcess", multiprocessing.context.SpawnProcess)
+_ForkServerContext = getattr(multiprocessing.context, "ForkServerContext", multiprocessing.context.SpawnContext)
+
+
+class _ServedProcess(_Killed, _ForkServerProcess):
+    """A worker forked from the fork server (:class:`_Killed`, :mod:`.fork_server`)."""
+
+
 class _SpawnKilled(multiprocessing.context.SpawnContext):
-    """The spawn context, its processes :class:`_KilledProcess` (spawned, not forked: no copied BLAS or numba
+    """The spawn context, its processes :class:`_SpawnedProcess` (spawned, not forked: no copied BLAS or numba
     threads)."""
 
-    Process = _KilledProcess
+    Process = _SpawnedProcess
+
+
+class _ServedKilled(_ForkServerContext):
+    """The fork server's context, its processes :class:`_ServedProcess`."""
+
+    Process = _ServedProcess
 
 
 def _worker_start(parent: int) -> None:
@@ -222,19 +246,34 @@ def _worker_start(parent: int) -> None:
 PARENT_CHECK = 0.5
 
 
-def _watch_parent(parent: int) -> None:
-    """End this worker when the run's process ``parent`` is gone (SIGKILL, the out-of-memory killer): nothing
+def _watch_parent(run: int) -> None:
+    """End this worker when the run's process ``run`` is gone (SIGKILL, the out-of-memory killer): nothing
     else would.
 
     An orphaned worker waits on the pool's queue forever, and ignores SIGTERM.
     A thread looks at the parent's pid (Linux's PR_SET_PDEATHSIG would fire
     when the *thread* that started the worker ends, and a report's figures
-    thread starts some).  The pid is the run's own, passed in: a worker still
-    starting when the run died would find its new parent (init) here.
+    thread starts some).  The run's pid is passed in: a worker still starting
+    when the run died would find its new parent (init) here.  A worker forked
+    from the fork server has that server for its parent, which ends when the
+    run does (its pipe from the run closes); this one also looks for the run
+    itself, in case the server went first.
     """
+    parent = os.getppid()
+
+    def running() -> bool:
+        if parent == run:
+            return True
+        try:
+            os.kill(run, 0)
+        except ProcessLookupError:
+            return False
+        except PermissionError:  # (a process of another user's took the pid: the run is gone)
+            return False
+        return True
 
     def watch():
-        while os.getppid() == parent:
+        while os.getppid() == parent and running():
             time.sleep(PARENT_CHECK)
         os._exit(1)  # the chunk in hand has nobody to go to
 

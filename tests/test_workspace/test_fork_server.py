@@ -1,0 +1,136 @@
+"""The fork server the local workers come from: what they find loaded, where it is not used, the console's
+head start, the ordinary exit's work without the teardown, and a package that loads nothing heavy."""
+
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from workspace.runs import fork_server, preload
+from workspace.runs.executor import local_pool, run
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _what_a_worker_finds(_):
+    time.sleep(0.2)  # long enough that both workers take a chunk
+    return os.getpid(), os.getppid(), sorted(n for n in preload.MODULES if n in sys.modules), _kernels_loaded()
+
+
+def _kernels_loaded() -> bool:
+    from workspace.filters import _kernel_classify
+
+    # compiled, or loaded from the cache, before this chunk asked (the fork server's preload ran the kernel)
+    return bool(getattr(_kernel_classify.classify_kernel, "signatures", [True]))
+
+
+def test_the_workers_are_forked_from_the_server_with_every_module_and_kernel_loaded():
+    import multiprocessing.forkserver
+
+    assert fork_server.available()  # (POSIX, and the suite's folder holds this package itself)
+    got = []
+    with local_pool(2) as pool:
+        run(_what_a_worker_finds, list(range(4)), lambda i, v: got.append(v), pool=pool, quiet=True)
+    server = multiprocessing.forkserver._forkserver._forkserver_pid
+    assert server is not None and len({pid for pid, *_ in got}) == 2
+    for pid, parent, loaded, kernels in got:
+        assert parent == server and pid != os.getpid()  # forked from the server, not spawned by this process
+        assert loaded == sorted(preload.MODULES) and kernels
+
+
+def test_a_folder_with_a_package_of_the_same_name_is_not_served(tmp_path):
+    assert not fork_server.shadowed(str(tmp_path))
+    assert not fork_server.shadowed(str(ROOT))  # the checkout's own packages are the ones loaded
+    (tmp_path / "sensitivity").mkdir()
+    assert not fork_server.shadowed(str(tmp_path))  # a plain folder: a namespace, never loaded first
+    (tmp_path / "sensitivity" / "__init__.py").write_text("")
+    assert fork_server.shadowed(str(tmp_path))
+    (tmp_path / "sensitivity" / "__init__.py").unlink()
+    (tmp_path / "workspace.py").write_text("")
+    assert fork_server.shadowed(str(tmp_path))
+
+
+def _served_workers(folder) -> str:
+    """A pool's workers' parents, started in ``folder`` (run in a process of its own: the server is one per
+    process)."""
+    code = (
+        f"import os, sys\nsys.path.insert(0, {os.path.dirname(__file__)!r})\n"
+        "from test_fork_server import _what_a_worker_finds\nfrom workspace.runs.executor import local_pool, run\n"
+        f"os.chdir({str(folder)!r})\ngot = []\nwith local_pool(2) as pool:\n"
+        "    run(_what_a_worker_finds, [0, 1, 2, 3], lambda i, v: got.append(v[1]), pool=pool, quiet=True)\n"
+        "print(sorted(set(got)) == [os.getpid()])"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=180, cwd=ROOT)
+    assert done.returncode == 0, done.stderr
+    return done.stdout.strip()
+
+
+def test_where_a_package_is_shadowed_the_workers_are_spawned_as_before(tmp_path):
+    (tmp_path / "workspace").mkdir()
+    (tmp_path / "workspace" / "__init__.py").write_text("raise ImportError('not ours')\n")
+    assert _served_workers(tmp_path) == "True"  # spawned: this process is their parent
+    assert _served_workers(tmp_path / "workspace") == "False"  # (the control: no such package there)
+
+
+CONSOLE = """import multiprocessing.forkserver, os, signal, sys, time
+from reports import console
+console._start_fork_server({argv!r})
+pid = multiprocessing.forkserver._forkserver._forkserver_pid
+print(pid is not None, "numpy" in sys.modules, flush=True)
+if pid is not None:
+    time.sleep(3)  # the server's load, under way
+    os.kill(pid, signal.SIGINT)
+    os.kill(pid, signal.SIGTERM)
+    time.sleep(1)
+    print(os.waitpid(pid, os.WNOHANG) == (0, 0))
+"""
+
+
+def _console(argv):
+    code = CONSOLE.format(argv=argv)
+    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, cwd=ROOT)
+
+
+def test_the_console_starts_the_server_for_the_commands_with_workers_and_it_ignores_the_group_signals():
+    done = _console(["optimize", "examples/task.toml"])
+    # started before anything heavy is loaded; a Ctrl-C or SIGTERM to the whole group leaves it to the run
+    assert done.returncode == 0 and done.stdout.split() == ["True", "False", "True"], done.stderr
+    assert "Traceback" not in done.stderr, done.stderr
+    for argv in (["pose", "0", "0", "850", "0"], ["--help"], []):
+        done = _console(argv)
+        assert done.returncode == 0 and done.stdout.split() == ["False", "False"], (argv, done.stderr)
+
+
+FINISH = """import atexit, sys, threading, time
+from reports.console import finish
+atexit.register(lambda: print("exit handler", flush=False))
+print("said", end=" ")
+if {thread}:
+    threading.Thread(target=lambda: (time.sleep(0.5), print("thread done", end=" "))).start()
+finish({status})
+print("never")
+"""
+
+
+def test_finish_runs_the_exit_handlers_flushes_and_keeps_the_status():
+    for status, thread, want, out in ((3, False, 3, "said exit handler"), (None, False, 0, "said exit handler"),
+                                      (0, True, 0, "said thread done exit handler")):  # fmt: skip
+        code = FINISH.format(status=status, thread=thread)
+        done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+        assert done.returncode == want and done.stdout.split() == out.split(), (status, thread, done)
+
+
+def test_the_package_loads_nothing_heavy_until_a_name_is_used():
+    code = (
+        "import sys\nimport workspace\nprint('numpy' in sys.modules)\nfrom workspace import Robot, usable_cylinder\n"
+        "print('numpy' in sys.modules, Robot.__module__, set(workspace.__all__) <= set(dir(workspace)))\n"
+        "try:\n    workspace.nothing\nexcept AttributeError as e:\n    print(e)"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60, cwd=ROOT)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.splitlines() == [
+        "False",
+        "True workspace.robots.robot True",
+        "module 'workspace' has no attribute 'nothing'",
+    ]

@@ -1,0 +1,55 @@
+"""The process the local workers are forked from: it loads what they need once, and forks each one ready.
+
+A spawned worker started Python and loaded numpy, scipy, numba, this package and
+the kernels before its first chunk (about 1.3 s of CPU on this machine), each
+worker on its own: a 2-worker synthesis spent 2.6 s of CPU on it, 1.3 s of wall
+time before its first evaluation.  multiprocessing's fork server is one process,
+spawned clean (none of the run's threads are copied), that loads all of it once
+(:mod:`.preload`) and forks each worker from itself.  The ``deltasens`` console
+starts it as the command line begins to load, so that its loading and the run's
+own overlap on two cores (:func:`reports.console.main`).
+
+On Python 3.11 the fork server's ``sys.path`` begins with the working folder
+(``python -c``; newer Pythons give it the run's path): a folder holding another
+package of one of these names would be loaded in its place, so there the workers
+are spawned as before (:func:`shadowed`).
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import multiprocessing
+import multiprocessing.forkserver
+import os
+
+#: The module the fork server loads before it forks the first worker (reports.console names it too).
+PRELOAD = "workspace.runs.preload"
+#: The packages the fork server loads by name from its own path (the working folder first, on Python 3.11).
+PACKAGES = ("workspace", "sensitivity")
+
+
+def shadowed(folder: str | None = None) -> bool:
+    """Whether ``folder`` (default: the working folder) holds a package or module named as one of PACKAGES
+    that is not the one this process loads (the fork server would load it instead)."""
+    try:
+        folder = os.getcwd() if folder is None else folder
+    except OSError:  # a working folder removed: no fork server (it would start there)
+        return True
+    for name in PACKAGES:
+        spec = importlib.util.find_spec(name)
+        ours = os.path.realpath(spec.origin) if spec is not None and spec.origin else None
+        for there in (os.path.join(folder, name, "__init__.py"), os.path.join(folder, name + ".py")):
+            if os.path.exists(there) and os.path.realpath(there) != ours:
+                return True
+    return False
+
+
+def available() -> bool:
+    """Whether the workers can be forked from the fork server here (POSIX, and no package of ours shadowed)."""
+    return "forkserver" in multiprocessing.get_all_start_methods() and not shadowed()
+
+
+def prepare() -> None:
+    """Name the module the fork server loads (it applies when the server starts: at the first worker's start
+    unless the console started it before)."""
+    multiprocessing.forkserver.set_forkserver_preload([PRELOAD])
