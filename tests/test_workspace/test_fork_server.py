@@ -7,7 +7,7 @@ import sys
 import time
 from pathlib import Path
 
-from workspace.runs import fork_server, preload
+from workspace.runs import fork_server
 from workspace.runs.executor import local_pool, run
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -15,7 +15,7 @@ ROOT = Path(__file__).resolve().parents[2]
 
 def _what_a_worker_finds(_):
     time.sleep(0.2)  # long enough that both workers take a chunk
-    return os.getpid(), os.getppid(), sorted(n for n in preload.MODULES if n in sys.modules), _kernels_loaded()
+    return os.getpid(), os.getppid(), sorted(n for n in fork_server.MODULES if n in sys.modules), _kernels_loaded()
 
 
 def _kernels_loaded() -> bool:
@@ -36,7 +36,7 @@ def test_the_workers_are_forked_from_the_server_with_every_module_and_kernel_loa
     assert server is not None and len({pid for pid, *_ in got}) == 2
     for pid, parent, loaded, kernels in got:
         assert parent == server and pid != os.getpid()  # forked from the server, not spawned by this process
-        assert loaded == sorted(preload.MODULES) and kernels
+        assert loaded == sorted(fork_server.MODULES) and kernels
 
 
 def test_a_folder_with_a_package_of_the_same_name_is_not_served(tmp_path):

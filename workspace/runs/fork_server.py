@@ -24,6 +24,9 @@ import os
 
 #: The module the fork server loads before it forks the first worker (reports.console names it too).
 PRELOAD = "workspace.runs.preload"
+#: The modules a worker runs, which the fork server loads: the synthesis's evaluations, the usable cylinder's and
+#: a sweep's chunks, and the pool's own (the worker's first step).
+MODULES = ("workspace.design.synthesis", "workspace.design.usable", "workspace.runs.sweep", "workspace.runs.executor")
 #: The packages the fork server loads by name from its own path (the working folder first, on Python 3.11).
 PACKAGES = ("workspace", "sensitivity")
 

@@ -1,23 +1,46 @@
 """What the fork server loads before it forks the local workers (:mod:`.fork_server`): every module a worker
 runs, and the compiled kernels.
 
-Imported in the fork server only.  The server then ignores Ctrl-C and SIGTERM,
-as its workers do from their first instant (they inherit it): the run's own
-process stops the pool, and the server ends when that process does.
+It acts in the fork server only (imported anywhere else it does nothing).  The
+server then ignores Ctrl-C and SIGTERM, as its workers do from their first
+instant (they inherit it): the run's own process stops the pool, and the server
+ends when that process does, without the teardown of an interpreter that holds
+numpy, scipy, numba and the kernels (0.3-0.5 s, during which the run's output
+pipes stayed open: a caller reading them waited for it).
 """
 
+import atexit
 import contextlib
 import importlib
+import os
+import sys
 
 from . import interrupts
+from .fork_server import MODULES
 
-#: The modules a worker runs: the synthesis's evaluations, the usable cylinder's and a sweep's chunks, and the
-#: pool's own (the worker's first step).
-MODULES = ("workspace.design.synthesis", "workspace.design.usable", "workspace.runs.sweep", "workspace.runs.executor")
 
-interrupts.ignored_here()  # started with both blocked (held_from_children): a signal of the load is dropped
-for _name in MODULES:
-    importlib.import_module(_name)
-# a failure here (a read-only cache, a compiler's fault) is met again, and reported, by each worker's own ready()
-with contextlib.suppress(Exception):
-    importlib.import_module(".warmup", __package__).ready()
+def _in_the_fork_server() -> bool:
+    """Whether this import is the fork server's own (multiprocessing.forkserver.main loads the preload)."""
+    import multiprocessing.forkserver
+
+    frame = sys._getframe()
+    while frame is not None:
+        if frame.f_code is multiprocessing.forkserver.main.__code__:
+            return True
+        frame = frame.f_back
+    return False
+
+
+def load() -> None:
+    """Ignore the group's signals, load every module of MODULES and the kernels, and end without teardown."""
+    interrupts.ignored_here()  # started with both blocked (held_from_children): a signal of the load is dropped
+    atexit.register(os._exit, 0)  # the last registered, so the first to run: nothing of the server's is left
+    for name in MODULES:
+        importlib.import_module(name)
+    # a failure here (a read-only cache, a compiler's fault) is met again, and reported, by each worker's own ready()
+    with contextlib.suppress(Exception):
+        importlib.import_module(".warmup", __package__).ready()
+
+
+if _in_the_fork_server():
+    load()
