@@ -534,6 +534,23 @@ def test_a_signal_to_the_whole_process_group_gives_one_line(tmp_path, sig, code,
     assert not (out / ".deltasens-partial").exists() and not (out / ".deltasens.lock").exists()
 
 
+def _children(pid: int) -> list[int]:
+    return [int(k) for k in subprocess.run(["pgrep", "-P", str(pid)], capture_output=True, text=True).stdout.split()]
+
+
+def _workers_of(pid: int) -> list[int]:
+    """The local workers of the run ``pid``: the children of its fork server (workspace.runs.fork_server), or
+    its spawned children where it spawns them."""
+    found = []
+    for k in _children(pid):
+        cmdline = Path(f"/proc/{k}/cmdline").read_bytes()
+        if b"spawn_main" in cmdline:
+            found.append(k)
+        elif b"multiprocessing.forkserver" in cmdline:
+            found += _children(k)
+    return found
+
+
 @pytest.mark.slow
 def test_a_worker_killed_mid_run_stops_it_with_one_line_and_the_rerun_resumes(tmp_path):
     # the pool's clean-up after a dead worker sent SIGTERM to the others, which ignore it: the run hung for
@@ -547,8 +564,7 @@ def test_a_worker_killed_mid_run_stops_it_with_one_line_and_the_rerun_resumes(tm
     deadline = time.time() + 120
     while not list(out.glob(".deltasens-chunks-*/chunk-*.npz")) and time.time() < deadline and proc.poll() is None:
         time.sleep(0.05)
-    kids = subprocess.run(["pgrep", "-P", str(proc.pid)], capture_output=True, text=True).stdout.split()
-    workers = [int(k) for k in kids if b"spawn_main" in Path(f"/proc/{k}/cmdline").read_bytes()]
+    workers = _workers_of(proc.pid)
     assert workers, "the run's workers were not found"
     os.kill(workers[0], signal.SIGKILL)
     _, err = proc.communicate(timeout=120)

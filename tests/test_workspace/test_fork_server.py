@@ -7,6 +7,8 @@ import sys
 import time
 from pathlib import Path
 
+import pytest
+
 from workspace.runs import fork_server
 from workspace.runs.executor import local_pool, run
 
@@ -48,7 +50,9 @@ def test_a_folder_with_a_package_of_the_same_name_is_not_served(tmp_path):
     assert fork_server.shadowed(str(tmp_path))
     (tmp_path / "sensitivity" / "__init__.py").unlink()
     (tmp_path / "workspace.py").write_text("")
-    assert fork_server.shadowed(str(tmp_path))
+    assert fork_server.shadowed(tmp_path)  # (a Path as well as a str)
+    with pytest.raises(TypeError, match="folder: expected a path or None, got 3"):
+        fork_server.shadowed(3)
 
 
 def _served_workers(folder) -> str:

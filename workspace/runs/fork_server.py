@@ -34,8 +34,11 @@ PACKAGES = ("workspace", "sensitivity")
 def shadowed(folder: str | None = None) -> bool:
     """Whether ``folder`` (default: the working folder) holds a package or module named as one of PACKAGES
     that is not the one this process loads (the fork server would load it instead)."""
+    if folder is not None and not isinstance(folder, (str, os.PathLike)):
+        # (not a ParameterError: this module loads nothing of the package's, for the console's head start)
+        raise TypeError(f"folder: expected a path or None, got {folder!r}")
     try:
-        folder = os.getcwd() if folder is None else folder
+        folder = os.getcwd() if folder is None else os.fspath(folder)
     except OSError:  # a working folder removed: no fork server (it would start there)
         return True
     for name in PACKAGES:
