@@ -69,8 +69,8 @@ def finish(status) -> None:
     import threading
 
     status = 0 if status is None else status
-    if not isinstance(status, int) or any(t.is_alive() and not t.daemon for t in threading.enumerate()
-                                          if t is not threading.main_thread()):  # fmt: skip
+    others = [t for t in threading.enumerate() if t is not threading.main_thread() and not t.daemon]
+    if not isinstance(status, int) or any(t.is_alive() for t in others):
         sys.exit(status)
     import atexit
 

@@ -256,8 +256,8 @@ def _watch_parent(run: int) -> None:
     thread starts some).  The run's pid is passed in: a worker still starting
     when the run died would find its new parent (init) here.  A worker forked
     from the fork server has that server for its parent, which ends when the
-    run does (its pipe from the run closes); this one also looks for the run
-    itself, in case the server went first.
+    run does (its pipe from the run closes): such a worker watches both, its
+    parent and the run's pid.
     """
     parent = os.getppid()
 
