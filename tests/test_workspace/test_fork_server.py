@@ -138,3 +138,64 @@ def test_the_package_loads_nothing_heavy_until_a_name_is_used():
         "True workspace.robots.robot True",
         "module 'workspace' has no attribute 'nothing'",
     ]
+
+
+def _raised_through(files_and_exception):
+    """An exception whose traceback passes through functions compiled as the given files (outermost first)."""
+    *files, exc = files_and_exception
+    scope = {"exc": exc}
+    for depth, name in reversed(list(enumerate(files))):
+        inner = f"f{depth + 1}()" if depth + 1 < len(files) else "raise exc"
+        exec(compile(f"def f{depth}():\n    {inner}\n", name, "exec"), scope)
+    try:
+        scope["f0"]()
+    except BaseException as e:
+        return type(e), e, e.__traceback__
+
+
+def test_a_worker_whose_run_is_gone_starts_without_a_traceback(capsys):
+    from workspace.runs.preload import _quiet_when_the_run_is_gone as hook
+
+    spawn, sync = "/py/multiprocessing/spawn.py", "/py/multiprocessing/synchronize.py"
+    hook(*_raised_through([spawn, sync, FileNotFoundError(2, "No such file or directory")]))  # semaphores gone
+    hook(*_raised_through([spawn, "/py/multiprocessing/reduction.py", EOFError("Ran out of input")]))  # data cut
+    assert capsys.readouterr().err == ""
+    # anything else is a fault, and says so: another error at the start, the same error elsewhere
+    hook(*_raised_through([spawn, sync, ValueError("a real fault")]))
+    hook(*_raised_through(["/work/mine.py", sync, FileNotFoundError(2, "not a worker's start")]))
+    err = capsys.readouterr().err
+    assert err.count("Traceback") == 2 and "a real fault" in err and "not a worker's start" in err
+
+
+# the fork server's load ends by stopping its run's whole group, as a Ctrl-C in the middle of a start would: the
+# run has asked for its workers, and the server forks them while the run stops (they find its semaphores gone)
+SLOW_LOAD = "import os, signal, time\ntime.sleep(1.5)\nos.killpg(os.getpgrp(), signal.SIGTERM)\n"
+STOPPED_RUN = """import multiprocessing.forkserver, signal, sys
+from workspace.runs import fork_server
+from reports.console import command
+multiprocessing.forkserver.set_forkserver_preload([fork_server.PRELOAD, "stop_at_the_end_of_the_load"])
+old = signal.pthread_sigmask(signal.SIG_BLOCK, [signal.SIGINT, signal.SIGTERM])
+multiprocessing.forkserver.ensure_running()  # (the console's own start then finds it running)
+signal.pthread_sigmask(signal.SIG_SETMASK, old)
+sys.exit(command())
+"""
+
+
+def test_a_run_stopped_as_its_workers_start_says_one_line_and_leaves_no_process(tmp_path):
+    (tmp_path / "stop_at_the_end_of_the_load.py").write_text(SLOW_LOAD)
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(tmp_path), str(ROOT)])}
+    cmd = [sys.executable, "-c", STOPPED_RUN, "optimize", str(ROOT / "examples" / "task.toml"), "--quiet"]
+    for attempt in range(3):
+        out = ["--out", str(tmp_path / f"out{attempt}")]
+        proc = subprocess.Popen(cmd + out, stderr=subprocess.PIPE, text=True, cwd=tmp_path, env=env,
+                                start_new_session=True)  # fmt: skip
+        _, err = proc.communicate(timeout=120)  # (its stderr closes when the last process holding it ends)
+        assert proc.returncode == 143 and err.count("\n") == 1 and "terminated (SIGTERM)" in err, err
+        deadline = time.time() + 20  # (the last ones, such as multiprocessing's resource tracker, end just after)
+        while (left := _session(proc.pid)) and time.time() < deadline:
+            time.sleep(0.1)
+        assert not left, f"processes of the stopped run are left: {left}"
+
+
+def _session(sid: int) -> list[str]:
+    return subprocess.run(["pgrep", "-s", str(sid)], capture_output=True, text=True).stdout.split()
