@@ -32,13 +32,13 @@ def _stop(signum, frame):
 
 def main(argv=None) -> int:
     """Load :mod:`reports.cli` and run its ``main(argv)``; 130 (Ctrl-C) or 143 (SIGTERM) if stopped while loading."""
-    _start_fork_server(sys.argv[1:] if argv is None else argv)
     before = {sig: signal.getsignal(sig) for sig in _SIGNALS}
     for sig, handler in before.items():
         if handler is not signal.SIG_IGN:  # an ignored signal stays ignored (a background job)
             signal.signal(sig, _stop)
     try:
         try:
+            _start_fork_server(sys.argv[1:] if argv is None else argv)
             from .cli import main as run
         finally:
             for sig, handler in before.items():
@@ -51,8 +51,13 @@ def main(argv=None) -> int:
 
 
 def command():
-    """The installed ``deltasens`` script: :func:`main` on the command line's arguments, then :func:`finish`."""
-    finish(main())
+    """The installed ``deltasens`` script: :func:`main` on the command line's arguments, then :func:`finish`
+    (a command's own early exit too, such as its help)."""
+    try:
+        status = main()
+    except SystemExit as done:
+        status = done.code
+    finish(status)
 
 
 def finish(status) -> None:
@@ -74,11 +79,19 @@ def finish(status) -> None:
         sys.exit(status)
     import atexit
 
+    if "multiprocessing.forkserver" in sys.modules:
+        from workspace.runs import fork_server
+
+        fork_server.stop()  # (a server still loading would hold this run's output open after it)
     atexit._run_exitfuncs()
     for stream in (sys.stdout, sys.stderr):
         try:
             stream.flush()
-        except (OSError, ValueError, AttributeError):  # (a closed pipe or stream, or none)
+        except BrokenPipeError:  # a reader that went away has all it asked for
+            pass
+        except (OSError, ValueError):  # a full disk, a closed stream: as an ordinary exit, status 120
+            status = status or 120
+        except AttributeError:  # (no stream at all)
             pass
     os._exit(status & 0xFF)
 
@@ -96,8 +109,9 @@ def _start_fork_server(argv) -> None:
     Only a head start: a pool starts the server itself when it is not running.  The
     command is the first word that is not an option; a run that will not use local
     workers (one worker asked for, a Dask scheduler, a grid of one chunk) leaves the server idle:
-    a second of another core's time, and no wrong number.  The server starts with
-    the group's signals blocked (it drops them once loaded: workspace.runs.preload).
+    a second of another core's time, and no wrong number (:func:`finish` stops
+    it).  The server starts with the group's signals blocked, and ignores them from
+    its load on (workspace.runs.fork_server.start, workspace.runs.preload).
     """
     command = next((a for a in argv if isinstance(a, str) and not a.startswith("-")), None)
     if command not in POOLED or (os.cpu_count() or 1) < 2 or not hasattr(signal, "pthread_sigmask"):
@@ -108,13 +122,7 @@ def _start_fork_server(argv) -> None:
         return
     if not fork_server.available():
         return
-    import multiprocessing.forkserver
-
-    fork_server.prepare()
-    old = signal.pthread_sigmask(signal.SIG_BLOCK, _SIGNALS)
     try:
-        multiprocessing.forkserver.ensure_running()
+        fork_server.start()
     except OSError:  # no server (no room for a process, say): the pool will start one, or say why
         pass
-    finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, old)

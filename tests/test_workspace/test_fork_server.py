@@ -2,6 +2,7 @@
 head start, the ordinary exit's work without the teardown, and a package that loads nothing heavy."""
 
 import os
+import signal
 import subprocess
 import sys
 import time
@@ -17,7 +18,8 @@ ROOT = Path(__file__).resolve().parents[2]
 
 def _what_a_worker_finds(_):
     time.sleep(0.2)  # long enough that both workers take a chunk
-    return os.getpid(), os.getppid(), sorted(n for n in fork_server.MODULES if n in sys.modules), _kernels_loaded()
+    loaded = sorted(n for n in fork_server.MODULES + ("workspace.runs.preload",) if n in sys.modules)
+    return os.getpid(), os.getppid(), loaded, _kernels_loaded()
 
 
 def _kernels_loaded() -> bool:
@@ -38,17 +40,21 @@ def test_the_workers_are_forked_from_the_server_with_every_module_and_kernel_loa
     assert server is not None and len({pid for pid, *_ in got}) == 2
     for pid, parent, loaded, kernels in got:
         assert parent == server and pid != os.getpid()  # forked from the server, not spawned by this process
-        assert loaded == sorted(fork_server.MODULES) and kernels
+        assert loaded == sorted(fork_server.MODULES + ("workspace.runs.preload",)) and kernels  # the server's load
 
 
 def test_a_folder_with_a_package_of_the_same_name_is_not_served(tmp_path):
     assert not fork_server.shadowed(str(tmp_path))
     assert not fork_server.shadowed(str(ROOT))  # the checkout's own packages are the ones loaded
-    (tmp_path / "sensitivity").mkdir()
+    (tmp_path / "workspace").mkdir()
     assert not fork_server.shadowed(str(tmp_path))  # a plain folder: a namespace, never loaded first
-    (tmp_path / "sensitivity" / "__init__.py").write_text("")
+    (tmp_path / "workspace" / "__init__.py").write_text("")
     assert fork_server.shadowed(str(tmp_path))
-    (tmp_path / "sensitivity" / "__init__.py").unlink()
+    (tmp_path / "workspace" / "__init__.py").unlink()
+    (tmp_path / "workspace").rmdir()
+    (tmp_path / "sensitivity").mkdir()
+    (tmp_path / "sensitivity" / "__init__.py").write_text("")
+    assert not fork_server.shadowed(str(tmp_path))  # found by the run's path, which the server takes first
     (tmp_path / "workspace.py").write_text("")
     assert fork_server.shadowed(tmp_path)  # (a Path as well as a str)
     with pytest.raises(TypeError, match="folder: expected a path or None, got 3"):
@@ -115,6 +121,14 @@ if {thread}:
 finish({status})
 print("never")
 """
+
+
+def test_finish_says_an_output_it_could_not_write_by_its_status():
+    code = "from reports.console import finish\nprint('said')\nfinish(0)\n"
+    with open("/dev/full", "w") as full:  # every write fails: no space left
+        env = {k: v for k, v in os.environ.items() if k != "PYTHONUNBUFFERED"}  # (buffered: the flush is finish's)
+        done = subprocess.run([sys.executable, "-c", code], stdout=full, stderr=subprocess.PIPE, timeout=60, env=env)
+    assert done.returncode == 120  # as an ordinary exit's failed flush
 
 
 def test_finish_runs_the_exit_handlers_flushes_and_keeps_the_status():
@@ -199,3 +213,86 @@ def test_a_run_stopped_as_its_workers_start_says_one_line_and_leaves_no_process(
 
 def _session(sid: int) -> list[str]:
     return subprocess.run(["pgrep", "-s", str(sid)], capture_output=True, text=True).stdout.split()
+
+
+QUEUE = "import pathlib\npathlib.Path({marker!r}).write_text('loaded')\nraise ImportError('a user file')\n"
+
+
+def test_a_user_module_in_the_working_folder_is_not_loaded_by_the_server(tmp_path):
+    # Python 3.11's fork server has the working folder first on its path: a user's queue.py was run there
+    (tmp_path / "queue.py").write_text(QUEUE.format(marker=str(tmp_path / "marker")))
+    code = (
+        # the run itself as the deltasens script runs: the working folder not on its path
+        "import os, sys\nsys.path[:] = [p for p in sys.path if p not in ('', '.')]\n"
+        f"sys.path.insert(0, {os.path.dirname(__file__)!r})\n"
+        "from test_fork_server import _what_a_worker_finds\nfrom workspace.runs.executor import local_pool, run\n"
+        "got = []\nwith local_pool(2) as pool:\n"
+        "    run(_what_a_worker_finds, [0, 1, 2, 3], lambda i, v: got.append(v[1]), pool=pool, quiet=True)\n"
+        "print(len(got), sorted(set(got)) != [os.getpid()])"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=180, cwd=tmp_path,
+                          env={**os.environ, "PYTHONPATH": str(ROOT)})  # fmt: skip
+    assert done.returncode == 0 and done.stdout.split() == ["4", "True"], done.stderr  # served, and done
+    assert not (tmp_path / "marker").exists()
+
+
+HEAD_START = """import multiprocessing.forkserver, signal, sys, time
+signal.signal(signal.SIGINT, signal.SIG_DFL)
+from reports import console
+console._start_fork_server(["optimize"])
+pid = multiprocessing.forkserver._forkserver._forkserver_pid
+seen = []
+for _ in range(40):  # the server's first instants: each signal blocked, or (from its load on) ignored
+    fields = dict(line.split(":", 1) for line in open(f"/proc/{pid}/status"))
+    blocked, ignored = (int(fields[k], 16) for k in ("SigBlk", "SigIgn"))
+    seen.append(all((blocked | ignored) >> (s - 1) & 1 for s in (signal.SIGINT, signal.SIGTERM)))
+    time.sleep(0.005)
+print(all(seen), len(seen))
+"""
+
+
+def test_the_server_is_born_with_the_group_signals_held():
+    # multiprocessing's resource tracker, started on the way, unblocked both: the server's first 40 ms were open
+    done = subprocess.run([sys.executable, "-c", HEAD_START], capture_output=True, text=True, timeout=60, cwd=ROOT)
+    assert done.returncode == 0 and done.stdout.split() == ["True", "40"], done.stderr
+
+
+ZOMBIE = """import os, sys, time
+sys.path.insert(0, {here!r})
+from test_fork_server import _what_a_worker_finds
+from workspace.runs.executor import local_pool, run
+with local_pool(2) as pool:
+    got = []
+    run(_what_a_worker_finds, [0, 1, 2, 3], lambda i, v: got.append(v[0]), pool=pool, quiet=True)
+    print(" ".join(map(str, sorted(set(got)))), flush=True)
+    time.sleep(300)
+"""
+
+
+def test_the_workers_of_a_killed_run_end_while_it_is_not_collected_yet():
+    # a killed run's pid lives on until its parent collects it (a zombie): workers that looked at the pid stayed,
+    # holding the run's output open, and a caller reading it (communicate, capture_output) waited for good
+    code = ZOMBIE.format(here=os.path.dirname(__file__))
+    run_ = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True, cwd=ROOT)
+    workers = []
+    try:
+        workers += [int(p) for p in run_.stdout.readline().split()]
+        assert len(workers) == 2
+        os.kill(run_.pid, signal.SIGKILL)  # and not collected until the end
+        deadline = time.time() + 30
+        while any(map(_alive, workers)) and time.time() < deadline:
+            time.sleep(0.1)
+        assert not any(map(_alive, workers)), "the workers outlived their killed run"
+    finally:
+        for pid in filter(_alive, workers):
+            os.kill(pid, signal.SIGKILL)
+        run_.kill()
+        run_.communicate()
+
+
+def _alive(pid: int) -> bool:
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().rpartition(")")[2].split()[0] != "Z"
+    except FileNotFoundError:
+        return False

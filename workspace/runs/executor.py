@@ -9,6 +9,7 @@ from __future__ import annotations
 import collections
 import contextlib
 import multiprocessing
+import multiprocessing.connection
 import multiprocessing.util
 import os
 import sys
@@ -251,30 +252,24 @@ def _watch_parent(run: int) -> None:
     else would.
 
     An orphaned worker waits on the pool's queue forever, and ignores SIGTERM.
-    A thread looks at the parent's pid (Linux's PR_SET_PDEATHSIG would fire
-    when the *thread* that started the worker ends, and a report's figures
-    thread starts some).  The run's pid is passed in: a worker still starting
-    when the run died would find its new parent (init) here.  A worker forked
-    from the fork server has that server for its parent, which ends when the
-    run does (its pipe from the run closes): such a worker watches both, its
-    parent and the run's pid.
+    A thread waits on multiprocessing's sentinel of the parent process: a pipe
+    whose other end only the run holds (for a worker forked from the fork
+    server too, whose parent is that server), so it ends when the run does,
+    even while the run's own parent has not collected it yet (a zombie still
+    has its pid: a look at the pid missed it, and a caller reading the run's
+    output waited for good), and before this worker's start if the run died
+    during it.  Linux's PR_SET_PDEATHSIG would fire when the *thread* that
+    started the worker ends, and a report's figures thread starts some.
+    Without a sentinel (not a pool's worker), the parent's pid is watched.
     """
-    parent = os.getppid()
-
-    def running() -> bool:
-        if parent == run:
-            return True
-        try:
-            os.kill(run, 0)
-        except ProcessLookupError:
-            return False
-        except PermissionError:  # (a process of another user's took the pid: the run is gone)
-            return False
-        return True
+    parent = multiprocessing.parent_process()
 
     def watch():
-        while os.getppid() == parent and running():
-            time.sleep(PARENT_CHECK)
+        if parent is not None and parent.sentinel is not None:
+            multiprocessing.connection.wait([parent.sentinel])
+        else:
+            while os.getppid() == run:
+                time.sleep(PARENT_CHECK)
         os._exit(1)  # the chunk in hand has nobody to go to
 
     threading.Thread(target=watch, name="deltasens-parent-watch", daemon=True).start()

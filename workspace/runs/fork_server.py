@@ -10,9 +10,10 @@ starts it as the command line begins to load, so that its loading and the run's
 own overlap on two cores (:func:`reports.console.main`).
 
 On Python 3.11 the fork server's ``sys.path`` begins with the working folder
-(``python -c``; newer Pythons give it the run's path): a folder holding another
-package of one of these names would be loaded in its place, so there the workers
-are spawned as before (:func:`shadowed`).
+(``python -c``; newer Pythons give it the run's path): :mod:`.preload` gives it
+the run's path first thing, and where the working folder holds another
+``workspace`` package (found before that) the workers are spawned as before
+(:func:`shadowed`).
 """
 
 from __future__ import annotations
@@ -20,15 +21,18 @@ from __future__ import annotations
 import importlib.util
 import multiprocessing
 import multiprocessing.forkserver
+import multiprocessing.resource_tracker
 import os
+import signal
 
 #: The module the fork server loads before it forks the first worker (reports.console names it too).
 PRELOAD = "workspace.runs.preload"
 #: The modules a worker runs, which the fork server loads: the synthesis's evaluations, the usable cylinder's and
 #: a sweep's chunks, and the pool's own (the worker's first step).
 MODULES = ("workspace.design.synthesis", "workspace.design.usable", "workspace.runs.sweep", "workspace.runs.executor")
-#: The packages the fork server loads by name from its own path (the working folder first, on Python 3.11).
-PACKAGES = ("workspace", "sensitivity")
+#: The package the fork server finds by its own path (the working folder first, on Python 3.11), before
+#: :mod:`.preload` gives it the run's path for everything else.
+PACKAGES = ("workspace",)
 
 
 def shadowed(folder: str | None = None) -> bool:
@@ -59,3 +63,35 @@ def prepare() -> None:
     """Name the module the fork server loads (it applies when the server starts: at the first worker's start
     unless the console started it before)."""
     multiprocessing.forkserver.set_forkserver_preload([PRELOAD])
+
+
+#: The group's signals, blocked while the server starts (it ignores them once its load begins: :mod:`.preload`).
+_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+
+def start() -> None:
+    """Start the fork server now (the console's head start; a pool starts it itself otherwise), born with the
+    group's signals blocked.
+
+    multiprocessing's resource tracker is started first: its own start ends by
+    unblocking both signals, which would leave the server's first instants open
+    to a Ctrl-C (a traceback of its load).
+    """
+    prepare()
+    multiprocessing.resource_tracker.ensure_running()
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, _SIGNALS)
+    try:
+        multiprocessing.forkserver.ensure_running()
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
+def stop() -> None:
+    """Kill the fork server if this process started one (it holds nothing: the end of a run, which must not
+    leave it loading, or holding the run's output open, after the run)."""
+    pid = getattr(multiprocessing.forkserver._forkserver, "_forkserver_pid", None)
+    if pid is not None:
+        try:
+            os.kill(pid, signal.SIGKILL)
+        except OSError:  # gone already
+            pass
