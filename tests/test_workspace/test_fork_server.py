@@ -9,6 +9,7 @@ import time
 from pathlib import Path
 
 import pytest
+from test_executor import _alive
 
 from workspace.runs import fork_server
 from workspace.runs.executor import local_pool, run
@@ -288,11 +289,3 @@ def test_the_workers_of_a_killed_run_end_while_it_is_not_collected_yet():
             os.kill(pid, signal.SIGKILL)
         run_.kill()
         run_.communicate()
-
-
-def _alive(pid: int) -> bool:
-    try:
-        with open(f"/proc/{pid}/stat") as f:
-            return f.read().rpartition(")")[2].split()[0] != "Z"
-    except FileNotFoundError:
-        return False

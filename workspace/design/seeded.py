@@ -209,7 +209,7 @@ class _Search:
             around = (fresh[:, None, :] + _OFFSETS[None, :, :]).reshape(-1, 3)
             around = around[((around >= 0) & (around < shape)).all(axis=1)]
             # the neighbours not seen yet, each once, in the grid's order (a mark per grid point: cheaper than
-            # sorting the 26 neighbours of every point)
+            # sorting the 6 neighbours of every point)
             mark = np.zeros(self.seen.size, dtype=bool)
             mark[np.ravel_multi_index(around.T, self.seen.shape)] = True
             mark[self.seen.ravel()] = False
@@ -284,10 +284,10 @@ class _Candidates:
                 layer = known[c.top : c.bottom + 1, y0:y1, x0:x1].all(axis=0)
                 d = None
                 if layer.any():
-                    d = found.get(layer.tobytes())
-                    if d is None:
-                        d = found[layer.tobytes()] = disc(layer, c.top, c.bottom, y0, x0)
-                    d = Candidate(c.top, c.bottom, d.radius2, d.iy, d.ix)
+                    seen = layer.tobytes()
+                    if seen not in found:
+                        found[seen] = disc(layer, c.top, c.bottom, y0, x0)
+                    d = Candidate(c.top, c.bottom, found[seen].radius2, found[seen].iy, found[seen].ix)
                 if d is not None and fits(d, self.search.grid.step, *self.question):
                     self.by_range[key] = d
                 else:

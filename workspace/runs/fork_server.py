@@ -25,7 +25,9 @@ import multiprocessing.resource_tracker
 import os
 import signal
 
-#: The module the fork server loads before it forks the first worker (reports.console names it too).
+from . import interrupts
+
+#: The module the fork server loads before it forks the first worker.
 PRELOAD = "workspace.runs.preload"
 #: The modules a worker runs, which the fork server loads: the synthesis's evaluations, the usable cylinder's and
 #: a sweep's chunks, and the pool's own (the worker's first step).
@@ -65,13 +67,9 @@ def prepare() -> None:
     multiprocessing.forkserver.set_forkserver_preload([PRELOAD])
 
 
-#: The group's signals, blocked while the server starts (it ignores them once its load begins: :mod:`.preload`).
-_SIGNALS = (signal.SIGINT, signal.SIGTERM)
-
-
 def start() -> None:
-    """Start the fork server now (the console's head start; a pool starts it itself otherwise), born with the
-    group's signals blocked.
+    """Start the fork server (unless running: the console's head start, or a pool's first start), born with the
+    group's signals blocked (it ignores them once its load begins: :mod:`.preload`).
 
     multiprocessing's resource tracker is started first: its own start ends by
     unblocking both signals, which would leave the server's first instants open
@@ -79,11 +77,8 @@ def start() -> None:
     """
     prepare()
     multiprocessing.resource_tracker.ensure_running()
-    old = signal.pthread_sigmask(signal.SIG_BLOCK, _SIGNALS)
-    try:
+    with interrupts.held_from_children():
         multiprocessing.forkserver.ensure_running()
-    finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
 def stop() -> None:
