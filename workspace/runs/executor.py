@@ -167,7 +167,7 @@ class SharedPool:
             start()
             served = fork_server.available()
             if served:
-                fork_server.start()  # (here, not in a submit: born blocked, the resource tracker's start before)
+                fork_server.prepare()  # (the server starts with the first worker, in a submit: signals held)
             self._executor = ProcessPoolExecutor(
                 max_workers=self.workers,
                 mp_context=_ServedKilled() if served else _SpawnKilled(),

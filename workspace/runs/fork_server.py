@@ -68,8 +68,9 @@ def prepare() -> None:
 
 
 def start() -> None:
-    """Start the fork server (unless running: the console's head start, or a pool's first start), born with the
-    group's signals blocked (it ignores them once its load begins: :mod:`.preload`).
+    """Start the fork server now, unless running (the console's head start; a pool starts it with its first
+    worker, in a submit that holds the signals), born with the group's signals blocked (it ignores them once
+    its load begins: :mod:`.preload`).
 
     multiprocessing's resource tracker is started first: its own start ends by
     unblocking both signals, which would leave the server's first instants open
