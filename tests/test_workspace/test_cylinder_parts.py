@@ -157,10 +157,10 @@ def test_ranges_over_repeated_layers_against_a_loop(base_and_holes, bottom, leas
 
 def test_a_repeated_layer_set_is_measured_once(monkeypatch):
     # the test above reaches the shared disc: five equal layers, 15 ranges, 5 distinct sets (one per top) of which
-    # the distance transform sees each once; the anchored search one set for its 5 ranges
+    # the disc is found once each; the anchored search one set for its 5 ranges
     calls = []
-    real = cy.disc
-    monkeypatch.setattr(cy, "disc", lambda *a: calls.append(a[1:3]) or real(*a))
+    real = cy.disc_of
+    monkeypatch.setattr(cy, "disc_of", lambda *a: calls.append(a[1:3]) or real(*a))
     usable = np.ones((5, 6, 6), dtype=bool)
     found = cy.largest_cylinders(usable)
     assert len(found) == 15 and len(calls) == 5
@@ -168,3 +168,39 @@ def test_a_repeated_layer_set_is_measured_once(monkeypatch):
     assert {(c.radius2, c.iy, c.ix) for c in found} == {(8, 2, 2)}
     calls.clear()
     assert len(cy.largest_cylinders(usable, bottom=4)) == 5 and len(calls) == 1
+
+
+@settings(max_examples=60, deadline=None)
+@given(arrays(bool, st.tuples(st.integers(1, 5), st.integers(1, 8), st.integers(1, 8))))
+def test_the_layers_distances_are_each_layers_own(sets):
+    # the layers side by side in one transform: each layer's squared distances are those of its own transform
+    # (its edge outside), a layer's set and its distances' positive points are the same, and the distances of
+    # an intersection are the least of its layers'
+    from scipy import ndimage
+
+    got = cy.layer_distances(sets)
+    assert got.shape == sets.shape and got.dtype == np.int64
+    for k, layer in enumerate(sets):
+        padded = np.pad(layer, 1)
+        want = np.rint(ndimage.distance_transform_edt(padded)[1:-1, 1:-1] ** 2).astype(np.int64)
+        np.testing.assert_array_equal(got[k], want)
+        np.testing.assert_array_equal(got[k] > 0, layer)
+    both = sets.all(axis=0)
+    np.testing.assert_array_equal(got.min(axis=0), cy.layer_distances(both[None])[0])
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    st.tuples(st.integers(1, 4), st.integers(1, 9), st.integers(1, 9)),
+    st.integers(0, 4),
+    st.integers(0, 3),
+    st.integers(0, 30),
+    st.integers(-3, 11),
+    st.integers(-3, 11),
+)
+def test_a_cylinders_points_are_those_of_its_mask_in_the_grids_order(shape, top, height, r2, iy, ix):
+    c = cy.Candidate(top, top + height, r2, iy, ix)
+    got = cy.candidate_points(shape, c)
+    want = np.nonzero(cy.candidate_mask(shape, c))
+    for g, w in zip(got, want):
+        np.testing.assert_array_equal(g, w)

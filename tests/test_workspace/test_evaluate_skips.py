@@ -111,3 +111,27 @@ def test_an_uncertified_capability_is_counted_as_not_certified(rng, monkeypatch)
     assert (bad[SOLVER_STATUS] == SOLVER_CODES["not certified"]).all()
     assert np.isnan(bad["tool_force_N"]).all() and np.isnan(bad["tool_speed_m_s"]).all()
     np.testing.assert_array_equal(bad["sigma_p_2_2"], good["sigma_p_2_2"])  # the sensitivities are as they were
+
+
+@pytest.mark.parametrize("robot", [Robot.paper(), Robot.delta3()], ids=["paper", "delta3"])
+def test_the_variables_asked_for_are_those_of_the_whole_answer(rng, robot):
+    """``names`` gives those variables of the full answer, bit for bit and in the order asked, and no others;
+    a name the robot's results lack, or a string, is refused before work."""
+    from workspace.design.usable_set import needed
+    from workspace.errors import ParameterError
+
+    P = np.column_stack([rng.uniform(-500, 500, (2000, 2)), rng.uniform(500, 1100, 2000), rng.uniform(-1, 1, 2000)])
+    if not robot.turns:
+        P[:, 3] = 0.0
+    for nonlinear in ("none", (0.5, 1.0)):
+        full = evaluate_poses(robot, P, nonlinear=nonlinear, capability=False)
+        assert full["collision_free"].sum() > 100
+        for names in (needed(robot), ("linear_model", "reachable"), variables(robot)[::-1]):
+            got = evaluate_poses(robot, P, nonlinear=nonlinear, capability=False, names=names)
+            assert list(got) == list(names)
+            for name in names:
+                np.testing.assert_array_equal(got[name], full[name], err_msg=name)
+                assert got[name].dtype == full[name].dtype
+    for bad in ("collision_free", ("tool_torque_Nm",) if not robot.turns else ("no such name",), [3]):
+        with pytest.raises(ParameterError, match="^`names`: expected variable names among"):
+            evaluate_poses(robot, P, names=bad)

@@ -20,6 +20,7 @@ from hypothesis import strategies as st
 from workspace.design import seeded
 from workspace.design.cylinders import Candidate, best_candidate, candidate_mask, largest_cylinders
 from workspace.design.rotation_range import MAX_HALVINGS
+from workspace.design.usable_set import needed
 from workspace.filters.evaluate import LINEAR_CODES, LINEAR_MODEL, SOLVER_STATUS
 from workspace.runs.grid import Grid
 from workspace.units import from_degrees
@@ -471,7 +472,9 @@ def test_an_evaluation_runs_in_its_own_process_quietly_and_asks_only_what_the_an
     assert all(f is seeded.evaluate_poses and args == () for f, args, *_ in told)
     asked = [k for _, _, k, _ in told]
     assert {k["nonlinear"] for k in asked} == {"none", (0.5, 1.0)} and all(k["capability"] is False for k in asked)
-    assert all(set(k) == {"nonlinear", "capability"} for k in asked)
+    assert all(set(k) == {"nonlinear", "capability", "names"} for k in asked)
+    # only what the usable sets read (their scatter costs a small batch a tenth of its time)
+    assert all(fn.keywords["names"] == needed(fn.args[0]) for fn, _ in calls)
 
 
 def test_the_candidates_keep_a_range_exactly_as_tall_as_asked():

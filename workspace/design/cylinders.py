@@ -43,7 +43,9 @@ def largest_cylinders(usable: np.ndarray, bottom: int | None = None, least_heigh
     one 2-D set; its largest inscribed disc centred at a grid point has a squared
     radius (in steps^2) that is the largest sum of two squares below the squared
     distance to the nearest point outside the set (the grid's edge counts as
-    outside).  Euclidean distance transforms give that distance at once.
+    outside).  That distance is the least over the range's layers of each layer's
+    own (the outside of an intersection is the union of the outsides), so one
+    Euclidean distance transform of every layer gives every range's.
 
     Parameters
     ----------
@@ -67,33 +69,36 @@ def largest_cylinders(usable: np.ndarray, bottom: int | None = None, least_heigh
     if y0 is None:
         return []
     box = usable[:, y0:y1, x0:x1]
+    d2 = layer_distances(box)
 
     if bottom is not None:
         # up from the bottom layer, as long as any point is left
-        return _discs(box, [(top, top, bottom) for top in range(bottom, -1, -1)], least_height, y0, x0)[::-1]
+        return _discs(box, d2, [(top, top, bottom) for top in range(bottom, -1, -1)], least_height, y0, x0)[::-1]
     out = []
     for top in range(nz):
-        out += _discs(box, [(bot, top, bot) for bot in range(top, nz)], least_height, y0, x0)
+        out += _discs(box, d2, [(bot, top, bot) for bot in range(top, nz)], least_height, y0, x0)
     return out
 
 
-def _discs(box, ranges, least_height, y0, x0) -> list:
-    """The discs of ``ranges`` ((the layer it adds, top, bottom) each) of ``box``: each range is the one before
-    it and one layer more (its set the one before's, less what that layer lacks), up to the first with no point
-    left."""
+def _discs(box, d2, ranges, least_height, y0, x0) -> list:
+    """The discs of ``ranges`` ((the layer it adds, top, bottom) each) of ``box`` (its layers' squared distances
+    ``d2``): each range is the one before it and one layer more (its set the one before's, less what that layer
+    lacks; its distances the least of both), up to the first with no point left."""
     out = []
     layer = np.ones(box.shape[1:], dtype=bool)
+    near = None
     last, last_count = None, -1
     for added, top, bot in ranges:
         layer &= box[added]
         count = np.count_nonzero(layer)
         if not count:
             break
+        near = d2[added] if near is None else np.minimum(near, d2[added])
         if bot - top >= least_height:
             # the set only shrinks from one range to the next: as many points as at the last disc is the same
-            # set, so the same disc (a distance transform saved: the middle layers often lose nothing)
+            # set, so the same disc (the middle layers often lose nothing)
             if count != last_count:
-                last, last_count = disc(layer, top, bot, y0, x0), count
+                last, last_count = disc_of(near, top, bot, y0, x0), count
             out.append(Candidate(top, bot, last.radius2, last.iy, last.ix))
     return out
 
@@ -130,21 +135,41 @@ def _table_of_bits(bits: int) -> np.ndarray:
     return table
 
 
-def disc(layer: np.ndarray, top: int, bottom: int, y0: int, x0: int) -> Candidate:
-    """The largest disc of grid points inside the 2-D set ``layer``, centred at the first grid point (in raster
-    order) that holds a disc that large; ``layer`` is the box of a grid from (y0, x0) on (the axis is the grid's).
+def layer_distances(sets: np.ndarray) -> np.ndarray:
+    """Each layer's squared distance [steps^2] from every grid point to the nearest point outside the layer's set
+    (int64, the shape (nz, ny, nx) of the boolean ``sets``; the edge of the layer counts as outside; 0 outside).
+
+    One distance transform (:func:`scipy.ndimage.distance_transform_edt`) of the layers laid side by side, a
+    column outside between each two: that column is nearer to a point than anything beyond it, so each layer's
+    distances are its own.
+    """
+    nz, ny, nx = sets.shape
+    tiled = np.zeros((ny + 2, 1 + nz * (nx + 1)), dtype=bool)
+    tiled[1:-1, 1:].reshape(ny, nz, nx + 1)[:, :, :nx] = sets.transpose(1, 0, 2)
+    d = ndimage.distance_transform_edt(tiled)[1:-1, 1:].reshape(ny, nz, nx + 1)[:, :, :nx]
+    return np.rint(d * d).astype(np.int64).transpose(1, 0, 2)  # each a sum of two squares: the nearest outside
+
+
+def disc_of(d2: np.ndarray, top: int, bottom: int, y0: int, x0: int) -> Candidate | None:
+    """The largest disc of grid points inside a 2-D set given by its squared distances ``d2`` (ny, nx; steps^2,
+    :func:`layer_distances`), centred at the first grid point (in raster order) that holds a disc that large;
+    ``d2`` is the box of a grid from (y0, x0) on (the axis is the grid's).  None for an empty set.
 
     The first centre of the largest disc, not the centre farthest from the set's edge: a subset that keeps
     this disc keeps this choice (the answer of a set known in part is that of the whole, docs/model.md 13).
     """
-    padded = np.zeros((layer.shape[0] + 2, layer.shape[1] + 2), dtype=bool)  # the box's edge counts as outside
-    padded[1:-1, 1:-1] = layer
-    d = ndimage.distance_transform_edt(padded)[1:-1, 1:-1]
-    d2 = np.rint(d * d).astype(np.int64)  # each a sum of two squares itself: the nearest point outside
-    r2 = _table_for(int(d2.max()))[d2]
+    most = int(d2.max())
+    if most == 0:
+        return None
+    r2 = _table_for(most)[d2]
     k = int(np.argmax(r2))  # the first of the largest
-    iy, ix = np.unravel_index(k, d.shape)
+    iy, ix = np.unravel_index(k, d2.shape)
     return Candidate(top, bottom, int(r2.flat[k]), int(iy) + y0, int(ix) + x0)
+
+
+def disc(layer: np.ndarray, top: int, bottom: int, y0: int, x0: int) -> Candidate | None:
+    """:func:`disc_of` the 2-D set ``layer`` (bool (ny, nx)), None when it is empty."""
+    return disc_of(layer_distances(layer[None])[0], top, bottom, y0, x0)
 
 
 def volume_key(c: Candidate) -> tuple:
@@ -178,6 +203,18 @@ def candidate_mask(shape, c: Candidate | None) -> np.ndarray:
     disc = (iy - c.iy) ** 2 + (ix - c.ix) ** 2 <= c.radius2
     mask[c.top : c.bottom + 1] = disc
     return mask
+
+
+def candidate_points(shape, c: Candidate) -> tuple:
+    """The grid points inside a candidate cylinder as (iz, iy, ix) index arrays in the grid's order: those of
+    ``np.nonzero(candidate_mask(shape, c))``, from the disc's square alone (not a scan of the whole grid)."""
+    r = math.isqrt(c.radius2)
+    ys = np.arange(max(c.iy - r, 0), min(c.iy + r + 1, shape[1]))
+    xs = np.arange(max(c.ix - r, 0), min(c.ix + r + 1, shape[2]))
+    iy, ix = np.nonzero((ys[:, None] - c.iy) ** 2 + (xs[None, :] - c.ix) ** 2 <= c.radius2)
+    layers = np.arange(c.top, min(c.bottom + 1, shape[0]))
+    n = len(iy)
+    return np.repeat(layers, n), np.tile(ys[iy], len(layers)), np.tile(xs[ix], len(layers))
 
 
 def answer_mask(usable: np.ndarray, step: float, min_diameter_mm=None, min_height_mm=None, bottom=None):

@@ -46,13 +46,17 @@ from ..robots.symmetry import has_half_turn, symmetric_axis
 from ..runs.executor import run
 from ..runs.grid import pose_pieces
 from ..units import from_degrees
-from .cylinders import Candidate, best_candidate, bounding_box, candidate_mask, disc, fits, largest_cylinders
+from .cylinders import (
+    best_candidate,
+    bounding_box,
+    candidate_points,
+    disc_of,
+    fits,
+    largest_cylinders,
+    layer_distances,
+)
 from .rotation_range import MAX_HALVINGS, ROTATION_STEP_MAX
 from .usable_set import UsableSet, needed
-
-#: Neighbours of a point in the flood, as index offsets (dz, dy, dx): the 6 that share a face with it (a
-#: cylinder of grid points is connected through them: its discs through their rows, its layers one above the other).
-_OFFSETS = np.array([(-1, 0, 0), (1, 0, 0), (0, -1, 0), (0, 1, 0), (0, 0, -1), (0, 0, 1)])
 
 
 def lattice(step: float, min_diameter_mm, min_height_mm) -> tuple[int, int] | None:
@@ -138,15 +142,15 @@ class _Search:
         pts = np.column_stack([g.x[where[2]], g.y[where[1]], g.z[where[0]]])
         pieces = pose_pieces(pts, angles_rad)
         out = []
+        names = needed(self.robot)  # only what the usable sets read
         run(
-            functools.partial(evaluate_poses, self.robot, nonlinear=nonlinear, capability=False),
+            functools.partial(evaluate_poses, self.robot, nonlinear=nonlinear, capability=False, names=names),
             pieces,
             lambda k, r: out.append(r),
             workers=1,  # inside one design's evaluation, in the synthesis's worker: no processes of its own
             quiet=True,  # and no bar: the synthesis's bar counts the designs
         )
-        # only what the usable sets read: the pairs' results are copied out to both points of each
-        names = needed(self.robot)
+        # the pairs' results are copied out to both points of each
         res = {name: np.concatenate([r[name] for r in out]) if len(out) > 1 else out[0][name] for name in names}
         n = len(pts)
         pick = slice(None) if back is None else back
@@ -201,25 +205,32 @@ class _Search:
             self.any_free = True
             self.least_error = min(self.least_error, float(np.nanmin(res["position_error_mm"][free])))
 
-    def flood(self) -> None:
-        """Grow the superset from its usable points by their neighbours until none is left to look at."""
-        shape = np.array(self.seen.shape)
-        fresh = np.argwhere(self.first.usable & self.seen)  # the usable points whose neighbours are not seen yet
+    def flood(self, start) -> None:
+        """Grow the superset from the usable points of ``start`` (the screened seeds: (iz, iy, ix) arrays) by
+        their neighbours until none is left to look at."""
+        nz, ny, nx = self.seen.shape
+        # the marks of what was seen on a grid one point larger on every side, its rim seen: each neighbour is a
+        # flat offset away and none falls off the grid (the work follows the front of the flood, not the grid)
+        padded = np.ones((nz + 2, ny + 2, nx + 2), dtype=bool)
+        padded[1:-1, 1:-1, 1:-1] = self.seen
+        seen = padded.ravel()
+        sy, sz = nx + 2, (nx + 2) * (ny + 2)
+        # the 6 neighbours that share a face with a point (a cylinder of grid points is connected through them:
+        # its discs through their rows, its layers one above the other)
+        offsets = np.array([-sz, sz, -sy, sy, -1, 1])
+        keep = self.first.usable[tuple(start)]
+        fresh = (start[0][keep] + 1) * sz + (start[1][keep] + 1) * sy + start[2][keep] + 1
         while len(fresh):
-            around = (fresh[:, None, :] + _OFFSETS[None, :, :]).reshape(-1, 3)
-            around = around[((around >= 0) & (around < shape)).all(axis=1)]
-            # the neighbours not seen yet, each once, in the grid's order (a mark per grid point: cheaper than
-            # sorting the 6 neighbours of every point)
-            mark = np.zeros(self.seen.size, dtype=bool)
-            mark[np.ravel_multi_index(around.T, self.seen.shape)] = True
-            mark[self.seen.ravel()] = False
-            flat = np.flatnonzero(mark)
+            around = (fresh[:, None] + offsets).ravel()
+            flat = np.unique(around[~seen[around]])  # the neighbours not seen yet, each once, in the grid's order
             if not len(flat):
                 return
-            todo = np.unravel_index(flat, self.seen.shape)
+            seen[flat] = True
+            iz, rest = np.divmod(flat, sz)
+            iy, ix = np.divmod(rest, sy)
+            todo = (iz - 1, iy - 1, ix - 1)
             self.screen(todo, in_turn=False)
-            keep = self.first.usable[todo]
-            fresh = np.column_stack([w[keep] for w in todo])
+            fresh = flat[self.first.usable[todo]]
 
     def check(self, where, level: int, levels) -> tuple:
         """Raise the points ``where`` (all at ``level`` - 1) to ``level`` with the true errors; returns those that
@@ -252,7 +263,9 @@ class _Candidates:
     """Every layer range's largest disc of the set not known to fail, kept as points are removed.
 
     A range's disc is found again only when a removed point lies inside it: otherwise it still fits, no larger
-    one can, and no centre before it in raster order can hold one as large (the sets only shrink).
+    one can, and no centre before it in raster order can hold one as large (the sets only shrink).  Each
+    layer's squared distances (:func:`~workspace.design.cylinders.layer_distances`) are kept, and found again
+    for the layers that lose points: a range's are the least of its layers'.
     """
 
     def __init__(self, search, question, bottom=None):
@@ -266,6 +279,7 @@ class _Candidates:
         found = largest_cylinders(known, bottom=bottom, least_height=least)
         self.by_range = {(c.top, c.bottom): c for c in found if fits(c, step, *question)}
         self.question = question
+        self._d2 = None  # the box's layers' squared distances, found at the first removal
 
     def _known(self):
         return self.search.first.usable & self.search.seen
@@ -274,20 +288,20 @@ class _Candidates:
         """Update for the removed points ``gone`` ((iz, iy, ix) arrays); whether any was removed."""
         if not len(gone[0]):
             return False
-        known = self._known()
-        found = {}  # a layer set's disc, by the set: ranges that differ only by layers that lose nothing share it
+        y0, y1, x0, x1 = self.box
+        if y0 is None:
+            return True
+        known = self._known()[:, y0:y1, x0:x1]
+        if self._d2 is None:
+            self._d2 = layer_distances(known)
+        else:
+            layers = np.unique(gone[0])
+            self._d2[layers] = layer_distances(known[layers])
         for key, c in list(self.by_range.items()):
             hit = (gone[0] >= c.top) & (gone[0] <= c.bottom)
             hit &= (gone[1] - c.iy) ** 2 + (gone[2] - c.ix) ** 2 <= c.radius2
             if hit.any():
-                y0, y1, x0, x1 = self.box
-                layer = known[c.top : c.bottom + 1, y0:y1, x0:x1].all(axis=0)
-                d = None
-                if layer.any():
-                    seen = layer.tobytes()
-                    if seen not in found:
-                        found[seen] = disc(layer, c.top, c.bottom, y0, x0)
-                    d = Candidate(c.top, c.bottom, found[seen].radius2, found[seen].iy, found[seen].ix)
+                d = disc_of(self._d2[c.top : c.bottom + 1].min(axis=0), c.top, c.bottom, y0, x0)
                 if d is not None and fits(d, self.search.grid.step, *self.question):
                     self.by_range[key] = d
                 else:
@@ -311,7 +325,7 @@ def _best_verified(search, cands, levels, level):
         best = cands.best()
         if best is None:
             return None
-        points = np.nonzero(candidate_mask(shape, best))  # its points, in the grid's order
+        points = candidate_points(shape, best)  # its points, in the grid's order
         failed = False
         for j in range(int(search.level[points].min()) + 1, level + 1):
             at = search.level[points] == j - 1  # (on its points only, not the whole grid at every level)
@@ -345,8 +359,9 @@ def seeded_cylinder(
     search = _Search(robot, grid, alpha_deg, max_pos, max_ori)
     shape = search.seen.shape
     iz, iy, ix = np.meshgrid(np.arange(0, shape[0], lz), _seeds(grid.y, lxy), _seeds(grid.x, lxy), indexing="ij")
-    search.screen((iz.ravel(), iy.ravel(), ix.ravel()), in_turn=True)
-    search.flood()
+    seeds = (iz.ravel(), iy.ravel(), ix.ravel())
+    search.screen(seeds, in_turn=True)
+    search.flood(seeds)
     levels = _levels(alpha_deg)
     question = (min_diameter_mm, min_height_mm)
     cands = _Candidates(search, question, bottom)
@@ -369,8 +384,8 @@ def seeded_cylinder(
             break
         # the cylinder of the level before: does it survive this halving?  (some of its points may have
         # been raised to it already, as parts of other candidates)
-        inside = candidate_mask(search.seen.shape, best)
-        where = np.nonzero(inside & (search.level == k - 1))
+        inside = candidate_points(search.seen.shape, best)
+        where = tuple(p[search.level[inside] == k - 1] for p in inside)
         failed = len(where[0]) and cands.remove(search.check(where, k, levels))
         if not failed:
             verified = float(np.diff(angles).max())

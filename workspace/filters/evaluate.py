@@ -154,6 +154,7 @@ def evaluate_poses(
     method: str = "closed",
     nonlinear="all",
     capability: bool = True,
+    names=None,
 ) -> dict:
     """Masks and indices of any array of poses (a grid's chunk, or the points of a grid still in question).
 
@@ -185,10 +186,14 @@ def evaluate_poses(
         Whether the drives' capability (tool speed and force, docs/model.md section 18) is computed where the
         indices are kept (closed forms, or the convex programs with ``method="convex"``); NaN otherwise (the
         design answers, which do not use it, ask for none).
+    names : sequence of str or None
+        The variables to return, each one of :func:`variables` (None: all of them): a search that reads a few
+        is not handed the rest (their scatter is a tenth of a small batch's time).
 
     Returns
     -------
-    dict name -> ndarray, shape (...), for the names of :func:`variables` (no rotation ones for a delta3)
+    dict name -> ndarray, shape (...), for the names of :func:`variables` (no rotation ones for a delta3), or
+    those of ``names`` in their order
         The masks of MASK_NAMES (bool): ``theoretical`` = reachable and not
         singular (serial or parallel), ``within_limits`` and the rest are
         restricted to the theoretical workspace, ``collision_free`` = within
@@ -203,6 +208,7 @@ def evaluate_poses(
     check_method(method)
     if not isinstance(capability, bool):
         raise ParameterError("capability", f"expected True or False, got {capability!r}")
+    names = _check_names(robot, names)
     if has_half_turn(robot):
         # a pose and its half turn about the axis are one pose of this robot: both get the numbers of one, to the
         # last bit, so that every path (a sweep, a search that evaluates one of each pair) gives the same answer
@@ -261,7 +267,6 @@ def evaluate_poses(
             np.where(nl.linear_model_valid, LINEAR_CODES["valid"], LINEAR_CODES["off by more than 10%"]),
         )
         linear[check[kept]] = codes_checked
-    names = variables(robot)
     own = [n for n in CAPABILITY_NAMES if n in names]
     for name in own:
         ind[name] = np.full(int(full.sum()), np.nan)
@@ -278,7 +283,18 @@ def evaluate_poses(
         arr.ravel()[where] = ind[name][kept]
         out[name] = arr
     for name, codes_kept in ((SOLVER_STATUS, codes), (LINEAR_MODEL, linear)):
-        arr = np.full(reach.shape, -1, dtype=np.int8)
-        arr.ravel()[where] = codes_kept
-        out[name] = arr
-    return out
+        if name in names:
+            arr = np.full(reach.shape, -1, dtype=np.int8)
+            arr.ravel()[where] = codes_kept
+            out[name] = arr
+    return {name: out[name] for name in names}
+
+
+def _check_names(robot, names) -> tuple:
+    """The variables asked of :func:`evaluate_poses` (all of the robot's for None), each one of its own."""
+    own = variables(robot)
+    if names is None:
+        return own
+    if isinstance(names, str) or not all(isinstance(n, str) and n in own for n in names):
+        raise ParameterError("names", f"expected variable names among {own}, got {names!r}")
+    return tuple(names)
