@@ -21,11 +21,15 @@ def render(fig, fixed_layout: bool = False) -> dict[str, bytes]:
     """
     plt = setup()
     # constrained layout already fits its figure; "tight" would lay it out twice
-    tight = None if fixed_layout or fig.get_layout_engine() is not None else "tight"
+    box = None
+    if not fixed_layout and fig.get_layout_engine() is None:
+        # the "tight" box, found once for both formats ("tight" lays the figure out again for each)
+        fig.draw_without_rendering()
+        box = fig.get_tightbbox(fig.canvas.get_renderer()).padded(plt.rcParams["savefig.pad_inches"])
     out = {}
     for ext, meta in FORMATS.items():
         buf = io.BytesIO()
-        fig.savefig(buf, format=ext, bbox_inches=tight, metadata=meta)
+        fig.savefig(buf, format=ext, bbox_inches=box, metadata=meta)
         out[ext] = buf.getvalue()
     plt.close(fig)
     return out
