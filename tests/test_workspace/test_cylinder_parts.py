@@ -98,6 +98,9 @@ def test_the_mask_of_a_cylinder_against_a_loop(shape, top, height, r2, iy, ix):
     for z, y, x in itertools.product(*(range(n) for n in shape)):
         assert mask[z, y, x] == (top <= z <= top + height and (y - iy) ** 2 + (x - ix) ** 2 <= r2)
     assert not cy.candidate_mask(shape, None).any()
+    # its points from the disc's square alone: the mask's, in the grid's order
+    for got, want in zip(cy.candidate_points(shape, c), np.nonzero(mask)):
+        np.testing.assert_array_equal(got, want)
 
 
 @settings(max_examples=40, deadline=None)
@@ -187,20 +190,3 @@ def test_the_layers_distances_are_each_layers_own(sets):
         np.testing.assert_array_equal(got[k] > 0, layer)
     both = sets.all(axis=0)
     np.testing.assert_array_equal(got.min(axis=0), cy.layer_distances(both[None])[0])
-
-
-@settings(max_examples=60, deadline=None)
-@given(
-    st.tuples(st.integers(1, 4), st.integers(1, 9), st.integers(1, 9)),
-    st.integers(0, 4),
-    st.integers(0, 3),
-    st.integers(0, 30),
-    st.integers(-3, 11),
-    st.integers(-3, 11),
-)
-def test_a_cylinders_points_are_those_of_its_mask_in_the_grids_order(shape, top, height, r2, iy, ix):
-    c = cy.Candidate(top, top + height, r2, iy, ix)
-    got = cy.candidate_points(shape, c)
-    want = np.nonzero(cy.candidate_mask(shape, c))
-    for g, w in zip(got, want):
-        np.testing.assert_array_equal(g, w)
