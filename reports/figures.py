@@ -20,6 +20,13 @@ def render(fig, fixed_layout: bool = False) -> dict[str, bytes]:
     it is saved as it is (a "tight" bounding box costs a second drawing).
     """
     plt = setup()
+    from matplotlib.layout_engine import PlaceHolderLayoutEngine
+
+    if isinstance(fig.get_layout_engine(), PlaceHolderLayoutEngine):
+        # laid out once by tight_layout(), which leaves this engine behind: the layout is final, and savefig
+        # would lay the figure out again for each format for nothing
+        fig.set_layout_engine(None)
+        fixed_layout = True
     # constrained layout already fits its figure; "tight" would lay it out twice
     box = None
     if not fixed_layout and fig.get_layout_engine() is None:

@@ -7,6 +7,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from workspace.design.usable_set import UsableSet, check_turning, rotation_words, true_errors
+from workspace.errors import ParameterError
 from workspace.filters.evaluate import LINEAR_CODES, LINEAR_MODEL, SOLVER_CODES, SOLVER_STATUS
 from workspace.runs.grid import Grid
 
@@ -210,6 +211,15 @@ def test_folding_rotations_at_once_is_folding_them_in_turn_to_the_last_bit(seed,
         assert getattr(each, name).dtype == getattr(one, name).dtype
     assert each.uncertified == one.uncertified
     assert (one.count[where] == rotations + 1).all() and one.count.sum() == n * (rotations + 1)
+    # the mask alone (a search's superset): the same mask and counts of the uncertified, no accumulators
+    mask = UsableSet(grid, 1.0, 0.15, errors=False)
+    mask.add_points(where, before)
+    mask.add_points_each(where, results)
+    for name in ("usable", "passing"):
+        np.testing.assert_array_equal(getattr(mask, name), getattr(one, name), err_msg=name)
+    assert mask.uncertified == one.uncertified and mask.worst is mask.total is mask.count is None
+    with pytest.raises(ParameterError, match=r"^`errors`: expected True or False, got 1$"):
+        UsableSet(grid, errors=1)
 
 
 # -- the checks of a task's bounds and rotations ------------------------------------------------------

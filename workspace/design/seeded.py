@@ -127,7 +127,7 @@ class _Search:
         # (about 30% less work on the example task); the candidates are checked at every sample
         self.screened = np.unique([self.alpha_deg.max(), self.alpha_deg.min()])[::-1]
         shape = (len(grid.z), len(grid.y), len(grid.x))
-        self.first = UsableSet(grid, max_pos, max_ori)  # first-order errors only: the superset
+        self.first = UsableSet(grid, max_pos, max_ori, errors=False)  # first-order errors only: the superset
         self.true = UsableSet(grid, max_pos, max_ori)  # the true errors, where checked
         self.seen = np.zeros(shape, dtype=bool)  # evaluated in the first-order pass
         self.level = np.full(shape, -1, dtype=np.int64)  # highest level each point passed with true errors

@@ -119,6 +119,7 @@ class UsableSet:
     uncertified : int, collision-free, regular poses whose convex programs were not certified
     passing : bool (nz, ny, nx), usable at every alpha if the uncertified poses had passed: with
         ``usable``, what the uncertified poses removed (they are never usable themselves)
+    errors : whether worst, total and count are kept (False: the mask alone, and they are None)
     """
 
     #: The variables of a chunk's results that :meth:`add` reads (those of a robot: :func:`needed`).
@@ -135,7 +136,7 @@ class UsableSet:
 
     def __init__(
         self, grid: Grid, max_position_error_mm=None, max_orientation_error_deg=None, min_speed_m_s=None,
-        min_force_N=None,
+        min_force_N=None, errors: bool = True,
     ):  # fmt: skip
         self.grid = grid
         self.max_pos = max_position_error_mm
@@ -147,9 +148,13 @@ class UsableSet:
         shape = (len(grid.z), len(grid.y), len(grid.x))
         self.usable = np.ones(shape, dtype=bool)
         self.passing = np.ones(shape, dtype=bool)
-        self.worst = np.zeros(shape)
-        self.total = np.zeros(shape)
-        self.count = np.zeros(shape, dtype=np.int64)
+        if not isinstance(errors, bool):
+            raise ParameterError("errors", f"expected True or False, got {errors!r}")
+        # ``errors`` False: the mask alone (a search's superset, whose errors nothing reads), no accumulators
+        self.errors = errors
+        self.worst = np.zeros(shape) if errors else None
+        self.total = np.zeros(shape) if errors else None
+        self.count = np.zeros(shape, dtype=np.int64) if errors else None
         self.uncertified = 0
 
     def usable_here(self, res: dict):
@@ -189,19 +194,22 @@ class UsableSet:
         slices (:meth:`add`)."""
         where = tuple(where)
         usable, passing = self.usable[where], self.passing[where]
-        worst, total = self.worst[where], self.total[where]
+        if self.errors:
+            worst, total = self.worst[where], self.total[where]
         n = 0
         for res in results:
             ok, pos, unknown = self.usable_here(res)
             usable &= ok
             passing &= ok | unknown
             self.uncertified += int(unknown.sum())
-            worst = np.fmax(worst, np.where(ok, pos, np.nan))
-            total += np.where(ok, pos, 0.0)
+            if self.errors:
+                worst = np.fmax(worst, np.where(ok, pos, np.nan))
+                total += np.where(ok, pos, 0.0)
             n += 1
-        self.count[where] += n
         self.usable[where], self.passing[where] = usable, passing
-        self.worst[where], self.total[where] = worst, total
+        if self.errors:
+            self.count[where] += n
+            self.worst[where], self.total[where] = worst, total
 
     def _fold(self, where, res: dict) -> None:
         self.add_points_each(where, [res])
