@@ -13,11 +13,15 @@ Run by hand:  .venv/bin/python bench/bench_synthesis.py --base /path/to/worktree
 - the evaluations per second per core of this main (the example's designs, one process), the speed-up of
   2 local workers over 1, and a 10,000-evaluation study's wall time on this machine;
 - with ``--dask``: the same designs on a local Dask cluster of 1 and of 2 workers (one thread each), and the
-  study's time on N workers from that measured scaling.
+  study's time on N workers from that measured scaling;
+- 1 and 2 workers (local, and Dask) are measured in turn, three rounds, the fastest of each kept; with
+  ``--evaluations-only`` only these (after one run of this main, for its designs).
 """
 
 import argparse
+import contextlib
 import csv
+import functools
 import os
 import subprocess
 import sys
@@ -126,37 +130,39 @@ def evaluations(rows, dask: bool) -> None:
     print(f"  one process: {one * 1e3:.0f} ms per evaluation = {1 / one:.1f} evaluations/s per core")
     where_the_time_goes(task, designs, task.step_mm)
     where_the_time_goes(task, sorted(set(designs))[:8], task.step_mm / 2)
-    times = {}
-    for workers in (1, 2):
-        with local_pool(workers) as pool:
+    # each configuration in turn, ROUNDS times, the fastest of each kept: this machine's speed drifts by a third
+    # within minutes, which one measurement each (1 worker, then 2) read as a scaling above 2x or below 1.6x
+    with local_pool(1) as p1, local_pool(2) as p2:
+        pools = {1: p1, 2: p2}
+        for workers, pool in pools.items():
             Runner(task, workers=workers, pool=pool).evaluate(designs[:2], task.step_mm)  # start the workers
-            runner = Runner(task, workers=workers, pool=pool)
-            t = time.perf_counter()
-            runner.evaluate(designs, task.step_mm)
-            times[workers] = time.perf_counter() - t
+        times = _in_turn(
+            {n: functools.partial(_timed, task, designs, workers=n, pool=pool) for n, pool in pools.items()}
+        )
     rate = len(designs) / times[2]
     print(
         f"  Runner, 1 local worker: {len(designs) / times[1]:.1f} evaluations/s; 2: {rate:.1f} evaluations/s "
-        f"(speed-up {times[1] / times[2]:.2f}x)"
+        f"(speed-up {times[1] / times[2]:.2f}x; the fastest of {ROUNDS} rounds each, taken in turn)"
     )
     print(f"  a 10,000-evaluation study on this machine (2 cores): {10_000 / rate / 60:.1f} min of evaluations")
     if not dask:
         return
     from dask.distributed import Client, LocalCluster
 
-    got = {}
-    for n in (1, 2):
-        with LocalCluster(n_workers=n, threads_per_worker=1, processes=True) as cluster, Client(cluster) as client:
-            Runner(task, client=client).evaluate(designs[:n], task.step_mm)  # the workers' imports and caches
-            runner = Runner(task, client=client)
-            t = time.perf_counter()
-            runner.evaluate(designs, task.step_mm)
-            got[n] = time.perf_counter() - t
+    with contextlib.ExitStack() as stack:
+        clients = {}
+        for n in (1, 2):
+            cluster = stack.enter_context(
+                LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None)
+            )
+            clients[n] = stack.enter_context(Client(cluster))
+            Runner(task, client=clients[n]).evaluate(designs[:n], task.step_mm)  # the workers' imports and caches
+        got = _in_turn({n: functools.partial(_timed, task, designs, client=c) for n, c in clients.items()})
     per_worker = len(designs) / got[1]
     scaling = got[1] / got[2]
     print(
         f"  Dask, 1 worker: {per_worker:.1f} evaluations/s; 2 workers: {len(designs) / got[2]:.1f} evaluations/s "
-        f"(speed-up {scaling:.2f}x of 2)"
+        f"(speed-up {scaling:.2f}x of 2; the fastest of {ROUNDS} rounds each, taken in turn)"
     )
     print(
         f"  a 10,000-evaluation study on N Dask workers: about {10_000 / per_worker / 60:.1f} min / N "
@@ -164,12 +170,41 @@ def evaluations(rows, dask: bool) -> None:
     )
 
 
+#: Rounds of each executor configuration, taken in turn (the fastest of each kept).
+ROUNDS = 3
+
+
+def _timed(task, designs, **executor) -> float:
+    """Wall time [s] of evaluating ``designs`` afresh (a new Runner: nothing replayed) on ``executor``."""
+    from workspace.design.synthesis import Runner
+
+    runner = Runner(task, **executor)
+    t = time.perf_counter()
+    runner.evaluate(designs, task.step_mm)
+    return time.perf_counter() - t
+
+
+def _in_turn(measures: dict) -> dict:
+    """{key: the fastest of ROUNDS calls of measures[key]()}, the keys taken in turn in each round."""
+    best = dict.fromkeys(measures, float("inf"))
+    for _ in range(ROUNDS):
+        for key, measure in measures.items():
+            best[key] = min(best[key], measure())
+    return best
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--base", type=Path, required=True, help="a git worktree of the older main")
     ap.add_argument("--dask", action="store_true", help="also a local Dask cluster of 1 and 2 workers")
     ap.add_argument("--runs", type=int, default=2)
+    ap.add_argument("--evaluations-only", action="store_true", help="no timing of the two sides' runs")
     args = ap.parse_args()
+    if args.evaluations_only:
+        optimize_wall(ROOT)  # the designs of this main's run
+        print("the example's evaluations (this main, the designs of its own run):")
+        evaluations(optimize_wall.designs, args.dask)
+        return
     for tree in (args.base, ROOT):
         optimize_wall(tree)  # warm-up: numba's cache of each tree
     # the two sides in turn, not each one's runs together: this machine's speed drifts by a third within minutes
