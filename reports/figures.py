@@ -23,20 +23,17 @@ def render(fig, fixed_layout: bool = False) -> dict[str, bytes]:
     from matplotlib.layout_engine import PlaceHolderLayoutEngine
 
     if isinstance(fig.get_layout_engine(), PlaceHolderLayoutEngine):
-        # laid out once by tight_layout(), which leaves this engine behind: the layout is final, and savefig
-        # would lay the figure out again for each format for nothing
+        # laid out once by tight_layout(), which leaves this engine behind: savefig would lay the figure out
+        # again for each format (a pass of every text's layout) to no effect, so it goes without an engine
+        # (setup's rc gives it none), saved as before: no "tight" box either way
         fig.set_layout_engine(None)
         fixed_layout = True
     # constrained layout already fits its figure; "tight" would lay it out twice
-    box = None
-    if not fixed_layout and fig.get_layout_engine() is None:
-        # the "tight" box, found once for both formats ("tight" lays the figure out again for each)
-        fig.draw_without_rendering()
-        box = fig.get_tightbbox(fig.canvas.get_renderer()).padded(plt.rcParams["savefig.pad_inches"])
+    tight = None if fixed_layout or fig.get_layout_engine() is not None else "tight"
     out = {}
     for ext, meta in FORMATS.items():
         buf = io.BytesIO()
-        fig.savefig(buf, format=ext, bbox_inches=box, metadata=meta)
+        fig.savefig(buf, format=ext, bbox_inches=tight, metadata=meta)
         out[ext] = buf.getvalue()
     plt.close(fig)
     return out

@@ -92,6 +92,9 @@ def setup():
             "savefig.dpi": 130,
             "svg.hashsalt": "deltasens",  # identical SVGs run after run
             "svg.fonttype": "none",
+            # each figure chooses its layout: a user's matplotlibrc gives none of them another one
+            "figure.autolayout": False,
+            "figure.constrained_layout.use": False,
         }
     )
     return plt

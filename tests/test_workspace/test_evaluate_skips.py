@@ -132,6 +132,7 @@ def test_the_variables_asked_for_are_those_of_the_whole_answer(rng, robot):
             for name in names:
                 np.testing.assert_array_equal(got[name], full[name], err_msg=name)
                 assert got[name].dtype == full[name].dtype
-    for bad in ("collision_free", ("tool_torque_Nm",) if not robot.turns else ("no such name",), [3]):
-        with pytest.raises(ParameterError, match="^`names`: expected variable names among"):
+    bad_names = ("collision_free", ("tool_torque_Nm",) if not robot.turns else ("no such name",), [3])
+    for bad in (*bad_names, iter(["reachable"]), ("reachable", "reachable")):  # a generator, a name twice
+        with pytest.raises(ParameterError, match="^`names`: expected a list of distinct variable names among"):
             evaluate_poses(robot, P, names=bad)

@@ -16,9 +16,10 @@ import pytest
 from helpers import record_run
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
 
 from workspace.design import seeded
-from workspace.design.cylinders import Candidate, best_candidate, candidate_mask, largest_cylinders
+from workspace.design.cylinders import Candidate, best_candidate, candidate_mask, fits, largest_cylinders
 from workspace.design.rotation_range import MAX_HALVINGS
 from workspace.design.usable_set import needed
 from workspace.filters.evaluate import LINEAR_CODES, LINEAR_MODEL, SOLVER_STATUS
@@ -486,3 +487,33 @@ def test_the_candidates_keep_a_range_exactly_as_tall_as_asked():
     # the 3 x 3 layer's widest disc, from its centre: 2 steps from the edge, r2 < 4: 2 (2.83 mm wide)
     assert cands.by_range == {(0, 1200): Candidate(0, 1200, 2, 1, 1)}
     assert cands.best() == Candidate(0, 1200, 2, 1, 1)
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    arrays(bool, st.tuples(st.integers(2, 5), st.integers(3, 9), st.integers(3, 9)), elements=st.just(True))
+    | arrays(bool, st.tuples(st.integers(2, 5), st.integers(3, 9), st.integers(3, 9))),
+    st.integers(0, 2**32 - 1),
+    st.booleans(),
+)
+def test_the_candidates_kept_through_removals_are_those_found_afresh(known, seed, anchored):
+    # each removal updates only the ranges whose disc lost a point, from the layers' distances kept (found again
+    # for the layers that lost points): the ranges and discs are those of the set found afresh, after every one
+    rng = np.random.default_rng(seed)
+    usable = known.copy()
+    search = SimpleNamespace(
+        first=SimpleNamespace(usable=usable), seen=np.ones_like(usable), grid=SimpleNamespace(step=10.0)
+    )
+    question, bottom = (20.0, 10.0), (usable.shape[0] - 1 if anchored else None)
+    cands = seeded._Candidates(search, question, bottom)
+    for _ in range(8):
+        points = np.argwhere(usable)
+        if not len(points):
+            break
+        gone = tuple(points[rng.choice(len(points), size=min(len(points), int(rng.integers(1, 5))), replace=False)].T)
+        usable[gone] = False
+        cands.remove(gone)
+        fresh = largest_cylinders(usable, bottom=bottom, least_height=1)
+        want = {(c.top, c.bottom): c for c in fresh if fits(c, 10.0, *question)}
+        assert cands.by_range == want
+        assert cands.best() == best_candidate(fresh, 10.0, *question)

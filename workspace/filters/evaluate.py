@@ -295,6 +295,8 @@ def _check_names(robot, names) -> tuple:
     own = variables(robot)
     if names is None:
         return own
-    if isinstance(names, str) or not all(isinstance(n, str) and n in own for n in names):
-        raise ParameterError("names", f"expected variable names among {own}, got {names!r}")
-    return tuple(names)
+    if isinstance(names, (list, tuple)):
+        asked = tuple(names)
+        if all(isinstance(n, str) and n in own for n in asked) and len(set(asked)) == len(asked):
+            return asked
+    raise ParameterError("names", f"expected a list of distinct variable names among {own}, got {names!r}")
