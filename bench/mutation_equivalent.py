@@ -35,8 +35,6 @@ EQUIVALENT = {
         "x__below_table__mutmut_23": "table[0] is read only outside the set, never as a non-empty layer's largest",
         "x__below_table__mutmut_32": 'side="left" is the default of searchsorted',
         "x__table_for__mutmut_6": "a larger table: its entries up to n are the same",
-        "x_disc__mutmut_3": "the padded layer as 0.0 and 1.0: the distance transform reads nonzero as inside, the same",
-        "x_disc__mutmut_5": "the same as _3",
     },
     "rotation_range": {
         "x_fold_rotations__mutmut_36": "the angles are numbers: from_degrees gives the same floats from any dtype",

@@ -134,6 +134,19 @@ def test_a_bottom_outside_the_grid_is_refused(bottom):
     assert cy.largest_cylinders(usable, bottom=2)  # the deepest layer is one
 
 
+def test_distances_found_already_give_the_same_ranges_and_others_are_refused():
+    usable = np.zeros((4, 9, 11), dtype=bool)
+    usable[:, 2:8, 3:10] = True
+    usable[1, 4, 5] = usable[3, 6, 8] = False
+    y0, y1, x0, x1 = cy.bounding_box(usable)
+    found = cy.layer_distances(usable[:, y0:y1, x0:x1])
+    for bottom in (None, 3):
+        assert cy.largest_cylinders(usable, bottom, distances=found) == cy.largest_cylinders(usable, bottom)
+    for bad in (cy.layer_distances(usable), found.astype(float), found.tolist()):  # the grid's, not the box's
+        with pytest.raises(ParameterError, match=r"^`distances`: expected the int64 distances of the set's box"):
+            cy.largest_cylinders(usable, distances=bad)
+
+
 # sets whose layers repeat (a workspace's middle layers often lose nothing to the next): the ranges that differ
 # only by such layers share one disc, found once
 repeating = st.tuples(

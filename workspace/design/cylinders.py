@@ -36,7 +36,7 @@ class Candidate:
     ix: int
 
 
-def largest_cylinders(usable: np.ndarray, bottom: int | None = None, least_height: int = 0):
+def largest_cylinders(usable: np.ndarray, bottom: int | None = None, least_height: int = 0, distances=None):
     """Every layer range's largest inscribed cylinder on a boolean grid (nz, ny, nx).
 
     For the layers top..bottom (contiguous), the points usable in all of them form
@@ -53,6 +53,9 @@ def largest_cylinders(usable: np.ndarray, bottom: int | None = None, least_heigh
     bottom : the only deepest layer to consider (a cylinder standing on it), or None for every one
     least_height : only the ranges of at least this many steps (bottom - top) are given (a search that needs
         no shorter cylinder skips their discs)
+    distances : int64 (nz, y1 - y0, x1 - x0) or None
+        :func:`layer_distances` of the set's :func:`bounding_box`, ``usable[:, y0:y1, x0:x1]``, if the caller
+        has found them already (a search that keeps them); None: found here
 
     Returns
     -------
@@ -69,7 +72,14 @@ def largest_cylinders(usable: np.ndarray, bottom: int | None = None, least_heigh
     if y0 is None:
         return []
     box = usable[:, y0:y1, x0:x1]
-    d2 = layer_distances(box)
+    if distances is None:
+        d2 = layer_distances(box)
+    elif not (isinstance(distances, np.ndarray) and distances.shape == box.shape and distances.dtype == np.int64):
+        raise ParameterError(
+            "distances", f"expected the int64 distances of the set's box {box.shape}, got {distances!r}"
+        )
+    else:
+        d2 = distances
 
     if bottom is not None:
         # up from the bottom layer, as long as any point is left
@@ -165,11 +175,6 @@ def disc_of(d2: np.ndarray, top: int, bottom: int, y0: int, x0: int) -> Candidat
     k = int(np.argmax(r2))  # the first of the largest
     iy, ix = np.unravel_index(k, d2.shape)
     return Candidate(top, bottom, int(r2.flat[k]), int(iy) + y0, int(ix) + x0)
-
-
-def disc(layer: np.ndarray, top: int, bottom: int, y0: int, x0: int) -> Candidate | None:
-    """:func:`disc_of` the 2-D set ``layer`` (bool (ny, nx)), None when it is empty."""
-    return disc_of(layer_distances(layer[None])[0], top, bottom, y0, x0)
 
 
 def volume_key(c: Candidate) -> tuple:

@@ -273,13 +273,14 @@ class _Candidates:
         self.bottom = bottom
         step = search.grid.step
         known = self._known()
-        self.box = bounding_box(known)  # the set only shrinks: its box holds it from now on
+        self.box = y0, y1, x0, x1 = bounding_box(known)  # the set only shrinks: its box holds it from now on
+        # the box's layers' squared distances, kept (and found again for the layers that lose points)
+        self._d2 = None if y0 is None else layer_distances(known[:, y0:y1, x0:x1])
         # only the ranges tall enough, with discs wide enough: the others never will be
         least = math.ceil(question[1] / step * (1 - 1e-12) - 1e-9)
-        found = largest_cylinders(known, bottom=bottom, least_height=least)
+        found = largest_cylinders(known, bottom=bottom, least_height=least, distances=self._d2)
         self.by_range = {(c.top, c.bottom): c for c in found if fits(c, step, *question)}
         self.question = question
-        self._d2 = None  # the box's layers' squared distances, found at the first removal
 
     def _known(self):
         return self.search.first.usable & self.search.seen
@@ -291,12 +292,8 @@ class _Candidates:
         y0, y1, x0, x1 = self.box
         if y0 is None:
             return True
-        known = self._known()[:, y0:y1, x0:x1]
-        if self._d2 is None:
-            self._d2 = layer_distances(known)
-        else:
-            layers = np.unique(gone[0])
-            self._d2[layers] = layer_distances(known[layers])
+        layers = np.unique(gone[0])
+        self._d2[layers] = layer_distances(self._known()[layers, y0:y1, x0:x1])
         for key, c in list(self.by_range.items()):
             hit = (gone[0] >= c.top) & (gone[0] <= c.bottom)
             hit &= (gone[1] - c.iy) ** 2 + (gone[2] - c.ix) ** 2 <= c.radius2
